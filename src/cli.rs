@@ -1,0 +1,414 @@
+//! The headless commands: `allan`, `simulate`, `bench`. Errors about data or files are printed by
+//! `main` as one line on stderr, with exit code 2.
+
+use crate::core::allan::{AllanOptions, Estimator, TauGrid};
+use crate::core::export::atomic_write;
+use crate::core::log::{self, ColumnSel, LoadOptions, Quantity};
+use crate::core::noise_terms::TermEstimate;
+use crate::core::report::{self, AllanInput, AllanReport, AllanSettings};
+use crate::core::simulate::{self, ArmaSpec, SimSpec};
+use crate::core::units::{RateUnit, Term};
+use clap::{Args, Parser, Subcommand};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "gyrolab",
+    version,
+    about = "Random-error analysis of MEMS gyroscopes: Allan variance, noise terms, simulation"
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Allan deviation with confidence intervals and the five noise terms of a log
+    Allan(AllanArgs),
+    /// Write a simulated gyro log with known noise terms (and FILE.truth.json)
+    Simulate(SimulateArgs),
+    /// Time the Allan analysis of a file (whole pipeline, as the `allan` command runs it)
+    Bench(BenchArgs),
+}
+
+/// How to read a log.
+#[derive(Args, Debug, Clone)]
+pub struct LoadArgs {
+    /// the log: .csv, .txt, .csv.gz or .npy
+    pub file: PathBuf,
+    /// data column: header name or 0-based index (default: first numeric non-time column)
+    #[arg(long)]
+    pub column: Option<String>,
+    /// time column: name or index (default: a header cell called t, time, t_s, timestamp …)
+    #[arg(long)]
+    pub time_column: Option<String>,
+    /// sample rate in Hz (required without a time column; overrides it otherwise)
+    #[arg(long)]
+    pub rate: Option<f64>,
+    /// rate unit of the data: deg/s, rad/s or deg/h
+    #[arg(long, default_value = "deg/s")]
+    pub units: RateUnit,
+    /// what the column holds: rate, angle (integrated) or increment (delta angle per sample)
+    #[arg(long, default_value = "rate")]
+    pub quantity: Quantity,
+}
+
+impl LoadArgs {
+    pub fn options(&self) -> LoadOptions {
+        LoadOptions {
+            column: self.column.as_deref().map(ColumnSel::parse),
+            time_column: self.time_column.as_deref().map(ColumnSel::parse),
+            rate_hz: self.rate,
+            units: self.units,
+            quantity: self.quantity,
+        }
+    }
+}
+
+#[derive(Args, Debug)]
+pub struct AllanArgs {
+    #[command(flatten)]
+    pub load: LoadArgs,
+    /// overlapping or non-overlapping (the paper's eq. 1–2)
+    #[arg(long, default_value = "overlapping")]
+    pub estimator: Estimator,
+    /// tau grid: octave, decade, all or log:N
+    #[arg(long, default_value = "octave")]
+    pub taus: TauGrid,
+    /// delete 3σ outliers before the analysis (the paper's section 3.1, first step)
+    #[arg(long)]
+    pub remove_outliers: bool,
+    /// weight the five-term fit by each point's equivalent degrees of freedom
+    #[arg(long)]
+    pub edf_weighted: bool,
+    /// print one JSON object instead of tables
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct SimulateArgs {
+    /// output file: .csv, .csv.gz or .npy (the truth goes to OUT.truth.json)
+    #[arg(long)]
+    pub out: PathBuf,
+    #[arg(long, default_value_t = 100.0)]
+    pub rate: f64,
+    /// duration in seconds
+    #[arg(long, default_value_t = 3600.0)]
+    pub duration: f64,
+    /// quantization noise Q (native units, e.g. deg)
+    #[arg(long, default_value_t = 0.0)]
+    pub q: f64,
+    /// angle random walk N (e.g. deg/√s)
+    #[arg(long, default_value_t = 0.0)]
+    pub n: f64,
+    /// bias instability B (e.g. deg/s)
+    #[arg(long, default_value_t = 0.0)]
+    pub b: f64,
+    /// rate random walk K (e.g. deg/s/√s)
+    #[arg(long, default_value_t = 0.0)]
+    pub k: f64,
+    /// rate ramp R (e.g. deg/s²)
+    #[arg(long, default_value_t = 0.0)]
+    pub r: f64,
+    /// constant bias (rate units)
+    #[arg(long, default_value_t = 0.0)]
+    pub bias: f64,
+    /// an ARMA component, "ar=a1,a2;ma=b1;sigma2=s"
+    #[arg(long)]
+    pub arma: Option<ArmaSpec>,
+    /// fraction of samples made outliers
+    #[arg(long, default_value_t = 0.0)]
+    pub outliers: f64,
+    #[arg(long, default_value = "deg/s")]
+    pub units: RateUnit,
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+}
+
+#[derive(Args, Debug)]
+pub struct BenchArgs {
+    #[command(flatten)]
+    pub load: LoadArgs,
+    /// repetitions (the best time is reported)
+    #[arg(long, default_value_t = 3)]
+    pub repeat: usize,
+}
+
+/// A failed command: one line for stderr.
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct CliError(pub String);
+
+impl CliError {
+    fn from<E: std::fmt::Display>(e: E) -> Self {
+        CliError(e.to_string())
+    }
+}
+
+/// Runs a parsed command, writing its output to `out`.
+pub fn run(cli: Cli, out: &mut dyn Write) -> Result<(), CliError> {
+    match cli.command {
+        Command::Allan(a) => allan(&a, out),
+        Command::Simulate(s) => simulate_cmd(&s, out),
+        Command::Bench(b) => bench(&b, out),
+    }
+}
+
+fn io(e: std::io::Error) -> CliError {
+    CliError(format!("cannot write output: {e}"))
+}
+
+/// Loads and analyses, as the `allan` command does.
+pub fn allan_run(a: &AllanArgs) -> Result<AllanReport, CliError> {
+    let series = log::load(&a.load.file, &a.load.options()).map_err(CliError::from)?;
+    let settings = AllanSettings {
+        allan: AllanOptions {
+            estimator: a.estimator,
+            grid: a.taus,
+            ..Default::default()
+        },
+        input: if a.remove_outliers {
+            AllanInput::OutliersRemoved
+        } else {
+            AllanInput::Raw
+        },
+        edf_weighted: a.edf_weighted,
+        trend_order: 1,
+    };
+    report::allan_report(&series, &settings).map_err(CliError::from)
+}
+
+fn allan(a: &AllanArgs, out: &mut dyn Write) -> Result<(), CliError> {
+    let rep = allan_run(a)?;
+    if a.json {
+        serde_json::to_writer(&mut *out, &rep).map_err(CliError::from)?;
+        writeln!(out).map_err(io)?;
+    } else {
+        print_report(&rep, out).map_err(io)?;
+    }
+    Ok(())
+}
+
+fn fmt_opt(v: Option<f64>) -> String {
+    v.map(|x| format!("{x:.4e}")).unwrap_or_else(|| "—".into())
+}
+
+fn print_term(out: &mut dyn Write, e: &TermEstimate) -> std::io::Result<()> {
+    let kal = e
+        .kalibr
+        .as_ref()
+        .map(|k| format!("{} {}", fmt_opt(k.value), k.unit))
+        .unwrap_or_default();
+    writeln!(
+        out,
+        "  {:<2} {:>11} [{:>11}, {:>11}] {:<10} | {:>11} {:<9} | {}",
+        e.term.name(),
+        fmt_opt(e.value),
+        fmt_opt(e.lo),
+        fmt_opt(e.hi),
+        e.unit,
+        fmt_opt(e.paper.value),
+        e.paper.unit,
+        kal
+    )?;
+    for w in &e.warnings {
+        writeln!(out, "       ! {w}")?;
+    }
+    Ok(())
+}
+
+/// The human-readable form of an Allan report.
+pub fn print_report(rep: &AllanReport, out: &mut dyn Write) -> std::io::Result<()> {
+    let i = &rep.input;
+    writeln!(
+        out,
+        "{}  [{}]  {} samples at {} Hz  ({:.1} s)  units {}",
+        i.path,
+        i.column,
+        i.samples,
+        i.rate_hz,
+        i.samples as f64 / i.rate_hz,
+        i.units
+    )?;
+    for w in &i.warnings {
+        writeln!(out, "  ! {w}")?;
+    }
+    writeln!(
+        out,
+        "\nAllan deviation ({}, {} series, taus {}), 68.3 % intervals:",
+        rep.allan.estimator.name(),
+        match rep.allan.input {
+            AllanInput::Raw => "raw",
+            AllanInput::OutliersRemoved => "outliers-removed",
+            AllanInput::Preprocessed => "preprocessed",
+        },
+        rep.allan.taus
+    )?;
+    writeln!(
+        out,
+        "  {:>11} {:>9} {:>11} {:>11} {:>11} {:>9} {:>10} {:>3}",
+        "tau [s]", "m", "adev", "lo", "hi", "terms", "edf", "α"
+    )?;
+    for p in &rep.allan.points {
+        writeln!(
+            out,
+            "  {:>11.4e} {:>9} {:>11.4e} {:>11} {:>11} {:>9} {:>10} {:>3}",
+            p.tau,
+            p.m,
+            p.adev,
+            fmt_opt(p.adev_lo),
+            fmt_opt(p.adev_hi),
+            p.terms,
+            p.edf
+                .map(|e| format!("{e:.1}"))
+                .unwrap_or_else(|| "—".into()),
+            p.alpha
+        )?;
+    }
+    for w in &rep.allan.warnings {
+        writeln!(out, "  ! {w}")?;
+    }
+    writeln!(
+        out,
+        "\nNoise terms — native [68.3 % interval] | paper's units | Kalibr"
+    )?;
+    match &rep.noise.fit {
+        Some(f) => {
+            writeln!(out, " five-term least-squares fit (eq. 3–5):")?;
+            for e in [&f.Q, &f.N, &f.B, &f.K, &f.R] {
+                print_term(out, e)?;
+            }
+        }
+        None => {
+            for w in &rep.noise.warnings {
+                writeln!(out, "  ! {w}")?;
+            }
+        }
+    }
+    let s = &rep.noise.slopes;
+    writeln!(
+        out,
+        " slope read-off (IEEE 952: N at τ=1 s, K at τ=3 s, B = σmin/0.6643):"
+    )?;
+    for e in [&s.N, &s.B, &s.K] {
+        print_term(out, e)?;
+    }
+    if let (Some(m), Some(t)) = (s.sigma_min, s.tau_at_min_s) {
+        writeln!(
+            out,
+            "  σ_min = {m:.4e} {} at τ = {} s",
+            i.units,
+            crate::core::units::sig(t, 4)
+        )?;
+    }
+    Ok(())
+}
+
+/// Truth file contents for a simulated log.
+pub fn truth_json(spec: &SimSpec, sim: &simulate::Simulated) -> serde_json::Value {
+    let t = |term: Term| TermEstimate::exact(term, spec.term(term), spec.units);
+    serde_json::json!({
+        "generator": "gyrolab simulate",
+        "spec": spec,
+        "samples": sim.samples.len(),
+        "rate_hz": spec.rate_hz,
+        "units": spec.units.symbol(),
+        "Q": t(Term::Q), "N": t(Term::N), "B": t(Term::B), "K": t(Term::K), "R": t(Term::R),
+        "outlier_indices": sim.outlier_indices,
+    })
+}
+
+/// Writes a rate series as `t_s,rate` CSV.
+pub fn write_csv(w: &mut dyn Write, y: &[f64], rate_hz: f64) -> std::io::Result<()> {
+    writeln!(w, "t_s,rate")?;
+    for (i, v) in y.iter().enumerate() {
+        writeln!(w, "{},{}", i as f64 / rate_hz, v)?;
+    }
+    Ok(())
+}
+
+fn simulate_cmd(s: &SimulateArgs, out: &mut dyn Write) -> Result<(), CliError> {
+    let spec = SimSpec {
+        rate_hz: s.rate,
+        duration_s: s.duration,
+        units: s.units,
+        q: s.q,
+        n: s.n,
+        b: s.b,
+        k: s.k,
+        r: s.r,
+        bias: s.bias,
+        arma: s.arma.clone(),
+        outliers: s.outliers,
+        seed: s.seed,
+    };
+    let sim = simulate::simulate(&spec).map_err(|e| CliError(format!("simulate: {e}")))?;
+    let name = s.out.to_string_lossy().to_ascii_lowercase();
+    let y = &sim.samples;
+    if name.ends_with(".npy") {
+        atomic_write(&s.out, |w| log::npy::write_f64(w, y)).map_err(CliError::from)?;
+    } else if name.ends_with(".gz") {
+        atomic_write(&s.out, |w| {
+            let mut gz = flate2::write::GzEncoder::new(w, flate2::Compression::default());
+            write_csv(&mut gz, y, spec.rate_hz)?;
+            gz.finish()?;
+            Ok(())
+        })
+        .map_err(CliError::from)?;
+    } else if name.ends_with(".csv") || name.ends_with(".txt") {
+        atomic_write(&s.out, |w| write_csv(w, y, spec.rate_hz)).map_err(CliError::from)?;
+    } else {
+        return Err(CliError(format!(
+            "{}: unknown output format: use .csv, .csv.gz or .npy",
+            s.out.display()
+        )));
+    }
+    let truth = truth_path(&s.out);
+    let json = serde_json::to_string_pretty(&truth_json(&spec, &sim)).map_err(CliError::from)?;
+    atomic_write(&truth, |w| w.write_all(json.as_bytes())).map_err(CliError::from)?;
+    writeln!(
+        out,
+        "wrote {} ({} samples at {} Hz) and {}",
+        s.out.display(),
+        y.len(),
+        spec.rate_hz,
+        truth.display()
+    )
+    .map_err(io)?;
+    Ok(())
+}
+
+/// FILE → FILE.truth.json
+pub fn truth_path(p: &Path) -> PathBuf {
+    let mut s = p.as_os_str().to_owned();
+    s.push(".truth.json");
+    PathBuf::from(s)
+}
+
+fn bench(b: &BenchArgs, out: &mut dyn Write) -> Result<(), CliError> {
+    let mut best = f64::INFINITY;
+    let mut best_load = f64::INFINITY;
+    let mut n = 0;
+    for _ in 0..b.repeat.max(1) {
+        let t0 = std::time::Instant::now();
+        let series = log::load(&b.load.file, &b.load.options()).map_err(CliError::from)?;
+        let t1 = t0.elapsed().as_secs_f64();
+        let rep =
+            report::allan_report(&series, &AllanSettings::default()).map_err(CliError::from)?;
+        let t = t0.elapsed().as_secs_f64();
+        n = rep.input.samples;
+        best = best.min(t);
+        best_load = best_load.min(t1);
+    }
+    writeln!(
+        out,
+        "{}: {n} samples, load + overlapping octave Allan with intervals + fits: best {best:.3} s (load {best_load:.3} s) over {} run(s)",
+        b.load.file.display(),
+        b.repeat.max(1)
+    )
+    .map_err(io)?;
+    Ok(())
+}

@@ -1,0 +1,385 @@
+//! Delimited text logs, plain or gzip-compressed, read as a stream.
+//!
+//! Detection, from the first lines that are not `#` comments: a UTF-8 BOM is dropped; the
+//! delimiter is the one of `,` `;` tab that appears the same non-zero number of times on every
+//! sniffed line, otherwise runs of spaces; the first line is a header when one of its cells is not
+//! a number. The time column, unless named, is a header cell called like `t`, `time`, `t_s`,
+//! `timestamp` (a `_ms`, `_us` or `_ns` suffix scales it to seconds). The data column, unless named,
+//! is the first numeric column that is not the time column.
+
+use super::{BadRows, ColumnSel, LoadError, LoadOptions, RawColumn};
+use flate2::read::MultiGzDecoder;
+use std::fs::File;
+use std::io::{BufRead, BufReader, Cursor, Read};
+use std::path::Path;
+
+const SNIFF_LINES: usize = 64;
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Delim {
+    Byte(u8),
+    Whitespace,
+}
+
+fn open(path: &Path) -> Result<Box<dyn BufRead>, LoadError> {
+    let mut f = File::open(path).map_err(|e| LoadError::io(path, e))?;
+    let mut magic = [0u8; 2];
+    let n = f.read(&mut magic).map_err(|e| LoadError::io(path, e))?;
+    drop(f);
+    let f = File::open(path).map_err(|e| LoadError::io(path, e))?;
+    if n == 2 && magic == [0x1f, 0x8b] {
+        Ok(Box::new(BufReader::with_capacity(
+            1 << 16,
+            MultiGzDecoder::new(BufReader::with_capacity(1 << 16, f)),
+        )))
+    } else {
+        Ok(Box::new(BufReader::with_capacity(1 << 16, f)))
+    }
+}
+
+fn read_err(path: &Path, e: std::io::Error) -> LoadError {
+    match e.kind() {
+        std::io::ErrorKind::UnexpectedEof | std::io::ErrorKind::InvalidInput => {
+            LoadError::format(path, format!("truncated or corrupt gzip stream ({e})"))
+        }
+        std::io::ErrorKind::InvalidData => {
+            LoadError::format(path, format!("corrupt compressed data ({e})"))
+        }
+        _ => LoadError::io(path, e),
+    }
+}
+
+fn is_comment_or_blank(line: &[u8]) -> bool {
+    let t = line.trim_ascii();
+    t.is_empty() || t[0] == b'#'
+}
+
+fn split_line(line: &[u8], d: Delim) -> Vec<&[u8]> {
+    let line = line.strip_suffix(b"\r").unwrap_or(line);
+    match d {
+        Delim::Byte(b) => line
+            .split(move |c| *c == b)
+            .map(|f| f.trim_ascii())
+            .collect(),
+        Delim::Whitespace => line
+            .split(|c| c.is_ascii_whitespace())
+            .filter(|f| !f.is_empty())
+            .collect(),
+    }
+}
+
+/// Parses a cell as a number; quotes around it are allowed.
+fn parse_num(cell: &[u8]) -> Option<f64> {
+    let c = cell.trim_ascii();
+    let c = c
+        .strip_prefix(b"\"")
+        .and_then(|c| c.strip_suffix(b"\""))
+        .unwrap_or(c);
+    std::str::from_utf8(c).ok()?.parse::<f64>().ok()
+}
+
+fn cell_name(cell: &[u8]) -> String {
+    let s = String::from_utf8_lossy(cell.trim_ascii()).into_owned();
+    s.trim_matches('"').trim().to_string()
+}
+
+fn detect_delim(lines: &[Vec<u8>]) -> Delim {
+    let mut best: Option<(usize, u8)> = None;
+    for cand in [b',', b';', b'\t'] {
+        let counts: Vec<usize> = lines
+            .iter()
+            .map(|l| l.iter().filter(|c| **c == cand).count())
+            .collect();
+        let first = counts[0];
+        if first > 0 && counts.iter().all(|c| *c == first) && best.is_none_or(|(n, _)| first > n) {
+            best = Some((first, cand));
+        }
+    }
+    if best.is_none() {
+        // a ragged file: take the delimiter most lines have at all
+        for cand in [b',', b';', b'\t'] {
+            let with = lines.iter().filter(|l| l.contains(&cand)).count();
+            if with * 2 > lines.len() {
+                return Delim::Byte(cand);
+            }
+        }
+    }
+    best.map(|(_, c)| Delim::Byte(c))
+        .unwrap_or(Delim::Whitespace)
+}
+
+/// Time-column name → factor to seconds.
+fn time_name_scale(name: &str) -> Option<f64> {
+    let n = name.trim().to_ascii_lowercase();
+    let (base, scale) = if let Some(b) = n.strip_suffix("_ns") {
+        (b.to_string(), 1e-9)
+    } else if let Some(b) = n.strip_suffix("_us") {
+        (b.to_string(), 1e-6)
+    } else if let Some(b) = n.strip_suffix("_ms") {
+        (b.to_string(), 1e-3)
+    } else if let Some(b) = n.strip_suffix("_s").or_else(|| n.strip_suffix("[s]")) {
+        (b.trim().to_string(), 1.0)
+    } else if let Some(b) = n.strip_suffix("(s)") {
+        (b.trim().to_string(), 1.0)
+    } else {
+        (n.clone(), 1.0)
+    };
+    matches!(
+        base.as_str(),
+        "t" | "time" | "timestamp" | "sec" | "secs" | "seconds" | "%time" | "stamp"
+    )
+    .then_some(scale)
+}
+
+fn resolve(
+    path: &Path,
+    sel: &ColumnSel,
+    header: Option<&[String]>,
+    ncols: usize,
+    what: &str,
+) -> Result<usize, LoadError> {
+    match sel {
+        ColumnSel::Index(i) => {
+            if *i < ncols {
+                Ok(*i)
+            } else {
+                Err(LoadError::format(
+                    path,
+                    format!(
+                        "{what} index {i} does not exist: the file has {ncols} column(s), indices 0..{}",
+                        ncols.saturating_sub(1)
+                    ),
+                ))
+            }
+        }
+        ColumnSel::Name(n) => match header {
+            Some(h) => h.iter().position(|c| c == n).ok_or_else(|| {
+                LoadError::format(
+                    path,
+                    format!("{what} '{n}' not found; the columns are: {}", h.join(", ")),
+                )
+            }),
+            None => Err(LoadError::format(
+                path,
+                format!(
+                    "{what} '{n}' given by name, but the file has no header row; use a 0-based index"
+                ),
+            )),
+        },
+    }
+}
+
+pub(crate) fn read_column(path: &Path, opts: &LoadOptions) -> Result<RawColumn, LoadError> {
+    let mut reader = open(path)?;
+    // Sniff: keep the first lines (comments included, to replay them).
+    let mut prefix: Vec<Vec<u8>> = Vec::new();
+    let mut data_lines: Vec<usize> = Vec::new();
+    let mut line_no_of_first = Vec::new();
+    let mut line_no = 0u64;
+    while data_lines.len() < SNIFF_LINES {
+        let mut buf = Vec::new();
+        let n = reader
+            .read_until(b'\n', &mut buf)
+            .map_err(|e| read_err(path, e))?;
+        if n == 0 {
+            break;
+        }
+        line_no += 1;
+        if line_no == 1 && buf.starts_with(b"\xEF\xBB\xBF") {
+            buf.drain(..3);
+        }
+        if buf.contains(&0) {
+            return Err(LoadError::Line {
+                path: path.to_path_buf(),
+                line: line_no,
+                msg: "binary data (NUL bytes): not a text log".into(),
+            });
+        }
+        while buf.last().is_some_and(|c| *c == b'\n' || *c == b'\r') {
+            buf.pop();
+        }
+        if !is_comment_or_blank(&buf) {
+            data_lines.push(prefix.len());
+            line_no_of_first.push(line_no);
+        }
+        prefix.push(buf);
+    }
+    if data_lines.is_empty() {
+        return Err(LoadError::format(
+            path,
+            if line_no == 0 {
+                "empty file: no data rows"
+            } else {
+                "no data rows (only comments or blank lines)"
+            },
+        ));
+    }
+    let sniff: Vec<Vec<u8>> = data_lines.iter().map(|i| prefix[*i].clone()).collect();
+    let delim = detect_delim(&sniff);
+    let first = split_line(&sniff[0], delim);
+    let has_header = first
+        .iter()
+        .any(|c| !c.is_empty() && parse_num(c).is_none());
+    let header: Option<Vec<String>> =
+        has_header.then(|| first.iter().map(|c| cell_name(c)).collect());
+    if has_header && sniff.len() == 1 {
+        return Err(LoadError::format(path, "a header row but no data rows"));
+    }
+    let ncols = first.len();
+    let first_data = if has_header { &sniff[1] } else { &sniff[0] };
+    let first_data_cells = split_line(first_data, delim);
+
+    // Time column.
+    let mut time_scale = 1.0;
+    let time_col = match &opts.time_column {
+        Some(sel) => {
+            let i = resolve(path, sel, header.as_deref(), ncols, "time column")?;
+            if let Some(h) = &header {
+                time_scale = time_name_scale(&h[i]).unwrap_or(1.0);
+            }
+            Some(i)
+        }
+        None => header.as_ref().and_then(|h| {
+            h.iter().enumerate().find_map(|(i, n)| {
+                time_name_scale(n).map(|s| {
+                    time_scale = s;
+                    i
+                })
+            })
+        }),
+    };
+    // Data column.
+    let data_col = match &opts.column {
+        Some(sel) => resolve(path, sel, header.as_deref(), ncols, "column")?,
+        None => (0..first_data_cells.len())
+            .find(|i| Some(*i) != time_col && parse_num(first_data_cells[*i]).is_some())
+            .ok_or_else(|| {
+                LoadError::format(path, "no numeric data column found in the first data row")
+            })?,
+    };
+    if Some(data_col) == time_col {
+        return Err(LoadError::format(
+            path,
+            "the data column and the time column are the same",
+        ));
+    }
+    let column = header
+        .as_ref()
+        .map(|h| h[data_col].clone())
+        .unwrap_or_else(|| format!("column {data_col}"));
+
+    let mut values = Vec::new();
+    let mut time: Option<Vec<f64>> = time_col.map(|_| Vec::new());
+    let mut bad = BadRows::default();
+    let mut handle = |line: u64, cells: &[&[u8]]| {
+        let v = match cells.get(data_col) {
+            None => {
+                bad.push(
+                    line,
+                    format!("row has {} cell(s), column {data_col} missing", cells.len()),
+                );
+                return;
+            }
+            Some(c) => match parse_num(c) {
+                Some(v) if v.is_finite() => v,
+                Some(v) => {
+                    bad.push(line, format!("{v} in column '{column}'"));
+                    return;
+                }
+                None if c.is_empty() => {
+                    bad.push(line, format!("empty cell in column '{column}'"));
+                    return;
+                }
+                None => {
+                    bad.push(
+                        line,
+                        format!(
+                            "'{}' in column '{column}' is not a number",
+                            String::from_utf8_lossy(&c[..c.len().min(40)])
+                        ),
+                    );
+                    return;
+                }
+            },
+        };
+        if let (Some(tc), Some(t)) = (time_col, time.as_mut()) {
+            match cells.get(tc).and_then(|c| parse_num(c)) {
+                Some(tv) if tv.is_finite() => t.push(tv * time_scale),
+                _ => {
+                    bad.push(line, "bad or missing timestamp".into());
+                    return;
+                }
+            }
+        }
+        values.push(v);
+    };
+
+    // Replay the sniffed lines, then stream the rest.
+    let skip_first_data = has_header;
+    let mut seen_data = false;
+    let mut ln = 0u64;
+    for l in &prefix {
+        ln += 1;
+        if is_comment_or_blank(l) {
+            continue;
+        }
+        if !seen_data {
+            seen_data = true;
+            if skip_first_data {
+                continue;
+            }
+        }
+        let cells = split_line(l, delim);
+        handle(ln, &cells);
+    }
+    let mut buf = Vec::with_capacity(256);
+    loop {
+        buf.clear();
+        let n = reader
+            .read_until(b'\n', &mut buf)
+            .map_err(|e| read_err(path, e))?;
+        if n == 0 {
+            break;
+        }
+        ln += 1;
+        while buf.last().is_some_and(|c| *c == b'\n' || *c == b'\r') {
+            buf.pop();
+        }
+        if is_comment_or_blank(&buf) {
+            continue;
+        }
+        if buf.contains(&0) {
+            return Err(LoadError::Line {
+                path: path.to_path_buf(),
+                line: ln,
+                msg: "binary data (NUL bytes): not a text log".into(),
+            });
+        }
+        if let Delim::Byte(d) = delim
+            && buf.contains(&b'"')
+        {
+            // quoted fields: let the csv crate split this line
+            let mut rdr = ::csv::ReaderBuilder::new()
+                .delimiter(d)
+                .has_headers(false)
+                .flexible(true)
+                .from_reader(Cursor::new(&buf[..]));
+            let mut rec = ::csv::ByteRecord::new();
+            if rdr.read_byte_record(&mut rec).unwrap_or(false) {
+                let cells: Vec<&[u8]> = rec.iter().collect();
+                handle(ln, &cells);
+            }
+            continue;
+        }
+        let cells = split_line(&buf, delim);
+        handle(ln, &cells);
+    }
+    let mut warnings = Vec::new();
+    bad.finish(path, values.len(), &mut warnings)?;
+    Ok(RawColumn {
+        values,
+        column,
+        time,
+        warnings,
+    })
+}

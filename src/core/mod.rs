@@ -1,0 +1,15 @@
+//! All of gyrolab's computation: pure, deterministic and headless.
+//!
+//! This module never depends on egui, eframe, rfd or anything that opens a window or a dialog;
+//! randomness is seeded, and parallel reductions are combined in a fixed order.
+//! The pipeline: [`log`] → [`preprocess`] → [`allan`] → [`noise_terms`] → [`report`];
+//! [`simulate`] makes series with known truth; [`units`] holds every unit conversion.
+
+pub mod allan;
+pub mod export;
+pub mod log;
+pub mod noise_terms;
+pub mod preprocess;
+pub mod report;
+pub mod simulate;
+pub mod units;

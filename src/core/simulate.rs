@@ -1,0 +1,441 @@
+//! A gyro noise simulator with known truth, for tests, sample data, benchmarks and teaching.
+//!
+//! The rate output is the sum of independent components, each with a known Allan variance
+//! (native units: rate unit `U`, time in s; see [`crate::core::units`]):
+//!
+//! * **Q** quantization: the first difference of white angle noise of standard deviation Q,
+//!   divided by τ₀ — σ²(τ) = 3Q²/τ².
+//! * **N** angle random walk: white rate noise of standard deviation N·√fs — σ²(τ) = N²/τ.
+//! * **B** bias instability: a sum of first-order Gauss–Markov processes with correlation times
+//!   spaced three per decade from τ₀/3 to the duration, equal variances, scaled so that their
+//!   exact Allan variance averages (2 ln 2/π) B² over τ = 10 τ₀ … duration/10 (in log τ). The curve
+//!   is flat within ±4 % from 10 τ₀ to duration/10 (−6 % at duration/5); beyond the bank it falls off, as real flicker
+//!   floors do.
+//! * **K** rate random walk: a random walk with increments of standard deviation K·√τ₀ —
+//!   σ²(τ) = K²τ/3.
+//! * **R** rate ramp: R·t — σ²(τ) = R²τ²/2.
+//! * a constant bias, an optional ARMA(p, q) component x_t = Σ φ_i x_{t−i} + ε_t + Σ θ_j ε_{t−j}
+//!   (a burn-in of 1000 samples is discarded), and optional outliers (a fraction of samples
+//!   displaced by ±(10…30) × the sample standard deviation of the rest; their indices are
+//!   recorded in the truth).
+//!
+//! The generator is xoshiro256** seeded through splitmix64, with Box–Muller normals: the same
+//! seed gives the same series on every machine.
+
+use crate::core::units::{BIAS_INSTABILITY_FACTOR, RateUnit, Term};
+use serde::{Deserialize, Serialize};
+
+/// xoshiro256** (Blackman & Vigna), seeded by splitmix64.
+#[derive(Debug, Clone)]
+pub struct Rng {
+    s: [u64; 4],
+    spare: Option<f64>,
+}
+
+impl Rng {
+    pub fn new(seed: u64) -> Self {
+        let mut z = seed;
+        let mut next = || {
+            z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+            let mut x = z;
+            x = (x ^ (x >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            x = (x ^ (x >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+            x ^ (x >> 31)
+        };
+        Rng {
+            s: [next(), next(), next(), next()],
+            spare: None,
+        }
+    }
+
+    pub fn next_u64(&mut self) -> u64 {
+        let r = self.s[1].wrapping_mul(5).rotate_left(7).wrapping_mul(9);
+        let t = self.s[1] << 17;
+        self.s[2] ^= self.s[0];
+        self.s[3] ^= self.s[1];
+        self.s[1] ^= self.s[2];
+        self.s[0] ^= self.s[3];
+        self.s[2] ^= t;
+        self.s[3] = self.s[3].rotate_left(45);
+        r
+    }
+
+    /// Uniform in [0, 1).
+    pub fn uniform(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+    }
+
+    /// Standard normal (Box–Muller).
+    pub fn normal(&mut self) -> f64 {
+        if let Some(s) = self.spare.take() {
+            return s;
+        }
+        let u1 = 1.0 - self.uniform(); // (0, 1]
+        let u2 = self.uniform();
+        let r = (-2.0 * u1.ln()).sqrt();
+        let (s, c) = (2.0 * std::f64::consts::PI * u2).sin_cos();
+        self.spare = Some(r * s);
+        r * c
+    }
+}
+
+/// An ARMA component: x_t = Σ φ_i x_{t−i} + ε_t + Σ θ_j ε_{t−j}, Var ε = sigma2.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+pub struct ArmaSpec {
+    pub ar: Vec<f64>,
+    pub ma: Vec<f64>,
+    pub sigma2: f64,
+}
+
+impl std::str::FromStr for ArmaSpec {
+    type Err = String;
+    /// Parses `"ar=a1,a2;ma=b1;sigma2=s"` (any part may be left out).
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let mut spec = ArmaSpec {
+            sigma2: 1.0,
+            ..Default::default()
+        };
+        for part in s.split(';').map(str::trim).filter(|p| !p.is_empty()) {
+            let (k, v) = part
+                .split_once('=')
+                .ok_or_else(|| format!("'{part}': expected key=value"))?;
+            let nums = || -> Result<Vec<f64>, String> {
+                v.split(',')
+                    .map(|x| {
+                        x.trim()
+                            .parse::<f64>()
+                            .map_err(|_| format!("'{x}' in '{part}' is not a number"))
+                    })
+                    .collect()
+            };
+            match k.trim() {
+                "ar" => spec.ar = nums()?,
+                "ma" => spec.ma = nums()?,
+                "sigma2" => {
+                    spec.sigma2 = v
+                        .trim()
+                        .parse()
+                        .map_err(|_| format!("sigma2 '{v}' is not a number"))?
+                }
+                o => return Err(format!("unknown ARMA key '{o}': expected ar, ma or sigma2")),
+            }
+        }
+        if !(spec.sigma2.is_finite() && spec.sigma2 >= 0.0) {
+            return Err("sigma2 must be a non-negative number".into());
+        }
+        Ok(spec)
+    }
+}
+
+/// What to simulate. Term values are in native units of `units` (see [`crate::core::units`]).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct SimSpec {
+    pub rate_hz: f64,
+    pub duration_s: f64,
+    pub units: RateUnit,
+    pub q: f64,
+    pub n: f64,
+    pub b: f64,
+    pub k: f64,
+    pub r: f64,
+    pub bias: f64,
+    pub arma: Option<ArmaSpec>,
+    pub outliers: f64,
+    pub seed: u64,
+}
+
+impl Default for SimSpec {
+    fn default() -> Self {
+        SimSpec {
+            rate_hz: 100.0,
+            duration_s: 3600.0,
+            units: RateUnit::DegPerS,
+            q: 0.0,
+            n: 0.0,
+            b: 0.0,
+            k: 0.0,
+            r: 0.0,
+            bias: 0.0,
+            arma: None,
+            outliers: 0.0,
+            seed: 0,
+        }
+    }
+}
+
+impl SimSpec {
+    pub fn term(&self, t: Term) -> f64 {
+        match t {
+            Term::Q => self.q,
+            Term::N => self.n,
+            Term::B => self.b,
+            Term::K => self.k,
+            Term::R => self.r,
+        }
+    }
+
+    pub fn samples(&self) -> usize {
+        (self.rate_hz * self.duration_s).round() as usize
+    }
+
+    /// Checks the spec; the message says which value is wrong.
+    pub fn validate(&self) -> Result<(), String> {
+        if !(self.rate_hz.is_finite() && self.rate_hz > 0.0) {
+            return Err(format!("rate must be positive, got {}", self.rate_hz));
+        }
+        if !(self.duration_s.is_finite() && self.duration_s > 0.0) {
+            return Err(format!(
+                "duration must be positive, got {}",
+                self.duration_s
+            ));
+        }
+        let n = self.samples();
+        if n < 2 {
+            return Err("rate × duration gives fewer than 2 samples".into());
+        }
+        if n > 2_000_000_000 {
+            return Err(format!(
+                "{n} samples is more than the simulator makes at once"
+            ));
+        }
+        for (name, v) in [
+            ("q", self.q),
+            ("n", self.n),
+            ("b", self.b),
+            ("k", self.k),
+            ("r", self.r),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(format!("--{name} must be a non-negative number, got {v}"));
+            }
+        }
+        if !self.bias.is_finite() {
+            return Err("bias must be finite".into());
+        }
+        if !(0.0..0.5).contains(&self.outliers) {
+            return Err(format!(
+                "outlier fraction must be in [0, 0.5), got {}",
+                self.outliers
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The correlation times (s) and the common variance (U²) of the Gauss–Markov sum for B.
+pub fn bias_instability_bank(spec: &SimSpec) -> (Vec<f64>, f64) {
+    let tau0 = 1.0 / spec.rate_hz;
+    let t_min = tau0 / 3.0;
+    let t_max = spec.duration_s.max(t_min * 1000.0);
+    let per_decade = 3.0;
+    let count = ((t_max / t_min).log10() * per_decade).round().max(1.0) as usize + 1;
+    let times: Vec<f64> = (0..count)
+        .map(|i| t_min * 10f64.powf(i as f64 / per_decade))
+        .collect();
+    // Average the unit-variance bank's AVAR over log τ in the central region and scale.
+    let (a, b) = (times[0] * 30.0, times[times.len() - 1] / 10.0);
+    let (lo, hi) = if a < b { (a, b) } else { (t_min, t_max) };
+    let pts = 200;
+    let mut mean = 0.0;
+    for i in 0..pts {
+        let tau = lo * (hi / lo).powf((i as f64 + 0.5) / pts as f64);
+        mean += times
+            .iter()
+            .map(|&t| gauss_markov_avar(1.0, t, tau))
+            .sum::<f64>();
+    }
+    mean /= pts as f64;
+    let target = (BIAS_INSTABILITY_FACTOR * spec.b).powi(2);
+    (times, if mean > 0.0 { target / mean } else { 0.0 })
+}
+
+/// Allan variance of a first-order Gauss–Markov process with variance `var` and correlation
+/// time `t` at τ (IEEE Std 952 annex C): (2 var T/τ)(1 − (T/2τ)(3 − 4e^{−τ/T} + e^{−2τ/T})).
+pub fn gauss_markov_avar(var: f64, t: f64, tau: f64) -> f64 {
+    let u = tau / t;
+    if u < 1e-3 {
+        // series expansion: 2 var τ / (3T) (1 − 3u/8 …)
+        return 2.0 * var * u / 3.0 * (1.0 - 0.375 * u);
+    }
+    2.0 * var / u * (1.0 - (3.0 - 4.0 * (-u).exp() + (-2.0 * u).exp()) / (2.0 * u))
+}
+
+/// The exact Allan variance (U²) of the simulated noise terms at τ (outliers and ARMA excluded).
+pub fn theoretical_avar(spec: &SimSpec, tau: f64) -> f64 {
+    let mut v = 0.0;
+    for t in [Term::Q, Term::N, Term::K, Term::R] {
+        v += t.adev_line(spec.term(t), tau).powi(2);
+    }
+    if spec.b > 0.0 {
+        let (times, var) = bias_instability_bank(spec);
+        v += times
+            .iter()
+            .map(|&t| gauss_markov_avar(var, t, tau))
+            .sum::<f64>();
+    }
+    v
+}
+
+/// Simulated rate series and what went into it.
+#[derive(Debug, Clone)]
+pub struct Simulated {
+    pub samples: Vec<f64>,
+    pub outlier_indices: Vec<usize>,
+}
+
+/// Generates the series.
+pub fn simulate(spec: &SimSpec) -> Result<Simulated, String> {
+    spec.validate()?;
+    let n = spec.samples();
+    let tau0 = 1.0 / spec.rate_hz;
+    let mut rng = Rng::new(spec.seed);
+    let mut y = vec![spec.bias; n];
+    // Q: difference of white angle noise
+    if spec.q > 0.0 {
+        let mut prev = spec.q * rng.normal();
+        for v in y.iter_mut() {
+            let cur = spec.q * rng.normal();
+            *v += (cur - prev) / tau0;
+            prev = cur;
+        }
+    }
+    if spec.n > 0.0 {
+        let s = spec.n * spec.rate_hz.sqrt();
+        for v in y.iter_mut() {
+            *v += s * rng.normal();
+        }
+    }
+    if spec.b > 0.0 {
+        let (times, var) = bias_instability_bank(spec);
+        for t in times {
+            let a = (-tau0 / t).exp();
+            let s = (var * (1.0 - a * a)).sqrt();
+            let mut g = var.sqrt() * rng.normal();
+            for v in y.iter_mut() {
+                g = a * g + s * rng.normal();
+                *v += g;
+            }
+        }
+    }
+    if spec.k > 0.0 {
+        let s = spec.k * tau0.sqrt();
+        let mut w = 0.0;
+        for v in y.iter_mut() {
+            w += s * rng.normal();
+            *v += w;
+        }
+    }
+    if spec.r > 0.0 {
+        for (i, v) in y.iter_mut().enumerate() {
+            *v += spec.r * i as f64 * tau0;
+        }
+    }
+    if let Some(arma) = &spec.arma {
+        let burn = 1000;
+        let sd = arma.sigma2.sqrt();
+        let (p, q) = (arma.ar.len(), arma.ma.len());
+        let mut xs = vec![0.0; p];
+        let mut es = vec![0.0; q];
+        for i in 0..n + burn {
+            let e = sd * rng.normal();
+            let mut x = e;
+            for (j, phi) in arma.ar.iter().enumerate() {
+                x += phi * xs[j];
+            }
+            for (j, th) in arma.ma.iter().enumerate() {
+                x += th * es[j];
+            }
+            if p > 0 {
+                xs.rotate_right(1);
+                xs[0] = x;
+            }
+            if q > 0 {
+                es.rotate_right(1);
+                es[0] = e;
+            }
+            if !x.is_finite() || x.abs() > 1e150 {
+                return Err("the ARMA component diverges: its AR part is not stationary".into());
+            }
+            if i >= burn {
+                y[i - burn] += x;
+            }
+        }
+    }
+    let mut outlier_indices = Vec::new();
+    if spec.outliers > 0.0 {
+        let mu = crate::core::allan::mean(&y);
+        let sd = (y.iter().map(|v| (v - mu).powi(2)).sum::<f64>() / n as f64).sqrt();
+        let sd = if sd > 0.0 { sd } else { 1.0 };
+        for (i, v) in y.iter_mut().enumerate() {
+            if rng.uniform() < spec.outliers {
+                let sign = if rng.uniform() < 0.5 { -1.0 } else { 1.0 };
+                *v += sign * (10.0 + 20.0 * rng.uniform()) * sd;
+                outlier_indices.push(i);
+            }
+        }
+    }
+    Ok(Simulated {
+        samples: y,
+        outlier_indices,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn deterministic_and_seeded() {
+        let spec = SimSpec {
+            n: 0.01,
+            duration_s: 10.0,
+            ..Default::default()
+        };
+        let a = simulate(&spec).unwrap().samples;
+        let b = simulate(&spec).unwrap().samples;
+        assert_eq!(a, b);
+        let c = simulate(&SimSpec { seed: 1, ..spec }).unwrap().samples;
+        assert_ne!(a, c);
+    }
+
+    #[test]
+    fn white_noise_has_the_variance_asked_for() {
+        let spec = SimSpec {
+            n: 0.02,
+            rate_hz: 200.0,
+            duration_s: 1000.0,
+            ..Default::default()
+        };
+        let y = simulate(&spec).unwrap().samples;
+        let var = y.iter().map(|v| v * v).sum::<f64>() / y.len() as f64;
+        let want = 0.02f64.powi(2) * 200.0;
+        // 2·10⁵ samples: relative sd of the variance √(2/n) = 0.3 %
+        assert!((var / want - 1.0).abs() < 0.015, "{var} vs {want}");
+    }
+
+    #[test]
+    fn gauss_markov_bank_is_flat() {
+        let spec = SimSpec {
+            b: 1.0,
+            ..Default::default()
+        };
+        let (times, _) = bias_instability_bank(&spec);
+        let level = BIAS_INSTABILITY_FACTOR.powi(2);
+        let lo = times[0] * 30.0;
+        let hi = times[times.len() - 1] / 10.0;
+        for i in 0..=20 {
+            let tau = lo * (hi / lo).powf(i as f64 / 20.0);
+            let v = theoretical_avar(&spec, tau);
+            assert!((v / level - 1.0).abs() < 0.04, "τ={tau}: {}", v / level);
+        }
+    }
+
+    #[test]
+    fn arma_spec_parses() {
+        let s: ArmaSpec = "ar=0.0424,0.0664;ma=0.2441;sigma2=0.0029".parse().unwrap();
+        assert_eq!(s.ar, vec![0.0424, 0.0664]);
+        assert_eq!(s.ma, vec![0.2441]);
+        assert_eq!(s.sigma2, 0.0029);
+        assert!("ar=x".parse::<ArmaSpec>().is_err());
+    }
+}

@@ -1,0 +1,352 @@
+//! Units: the one place where gyrolab converts between unit systems.
+//!
+//! A gyro log is read in a *rate unit* chosen by the user (`deg/s`, `rad/s` or `deg/h`); every
+//! statistic the core computes is in that unit, with time in seconds ("native" units). The noise
+//! terms are then offered in two further systems:
+//!
+//! * **the paper's** (Sun et al. 2017, table 1 and eq. 5): Q in µrad, N in °/√h, B in °/h,
+//!   K in (°/h)/√h, R in °/h². Eq. 5 assumes the Allan deviation in °/h and τ in seconds; it labels
+//!   Q "µrad/s", but table 1 says µrad, which is what the formula gives (3Q²/τ² has the units of a
+//!   squared rate only if Q is an angle).
+//! * **Kalibr's** IMU noise model: `gyroscope_noise_density` = N in rad/s/√Hz and
+//!   `gyroscope_random_walk` = K in rad/s²/√Hz.
+//!
+//! Native units of the five terms for a rate unit `U` = `A/T` (A an angle, T a time):
+//! Q in `U·s`, N in `U·√s` (= U/√Hz), B in `U`, K in `U/√s` (= U·√Hz), R in `U/s`.
+//! For `deg/s` these read deg, deg/√s, deg/s, deg/s/√s, deg/s².
+
+use serde::{Deserialize, Serialize};
+use std::fmt;
+use std::str::FromStr;
+
+/// The unit of an angular-rate series.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+pub enum RateUnit {
+    /// degrees per second (the default: most MEMS datasheets and loggers)
+    #[default]
+    #[serde(rename = "deg/s")]
+    DegPerS,
+    /// radians per second (ROS, PX4, Kalibr)
+    #[serde(rename = "rad/s")]
+    RadPerS,
+    /// degrees per hour (navigation-grade specs, the paper)
+    #[serde(rename = "deg/h")]
+    DegPerH,
+}
+
+impl RateUnit {
+    /// Factor that turns a value in this unit into degrees per hour.
+    pub fn to_deg_per_h(self) -> f64 {
+        match self {
+            RateUnit::DegPerS => 3600.0,
+            RateUnit::RadPerS => 3600.0 * 180.0 / std::f64::consts::PI,
+            RateUnit::DegPerH => 1.0,
+        }
+    }
+
+    /// Factor that turns a value in this unit into radians per second.
+    pub fn to_rad_per_s(self) -> f64 {
+        self.to_deg_per_h() / 3600.0 * std::f64::consts::PI / 180.0
+    }
+
+    /// The symbol, as accepted on the command line.
+    pub fn symbol(self) -> &'static str {
+        match self {
+            RateUnit::DegPerS => "deg/s",
+            RateUnit::RadPerS => "rad/s",
+            RateUnit::DegPerH => "deg/h",
+        }
+    }
+
+    /// Native unit of a noise term, as a string.
+    pub fn term_unit(self, term: Term) -> String {
+        match (self, term) {
+            (RateUnit::DegPerS, Term::Q) => "deg".into(),
+            (RateUnit::DegPerS, Term::N) => "deg/√s".into(),
+            (RateUnit::DegPerS, Term::B) => "deg/s".into(),
+            (RateUnit::DegPerS, Term::K) => "deg/s/√s".into(),
+            (RateUnit::DegPerS, Term::R) => "deg/s²".into(),
+            (RateUnit::RadPerS, Term::Q) => "rad".into(),
+            (RateUnit::RadPerS, Term::N) => "rad/√s".into(),
+            (RateUnit::RadPerS, Term::B) => "rad/s".into(),
+            (RateUnit::RadPerS, Term::K) => "rad/s/√s".into(),
+            (RateUnit::RadPerS, Term::R) => "rad/s²".into(),
+            (RateUnit::DegPerH, Term::Q) => "deg/h·s".into(),
+            (RateUnit::DegPerH, Term::N) => "deg/h·√s".into(),
+            (RateUnit::DegPerH, Term::B) => "deg/h".into(),
+            (RateUnit::DegPerH, Term::K) => "deg/h/√s".into(),
+            (RateUnit::DegPerH, Term::R) => "deg/h/s".into(),
+        }
+    }
+}
+
+impl fmt::Display for RateUnit {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.symbol())
+    }
+}
+
+impl FromStr for RateUnit {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s.trim().to_ascii_lowercase().replace(' ', "").as_str() {
+            "deg/s" | "dps" | "°/s" => Ok(RateUnit::DegPerS),
+            "rad/s" | "rps" => Ok(RateUnit::RadPerS),
+            "deg/h" | "deg/hr" | "dph" | "°/h" => Ok(RateUnit::DegPerH),
+            other => Err(format!(
+                "unknown rate unit '{other}': expected deg/s, rad/s or deg/h"
+            )),
+        }
+    }
+}
+
+/// The five noise terms of the Allan model, in the order of the τ exponent −2..2.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, PartialOrd, Ord, Hash)]
+pub enum Term {
+    /// quantization noise, σ²(τ) = 3Q²/τ², slope −1
+    Q,
+    /// angle random walk (white rate noise), σ²(τ) = N²/τ, slope −1/2
+    N,
+    /// bias instability (flicker rate noise), σ²(τ) = (2 ln 2/π) B², slope 0
+    B,
+    /// rate random walk, σ²(τ) = K²τ/3, slope +1/2
+    K,
+    /// rate ramp, σ²(τ) = R²τ²/2, slope +1
+    R,
+}
+
+/// √(2 ln 2 / π) = 0.6643: the Allan deviation of bias instability in units of B.
+pub const BIAS_INSTABILITY_FACTOR: f64 = 0.664_282_947_358_7;
+
+impl Term {
+    pub const ALL: [Term; 5] = [Term::Q, Term::N, Term::B, Term::K, Term::R];
+
+    /// The exponent n of τ in the term's Allan variance C_n τⁿ.
+    pub fn tau_exponent(self) -> i32 {
+        match self {
+            Term::Q => -2,
+            Term::N => -1,
+            Term::B => 0,
+            Term::K => 1,
+            Term::R => 2,
+        }
+    }
+
+    /// Log-log slope of the term's Allan deviation.
+    pub fn slope(self) -> f64 {
+        self.tau_exponent() as f64 / 2.0
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Term::Q => "Q",
+            Term::N => "N",
+            Term::B => "B",
+            Term::K => "K",
+            Term::R => "R",
+        }
+    }
+
+    /// Long name, as in IEEE Std 952.
+    pub fn long_name(self) -> &'static str {
+        match self {
+            Term::Q => "quantization noise",
+            Term::N => "angle random walk",
+            Term::B => "bias instability",
+            Term::K => "rate random walk",
+            Term::R => "rate ramp",
+        }
+    }
+
+    /// Table 1: the value of the term from its Allan-variance coefficient C_n (native units).
+    pub fn value_from_coefficient(self, c: f64) -> f64 {
+        let c = c.max(0.0);
+        match self {
+            Term::Q => (c / 3.0).sqrt(),
+            Term::N => c.sqrt(),
+            Term::B => c.sqrt() / BIAS_INSTABILITY_FACTOR,
+            Term::K => (3.0 * c).sqrt(),
+            Term::R => (2.0 * c).sqrt(),
+        }
+    }
+
+    /// Inverse of [`Term::value_from_coefficient`].
+    pub fn coefficient_from_value(self, v: f64) -> f64 {
+        match self {
+            Term::Q => 3.0 * v * v,
+            Term::N => v * v,
+            Term::B => (BIAS_INSTABILITY_FACTOR * v).powi(2),
+            Term::K => v * v / 3.0,
+            Term::R => v * v / 2.0,
+        }
+    }
+
+    /// The term's Allan deviation at τ (seconds) for a term value v (native units).
+    pub fn adev_line(self, value: f64, tau_s: f64) -> f64 {
+        (self.coefficient_from_value(value) * tau_s.powi(self.tau_exponent())).sqrt()
+    }
+
+    /// The τ (s) at which the term's line, suitably scaled, reads the value directly:
+    /// √3 s for Q, 1 s for N, any τ for B (the line is 0.6643·B), 3 s for K, √2 s for R.
+    pub fn read_tau_s(self) -> f64 {
+        match self {
+            Term::Q => 3f64.sqrt(),
+            Term::N => 1.0,
+            Term::B => 1.0,
+            Term::K => 3.0,
+            Term::R => 2f64.sqrt(),
+        }
+    }
+
+    /// Factor f with value = f · line(read_tau_s()): 1 for all terms but B (1/0.6643).
+    pub fn read_factor(self) -> f64 {
+        match self {
+            Term::B => 1.0 / BIAS_INSTABILITY_FACTOR,
+            _ => 1.0,
+        }
+    }
+
+    /// The paper's unit of the term (table 1, eq. 5).
+    pub fn paper_unit(self) -> &'static str {
+        match self {
+            Term::Q => "µrad",
+            Term::N => "deg/√h",
+            Term::B => "deg/h",
+            Term::K => "deg/h/√h",
+            Term::R => "deg/h²",
+        }
+    }
+
+    /// Converts a native value (rate unit `u`, time in s) into the paper's unit.
+    pub fn to_paper(self, value: f64, u: RateUnit) -> f64 {
+        let v = value * u.to_deg_per_h(); // now in (deg/h)·s^(−n/2) with τ in s
+        match self {
+            // (deg/h)·s = deg/3600; to µrad
+            Term::Q => v / 3600.0 * std::f64::consts::PI / 180.0 * 1e6,
+            // (deg/h)·√s = (deg/h)·√(h/3600) = deg/√h / 60
+            Term::N => v / 60.0,
+            Term::B => v,
+            // (deg/h)/√s = 60 (deg/h)/√h
+            Term::K => v * 60.0,
+            // (deg/h)/s = 3600 deg/h²
+            Term::R => v * 3600.0,
+        }
+    }
+
+    /// Kalibr's name and unit for N and K; None for the other terms.
+    pub fn kalibr(self) -> Option<(&'static str, &'static str)> {
+        match self {
+            Term::N => Some(("gyroscope_noise_density", "rad/s/√Hz")),
+            Term::K => Some(("gyroscope_random_walk", "rad/s²/√Hz")),
+            _ => None,
+        }
+    }
+
+    /// Converts a native N or K into Kalibr's SI unit (rad/s/√Hz, rad/s²/√Hz).
+    pub fn to_kalibr(self, value: f64, u: RateUnit) -> Option<f64> {
+        self.kalibr().map(|_| value * u.to_rad_per_s())
+    }
+}
+
+impl fmt::Display for Term {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Formats a number with `digits` significant digits, plainly for 10⁻³ ≤ |x| < 10⁵, else in
+/// exponent form (like C's `%g`).
+pub fn sig(x: f64, digits: usize) -> String {
+    if !x.is_finite() {
+        return format!("{x}");
+    }
+    if x == 0.0 {
+        return "0".into();
+    }
+    let e = x.abs().log10().floor() as i32;
+    if (-3..5).contains(&e) {
+        let dec = (digits as i32 - 1 - e).max(0) as usize;
+        format!("{x:.dec$}")
+    } else {
+        format!("{x:.prec$e}", prec = digits.saturating_sub(1))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Eq. 5 of the paper, typed in as printed, for coefficients B_n² (our C_n) fitted with σ in
+    /// °/h and τ in s.
+    fn eq5(term: Term, c: f64) -> f64 {
+        match term {
+            Term::Q => 1e6 * std::f64::consts::PI * (c / 3.0).sqrt() / (3600.0 * 180.0),
+            Term::N => c.sqrt() / 60.0,
+            Term::B => c.sqrt() / 0.6643,
+            Term::K => 60.0 * (3.0 * c).sqrt(),
+            Term::R => 3600.0 * (2.0 * c).sqrt(),
+        }
+    }
+
+    #[test]
+    fn paper_units_match_eq5() {
+        for term in Term::ALL {
+            for c in [1e-6, 0.37, 42.0] {
+                let native = term.value_from_coefficient(c);
+                let ours = term.to_paper(native, RateUnit::DegPerH);
+                let theirs = eq5(term, c);
+                // eq. 5 rounds √(2 ln 2/π) to 0.6643
+                let tol = if term == Term::B { 1e-4 } else { 1e-12 };
+                assert!(
+                    (ours / theirs - 1.0).abs() < tol,
+                    "{term}: {ours} vs {theirs}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn paper_units_from_deg_per_s() {
+        // N = 1 deg/√s is 60 deg/√h; in deg/s input that is C_{-1} = 1 (deg/s)²·s,
+        // i.e. 3600² (deg/h)²·s in the paper's eq. 5: √(3600²)/60 = 60.
+        assert!((Term::N.to_paper(1.0, RateUnit::DegPerS) - 60.0).abs() < 1e-12);
+        // K = 1 deg/s/√s = 3600 (deg/h)/√s = 3600·60 (deg/h)/√h
+        assert!((Term::K.to_paper(1.0, RateUnit::DegPerS) - 216_000.0).abs() < 1e-9);
+        // B = 0.007 deg/s = 25.2 deg/h
+        assert!((Term::B.to_paper(0.007, RateUnit::DegPerS) - 25.2).abs() < 1e-12);
+        // R = 1 deg/s² = 3600 deg/h / s = 3600·3600 deg/h²
+        assert!((Term::R.to_paper(1.0, RateUnit::DegPerS) - 12_960_000.0).abs() < 1e-6);
+        // Q = 1 deg = 17453.29 µrad
+        assert!((Term::Q.to_paper(1.0, RateUnit::DegPerS) - 17_453.292_519_943_3).abs() < 1e-6);
+    }
+
+    #[test]
+    fn kalibr_units() {
+        // Kalibr's noise density is in rad/s/√Hz; 1 deg/√s = π/180 rad/s/√Hz.
+        let n = Term::N.to_kalibr(1.0, RateUnit::DegPerS).unwrap();
+        assert!((n - std::f64::consts::PI / 180.0).abs() < 1e-15);
+        // rad/s input passes through unchanged
+        assert_eq!(Term::K.to_kalibr(2.5e-5, RateUnit::RadPerS), Some(2.5e-5));
+        assert_eq!(Term::B.to_kalibr(1.0, RateUnit::RadPerS), None);
+        // deg/h: 1 (deg/h)/√Hz = π/180/3600 rad/s/√Hz
+        let n = Term::N.to_kalibr(1.0, RateUnit::DegPerH).unwrap();
+        assert!((n / (std::f64::consts::PI / 180.0 / 3600.0) - 1.0).abs() < 1e-14);
+    }
+
+    #[test]
+    fn lines_read_their_value() {
+        for term in Term::ALL {
+            let v = 0.123;
+            let read = term.adev_line(v, term.read_tau_s()) * term.read_factor();
+            assert!((read / v - 1.0).abs() < 1e-14, "{term}");
+        }
+    }
+
+    #[test]
+    fn parse_units() {
+        assert_eq!("deg/s".parse::<RateUnit>(), Ok(RateUnit::DegPerS));
+        assert_eq!("RAD/S".parse::<RateUnit>(), Ok(RateUnit::RadPerS));
+        assert_eq!("deg/h".parse::<RateUnit>(), Ok(RateUnit::DegPerH));
+        assert!("furlong/fortnight".parse::<RateUnit>().is_err());
+    }
+}
