@@ -4,7 +4,7 @@
 use crate::core::allan::{AllanOptions, Estimator, TauGrid};
 use crate::core::export::atomic_write;
 use crate::core::log::{self, ColumnSel, LoadOptions, Quantity};
-use crate::core::noise_terms::TermEstimate;
+use crate::core::noise_terms::{FitWeights, TermEstimate};
 use crate::core::report::{self, AllanInput, AllanReport, AllanSettings};
 use crate::core::simulate::{self, ArmaSpec, SimSpec};
 use crate::core::units::{RateUnit, Term};
@@ -80,9 +80,9 @@ pub struct AllanArgs {
     /// delete 3σ outliers before the analysis (the paper's section 3.1, first step)
     #[arg(long)]
     pub remove_outliers: bool,
-    /// weight the five-term fit by each point's equivalent degrees of freedom
-    #[arg(long)]
-    pub edf_weighted: bool,
+    /// weights of the five-term fit: edf (inverse variance of each point) or uniform (the paper's)
+    #[arg(long, default_value = "edf")]
+    pub fit_weights: FitWeights,
     /// print one JSON object instead of tables
     #[arg(long)]
     pub json: bool,
@@ -175,10 +175,10 @@ pub fn allan_run(a: &AllanArgs) -> Result<AllanReport, CliError> {
         } else {
             AllanInput::Raw
         },
-        edf_weighted: a.edf_weighted,
+        fit_weights: a.fit_weights,
         trend_order: 1,
     };
-    report::allan_report(&series, &settings).map_err(CliError::from)
+    report::allan_report_owned(series, &settings).map_err(CliError::from)
 }
 
 fn allan(a: &AllanArgs, out: &mut dyn Write) -> Result<(), CliError> {

@@ -3,14 +3,29 @@
 //! ## The paper's least-squares fit (eq. 3–5, table 1)
 //! σ²(τ) = Σ_{n=−2..2} C_n τⁿ (the paper writes C_n as B_n²), with C_n ≥ 0, minimising the squared
 //! *relative* residuals Σ w_i ((Σ_n C_n τ_iⁿ − σ̂²_i)/σ̂²_i)² — relative, because the curve spans
-//! decades and an absolute fit would see only its largest values. w_i = 1 by default, or
-//! w_i = EDF_i/2 (the inverse relative variance of σ̂²_i) with `edf_weighted`. With five unknowns the
-//! non-negative least squares is solved exactly by trying every active set (32 small SVD solves).
-//! Table 1 then gives Q = √(C₋₂/3), N = √C₋₁, B = √C₀/0.6643, K = √(3C₁), R = √(2C₂).
-//! Interval: the 1σ standard error of each C_n from the sandwich covariance
-//! (AᵀWA)⁻¹AᵀWΣWA(AᵀWA)⁻¹ with Σ = diag(2/EDF_i), mapped through the square root; it treats the
-//! points as independent, which overlapping estimates at neighbouring τ are not, so it is a lower
-//! bound on the real uncertainty.
+//! decades and an absolute fit would see only its largest values.
+//!
+//! Two departures from the paper's plain least squares, both measured on simulated logs with
+//! known truth (README, "The method"):
+//! * **weights** w_i = EDF_i/2, the inverse variance of the relative residual (chi-square: Var σ̂²/σ²
+//!   = 2/EDF), by default; `FitWeights::Uniform` (w_i = 1) is the paper's. Uniform weights let the
+//!   long-τ points, which rest on a handful of clusters, pull as hard as the short-τ ones, which
+//!   rest on millions: on a simulated N + K log the uniform fit's N scatters 5× more.
+//! * **iterative reweighting:** dividing by the noisy σ̂²_i itself biases every coefficient low
+//!   (a low point gets a large weight); after the first pass the residuals are divided by the
+//!   previous pass's model instead (IRLS, 4 passes).
+//!
+//! With five unknowns the non-negative least squares is solved exactly by trying every active set
+//! (31 small SVD solves). Table 1 then gives Q = √(C₋₂/3), N = √C₋₁, B = √C₀/0.6643, K = √(3C₁),
+//! R = √(2C₂).
+//!
+//! Interval: the 1σ standard error of each C_n by the delete-a-group jackknife over
+//! [`crate::core::allan::JACKKNIFE_GROUPS`] contiguous groups of Allan terms (each replicate refitted), mapped
+//! through the square root. Unlike a covariance that treats the τ points as independent, it sees
+//! that neighbouring overlapping estimates share data. Measured coverage of the nominal 68 % on
+//! 30 seeds per case: 53–70 % for each term alone, 50–57 % for N and K together — slightly short, since a
+//! group's data also reaches into the long-τ terms of its neighbours. Where replicates cannot be
+//! formed, the sandwich covariance (AᵀWA)⁻¹AᵀWΣWA(AᵀWA)⁻¹ with Σ = diag(2/EDF_i) is used.
 //!
 //! ## The slope read-off (IEEE Std 952-1997 annex C; MATLAB Navigation Toolbox `allanvar` example)
 //! On the log-log curve, the segment whose slope is closest to −1/2 gives the line
@@ -85,6 +100,30 @@ impl TermEstimate {
     }
 }
 
+/// Weights of the five-term fit's relative residuals.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum FitWeights {
+    /// w_i = EDF_i / 2, the inverse variance of the relative residual (default)
+    #[default]
+    Edf,
+    /// w_i = 1: the paper's plain least squares
+    Uniform,
+}
+
+impl std::str::FromStr for FitWeights {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "edf" => Ok(FitWeights::Edf),
+            "uniform" | "paper" => Ok(FitWeights::Uniform),
+            o => Err(format!(
+                "unknown fit weights '{o}': expected edf or uniform"
+            )),
+        }
+    }
+}
+
 /// The five-term least-squares fit.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct TermFit {
@@ -92,7 +131,9 @@ pub struct TermFit {
     pub coefficients: [f64; 5],
     /// 1σ standard errors of the coefficients
     pub coefficient_sd: [Option<f64>; 5],
-    pub edf_weighted: bool,
+    pub weights: FitWeights,
+    /// how the intervals were obtained: "jackknife" or "sandwich"
+    pub interval_method: String,
     pub points_used: usize,
     pub terms: Vec<TermEstimate>,
 }
@@ -148,6 +189,28 @@ fn solve_subset(a: &DMatrix<f64>, b: &DVector<f64>, set: &[usize]) -> Option<(Ve
     Some((full, rss))
 }
 
+/// Passes of iteratively reweighted least squares in [`fit_terms`].
+const IRLS_PASSES: usize = 4;
+
+/// Exact non-negative least squares for the five columns: every active set is tried.
+fn nnls5(a: &DMatrix<f64>, b: &DVector<f64>) -> (Vec<f64>, Vec<usize>) {
+    let mut best: Option<(Vec<f64>, f64, Vec<usize>)> = None;
+    for mask in 1u32..32 {
+        let set: Vec<usize> = (0..5).filter(|j| mask & (1 << j) != 0).collect();
+        if set.len() > a.nrows() {
+            continue;
+        }
+        if let Some((c, rss)) = solve_subset(a, b, &set)
+            && c.iter().all(|v| *v >= 0.0)
+            && best.as_ref().is_none_or(|(_, r, _)| rss < *r)
+        {
+            best = Some((c, rss, set));
+        }
+    }
+    best.map(|(c, _, s)| (c, s))
+        .unwrap_or((vec![0.0; 5], vec![]))
+}
+
 /// Sandwich covariance of the LS estimate over columns `set`; returns standard errors.
 fn sandwich_sd(
     a: &DMatrix<f64>,
@@ -178,7 +241,8 @@ fn sandwich_sd(
 }
 
 /// The paper's five-term fit of the Allan variance.
-pub fn fit_terms(curve: &AllanCurve, edf_weighted: bool) -> Result<TermFit, NoiseTermError> {
+pub fn fit_terms(curve: &AllanCurve, weights: FitWeights) -> Result<TermFit, NoiseTermError> {
+    let edf_weighted = weights == FitWeights::Edf;
     let pts: Vec<_> = curve
         .points
         .iter()
@@ -188,54 +252,90 @@ pub fn fit_terms(curve: &AllanCurve, edf_weighted: bool) -> Result<TermFit, Nois
         return Err(NoiseTermError::TooFewPoints(pts.len()));
     }
     let rows = pts.len();
-    let mut a = DMatrix::<f64>::zeros(rows, 5);
-    let mut b = DVector::<f64>::zeros(rows);
-    let mut sigma = DVector::<f64>::zeros(rows);
-    let mut w = DVector::<f64>::zeros(rows);
-    for (i, p) in pts.iter().enumerate() {
-        let var = p.adev * p.adev;
-        let edf = p.edf.unwrap_or(p.terms as f64).max(1.0);
-        let wi = if edf_weighted { edf / 2.0 } else { 1.0 };
-        let sw = wi.sqrt();
-        for (j, n) in (-2..=2).enumerate() {
-            a[(i, j)] = sw * p.tau.powi(n) / var;
+    // Row i: √w_i (Σ_n C_n τ_iⁿ − σ̂²_i) / d_i with d_i the reference variance: σ̂²_i on the first
+    // pass, then the previous pass's model (iteratively reweighted least squares), which removes
+    // the downward bias of dividing by the noisy σ̂²_i itself.
+    let design = |adev: &dyn Fn(usize) -> f64, denom: &dyn Fn(usize) -> f64| {
+        let mut a = DMatrix::<f64>::zeros(rows, 5);
+        let mut b = DVector::<f64>::zeros(rows);
+        let mut sigma = DVector::<f64>::zeros(rows);
+        let mut w = DVector::<f64>::zeros(rows);
+        for (i, p) in pts.iter().enumerate() {
+            let var = adev(i).powi(2);
+            let d = denom(i);
+            let edf = p.edf.unwrap_or(p.terms as f64).max(1.0);
+            let wi = if edf_weighted { edf / 2.0 } else { 1.0 };
+            let sw = wi.sqrt();
+            for (j, n) in (-2..=2).enumerate() {
+                a[(i, j)] = sw * p.tau.powi(n) / d;
+            }
+            b[i] = sw * var / d;
+            sigma[i] = 2.0 / edf * (var / d).powi(2);
+            w[i] = wi;
         }
-        b[i] = sw;
-        sigma[i] = 2.0 / edf;
-        w[i] = wi;
-    }
-    // Exact NNLS by active-set enumeration.
-    let mut best: Option<(Vec<f64>, f64, Vec<usize>)> = None;
-    for mask in 1u32..32 {
-        let set: Vec<usize> = (0..5).filter(|j| mask & (1 << j) != 0).collect();
-        if set.len() > rows {
-            continue;
-        }
-        if let Some((c, rss)) = solve_subset(&a, &b, &set)
-            && c.iter().all(|v| *v >= 0.0)
-            && best.as_ref().is_none_or(|(_, r, _)| rss < *r)
-        {
-            best = Some((c, rss, set));
-        }
-    }
-    let (c, _, active) = best.unwrap_or((vec![0.0; 5], f64::INFINITY, vec![]));
-    let coefficients = [c[0], c[1], c[2], c[3], c[4]];
-    // Standard errors: the active set, and for inactive terms the full model.
-    let mut coefficient_sd = [None; 5];
-    if let Some(sd) = sandwich_sd(&a, &sigma, &w, &active) {
-        for (j, &col) in active.iter().enumerate() {
-            coefficient_sd[col] = Some(sd[j]);
-        }
-    }
-    let all: Vec<usize> = (0..5).collect();
-    let full_sd = if rows >= 5 {
-        sandwich_sd(&a, &sigma, &w, &all)
-    } else {
-        None
+        (a, b, sigma, w)
     };
-    for j in 0..5 {
-        if coefficient_sd[j].is_none() {
-            coefficient_sd[j] = full_sd.as_ref().map(|s| s[j]);
+    let model_at =
+        |c: &[f64], tau: f64| -> f64 { c.iter().zip(-2..=2).map(|(c, n)| c * tau.powi(n)).sum() };
+    let irls = |adev: &dyn Fn(usize) -> f64| {
+        let mut denom: Vec<f64> = (0..rows).map(|i| adev(i).powi(2)).collect();
+        let mut out = None;
+        for _ in 0..IRLS_PASSES {
+            let (a, b, sigma, w) = design(adev, &|i| denom[i]);
+            let (c, active) = nnls5(&a, &b);
+            let next: Vec<f64> = pts.iter().map(|p| model_at(&c, p.tau)).collect();
+            if next.iter().all(|v| v.is_finite() && *v > 0.0) {
+                denom = next;
+            }
+            out = Some((c, active, a, sigma, w));
+        }
+        out
+    };
+    let Some((c, active, a, sigma, w)) = irls(&|i| pts[i].adev) else {
+        return Err(NoiseTermError::TooFewPoints(rows));
+    };
+    let coefficients = [c[0], c[1], c[2], c[3], c[4]];
+    // Standard errors: the delete-a-group jackknife where every replicate exists (it sees the
+    // correlation between τ that the sandwich below ignores), else the sandwich.
+    let groups = pts.iter().map(|p| p.jackknife.len()).min().unwrap_or(0);
+    let mut replicates: Vec<Vec<f64>> = Vec::new();
+    for g in 0..groups {
+        let ok = pts
+            .iter()
+            .all(|p| p.jackknife[g].is_some_and(|v| v.is_finite() && v > 0.0));
+        if !ok {
+            replicates.clear();
+            break;
+        }
+        if let Some((cg, ..)) = irls(&|i| pts[i].jackknife[g].unwrap_or(f64::NAN)) {
+            replicates.push(cg);
+        }
+    }
+    let mut coefficient_sd = [None; 5];
+    let jackknife = replicates.len() >= 2;
+    if jackknife {
+        let gf = replicates.len() as f64;
+        for (j, sd) in coefficient_sd.iter_mut().enumerate() {
+            let mean = replicates.iter().map(|r| r[j]).sum::<f64>() / gf;
+            let ss: f64 = replicates.iter().map(|r| (r[j] - mean).powi(2)).sum();
+            *sd = Some(((gf - 1.0) / gf * ss).sqrt());
+        }
+    } else {
+        if let Some(sd) = sandwich_sd(&a, &sigma, &w, &active) {
+            for (j, &col) in active.iter().enumerate() {
+                coefficient_sd[col] = Some(sd[j]);
+            }
+        }
+        let all: Vec<usize> = (0..5).collect();
+        let full_sd = if rows >= 5 {
+            sandwich_sd(&a, &sigma, &w, &all)
+        } else {
+            None
+        };
+        for j in 0..5 {
+            if coefficient_sd[j].is_none() {
+                coefficient_sd[j] = full_sd.as_ref().map(|s| s[j]);
+            }
         }
     }
     // Dominance ranges over the analysed τ.
@@ -303,7 +403,8 @@ pub fn fit_terms(curve: &AllanCurve, edf_weighted: bool) -> Result<TermFit, Nois
     Ok(TermFit {
         coefficients,
         coefficient_sd,
-        edf_weighted,
+        weights,
+        interval_method: if jackknife { "jackknife" } else { "sandwich" }.into(),
         points_used: rows,
         terms,
     })

@@ -5,8 +5,9 @@ use crate::core::allan::{self, AllanCurve, AllanOptions, AllanPoint, Estimator};
 use crate::core::log::Series;
 use crate::core::noise_terms::{self, SlopeReadoff, TermEstimate, TermFit};
 use crate::core::preprocess;
-use crate::core::units::Term;
+use crate::core::units::{RateUnit, Term};
 use serde::{Deserialize, Serialize};
+use std::borrow::Cow;
 
 /// Which series the Allan branch analysed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -78,6 +79,9 @@ pub struct NoiseSection {
     /// the fit's coefficients C_{−2..2} (native units² · sⁿ)
     pub coefficients: Option<[f64; 5]>,
     pub slopes: SlopeTerms,
+    /// weights of the fit and how its intervals were obtained
+    pub fit_weights: noise_terms::FitWeights,
+    pub fit_interval: Option<String>,
     pub warnings: Vec<String>,
 }
 
@@ -99,7 +103,7 @@ pub struct AllanReport {
 pub struct AllanSettings {
     pub allan: AllanOptions,
     pub input: AllanInput,
-    pub edf_weighted: bool,
+    pub fit_weights: noise_terms::FitWeights,
     pub trend_order: usize,
 }
 
@@ -142,41 +146,77 @@ fn slope_terms(s: SlopeReadoff) -> SlopeTerms {
 
 /// Runs the Allan branch on a series.
 pub fn allan_report(series: &Series, settings: &AllanSettings) -> Result<AllanReport, ReportError> {
-    let path = series.source.display().to_string();
+    run_allan(
+        InputInfo::of(series),
+        Cow::Borrowed(&series.samples),
+        series.rate_hz,
+        series.units,
+        settings,
+    )
+}
+
+/// As [`allan_report`], consuming the series so that the Allan analysis reuses its memory
+/// (the command line's path: peak memory about one array).
+pub fn allan_report_owned(
+    series: Series,
+    settings: &AllanSettings,
+) -> Result<AllanReport, ReportError> {
+    let info = InputInfo::of(&series);
+    run_allan(
+        info,
+        Cow::Owned(series.samples),
+        series.rate_hz,
+        series.units,
+        settings,
+    )
+}
+
+fn run_allan(
+    input: InputInfo,
+    samples: Cow<[f64]>,
+    rate_hz: f64,
+    units: RateUnit,
+    settings: &AllanSettings,
+) -> Result<AllanReport, ReportError> {
+    let path = input.path.clone();
     let mut warnings = Vec::new();
-    let data: std::borrow::Cow<[f64]> = match settings.input {
-        AllanInput::Raw => std::borrow::Cow::Borrowed(&series.samples),
+    let data: Cow<[f64]> = match settings.input {
+        AllanInput::Raw => samples,
         AllanInput::OutliersRemoved => {
-            let (y, out) = preprocess::remove_outliers(&series.samples);
+            let (y, out) = preprocess::remove_outliers(&samples);
             if !out.is_empty() {
                 warnings.push(format!(
                     "{} outlier(s) beyond 3σ removed before the Allan analysis; the samples after each are moved up in time",
                     out.len()
                 ));
             }
-            std::borrow::Cow::Owned(y)
+            Cow::Owned(y)
         }
         AllanInput::Preprocessed => {
-            let p = preprocess::preprocess(&series.samples, series.rate_hz, settings.trend_order)
-                .map_err(|source| ReportError::Preprocess {
-                path: path.clone(),
-                source,
-            })?;
+            let p = preprocess::preprocess(&samples, rate_hz, settings.trend_order).map_err(
+                |source| ReportError::Preprocess {
+                    path: path.clone(),
+                    source,
+                },
+            )?;
             warnings.push(format!(
                 "Allan analysis of the preprocessed series: the order-{} trend removal also removes the rate ramp R",
                 settings.trend_order
             ));
-            std::borrow::Cow::Owned(p.samples)
+            Cow::Owned(p.samples)
         }
     };
-    let curve = allan::allan_deviation(&data, series.rate_hz, series.units, &settings.allan)
-        .map_err(|source| ReportError::Allan {
-            path: path.clone(),
-            source,
-        })?;
+    let curve = match data {
+        Cow::Borrowed(y) => allan::allan_deviation(y, rate_hz, units, &settings.allan),
+        Cow::Owned(y) => allan::allan_deviation_owned(y, rate_hz, units, &settings.allan),
+    }
+    .map_err(|source| ReportError::Allan {
+        path: path.clone(),
+        source,
+    })?;
     warnings.extend(curve.warnings.iter().cloned());
     let mut noise_warnings = Vec::new();
-    let fit = match noise_terms::fit_terms(&curve, settings.edf_weighted) {
+    let fit = match noise_terms::fit_terms(&curve, settings.fit_weights) {
         Ok(f) => Some(f),
         Err(e) => {
             noise_warnings.push(e.to_string());
@@ -185,7 +225,7 @@ pub fn allan_report(series: &Series, settings: &AllanSettings) -> Result<AllanRe
     };
     let slopes = noise_terms::read_slopes(&curve);
     Ok(AllanReport {
-        input: InputInfo::of(series),
+        input,
         allan: AllanSection {
             estimator: settings.allan.estimator,
             input: settings.input,
@@ -197,6 +237,8 @@ pub fn allan_report(series: &Series, settings: &AllanSettings) -> Result<AllanRe
             fit: fit.as_ref().map(fit_terms),
             coefficients: fit.as_ref().map(|f| f.coefficients),
             slopes: slope_terms(slopes),
+            fit_weights: settings.fit_weights,
+            fit_interval: fit.as_ref().map(|f| f.interval_method.clone()),
             warnings: noise_warnings,
         },
         curve: Some(curve),

@@ -11,7 +11,7 @@
 //! *mean-removed* samples, so a bias 100× the noise costs no digits.
 //!
 //! Each point carries the number of terms, the noise type α identified at that τ by the lag-1
-//! autocorrelation of the cluster means (Riley & Greenhall 2004; at most the first 2²⁰ means are
+//! autocorrelation of the cluster means (Riley & Greenhall 2004; at most the first 2¹⁸ means are
 //! used; where fewer than 30 means remain, the type of the previous τ is kept, which is the
 //! fallback Stable32's users see as the noise type "carried" to long τ), the EDF from Greenhall's
 //! algorithm ([`edf`]) and the 68.3 % interval from chi-square quantiles (NIST SP 1065 eq. 45).
@@ -167,6 +167,10 @@ pub struct AllanPoint {
     pub edf: Option<f64>,
     /// power-law noise type α (S_y ∝ f^α) used for the EDF
     pub alpha: i32,
+    /// the deviation with each of [`JACKKNIFE_GROUPS`] contiguous groups of terms left out
+    /// (for the fit's jackknife interval; not serialised)
+    #[serde(skip)]
+    pub jackknife: Vec<Option<f64>>,
 }
 
 /// A whole Allan deviation curve.
@@ -193,7 +197,7 @@ pub enum AllanError {
 }
 
 /// Neumaier's compensated sum.
-#[derive(Default, Clone, Copy)]
+#[derive(Default, Clone, Copy, Debug)]
 struct Compensated {
     sum: f64,
     c: f64,
@@ -216,25 +220,107 @@ impl Compensated {
     }
 }
 
-/// Mean of a slice, compensated.
-pub fn mean(y: &[f64]) -> f64 {
+const SUM_BLOCK: usize = 1024;
+
+/// Compensated sum of a slice: plain sums over blocks of 1024 (four lanes), the block sums
+/// added with Neumaier's compensation — accurate to a few ulp and fast.
+fn block_sum(y: &[f64]) -> Compensated {
     let mut s = Compensated::default();
-    for v in y {
-        s.add(*v);
+    for block in y.chunks(SUM_BLOCK) {
+        let mut l = [0.0f64; 4];
+        let quads = block.chunks_exact(4);
+        let rest = quads.remainder();
+        for q in quads {
+            l[0] += q[0];
+            l[1] += q[1];
+            l[2] += q[2];
+            l[3] += q[3];
+        }
+        let mut b = (l[0] + l[1]) + (l[2] + l[3]);
+        for v in rest {
+            b += v;
+        }
+        s.add(b);
     }
-    s.value() / y.len() as f64
+    s
 }
 
-/// The cumulative sum x_0 = 0, x_{k+1} = x_k + (y_k − mean): n + 1 values, in rate·samples.
-pub fn phase(y: &[f64]) -> Vec<f64> {
-    let mu = mean(y);
-    let mut x = Vec::with_capacity(y.len() + 1);
-    x.push(0.0);
-    let mut s = Compensated::default();
-    for v in y {
-        s.add(*v - mu);
-        x.push(s.value());
+/// Mean of a slice, compensated (see [`block_sum`]).
+pub fn mean(y: &[f64]) -> f64 {
+    block_sum(y).value() / y.len() as f64
+}
+
+/// Writes the running sum of (y − mu) into `v` shifted by one: v[k] ← base + Σ_{i<k}(y_i − mu);
+/// returns the total of the part. Plain sums inside blocks of 1024, compensated across blocks.
+fn cumsum_part(v: &mut [f64], base: Compensated, mu: f64) -> Compensated {
+    let mut off = base;
+    for block in v.chunks_mut(SUM_BLOCK) {
+        let b = off.value();
+        let mut loc = 0.0f64;
+        for slot in block.iter_mut() {
+            let yk = *slot;
+            *slot = b + loc;
+            loc += yk - mu;
+        }
+        off.add(loc);
     }
+    off
+}
+
+/// Turns n rate samples into the n + 1 points of their cumulative sum, in place:
+/// x_0 = 0, x_{k+1} = x_k + (y_k − mean), in rate·samples. Within blocks of 1024 the running sum is
+/// plain (its terms are small); the block totals are carried with Neumaier's compensation, so each
+/// x_k carries about one rounding of its own magnitude, however long the series and whatever its
+/// bias. Long series are done in two halves on two threads (the split depends on n alone, and the
+/// halves' sums are combined in a fixed order, so the result is the same on any machine).
+pub fn phase_in_place(v: &mut Vec<f64>) {
+    let n = v.len();
+    if n == 0 {
+        v.push(0.0);
+        return;
+    }
+    let parts = chunk_count(n);
+    if parts == 1 {
+        let mu = mean(v);
+        v.push(0.0);
+        let tot = cumsum_part(&mut v[..n], Compensated::default(), mu);
+        v[n] = tot.value();
+        return;
+    }
+    let half = n / 2;
+    let (s1, s2) = {
+        let (a, b) = v.split_at(half);
+        std::thread::scope(|s| {
+            let h = s.spawn(|| block_sum(b));
+            let s1 = block_sum(a);
+            (s1, h.join().unwrap_or_default())
+        })
+    };
+    let mut tot = Compensated::default();
+    for part in [s1.sum, s1.c, s2.sum, s2.c] {
+        tot.add(part);
+    }
+    let mu = tot.value() / n as f64;
+    // offset of the second half: Σ_{i<half}(y_i − mu) = s1 − half·mu, compensated
+    let mut base2 = Compensated::default();
+    base2.add(s1.sum);
+    base2.add(s1.c);
+    base2.add(-(half as f64) * mu);
+    v.push(0.0);
+    let (a, b) = v[..n].split_at_mut(half);
+    let end = std::thread::scope(|s| {
+        let h = s.spawn(move || cumsum_part(b, base2, mu));
+        cumsum_part(a, Compensated::default(), mu);
+        h.join().unwrap_or_default()
+    });
+    v[n] = end.value();
+}
+
+/// The cumulative sum of the mean-removed series (see [`phase_in_place`]): n + 1 values.
+pub fn phase(y: &[f64]) -> Vec<f64> {
+    let mut x = Vec::with_capacity(y.len() + 1);
+    x.extend_from_slice(y);
+    phase_in_place(&mut x);
     x
 }
 
@@ -261,104 +347,169 @@ fn overlapping_sums(x: &[f64], ms: &[usize], lo: usize, hi: usize) -> Vec<f64> {
             let a = &x[k0..end];
             let b = &x[k0 + m..end + m];
             let c = &x[k0 + 2 * m..end + 2 * m];
-            let mut s0 = 0.0;
-            let mut s1 = 0.0;
-            let mut s2 = 0.0;
-            let mut s3 = 0.0;
-            let chunks = a.len() / 4;
-            for i in 0..chunks {
-                let i4 = i * 4;
-                let d0 = c[i4] - 2.0 * b[i4] + a[i4];
-                let d1 = c[i4 + 1] - 2.0 * b[i4 + 1] + a[i4 + 1];
-                let d2 = c[i4 + 2] - 2.0 * b[i4 + 2] + a[i4 + 2];
-                let d3 = c[i4 + 3] - 2.0 * b[i4 + 3] + a[i4 + 3];
-                s0 += d0 * d0;
-                s1 += d1 * d1;
-                s2 += d2 * d2;
-                s3 += d3 * d3;
+            // eight independent lanes, so the loop vectorises; summed in a fixed order
+            let mut l = [0.0f64; 8];
+            let (a8, ar) = a.split_at(a.len() / 8 * 8);
+            let (b8, br) = b.split_at(a8.len());
+            let (c8, cr) = c.split_at(a8.len());
+            for ((ca, cb), cc) in a8
+                .chunks_exact(8)
+                .zip(b8.chunks_exact(8))
+                .zip(c8.chunks_exact(8))
+            {
+                for i in 0..8 {
+                    let d = cc[i] - 2.0 * cb[i] + ca[i];
+                    l[i] += d * d;
+                }
             }
-            for i in chunks * 4..a.len() {
-                let d = c[i] - 2.0 * b[i] + a[i];
-                s0 += d * d;
+            let mut tail = 0.0;
+            for ((xa, xb), xc) in ar.iter().zip(br).zip(cr) {
+                let d = xc - 2.0 * xb + xa;
+                tail += d * d;
             }
-            acc[j] += (s0 + s1) + (s2 + s3);
+            let s = ((l[0] + l[1]) + (l[2] + l[3])) + ((l[4] + l[5]) + (l[6] + l[7])) + tail;
+            acc[j] += s;
         }
         k0 = k1;
     }
     acc
 }
 
-/// Number of worker chunks for the overlapping sweep: fixed by n alone, so the result does not
-/// depend on the machine (the chunks' partial sums are added in a fixed order).
+/// Number of worker threads for long series: fixed by n alone, so the result does not depend
+/// on the machine (partial sums are combined in a fixed order).
 fn chunk_count(n: usize) -> usize {
     if n >= 1 << 20 { 2 } else { 1 }
 }
 
-/// Overlapping Allan variances (rate unit²) at the cluster sizes `ms`, from the phase `x`.
-pub fn overlapping_avar(x: &[f64], ms: &[usize]) -> Vec<f64> {
+/// Number of contiguous groups of starting indices whose sums are kept apart for the
+/// delete-a-group jackknife of the noise-term fit.
+pub const JACKKNIFE_GROUPS: usize = 10;
+
+/// Allan variance at one m, with the sums and term counts of each jackknife group.
+#[derive(Debug, Clone)]
+pub struct AvarGroups {
+    pub m: usize,
+    pub avar: f64,
+    pub terms: usize,
+    pub group_sums: Vec<f64>,
+    pub group_terms: Vec<usize>,
+}
+
+impl AvarGroups {
+    fn from_sums(m: usize, group_sums: Vec<f64>, group_terms: Vec<usize>) -> Self {
+        let terms: usize = group_terms.iter().sum();
+        let total: f64 = group_sums.iter().sum();
+        AvarGroups {
+            m,
+            avar: total / (2.0 * (m as f64).powi(2) * terms.max(1) as f64),
+            terms,
+            group_sums,
+            group_terms,
+        }
+    }
+
+    /// The Allan variance with group g left out (None where g holds every term).
+    pub fn without_group(&self, g: usize) -> Option<f64> {
+        let t = self.terms - self.group_terms[g];
+        let total: f64 = self.group_sums.iter().sum();
+        (t > 0).then(|| (total - self.group_sums[g]) / (2.0 * (self.m as f64).powi(2) * t as f64))
+    }
+}
+
+/// Overlapping Allan variances at the cluster sizes `ms` (ascending), from the phase `x`, with
+/// per-group sums. The starts k are cut into [`JACKKNIFE_GROUPS`] contiguous groups, each swept
+/// on its own (the groups are split between two threads for long series).
+pub fn overlapping_avar_groups(x: &[f64], ms: &[usize]) -> Vec<AvarGroups> {
     let n1 = x.len();
     let starts = n1.saturating_sub(2 * ms.first().copied().unwrap_or(1));
-    let chunks = chunk_count(n1);
-    let parts: Vec<Vec<f64>> = if chunks == 1 {
-        vec![overlapping_sums(x, ms, 0, starts)]
+    let g = JACKKNIFE_GROUPS;
+    let bounds: Vec<(usize, usize)> = (0..g)
+        .map(|c| (starts * c / g, starts * (c + 1) / g))
+        .collect();
+    let sweep = |range: &[(usize, usize)]| -> Vec<Vec<f64>> {
+        range
+            .iter()
+            .map(|&(lo, hi)| overlapping_sums(x, ms, lo, hi))
+            .collect()
+    };
+    let parts: Vec<Vec<f64>> = if chunk_count(n1) == 1 {
+        sweep(&bounds)
     } else {
-        let bounds: Vec<(usize, usize)> = (0..chunks)
-            .map(|c| (starts * c / chunks, starts * (c + 1) / chunks))
-            .collect();
+        let (first, second) = bounds.split_at(g / 2);
         std::thread::scope(|s| {
-            let handles: Vec<_> = bounds
-                .iter()
-                .map(|&(lo, hi)| s.spawn(move || overlapping_sums(x, ms, lo, hi)))
-                .collect();
-            handles
-                .into_iter()
-                .map(|h| h.join().unwrap_or_else(|_| vec![f64::NAN; ms.len()]))
-                .collect()
+            let h = s.spawn(|| sweep(second));
+            let mut a = sweep(first);
+            match h.join() {
+                Ok(b) => a.extend(b),
+                Err(_) => a.extend(second.iter().map(|_| vec![f64::NAN; ms.len()])),
+            }
+            a
         })
     };
     ms.iter()
         .enumerate()
         .map(|(j, &m)| {
-            let terms = n1 - 2 * m;
-            let s: f64 = parts.iter().map(|p| p[j]).sum();
-            s / (2.0 * (m as f64).powi(2) * terms as f64)
+            let kmax = n1 - 2 * m;
+            let sums = parts.iter().map(|p| p[j]).collect();
+            let terms = bounds
+                .iter()
+                .map(|&(lo, hi)| hi.min(kmax).saturating_sub(lo))
+                .collect();
+            AvarGroups::from_sums(m, sums, terms)
         })
         .collect()
 }
 
-/// Non-overlapping (the paper's eq. 2) Allan variance at cluster size m, from the phase `x`.
-pub fn non_overlapping_avar(x: &[f64], m: usize) -> f64 {
-    let k = (x.len() - 1) / m;
-    let mut s = 0.0;
-    for i in 0..k - 1 {
-        let d = x[(i + 2) * m] - 2.0 * x[(i + 1) * m] + x[i * m];
-        s += d * d;
-    }
-    s / (2.0 * (m as f64).powi(2) * (k - 1) as f64)
+/// Overlapping Allan variances (rate unit²) at the cluster sizes `ms`, from the phase `x`.
+pub fn overlapping_avar(x: &[f64], ms: &[usize]) -> Vec<f64> {
+    overlapping_avar_groups(x, ms)
+        .into_iter()
+        .map(|g| g.avar)
+        .collect()
 }
 
-/// Lag-1 autocorrelation of z_i (i < len), computed in two streaming passes.
-fn lag1_acf(len: usize, z: impl Fn(usize) -> f64) -> f64 {
-    let mut s = 0.0;
-    for i in 0..len {
-        s += z(i);
+/// Non-overlapping (the paper's eq. 2) Allan variance at cluster size m, with jackknife groups
+/// of consecutive cluster pairs.
+pub fn non_overlapping_avar_groups(x: &[f64], m: usize) -> AvarGroups {
+    let k = (x.len() - 1) / m;
+    let pairs = k.saturating_sub(1);
+    let g = JACKKNIFE_GROUPS;
+    let mut sums = vec![0.0; g];
+    let mut terms = vec![0usize; g];
+    for c in 0..g {
+        let (lo, hi) = (pairs * c / g, pairs * (c + 1) / g);
+        let mut s = 0.0;
+        for i in lo..hi {
+            let d = x[(i + 2) * m] - 2.0 * x[(i + 1) * m] + x[i * m];
+            s += d * d;
+        }
+        sums[c] = s;
+        terms[c] = hi - lo;
     }
-    let mu = s / len as f64;
+    AvarGroups::from_sums(m, sums, terms)
+}
+
+/// Non-overlapping (the paper's eq. 2) Allan variance at cluster size m, from the phase `x`.
+pub fn non_overlapping_avar(x: &[f64], m: usize) -> f64 {
+    non_overlapping_avar_groups(x, m).avar
+}
+
+/// Lag-1 autocorrelation of z (mean removed), as Riley & Greenhall's eq. 2.
+fn lag1_acf(z: &[f64]) -> f64 {
+    let mu = z.iter().sum::<f64>() / z.len() as f64;
     let mut num = 0.0;
     let mut den = 0.0;
-    let mut prev = z(0) - mu;
-    den += prev * prev;
-    for i in 1..len {
-        let cur = z(i) - mu;
-        num += prev * cur;
-        den += cur * cur;
-        prev = cur;
+    for w in z.windows(2) {
+        num += (w[0] - mu) * (w[1] - mu);
+    }
+    for v in z {
+        den += (v - mu) * (v - mu);
     }
     if den > 0.0 { num / den } else { 0.0 }
 }
 
-/// Most cluster means used for one noise identification.
-const NOISE_ID_MAX: usize = 1 << 20;
+/// Most cluster means used for one noise identification (the first ones of the series).
+pub const NOISE_ID_MAX: usize = 1 << 18;
 
 /// Noise identification by the lag-1 autocorrelation of the cluster means at m (Riley &
 /// Greenhall 2004, for frequency data, dmax = 2): returns α, or None with fewer than 30 means.
@@ -368,12 +519,11 @@ pub fn noise_id(x: &[f64], m: usize) -> Option<i32> {
         return None;
     }
     let mf = m as f64;
-    let ybar = |i: usize| (x[(i + 1) * m] - x[i * m]) / mf;
+    let mut z: Vec<f64> = (0..k).map(|i| (x[(i + 1) * m] - x[i * m]) / mf).collect();
     // d = 0: remove a linear trend first
     let kf = k as f64;
     let (mut sy, mut sty) = (0.0, 0.0);
-    for i in 0..k {
-        let v = ybar(i);
+    for (i, v) in z.iter().enumerate() {
         sy += v;
         sty += i as f64 * v;
     }
@@ -381,19 +531,26 @@ pub fn noise_id(x: &[f64], m: usize) -> Option<i32> {
     let stt = kf * (kf * kf - 1.0) / 12.0;
     let slope = (sty - tbar * sy) / stt;
     let icpt = sy / kf - slope * tbar;
+    let detrended: Vec<f64> = z
+        .iter()
+        .enumerate()
+        .map(|(i, v)| v - (icpt + slope * i as f64))
+        .collect();
     let mut d = 0;
+    let mut r1 = lag1_acf(&detrended);
     loop {
-        let r1 = match d {
-            0 => lag1_acf(k, |i| ybar(i) - (icpt + slope * i as f64)),
-            1 => lag1_acf(k - 1, |i| ybar(i + 1) - ybar(i)),
-            _ => lag1_acf(k - 2, |i| ybar(i + 2) - 2.0 * ybar(i + 1) + ybar(i)),
-        };
         let rho = r1 / (1.0 + r1);
         if rho < 0.25 || d >= 2 {
             let a = (-(2.0 * rho).round() - 2.0 * d as f64) as i32;
             return Some(a.clamp(-2, 2));
         }
+        // difference once more (a linear trend only shifts the mean of the differences)
+        for i in 0..z.len() - 1 {
+            z[i] = z[i + 1] - z[i];
+        }
+        z.pop();
         d += 1;
+        r1 = lag1_acf(&z);
     }
 }
 
@@ -433,6 +590,24 @@ pub fn allan_deviation(
     allan_from_phase(&x, rate_hz, units, opts)
 }
 
+/// As [`allan_deviation`], consuming the samples: the cumulative sum is formed in their memory,
+/// so the analysis needs the array once (plus small buffers).
+pub fn allan_deviation_owned(
+    mut y: Vec<f64>,
+    rate_hz: f64,
+    units: RateUnit,
+    opts: &AllanOptions,
+) -> Result<AllanCurve, AllanError> {
+    if !(rate_hz.is_finite() && rate_hz > 0.0) {
+        return Err(AllanError::BadRate(rate_hz));
+    }
+    if let Some(i) = y.iter().position(|v| !v.is_finite()) {
+        return Err(AllanError::NotFinite(i));
+    }
+    phase_in_place(&mut y);
+    allan_from_phase(&y, rate_hz, units, opts)
+}
+
 /// As [`allan_deviation`], from the cumulative sum made by [`phase`].
 pub fn allan_from_phase(
     x: &[f64],
@@ -451,15 +626,19 @@ pub fn allan_from_phase(
         ));
     }
     let ms = tau_grid(opts.grid, n, opts.estimator);
-    let avars: Vec<f64> = match opts.estimator {
-        Estimator::Overlapping => overlapping_avar(x, &ms),
-        Estimator::NonOverlapping => ms.iter().map(|&m| non_overlapping_avar(x, m)).collect(),
+    let avars: Vec<AvarGroups> = match opts.estimator {
+        Estimator::Overlapping => overlapping_avar_groups(x, &ms),
+        Estimator::NonOverlapping => ms
+            .iter()
+            .map(|&m| non_overlapping_avar_groups(x, m))
+            .collect(),
     };
     let tau0 = 1.0 / rate_hz;
     let mut last_alpha: Option<i32> = None;
     let mut carried = 0usize;
     let mut points = Vec::with_capacity(ms.len());
-    for (&m, &avar) in ms.iter().zip(&avars) {
+    for (&m, groups) in ms.iter().zip(&avars) {
+        let avar = groups.avar;
         let alpha = match noise_id(x, m) {
             Some(a) => a,
             None => {
@@ -491,6 +670,9 @@ pub fn allan_from_phase(
             terms,
             edf,
             alpha,
+            jackknife: (0..JACKKNIFE_GROUPS)
+                .map(|g| groups.without_group(g).map(|v| v.max(0.0).sqrt()))
+                .collect(),
         });
     }
     if carried > 0 && last_alpha.is_some() {

@@ -243,7 +243,8 @@ pub(crate) fn finish(path: &Path, raw: RawColumn, opts: &LoadOptions) -> Result<
     })
 }
 
-/// Rate from the median time step; gaps, repeats and backward steps become warnings.
+/// Rate from the time column: the mean step where the clock is regular, else the median step;
+/// gaps, repeats and backward steps become warnings.
 fn rate_from_timestamps(
     path: &Path,
     t: &[f64],
@@ -293,6 +294,13 @@ fn rate_from_timestamps(
     }
     if !backward.is_empty() {
         warnings.push(fmt("backward timestamps", &backward));
+    }
+    if gaps.is_empty() && repeats.is_empty() && backward.is_empty() {
+        // a regular clock: the mean step averages out the rounding of printed timestamps
+        let span = t[t.len() - 1] - t[0];
+        if span > 0.0 {
+            return Ok((t.len() - 1) as f64 / span);
+        }
     }
     Ok(1.0 / median)
 }

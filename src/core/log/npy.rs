@@ -147,29 +147,42 @@ pub(crate) fn read_column(path: &Path, column: Option<&ColumnSel>) -> Result<Raw
     if cols == 0 || rows == 0 {
         return Err(LoadError::format(path, "the array is empty"));
     }
-    let mut values = Vec::new();
+    let mut values: Vec<f64> = Vec::new();
+    // one spare slot: the Allan analysis turns n rates into n + 1 phase points in place
     values
-        .try_reserve_exact(rows)
+        .try_reserve_exact(rows + 1)
         .map_err(|_| LoadError::format(path, format!("not enough memory for {rows} samples")))?;
-    let row_bytes = cols * width;
-    let rows_per_chunk = ((1 << 20) / row_bytes).max(1);
-    let mut buf = vec![0u8; rows_per_chunk * row_bytes];
-    let mut left = rows;
-    while left > 0 {
-        let r = left.min(rows_per_chunk);
-        let chunk = &mut buf[..r * row_bytes];
-        f.read_exact(chunk).map_err(|e| LoadError::io(path, e))?;
-        for row in chunk.chunks_exact(row_bytes) {
-            let b = &row[col * width..(col + 1) * width];
-            let v = match (h.dtype, h.big_endian) {
-                (DType::F8, false) => f64::from_le_bytes(b.try_into().unwrap_or([0; 8])),
-                (DType::F8, true) => f64::from_be_bytes(b.try_into().unwrap_or([0; 8])),
-                (DType::F4, false) => f32::from_le_bytes(b.try_into().unwrap_or([0; 4])) as f64,
-                (DType::F4, true) => f32::from_be_bytes(b.try_into().unwrap_or([0; 4])) as f64,
-            };
-            values.push(v);
+    if cols == 1 && h.dtype == DType::F8 {
+        // fast path: read the bytes straight into the samples
+        values.resize(rows, 0.0);
+        read_f64_parallel(path, h.data_offset, &mut values)?;
+        let native_big = cfg!(target_endian = "big");
+        if h.big_endian != native_big {
+            for v in values.iter_mut() {
+                *v = f64::from_bits(v.to_bits().swap_bytes());
+            }
         }
-        left -= r;
+    } else {
+        let row_bytes = cols * width;
+        let rows_per_chunk = ((1 << 20) / row_bytes).max(1);
+        let mut buf = vec![0u8; rows_per_chunk * row_bytes];
+        let mut left = rows;
+        while left > 0 {
+            let r = left.min(rows_per_chunk);
+            let chunk = &mut buf[..r * row_bytes];
+            f.read_exact(chunk).map_err(|e| LoadError::io(path, e))?;
+            for row in chunk.chunks_exact(row_bytes) {
+                let b = &row[col * width..(col + 1) * width];
+                let v = match (h.dtype, h.big_endian) {
+                    (DType::F8, false) => f64::from_le_bytes(b.try_into().unwrap_or([0; 8])),
+                    (DType::F8, true) => f64::from_be_bytes(b.try_into().unwrap_or([0; 8])),
+                    (DType::F4, false) => f32::from_le_bytes(b.try_into().unwrap_or([0; 4])) as f64,
+                    (DType::F4, true) => f32::from_be_bytes(b.try_into().unwrap_or([0; 4])) as f64,
+                };
+                values.push(v);
+            }
+            left -= r;
+        }
     }
     let mut bad = Vec::new();
     for (i, v) in values.iter().enumerate() {
@@ -208,6 +221,35 @@ pub(crate) fn read_column(path: &Path, column: Option<&ColumnSel>) -> Result<Raw
         time: None,
         warnings,
     })
+}
+
+/// Reads `out.len()` float64 values from `offset` of the file into `out`; long arrays in two
+/// halves on two threads (each with its own file handle), which halves the page-fault time.
+fn read_f64_parallel(path: &Path, offset: u64, out: &mut [f64]) -> Result<(), LoadError> {
+    use std::io::{Seek, SeekFrom};
+    let read_part = |start: usize, part: &mut [f64]| -> std::io::Result<()> {
+        let mut f = File::open(path)?;
+        f.seek(SeekFrom::Start(offset + 8 * start as u64))?;
+        for chunk in part.chunks_mut(1 << 17) {
+            f.read_exact(bytemuck::cast_slice_mut::<f64, u8>(chunk))?;
+        }
+        Ok(())
+    };
+    let r = if out.len() >= 1 << 20 {
+        let half = out.len() / 2;
+        let (a, b) = out.split_at_mut(half);
+        std::thread::scope(|s| {
+            let h = s.spawn(|| read_part(half, b));
+            let ra = read_part(0, a);
+            let rb = h
+                .join()
+                .unwrap_or_else(|_| Err(std::io::Error::other("reader thread failed")));
+            ra.and(rb)
+        })
+    } else {
+        read_part(0, out)
+    };
+    r.map_err(|e| LoadError::io(path, e))
 }
 
 /// Writes a 1-D float64 little-endian `.npy` (used by the simulator).

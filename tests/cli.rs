@@ -1,0 +1,189 @@
+#![allow(clippy::unwrap_used)]
+//! The command line end to end: simulate → allan --json, the JSON interface, and errors.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_gyrolab"))
+}
+
+fn dir() -> PathBuf {
+    let d = std::env::temp_dir().join(format!("gyrolab-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn is_finite_or_null(v: &serde_json::Value) -> bool {
+    match v {
+        serde_json::Value::Number(n) => n.as_f64().is_some_and(f64::is_finite),
+        serde_json::Value::Null => true,
+        _ => false,
+    }
+}
+
+#[test]
+fn simulate_then_allan_json() {
+    let out = dir().join("sim.csv.gz");
+    let st = bin()
+        .args(["simulate", "--out"])
+        .arg(&out)
+        .args([
+            "--duration",
+            "600",
+            "--n",
+            "0.01",
+            "--k",
+            "1e-4",
+            "--bias",
+            "0.5",
+            "--seed",
+            "3",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
+    let truth: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir().join("sim.csv.gz.truth.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(truth["N"]["value"], 0.01);
+    assert_eq!(truth["N"]["unit"], "deg/√s");
+    assert_eq!(truth["samples"], 60_000);
+
+    let r = bin().arg("allan").arg(&out).arg("--json").output().unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let j: serde_json::Value = serde_json::from_slice(&r.stdout).unwrap();
+    assert_eq!(j["input"]["samples"], 60_000);
+    assert_eq!(j["input"]["rate_hz"], 100.0);
+    assert_eq!(j["input"]["units"], "deg/s");
+    assert_eq!(j["input"]["column"], "rate");
+    assert_eq!(j["allan"]["estimator"], "overlapping");
+    assert_eq!(j["allan"]["input"], "raw");
+    let pts = j["allan"]["points"].as_array().unwrap();
+    assert_eq!(pts[0]["m"], 1);
+    for p in pts {
+        for k in ["tau", "adev", "adev_lo", "adev_hi", "edf"] {
+            assert!(is_finite_or_null(&p[k]), "{k}: {}", p[k]);
+        }
+        assert!(p["terms"].as_u64().unwrap() > 0);
+        assert!(p["adev_lo"].as_f64().unwrap() < p["adev"].as_f64().unwrap());
+    }
+    for t in ["Q", "N", "B", "K", "R"] {
+        let e = &j["noise"]["fit"][t];
+        for k in ["value", "lo", "hi"] {
+            assert!(is_finite_or_null(&e[k]), "fit {t}.{k}");
+        }
+        assert!(e["unit"].is_string() && e["paper"]["unit"].is_string());
+        assert!(e["warnings"].is_array());
+    }
+    let n = j["noise"]["fit"]["N"]["value"].as_f64().unwrap();
+    assert!((n / 0.01 - 1.0).abs() < 0.05, "N {n}");
+    // the paper's unit: N in deg/√h is 60 × deg/√s
+    let np = j["noise"]["fit"]["N"]["paper"]["value"].as_f64().unwrap();
+    assert!((np / (60.0 * n) - 1.0).abs() < 1e-12);
+    assert_eq!(j["noise"]["fit"]["N"]["kalibr"]["unit"], "rad/s/√Hz");
+    assert!(j["noise"]["fit"]["Q"].get("kalibr").is_none());
+    let sn = j["noise"]["slopes"]["N"]["value"].as_f64().unwrap();
+    assert!((sn / 0.01 - 1.0).abs() < 0.05, "slope N {sn}");
+    assert!(j["noise"]["slopes"]["B"]["value"].is_number());
+}
+
+#[test]
+fn readable_table_without_json() {
+    let out = dir().join("t.npy");
+    assert!(
+        bin()
+            .args(["simulate", "--out"])
+            .arg(&out)
+            .args(["--duration", "100", "--n", "0.02"])
+            .status()
+            .unwrap()
+            .success()
+    );
+    let r = bin()
+        .arg("allan")
+        .arg(&out)
+        .args([
+            "--rate",
+            "100",
+            "--estimator",
+            "non-overlapping",
+            "--taus",
+            "decade",
+        ])
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let text = String::from_utf8(r.stdout).unwrap();
+    assert!(text.contains("non-overlapping"), "{text}");
+    assert!(text.contains("slope read-off"), "{text}");
+    assert!(text.contains("deg/√h"), "{text}");
+}
+
+fn fails_cleanly(args: &[&str], expect: &str) {
+    let r = bin().args(args).output().unwrap();
+    assert_eq!(r.status.code(), Some(2), "{args:?}");
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(!err.contains("panicked"), "{err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "one line: {err}");
+    assert!(err.contains(expect), "{args:?}: {err}");
+    assert!(r.stdout.is_empty(), "no output on failure");
+}
+
+#[test]
+fn data_errors_are_one_line_and_exit_2() {
+    let d = dir();
+    let missing = d.join("missing.csv");
+    fails_cleanly(&["allan", missing.to_str().unwrap()], "missing.csv");
+    let short = d.join("short.csv");
+    std::fs::write(&short, "1\n2\n3\n").unwrap();
+    fails_cleanly(
+        &["allan", short.to_str().unwrap(), "--rate", "10"],
+        "too few samples",
+    );
+    fails_cleanly(&["allan", short.to_str().unwrap()], "--rate");
+    fails_cleanly(
+        &[
+            "allan",
+            short.to_str().unwrap(),
+            "--rate",
+            "10",
+            "--column",
+            "x",
+        ],
+        "no header",
+    );
+    let constant = d.join("const.csv");
+    std::fs::write(&constant, "5\n".repeat(100)).unwrap();
+    // a constant series has zero Allan deviation everywhere: reported, not a crash
+    let r = bin()
+        .args(["allan", constant.to_str().unwrap(), "--rate", "1", "--json"])
+        .output()
+        .unwrap();
+    assert!(r.status.success() || r.status.code() == Some(2));
+    assert!(!String::from_utf8_lossy(&r.stderr).contains("panicked"));
+    fails_cleanly(
+        &[
+            "simulate",
+            "--out",
+            d.join("x.bin").to_str().unwrap(),
+            "--duration",
+            "1",
+        ],
+        "unknown output format",
+    );
+    fails_cleanly(
+        &[
+            "simulate",
+            "--out",
+            d.join("x.csv").to_str().unwrap(),
+            "--n=-1",
+        ],
+        "non-negative",
+    );
+}

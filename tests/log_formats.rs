@@ -1,0 +1,283 @@
+#![allow(clippy::unwrap_used)]
+//! Reading logs: CSV dialects, gzip, NumPy, quantities, time columns and their warnings.
+
+use gyrolab::core::log::{self, ColumnSel, LoadError, LoadOptions, Quantity};
+use std::io::Write;
+use std::path::PathBuf;
+
+fn tmp(name: &str, bytes: &[u8]) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("gyrolab-logs-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join(name);
+    std::fs::write(&p, bytes).unwrap();
+    p
+}
+
+fn rate(r: f64) -> LoadOptions {
+    LoadOptions {
+        rate_hz: Some(r),
+        ..Default::default()
+    }
+}
+
+#[test]
+fn delimiters_header_comments_bom_crlf() {
+    let cases: [(&str, &[u8]); 5] = [
+        (
+            "comma.csv",
+            b"# logger v1\nt,gx,gy\n0,1.5,9\n0.1,2.5,9\n0.2,3.5,9\n",
+        ),
+        ("semi.csv", b"t;gx;gy\n0;1.5;9\n0.1;2.5;9\n0.2;3.5;9\n"),
+        (
+            "tab.txt",
+            b"t\tgx\tgy\r\n0\t1.5\t9\r\n0.1\t2.5\t9\r\n0.2\t3.5\t9\r\n",
+        ),
+        (
+            "space.dat",
+            b"  t    gx   gy\n 0   1.5  9\n 0.1  2.5  9\n  0.2 3.5 9\n",
+        ),
+        (
+            "bom.csv",
+            b"\xEF\xBB\xBFt,gx,gy\r\n0,1.5,9\r\n0.1,2.5,9\r\n0.2,3.5,9\r\n",
+        ),
+    ];
+    for (name, bytes) in cases {
+        let s = log::load(&tmp(name, bytes), &LoadOptions::default()).unwrap();
+        assert_eq!(s.samples, vec![1.5, 2.5, 3.5], "{name}");
+        assert_eq!(s.column, "gx", "{name}");
+        assert!((s.rate_hz - 10.0).abs() < 1e-9, "{name}: {}", s.rate_hz);
+    }
+}
+
+#[test]
+fn no_header_needs_a_rate_and_takes_the_first_column() {
+    let p = tmp("plain.txt", b"0.1\n0.2\n0.3\n");
+    let e = log::load(&p, &LoadOptions::default()).unwrap_err();
+    assert!(e.to_string().contains("--rate"), "{e}");
+    let s = log::load(&p, &rate(100.0)).unwrap();
+    assert_eq!(s.samples, vec![0.1, 0.2, 0.3]);
+    assert_eq!(s.rate_hz, 100.0);
+}
+
+#[test]
+fn column_by_name_and_index_and_missing() {
+    let p = tmp("cols.csv", b"time_ms,a,b\n0,1,10\n10,2,20\n20,3,30\n");
+    let by_name = log::load(
+        &p,
+        &LoadOptions {
+            column: Some(ColumnSel::Name("b".into())),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(by_name.samples, vec![10.0, 20.0, 30.0]);
+    // time_ms is scaled to seconds: 10 ms steps = 100 Hz
+    assert!((by_name.rate_hz - 100.0).abs() < 1e-9);
+    let by_index = log::load(
+        &p,
+        &LoadOptions {
+            column: Some(ColumnSel::Index(1)),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(by_index.samples, vec![1.0, 2.0, 3.0]);
+    let e = log::load(
+        &p,
+        &LoadOptions {
+            column: Some(ColumnSel::Name("gyro".into())),
+            ..Default::default()
+        },
+    )
+    .unwrap_err();
+    assert!(
+        e.to_string().contains("'gyro' not found") && e.to_string().contains("time_ms, a, b"),
+        "{e}"
+    );
+    let e = log::load(
+        &p,
+        &LoadOptions {
+            column: Some(ColumnSel::Index(7)),
+            ..Default::default()
+        },
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("index 7 does not exist"), "{e}");
+}
+
+#[test]
+fn time_column_gaps_repeats_and_backward_steps_are_warned() {
+    let p = tmp(
+        "gaps.csv",
+        b"t,g\n0,1\n1,1\n2,1\n5,1\n6,1\n6,1\n5.5,1\n7,1\n8,1\n",
+    );
+    let s = log::load(&p, &LoadOptions::default()).unwrap();
+    assert_eq!(s.samples.len(), 9, "nothing is dropped");
+    assert_eq!(s.rate_hz, 1.0);
+    let w = s.warnings.join("\n");
+    assert!(w.contains("1 gaps"), "{w}");
+    assert!(w.contains("1 repeated"), "{w}");
+    assert!(w.contains("1 backward"), "{w}");
+}
+
+#[test]
+fn bad_cells_are_dropped_with_line_numbers_or_fail_past_ten_percent() {
+    let mut text = String::from("t,g\n");
+    for i in 0..100 {
+        let cell = match i {
+            10 => "nan".to_string(),
+            20 => String::new(),
+            30 => "oops".to_string(),
+            _ => format!("{}", i as f64 * 0.5),
+        };
+        text.push_str(&format!("{},{cell}\n", i as f64 * 0.01));
+    }
+    let s = log::load(&tmp("bad.csv", text.as_bytes()), &LoadOptions::default()).unwrap();
+    assert_eq!(s.samples.len(), 97);
+    let w = s.warnings.join("\n");
+    assert!(w.contains("3 row(s) dropped"), "{w}");
+    assert!(
+        w.contains("line 12") && w.contains("line 22") && w.contains("line 32"),
+        "{w}"
+    );
+    // a column that is mostly text fails with the first bad line named
+    let e = log::load(
+        &tmp("text.csv", b"a,b\n1,x\n2,y\n3,z\n4,5\n"),
+        &LoadOptions {
+            column: Some(ColumnSel::Name("b".into())),
+            rate_hz: Some(1.0),
+            ..Default::default()
+        },
+    )
+    .unwrap_err();
+    match e {
+        LoadError::Line { line, .. } => assert_eq!(line, 2),
+        other => panic!("expected a line error, got {other}"),
+    }
+}
+
+#[test]
+fn gzip_and_truncated_gzip() {
+    let mut gz = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::default());
+    let mut text = String::from("t_s,rate\n");
+    for i in 0..2000 {
+        text.push_str(&format!("{},{}\n", i as f64 / 50.0, (i % 7) as f64));
+    }
+    gz.write_all(text.as_bytes()).unwrap();
+    let bytes = gz.finish().unwrap();
+    let s = log::load(&tmp("ok.csv.gz", &bytes), &LoadOptions::default()).unwrap();
+    assert_eq!(s.samples.len(), 2000);
+    assert!((s.rate_hz - 50.0).abs() < 1e-9);
+    let e = log::load(
+        &tmp("cut.csv.gz", &bytes[..bytes.len() / 2]),
+        &LoadOptions::default(),
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("gzip"), "{e}");
+}
+
+fn npy(descr: &str, shape: &str, data: &[u8]) -> Vec<u8> {
+    let mut h = format!("{{'descr': '{descr}', 'fortran_order': False, 'shape': {shape}, }}");
+    while (10 + h.len() + 1) % 64 != 0 {
+        h.push(' ');
+    }
+    h.push('\n');
+    let mut v = b"\x93NUMPY\x01\x00".to_vec();
+    v.extend_from_slice(&(h.len() as u16).to_le_bytes());
+    v.extend_from_slice(h.as_bytes());
+    v.extend_from_slice(data);
+    v
+}
+
+#[test]
+fn npy_dtypes_orders_and_shapes() {
+    let vals = [1.25f64, -2.5, 3.75];
+    let le8: Vec<u8> = vals.iter().flat_map(|v| v.to_le_bytes()).collect();
+    let be8: Vec<u8> = vals.iter().flat_map(|v| v.to_be_bytes()).collect();
+    let le4: Vec<u8> = vals
+        .iter()
+        .flat_map(|v| (*v as f32).to_le_bytes())
+        .collect();
+    let be4: Vec<u8> = vals
+        .iter()
+        .flat_map(|v| (*v as f32).to_be_bytes())
+        .collect();
+    for (name, d, bytes) in [
+        ("le8.npy", "<f8", &le8),
+        ("be8.npy", ">f8", &be8),
+        ("le4.npy", "<f4", &le4),
+        ("be4.npy", ">f4", &be4),
+    ] {
+        let s = log::load(&tmp(name, &npy(d, "(3,)", bytes)), &rate(1.0)).unwrap();
+        assert_eq!(s.samples, vals.to_vec(), "{name}");
+    }
+    // 2-D, C order: rows of (a, b)
+    let rows: Vec<u8> = [1.0f64, 10.0, 2.0, 20.0, 3.0, 30.0]
+        .iter()
+        .flat_map(|v| v.to_le_bytes())
+        .collect();
+    let p = tmp("two.npy", &npy("<f8", "(3, 2)", &rows));
+    let s = log::load(
+        &p,
+        &LoadOptions {
+            column: Some(ColumnSel::Index(1)),
+            rate_hz: Some(1.0),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(s.samples, vec![10.0, 20.0, 30.0]);
+    // header promises more than the file holds
+    let e = log::load(&tmp("short.npy", &npy("<f8", "(1000,)", &le8)), &rate(1.0)).unwrap_err();
+    assert!(e.to_string().contains("truncated"), "{e}");
+    let e = log::load(&tmp("int.npy", &npy("<i4", "(3,)", &le4)), &rate(1.0)).unwrap_err();
+    assert!(
+        e.to_string().contains("unsupported .npy dtype '<i4'"),
+        "{e}"
+    );
+    let e = log::load(&tmp("junk.npy", b"\x93NUMPX garbage"), &rate(1.0)).unwrap_err();
+    assert!(e.to_string().contains("not a valid .npy"), "{e}");
+}
+
+#[test]
+fn quantities_become_rate() {
+    // angle samples 0, 1, 3, 6 deg at 2 Hz → rates 2, 4, 6 deg/s
+    let p = tmp("angle.txt", b"0\n1\n3\n6\n");
+    let s = log::load(
+        &p,
+        &LoadOptions {
+            rate_hz: Some(2.0),
+            quantity: Quantity::Angle,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(s.samples, vec![2.0, 4.0, 6.0]);
+    let s = log::load(
+        &p,
+        &LoadOptions {
+            rate_hz: Some(2.0),
+            quantity: Quantity::Increment,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(s.samples, vec![0.0, 2.0, 6.0, 12.0]);
+}
+
+#[test]
+fn unreadable_inputs_are_named() {
+    let dir = std::env::temp_dir();
+    let e = log::load(&dir, &rate(1.0)).unwrap_err();
+    assert!(e.to_string().contains("directory"), "{e}");
+    let e = log::load(&dir.join("no-such-gyrolab-file.csv"), &rate(1.0)).unwrap_err();
+    assert!(e.to_string().contains("no-such-gyrolab-file.csv"), "{e}");
+    let e = log::load(&tmp("empty.csv", b""), &rate(1.0)).unwrap_err();
+    assert!(e.to_string().contains("empty file"), "{e}");
+    let e = log::load(&tmp("hdr.csv", b"t,g\n"), &rate(1.0)).unwrap_err();
+    assert!(e.to_string().contains("header row but no data"), "{e}");
+    let e = log::load(&tmp("bin.csv", b"\x00\x01\x02garbage\n"), &rate(1.0)).unwrap_err();
+    assert!(e.to_string().contains("binary"), "{e}");
+    let e = log::load(&tmp("ok.csv", b"1\n2\n"), &rate(0.0)).unwrap_err();
+    assert!(e.to_string().contains("positive"), "{e}");
+}

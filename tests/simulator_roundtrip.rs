@@ -1,0 +1,203 @@
+#![allow(clippy::unwrap_used)]
+//! The simulator's known truth recovered by the analysis: each of Q, N, B, K, R set alone, by the
+//! five-term fit and (N, K) by the slope read-off; intervals cover the truth in most seeds; the
+//! fit agrees with the plot.
+
+use gyrolab::core::allan::{self, AllanCurve, AllanOptions, Estimator, TauGrid, edf};
+use gyrolab::core::noise_terms::{self, FitWeights, TermEstimate, TermFit};
+use gyrolab::core::simulate::{self, SimSpec};
+use gyrolab::core::units::{RateUnit, Term};
+
+fn curve(spec: &SimSpec) -> AllanCurve {
+    let y = simulate::simulate(spec).unwrap().samples;
+    allan::allan_deviation_owned(
+        y,
+        spec.rate_hz,
+        spec.units,
+        &AllanOptions {
+            estimator: Estimator::Overlapping,
+            grid: TauGrid::Octave,
+            ..Default::default()
+        },
+    )
+    .unwrap()
+}
+
+fn fit(spec: &SimSpec) -> TermFit {
+    noise_terms::fit_terms(&curve(spec), FitWeights::Edf).unwrap()
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a / b - 1.0).abs()
+}
+
+fn inside(e: &TermEstimate, v: f64) -> bool {
+    e.lo.unwrap() <= v && v <= e.hi.unwrap()
+}
+
+/// (term, spec, tolerance of the fit). Durations are chosen so that the term's slope region is
+/// well sampled; tolerances are about 4× the seed-to-seed standard deviation measured over 30
+/// seeds (`examples/coverage.rs`: Q 0.15 %, N 0.2 %, B 0.7 %, K 0.8 %, R 0).
+fn single_term_cases() -> Vec<(Term, SimSpec, f64)> {
+    let base = SimSpec {
+        rate_hz: 100.0,
+        duration_s: 2000.0,
+        units: RateUnit::DegPerS,
+        ..Default::default()
+    };
+    let slow = SimSpec {
+        rate_hz: 10.0,
+        duration_s: 20_000.0,
+        ..base.clone()
+    };
+    vec![
+        (
+            Term::Q,
+            SimSpec {
+                q: 1e-3,
+                ..base.clone()
+            },
+            0.006,
+        ),
+        (
+            Term::N,
+            SimSpec {
+                n: 0.01,
+                ..base.clone()
+            },
+            0.008,
+        ),
+        (
+            Term::B,
+            SimSpec {
+                b: 0.005,
+                ..slow.clone()
+            },
+            0.03,
+        ),
+        (
+            Term::K,
+            SimSpec {
+                k: 1e-4,
+                ..slow.clone()
+            },
+            0.03,
+        ),
+        (
+            Term::R,
+            SimSpec {
+                r: 1e-5,
+                ..base.clone()
+            },
+            1e-6,
+        ),
+    ]
+}
+
+#[test]
+fn each_term_alone_is_recovered_by_the_fit() {
+    for (term, spec, tol) in single_term_cases() {
+        let f = fit(&spec);
+        let got = f.get(term).value.unwrap();
+        let want = spec.term(term);
+        assert!(rel(got, want) < tol, "{term}: fitted {got}, truth {want}");
+        assert_eq!(f.interval_method, "jackknife");
+    }
+}
+
+#[test]
+fn each_term_alone_is_inside_its_interval_in_most_seeds() {
+    let seeds = 30;
+    for (term, spec, _) in single_term_cases() {
+        let mut covered = 0;
+        for seed in 0..seeds {
+            let spec = SimSpec {
+                seed,
+                ..spec.clone()
+            };
+            covered += inside(fit(&spec).get(term), spec.term(term)) as u64;
+        }
+        eprintln!("{term}: truth inside the 68 % interval in {covered}/{seeds} seeds");
+        assert!(covered > seeds / 2, "{term}: covered {covered}/{seeds}");
+    }
+}
+
+#[test]
+fn slope_readoff_recovers_n_and_k() {
+    let mut covered = 0;
+    for seed in 0..10 {
+        let spec = SimSpec {
+            n: 0.01,
+            seed,
+            ..Default::default()
+        };
+        let s = noise_terms::read_slopes(&curve(&spec));
+        assert!(rel(s.n.value.unwrap(), 0.01) < 0.02, "{:?}", s.n.value);
+        assert!(s.n.warnings.is_empty(), "{:?}", s.n.warnings);
+        covered += inside(&s.n, 0.01) as u32;
+    }
+    assert!(covered > 5, "slope N covered {covered}/10");
+    let spec = SimSpec {
+        k: 1e-4,
+        rate_hz: 10.0,
+        duration_s: 20_000.0,
+        ..Default::default()
+    };
+    let s = noise_terms::read_slopes(&curve(&spec));
+    assert!(rel(s.k.value.unwrap(), 1e-4) < 0.05, "{:?}", s.k.value);
+    assert!(s.k.warnings.is_empty(), "{:?}", s.k.warnings);
+}
+
+#[test]
+fn the_fit_agrees_with_the_plot() {
+    let (mut in68, mut in95, mut total) = (0, 0, 0);
+    for seed in 0..5 {
+        let spec = SimSpec {
+            q: 2e-4,
+            n: 0.005,
+            k: 1e-4,
+            rate_hz: 50.0,
+            duration_s: 6000.0,
+            seed,
+            ..Default::default()
+        };
+        let c = curve(&spec);
+        let f = noise_terms::fit_terms(&c, FitWeights::Edf).unwrap();
+        // each term's line, read where the term is read, is the reported value
+        for t in Term::ALL {
+            let e = f.get(t);
+            let v = e.value.unwrap();
+            if v > 0.0 {
+                let read = e.line(e.read_tau_s).unwrap() * t.read_factor();
+                assert!(rel(read, v) < 1e-12, "{t}: line reads {read}, value {v}");
+            }
+        }
+        // the sum of the fitted terms against each point's confidence band
+        for p in &c.points {
+            let model = f.model_adev(p.tau);
+            let (lo95, hi95) = edf::chi2_interval(p.adev, p.edf.unwrap(), 0.95);
+            in95 += (lo95 <= model && model <= hi95) as usize;
+            in68 += (p.adev_lo.unwrap() <= model && model <= p.adev_hi.unwrap()) as usize;
+            total += 1;
+        }
+    }
+    eprintln!(
+        "fitted model inside the 68 % band at {in68}/{total} points, the 95 % band at {in95}/{total}"
+    );
+    // the model holds exactly here, so about 68 % and 95 % are expected
+    assert!(in68 * 100 >= total * 55, "68 %: {in68}/{total}");
+    assert!(in95 * 100 >= total * 88, "95 %: {in95}/{total}");
+}
+
+#[test]
+fn slope_readoff_warns_when_extrapolating() {
+    // pure rate random walk: no −1/2 region anywhere, so N at τ = 1 s must carry a warning
+    let spec = SimSpec {
+        k: 1e-4,
+        rate_hz: 10.0,
+        duration_s: 5000.0,
+        ..Default::default()
+    };
+    let s = noise_terms::read_slopes(&curve(&spec));
+    assert!(!s.n.warnings.is_empty());
+}
