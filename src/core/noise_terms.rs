@@ -14,6 +14,12 @@
 //! * **iterative reweighting:** dividing by the noisy σ̂²_i itself biases every coefficient low
 //!   (a low point gets a large weight); after the first pass the residuals are divided by the
 //!   previous pass's model instead (IRLS, 4 passes).
+//! * **model error:** where the five-term model does not hold (a sensor's internal filter shapes
+//!   the short-τ curve; a warm-up drift the long-τ end), points with 10⁵ degrees of freedom would
+//!   dictate the whole fit. A relative model-error variance δ² is added to each point's 2/EDF,
+//!   chosen so that the reduced chi-square is 1 (random-effects weighting, as in meta-analysis);
+//!   δ² = 0 where the model holds, and the weights tend to uniform as δ² grows. On the ADIS16405
+//!   log, plain EDF weights gave B = 0.026 deg/s against σ_min/0.664 = 0.0078; with δ², 0.0095.
 //!
 //! With five unknowns the non-negative least squares is solved exactly by trying every active set
 //! (31 small SVD solves). Table 1 then gives Q = √(C₋₂/3), N = √C₋₁, B = √C₀/0.6643, K = √(3C₁),
@@ -132,6 +138,8 @@ pub struct TermFit {
     /// 1σ standard errors of the coefficients
     pub coefficient_sd: [Option<f64>; 5],
     pub weights: FitWeights,
+    /// the model-error variance δ² (relative) added to each point's 2/EDF; 0 where the model holds
+    pub model_error_variance: f64,
     /// how the intervals were obtained: "jackknife" or "sandwich"
     pub interval_method: String,
     pub points_used: usize,
@@ -255,7 +263,7 @@ pub fn fit_terms(curve: &AllanCurve, weights: FitWeights) -> Result<TermFit, Noi
     // Row i: √w_i (Σ_n C_n τ_iⁿ − σ̂²_i) / d_i with d_i the reference variance: σ̂²_i on the first
     // pass, then the previous pass's model (iteratively reweighted least squares), which removes
     // the downward bias of dividing by the noisy σ̂²_i itself.
-    let design = |adev: &dyn Fn(usize) -> f64, denom: &dyn Fn(usize) -> f64| {
+    let design = |adev: &dyn Fn(usize) -> f64, denom: &dyn Fn(usize) -> f64, delta2: f64| {
         let mut a = DMatrix::<f64>::zeros(rows, 5);
         let mut b = DVector::<f64>::zeros(rows);
         let mut sigma = DVector::<f64>::zeros(rows);
@@ -264,24 +272,28 @@ pub fn fit_terms(curve: &AllanCurve, weights: FitWeights) -> Result<TermFit, Noi
             let var = adev(i).powi(2);
             let d = denom(i);
             let edf = p.edf.unwrap_or(p.terms as f64).max(1.0);
-            let wi = if edf_weighted { edf / 2.0 } else { 1.0 };
+            let wi = if edf_weighted {
+                1.0 / (2.0 / edf + delta2)
+            } else {
+                1.0
+            };
             let sw = wi.sqrt();
             for (j, n) in (-2..=2).enumerate() {
                 a[(i, j)] = sw * p.tau.powi(n) / d;
             }
             b[i] = sw * var / d;
-            sigma[i] = 2.0 / edf * (var / d).powi(2);
+            sigma[i] = (2.0 / edf + delta2) * (var / d).powi(2);
             w[i] = wi;
         }
         (a, b, sigma, w)
     };
     let model_at =
         |c: &[f64], tau: f64| -> f64 { c.iter().zip(-2..=2).map(|(c, n)| c * tau.powi(n)).sum() };
-    let irls = |adev: &dyn Fn(usize) -> f64| {
+    let irls = |adev: &dyn Fn(usize) -> f64, delta2: f64| {
         let mut denom: Vec<f64> = (0..rows).map(|i| adev(i).powi(2)).collect();
         let mut out = None;
         for _ in 0..IRLS_PASSES {
-            let (a, b, sigma, w) = design(adev, &|i| denom[i]);
+            let (a, b, sigma, w) = design(adev, &|i| denom[i], delta2);
             let (c, active) = nnls5(&a, &b);
             let next: Vec<f64> = pts.iter().map(|p| model_at(&c, p.tau)).collect();
             if next.iter().all(|v| v.is_finite() && *v > 0.0) {
@@ -291,7 +303,57 @@ pub fn fit_terms(curve: &AllanCurve, weights: FitWeights) -> Result<TermFit, Noi
         }
         out
     };
-    let Some((c, active, a, sigma, w)) = irls(&|i| pts[i].adev) else {
+    // Model error: where the five-term model does not hold (a real sensor's internal filter, a
+    // temperature drift), the relative residuals exceed their chi-square scatter 2/EDF. A
+    // model-error variance δ² is then added to every point's (random-effects weighting): δ² is the
+    // value that brings the reduced chi-square to 1, found by bisection in log δ². Where the
+    // model holds, δ² = 0 and the weights are the plain inverse variances.
+    let edfs: Vec<f64> = pts
+        .iter()
+        .map(|p| p.edf.unwrap_or(p.terms as f64).max(1.0))
+        .collect();
+    let chi2 = |c: &[f64], active: usize, delta2: f64| -> f64 {
+        let dof = rows.saturating_sub(active).max(1) as f64;
+        pts.iter()
+            .zip(&edfs)
+            .map(|(p, e)| {
+                let m = model_at(c, p.tau);
+                let r = if m > 0.0 {
+                    (m - p.adev * p.adev) / m
+                } else {
+                    1.0
+                };
+                r * r / (2.0 / e + delta2)
+            })
+            .sum::<f64>()
+            / dof
+    };
+    let mut delta2 = 0.0;
+    if edf_weighted && rows > 5 {
+        for _ in 0..3 {
+            let Some((c, active, ..)) = irls(&|i| pts[i].adev, delta2) else {
+                break;
+            };
+            if chi2(&c, active.len(), delta2) <= 1.0 {
+                break;
+            }
+            let (mut lo, mut hi) = (-20.0f64, 0.0f64); // log10 δ²
+            if chi2(&c, active.len(), 10f64.powf(hi)) > 1.0 {
+                delta2 = 1.0;
+                continue;
+            }
+            for _ in 0..50 {
+                let mid = 0.5 * (lo + hi);
+                if chi2(&c, active.len(), 10f64.powf(mid)) > 1.0 {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            delta2 = 10f64.powf(hi);
+        }
+    }
+    let Some((c, active, a, sigma, w)) = irls(&|i| pts[i].adev, delta2) else {
         return Err(NoiseTermError::TooFewPoints(rows));
     };
     let coefficients = [c[0], c[1], c[2], c[3], c[4]];
@@ -307,10 +369,18 @@ pub fn fit_terms(curve: &AllanCurve, weights: FitWeights) -> Result<TermFit, Noi
             replicates.clear();
             break;
         }
-        if let Some((cg, ..)) = irls(&|i| pts[i].jackknife[g].unwrap_or(f64::NAN)) {
+        if let Some((cg, ..)) = irls(&|i| pts[i].jackknife[g].unwrap_or(f64::NAN), delta2) {
             replicates.push(cg);
         }
     }
+    // The sandwich over all five terms gives an upper bound for terms fitted at zero, whose
+    // jackknife replicates are often all zero too.
+    let all: Vec<usize> = (0..5).collect();
+    let full_sd = if rows >= 5 {
+        sandwich_sd(&a, &sigma, &w, &all)
+    } else {
+        None
+    };
     let mut coefficient_sd = [None; 5];
     let jackknife = replicates.len() >= 2;
     if jackknife {
@@ -320,22 +390,18 @@ pub fn fit_terms(curve: &AllanCurve, weights: FitWeights) -> Result<TermFit, Noi
             let ss: f64 = replicates.iter().map(|r| (r[j] - mean).powi(2)).sum();
             *sd = Some(((gf - 1.0) / gf * ss).sqrt());
         }
-    } else {
-        if let Some(sd) = sandwich_sd(&a, &sigma, &w, &active) {
-            for (j, &col) in active.iter().enumerate() {
-                coefficient_sd[col] = Some(sd[j]);
-            }
+    } else if let Some(sd) = sandwich_sd(&a, &sigma, &w, &active) {
+        for (j, &col) in active.iter().enumerate() {
+            coefficient_sd[col] = Some(sd[j]);
         }
-        let all: Vec<usize> = (0..5).collect();
-        let full_sd = if rows >= 5 {
-            sandwich_sd(&a, &sigma, &w, &all)
-        } else {
-            None
-        };
-        for j in 0..5 {
-            if coefficient_sd[j].is_none() {
-                coefficient_sd[j] = full_sd.as_ref().map(|s| s[j]);
-            }
+    }
+    for j in 0..5 {
+        if coefficients[j] == 0.0 || coefficient_sd[j].is_none() {
+            let f = full_sd.as_ref().map(|s| s[j]);
+            coefficient_sd[j] = match (coefficient_sd[j], f) {
+                (Some(a), Some(b)) => Some(a.max(b)),
+                (a, b) => a.or(b),
+            };
         }
     }
     // Dominance ranges over the analysed τ.
@@ -404,6 +470,7 @@ pub fn fit_terms(curve: &AllanCurve, weights: FitWeights) -> Result<TermFit, Noi
         coefficients,
         coefficient_sd,
         weights,
+        model_error_variance: delta2,
         interval_method: if jackknife { "jackknife" } else { "sandwich" }.into(),
         points_used: rows,
         terms,

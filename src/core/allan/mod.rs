@@ -349,14 +349,10 @@ fn overlapping_sums(x: &[f64], ms: &[usize], lo: usize, hi: usize) -> Vec<f64> {
             let c = &x[k0 + 2 * m..end + 2 * m];
             // eight independent lanes, so the loop vectorises; summed in a fixed order
             let mut l = [0.0f64; 8];
-            let (a8, ar) = a.split_at(a.len() / 8 * 8);
-            let (b8, br) = b.split_at(a8.len());
-            let (c8, cr) = c.split_at(a8.len());
-            for ((ca, cb), cc) in a8
-                .chunks_exact(8)
-                .zip(b8.chunks_exact(8))
-                .zip(c8.chunks_exact(8))
-            {
+            let (a8, ar) = a.as_chunks::<8>();
+            let (b8, br) = b.as_chunks::<8>();
+            let (c8, cr) = c.as_chunks::<8>();
+            for ((ca, cb), cc) in a8.iter().zip(b8).zip(c8) {
                 for i in 0..8 {
                     let d = cc[i] - 2.0 * cb[i] + ca[i];
                     l[i] += d * d;

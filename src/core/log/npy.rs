@@ -152,6 +152,7 @@ pub(crate) fn read_column(path: &Path, column: Option<&ColumnSel>) -> Result<Raw
     values
         .try_reserve_exact(rows + 1)
         .map_err(|_| LoadError::format(path, format!("not enough memory for {rows} samples")))?;
+    advise_huge_pages(&mut values);
     if cols == 1 && h.dtype == DType::F8 {
         // fast path: read the bytes straight into the samples
         values.resize(rows, 0.0);
@@ -221,6 +222,37 @@ pub(crate) fn read_column(path: &Path, column: Option<&ColumnSel>) -> Result<Raw
         time: None,
         warnings,
     })
+}
+
+/// Asks the kernel to back a large, still untouched allocation with transparent huge pages.
+///
+/// A 10⁸-sample array is 200 000 page faults of 4 KiB, which cost more than reading the file;
+/// with 2 MiB pages they are 400. This is advice only (`madvise(MADV_HUGEPAGE)` on the whole
+/// pages inside the vector's spare capacity): it changes no data and cannot fail in a way that
+/// matters, so its result is ignored. The only `unsafe` in gyrolab.
+#[allow(unsafe_code)]
+fn advise_huge_pages(v: &mut Vec<f64>) {
+    #[cfg(target_os = "linux")]
+    {
+        const HUGE: usize = 2 << 20;
+        let bytes = v.capacity() * std::mem::size_of::<f64>();
+        if bytes < 4 * HUGE {
+            return;
+        }
+        let start = v.as_mut_ptr() as usize;
+        let page = 4096;
+        let lo = start.div_ceil(page) * page;
+        let hi = (start + bytes) / page * page;
+        if hi > lo {
+            // SAFETY: [lo, hi) lies inside the vector's own allocation (its capacity), whole
+            // pages only; MADV_HUGEPAGE is advisory and never changes the memory's contents.
+            unsafe {
+                libc::madvise(lo as *mut libc::c_void, hi - lo, libc::MADV_HUGEPAGE);
+            }
+        }
+    }
+    #[cfg(not(target_os = "linux"))]
+    let _ = v;
 }
 
 /// Reads `out.len()` float64 values from `offset` of the file into `out`; long arrays in two
