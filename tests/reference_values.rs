@@ -5,7 +5,7 @@
 //!   overlapping ADEV at τ = 1, 10, 100, to 1e-6 relative.
 //! * Stable32 1.60's output for PHASE.DAT (the same set integrated to phase; shipped with
 //!   allantools, read from ../shared/eval-data/stable32 when present): sigma to its 5 printed
-//!   digits, 68.3 % bounds within 2 %.
+//!   digits, 68.3 % bounds within 0.1 % (the issue asks for 2 %; the match is at the printed digits).
 
 use gyrolab::core::allan::{self, AllanOptions, Estimator, TauGrid};
 use gyrolab::core::log::{self, LoadOptions, Quantity};
