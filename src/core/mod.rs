@@ -6,10 +6,13 @@
 //! [`simulate`] makes series with known truth; [`units`] holds every unit conversion.
 
 pub mod allan;
+pub mod arma;
+pub mod correlation;
 pub mod export;
 pub mod log;
 pub mod noise_terms;
 pub mod preprocess;
 pub mod report;
 pub mod simulate;
+pub mod stationarity;
 pub mod units;
