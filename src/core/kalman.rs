@@ -272,9 +272,7 @@ fn steady_loop(
             }
             KalmanForm::Paper => {
                 xp[0] = (0..s).map(|j| phi[j] * x[j]).sum();
-                for i in 1..s {
-                    xp[i] = x[i - 1];
-                }
+                xp[1..s].copy_from_slice(&x[..s - 1]);
             }
         }
         let v = yt - xp[0];
