@@ -3,10 +3,14 @@
 
 use crate::core::allan::{AllanOptions, Estimator, TauGrid};
 use crate::core::export::atomic_write;
+use crate::core::kalman::KalmanForm;
 use crate::core::log::{self, ColumnSel, LoadOptions, Quantity};
 use crate::core::noise_terms::{FitWeights, TermEstimate};
-use crate::core::report::{self, AllanInput, AllanReport, AllanSettings};
+use crate::core::report::{
+    self, AllanInput, AllanReport, AllanSettings, AnalyzeReport, ModelSettings, Order,
+};
 use crate::core::simulate::{self, ArmaSpec, SimSpec};
+use crate::core::stationarity::Threshold;
 use crate::core::units::{RateUnit, Term};
 use clap::{Args, Parser, Subcommand};
 use std::io::Write;
@@ -27,6 +31,9 @@ pub struct Cli {
 pub enum Command {
     /// Allan deviation with confidence intervals and the five noise terms of a log
     Allan(AllanArgs),
+    /// The whole method: Allan branch, preprocessing, run test, ACF/PACF, ARMA table, Kalman and
+    /// low-pass filters compared (the paper's tables 2–4)
+    Analyze(AnalyzeArgs),
     /// Write a simulated gyro log with known noise terms (and FILE.truth.json)
     Simulate(SimulateArgs),
     /// Time the Allan analysis of a file (whole pipeline, as the `allan` command runs it)
@@ -89,6 +96,76 @@ pub struct AllanArgs {
 }
 
 #[derive(Args, Debug)]
+pub struct AnalyzeArgs {
+    #[command(flatten)]
+    pub allan: AllanArgs,
+    /// model the series as read (mean removed) instead of the section 3.1 preprocessing
+    #[arg(long)]
+    pub no_preprocess: bool,
+    /// order of the polynomial trend removed by preprocessing
+    #[arg(long, default_value_t = 1)]
+    pub trend_order: usize,
+    /// block means of K samples before modelling (the model lives at rate/K)
+    #[arg(long, default_value_t = 1)]
+    pub decimate: usize,
+    /// largest ARMA orders "P,Q" of the AIC table
+    #[arg(long, default_value = "3,2")]
+    pub arma_max: OrderArg,
+    /// segments of the run test
+    #[arg(long, default_value_t = 20)]
+    pub segments: usize,
+    /// significance of the run test
+    #[arg(long, default_value_t = 0.05)]
+    pub alpha: f64,
+    /// run-test threshold: midrange ((max+min)/2, the paper's) or median
+    #[arg(long, default_value = "midrange")]
+    pub threshold: String,
+    /// lags of the ACF/PACF
+    #[arg(long, default_value_t = 40)]
+    pub lags: usize,
+    /// Kalman measurement variance R (units² per modelling sample); default N² · rate/K
+    #[arg(long)]
+    pub kalman_r: Option<f64>,
+    /// factor on the model's σ² in the Kalman Q
+    #[arg(long, default_value_t = 1.0)]
+    pub kalman_q_scale: f64,
+    /// state space: harvey (correct) or paper (the paper's, which drops the MA term)
+    #[arg(long, default_value = "harvey")]
+    pub kalman_form: KalmanForm,
+    /// ARMA order "P,Q" for the filter (default: best by AIC)
+    #[arg(long)]
+    pub model: Option<OrderArg>,
+    /// low-pass cut-off in Hz (default: a tenth of the modelling rate)
+    #[arg(long)]
+    pub lowpass_hz: Option<f64>,
+    /// a simulator truth file (FILE.truth.json): adds RMSE and delay against the true rate
+    #[arg(long)]
+    pub truth: Option<PathBuf>,
+}
+
+/// "P,Q"
+#[derive(Debug, Clone, Copy)]
+pub struct OrderArg(pub Order);
+
+impl std::str::FromStr for OrderArg {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let (p, q) = s
+            .split_once(',')
+            .ok_or_else(|| format!("'{s}': expected P,Q"))?;
+        let p = p
+            .trim()
+            .parse()
+            .map_err(|_| format!("'{p}' is not an order"))?;
+        let q = q
+            .trim()
+            .parse()
+            .map_err(|_| format!("'{q}' is not an order"))?;
+        Ok(OrderArg(Order { p, q }))
+    }
+}
+
+#[derive(Args, Debug)]
 pub struct SimulateArgs {
     /// output file: .csv, .csv.gz or .npy (the truth goes to OUT.truth.json)
     #[arg(long)]
@@ -126,6 +203,9 @@ pub struct SimulateArgs {
     pub units: RateUnit,
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// a motion profile: "sine:AMP,HZ" or "steps:DUR=RATE,DUR=RATE,…" (adds a true_rate column)
+    #[arg(long)]
+    pub motion: Option<simulate::Motion>,
 }
 
 #[derive(Args, Debug)]
@@ -152,6 +232,7 @@ impl CliError {
 pub fn run(cli: Cli, out: &mut dyn Write) -> Result<(), CliError> {
     match cli.command {
         Command::Allan(a) => allan(&a, out),
+        Command::Analyze(a) => analyze_cmd(&a, out),
         Command::Simulate(s) => simulate_cmd(&s, out),
         Command::Bench(b) => bench(&b, out),
     }
@@ -161,10 +242,8 @@ fn io(e: std::io::Error) -> CliError {
     CliError(format!("cannot write output: {e}"))
 }
 
-/// Loads and analyses, as the `allan` command does.
-pub fn allan_run(a: &AllanArgs) -> Result<AllanReport, CliError> {
-    let series = log::load(&a.load.file, &a.load.options()).map_err(CliError::from)?;
-    let settings = AllanSettings {
+fn allan_settings(a: &AllanArgs) -> AllanSettings {
+    AllanSettings {
         allan: AllanOptions {
             estimator: a.estimator,
             grid: a.taus,
@@ -177,8 +256,220 @@ pub fn allan_run(a: &AllanArgs) -> Result<AllanReport, CliError> {
         },
         fit_weights: a.fit_weights,
         trend_order: 1,
+    }
+}
+
+/// Loads and analyses, as the `allan` command does.
+pub fn allan_run(a: &AllanArgs) -> Result<AllanReport, CliError> {
+    let series = log::load(&a.load.file, &a.load.options()).map_err(CliError::from)?;
+    report::allan_report_owned(series, &allan_settings(a)).map_err(CliError::from)
+}
+
+/// Reads a truth file written by `simulate` and regenerates the true signal for n samples.
+pub fn read_truth(path: &Path, n: usize, rate_hz: f64) -> Result<Vec<f64>, CliError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| CliError(format!("{}: cannot read: {e}", path.display())))?;
+    let v: serde_json::Value = serde_json::from_str(&text)
+        .map_err(|e| CliError(format!("{}: not a truth file: {e}", path.display())))?;
+    let spec: SimSpec = serde_json::from_value(v["spec"].clone()).map_err(|e| {
+        CliError(format!(
+            "{}: no simulator spec in the truth file: {e}",
+            path.display()
+        ))
+    })?;
+    if (spec.rate_hz - rate_hz).abs() > 1e-6 * rate_hz {
+        return Err(CliError(format!(
+            "{}: the truth is for {} Hz, the log is read at {} Hz",
+            path.display(),
+            spec.rate_hz,
+            rate_hz
+        )));
+    }
+    Ok(simulate::true_signal(&spec, n))
+}
+
+/// Loads and runs the whole method, as the `analyze` command does.
+pub fn analyze_run(a: &AnalyzeArgs) -> Result<AnalyzeReport, CliError> {
+    let series = log::load(&a.allan.load.file, &a.allan.load.options()).map_err(CliError::from)?;
+    let truth = match &a.truth {
+        Some(p) => Some(read_truth(p, series.samples.len(), series.rate_hz)?),
+        None => None,
     };
-    report::allan_report_owned(series, &settings).map_err(CliError::from)
+    let threshold = match a.threshold.as_str() {
+        "midrange" => Threshold::Midrange,
+        "median" => Threshold::Median,
+        o => {
+            return Err(CliError(format!(
+                "unknown threshold '{o}': expected midrange or median"
+            )));
+        }
+    };
+    let ms = ModelSettings {
+        preprocess: !a.no_preprocess,
+        trend_order: a.trend_order,
+        decimate: a.decimate,
+        arma_max: a.arma_max.0,
+        segments: a.segments,
+        alpha: a.alpha,
+        threshold,
+        lags: a.lags,
+        kalman_r: a.kalman_r,
+        kalman_q_scale: a.kalman_q_scale,
+        kalman_form: a.kalman_form,
+        model: a.model.map(|m| m.0),
+        lowpass_hz: a.lowpass_hz,
+        lowpass_order: 2,
+    };
+    report::analyze(&series, &allan_settings(&a.allan), &ms, truth.as_deref())
+        .map_err(CliError::from)
+}
+
+fn analyze_cmd(a: &AnalyzeArgs, out: &mut dyn Write) -> Result<(), CliError> {
+    let rep = analyze_run(a)?;
+    if a.allan.json {
+        serde_json::to_writer(&mut *out, &rep).map_err(CliError::from)?;
+        writeln!(out).map_err(io)?;
+    } else {
+        print_report(&rep.allan_report, out).map_err(io)?;
+        print_analysis(&rep, out).map_err(io)?;
+    }
+    Ok(())
+}
+
+fn fmt_o(v: Option<f64>) -> String {
+    v.map(|x| crate::core::units::sig(x, 4))
+        .unwrap_or_else(|| "—".into())
+}
+
+/// The human-readable form of the modelling branch, like the paper's tables 2–4.
+pub fn print_analysis(r: &AnalyzeReport, out: &mut dyn Write) -> std::io::Result<()> {
+    let u = &r.allan_report.input.units;
+    writeln!(
+        out,
+        "\nModelling series: {} samples at {} Hz (decimate {}); preprocessing {} ({} outliers removed, trend order {}, coefficients {:?})",
+        r.modelling.samples,
+        crate::core::units::sig(r.modelling.rate_hz, 6),
+        r.modelling.decimate,
+        if r.preprocess.applied {
+            "applied"
+        } else {
+            "off (mean removed)"
+        },
+        r.preprocess.outliers_removed,
+        r.preprocess.trend_order,
+        r.preprocess.trend_coefficients
+    )?;
+    let s = &r.stationarity;
+    writeln!(
+        out,
+        "Run test ({} segments, α = {}): r = {}, n+ = {}, n- = {}, bounds ({}, {}) → {}",
+        s.segments,
+        s.alpha,
+        s.runs,
+        s.n_plus,
+        s.n_minus,
+        s.lower.map(|v| v.to_string()).unwrap_or("none".into()),
+        s.upper.map(|v| v.to_string()).unwrap_or("none".into()),
+        if s.stationary {
+            "stationary"
+        } else {
+            "NOT stationary"
+        }
+    )?;
+    let show = r.acf.len().min(11);
+    writeln!(
+        out,
+        "ACF  lags 0..{}: {}",
+        show - 1,
+        r.acf[..show]
+            .iter()
+            .map(|v| format!("{v:.4}"))
+            .collect::<Vec<_>>()
+            .join(" ")
+    )?;
+    writeln!(
+        out,
+        "PACF lags 0..{}: {}",
+        show - 1,
+        r.pacf[..show]
+            .iter()
+            .map(|v| format!("{v:.4}"))
+            .collect::<Vec<_>>()
+            .join(" ")
+    )?;
+    writeln!(out, "     band ±{:.4}", r.band)?;
+    writeln!(out, "\nARMA models (exact ML; AIC = −2 log L + 2(p+q+1)):")?;
+    writeln!(
+        out,
+        "  {:>2} {:>2} {:>14} {:>14} {:>14} {:>10} {:>5}  coefficients",
+        "p", "q", "log L", "AIC", "BIC", "LB p(10)", "conv"
+    )?;
+    for f in &r.arma.fits {
+        let mark = |o: &Order| o.p == f.p && o.q == f.q;
+        writeln!(
+            out,
+            "  {:>2} {:>2} {:>14.3} {:>14.3}{} {:>14.3}{} {:>10} {:>5}  φ {:?} θ {:?} σ² {}",
+            f.p,
+            f.q,
+            f.loglik,
+            f.aic,
+            if mark(&r.arma.best_aic) { "*" } else { " " },
+            f.bic,
+            if mark(&r.arma.best_bic) { "*" } else { " " },
+            fmt_o(f.ljung_box_p),
+            if f.converged { "yes" } else { "NO" },
+            f.ar.iter()
+                .map(|v| crate::core::units::sig(*v, 4))
+                .collect::<Vec<_>>(),
+            f.ma.iter()
+                .map(|v| crate::core::units::sig(*v, 4))
+                .collect::<Vec<_>>(),
+            crate::core::units::sig(f.sigma2, 4)
+        )?;
+    }
+    let k = &r.kalman;
+    writeln!(
+        out,
+        "\nKalman filter: ARMA({}, {}), {:?} form, R = {} {u}² ({}), Q scale {}",
+        k.model.p,
+        k.model.q,
+        k.form,
+        crate::core::units::sig(k.r, 4),
+        k.r_source,
+        k.q_scale
+    )?;
+    writeln!(
+        out,
+        "Low-pass: Butterworth order {}, zero phase, cut-off {} Hz",
+        r.lowpass.order,
+        crate::core::units::sig(r.lowpass.cutoff_hz, 4)
+    )?;
+    writeln!(out, "\nComparison (the paper's tables 3–4), {u}:")?;
+    writeln!(
+        out,
+        "  {:<8} {:>12} {:>12} {:>12} {:>10} {:>10}",
+        "", "mean", "std", "RMSE", "delay s", "LB p"
+    )?;
+    for (name, f) in [
+        ("raw", &r.filters.raw),
+        ("low-pass", &r.filters.lowpass),
+        ("Kalman", &r.filters.kalman),
+    ] {
+        writeln!(
+            out,
+            "  {:<8} {:>12.4e} {:>12.4e} {:>12} {:>10} {:>10}",
+            name,
+            f.mean,
+            f.std,
+            fmt_o(f.rmse),
+            fmt_o(f.delay_s),
+            fmt_o(f.innovations_ljung_box_p)
+        )?;
+    }
+    for w in &r.warnings {
+        writeln!(out, "  ! {w}")?;
+    }
+    Ok(())
 }
 
 fn allan(a: &AllanArgs, out: &mut dyn Write) -> Result<(), CliError> {
@@ -321,11 +612,26 @@ pub fn truth_json(spec: &SimSpec, sim: &simulate::Simulated) -> serde_json::Valu
     })
 }
 
-/// Writes a rate series as `t_s,rate` CSV.
-pub fn write_csv(w: &mut dyn Write, y: &[f64], rate_hz: f64) -> std::io::Result<()> {
-    writeln!(w, "t_s,rate")?;
-    for (i, v) in y.iter().enumerate() {
-        writeln!(w, "{},{}", i as f64 / rate_hz, v)?;
+/// Writes a rate series as `t_s,rate` CSV, with a `true_rate` column where one is given.
+pub fn write_csv(
+    w: &mut dyn Write,
+    y: &[f64],
+    rate_hz: f64,
+    truth: Option<&[f64]>,
+) -> std::io::Result<()> {
+    match truth {
+        None => {
+            writeln!(w, "t_s,rate")?;
+            for (i, v) in y.iter().enumerate() {
+                writeln!(w, "{},{}", i as f64 / rate_hz, v)?;
+            }
+        }
+        Some(t) => {
+            writeln!(w, "t_s,rate,true_rate")?;
+            for (i, (v, tv)) in y.iter().zip(t).enumerate() {
+                writeln!(w, "{},{},{}", i as f64 / rate_hz, v, tv)?;
+            }
+        }
     }
     Ok(())
 }
@@ -344,22 +650,28 @@ fn simulate_cmd(s: &SimulateArgs, out: &mut dyn Write) -> Result<(), CliError> {
         arma: s.arma.clone(),
         outliers: s.outliers,
         seed: s.seed,
+        motion: s.motion.clone(),
     };
     let sim = simulate::simulate(&spec).map_err(|e| CliError(format!("simulate: {e}")))?;
     let name = s.out.to_string_lossy().to_ascii_lowercase();
     let y = &sim.samples;
+    let truth = spec
+        .motion
+        .as_ref()
+        .map(|_| simulate::true_signal(&spec, y.len()));
+    let truth = truth.as_deref();
     if name.ends_with(".npy") {
         atomic_write(&s.out, |w| log::npy::write_f64(w, y)).map_err(CliError::from)?;
     } else if name.ends_with(".gz") {
         atomic_write(&s.out, |w| {
             let mut gz = flate2::write::GzEncoder::new(w, flate2::Compression::default());
-            write_csv(&mut gz, y, spec.rate_hz)?;
+            write_csv(&mut gz, y, spec.rate_hz, truth)?;
             gz.finish()?;
             Ok(())
         })
         .map_err(CliError::from)?;
     } else if name.ends_with(".csv") || name.ends_with(".txt") {
-        atomic_write(&s.out, |w| write_csv(w, y, spec.rate_hz)).map_err(CliError::from)?;
+        atomic_write(&s.out, |w| write_csv(w, y, spec.rate_hz, truth)).map_err(CliError::from)?;
     } else {
         return Err(CliError(format!(
             "{}: unknown output format: use .csv, .csv.gz or .npy",

@@ -31,6 +31,8 @@ pub struct Preprocessed {
     pub trend_order: usize,
     /// trend coefficients of t (s from the first sample), lowest order first, units/sʲ
     pub trend_coefficients: Vec<f64>,
+    /// the mean subtracted after the trend (≈ 0)
+    pub mean_removed: f64,
 }
 
 /// Errors of preprocessing.
@@ -134,7 +136,36 @@ pub fn preprocess(
         outlier_indices,
         trend_order,
         trend_coefficients: coef,
+        mean_removed: mu,
     })
+}
+
+impl Preprocessed {
+    /// Applies the same transformation (sample selection, trend, mean) to another series of the
+    /// original length, e.g. a simulator's true rate.
+    pub fn apply_to(&self, other: &[f64], rate_hz: f64) -> Vec<f64> {
+        self.kept
+            .iter()
+            .map(|&i| {
+                other.get(i).copied().unwrap_or(f64::NAN)
+                    - polyval(&self.trend_coefficients, i as f64 / rate_hz)
+                    - self.mean_removed
+            })
+            .collect()
+    }
+
+    /// No preprocessing: the series with its mean removed (`--no-preprocess`).
+    pub fn mean_only(y: &[f64]) -> Preprocessed {
+        let mu = crate::core::allan::mean(y);
+        Preprocessed {
+            samples: y.iter().map(|v| v - mu).collect(),
+            kept: (0..y.len()).collect(),
+            outlier_indices: Vec::new(),
+            trend_order: 0,
+            trend_coefficients: Vec::new(),
+            mean_removed: mu,
+        }
+    }
 }
 
 /// Outlier deletion alone (the Allan branch's `--remove-outliers`).

@@ -245,3 +245,408 @@ fn run_allan(
         term_fit: fit,
     })
 }
+
+// ---------------------------------------------------------------------------------------------
+// The whole method: `gyrolab analyze`.
+
+use crate::core::arma::{self, ArmaFit, ArmaGrid};
+use crate::core::correlation::{self, Correlogram};
+use crate::core::kalman::{self, KalmanForm, KalmanInit, KalmanSettings};
+use crate::core::lowpass;
+use crate::core::stationarity::{self, RunTest, Threshold};
+
+/// An ARMA order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Order {
+    pub p: usize,
+    pub q: usize,
+}
+
+/// Settings of the modelling branch (sections 3.1–5 of the paper).
+#[derive(Debug, Clone)]
+pub struct ModelSettings {
+    /// run the section 3.1 preprocessing (else only the mean is removed)
+    pub preprocess: bool,
+    pub trend_order: usize,
+    pub decimate: usize,
+    pub arma_max: Order,
+    pub segments: usize,
+    pub alpha: f64,
+    pub threshold: Threshold,
+    pub lags: usize,
+    /// Kalman R (units² per modelling sample); None: N² · fs/K from the Allan analysis
+    pub kalman_r: Option<f64>,
+    pub kalman_q_scale: f64,
+    pub kalman_form: KalmanForm,
+    /// the model for the filter; None: best by AIC
+    pub model: Option<Order>,
+    /// low-pass cut-off (Hz); None: a tenth of the modelling rate
+    pub lowpass_hz: Option<f64>,
+    pub lowpass_order: usize,
+}
+
+impl Default for ModelSettings {
+    fn default() -> Self {
+        ModelSettings {
+            preprocess: true,
+            trend_order: 1,
+            decimate: 1,
+            arma_max: Order { p: 3, q: 2 },
+            segments: 20,
+            alpha: 0.05,
+            threshold: Threshold::Midrange,
+            lags: 40,
+            kalman_r: None,
+            kalman_q_scale: 1.0,
+            kalman_form: KalmanForm::Harvey,
+            model: None,
+            lowpass_hz: None,
+            lowpass_order: 2,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct PreprocessSection {
+    pub applied: bool,
+    pub outliers_removed: usize,
+    pub trend_order: usize,
+    pub trend_coefficients: Vec<f64>,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct ModellingSection {
+    pub decimate: usize,
+    pub rate_hz: f64,
+    pub samples: usize,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct ArmaSection {
+    pub fits: Vec<ArmaFit>,
+    pub best_aic: Order,
+    pub best_bic: Order,
+    pub selected: Order,
+}
+
+/// Mean, standard deviation and (with a truth) RMSE and delay of one filter's output.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct FilterStats {
+    pub mean: f64,
+    pub std: f64,
+    pub rmse: Option<f64>,
+    pub delay_s: Option<f64>,
+    /// Ljung–Box p-value of the filter's innovations at 10 lags, where it has them
+    pub innovations_ljung_box_p: Option<f64>,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Filters {
+    pub raw: FilterStats,
+    pub lowpass: FilterStats,
+    pub kalman: FilterStats,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct KalmanSection {
+    pub form: KalmanForm,
+    pub model: Order,
+    pub r: f64,
+    /// where R came from
+    pub r_source: String,
+    pub q_scale: f64,
+    pub steady_gain: Option<Vec<f64>>,
+    pub converged_at: Option<usize>,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct LowpassSection {
+    pub cutoff_hz: f64,
+    pub order: usize,
+}
+
+/// Allan deviations of the three outputs at the modelling rate.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct FilterAllan {
+    pub raw: Vec<AllanPoint>,
+    pub lowpass: Vec<AllanPoint>,
+    pub kalman: Vec<AllanPoint>,
+}
+
+/// What `gyrolab analyze --json` prints: the Allan report plus the modelling branch.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct AnalyzeReport {
+    #[serde(flatten)]
+    pub allan_report: AllanReport,
+    pub preprocess: PreprocessSection,
+    pub modelling: ModellingSection,
+    pub stationarity: RunTest,
+    pub acf: Vec<f64>,
+    pub pacf: Vec<f64>,
+    pub band: f64,
+    pub bartlett: Vec<f64>,
+    pub arma: ArmaSection,
+    pub kalman: KalmanSection,
+    pub lowpass: LowpassSection,
+    pub filters: Filters,
+    pub filter_allan: FilterAllan,
+    pub warnings: Vec<String>,
+    /// series for drawing (not serialised): modelling series, low-pass and Kalman outputs,
+    /// the truth at the modelling rate where given, and the residual correlogram of the model
+    #[serde(skip)]
+    pub traces: Option<Traces>,
+}
+
+/// The modelling-rate series behind an [`AnalyzeReport`].
+#[derive(Debug, Clone)]
+pub struct Traces {
+    pub modelling: Vec<f64>,
+    pub lowpass: Vec<f64>,
+    pub kalman: Vec<f64>,
+    pub truth: Option<Vec<f64>>,
+    pub residual_correlogram: Option<Correlogram>,
+    pub preprocessed: preprocess::Preprocessed,
+}
+
+/// Errors of the modelling branch, naming the file and the stage.
+#[derive(Debug, thiserror::Error)]
+pub enum AnalyzeError {
+    #[error(transparent)]
+    Allan(#[from] ReportError),
+    #[error("{path}: {stage}: {msg}")]
+    Stage {
+        path: String,
+        stage: &'static str,
+        msg: String,
+    },
+}
+
+fn stats(y: &[f64], truth: Option<&[f64]>, rate_hz: f64) -> FilterStats {
+    let n = y.len().max(1) as f64;
+    let mean = y.iter().sum::<f64>() / n;
+    let std = (y.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n).sqrt();
+    let (rmse, delay_s) = match truth {
+        Some(t) if t.len() == y.len() && !t.is_empty() => {
+            let rmse = (y.iter().zip(t).map(|(a, b)| (a - b).powi(2)).sum::<f64>() / n).sqrt();
+            (Some(rmse), delay(y, t).map(|d| d as f64 / rate_hz))
+        }
+        _ => (None, None),
+    };
+    FilterStats {
+        mean,
+        std,
+        rmse,
+        delay_s,
+        innovations_ljung_box_p: None,
+    }
+}
+
+/// The lag (samples, positive = `y` lags `truth`) that maximises their cross-correlation, within
+/// ±min(n/4, 1000) samples; None for a constant truth.
+fn delay(y: &[f64], truth: &[f64]) -> Option<i64> {
+    let n = y.len();
+    let my = y.iter().sum::<f64>() / n as f64;
+    let mt = truth.iter().sum::<f64>() / n as f64;
+    let var_t: f64 = truth.iter().map(|v| (v - mt).powi(2)).sum();
+    if var_t <= 0.0 {
+        return None;
+    }
+    let max_lag = (n / 4).min(1000) as i64;
+    let mut best = (0i64, f64::NEG_INFINITY);
+    for lag in -max_lag..=max_lag {
+        let mut s = 0.0;
+        let mut c = 0usize;
+        for i in 0..n {
+            let j = i as i64 - lag;
+            if j < 0 || j >= n as i64 {
+                continue;
+            }
+            s += (y[i] - my) * (truth[j as usize] - mt);
+            c += 1;
+        }
+        let v = if c > 0 {
+            s / c as f64
+        } else {
+            f64::NEG_INFINITY
+        };
+        if v > best.1 {
+            best = (lag, v);
+        }
+    }
+    Some(best.0)
+}
+
+fn ljung_box_p(resid: &[f64], lags: usize) -> Option<f64> {
+    use statrs::distribution::{ChiSquared, ContinuousCDF};
+    let r = correlation::acf(resid, lags).ok()?;
+    let n = resid.len() as f64;
+    let q: f64 = (1..=lags)
+        .map(|k| r[k] * r[k] / (n - k as f64))
+        .sum::<f64>()
+        * n
+        * (n + 2.0);
+    ChiSquared::new(lags as f64).ok().map(|c| 1.0 - c.cdf(q))
+}
+
+/// The whole method on a series: the Allan branch (as [`allan_report`]) and the modelling branch
+/// (preprocessing, decimation, run test, ACF/PACF, ARMA grid, Kalman and low-pass filters and their
+/// comparison). `truth` is the noise-free signal at the original samples, where known.
+pub fn analyze(
+    series: &Series,
+    allan_settings: &AllanSettings,
+    ms: &ModelSettings,
+    truth: Option<&[f64]>,
+) -> Result<AnalyzeReport, AnalyzeError> {
+    let path = series.source.display().to_string();
+    let stage = |stage: &'static str, msg: String| AnalyzeError::Stage {
+        path: path.clone(),
+        stage,
+        msg,
+    };
+    let allan_report = allan_report(series, allan_settings)?;
+    let mut warnings = Vec::new();
+    let pre = if ms.preprocess {
+        preprocess::preprocess(&series.samples, series.rate_hz, ms.trend_order)
+            .map_err(|e| stage("preprocessing", e.to_string()))?
+    } else {
+        preprocess::Preprocessed::mean_only(&series.samples)
+    };
+    if ms.decimate == 0 {
+        return Err(stage("decimation", "--decimate must be at least 1".into()));
+    }
+    let k = ms.decimate;
+    let fs = series.rate_hz / k as f64;
+    let z = correlation::decimate(&pre.samples, k);
+    if !pre.outlier_indices.is_empty() && k > 1 {
+        warnings.push(format!(
+            "{} outliers were deleted before decimation: blocks spanning them average {} consecutive kept samples",
+            pre.outlier_indices.len(),
+            k
+        ));
+    }
+    let truth_z = truth.map(|t| correlation::decimate(&pre.apply_to(t, series.rate_hz), k));
+    let run = stationarity::run_test(&z, ms.segments, ms.alpha, ms.threshold)
+        .map_err(|e| stage("run test", e.to_string()))?;
+    if !run.stationary {
+        warnings.push(format!(
+            "the run test rejects stationarity (r = {} outside ({:?}, {:?})): ARMA models assume it",
+            run.runs, run.lower, run.upper
+        ));
+    }
+    let corr =
+        correlation::correlogram(&z, ms.lags).map_err(|e| stage("ACF/PACF", e.to_string()))?;
+    let grid: ArmaGrid = arma::arma_grid(&z, 0..=ms.arma_max.p, 0..=ms.arma_max.q)
+        .map_err(|e| stage("ARMA", e.to_string()))?;
+    let (bp, bq) = grid.best_aic;
+    let selected = ms.model.unwrap_or(Order { p: bp, q: bq });
+    let fit = grid.get(selected.p, selected.q).ok_or_else(|| {
+        stage(
+            "ARMA",
+            format!(
+                "model ({}, {}) is outside the grid 0..={}, 0..={}",
+                selected.p, selected.q, ms.arma_max.p, ms.arma_max.q
+            ),
+        )
+    })?;
+    // R: the white-noise level of the Allan analysis at the modelling rate
+    let n_fit = allan_report
+        .noise
+        .fit
+        .as_ref()
+        .and_then(|f| f.N.value)
+        .filter(|v| *v > 0.0);
+    let n_slope = allan_report.noise.slopes.N.value.filter(|v| *v > 0.0);
+    let (r, r_source) = match (ms.kalman_r, n_fit, n_slope) {
+        (Some(r), _, _) => (r, "--kalman-r".to_string()),
+        (None, Some(n), _) => (n * n * fs, "N² · fs/K from the five-term fit".to_string()),
+        (None, None, Some(n)) => (n * n * fs, "N² · fs/K from the slope read-off".to_string()),
+        (None, None, None) => {
+            let v = z.iter().map(|v| v * v).sum::<f64>() / z.len() as f64;
+            warnings
+                .push("no white-noise level N found: Kalman R set to the series' variance".into());
+            (v, "variance of the modelling series".to_string())
+        }
+    };
+    let ks = KalmanSettings {
+        form: ms.kalman_form,
+        r,
+        q_scale: ms.kalman_q_scale,
+        init: KalmanInit::Paper,
+    };
+    let kal =
+        kalman::kalman_filter(&z, &fit.model(), &ks).map_err(|e| stage("Kalman", e.to_string()))?;
+    let fc = ms.lowpass_hz.unwrap_or(fs / 10.0);
+    let lp = lowpass::lowpass(&z, ms.lowpass_order, fc, fs)
+        .map_err(|e| stage("low-pass", e.to_string()))?;
+    let tz = truth_z.as_deref();
+    let mut kstats = stats(&kal.filtered, tz, fs);
+    kstats.innovations_ljung_box_p = ljung_box_p(&kal.innovations, 10);
+    let filters = Filters {
+        raw: stats(&z, tz, fs),
+        lowpass: stats(&lp, tz, fs),
+        kalman: kstats,
+    };
+    let fa = |y: &[f64]| {
+        allan::allan_deviation(y, fs, series.units, &AllanOptions::default())
+            .map(|c| c.points)
+            .unwrap_or_default()
+    };
+    let filter_allan = FilterAllan {
+        raw: fa(&z),
+        lowpass: fa(&lp),
+        kalman: fa(&kal.filtered),
+    };
+    let residual_correlogram = correlation::correlogram(&fit.residuals, ms.lags).ok();
+    Ok(AnalyzeReport {
+        allan_report,
+        preprocess: PreprocessSection {
+            applied: ms.preprocess,
+            outliers_removed: pre.outlier_indices.len(),
+            trend_order: pre.trend_order,
+            trend_coefficients: pre.trend_coefficients.clone(),
+        },
+        modelling: ModellingSection {
+            decimate: k,
+            rate_hz: fs,
+            samples: z.len(),
+        },
+        stationarity: run,
+        acf: corr.acf.clone(),
+        pacf: corr.pacf.clone(),
+        band: corr.band,
+        bartlett: corr.bartlett.clone(),
+        arma: ArmaSection {
+            best_aic: Order { p: bp, q: bq },
+            best_bic: Order {
+                p: grid.best_bic.0,
+                q: grid.best_bic.1,
+            },
+            selected,
+            fits: grid.fits.clone(),
+        },
+        kalman: KalmanSection {
+            form: ms.kalman_form,
+            model: selected,
+            r,
+            r_source,
+            q_scale: ms.kalman_q_scale,
+            steady_gain: kal.steady_gain.clone(),
+            converged_at: kal.converged_at,
+        },
+        lowpass: LowpassSection {
+            cutoff_hz: fc,
+            order: ms.lowpass_order,
+        },
+        filters,
+        filter_allan,
+        warnings,
+        traces: Some(Traces {
+            modelling: z,
+            lowpass: lp,
+            kalman: kal.filtered,
+            truth: truth_z,
+            residual_correlogram,
+            preprocessed: pre,
+        }),
+    })
+}

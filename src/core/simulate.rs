@@ -127,6 +127,93 @@ impl std::str::FromStr for ArmaSpec {
     }
 }
 
+/// A motion profile: the true angular rate the gyro is turned at (native rate units).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Motion {
+    /// amp · sin(2π hz t)
+    Sine { amp: f64, hz: f64 },
+    /// a turntable-like cycle of (duration s, rate) steps, repeated
+    Steps(Vec<(f64, f64)>),
+}
+
+impl std::str::FromStr for Motion {
+    type Err = String;
+    /// `sine:AMP,HZ` or `steps:DUR=RATE,DUR=RATE,…` (durations in s, rates in native units).
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let num = |x: &str| {
+            x.trim()
+                .parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| format!("'{x}' in motion '{s}' is not a number"))
+        };
+        if let Some(rest) = s.strip_prefix("sine:") {
+            let (a, f) = rest
+                .split_once(',')
+                .ok_or_else(|| format!("motion '{s}': expected sine:AMP,HZ"))?;
+            let (amp, hz) = (num(a)?, num(f)?);
+            if hz <= 0.0 {
+                return Err(format!("motion '{s}': frequency must be positive"));
+            }
+            Ok(Motion::Sine { amp, hz })
+        } else if let Some(rest) = s.strip_prefix("steps:") {
+            let steps = rest
+                .split(',')
+                .map(|p| {
+                    let (d, r) = p
+                        .split_once('=')
+                        .ok_or_else(|| format!("motion '{s}': expected steps:DUR=RATE,…"))?;
+                    let d = num(d)?;
+                    if d <= 0.0 {
+                        return Err(format!("motion '{s}': step durations must be positive"));
+                    }
+                    Ok((d, num(r)?))
+                })
+                .collect::<Result<Vec<_>, String>>()?;
+            Ok(Motion::Steps(steps))
+        } else {
+            Err(format!(
+                "unknown motion '{s}': expected sine:AMP,HZ or steps:DUR=RATE,…"
+            ))
+        }
+    }
+}
+
+impl Motion {
+    /// The true rate at time t (s).
+    pub fn rate_at(&self, t: f64) -> f64 {
+        match self {
+            Motion::Sine { amp, hz } => amp * (2.0 * std::f64::consts::PI * hz * t).sin(),
+            Motion::Steps(steps) => {
+                let period: f64 = steps.iter().map(|s| s.0).sum();
+                let mut u = t.rem_euclid(period);
+                for (d, r) in steps {
+                    if u < *d {
+                        return *r;
+                    }
+                    u -= d;
+                }
+                steps.last().map(|s| s.1).unwrap_or(0.0)
+            }
+        }
+    }
+}
+
+/// The noise-free output of a simulated sensor at each sample: bias + motion (native units).
+pub fn true_signal(spec: &SimSpec, n: usize) -> Vec<f64> {
+    (0..n)
+        .map(|i| {
+            spec.bias
+                + spec
+                    .motion
+                    .as_ref()
+                    .map(|m| m.rate_at(i as f64 / spec.rate_hz))
+                    .unwrap_or(0.0)
+        })
+        .collect()
+}
+
 /// What to simulate. Term values are in native units of `units` (see [`crate::core::units`]).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct SimSpec {
@@ -142,6 +229,9 @@ pub struct SimSpec {
     pub arma: Option<ArmaSpec>,
     pub outliers: f64,
     pub seed: u64,
+    /// a motion profile added to the output (the true rate); None for a static log
+    #[serde(default)]
+    pub motion: Option<Motion>,
 }
 
 impl Default for SimSpec {
@@ -159,6 +249,7 @@ impl Default for SimSpec {
             arma: None,
             outliers: 0.0,
             seed: 0,
+            motion: None,
         }
     }
 }
@@ -289,7 +380,7 @@ pub fn simulate(spec: &SimSpec) -> Result<Simulated, String> {
     let n = spec.samples();
     let tau0 = 1.0 / spec.rate_hz;
     let mut rng = Rng::new(spec.seed);
-    let mut y = vec![spec.bias; n];
+    let mut y = true_signal(spec, n);
     // Q: difference of white angle noise
     if spec.q > 0.0 {
         let mut prev = spec.q * rng.normal();
