@@ -187,3 +187,134 @@ fn data_errors_are_one_line_and_exit_2() {
         "non-negative",
     );
 }
+
+#[test]
+fn analyze_json_interface() {
+    let out = dir().join("moving.csv");
+    assert!(
+        bin()
+            .args(["simulate", "--out"])
+            .arg(&out)
+            .args([
+                "--duration",
+                "600",
+                "--n",
+                "0.01",
+                "--motion",
+                "sine:0.5,0.05",
+                "--seed",
+                "4"
+            ])
+            .status()
+            .unwrap()
+            .success()
+    );
+    let truth = dir().join("moving.csv.truth.json");
+    let r = bin()
+        .arg("analyze")
+        .arg(&out)
+        .args([
+            "--decimate",
+            "10",
+            "--arma-max",
+            "2,1",
+            "--segments",
+            "10",
+            "--lags",
+            "20",
+            "--json",
+            "--truth",
+        ])
+        .arg(&truth)
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let j: serde_json::Value = serde_json::from_slice(&r.stdout).unwrap();
+    // the allan command's keys are all there
+    for k in ["input", "allan", "noise"] {
+        assert!(j.get(k).is_some(), "{k}");
+    }
+    assert_eq!(j["preprocess"]["applied"], true);
+    assert!(
+        j["preprocess"]["trend_coefficients"]
+            .as_array()
+            .unwrap()
+            .len()
+            == 2
+    );
+    assert_eq!(j["modelling"]["decimate"], 10);
+    assert_eq!(j["modelling"]["rate_hz"], 10.0);
+    assert_eq!(j["stationarity"]["segments"], 10);
+    for k in ["runs", "n_plus", "n_minus", "stationary"] {
+        assert!(!j["stationarity"][k].is_null(), "{k}");
+    }
+    assert_eq!(j["acf"].as_array().unwrap().len(), 21);
+    assert_eq!(j["acf"][0], 1.0);
+    assert_eq!(j["pacf"].as_array().unwrap().len(), 21);
+    assert!(j["band"].as_f64().unwrap() > 0.0);
+    let fits = j["arma"]["fits"].as_array().unwrap();
+    assert_eq!(fits.len(), 6);
+    for f in fits {
+        for k in [
+            "p",
+            "q",
+            "ar",
+            "ma",
+            "sigma2",
+            "loglik",
+            "aic",
+            "bic",
+            "converged",
+            "ljung_box_p",
+        ] {
+            assert!(f.get(k).is_some(), "fit key {k}");
+        }
+    }
+    for k in ["best_aic", "best_bic", "selected"] {
+        assert!(
+            j["arma"][k]["p"].is_u64() && j["arma"][k]["q"].is_u64(),
+            "{k}"
+        );
+    }
+    for f in ["raw", "lowpass", "kalman"] {
+        let s = &j["filters"][f];
+        assert!(s["mean"].is_f64() && s["std"].is_f64(), "{f}");
+        assert!(s["rmse"].as_f64().unwrap() > 0.0, "{f} rmse");
+        assert!(s["delay_s"].is_f64(), "{f} delay");
+    }
+    // the paper's form and an explicit model are accepted
+    let r = bin()
+        .arg("analyze")
+        .arg(&out)
+        .args([
+            "--decimate",
+            "10",
+            "--arma-max",
+            "2,1",
+            "--model",
+            "2,0",
+            "--kalman-form",
+            "paper",
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let j: serde_json::Value = serde_json::from_slice(&r.stdout).unwrap();
+    assert_eq!(j["arma"]["selected"]["p"], 2);
+    assert_eq!(j["kalman"]["form"], "paper");
+    // a model outside the grid is a clean error
+    fails_cleanly(
+        &[
+            "analyze",
+            out.to_str().unwrap(),
+            "--decimate",
+            "10",
+            "--arma-max",
+            "1,1",
+            "--model",
+            "3,0",
+        ],
+        "outside the grid",
+    );
+}

@@ -428,7 +428,7 @@ fn stats(y: &[f64], truth: Option<&[f64]>, rate_hz: f64) -> FilterStats {
     let (rmse, delay_s) = match truth {
         Some(t) if t.len() == y.len() && !t.is_empty() => {
             let rmse = (y.iter().zip(t).map(|(a, b)| (a - b).powi(2)).sum::<f64>() / n).sqrt();
-            (Some(rmse), delay(y, t).map(|d| d as f64 / rate_hz))
+            (Some(rmse), delay(y, t, rate_hz).map(|d| d / rate_hz))
         }
         _ => (None, None),
     };
@@ -441,9 +441,10 @@ fn stats(y: &[f64], truth: Option<&[f64]>, rate_hz: f64) -> FilterStats {
     }
 }
 
-/// The lag (samples, positive = `y` lags `truth`) that maximises their cross-correlation, within
-/// ±min(n/4, 1000) samples; None for a constant truth.
-fn delay(y: &[f64], truth: &[f64]) -> Option<i64> {
+/// The lag (samples, fractional; positive = `y` lags `truth`) that maximises their cross-covariance (the
+/// biased 1/n estimate, which favours the shortest of equal peaks of a periodic truth), within
+/// ±min(n/4, 10 s) samples; None for a constant truth.
+fn delay(y: &[f64], truth: &[f64], rate_hz: f64) -> Option<f64> {
     let n = y.len();
     let my = y.iter().sum::<f64>() / n as f64;
     let mt = truth.iter().sum::<f64>() / n as f64;
@@ -451,29 +452,33 @@ fn delay(y: &[f64], truth: &[f64]) -> Option<i64> {
     if var_t <= 0.0 {
         return None;
     }
-    let max_lag = (n / 4).min(1000) as i64;
-    let mut best = (0i64, f64::NEG_INFINITY);
-    for lag in -max_lag..=max_lag {
+    let max_lag = ((n / 4) as f64).min(10.0 * rate_hz).max(1.0) as i64;
+    let cov = |lag: i64| -> f64 {
         let mut s = 0.0;
-        let mut c = 0usize;
         for i in 0..n {
             let j = i as i64 - lag;
-            if j < 0 || j >= n as i64 {
-                continue;
+            if j >= 0 && j < n as i64 {
+                s += (y[i] - my) * (truth[j as usize] - mt);
             }
-            s += (y[i] - my) * (truth[j as usize] - mt);
-            c += 1;
         }
-        let v = if c > 0 {
-            s / c as f64
-        } else {
-            f64::NEG_INFINITY
-        };
-        if v > best.1 {
-            best = (lag, v);
-        }
-    }
-    Some(best.0)
+        s / n as f64
+    };
+    let covs: Vec<f64> = (-max_lag..=max_lag).map(cov).collect();
+    let (imax, _) = covs
+        .iter()
+        .enumerate()
+        .fold((0usize, f64::NEG_INFINITY), |b, (i, v)| {
+            if *v > b.1 { (i, *v) } else { b }
+        });
+    // sub-sample peak by a parabola through the maximum and its neighbours
+    let frac = if imax > 0 && imax + 1 < covs.len() {
+        let (a, b, c) = (covs[imax - 1], covs[imax], covs[imax + 1]);
+        let d = a - 2.0 * b + c;
+        if d < 0.0 { 0.5 * (a - c) / d } else { 0.0 }
+    } else {
+        0.0
+    };
+    Some((imax as i64 - max_lag) as f64 + frac)
 }
 
 fn ljung_box_p(resid: &[f64], lags: usize) -> Option<f64> {

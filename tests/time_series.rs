@@ -1,0 +1,286 @@
+#![allow(clippy::unwrap_used)]
+//! The modelling branch: ARMA recovery on simulated series, the paper's ARMA(2,1), agreement with
+//! statsmodels on the real preprocessed logs, nested log-likelihoods, and the filter comparison.
+
+use gyrolab::core::arma::{self, ArmaModel};
+use gyrolab::core::correlation;
+use gyrolab::core::log::{self, LoadOptions};
+use gyrolab::core::report::{self, AllanSettings, ModelSettings};
+use gyrolab::core::simulate::{self, ArmaSpec, Motion, SimSpec};
+use std::path::PathBuf;
+
+fn arma_series(ar: &[f64], ma: &[f64], sigma2: f64, n: usize, seed: u64) -> Vec<f64> {
+    let spec = SimSpec {
+        rate_hz: 10.0,
+        duration_s: n as f64 / 10.0,
+        arma: Some(ArmaSpec {
+            ar: ar.to_vec(),
+            ma: ma.to_vec(),
+            sigma2,
+        }),
+        seed,
+        ..Default::default()
+    };
+    simulate::simulate(&spec).unwrap().samples
+}
+
+#[test]
+fn recovers_a_well_identified_ar2() {
+    let y = arma_series(&[1.5, -0.56], &[], 1.0, 20_000, 1);
+    let f = arma::fit_arma(&y, 2, 0, &[]).unwrap();
+    assert!(
+        (f.ar[0] - 1.5).abs() < 0.02 && (f.ar[1] + 0.56).abs() < 0.02,
+        "{:?}",
+        f.ar
+    );
+    assert!((f.sigma2 - 1.0).abs() < 0.03, "{}", f.sigma2);
+    assert!(f.converged);
+}
+
+#[test]
+fn recovers_an_arma11() {
+    let y = arma_series(&[0.9], &[-0.5], 0.5, 20_000, 2);
+    let f = arma::fit_arma(&y, 1, 1, &[]).unwrap();
+    assert!((f.ar[0] - 0.9).abs() < 0.02, "{:?}", f.ar);
+    assert!((f.ma[0] + 0.5).abs() < 0.03, "{:?}", f.ma);
+    assert!((f.sigma2 / 0.5 - 1.0).abs() < 0.03, "{}", f.sigma2);
+}
+
+#[test]
+fn the_papers_arma21_nearly_unidentifiable() {
+    // Eq. 14: AR 0.0424, 0.0664 (the paper's θ), MA 0.2441 (its φ), σ² = 0.0029. Its AR factor
+    // (1 + 0.2374 L) almost cancels the MA factor (1 + 0.2441 L), so the coefficients themselves
+    // are not recoverable; the implied autocovariances, σ² and the likelihood are.
+    let truth = ArmaModel {
+        ar: vec![0.0424, 0.0664],
+        ma: vec![0.2441],
+        sigma2: 0.0029,
+    };
+    let y = arma_series(&truth.ar, &truth.ma, truth.sigma2, 50_000, 3);
+    let f = arma::fit_arma(&y, 2, 1, &[]).unwrap();
+    let g_true = arma::autocovariances(&truth, 3).unwrap();
+    let g_fit = arma::autocovariances(&f.model(), 3).unwrap();
+    assert!(
+        (g_fit[0] / g_true[0] - 1.0).abs() < 0.03,
+        "γ0 {} vs {}",
+        g_fit[0],
+        g_true[0]
+    );
+    for k in 1..=3 {
+        let (rf, rt) = (g_fit[k] / g_fit[0], g_true[k] / g_true[0]);
+        assert!((rf - rt).abs() < 0.02, "ρ{k} {rf} vs {rt}");
+    }
+    assert!(
+        (f.sigma2 / truth.sigma2 - 1.0).abs() < 0.03,
+        "σ² {}",
+        f.sigma2
+    );
+    let at_truth = arma::loglik(&y, &truth.ar, &truth.ma, false).unwrap();
+    assert!(
+        f.loglik >= at_truth.loglik - 1e-6,
+        "{} < {}",
+        f.loglik,
+        at_truth.loglik
+    );
+}
+
+#[test]
+fn nested_loglik_never_decreases() {
+    let y = arma_series(&[0.7, 0.1], &[0.3], 1.0, 10_000, 4);
+    let g = arma::arma_grid(&y, 0..=3, 0..=2).unwrap();
+    for f in &g.fits {
+        for (np, nq) in [(f.p.wrapping_sub(1), f.q), (f.p, f.q.wrapping_sub(1))] {
+            if let Some(n) = g.get(np, nq) {
+                assert!(
+                    f.loglik >= n.loglik - 1e-9,
+                    "({},{}) {} < ({np},{nq}) {}",
+                    f.p,
+                    f.q,
+                    f.loglik,
+                    n.loglik
+                );
+            }
+        }
+    }
+}
+
+fn shared(rel: &str) -> Option<PathBuf> {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared")
+        .join(rel);
+    if p.is_file() {
+        Some(p)
+    } else {
+        eprintln!("note: {} absent; comparison skipped", p.display());
+        None
+    }
+}
+
+/// statsmodels 0.15.0 on the same preprocessed series (tests/data/statsmodels_*.json, made by
+/// tests/data/statsmodels_reference.py): ACF/PACF to 1e-6; every fit's AIC within 0.1 or lower;
+/// log-likelihood monotone over nested models.
+fn against_statsmodels(reference: &str) {
+    let refj: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(
+            PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+                .join("tests/data")
+                .join(reference),
+        )
+        .unwrap(),
+    )
+    .unwrap();
+    let Some(path) = shared(refj["file"].as_str().unwrap()) else {
+        return;
+    };
+    let s = log::load(
+        &path,
+        &LoadOptions {
+            rate_hz: Some(10.0),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(s.samples.len() as u64, refj["n"].as_u64().unwrap());
+    let c = correlation::correlogram(&s.samples, 40).unwrap();
+    for k in 0..=40 {
+        let a = refj["acf"][k].as_f64().unwrap();
+        let p = refj["pacf"][k].as_f64().unwrap();
+        assert!(
+            (c.acf[k] - a).abs() < 1e-6,
+            "{reference} acf[{k}] {} vs {a}",
+            c.acf[k]
+        );
+        assert!(
+            (c.pacf[k] - p).abs() < 1e-6,
+            "{reference} pacf[{k}] {} vs {p}",
+            c.pacf[k]
+        );
+    }
+    let g = arma::arma_grid(&s.samples, 0..=3, 0..=2).unwrap();
+    let mut better = Vec::new();
+    for r in refj["fits"].as_array().unwrap() {
+        let (p, q) = (
+            r["p"].as_u64().unwrap() as usize,
+            r["q"].as_u64().unwrap() as usize,
+        );
+        let ours = g.get(p, q).unwrap();
+        let theirs = r["aic"].as_f64().unwrap();
+        assert!(
+            ours.aic <= theirs + 0.1,
+            "{reference} ({p},{q}): AIC {} vs statsmodels {theirs}",
+            ours.aic
+        );
+        if ours.aic < theirs - 1.0 {
+            better.push(format!("({p},{q}) by {:.1}", theirs - ours.aic));
+        }
+    }
+    eprintln!(
+        "{reference}: gyrolab's AIC lower than statsmodels' at {}",
+        better.join(", ")
+    );
+    for f in &g.fits {
+        if f.p > 0 {
+            assert!(f.loglik >= g.get(f.p - 1, f.q).unwrap().loglik - 1e-9);
+        }
+        if f.q > 0 {
+            assert!(f.loglik >= g.get(f.p, f.q - 1).unwrap().loglik - 1e-9);
+        }
+    }
+}
+
+#[test]
+fn agrees_with_statsmodels_on_adis16405_10hz() {
+    against_statsmodels("statsmodels_adis16405_10hz.json");
+}
+
+#[test]
+fn agrees_with_statsmodels_on_mtig_10hz() {
+    against_statsmodels("statsmodels_mtig_deg_10hz.json");
+}
+
+#[test]
+fn agrees_with_statsmodels_on_adis16405_1hz() {
+    against_statsmodels("statsmodels_adis16405_1hz.json");
+}
+
+fn series_of(spec: &SimSpec) -> log::Series {
+    log::Series {
+        samples: simulate::simulate(spec).unwrap().samples,
+        rate_hz: spec.rate_hz,
+        units: spec.units,
+        source: PathBuf::from("simulated"),
+        column: "rate".into(),
+        warnings: vec![],
+    }
+}
+
+#[test]
+fn filters_on_a_static_log() {
+    let spec = SimSpec {
+        n: 0.005,
+        b: 0.003,
+        duration_s: 3600.0,
+        seed: 5,
+        ..Default::default()
+    };
+    let ms = ModelSettings {
+        decimate: 10,
+        ..Default::default()
+    };
+    let r = report::analyze(&series_of(&spec), &AllanSettings::default(), &ms, None).unwrap();
+    let f = &r.filters;
+    eprintln!(
+        "static: std raw {:.4e}, low-pass {:.4e}, Kalman {:.4e}",
+        f.raw.std, f.lowpass.std, f.kalman.std
+    );
+    // both filters reduce the scatter; with the defaults (R = N²·fs/K, Q = σ²) the Kalman filter
+    // does not beat a fs/10 low-pass on std alone (README: "The filter comparison")
+    assert!(f.kalman.std < f.raw.std && f.lowpass.std < f.raw.std);
+    assert!(f.raw.rmse.is_none());
+    assert!(r.stationarity.stationary);
+}
+
+#[test]
+fn filters_against_the_truth_of_a_moving_log() {
+    let spec = SimSpec {
+        n: 0.005,
+        b: 0.002,
+        duration_s: 1800.0,
+        motion: Some(Motion::Sine { amp: 0.5, hz: 0.05 }),
+        seed: 6,
+        ..Default::default()
+    };
+    let truth = simulate::true_signal(&spec, spec.samples());
+    let ms = ModelSettings {
+        decimate: 10,
+        ..Default::default()
+    };
+    let r = report::analyze(
+        &series_of(&spec),
+        &AllanSettings::default(),
+        &ms,
+        Some(&truth),
+    )
+    .unwrap();
+    let f = &r.filters;
+    for (name, s) in [
+        ("raw", &f.raw),
+        ("low-pass", &f.lowpass),
+        ("Kalman", &f.kalman),
+    ] {
+        eprintln!(
+            "moving: {name} RMSE {:.4e} delay {:?} s",
+            s.rmse.unwrap(),
+            s.delay_s
+        );
+        assert!(s.rmse.unwrap().is_finite());
+    }
+    // the zero-phase low-pass has no delay; both filters beat the raw series against the truth
+    assert!(
+        f.lowpass.delay_s.unwrap().abs() < 0.01,
+        "{:?}",
+        f.lowpass.delay_s
+    );
+    assert!(f.lowpass.rmse.unwrap() < f.raw.rmse.unwrap());
+    assert!(f.kalman.rmse.unwrap() < f.raw.rmse.unwrap());
+}
