@@ -529,6 +529,20 @@ pub fn analyze(
             k
         ));
     }
+    let scale = series
+        .samples
+        .iter()
+        .fold(0.0f64, |m, v| m.max(v.abs()))
+        .max(f64::MIN_POSITIVE);
+    let zstd = (z.iter().map(|v| v * v).sum::<f64>() / z.len().max(1) as f64).sqrt();
+    if zstd <= 1e-12 * scale {
+        return Err(stage(
+            "modelling",
+            format!(
+                "the modelling series is constant to rounding (std {zstd:.1e} against values up to {scale:.3e}): no noise to model"
+            ),
+        ));
+    }
     let truth_z = truth.map(|t| correlation::decimate(&pre.apply_to(t, series.rate_hz), k));
     let run = stationarity::run_test(&z, ms.segments, ms.alpha, ms.threshold)
         .map_err(|e| stage("run test", e.to_string()))?;

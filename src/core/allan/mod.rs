@@ -194,6 +194,27 @@ pub enum AllanError {
     BadRate(f64),
     #[error("sample {0} is not finite")]
     NotFinite(usize),
+    #[error(
+        "sample {index} is {value:e}: magnitudes above 1e150 overflow the Allan variance's squares (wrong units or a corrupt column?)"
+    )]
+    TooLarge { index: usize, value: f64 },
+}
+
+/// Checks rate samples for what the estimators cannot take.
+fn check_samples(y: &[f64], rate_hz: f64) -> Result<(), AllanError> {
+    if !(rate_hz.is_finite() && rate_hz > 0.0) {
+        return Err(AllanError::BadRate(rate_hz));
+    }
+    if let Some(i) = y.iter().position(|v| !v.is_finite()) {
+        return Err(AllanError::NotFinite(i));
+    }
+    if let Some(i) = y.iter().position(|v| v.abs() > 1e150) {
+        return Err(AllanError::TooLarge {
+            index: i,
+            value: y[i],
+        });
+    }
+    Ok(())
 }
 
 /// Neumaier's compensated sum.
@@ -550,6 +571,8 @@ pub fn noise_id(x: &[f64], m: usize) -> Option<i32> {
     }
 }
 
+const CONSTANT: &str = "the series is constant (zero variance): every Allan deviation is 0 and there are no noise terms";
+
 /// Options of [`allan_deviation`].
 #[derive(Debug, Clone, Copy, Serialize, Deserialize)]
 pub struct AllanOptions {
@@ -576,14 +599,14 @@ pub fn allan_deviation(
     units: RateUnit,
     opts: &AllanOptions,
 ) -> Result<AllanCurve, AllanError> {
-    if !(rate_hz.is_finite() && rate_hz > 0.0) {
-        return Err(AllanError::BadRate(rate_hz));
-    }
-    if let Some(i) = y.iter().position(|v| !v.is_finite()) {
-        return Err(AllanError::NotFinite(i));
-    }
+    check_samples(y, rate_hz)?;
+    let constant = y.iter().all(|v| *v == y[0]);
     let x = phase(y);
-    allan_from_phase(&x, rate_hz, units, opts)
+    let mut c = allan_from_phase(&x, rate_hz, units, opts)?;
+    if constant {
+        c.warnings.push(CONSTANT.into());
+    }
+    Ok(c)
 }
 
 /// As [`allan_deviation`], consuming the samples: the cumulative sum is formed in their memory,
@@ -594,14 +617,14 @@ pub fn allan_deviation_owned(
     units: RateUnit,
     opts: &AllanOptions,
 ) -> Result<AllanCurve, AllanError> {
-    if !(rate_hz.is_finite() && rate_hz > 0.0) {
-        return Err(AllanError::BadRate(rate_hz));
-    }
-    if let Some(i) = y.iter().position(|v| !v.is_finite()) {
-        return Err(AllanError::NotFinite(i));
-    }
+    check_samples(&y, rate_hz)?;
+    let constant = y.iter().all(|v| *v == y[0]);
     phase_in_place(&mut y);
-    allan_from_phase(&y, rate_hz, units, opts)
+    let mut c = allan_from_phase(&y, rate_hz, units, opts)?;
+    if constant {
+        c.warnings.push(CONSTANT.into());
+    }
+    Ok(c)
 }
 
 /// As [`allan_deviation`], from the cumulative sum made by [`phase`].

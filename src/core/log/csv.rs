@@ -265,7 +265,7 @@ pub(crate) fn read_column(path: &Path, opts: &LoadOptions) -> Result<RawColumn, 
     }
     let column = header
         .as_ref()
-        .map(|h| h[data_col].clone())
+        .and_then(|h| h.get(data_col).cloned())
         .unwrap_or_else(|| format!("column {data_col}"));
 
     let mut values = Vec::new();

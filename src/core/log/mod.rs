@@ -281,9 +281,11 @@ fn rate_from_timestamps(
     let fmt = |what: &str, v: &[usize]| {
         let first: Vec<String> = v.iter().take(5).map(|i| i.to_string()).collect();
         format!(
-            "{} {what} in the time column (first at sample {}); samples are kept in file order",
+            "{} {what} in the time column (at sample{} {}{}); samples are kept in file order",
             v.len(),
-            first.join(", ")
+            if v.len() > 1 { "s" } else { "" },
+            first.join(", "),
+            if v.len() > 5 { ", …" } else { "" }
         )
     };
     if !gaps.is_empty() {

@@ -1,0 +1,33 @@
+//! The whole analysis on an arbitrary f64 series (NaN, ±Inf, 1e308, constants included): every
+//! stage returns a result or an error, never panics, never hangs.
+#![no_main]
+use gyrolab::core::log::Series;
+use gyrolab::core::report::{self, AllanSettings, ModelSettings, Order};
+use gyrolab::core::units::RateUnit;
+use libfuzzer_sys::fuzz_target;
+
+fuzz_target!(|data: &[u8]| {
+    let samples: Vec<f64> = data
+        .chunks_exact(8)
+        .take(4096)
+        .map(|c| f64::from_le_bytes([c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7]]))
+        .collect();
+    let series = Series {
+        samples,
+        rate_hz: 10.0,
+        units: RateUnit::DegPerS,
+        source: "fuzz".into(),
+        column: "x".into(),
+        warnings: vec![],
+    };
+    let ms = ModelSettings {
+        arma_max: Order { p: 1, q: 1 },
+        segments: 4,
+        lags: 5,
+        ..Default::default()
+    };
+    if let Ok(r) = report::analyze(&series, &AllanSettings::default(), &ms, None) {
+        let json = serde_json::to_string(&r).unwrap_or_default();
+        assert!(!json.contains("NaN") && !json.contains("inf"));
+    }
+});

@@ -1,0 +1,394 @@
+#![allow(clippy::unwrap_used)]
+//! A corpus of broken logs, each with the exact behaviour expected of the command line: exit 2,
+//! one line on stderr naming the file (and line where it applies), no `panicked`, nothing on
+//! stdout — or, where a partial result is meaningful, success with the problem as a warning.
+//! Also: every input the fuzzers crashed on, kept in tests/fuzz-regressions/.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn dir() -> PathBuf {
+    let d = std::env::temp_dir().join(format!("gyrolab-bad-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn write(name: &str, bytes: &[u8]) -> PathBuf {
+    let p = dir().join(name);
+    std::fs::write(&p, bytes).unwrap();
+    p
+}
+
+fn run(args: &[&str]) -> (Option<i32>, String, String) {
+    let o = Command::new(env!("CARGO_BIN_EXE_gyrolab"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        o.status.code(),
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+/// The command fails cleanly with a message containing each of `expect`.
+fn fails(file: &Path, extra: &[&str], expect: &[&str]) {
+    let f = file.to_str().unwrap();
+    let mut args = vec!["allan", f];
+    args.extend_from_slice(extra);
+    let (code, out, err) = run(&args);
+    assert_eq!(code, Some(2), "{args:?}: {err}");
+    assert!(out.is_empty(), "{args:?}: stdout not empty");
+    assert!(!err.contains("panicked"), "{err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+    let name = file.file_name().unwrap().to_str().unwrap();
+    assert!(
+        err.contains(name),
+        "{args:?}: the message must name the file: {err}"
+    );
+    for e in expect {
+        assert!(err.contains(e), "{args:?}: expected '{e}' in: {err}");
+    }
+}
+
+/// The command succeeds and warns with each of `expect` (in the JSON's warnings).
+fn warns(file: &Path, extra: &[&str], expect: &[&str]) -> serde_json::Value {
+    let f = file.to_str().unwrap();
+    let mut args = vec!["allan", f, "--json"];
+    args.extend_from_slice(extra);
+    let (code, out, err) = run(&args);
+    assert_eq!(code, Some(0), "{args:?}: {err}");
+    let j: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let w = format!("{} {}", j["input"]["warnings"], j["allan"]["warnings"]);
+    for e in expect {
+        assert!(w.contains(e), "{args:?}: expected warning '{e}' in {w}");
+    }
+    j
+}
+
+fn numbers(n: usize) -> String {
+    let mut rng = gyrolab::core::simulate::Rng::new(1);
+    (0..n).map(|_| format!("{}\n", rng.normal())).collect()
+}
+
+fn timed(n: usize) -> String {
+    let mut rng = gyrolab::core::simulate::Rng::new(2);
+    let mut s = String::from("t,g\n");
+    for i in 0..n {
+        s.push_str(&format!("{},{}\n", i as f64 * 0.01, rng.normal()));
+    }
+    s
+}
+
+#[test]
+fn empty_header_only_one_row() {
+    fails(&write("empty.csv", b""), &["--rate", "1"], &["empty file"]);
+    fails(
+        &write("header.csv", b"t,gyro\n"),
+        &[],
+        &["header row but no data"],
+    );
+    fails(
+        &write("one.csv", b"t,gyro\n0,1.5\n"),
+        &[],
+        &["at least 2 timestamps"],
+    );
+    fails(
+        &write("one.txt", b"1.5\n"),
+        &["--rate", "10"],
+        &["too few samples"],
+    );
+}
+
+#[test]
+fn bad_cells_are_dropped_and_counted() {
+    let mut s = timed(1000);
+    s = s.replacen("0.5,", "0.5,abc\n0.505,", 1); // a text cell mid-file
+    let lines: Vec<&str> = s.lines().collect();
+    let mut t = lines[..300].join("\n");
+    t.push_str("\n3.0,NaN\n3.01,inf\n3.02,\n");
+    t.push_str(&lines[300..].join("\n"));
+    t.push('\n');
+    let j = warns(
+        &write("cells.csv", t.as_bytes()),
+        &[],
+        &[
+            "4 row(s) dropped",
+            "line 52",
+            "line 301",
+            "line 302",
+            "line 303",
+        ],
+    );
+    assert!(j["input"]["samples"].as_u64().unwrap() >= 999);
+}
+
+#[test]
+fn ragged_rows_and_wrong_delimiter() {
+    let mut s = String::from("t,a,b\n");
+    for i in 0..200 {
+        if i % 50 == 7 {
+            s.push_str(&format!("{},1\n", i as f64 * 0.1)); // missing column b
+        } else {
+            s.push_str(&format!("{},1,{}\n", i as f64 * 0.1, i % 3));
+        }
+    }
+    warns(
+        &write("ragged.csv", s.as_bytes()),
+        &["--column", "b"],
+        &["4 row(s) dropped", "column 2 missing"],
+    );
+    // '|' is no delimiter gyrolab knows: the whole line is one non-numeric cell
+    fails(
+        &write("pipes.csv", b"a|b\n1|2\n3|4\n"),
+        &["--rate", "1"],
+        &["no numeric data column"],
+    );
+}
+
+#[test]
+fn bom_crlf_latin1_header() {
+    let body = timed(100).replace('\n', "\r\n");
+    let mut bom = b"\xEF\xBB\xBF".to_vec();
+    bom.extend_from_slice(body.as_bytes());
+    warns(&write("bom.csv", &bom), &[], &[]);
+    // the header's degree sign as a Latin-1 byte (0xB0), not UTF-8
+    let mut bytes = b"t,gyro_\xb0/s".to_vec();
+    bytes.extend_from_slice(timed(100).trim_start_matches("t,g").as_bytes());
+    let j = warns(&write("latin1.csv", &bytes), &[], &[]);
+    assert!(j["input"]["column"].as_str().unwrap().starts_with("gyro_"));
+}
+
+#[test]
+fn binary_and_truncated_gzip() {
+    fails(
+        &write("garbage.csv", &[0u8, 159, 146, 150, 7, 0, 1]),
+        &["--rate", "1"],
+        &["binary"],
+    );
+    let mut gz = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::default());
+    std::io::Write::write_all(&mut gz, timed(5000).as_bytes()).unwrap();
+    let bytes = gz.finish().unwrap();
+    fails(
+        &write("cut.csv.gz", &bytes[..bytes.len() * 2 / 3]),
+        &[],
+        &["gzip"],
+    );
+}
+
+fn npy(descr: &str, shape: &str, data: &[u8]) -> Vec<u8> {
+    let mut h = format!("{{'descr': '{descr}', 'fortran_order': False, 'shape': {shape}, }}");
+    while (10 + h.len() + 1) % 64 != 0 {
+        h.push(' ');
+    }
+    h.push('\n');
+    let mut v = b"\x93NUMPY\x01\x00".to_vec();
+    v.extend_from_slice(&(h.len() as u16).to_le_bytes());
+    v.extend_from_slice(h.as_bytes());
+    v.extend_from_slice(data);
+    v
+}
+
+#[test]
+fn npy_corruptions() {
+    let mut rng = gyrolab::core::simulate::Rng::new(3);
+    let vals: Vec<f64> = (0..1000).map(|_| rng.normal()).collect();
+    let le: Vec<u8> = vals.iter().flat_map(|v| v.to_le_bytes()).collect();
+    let be: Vec<u8> = vals.iter().flat_map(|v| v.to_be_bytes()).collect();
+    fails(
+        &write("hdr.npy", b"\x93NUMPY\x01\x00\xff\x00{'descr"),
+        &["--rate", "1"],
+        &["not a valid .npy"],
+    );
+    fails(
+        &write("i8.npy", &npy("<i8", "(1000,)", &le)),
+        &["--rate", "1"],
+        &["unsupported .npy dtype '<i8'"],
+    );
+    // a header that promises 10¹² values is checked against the file before any allocation
+    fails(
+        &write("huge.npy", &npy("<f8", "(1000000000000,)", &le)),
+        &["--rate", "1"],
+        &["truncated .npy"],
+    );
+    fails(
+        &write("short.npy", &npy("<f8", "(2000,)", &le)),
+        &["--rate", "1"],
+        &["truncated .npy"],
+    );
+    let a = warns(
+        &write("le.npy", &npy("<f8", "(1000,)", &le)),
+        &["--rate", "1"],
+        &[],
+    );
+    let b = warns(
+        &write("be.npy", &npy(">f8", "(1000,)", &be)),
+        &["--rate", "1"],
+        &[],
+    );
+    assert_eq!(
+        a["allan"]["points"], b["allan"]["points"],
+        "big-endian data reads the same"
+    );
+}
+
+#[test]
+fn timestamps_backward_repeated_jumping() {
+    let mut s = String::from("time,g\n");
+    let mut rng = gyrolab::core::simulate::Rng::new(4);
+    for i in 0..500 {
+        let t = match i {
+            100 => 0.99,                           // repeated (same as i = 99)
+            200 => 1.5,                            // backward
+            _ if i > 300 => i as f64 * 0.01 + 5.0, // a jump of 5 s (a clock reset forwards)
+            _ => i as f64 * 0.01,
+        };
+        s.push_str(&format!("{t},{}\n", rng.normal()));
+    }
+    warns(
+        &write("clock.csv", s.as_bytes()),
+        &[],
+        &[
+            "3 gaps",
+            "at samples 101, 201, 301",
+            "1 repeated",
+            "1 backward",
+            "kept in file order",
+        ],
+    );
+}
+
+#[test]
+fn constant_short_and_huge_series() {
+    let j = warns(
+        &write("const.csv", "5\n".repeat(100).as_bytes()),
+        &["--rate", "1"],
+        &["constant"],
+    );
+    assert!(j["noise"]["fit"].is_null());
+    fails(
+        &write("few.txt", numbers(6).as_bytes()),
+        &["--rate", "1"],
+        &["too few samples"],
+    );
+    let big: String = (0..100)
+        .map(|i| format!("{}\n", if i % 2 == 0 { 1e308 } else { -1e308 }))
+        .collect();
+    fails(
+        &write("huge.txt", big.as_bytes()),
+        &["--rate", "1"],
+        &["overflow"],
+    );
+    // too short for the modelling branch: segments and ARMA orders
+    let f = write("short_model.txt", numbers(60).as_bytes());
+    let (code, _, err) = run(&[
+        "analyze",
+        f.to_str().unwrap(),
+        "--rate",
+        "1",
+        "--segments",
+        "40",
+    ]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("run test") && err.contains("segments"),
+        "{err}"
+    );
+    let (code, _, err) = run(&[
+        "analyze",
+        f.to_str().unwrap(),
+        "--rate",
+        "1",
+        "--segments",
+        "5",
+        "--lags",
+        "5",
+        "--arma-max",
+        "3,2",
+    ]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("ARMA") && err.contains("too few"), "{err}");
+}
+
+#[test]
+fn bad_rates_columns_and_paths() {
+    let f = write("ok.txt", numbers(100).as_bytes());
+    for r in ["0", "-5", "NaN"] {
+        fails(&f, &[&format!("--rate={r}")], &["positive"]);
+    }
+    let c = write("cols.csv", timed(100).as_bytes());
+    fails(&c, &["--column", "gyro_z"], &["'gyro_z' not found", "t, g"]);
+    fails(&c, &["--column", "9"], &["index 9 does not exist"]);
+    let d = dir().join("a_directory");
+    std::fs::create_dir_all(&d).unwrap();
+    fails(&d, &["--rate", "1"], &["directory"]);
+    // a path through a regular file cannot be opened (root may read anything, so not chmod)
+    let through = c.join("inside.csv");
+    fails(&through, &["--rate", "1"], &["cannot read"]);
+}
+
+#[test]
+fn input_files_are_never_modified() {
+    let f = write("keep.csv", timed(500).as_bytes());
+    let before = std::fs::read(&f).unwrap();
+    let (code, _, _) = run(&[
+        "analyze",
+        f.to_str().unwrap(),
+        "--segments",
+        "5",
+        "--lags",
+        "5",
+        "--arma-max",
+        "1,1",
+    ]);
+    assert_eq!(code, Some(0));
+    assert_eq!(std::fs::read(&f).unwrap(), before);
+}
+
+#[test]
+fn fuzzer_findings_stay_fixed() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fuzz-regressions");
+    let mut count = 0;
+    for target in ["csv_reader", "npy_reader", "analysis"] {
+        let Ok(entries) = std::fs::read_dir(root.join(target)) else {
+            continue;
+        };
+        for e in entries {
+            let p = e.unwrap().path();
+            let ext = match target {
+                "npy_reader" => "npy",
+                _ => "csv",
+            };
+            let copy = dir().join(format!("fuzz-{count}.{ext}"));
+            std::fs::copy(&p, &copy).unwrap();
+            let (code, _, err) = if target == "analysis" {
+                // the analysis target reads raw f64s; a text log of the same values
+                let bytes = std::fs::read(&p).unwrap();
+                let text: String = bytes
+                    .chunks_exact(8)
+                    .map(|c| format!("{:e}\n", f64::from_le_bytes(c.try_into().unwrap())))
+                    .collect();
+                std::fs::write(&copy, text).unwrap();
+                run(&[
+                    "analyze",
+                    copy.to_str().unwrap(),
+                    "--rate",
+                    "10",
+                    "--segments",
+                    "4",
+                    "--lags",
+                    "5",
+                    "--arma-max",
+                    "1,1",
+                ])
+            } else {
+                run(&["allan", copy.to_str().unwrap(), "--rate", "100"])
+            };
+            assert!(code == Some(0) || code == Some(2), "{}: {err}", p.display());
+            assert!(!err.contains("panicked"), "{}: {err}", p.display());
+            count += 1;
+        }
+    }
+    eprintln!("{count} fuzzer finding(s) replayed");
+    assert!(count >= 1, "the regression corpus is missing");
+}
