@@ -17,4 +17,5 @@ pub mod preprocess;
 pub mod report;
 pub mod simulate;
 pub mod stationarity;
+pub mod trace;
 pub mod units;

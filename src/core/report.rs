@@ -493,6 +493,86 @@ fn ljung_box_p(resid: &[f64], lags: usize) -> Option<f64> {
     ChiSquared::new(lags as f64).ok().map(|c| 1.0 - c.cdf(q))
 }
 
+/// The filter knobs (what the GUI's sliders move).
+#[derive(Debug, Clone)]
+pub struct FilterSettings {
+    pub model: arma::ArmaModel,
+    pub order: Order,
+    pub form: KalmanForm,
+    pub r: f64,
+    pub r_source: String,
+    pub q_scale: f64,
+    pub lowpass_hz: f64,
+    pub lowpass_order: usize,
+}
+
+/// The outputs of [`run_filters`].
+#[derive(Debug, Clone)]
+pub struct FilterRun {
+    pub kalman: KalmanSection,
+    pub lowpass: LowpassSection,
+    pub filters: Filters,
+    pub filter_allan: FilterAllan,
+    pub lowpass_out: Vec<f64>,
+    pub kalman_out: Vec<f64>,
+}
+
+/// The Kalman and low-pass filters on the modelling series `z` (rate `fs`), their comparison
+/// (against `truth` where given) and the Allan deviation of each output: the part of
+/// [`analyze`] that the GUI reruns when a slider moves.
+pub fn run_filters(
+    z: &[f64],
+    truth: Option<&[f64]>,
+    fs: f64,
+    units: crate::core::units::RateUnit,
+    f: &FilterSettings,
+) -> Result<FilterRun, String> {
+    let ks = KalmanSettings {
+        form: f.form,
+        r: f.r,
+        q_scale: f.q_scale,
+        init: KalmanInit::Paper,
+    };
+    let kal = kalman::kalman_filter(z, &f.model, &ks).map_err(|e| format!("Kalman: {e}"))?;
+    let lp = lowpass::lowpass(z, f.lowpass_order, f.lowpass_hz, fs).map_err(|e| format!("low-pass: {e}"))?;
+    let mut kstats = stats(&kal.filtered, truth, fs);
+    kstats.innovations_ljung_box_p = ljung_box_p(&kal.innovations, 10);
+    let filters = Filters {
+        raw: stats(z, truth, fs),
+        lowpass: stats(&lp, truth, fs),
+        kalman: kstats,
+    };
+    let fa = |y: &[f64]| {
+        allan::allan_deviation(y, fs, units, &AllanOptions::default())
+            .map(|c| c.points)
+            .unwrap_or_default()
+    };
+    let filter_allan = FilterAllan {
+        raw: fa(z),
+        lowpass: fa(&lp),
+        kalman: fa(&kal.filtered),
+    };
+    Ok(FilterRun {
+        kalman: KalmanSection {
+            form: f.form,
+            model: f.order,
+            r: f.r,
+            r_source: f.r_source.clone(),
+            q_scale: f.q_scale,
+            steady_gain: kal.steady_gain.clone(),
+            converged_at: kal.converged_at,
+        },
+        lowpass: LowpassSection {
+            cutoff_hz: f.lowpass_hz,
+            order: f.lowpass_order,
+        },
+        filters,
+        filter_allan,
+        lowpass_out: lp,
+        kalman_out: kal.filtered,
+    })
+}
+
 /// The whole method on a series: the Allan branch (as [`allan_report`]) and the modelling branch
 /// (preprocessing, decimation, run test, ACF/PACF, ARMA grid, Kalman and low-pass filters and their
 /// comparison). `truth` is the noise-free signal at the original samples, where known.
@@ -544,12 +624,12 @@ pub fn analyze(
         ));
     }
     let truth_z = truth.map(|t| correlation::decimate(&pre.apply_to(t, series.rate_hz), k));
-    let run = stationarity::run_test(&z, ms.segments, ms.alpha, ms.threshold)
+    let run_test = stationarity::run_test(&z, ms.segments, ms.alpha, ms.threshold)
         .map_err(|e| stage("run test", e.to_string()))?;
-    if !run.stationary {
+    if !run_test.stationary {
         warnings.push(format!(
             "the run test rejects stationarity (r = {} outside ({:?}, {:?})): ARMA models assume it",
-            run.runs, run.lower, run.upper
+            run_test.runs, run_test.lower, run_test.upper
         ));
     }
     let corr =
@@ -586,35 +666,18 @@ pub fn analyze(
             (v, "variance of the modelling series".to_string())
         }
     };
-    let ks = KalmanSettings {
+    let fset = FilterSettings {
+        model: fit.model(),
+        order: selected,
         form: ms.kalman_form,
         r,
+        r_source,
         q_scale: ms.kalman_q_scale,
-        init: KalmanInit::Paper,
+        lowpass_hz: ms.lowpass_hz.unwrap_or(fs / 10.0),
+        lowpass_order: ms.lowpass_order,
     };
-    let kal =
-        kalman::kalman_filter(&z, &fit.model(), &ks).map_err(|e| stage("Kalman", e.to_string()))?;
-    let fc = ms.lowpass_hz.unwrap_or(fs / 10.0);
-    let lp = lowpass::lowpass(&z, ms.lowpass_order, fc, fs)
-        .map_err(|e| stage("low-pass", e.to_string()))?;
-    let tz = truth_z.as_deref();
-    let mut kstats = stats(&kal.filtered, tz, fs);
-    kstats.innovations_ljung_box_p = ljung_box_p(&kal.innovations, 10);
-    let filters = Filters {
-        raw: stats(&z, tz, fs),
-        lowpass: stats(&lp, tz, fs),
-        kalman: kstats,
-    };
-    let fa = |y: &[f64]| {
-        allan::allan_deviation(y, fs, series.units, &AllanOptions::default())
-            .map(|c| c.points)
-            .unwrap_or_default()
-    };
-    let filter_allan = FilterAllan {
-        raw: fa(&z),
-        lowpass: fa(&lp),
-        kalman: fa(&kal.filtered),
-    };
+    let run = run_filters(&z, truth_z.as_deref(), fs, series.units, &fset)
+        .map_err(|e| stage("filters", e))?;
     let residual_correlogram = correlation::correlogram(&fit.residuals, ms.lags).ok();
     Ok(AnalyzeReport {
         allan_report,
@@ -629,7 +692,7 @@ pub fn analyze(
             rate_hz: fs,
             samples: z.len(),
         },
-        stationarity: run,
+        stationarity: run_test,
         acf: corr.acf.clone(),
         pacf: corr.pacf.clone(),
         band: corr.band,
@@ -643,26 +706,15 @@ pub fn analyze(
             selected,
             fits: grid.fits.clone(),
         },
-        kalman: KalmanSection {
-            form: ms.kalman_form,
-            model: selected,
-            r,
-            r_source,
-            q_scale: ms.kalman_q_scale,
-            steady_gain: kal.steady_gain.clone(),
-            converged_at: kal.converged_at,
-        },
-        lowpass: LowpassSection {
-            cutoff_hz: fc,
-            order: ms.lowpass_order,
-        },
-        filters,
-        filter_allan,
+        kalman: run.kalman,
+        lowpass: run.lowpass,
+        filters: run.filters,
+        filter_allan: run.filter_allan,
         warnings,
         traces: Some(Traces {
             modelling: z,
-            lowpass: lp,
-            kalman: kal.filtered,
+            lowpass: run.lowpass_out,
+            kalman: run.kalman_out,
             truth: truth_z,
             residual_correlogram,
             preprocessed: pre,

@@ -1,0 +1,731 @@
+//! The egui workbench. It turns core results into pixels and nothing more: every number it shows
+//! comes from [`crate::core`]; long work (loading, the Allan analysis, the ARMA table, filtering)
+//! runs on worker threads, and a newer request supersedes an older one.
+//!
+//! Layout: a top bar (file, estimator, τ grid, unit system, export), a left panel (the load
+//! form, noise-term table, AIC table, Kalman sliders, comparison table) and a central area with
+//! tabs (Allan plot, traces, ACF/PACF, run test). Panels are drawn by small functions that return
+//! [`Command`]s; the app applies them after drawing.
+
+mod panels;
+mod plots;
+
+use crate::core::allan::{AllanOptions, Estimator, TauGrid};
+use crate::core::log::{self, ColumnSel, LoadOptions, Quantity, Series};
+use crate::core::report::{
+    self, AllanReport, AllanSettings, AnalyzeReport, FilterRun, FilterSettings, ModelSettings, Order,
+};
+use crate::core::simulate::{self, SimSpec};
+use crate::core::units::RateUnit;
+use serde::{Deserialize, Serialize};
+use std::path::PathBuf;
+use std::sync::mpsc::{Receiver, Sender, channel};
+
+/// Which unit system the coefficient table shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+pub enum UnitSystem {
+    #[default]
+    Native,
+    Paper,
+    Kalibr,
+}
+
+/// The central tabs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+pub enum Tab {
+    #[default]
+    Allan,
+    Traces,
+    Correlation,
+    Stationarity,
+}
+
+/// Settings that survive a restart (eframe persistence).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Settings {
+    pub estimator: Estimator,
+    pub grid: TauGrid,
+    pub units_shown: UnitSystem,
+    pub show_terms: [bool; 5],
+    pub show_sum: bool,
+    pub tab: Tab,
+    pub recent: Vec<PathBuf>,
+    /// Kalman R as log10 of a multiple of the default N²·fs/K
+    pub r_log_scale: f64,
+    /// Kalman Q scale as log10
+    pub q_log_scale: f64,
+    /// low-pass cut-off as a fraction of the modelling rate
+    pub lowpass_fraction: f64,
+    pub arma_max: (usize, usize),
+    pub overlay_traces: bool,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings {
+            estimator: Estimator::Overlapping,
+            grid: TauGrid::Octave,
+            units_shown: UnitSystem::Native,
+            show_terms: [true; 5],
+            show_sum: true,
+            tab: Tab::Allan,
+            recent: Vec::new(),
+            r_log_scale: 0.0,
+            q_log_scale: 0.0,
+            lowpass_fraction: 0.1,
+            arma_max: (3, 2),
+            overlay_traces: false,
+        }
+    }
+}
+
+/// How the current file is read (the load form).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LoadForm {
+    pub path: PathBuf,
+    pub column: String,
+    pub time_column: String,
+    pub rate: String,
+    pub units: RateUnit,
+    pub quantity: Quantity,
+    pub decimate: usize,
+}
+
+impl LoadForm {
+    fn new(path: PathBuf) -> Self {
+        LoadForm {
+            path,
+            column: String::new(),
+            time_column: String::new(),
+            rate: String::new(),
+            units: RateUnit::DegPerS,
+            quantity: Quantity::Rate,
+            decimate: 0,
+        }
+    }
+
+    fn options(&self) -> Result<LoadOptions, String> {
+        let sel = |s: &str| (!s.trim().is_empty()).then(|| ColumnSel::parse(s));
+        let rate_hz = if self.rate.trim().is_empty() {
+            None
+        } else {
+            Some(
+                self.rate
+                    .trim()
+                    .parse::<f64>()
+                    .map_err(|_| format!("rate '{}' is not a number", self.rate))?,
+            )
+        };
+        Ok(LoadOptions {
+            column: sel(&self.column),
+            time_column: sel(&self.time_column),
+            rate_hz,
+            units: self.units,
+            quantity: self.quantity,
+        })
+    }
+}
+
+/// A loaded log and what core made of it.
+pub struct Session {
+    pub form: LoadForm,
+    pub series: Series,
+    pub allan: AllanReport,
+    /// the modelling branch (None while it runs or where it failed; see `model_error`)
+    pub analysis: Option<AnalyzeReport>,
+    pub model_error: Option<String>,
+    /// the noise-free signal of a simulated log
+    pub truth: Option<Vec<f64>>,
+    /// the filter run on display (updated by the sliders)
+    pub filters: Option<FilterRun>,
+    pub selected: Option<Order>,
+    /// the default Kalman R (before the slider's scale)
+    pub base_r: Option<(f64, String)>,
+}
+
+/// The simulate dialog's sliders (native units of deg/s).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct SimForm {
+    pub q: f64,
+    pub n: f64,
+    pub b: f64,
+    pub k: f64,
+    pub r: f64,
+    pub bias: f64,
+    pub duration_s: f64,
+    pub open: bool,
+}
+
+impl Default for SimForm {
+    fn default() -> Self {
+        SimForm {
+            q: 5e-4,
+            n: 5e-3,
+            b: 2e-3,
+            k: 3e-5,
+            r: 3e-6,
+            bias: 0.1,
+            duration_s: 1800.0,
+            open: false,
+        }
+    }
+}
+
+/// What a panel asks the app to do.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Command {
+    OpenDialog,
+    Open(PathBuf),
+    OpenSample,
+    Reload,
+    Reanalyse,
+    SelectModel(Order),
+    Refilter,
+    Simulate,
+    ExportJson,
+    ExportCsv,
+    ConfirmOverwrite(PathBuf),
+    CancelJob,
+}
+
+enum JobResult {
+    Loaded {
+        generation: u64,
+        form: LoadForm,
+        series: Box<Series>,
+        allan: Box<AllanReport>,
+        truth: Option<Vec<f64>>,
+    },
+    Analysed {
+        generation: u64,
+        result: Box<Result<AnalyzeReport, String>>,
+    },
+    Filtered {
+        generation: u64,
+        result: Box<Result<FilterRun, String>>,
+    },
+    Failed {
+        generation: u64,
+        msg: String,
+    },
+    Picked(Option<PathBuf>),
+}
+
+/// The application.
+pub struct GyrolabApp {
+    pub settings: Settings,
+    pub session: Option<Session>,
+    /// a readable message for the last failure (the previous data stays loaded)
+    pub error: Option<String>,
+    pub info: Option<String>,
+    pub sim: SimForm,
+    pub busy: Option<String>,
+    pending_overwrite: Option<PathBuf>,
+    generation: u64,
+    filter_generation: u64,
+    tx: Sender<JobResult>,
+    rx: Receiver<JobResult>,
+    /// run jobs inline (tests): deterministic, no threads
+    pub blocking: bool,
+    ctx: Option<egui::Context>,
+    sample_path: PathBuf,
+}
+
+/// The bundled sample log.
+pub fn sample_path() -> PathBuf {
+    let rel = PathBuf::from("sample-data/static_100hz_2h.csv.gz");
+    if rel.is_file() {
+        return rel;
+    }
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(rel)
+}
+
+fn auto_decimate(rate_hz: f64) -> usize {
+    ((rate_hz / 10.0).round() as usize).max(1)
+}
+
+impl GyrolabApp {
+    /// A new app; `settings` from persistence if any.
+    pub fn new(settings: Settings) -> Self {
+        let (tx, rx) = channel();
+        GyrolabApp {
+            settings,
+            session: None,
+            error: None,
+            info: None,
+            sim: SimForm::default(),
+            busy: None,
+            pending_overwrite: None,
+            generation: 0,
+            filter_generation: 0,
+            tx,
+            rx,
+            blocking: false,
+            ctx: None,
+            sample_path: sample_path(),
+        }
+    }
+
+    /// Builds the app for eframe, restoring persisted settings.
+    pub fn from_creation_context(cc: &eframe::CreationContext<'_>, open: Option<PathBuf>) -> Self {
+        let settings = cc
+            .storage
+            .and_then(|s| eframe::get_value::<Settings>(s, eframe::APP_KEY))
+            .unwrap_or_default();
+        let mut app = GyrolabApp::new(settings);
+        app.ctx = Some(cc.egui_ctx.clone());
+        if let Some(p) = open {
+            app.apply(Command::Open(p));
+        }
+        app
+    }
+
+    /// Opens a file as the command line or a drop does.
+    pub fn open(&mut self, path: PathBuf) {
+        self.apply(Command::Open(path));
+    }
+
+    fn spawn(&self, job: impl FnOnce() -> JobResult + Send + 'static) {
+        if self.blocking {
+            let r = job();
+            let _ = self.tx.send(r);
+            return;
+        }
+        let tx = self.tx.clone();
+        let ctx = self.ctx.clone();
+        std::thread::spawn(move || {
+            let r = job();
+            let _ = tx.send(r);
+            if let Some(c) = ctx {
+                c.request_repaint();
+            }
+        });
+    }
+
+    fn start_load(&mut self, form: LoadForm, truth_from: Option<SimSpec>) {
+        self.generation += 1;
+        let generation = self.generation;
+        self.busy = Some(format!("loading {}", form.path.display()));
+        let settings = self.allan_settings();
+        self.spawn(move || {
+            let opts = match form.options() {
+                Ok(o) => o,
+                Err(msg) => return JobResult::Failed { generation, msg },
+            };
+            let series = match log::load(&form.path, &opts) {
+                Ok(s) => s,
+                Err(e) => {
+                    return JobResult::Failed {
+                        generation,
+                        msg: e.to_string(),
+                    };
+                }
+            };
+            let allan = match report::allan_report(&series, &settings) {
+                Ok(a) => a,
+                Err(e) => {
+                    return JobResult::Failed {
+                        generation,
+                        msg: e.to_string(),
+                    };
+                }
+            };
+            let truth = match truth_from {
+                Some(spec) => Some(simulate::true_signal(&spec, series.samples.len())),
+                None => read_truth_beside(&form.path, &series),
+            };
+            JobResult::Loaded {
+                generation,
+                form,
+                series: Box::new(series),
+                allan: Box::new(allan),
+                truth,
+            }
+        });
+    }
+
+    fn allan_settings(&self) -> AllanSettings {
+        AllanSettings {
+            allan: AllanOptions {
+                estimator: self.settings.estimator,
+                grid: self.settings.grid,
+                ..Default::default()
+            },
+            ..Default::default()
+        }
+    }
+
+    fn model_settings(&self, form: &LoadForm, rate_hz: f64, model: Option<Order>) -> ModelSettings {
+        let k = if form.decimate == 0 {
+            auto_decimate(rate_hz)
+        } else {
+            form.decimate
+        };
+        ModelSettings {
+            decimate: k,
+            arma_max: Order {
+                p: self.settings.arma_max.0,
+                q: self.settings.arma_max.1,
+            },
+            model,
+            lowpass_hz: Some(self.settings.lowpass_fraction * rate_hz / k as f64),
+            kalman_q_scale: 10f64.powf(self.settings.q_log_scale),
+            ..Default::default()
+        }
+    }
+
+    fn start_analysis(&mut self) {
+        let Some(s) = &self.session else { return };
+        self.generation += 1;
+        let generation = self.generation;
+        let series = s.series.clone();
+        let truth = s.truth.clone();
+        let ms = self.model_settings(&s.form, s.series.rate_hz, s.selected);
+        let settings = self.allan_settings();
+        self.busy = Some("fitting the ARMA table".into());
+        self.spawn(move || {
+            let r = report::analyze(&series, &settings, &ms, truth.as_deref()).map_err(|e| e.to_string());
+            JobResult::Analysed {
+                generation,
+                result: Box::new(r),
+            }
+        });
+    }
+
+    fn start_filter(&mut self) {
+        let Some(s) = &self.session else { return };
+        let Some(a) = &s.analysis else { return };
+        let Some(traces) = &a.traces else { return };
+        let Some(order) = s.selected else { return };
+        let Some(fit) = a.arma.fits.iter().find(|f| f.p == order.p && f.q == order.q) else {
+            return;
+        };
+        let Some((base_r, src)) = s.base_r.clone() else { return };
+        self.filter_generation += 1;
+        let generation = self.filter_generation;
+        let fs = a.modelling.rate_hz;
+        let fset = FilterSettings {
+            model: fit.model(),
+            order,
+            form: a.kalman.form,
+            r: base_r * 10f64.powf(self.settings.r_log_scale),
+            r_source: if self.settings.r_log_scale == 0.0 {
+                src
+            } else {
+                format!("{src} × {:.3}", 10f64.powf(self.settings.r_log_scale))
+            },
+            q_scale: 10f64.powf(self.settings.q_log_scale),
+            lowpass_hz: (self.settings.lowpass_fraction * fs).min(0.49 * fs),
+            lowpass_order: a.lowpass.order,
+        };
+        let z = traces.modelling.clone();
+        let truth = traces.truth.clone();
+        let units = s.series.units;
+        self.spawn(move || {
+            let r = report::run_filters(&z, truth.as_deref(), fs, units, &fset);
+            JobResult::Filtered {
+                generation,
+                result: Box::new(r),
+            }
+        });
+    }
+
+    /// Applies finished jobs; returns whether anything changed.
+    pub fn poll(&mut self) -> bool {
+        let mut changed = false;
+        while let Ok(r) = self.rx.try_recv() {
+            changed = true;
+            match r {
+                JobResult::Loaded {
+                    generation,
+                    form,
+                    series,
+                    allan,
+                    truth,
+                } if generation == self.generation => {
+                    self.busy = None;
+                    self.error = None;
+                    let path = form.path.clone();
+                    self.settings.recent.retain(|p| p != &path);
+                    self.settings.recent.insert(0, path);
+                    self.settings.recent.truncate(8);
+                    self.session = Some(Session {
+                        form,
+                        series: *series,
+                        allan: *allan,
+                        analysis: None,
+                        model_error: None,
+                        truth,
+                        filters: None,
+                        selected: None,
+                        base_r: None,
+                    });
+                    self.start_analysis();
+                }
+                JobResult::Analysed { generation, result } if generation == self.generation => {
+                    self.busy = None;
+                    if let Some(s) = &mut self.session {
+                        match *result {
+                            Ok(a) => {
+                                s.selected = Some(a.arma.selected);
+                                s.base_r = Some((
+                                    a.kalman.r / 10f64.powf(0.0),
+                                    a.kalman.r_source.clone(),
+                                ));
+                                s.filters = None;
+                                s.model_error = None;
+                                s.analysis = Some(a);
+                            }
+                            Err(e) => {
+                                s.model_error = Some(e.clone());
+                                s.analysis = None;
+                                self.error = Some(e);
+                            }
+                        }
+                    }
+                    self.start_filter();
+                }
+                JobResult::Filtered { generation, result } if generation == self.filter_generation => {
+                    if let Some(s) = &mut self.session {
+                        match *result {
+                            Ok(f) => s.filters = Some(f),
+                            Err(e) => self.error = Some(e),
+                        }
+                    }
+                }
+                JobResult::Failed { generation, msg } if generation == self.generation => {
+                    self.busy = None;
+                    self.error = Some(msg);
+                }
+                JobResult::Picked(Some(p)) => self.apply(Command::Open(p)),
+                _ => {} // superseded
+            }
+        }
+        changed
+    }
+
+    /// Carries out a command from a panel.
+    pub fn apply(&mut self, cmd: Command) {
+        match cmd {
+            Command::OpenDialog => {
+                if self.blocking {
+                    return;
+                }
+                let tx = self.tx.clone();
+                let ctx = self.ctx.clone();
+                std::thread::spawn(move || {
+                    let p = rfd::FileDialog::new()
+                        .add_filter("gyro logs", &["csv", "gz", "txt", "dat", "npy"])
+                        .pick_file();
+                    let _ = tx.send(JobResult::Picked(p));
+                    if let Some(c) = ctx {
+                        c.request_repaint();
+                    }
+                });
+            }
+            Command::Open(p) => self.start_load(LoadForm::new(p), None),
+            Command::OpenSample => {
+                let p = self.sample_path.clone();
+                self.start_load(LoadForm::new(p), None)
+            }
+            Command::Reload => {
+                if let Some(s) = &self.session {
+                    let form = s.form.clone();
+                    self.start_load(form, None);
+                }
+            }
+            Command::Reanalyse => self.start_analysis(),
+            Command::SelectModel(o) => {
+                if let Some(s) = &mut self.session {
+                    s.selected = Some(o);
+                }
+                self.start_filter();
+            }
+            Command::Refilter => self.start_filter(),
+            Command::Simulate => self.simulate(),
+            Command::ExportJson => self.export(false, false),
+            Command::ExportCsv => self.export(true, false),
+            Command::ConfirmOverwrite(p) => {
+                let csv = p.extension().is_some_and(|e| e == "csv");
+                self.pending_overwrite = None;
+                self.export(csv, true);
+            }
+            Command::CancelJob => {
+                // results of the running job are discarded when they arrive
+                self.generation += 1;
+                self.busy = None;
+                self.info = Some("cancelled".into());
+            }
+        }
+    }
+
+    fn simulate(&mut self) {
+        let f = &self.sim;
+        let spec = SimSpec {
+            rate_hz: 100.0,
+            duration_s: f.duration_s,
+            q: f.q,
+            n: f.n,
+            b: f.b,
+            k: f.k,
+            r: f.r,
+            bias: f.bias,
+            seed: 1,
+            ..Default::default()
+        };
+        let sim = match simulate::simulate(&spec) {
+            Ok(s) => s,
+            Err(e) => {
+                self.error = Some(format!("simulate: {e}"));
+                return;
+            }
+        };
+        let dir = std::env::temp_dir().join(format!("gyrolab-sim-{}", std::process::id()));
+        if let Err(e) = std::fs::create_dir_all(&dir) {
+            self.error = Some(format!("simulate: {e}"));
+            return;
+        }
+        let path = dir.join("simulated.npy");
+        let write = crate::core::export::atomic_write(&path, |w| log::npy::write_f64(w, &sim.samples));
+        if let Err(e) = write {
+            self.error = Some(e.to_string());
+            return;
+        }
+        let mut form = LoadForm::new(path);
+        form.rate = "100".into();
+        self.start_load(form, Some(spec));
+    }
+
+    fn export(&mut self, csv: bool, overwrite: bool) {
+        let Some(s) = &self.session else { return };
+        let stem = s.form.path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        let dir = s.form.path.parent().map(|p| p.to_path_buf()).unwrap_or_default();
+        let out = dir.join(format!("{stem}.gyrolab.{}", if csv { "csv" } else { "json" }));
+        if out == s.form.path {
+            self.error = Some("refusing to overwrite the input file".into());
+            return;
+        }
+        if out.exists() && !overwrite {
+            self.pending_overwrite = Some(out);
+            return;
+        }
+        let result = if csv {
+            let text = panels::coefficients_csv(&s.allan);
+            crate::core::export::atomic_write(&out, |w| w.write_all(text.as_bytes()))
+        } else {
+            let settings = serde_json::json!({
+                "estimator": self.settings.estimator,
+                "taus": self.settings.grid.to_string(),
+                "decimate": s.analysis.as_ref().map(|a| a.modelling.decimate),
+                "selected": s.selected,
+                "kalman_r": s.filters.as_ref().map(|f| f.kalman.r),
+                "kalman_q_scale": 10f64.powf(self.settings.q_log_scale),
+            });
+            let body = match &s.analysis {
+                Some(a) => serde_json::to_value(a),
+                None => serde_json::to_value(&s.allan),
+            };
+            match body {
+                Ok(mut v) => {
+                    v["settings"] = settings;
+                    let text = v.to_string();
+                    crate::core::export::atomic_write(&out, |w| w.write_all(text.as_bytes()))
+                }
+                Err(e) => {
+                    self.error = Some(e.to_string());
+                    return;
+                }
+            }
+        };
+        match result {
+            Ok(()) => self.info = Some(format!("wrote {}", out.display())),
+            Err(e) => self.error = Some(e.to_string()),
+        }
+    }
+
+    /// The whole window (also used by the UI tests).
+    pub fn ui_root(&mut self, ui: &mut egui::Ui) {
+        if self.ctx.is_none() {
+            self.ctx = Some(ui.ctx().clone());
+        }
+        self.poll();
+        let mut cmds = Vec::new();
+        // keyboard and drops
+        if ui.ctx().input_mut(|i| i.consume_key(egui::Modifiers::COMMAND, egui::Key::O)) {
+            cmds.push(Command::OpenDialog);
+        }
+        let dropped: Vec<PathBuf> = ui.ctx().input(|i| i.raw.dropped_files.iter().map(|f| f.path().to_path_buf()).filter(|p| !p.as_os_str().is_empty()).collect());
+        if let Some(p) = dropped.into_iter().next() {
+            cmds.push(Command::Open(p));
+        }
+        egui::Panel::top("top").show(ui, |ui| panels::top_bar(self, ui, &mut cmds));
+        if let Some(p) = self.pending_overwrite.clone() {
+            egui::Panel::top("confirm").show(ui, |ui| {
+                ui.horizontal(|ui| {
+                    ui.label(format!("{} exists. Overwrite it?", p.display()));
+                    if ui.button("Overwrite").clicked() {
+                        cmds.push(Command::ConfirmOverwrite(p.clone()));
+                    }
+                    if ui.button("Keep it").clicked() {
+                        self.pending_overwrite = None;
+                    }
+                });
+            });
+        }
+        if self.session.is_some() {
+            egui::Panel::left("side")
+                .resizable(true)
+                .default_size(430.0)
+                .show(ui, |ui| {
+                    egui::ScrollArea::vertical().show(ui, |ui| panels::side_panel(self, ui, &mut cmds));
+                });
+        }
+        egui::CentralPanel::default().show(ui, |ui| {
+            if self.session.is_none() {
+                panels::start_page(self, ui, &mut cmds);
+            } else {
+                plots::central(self, ui, &mut cmds);
+            }
+        });
+        for c in cmds {
+            self.apply(c);
+        }
+        if self.busy.is_some() {
+            ui.ctx().request_repaint_after(std::time::Duration::from_millis(100));
+        }
+    }
+}
+
+/// A simulator truth file beside the log (FILE.truth.json), if there is one.
+fn read_truth_beside(path: &std::path::Path, series: &Series) -> Option<Vec<f64>> {
+    let t = crate::cli::truth_path(path);
+    crate::cli::read_truth(&t, series.samples.len(), series.rate_hz).ok()
+}
+
+impl eframe::App for GyrolabApp {
+    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        self.ui_root(ui);
+    }
+
+    fn save(&mut self, storage: &mut dyn eframe::Storage) {
+        eframe::set_value(storage, eframe::APP_KEY, &self.settings);
+    }
+}
+
+/// Opens the window (optionally straight into a file).
+pub fn run(open: Option<PathBuf>) -> Result<(), String> {
+    let options = eframe::NativeOptions {
+        viewport: egui::ViewportBuilder::default()
+            .with_inner_size([1400.0, 900.0])
+            .with_title("gyrolab"),
+        ..Default::default()
+    };
+    eframe::run_native(
+        "gyrolab",
+        options,
+        Box::new(move |cc| Ok(Box::new(GyrolabApp::from_creation_context(cc, open)))),
+    )
+    .map_err(|e| format!("cannot open the window: {e}"))
+}
+

@@ -1,0 +1,398 @@
+//! The top bar, the start page and the side panel: forms, tables and sliders. Each returns its
+//! side effects as [`Command`]s.
+
+use super::{Command, GyrolabApp, Tab, UnitSystem};
+use crate::core::allan::{Estimator, TauGrid};
+use crate::core::log::Quantity;
+use crate::core::noise_terms::TermEstimate;
+use crate::core::report::{AllanReport, Order};
+use crate::core::units::{RateUnit, Term, sig};
+
+/// Two sentences per term: what it is physically, why its slope, how it is read.
+pub fn explain(term: Term) -> &'static str {
+    match term {
+        Term::Q => "Quantization noise: the rounding of the sensor's digital output (or of integrated angle), white in angle. Its Allan deviation falls as 1/τ (slope −1) because the rounding errors of the two cluster ends do not average away; Q is the line read at τ = √3 s.",
+        Term::N => "Angle random walk: white noise on the rate, which integrates to a random walk in angle. Averaging m independent samples divides the deviation by √m (slope −1/2); N is the −1/2 line read at τ = 1 s.",
+        Term::B => "Bias instability: flicker (1/f) noise of the bias, the floor of the curve. Longer averaging no longer helps (slope 0); B is the floor divided by √(2 ln 2/π) = 0.664.",
+        Term::K => "Rate random walk: the bias itself wanders as a random walk (white noise on the rate's derivative). Cluster means drift apart as √τ (slope +1/2); K is the +1/2 line read at τ = 3 s.",
+        Term::R => "Rate ramp: a steady drift of the rate (temperature, ageing), deterministic over the record. The difference of cluster means grows with τ (slope +1); R is the line read at τ = √2 s.",
+    }
+}
+
+const RUN_TEST_HELP: &str = "Run test: the series is cut into segments and each segment's variance is compared with a threshold; a stationary series gives a random-looking sequence of above/below signs. Too few runs (long stretches) or too many (alternation) reject stationarity at the chosen significance.";
+const AIC_HELP: &str = "AIC = −2 log L + 2k rewards likelihood and penalises parameters (k = p + q + 1); BIC penalises more for long series. Click a cell to filter with that model; the best of each criterion is starred, a fit whose optimiser did not converge is marked (x).";
+
+pub(super) fn top_bar(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec<Command>) {
+    ui.horizontal_wrapped(|ui| {
+        ui.strong("gyrolab");
+        if ui.button("Open…").on_hover_text("Ctrl+O; or drop a file on the window").clicked() {
+            cmds.push(Command::OpenDialog);
+        }
+        if ui.button("Open sample").clicked() {
+            cmds.push(Command::OpenSample);
+        }
+        if ui.button("Simulate…").clicked() {
+            app.sim.open = !app.sim.open;
+        }
+        ui.separator();
+        let before = (app.settings.estimator, app.settings.grid);
+        egui::ComboBox::from_label("estimator")
+            .selected_text(app.settings.estimator.name())
+            .show_ui(ui, |ui| {
+                ui.selectable_value(&mut app.settings.estimator, Estimator::Overlapping, "overlapping");
+                ui.selectable_value(&mut app.settings.estimator, Estimator::NonOverlapping, "non-overlapping (paper)");
+            });
+        egui::ComboBox::from_label("τ grid")
+            .selected_text(app.settings.grid.to_string())
+            .show_ui(ui, |ui| {
+                for g in [TauGrid::Octave, TauGrid::Decade, TauGrid::Log(10), TauGrid::All] {
+                    ui.selectable_value(&mut app.settings.grid, g, g.to_string());
+                }
+            });
+        // 'all' on a long log would freeze interaction: cap it
+        if app.settings.grid == TauGrid::All
+            && app.session.as_ref().is_some_and(|s| s.series.samples.len() > 20_000)
+        {
+            app.settings.grid = TauGrid::Log(50);
+            app.info = Some("τ grid 'all' is capped at log:50 above 20 000 samples".into());
+        }
+        if before != (app.settings.estimator, app.settings.grid) {
+            cmds.push(Command::Reload);
+        }
+        egui::ComboBox::from_label("units")
+            .selected_text(format!("{:?}", app.settings.units_shown))
+            .show_ui(ui, |ui| {
+                ui.selectable_value(&mut app.settings.units_shown, UnitSystem::Native, "Native");
+                ui.selectable_value(&mut app.settings.units_shown, UnitSystem::Paper, "Paper");
+                ui.selectable_value(&mut app.settings.units_shown, UnitSystem::Kalibr, "Kalibr");
+            });
+        ui.separator();
+        if app.session.is_some() {
+            if ui.button("Export JSON").on_hover_text("the full report, as `gyrolab analyze --json`, with the settings in use").clicked() {
+                cmds.push(Command::ExportJson);
+            }
+            if ui.button("Export CSV").on_hover_text("the noise coefficients").clicked() {
+                cmds.push(Command::ExportCsv);
+            }
+        }
+        if let Some(b) = &app.busy {
+            ui.spinner();
+            ui.label(b.clone());
+            if ui.button("Cancel").clicked() {
+                cmds.push(Command::CancelJob);
+            }
+        }
+    });
+    if let Some(e) = app.error.clone() {
+        ui.horizontal(|ui| {
+            ui.colored_label(egui::Color32::from_rgb(200, 40, 40), format!("Error: {e}"));
+            if ui.small_button("dismiss").clicked() {
+                app.error = None;
+            }
+        });
+    }
+    if let Some(i) = app.info.clone() {
+        ui.horizontal(|ui| {
+            ui.label(i);
+            if ui.small_button("ok").clicked() {
+                app.info = None;
+            }
+        });
+    }
+    if app.sim.open {
+        simulate_form(app, ui, cmds);
+    }
+}
+
+fn simulate_form(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec<Command>) {
+    ui.group(|ui| {
+        ui.label("Simulate a 100 Hz gyro (deg/s): move a slider and the Allan plot follows.");
+        let f = &mut app.sim;
+        let mut changed = false;
+        ui.horizontal_wrapped(|ui| {
+            let mut s = |ui: &mut egui::Ui, v: &mut f64, range: std::ops::RangeInclusive<f64>, name: &str, term: Option<Term>| {
+                let r = ui.add(egui::Slider::new(v, range).logarithmic(true).text(name));
+                let r = match term {
+                    Some(t) => r.on_hover_text(explain(t)),
+                    None => r,
+                };
+                changed |= r.drag_stopped() || (r.changed() && !r.dragged());
+            };
+            s(ui, &mut f.q, 0.0..=1e-2, "Q deg", Some(Term::Q));
+            s(ui, &mut f.n, 0.0..=0.1, "N deg/√s", Some(Term::N));
+            s(ui, &mut f.b, 0.0..=0.05, "B deg/s", Some(Term::B));
+            s(ui, &mut f.k, 0.0..=1e-3, "K deg/s/√s", Some(Term::K));
+            s(ui, &mut f.r, 0.0..=1e-4, "R deg/s²", Some(Term::R));
+            s(ui, &mut f.bias, 0.0..=10.0, "bias deg/s", None);
+            s(ui, &mut f.duration_s, 60.0..=14_400.0, "duration s", None);
+        });
+        if changed || ui.button("Simulate").clicked() {
+            cmds.push(Command::Simulate);
+        }
+    });
+}
+
+pub(super) fn start_page(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec<Command>) {
+    ui.vertical_centered(|ui| {
+        ui.add_space(60.0);
+        ui.heading("gyrolab — random error of MEMS gyroscopes");
+        ui.label("Allan deviation with confidence intervals, the noise terms Q N B K R, the run test, ACF/PACF, ARMA by AIC and an ARMA-based Kalman filter.");
+        ui.add_space(20.0);
+        if ui.button("Open a log…").clicked() {
+            cmds.push(Command::OpenDialog);
+        }
+        if ui.button("Open the bundled sample").clicked() {
+            cmds.push(Command::OpenSample);
+        }
+        if ui.button("Simulate a sensor…").clicked() {
+            app.sim.open = true;
+        }
+        if !app.settings.recent.is_empty() {
+            ui.add_space(20.0);
+            ui.label("Recent files:");
+            for p in app.settings.recent.clone() {
+                if ui.link(p.display().to_string()).clicked() {
+                    cmds.push(Command::Open(p));
+                }
+            }
+        }
+    });
+}
+
+fn term_value(e: &TermEstimate, sys: UnitSystem, u: RateUnit) -> (Option<f64>, Option<f64>, Option<f64>, String) {
+    match sys {
+        UnitSystem::Native => (e.value, e.lo, e.hi, e.unit.clone()),
+        UnitSystem::Paper => {
+            let f = |v: Option<f64>| v.map(|x| e.term.to_paper(x, u));
+            (f(e.value), f(e.lo), f(e.hi), e.paper.unit.clone())
+        }
+        UnitSystem::Kalibr => match e.term.kalibr() {
+            Some((_, unit)) => {
+                let f = |v: Option<f64>| v.and_then(|x| e.term.to_kalibr(x, u));
+                (f(e.value), f(e.lo), f(e.hi), unit.into())
+            }
+            None => (None, None, None, "— (not in Kalibr's model)".into()),
+        },
+    }
+}
+
+fn fmt(v: Option<f64>) -> String {
+    v.map(|x| sig(x, 4)).unwrap_or_else(|| "—".into())
+}
+
+/// The coefficients as CSV (native units, with the paper's and Kalibr's).
+pub fn coefficients_csv(a: &AllanReport) -> String {
+    let mut s = String::from("method,term,value,lo,hi,unit,paper_value,paper_unit,kalibr_value,kalibr_unit\n");
+    let mut row = |method: &str, e: &TermEstimate| {
+        let o = |v: Option<f64>| v.map(|x| x.to_string()).unwrap_or_default();
+        let (kv, ku) = e
+            .kalibr
+            .as_ref()
+            .map(|k| (o(k.value), k.unit.clone()))
+            .unwrap_or_default();
+        s.push_str(&format!(
+            "{method},{},{},{},{},{},{},{},{kv},{ku}\n",
+            e.term.name(),
+            o(e.value),
+            o(e.lo),
+            o(e.hi),
+            e.unit,
+            o(e.paper.value),
+            e.paper.unit
+        ));
+    };
+    if let Some(f) = &a.noise.fit {
+        for e in [&f.Q, &f.N, &f.B, &f.K, &f.R] {
+            row("fit", e);
+        }
+    }
+    let sl = &a.noise.slopes;
+    for e in [&sl.N, &sl.B, &sl.K] {
+        row("slope", e);
+    }
+    s
+}
+
+pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec<Command>) {
+    let sys = app.settings.units_shown;
+    let Some(s) = &mut app.session else { return };
+    ui.heading("Log");
+    ui.label(format!(
+        "{} — {} samples at {} Hz ({})",
+        s.form.path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(),
+        s.series.samples.len(),
+        sig(s.series.rate_hz, 6),
+        s.series.column
+    ));
+    for w in &s.series.warnings {
+        ui.colored_label(egui::Color32::from_rgb(180, 120, 0), format!("! {w}"));
+    }
+    egui::CollapsingHeader::new("How the file is read").default_open(false).show(ui, |ui| {
+        egui::Grid::new("form").num_columns(2).show(ui, |ui| {
+            ui.label("column");
+            ui.text_edit_singleline(&mut s.form.column).on_hover_text("name or 0-based index; empty: first numeric non-time column");
+            ui.end_row();
+            ui.label("time column");
+            ui.text_edit_singleline(&mut s.form.time_column);
+            ui.end_row();
+            ui.label("rate Hz");
+            ui.text_edit_singleline(&mut s.form.rate).on_hover_text("empty: from the time column");
+            ui.end_row();
+            ui.label("units");
+            egui::ComboBox::from_id_salt("units_in").selected_text(s.form.units.symbol()).show_ui(ui, |ui| {
+                for u in [RateUnit::DegPerS, RateUnit::RadPerS, RateUnit::DegPerH] {
+                    ui.selectable_value(&mut s.form.units, u, u.symbol());
+                }
+            });
+            ui.end_row();
+            ui.label("quantity");
+            egui::ComboBox::from_id_salt("quantity").selected_text(format!("{:?}", s.form.quantity)).show_ui(ui, |ui| {
+                for q in [Quantity::Rate, Quantity::Angle, Quantity::Increment] {
+                    ui.selectable_value(&mut s.form.quantity, q, format!("{q:?}"));
+                }
+            });
+            ui.end_row();
+            ui.label("decimate");
+            ui.add(egui::DragValue::new(&mut s.form.decimate).range(0..=10_000)).on_hover_text("block means before modelling; 0: to about 10 Hz");
+            ui.end_row();
+        });
+        if ui.button("Apply").clicked() {
+            cmds.push(Command::Reload);
+        }
+    });
+    ui.separator();
+    ui.heading("Noise terms");
+    let u = s.series.units;
+    let mut copy = String::new();
+    let mut table = |ui: &mut egui::Ui, title: &str, id: &str, terms: Vec<&TermEstimate>| {
+        ui.label(title);
+        egui::Grid::new(id).striped(true).num_columns(4).show(ui, |ui| {
+            for e in terms {
+                let (v, lo, hi, unit) = term_value(e, sys, u);
+                ui.label(egui::RichText::new(e.term.name()).strong()).on_hover_text(explain(e.term));
+                ui.label(fmt(v));
+                ui.label(format!("[{}, {}]", fmt(lo), fmt(hi)));
+                ui.label(unit.clone());
+                ui.end_row();
+                copy.push_str(&format!("{title} {} {} [{}, {}] {unit}\n", e.term.name(), fmt(v), fmt(lo), fmt(hi)));
+                for w in &e.warnings {
+                    ui.label("");
+                    ui.colored_label(egui::Color32::from_rgb(180, 120, 0), format!("! {w}"));
+                    ui.end_row();
+                }
+            }
+        });
+    };
+    if let Some(f) = &s.allan.noise.fit {
+        table(ui, "five-term fit (eq. 3–5)", "fit", vec![&f.Q, &f.N, &f.B, &f.K, &f.R]);
+    }
+    let sl = &s.allan.noise.slopes;
+    table(ui, "slope read-off (IEEE 952)", "slopes", vec![&sl.N, &sl.B, &sl.K]);
+    for w in s.allan.noise.warnings.iter().chain(&s.allan.allan.warnings) {
+        ui.colored_label(egui::Color32::from_rgb(180, 120, 0), format!("! {w}"));
+    }
+    if ui.button("Copy coefficients").clicked() {
+        ui.ctx().copy_text(copy);
+    }
+    ui.separator();
+    let Some(a) = &s.analysis else {
+        if let Some(e) = &s.model_error {
+            ui.colored_label(egui::Color32::from_rgb(200, 40, 40), format!("modelling: {e}"));
+        } else {
+            ui.horizontal(|ui| {
+                ui.spinner();
+                ui.label("modelling…");
+            });
+        }
+        return;
+    };
+    ui.heading("Run test").on_hover_text(RUN_TEST_HELP);
+    let st = &a.stationarity;
+    ui.label(format!(
+        "r = {} (n+ {}, n− {}), bounds ({}, {}): {}",
+        st.runs,
+        st.n_plus,
+        st.n_minus,
+        st.lower.map(|v| v.to_string()).unwrap_or("none".into()),
+        st.upper.map(|v| v.to_string()).unwrap_or("none".into()),
+        if st.stationary { "stationary" } else { "not stationary" }
+    ))
+    .on_hover_text(RUN_TEST_HELP);
+    ui.separator();
+    ui.heading("ARMA models (AIC / BIC)").on_hover_text(AIC_HELP);
+    ui.label(format!("at {} Hz, {} samples", sig(a.modelling.rate_hz, 4), a.modelling.samples));
+    let (pmax, qmax) = a.arma.fits.iter().fold((0, 0), |m, f| (m.0.max(f.p), m.1.max(f.q)));
+    egui::Grid::new("aic").striped(true).show(ui, |ui| {
+        ui.label("p \\ q");
+        for q in 0..=qmax {
+            ui.label(format!("q={q}"));
+        }
+        ui.end_row();
+        for p in 0..=pmax {
+            ui.label(format!("p={p}"));
+            for q in 0..=qmax {
+                let Some(f) = a.arma.fits.iter().find(|f| f.p == p && f.q == q) else {
+                    ui.label("");
+                    continue;
+                };
+                let star = |o: &Order| if o.p == p && o.q == q { "*" } else { "" };
+                let text = format!(
+                    "{}{}\n{}{}{}",
+                    sig(f.aic, 7),
+                    star(&a.arma.best_aic),
+                    sig(f.bic, 7),
+                    star(&a.arma.best_bic),
+                    if f.converged { "" } else { " (x)" }
+                );
+                let selected = s.selected == Some(Order { p, q });
+                let r = ui
+                    .selectable_label(selected, text)
+                    .on_hover_text(format!("ARMA({p},{q}): φ {:?}, θ {:?}, σ² {}, Ljung–Box p {}", f.ar, f.ma, sig(f.sigma2, 4), fmt(f.ljung_box_p)));
+                if r.clicked() {
+                    cmds.push(Command::SelectModel(Order { p, q }));
+                }
+            }
+            ui.end_row();
+        }
+    });
+    ui.separator();
+    ui.heading("Kalman filter");
+    if let Some(o) = s.selected {
+        ui.label(format!("model ARMA({}, {}), {:?} form", o.p, o.q, a.kalman.form));
+    }
+    let st = &mut app.settings;
+    let mut moved = false;
+    let r = ui.add(egui::Slider::new(&mut st.r_log_scale, -3.0..=3.0).text("R scale (log10)"))
+        .on_hover_text("measurement variance R as a multiple of the white-noise level N²·fs/K");
+    moved |= r.changed();
+    let r = ui.add(egui::Slider::new(&mut st.q_log_scale, -3.0..=3.0).text("Q scale (log10)"))
+        .on_hover_text("process noise Q = scale × the model's σ²");
+    moved |= r.changed();
+    let r = ui.add(egui::Slider::new(&mut st.lowpass_fraction, 0.01..=0.45).logarithmic(true).text("low-pass cut-off / fs"));
+    moved |= r.changed();
+    if moved {
+        cmds.push(Command::Refilter);
+    }
+    if let Some(f) = &s.filters {
+        ui.label(format!("R = {} ({}), Q scale {}", sig(f.kalman.r, 4), f.kalman.r_source, sig(f.kalman.q_scale, 3)));
+        ui.label("Comparison (the paper's tables 3–4)");
+        egui::Grid::new("cmp").striped(true).show(ui, |ui| {
+            for h in ["", "mean", "std", "RMSE", "delay s"] {
+                ui.strong(h);
+            }
+            ui.end_row();
+            for (name, x) in [("raw", &f.filters.raw), ("low-pass", &f.filters.lowpass), ("Kalman", &f.filters.kalman)] {
+                ui.label(name);
+                ui.label(sig(x.mean, 4));
+                ui.label(sig(x.std, 4));
+                ui.label(fmt(x.rmse));
+                ui.label(fmt(x.delay_s));
+                ui.end_row();
+            }
+        });
+        if f.filters.raw.rmse.is_none() {
+            ui.label("(RMSE and delay need a truth: simulate, or open a log with its .truth.json)");
+        }
+    }
+    let _ = Tab::Allan;
+}
