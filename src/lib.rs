@@ -7,5 +7,6 @@
 //! (DOI 10.13382/j.jemi.2017.01.003).
 
 pub mod cli;
-pub mod gui;
 pub mod core;
+#[cfg(feature = "gui")]
+pub mod gui;

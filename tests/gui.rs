@@ -1,11 +1,12 @@
+#![cfg(feature = "gui")]
 #![allow(clippy::unwrap_used)]
 //! The workbench through egui_kittest, headless: load the sample through the app's API, check the
 //! panels, click an AIC cell, move a slider, a bad file keeps the previous data, and one snapshot.
 
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
-use gyrolab::gui::{Command, GyrolabApp, Settings, Tab};
 use gyrolab::core::report::Order;
+use gyrolab::gui::{Command, GyrolabApp, Settings, Tab};
 use std::path::PathBuf;
 
 fn static_log() -> PathBuf {
@@ -16,7 +17,20 @@ fn static_log() -> PathBuf {
         let st = std::process::Command::new(env!("CARGO_BIN_EXE_gyrolab"))
             .args(["simulate", "--out"])
             .arg(&p)
-            .args(["--duration", "1200", "--q", "5e-4", "--n", "0.005", "--b", "0.002", "--k", "3e-5", "--seed", "1"])
+            .args([
+                "--duration",
+                "1200",
+                "--q",
+                "5e-4",
+                "--n",
+                "0.005",
+                "--b",
+                "0.002",
+                "--k",
+                "3e-5",
+                "--seed",
+                "1",
+            ])
             .status()
             .unwrap();
         assert!(st.success());
@@ -33,7 +47,20 @@ fn small_log() -> PathBuf {
         let st = std::process::Command::new(env!("CARGO_BIN_EXE_gyrolab"))
             .args(["simulate", "--out"])
             .arg(&p)
-            .args(["--duration", "600", "--n", "0.005", "--b", "0.002", "--q", "5e-4", "--motion", "sine:0.3,0.05", "--seed", "2"])
+            .args([
+                "--duration",
+                "600",
+                "--n",
+                "0.005",
+                "--b",
+                "0.002",
+                "--q",
+                "5e-4",
+                "--motion",
+                "sine:0.3,0.05",
+                "--seed",
+                "2",
+            ])
             .status()
             .unwrap();
         assert!(st.success());
@@ -86,7 +113,10 @@ fn panels_are_present_after_loading() {
     h.get_by_label("Kalman filter");
     h.get_by_label("Comparison (the paper's tables 3–4)");
     for tab in ["Allan deviation", "Traces", "ACF / PACF", "Run test"] {
-        assert!(!h.get_all_by_label(tab).collect::<Vec<_>>().is_empty(), "{tab}");
+        assert!(
+            !h.get_all_by_label(tab).collect::<Vec<_>>().is_empty(),
+            "{tab}"
+        );
     }
     // every tab draws without error
     for t in [Tab::Traces, Tab::Correlation, Tab::Stationarity, Tab::Allan] {
@@ -100,11 +130,27 @@ fn clicking_an_aic_cell_changes_the_kalman_model() {
     let mut h = harness(app_with(Some(small_log())));
     h.run();
     let before = h.state().session.as_ref().unwrap().selected.unwrap();
-    let target = if before == (Order { p: 0, q: 0 }) { Order { p: 1, q: 0 } } else { Order { p: 0, q: 0 } };
+    let target = if before == (Order { p: 0, q: 0 }) {
+        Order { p: 1, q: 0 }
+    } else {
+        Order { p: 0, q: 0 }
+    };
     // the cell's label starts with its AIC
     let aic = {
-        let a = h.state().session.as_ref().unwrap().analysis.as_ref().unwrap();
-        a.arma.fits.iter().find(|f| f.p == target.p && f.q == target.q).unwrap().aic
+        let a = h
+            .state()
+            .session
+            .as_ref()
+            .unwrap()
+            .analysis
+            .as_ref()
+            .unwrap();
+        a.arma
+            .fits
+            .iter()
+            .find(|f| f.p == target.p && f.q == target.q)
+            .unwrap()
+            .aic
     };
     let label = gyrolab::core::units::sig(aic, 7);
     h.get_by_label_contains(&label).click();
@@ -117,12 +163,33 @@ fn clicking_an_aic_cell_changes_the_kalman_model() {
 #[test]
 fn moving_a_slider_changes_the_comparison() {
     let mut app = app_with(Some(small_log()));
-    let before = app.session.as_ref().unwrap().filters.as_ref().unwrap().filters.kalman.std;
+    let before = app
+        .session
+        .as_ref()
+        .unwrap()
+        .filters
+        .as_ref()
+        .unwrap()
+        .filters
+        .kalman
+        .std;
     app.settings.r_log_scale = 2.0;
     app.apply(Command::Refilter);
     app.poll();
-    let after = app.session.as_ref().unwrap().filters.as_ref().unwrap().filters.kalman.std;
-    assert!(after < before, "R × 100 must smooth more: {after} vs {before}");
+    let after = app
+        .session
+        .as_ref()
+        .unwrap()
+        .filters
+        .as_ref()
+        .unwrap()
+        .filters
+        .kalman
+        .std;
+    assert!(
+        after < before,
+        "R × 100 must smooth more: {after} vs {before}"
+    );
     // and through the UI: the comparison table shows the new std
     let mut h = harness(app);
     h.run();
@@ -137,7 +204,12 @@ fn a_bad_file_is_an_in_app_error_and_keeps_the_data() {
     std::fs::write(&bad, "t,g\n").unwrap();
     app.open(bad);
     app.poll();
-    assert!(app.error.as_ref().unwrap().contains("header row but no data"));
+    assert!(
+        app.error
+            .as_ref()
+            .unwrap()
+            .contains("header row but no data")
+    );
     assert_eq!(app.session.as_ref().unwrap().series.samples.len(), n);
     let mut h = harness(app);
     h.run();
@@ -151,13 +223,18 @@ fn export_writes_beside_the_input_and_asks_before_overwriting() {
     let out = PathBuf::from(format!("{}.gyrolab.json", log.display()));
     let _ = std::fs::remove_file(&out);
     app.apply(Command::ExportJson);
-    let j: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
     for k in ["input", "allan", "noise", "arma", "filters", "settings"] {
         assert!(j.get(k).is_some(), "{k}");
     }
     std::fs::write(&out, "keep me").unwrap();
     app.apply(Command::ExportJson);
-    assert_eq!(std::fs::read_to_string(&out).unwrap(), "keep me", "no overwrite without asking");
+    assert_eq!(
+        std::fs::read_to_string(&out).unwrap(),
+        "keep me",
+        "no overwrite without asking"
+    );
     app.apply(Command::ConfirmOverwrite(out.clone()));
     assert!(std::fs::read_to_string(&out).unwrap().starts_with('{'));
 }

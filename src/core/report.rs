@@ -534,7 +534,8 @@ pub fn run_filters(
         init: KalmanInit::Paper,
     };
     let kal = kalman::kalman_filter(z, &f.model, &ks).map_err(|e| format!("Kalman: {e}"))?;
-    let lp = lowpass::lowpass(z, f.lowpass_order, f.lowpass_hz, fs).map_err(|e| format!("low-pass: {e}"))?;
+    let lp = lowpass::lowpass(z, f.lowpass_order, f.lowpass_hz, fs)
+        .map_err(|e| format!("low-pass: {e}"))?;
     let mut kstats = stats(&kal.filtered, truth, fs);
     kstats.innovations_ljung_box_p = ljung_box_p(&kal.innovations, 10);
     let filters = Filters {

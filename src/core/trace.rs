@@ -30,7 +30,11 @@ pub fn minmax(y: &[f64], rate_hz: f64, i0: usize, i1: usize, buckets: usize) -> 
                 imax = i;
             }
         }
-        let (a, b) = if imin <= imax { (imin, imax) } else { (imax, imin) };
+        let (a, b) = if imin <= imax {
+            (imin, imax)
+        } else {
+            (imax, imin)
+        };
         out.push([a as f64 / rate_hz, y[a]]);
         out.push([b as f64 / rate_hz, y[b]]);
     }

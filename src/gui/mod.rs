@@ -13,7 +13,8 @@ mod plots;
 use crate::core::allan::{AllanOptions, Estimator, TauGrid};
 use crate::core::log::{self, ColumnSel, LoadOptions, Quantity, Series};
 use crate::core::report::{
-    self, AllanReport, AllanSettings, AnalyzeReport, FilterRun, FilterSettings, ModelSettings, Order,
+    self, AllanReport, AllanSettings, AnalyzeReport, FilterRun, FilterSettings, ModelSettings,
+    Order,
 };
 use crate::core::simulate::{self, SimSpec};
 use crate::core::units::RateUnit;
@@ -142,6 +143,23 @@ pub struct Session {
     pub selected: Option<Order>,
     /// the default Kalman R (before the slider's scale)
     pub base_r: Option<(f64, String)>,
+}
+
+impl Session {
+    /// A session from results computed elsewhere (benchmarks, tests).
+    pub fn for_bench(series: Series, allan: AllanReport, analysis: AnalyzeReport) -> Self {
+        Session {
+            form: LoadForm::new(series.source.clone()),
+            selected: Some(analysis.arma.selected),
+            base_r: Some((analysis.kalman.r, analysis.kalman.r_source.clone())),
+            series,
+            allan,
+            analysis: Some(analysis),
+            model_error: None,
+            truth: None,
+            filters: None,
+        }
+    }
 }
 
 /// The simulate dialog's sliders (native units of deg/s).
@@ -385,7 +403,8 @@ impl GyrolabApp {
         let settings = self.allan_settings();
         self.busy = Some("fitting the ARMA table".into());
         self.spawn(move || {
-            let r = report::analyze(&series, &settings, &ms, truth.as_deref()).map_err(|e| e.to_string());
+            let r = report::analyze(&series, &settings, &ms, truth.as_deref())
+                .map_err(|e| e.to_string());
             JobResult::Analysed {
                 generation,
                 result: Box::new(r),
@@ -398,10 +417,17 @@ impl GyrolabApp {
         let Some(a) = &s.analysis else { return };
         let Some(traces) = &a.traces else { return };
         let Some(order) = s.selected else { return };
-        let Some(fit) = a.arma.fits.iter().find(|f| f.p == order.p && f.q == order.q) else {
+        let Some(fit) = a
+            .arma
+            .fits
+            .iter()
+            .find(|f| f.p == order.p && f.q == order.q)
+        else {
             return;
         };
-        let Some((base_r, src)) = s.base_r.clone() else { return };
+        let Some((base_r, src)) = s.base_r.clone() else {
+            return;
+        };
         self.filter_generation += 1;
         let generation = self.filter_generation;
         let fs = a.modelling.rate_hz;
@@ -469,10 +495,8 @@ impl GyrolabApp {
                         match *result {
                             Ok(a) => {
                                 s.selected = Some(a.arma.selected);
-                                s.base_r = Some((
-                                    a.kalman.r / 10f64.powf(0.0),
-                                    a.kalman.r_source.clone(),
-                                ));
+                                s.base_r =
+                                    Some((a.kalman.r / 10f64.powf(0.0), a.kalman.r_source.clone()));
                                 s.filters = None;
                                 s.model_error = None;
                                 s.analysis = Some(a);
@@ -486,7 +510,9 @@ impl GyrolabApp {
                     }
                     self.start_filter();
                 }
-                JobResult::Filtered { generation, result } if generation == self.filter_generation => {
+                JobResult::Filtered { generation, result }
+                    if generation == self.filter_generation =>
+                {
                     if let Some(s) = &mut self.session {
                         match *result {
                             Ok(f) => s.filters = Some(f),
@@ -587,7 +613,8 @@ impl GyrolabApp {
             return;
         }
         let path = dir.join("simulated.npy");
-        let write = crate::core::export::atomic_write(&path, |w| log::npy::write_f64(w, &sim.samples));
+        let write =
+            crate::core::export::atomic_write(&path, |w| log::npy::write_f64(w, &sim.samples));
         if let Err(e) = write {
             self.error = Some(e.to_string());
             return;
@@ -599,9 +626,22 @@ impl GyrolabApp {
 
     fn export(&mut self, csv: bool, overwrite: bool) {
         let Some(s) = &self.session else { return };
-        let stem = s.form.path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-        let dir = s.form.path.parent().map(|p| p.to_path_buf()).unwrap_or_default();
-        let out = dir.join(format!("{stem}.gyrolab.{}", if csv { "csv" } else { "json" }));
+        let stem = s
+            .form
+            .path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let dir = s
+            .form
+            .path
+            .parent()
+            .map(|p| p.to_path_buf())
+            .unwrap_or_default();
+        let out = dir.join(format!(
+            "{stem}.gyrolab.{}",
+            if csv { "csv" } else { "json" }
+        ));
         if out == s.form.path {
             self.error = Some("refusing to overwrite the input file".into());
             return;
@@ -652,10 +692,20 @@ impl GyrolabApp {
         self.poll();
         let mut cmds = Vec::new();
         // keyboard and drops
-        if ui.ctx().input_mut(|i| i.consume_key(egui::Modifiers::COMMAND, egui::Key::O)) {
+        if ui
+            .ctx()
+            .input_mut(|i| i.consume_key(egui::Modifiers::COMMAND, egui::Key::O))
+        {
             cmds.push(Command::OpenDialog);
         }
-        let dropped: Vec<PathBuf> = ui.ctx().input(|i| i.raw.dropped_files.iter().map(|f| f.path().to_path_buf()).filter(|p| !p.as_os_str().is_empty()).collect());
+        let dropped: Vec<PathBuf> = ui.ctx().input(|i| {
+            i.raw
+                .dropped_files
+                .iter()
+                .map(|f| f.path().to_path_buf())
+                .filter(|p| !p.as_os_str().is_empty())
+                .collect()
+        });
         if let Some(p) = dropped.into_iter().next() {
             cmds.push(Command::Open(p));
         }
@@ -677,8 +727,10 @@ impl GyrolabApp {
             egui::Panel::left("side")
                 .resizable(true)
                 .default_size(430.0)
+                .size_range(320.0..=470.0)
                 .show(ui, |ui| {
-                    egui::ScrollArea::vertical().show(ui, |ui| panels::side_panel(self, ui, &mut cmds));
+                    egui::ScrollArea::vertical()
+                        .show(ui, |ui| panels::side_panel(self, ui, &mut cmds));
                 });
         }
         egui::CentralPanel::default().show(ui, |ui| {
@@ -692,7 +744,8 @@ impl GyrolabApp {
             self.apply(c);
         }
         if self.busy.is_some() {
-            ui.ctx().request_repaint_after(std::time::Duration::from_millis(100));
+            ui.ctx()
+                .request_repaint_after(std::time::Duration::from_millis(100));
         }
     }
 }
@@ -728,4 +781,3 @@ pub fn run(open: Option<PathBuf>) -> Result<(), String> {
     )
     .map_err(|e| format!("cannot open the window: {e}"))
 }
-

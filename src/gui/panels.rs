@@ -11,11 +11,21 @@ use crate::core::units::{RateUnit, Term, sig};
 /// Two sentences per term: what it is physically, why its slope, how it is read.
 pub fn explain(term: Term) -> &'static str {
     match term {
-        Term::Q => "Quantization noise: the rounding of the sensor's digital output (or of integrated angle), white in angle. Its Allan deviation falls as 1/τ (slope −1) because the rounding errors of the two cluster ends do not average away; Q is the line read at τ = √3 s.",
-        Term::N => "Angle random walk: white noise on the rate, which integrates to a random walk in angle. Averaging m independent samples divides the deviation by √m (slope −1/2); N is the −1/2 line read at τ = 1 s.",
-        Term::B => "Bias instability: flicker (1/f) noise of the bias, the floor of the curve. Longer averaging no longer helps (slope 0); B is the floor divided by √(2 ln 2/π) = 0.664.",
-        Term::K => "Rate random walk: the bias itself wanders as a random walk (white noise on the rate's derivative). Cluster means drift apart as √τ (slope +1/2); K is the +1/2 line read at τ = 3 s.",
-        Term::R => "Rate ramp: a steady drift of the rate (temperature, ageing), deterministic over the record. The difference of cluster means grows with τ (slope +1); R is the line read at τ = √2 s.",
+        Term::Q => {
+            "Quantization noise: the rounding of the sensor's digital output (or of integrated angle), white in angle. Its Allan deviation falls as 1/τ (slope −1) because the rounding errors of the two cluster ends do not average away; Q is the line read at τ = √3 s."
+        }
+        Term::N => {
+            "Angle random walk: white noise on the rate, which integrates to a random walk in angle. Averaging m independent samples divides the deviation by √m (slope −1/2); N is the −1/2 line read at τ = 1 s."
+        }
+        Term::B => {
+            "Bias instability: flicker (1/f) noise of the bias, the floor of the curve. Longer averaging no longer helps (slope 0); B is the floor divided by √(2 ln 2/π) = 0.664."
+        }
+        Term::K => {
+            "Rate random walk: the bias itself wanders as a random walk (white noise on the rate's derivative). Cluster means drift apart as √τ (slope +1/2); K is the +1/2 line read at τ = 3 s."
+        }
+        Term::R => {
+            "Rate ramp: a steady drift of the rate (temperature, ageing), deterministic over the record. The difference of cluster means grows with τ (slope +1); R is the line read at τ = √2 s."
+        }
     }
 }
 
@@ -25,7 +35,11 @@ const AIC_HELP: &str = "AIC = −2 log L + 2k rewards likelihood and penalises p
 pub(super) fn top_bar(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec<Command>) {
     ui.horizontal_wrapped(|ui| {
         ui.strong("gyrolab");
-        if ui.button("Open…").on_hover_text("Ctrl+O; or drop a file on the window").clicked() {
+        if ui
+            .button("Open…")
+            .on_hover_text("Ctrl+O; or drop a file on the window")
+            .clicked()
+        {
             cmds.push(Command::OpenDialog);
         }
         if ui.button("Open sample").clicked() {
@@ -39,19 +53,35 @@ pub(super) fn top_bar(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec<Co
         egui::ComboBox::from_label("estimator")
             .selected_text(app.settings.estimator.name())
             .show_ui(ui, |ui| {
-                ui.selectable_value(&mut app.settings.estimator, Estimator::Overlapping, "overlapping");
-                ui.selectable_value(&mut app.settings.estimator, Estimator::NonOverlapping, "non-overlapping (paper)");
+                ui.selectable_value(
+                    &mut app.settings.estimator,
+                    Estimator::Overlapping,
+                    "overlapping",
+                );
+                ui.selectable_value(
+                    &mut app.settings.estimator,
+                    Estimator::NonOverlapping,
+                    "non-overlapping (paper)",
+                );
             });
         egui::ComboBox::from_label("τ grid")
             .selected_text(app.settings.grid.to_string())
             .show_ui(ui, |ui| {
-                for g in [TauGrid::Octave, TauGrid::Decade, TauGrid::Log(10), TauGrid::All] {
+                for g in [
+                    TauGrid::Octave,
+                    TauGrid::Decade,
+                    TauGrid::Log(10),
+                    TauGrid::All,
+                ] {
                     ui.selectable_value(&mut app.settings.grid, g, g.to_string());
                 }
             });
         // 'all' on a long log would freeze interaction: cap it
         if app.settings.grid == TauGrid::All
-            && app.session.as_ref().is_some_and(|s| s.series.samples.len() > 20_000)
+            && app
+                .session
+                .as_ref()
+                .is_some_and(|s| s.series.samples.len() > 20_000)
         {
             app.settings.grid = TauGrid::Log(50);
             app.info = Some("τ grid 'all' is capped at log:50 above 20 000 samples".into());
@@ -68,10 +98,20 @@ pub(super) fn top_bar(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec<Co
             });
         ui.separator();
         if app.session.is_some() {
-            if ui.button("Export JSON").on_hover_text("the full report, as `gyrolab analyze --json`, with the settings in use").clicked() {
+            if ui
+                .button("Export JSON")
+                .on_hover_text(
+                    "the full report, as `gyrolab analyze --json`, with the settings in use",
+                )
+                .clicked()
+            {
                 cmds.push(Command::ExportJson);
             }
-            if ui.button("Export CSV").on_hover_text("the noise coefficients").clicked() {
+            if ui
+                .button("Export CSV")
+                .on_hover_text("the noise coefficients")
+                .clicked()
+            {
                 cmds.push(Command::ExportCsv);
             }
         }
@@ -110,7 +150,11 @@ fn simulate_form(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec<Command
         let f = &mut app.sim;
         let mut changed = false;
         ui.horizontal_wrapped(|ui| {
-            let mut s = |ui: &mut egui::Ui, v: &mut f64, range: std::ops::RangeInclusive<f64>, name: &str, term: Option<Term>| {
+            let mut s = |ui: &mut egui::Ui,
+                         v: &mut f64,
+                         range: std::ops::RangeInclusive<f64>,
+                         name: &str,
+                         term: Option<Term>| {
                 let r = ui.add(egui::Slider::new(v, range).logarithmic(true).text(name));
                 let r = match term {
                     Some(t) => r.on_hover_text(explain(t)),
@@ -159,7 +203,11 @@ pub(super) fn start_page(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec
     });
 }
 
-fn term_value(e: &TermEstimate, sys: UnitSystem, u: RateUnit) -> (Option<f64>, Option<f64>, Option<f64>, String) {
+fn term_value(
+    e: &TermEstimate,
+    sys: UnitSystem,
+    u: RateUnit,
+) -> (Option<f64>, Option<f64>, Option<f64>, String) {
     match sys {
         UnitSystem::Native => (e.value, e.lo, e.hi, e.unit.clone()),
         UnitSystem::Paper => {
@@ -182,7 +230,9 @@ fn fmt(v: Option<f64>) -> String {
 
 /// The coefficients as CSV (native units, with the paper's and Kalibr's).
 pub fn coefficients_csv(a: &AllanReport) -> String {
-    let mut s = String::from("method,term,value,lo,hi,unit,paper_value,paper_unit,kalibr_value,kalibr_unit\n");
+    let mut s = String::from(
+        "method,term,value,lo,hi,unit,paper_value,paper_unit,kalibr_value,kalibr_unit\n",
+    );
     let mut row = |method: &str, e: &TermEstimate| {
         let o = |v: Option<f64>| v.map(|x| x.to_string()).unwrap_or_default();
         let (kv, ku) = e
@@ -219,7 +269,11 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec
     ui.heading("Log");
     ui.label(format!(
         "{} — {} samples at {} Hz ({})",
-        s.form.path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(),
+        s.form
+            .path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default(),
         s.series.samples.len(),
         sig(s.series.rate_hz, 6),
         s.series.column
@@ -227,67 +281,97 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec
     for w in &s.series.warnings {
         ui.colored_label(egui::Color32::from_rgb(180, 120, 0), format!("! {w}"));
     }
-    egui::CollapsingHeader::new("How the file is read").default_open(false).show(ui, |ui| {
-        egui::Grid::new("form").num_columns(2).show(ui, |ui| {
-            ui.label("column");
-            ui.text_edit_singleline(&mut s.form.column).on_hover_text("name or 0-based index; empty: first numeric non-time column");
-            ui.end_row();
-            ui.label("time column");
-            ui.text_edit_singleline(&mut s.form.time_column);
-            ui.end_row();
-            ui.label("rate Hz");
-            ui.text_edit_singleline(&mut s.form.rate).on_hover_text("empty: from the time column");
-            ui.end_row();
-            ui.label("units");
-            egui::ComboBox::from_id_salt("units_in").selected_text(s.form.units.symbol()).show_ui(ui, |ui| {
-                for u in [RateUnit::DegPerS, RateUnit::RadPerS, RateUnit::DegPerH] {
-                    ui.selectable_value(&mut s.form.units, u, u.symbol());
-                }
+    egui::CollapsingHeader::new("How the file is read")
+        .default_open(false)
+        .show(ui, |ui| {
+            egui::Grid::new("form").num_columns(2).show(ui, |ui| {
+                ui.label("column");
+                ui.text_edit_singleline(&mut s.form.column)
+                    .on_hover_text("name or 0-based index; empty: first numeric non-time column");
+                ui.end_row();
+                ui.label("time column");
+                ui.text_edit_singleline(&mut s.form.time_column);
+                ui.end_row();
+                ui.label("rate Hz");
+                ui.text_edit_singleline(&mut s.form.rate)
+                    .on_hover_text("empty: from the time column");
+                ui.end_row();
+                ui.label("units");
+                egui::ComboBox::from_id_salt("units_in")
+                    .selected_text(s.form.units.symbol())
+                    .show_ui(ui, |ui| {
+                        for u in [RateUnit::DegPerS, RateUnit::RadPerS, RateUnit::DegPerH] {
+                            ui.selectable_value(&mut s.form.units, u, u.symbol());
+                        }
+                    });
+                ui.end_row();
+                ui.label("quantity");
+                egui::ComboBox::from_id_salt("quantity")
+                    .selected_text(format!("{:?}", s.form.quantity))
+                    .show_ui(ui, |ui| {
+                        for q in [Quantity::Rate, Quantity::Angle, Quantity::Increment] {
+                            ui.selectable_value(&mut s.form.quantity, q, format!("{q:?}"));
+                        }
+                    });
+                ui.end_row();
+                ui.label("decimate");
+                ui.add(egui::DragValue::new(&mut s.form.decimate).range(0..=10_000))
+                    .on_hover_text("block means before modelling; 0: to about 10 Hz");
+                ui.end_row();
             });
-            ui.end_row();
-            ui.label("quantity");
-            egui::ComboBox::from_id_salt("quantity").selected_text(format!("{:?}", s.form.quantity)).show_ui(ui, |ui| {
-                for q in [Quantity::Rate, Quantity::Angle, Quantity::Increment] {
-                    ui.selectable_value(&mut s.form.quantity, q, format!("{q:?}"));
-                }
-            });
-            ui.end_row();
-            ui.label("decimate");
-            ui.add(egui::DragValue::new(&mut s.form.decimate).range(0..=10_000)).on_hover_text("block means before modelling; 0: to about 10 Hz");
-            ui.end_row();
+            if ui.button("Apply").clicked() {
+                cmds.push(Command::Reload);
+            }
         });
-        if ui.button("Apply").clicked() {
-            cmds.push(Command::Reload);
-        }
-    });
     ui.separator();
     ui.heading("Noise terms");
     let u = s.series.units;
     let mut copy = String::new();
     let mut table = |ui: &mut egui::Ui, title: &str, id: &str, terms: Vec<&TermEstimate>| {
         ui.label(title);
-        egui::Grid::new(id).striped(true).num_columns(4).show(ui, |ui| {
-            for e in terms {
-                let (v, lo, hi, unit) = term_value(e, sys, u);
-                ui.label(egui::RichText::new(e.term.name()).strong()).on_hover_text(explain(e.term));
-                ui.label(fmt(v));
-                ui.label(format!("[{}, {}]", fmt(lo), fmt(hi)));
-                ui.label(unit.clone());
-                ui.end_row();
-                copy.push_str(&format!("{title} {} {} [{}, {}] {unit}\n", e.term.name(), fmt(v), fmt(lo), fmt(hi)));
-                for w in &e.warnings {
-                    ui.label("");
-                    ui.colored_label(egui::Color32::from_rgb(180, 120, 0), format!("! {w}"));
+        let mut notes = Vec::new();
+        egui::Grid::new(id)
+            .striped(true)
+            .num_columns(3)
+            .show(ui, |ui| {
+                for e in terms {
+                    let (v, lo, hi, unit) = term_value(e, sys, u);
+                    ui.label(egui::RichText::new(e.term.name()).strong())
+                        .on_hover_text(explain(e.term));
+                    ui.label(fmt(v));
+                    ui.label(format!("[{}, {}] {unit}", fmt(lo), fmt(hi)));
                     ui.end_row();
+                    copy.push_str(&format!(
+                        "{title} {} {} [{}, {}] {unit}\n",
+                        e.term.name(),
+                        fmt(v),
+                        fmt(lo),
+                        fmt(hi)
+                    ));
+                    for w in &e.warnings {
+                        notes.push(format!("{}: {w}", e.term.name()));
+                    }
                 }
-            }
-        });
+            });
+        for n in notes {
+            ui.colored_label(egui::Color32::from_rgb(180, 120, 0), format!("! {n}"));
+        }
     };
     if let Some(f) = &s.allan.noise.fit {
-        table(ui, "five-term fit (eq. 3–5)", "fit", vec![&f.Q, &f.N, &f.B, &f.K, &f.R]);
+        table(
+            ui,
+            "five-term fit (eq. 3–5)",
+            "fit",
+            vec![&f.Q, &f.N, &f.B, &f.K, &f.R],
+        );
     }
     let sl = &s.allan.noise.slopes;
-    table(ui, "slope read-off (IEEE 952)", "slopes", vec![&sl.N, &sl.B, &sl.K]);
+    table(
+        ui,
+        "slope read-off (IEEE 952)",
+        "slopes",
+        vec![&sl.N, &sl.B, &sl.K],
+    );
     for w in s.allan.noise.warnings.iter().chain(&s.allan.allan.warnings) {
         ui.colored_label(egui::Color32::from_rgb(180, 120, 0), format!("! {w}"));
     }
@@ -297,7 +381,10 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec
     ui.separator();
     let Some(a) = &s.analysis else {
         if let Some(e) = &s.model_error {
-            ui.colored_label(egui::Color32::from_rgb(200, 40, 40), format!("modelling: {e}"));
+            ui.colored_label(
+                egui::Color32::from_rgb(200, 40, 40),
+                format!("modelling: {e}"),
+            );
         } else {
             ui.horizontal(|ui| {
                 ui.spinner();
@@ -315,13 +402,26 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec
         st.n_minus,
         st.lower.map(|v| v.to_string()).unwrap_or("none".into()),
         st.upper.map(|v| v.to_string()).unwrap_or("none".into()),
-        if st.stationary { "stationary" } else { "not stationary" }
+        if st.stationary {
+            "stationary"
+        } else {
+            "not stationary"
+        }
     ))
     .on_hover_text(RUN_TEST_HELP);
     ui.separator();
-    ui.heading("ARMA models (AIC / BIC)").on_hover_text(AIC_HELP);
-    ui.label(format!("at {} Hz, {} samples", sig(a.modelling.rate_hz, 4), a.modelling.samples));
-    let (pmax, qmax) = a.arma.fits.iter().fold((0, 0), |m, f| (m.0.max(f.p), m.1.max(f.q)));
+    ui.heading("ARMA models (AIC / BIC)")
+        .on_hover_text(AIC_HELP);
+    ui.label(format!(
+        "at {} Hz, {} samples",
+        sig(a.modelling.rate_hz, 4),
+        a.modelling.samples
+    ));
+    let (pmax, qmax) = a
+        .arma
+        .fits
+        .iter()
+        .fold((0, 0), |m, f| (m.0.max(f.p), m.1.max(f.q)));
     egui::Grid::new("aic").striped(true).show(ui, |ui| {
         ui.label("p \\ q");
         for q in 0..=qmax {
@@ -345,9 +445,13 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec
                     if f.converged { "" } else { " (x)" }
                 );
                 let selected = s.selected == Some(Order { p, q });
-                let r = ui
-                    .selectable_label(selected, text)
-                    .on_hover_text(format!("ARMA({p},{q}): φ {:?}, θ {:?}, σ² {}, Ljung–Box p {}", f.ar, f.ma, sig(f.sigma2, 4), fmt(f.ljung_box_p)));
+                let r = ui.selectable_label(selected, text).on_hover_text(format!(
+                    "ARMA({p},{q}): φ {:?}, θ {:?}, σ² {}, Ljung–Box p {}",
+                    f.ar,
+                    f.ma,
+                    sig(f.sigma2, 4),
+                    fmt(f.ljung_box_p)
+                ));
                 if r.clicked() {
                     cmds.push(Command::SelectModel(Order { p, q }));
                 }
@@ -358,30 +462,48 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec
     ui.separator();
     ui.heading("Kalman filter");
     if let Some(o) = s.selected {
-        ui.label(format!("model ARMA({}, {}), {:?} form", o.p, o.q, a.kalman.form));
+        ui.label(format!(
+            "model ARMA({}, {}), {:?} form",
+            o.p, o.q, a.kalman.form
+        ));
     }
     let st = &mut app.settings;
     let mut moved = false;
-    let r = ui.add(egui::Slider::new(&mut st.r_log_scale, -3.0..=3.0).text("R scale (log10)"))
+    let r = ui
+        .add(egui::Slider::new(&mut st.r_log_scale, -3.0..=3.0).text("R scale (log10)"))
         .on_hover_text("measurement variance R as a multiple of the white-noise level N²·fs/K");
     moved |= r.changed();
-    let r = ui.add(egui::Slider::new(&mut st.q_log_scale, -3.0..=3.0).text("Q scale (log10)"))
+    let r = ui
+        .add(egui::Slider::new(&mut st.q_log_scale, -3.0..=3.0).text("Q scale (log10)"))
         .on_hover_text("process noise Q = scale × the model's σ²");
     moved |= r.changed();
-    let r = ui.add(egui::Slider::new(&mut st.lowpass_fraction, 0.01..=0.45).logarithmic(true).text("low-pass cut-off / fs"));
+    let r = ui.add(
+        egui::Slider::new(&mut st.lowpass_fraction, 0.01..=0.45)
+            .logarithmic(true)
+            .text("low-pass cut-off / fs"),
+    );
     moved |= r.changed();
     if moved {
         cmds.push(Command::Refilter);
     }
     if let Some(f) = &s.filters {
-        ui.label(format!("R = {} ({}), Q scale {}", sig(f.kalman.r, 4), f.kalman.r_source, sig(f.kalman.q_scale, 3)));
+        ui.label(format!(
+            "R = {} ({}), Q scale {}",
+            sig(f.kalman.r, 4),
+            f.kalman.r_source,
+            sig(f.kalman.q_scale, 3)
+        ));
         ui.label("Comparison (the paper's tables 3–4)");
         egui::Grid::new("cmp").striped(true).show(ui, |ui| {
             for h in ["", "mean", "std", "RMSE", "delay s"] {
                 ui.strong(h);
             }
             ui.end_row();
-            for (name, x) in [("raw", &f.filters.raw), ("low-pass", &f.filters.lowpass), ("Kalman", &f.filters.kalman)] {
+            for (name, x) in [
+                ("raw", &f.filters.raw),
+                ("low-pass", &f.filters.lowpass),
+                ("Kalman", &f.filters.kalman),
+            ] {
                 ui.label(name);
                 ui.label(sig(x.mean, 4));
                 ui.label(sig(x.std, 4));

@@ -6,7 +6,9 @@ use crate::core::allan::AllanPoint;
 use crate::core::trace;
 use crate::core::units::{Term, sig};
 use egui::Color32;
-use egui_plot::{FilledArea, GridMark, Legend, Line, MarkerShape, Plot, PlotPoints, Points, uniform_grid_spacer};
+use egui_plot::{
+    FilledArea, GridMark, Legend, Line, MarkerShape, Plot, PlotPoints, Points, uniform_grid_spacer,
+};
 
 const TERM_COLORS: [Color32; 5] = [
     Color32::from_rgb(148, 103, 189),
@@ -58,8 +60,11 @@ fn allan_plot(app: &mut GyrolabApp, ui: &mut egui::Ui) {
     let Some(s) = &app.session else { return };
     ui.horizontal_wrapped(|ui| {
         for (i, t) in Term::ALL.iter().enumerate() {
-            ui.checkbox(&mut app.settings.show_terms[i], format!("{} (slope {:+})", t.name(), t.slope()))
-                .on_hover_text(super::panels::explain(*t));
+            ui.checkbox(
+                &mut app.settings.show_terms[i],
+                format!("{} (slope {:+})", t.name(), t.slope()),
+            )
+            .on_hover_text(super::panels::explain(*t));
         }
         ui.checkbox(&mut app.settings.show_sum, "sum of fit");
     });
@@ -71,10 +76,18 @@ fn allan_plot(app: &mut GyrolabApp, ui: &mut egui::Ui) {
         return;
     }
     let (t0, t1) = (valid[0].tau, valid[valid.len() - 1].tau);
-    let taus: Vec<f64> = (0..=60).map(|i| t0 * (t1 / t0).powf(i as f64 / 60.0)).collect();
+    let taus: Vec<f64> = (0..=60)
+        .map(|i| t0 * (t1 / t0).powf(i as f64 / 60.0))
+        .collect();
     let band_x: Vec<f64> = valid.iter().map(|p| p.tau.log10()).collect();
-    let band_lo: Vec<f64> = valid.iter().map(|p| p.adev_lo.unwrap_or(p.adev).max(1e-300).log10()).collect();
-    let band_hi: Vec<f64> = valid.iter().map(|p| p.adev_hi.unwrap_or(p.adev).log10()).collect();
+    let band_lo: Vec<f64> = valid
+        .iter()
+        .map(|p| p.adev_lo.unwrap_or(p.adev).max(1e-300).log10())
+        .collect();
+    let band_hi: Vec<f64> = valid
+        .iter()
+        .map(|p| p.adev_hi.unwrap_or(p.adev).log10())
+        .collect();
     let hover_pts = pts.clone();
     let unit = units.symbol().to_string();
     let show = app.settings.show_terms;
@@ -89,7 +102,11 @@ fn allan_plot(app: &mut GyrolabApp, ui: &mut egui::Ui) {
             log_curve(&f.filter_allan.kalman),
         )
     });
-    let fg = if ui.visuals().dark_mode { Color32::from_gray(235) } else { Color32::BLACK };
+    let fg = if ui.visuals().dark_mode {
+        Color32::from_gray(235)
+    } else {
+        Color32::BLACK
+    };
     Plot::new("allan")
         .legend(Legend::default().position(egui_plot::Corner::LeftBottom))
         .x_grid_spacer(uniform_grid_spacer(|_| [1.0, 1.0, 1.0]))
@@ -100,13 +117,17 @@ fn allan_plot(app: &mut GyrolabApp, ui: &mut egui::Ui) {
         .y_axis_label(format!("Allan deviation [{unit}]"))
         .label_formatter(move |h: &egui_plot::HoverPosition<'_>| {
             let (x, _) = match h {
-                egui_plot::HoverPosition::NearDataPoint { position, .. } => (position.x, position.y),
+                egui_plot::HoverPosition::NearDataPoint { position, .. } => {
+                    (position.x, position.y)
+                }
                 egui_plot::HoverPosition::Elsewhere { position } => (position.x, position.y),
             };
             let tau = 10f64.powf(x);
-            let p = hover_pts
-                .iter()
-                .min_by(|a, b| (a.tau.log10() - x).abs().total_cmp(&(b.tau.log10() - x).abs()))?;
+            let p = hover_pts.iter().min_by(|a, b| {
+                (a.tau.log10() - x)
+                    .abs()
+                    .total_cmp(&(b.tau.log10() - x).abs())
+            })?;
             let _ = tau;
             Some(format!(
                 "τ = {} s (m = {})\nσ = {} {}\n68 % interval [{}, {}]\nEDF {}, α = {}",
@@ -121,9 +142,20 @@ fn allan_plot(app: &mut GyrolabApp, ui: &mut egui::Ui) {
             ))
         })
         .show(ui, |pui| {
-            pui.add(FilledArea::new("68 % interval", &band_x, &band_lo, &band_hi).fill_color(Color32::from_rgba_unmultiplied(100, 100, 100, 60)));
-            pui.line(Line::new("Allan deviation", PlotPoints::from(log_curve(&pts))).color(fg).width(2.0));
-            pui.points(Points::new("points", PlotPoints::from(log_curve(&pts))).radius(2.5).color(fg));
+            pui.add(
+                FilledArea::new("68 % interval", &band_x, &band_lo, &band_hi)
+                    .fill_color(Color32::from_rgba_unmultiplied(100, 100, 100, 60)),
+            );
+            pui.line(
+                Line::new("Allan deviation", PlotPoints::from(log_curve(&pts)))
+                    .color(fg)
+                    .width(2.0),
+            );
+            pui.points(
+                Points::new("points", PlotPoints::from(log_curve(&pts)))
+                    .radius(2.5)
+                    .color(fg),
+            );
             if let Some(f) = &fit {
                 for (i, e) in [&f.Q, &f.N, &f.B, &f.K, &f.R].into_iter().enumerate() {
                     if !show[i] || e.value.is_none_or(|v| v <= 0.0) {
@@ -131,12 +163,19 @@ fn allan_plot(app: &mut GyrolabApp, ui: &mut egui::Ui) {
                     }
                     let line: Vec<[f64; 2]> = taus
                         .iter()
-                        .filter_map(|t| e.line(*t).filter(|v| *v > 0.0).map(|v| [t.log10(), v.log10()]))
+                        .filter_map(|t| {
+                            e.line(*t)
+                                .filter(|v| *v > 0.0)
+                                .map(|v| [t.log10(), v.log10()])
+                        })
                         .collect();
                     pui.line(
-                        Line::new(format!("{} (slope {:+})", e.term.name(), e.term.slope()), PlotPoints::from(line))
-                            .color(TERM_COLORS[i])
-                            .style(egui_plot::LineStyle::dashed_loose()),
+                        Line::new(
+                            format!("{} (slope {:+})", e.term.name(), e.term.slope()),
+                            PlotPoints::from(line),
+                        )
+                        .color(TERM_COLORS[i])
+                        .style(egui_plot::LineStyle::dashed_loose()),
                     );
                 }
             }
@@ -148,7 +187,11 @@ fn allan_plot(app: &mut GyrolabApp, ui: &mut egui::Ui) {
                         [t.log10(), v.max(1e-300).sqrt().log10()]
                     })
                     .collect();
-                pui.line(Line::new("sum of fit", PlotPoints::from(line)).color(Color32::from_rgb(120, 120, 120)).width(1.5));
+                pui.line(
+                    Line::new("sum of fit", PlotPoints::from(line))
+                        .color(Color32::from_rgb(120, 120, 120))
+                        .width(1.5),
+                );
             }
             // slope read-off points: N at 1 s, K at 3 s, B at the minimum
             let mut marks = Vec::new();
@@ -161,11 +204,28 @@ fn allan_plot(app: &mut GyrolabApp, ui: &mut egui::Ui) {
             if let (Some(m), Some(t)) = (slopes.sigma_min, slopes.tau_at_min_s) {
                 marks.push([t.log10(), m.log10()]);
             }
-            pui.points(Points::new("slope read-off (N at 1 s, K at 3 s, σmin)", PlotPoints::from(marks)).shape(MarkerShape::Diamond).radius(6.0).color(Color32::from_rgb(200, 0, 120)));
+            pui.points(
+                Points::new(
+                    "slope read-off (N at 1 s, K at 3 s, σmin)",
+                    PlotPoints::from(marks),
+                )
+                .shape(MarkerShape::Diamond)
+                .radius(6.0)
+                .color(Color32::from_rgb(200, 0, 120)),
+            );
             if let Some((r, l, k)) = &filter_curves {
-                pui.line(Line::new("raw (modelling rate)", PlotPoints::from(r.clone())).color(Color32::from_gray(160)));
-                pui.line(Line::new("low-pass output", PlotPoints::from(l.clone())).color(Color32::from_rgb(23, 190, 207)));
-                pui.line(Line::new("Kalman output", PlotPoints::from(k.clone())).color(Color32::from_rgb(188, 189, 34)));
+                pui.line(
+                    Line::new("raw (modelling rate)", PlotPoints::from(r.clone()))
+                        .color(Color32::from_gray(160)),
+                );
+                pui.line(
+                    Line::new("low-pass output", PlotPoints::from(l.clone()))
+                        .color(Color32::from_rgb(23, 190, 207)),
+                );
+                pui.line(
+                    Line::new("Kalman output", PlotPoints::from(k.clone()))
+                        .color(Color32::from_rgb(188, 189, 34)),
+                );
             }
         });
 }
@@ -178,11 +238,21 @@ fn traces(app: &mut GyrolabApp, ui: &mut egui::Ui) {
     let raw = &s.series.samples;
     let fs = s.series.rate_hz;
     let overlay = app.settings.overlay_traces;
-    let model = s.analysis.as_ref().and_then(|a| a.traces.as_ref().map(|t| (t, a.modelling.rate_hz)));
+    let model = s
+        .analysis
+        .as_ref()
+        .and_then(|a| a.traces.as_ref().map(|t| (t, a.modelling.rate_hz)));
     let filters = s.filters.as_ref();
-    let h = if overlay { ui.available_height() } else { ui.available_height() / 2.0 - 8.0 };
+    let h = if overlay {
+        ui.available_height()
+    } else {
+        ui.available_height() / 2.0 - 8.0
+    };
     let bounds_key = egui::Id::unique("trace_bounds");
-    let (x0, x1) = ui.ctx().data(|d| d.get_temp::<(f64, f64)>(bounds_key)).unwrap_or((0.0, raw.len() as f64 / fs));
+    let (x0, x1) = ui
+        .ctx()
+        .data(|d| d.get_temp::<(f64, f64)>(bounds_key))
+        .unwrap_or((0.0, raw.len() as f64 / fs));
     let mut new_bounds = None;
     let r = Plot::new("raw_trace")
         .height(h)
@@ -191,7 +261,13 @@ fn traces(app: &mut GyrolabApp, ui: &mut egui::Ui) {
         .x_axis_label("t [s]")
         .show(ui, |pui| {
             let (i0, i1) = trace::visible_range(raw.len(), fs, x0, x1);
-            pui.line(Line::new("raw", PlotPoints::from(trace::minmax(raw, fs, i0, i1, width))).color(Color32::from_gray(110)));
+            pui.line(
+                Line::new(
+                    "raw",
+                    PlotPoints::from(trace::minmax(raw, fs, i0, i1, width)),
+                )
+                .color(Color32::from_gray(110)),
+            );
             if let Some((t, _)) = model {
                 let pre = &t.preprocessed;
                 let marks: Vec<[f64; 2]> = pre
@@ -200,7 +276,11 @@ fn traces(app: &mut GyrolabApp, ui: &mut egui::Ui) {
                     .take(5000)
                     .filter_map(|&i| raw.get(i).map(|v| [i as f64 / fs, *v]))
                     .collect();
-                pui.points(Points::new("removed outliers", PlotPoints::from(marks)).color(Color32::RED).radius(2.0));
+                pui.points(
+                    Points::new("removed outliers", PlotPoints::from(marks))
+                        .color(Color32::RED)
+                        .radius(2.0),
+                );
             }
             if overlay && let Some((t, fm)) = model {
                 overlay_model(pui, t, fm, filters, width, x0, x1);
@@ -232,22 +312,63 @@ fn overlay_model(
     x1: f64,
 ) {
     let (i0, i1) = trace::visible_range(t.modelling.len(), fm, x0, x1);
-    pui.line(Line::new("preprocessed", PlotPoints::from(trace::minmax(&t.modelling, fm, i0, i1, width))).color(Color32::from_rgb(31, 119, 180)));
+    pui.line(
+        Line::new(
+            "preprocessed",
+            PlotPoints::from(trace::minmax(&t.modelling, fm, i0, i1, width)),
+        )
+        .color(Color32::from_rgb(31, 119, 180)),
+    );
     let (lp, kal) = match filters {
         Some(f) => (&f.lowpass_out, &f.kalman_out),
         None => (&t.lowpass, &t.kalman),
     };
-    pui.line(Line::new("low-pass", PlotPoints::from(trace::minmax(lp, fm, i0, i1, width))).color(Color32::from_rgb(23, 190, 207)));
-    pui.line(Line::new("Kalman", PlotPoints::from(trace::minmax(kal, fm, i0, i1, width))).color(Color32::from_rgb(188, 189, 34)));
+    pui.line(
+        Line::new(
+            "low-pass",
+            PlotPoints::from(trace::minmax(lp, fm, i0, i1, width)),
+        )
+        .color(Color32::from_rgb(23, 190, 207)),
+    );
+    pui.line(
+        Line::new(
+            "Kalman",
+            PlotPoints::from(trace::minmax(kal, fm, i0, i1, width)),
+        )
+        .color(Color32::from_rgb(188, 189, 34)),
+    );
     if let Some(tr) = &t.truth {
-        pui.line(Line::new("truth", PlotPoints::from(trace::minmax(tr, fm, i0, i1, width))).color(Color32::from_rgb(214, 39, 40)));
+        pui.line(
+            Line::new(
+                "truth",
+                PlotPoints::from(trace::minmax(tr, fm, i0, i1, width)),
+            )
+            .color(Color32::from_rgb(214, 39, 40)),
+        );
     }
 }
 
 fn stems(name: &str, v: &[f64], color: Color32) -> (Points<'static>, Vec<[f64; 2]>) {
-    let pts: Vec<[f64; 2]> = v.iter().enumerate().skip(1).map(|(k, y)| [k as f64, y.clamp(-1.0, 1.0)]).collect();
-    let clipped: Vec<[f64; 2]> = v.iter().enumerate().skip(1).filter(|(_, y)| y.abs() > 1.0).map(|(k, y)| [k as f64, y.signum()]).collect();
-    (Points::new(name.to_string(), PlotPoints::from(pts)).stems(0.0).radius(3.0).color(color), clipped)
+    let pts: Vec<[f64; 2]> = v
+        .iter()
+        .enumerate()
+        .skip(1)
+        .map(|(k, y)| [k as f64, y.clamp(-1.0, 1.0)])
+        .collect();
+    let clipped: Vec<[f64; 2]> = v
+        .iter()
+        .enumerate()
+        .skip(1)
+        .filter(|(_, y)| y.abs() > 1.0)
+        .map(|(k, y)| [k as f64, y.signum()])
+        .collect();
+    (
+        Points::new(name.to_string(), PlotPoints::from(pts))
+            .stems(0.0)
+            .radius(3.0)
+            .color(color),
+        clipped,
+    )
 }
 
 fn correlation(app: &mut GyrolabApp, ui: &mut egui::Ui) {
@@ -259,28 +380,75 @@ fn correlation(app: &mut GyrolabApp, ui: &mut egui::Ui) {
     let h = ui.available_height() / 2.0 - 8.0;
     let band = a.band;
     let lags = a.acf.len().saturating_sub(1) as f64;
-    let resid = a.traces.as_ref().and_then(|t| t.residual_correlogram.clone());
+    let resid = a
+        .traces
+        .as_ref()
+        .and_then(|t| t.residual_correlogram.clone());
     for (title, vals, rv) in [
         ("ACF", &a.acf, resid.as_ref().map(|c| c.acf.clone())),
-        ("PACF (ywadjusted; |values| > 1 clipped, marked x)", &a.pacf, resid.as_ref().map(|c| c.pacf.clone())),
+        (
+            "PACF (ywadjusted; |values| > 1 clipped, marked x)",
+            &a.pacf,
+            resid.as_ref().map(|c| c.pacf.clone()),
+        ),
     ] {
-        Plot::new(title).height(h).legend(Legend::default()).include_y(-0.2).include_y(1.0).x_axis_label("lag").show(ui, |pui| {
-            let (p, clipped) = stems(&format!("{title} of the modelling series"), vals, Color32::from_rgb(31, 119, 180));
-            pui.points(p);
-            if !clipped.is_empty() {
-                pui.points(Points::new("clipped", PlotPoints::from(clipped)).shape(MarkerShape::Cross).radius(6.0).color(Color32::RED));
-            }
-            if let Some(r) = &rv {
-                let (p, _) = stems("residuals of the selected model", r, Color32::from_rgb(214, 39, 40));
+        Plot::new(title)
+            .height(h)
+            .legend(Legend::default())
+            .include_y(-0.2)
+            .include_y(1.0)
+            .x_axis_label("lag")
+            .show(ui, |pui| {
+                let (p, clipped) = stems(
+                    &format!("{title} of the modelling series"),
+                    vals,
+                    Color32::from_rgb(31, 119, 180),
+                );
                 pui.points(p);
-            }
-            pui.line(Line::new("±1.96/√n", PlotPoints::from(vec![[0.0, band], [lags, band]])).color(Color32::GRAY));
-            pui.line(Line::new("±1.96/√n", PlotPoints::from(vec![[0.0, -band], [lags, -band]])).color(Color32::GRAY));
-            if title == "ACF" {
-                let b: Vec<[f64; 2]> = a.bartlett.iter().enumerate().skip(1).map(|(k, v)| [k as f64, *v]).collect();
-                pui.line(Line::new("Bartlett", PlotPoints::from(b)).color(Color32::from_rgb(255, 127, 14)));
-            }
-        });
+                if !clipped.is_empty() {
+                    pui.points(
+                        Points::new("clipped", PlotPoints::from(clipped))
+                            .shape(MarkerShape::Cross)
+                            .radius(6.0)
+                            .color(Color32::RED),
+                    );
+                }
+                if let Some(r) = &rv {
+                    let (p, _) = stems(
+                        "residuals of the selected model",
+                        r,
+                        Color32::from_rgb(214, 39, 40),
+                    );
+                    pui.points(p);
+                }
+                pui.line(
+                    Line::new(
+                        "±1.96/√n",
+                        PlotPoints::from(vec![[0.0, band], [lags, band]]),
+                    )
+                    .color(Color32::GRAY),
+                );
+                pui.line(
+                    Line::new(
+                        "±1.96/√n",
+                        PlotPoints::from(vec![[0.0, -band], [lags, -band]]),
+                    )
+                    .color(Color32::GRAY),
+                );
+                if title == "ACF" {
+                    let b: Vec<[f64; 2]> = a
+                        .bartlett
+                        .iter()
+                        .enumerate()
+                        .skip(1)
+                        .map(|(k, v)| [k as f64, *v])
+                        .collect();
+                    pui.line(
+                        Line::new("Bartlett", PlotPoints::from(b))
+                            .color(Color32::from_rgb(255, 127, 14)),
+                    );
+                }
+            });
     }
 }
 
@@ -298,13 +466,39 @@ fn stationarity(app: &mut GyrolabApp, ui: &mut egui::Ui) {
         st.runs,
         st.lower.map(|v| v.to_string()).unwrap_or("−∞".into()),
         st.upper.map(|v| v.to_string()).unwrap_or("∞".into()),
-        if st.stationary { "stationary" } else { "NOT stationary" }
+        if st.stationary {
+            "stationary"
+        } else {
+            "NOT stationary"
+        }
     ));
-    let pts: Vec<[f64; 2]> = st.variances.iter().enumerate().map(|(i, v)| [i as f64 + 1.0, *v]).collect();
+    let pts: Vec<[f64; 2]> = st
+        .variances
+        .iter()
+        .enumerate()
+        .map(|(i, v)| [i as f64 + 1.0, *v])
+        .collect();
     let n = st.variances.len() as f64;
-    Plot::new("runtest").legend(Legend::default()).x_axis_label("segment").y_axis_label("variance").show(ui, |pui| {
-        pui.line(Line::new("segment variance", PlotPoints::from(pts.clone())).color(Color32::from_rgb(31, 119, 180)));
-        pui.points(Points::new("", PlotPoints::from(pts)).radius(3.0).color(Color32::from_rgb(31, 119, 180)));
-        pui.line(Line::new("threshold", PlotPoints::from(vec![[1.0, st.threshold], [n, st.threshold]])).color(Color32::RED));
-    });
+    Plot::new("runtest")
+        .legend(Legend::default())
+        .x_axis_label("segment")
+        .y_axis_label("variance")
+        .show(ui, |pui| {
+            pui.line(
+                Line::new("segment variance", PlotPoints::from(pts.clone()))
+                    .color(Color32::from_rgb(31, 119, 180)),
+            );
+            pui.points(
+                Points::new("", PlotPoints::from(pts))
+                    .radius(3.0)
+                    .color(Color32::from_rgb(31, 119, 180)),
+            );
+            pui.line(
+                Line::new(
+                    "threshold",
+                    PlotPoints::from(vec![[1.0, st.threshold], [n, st.threshold]]),
+                )
+                .color(Color32::RED),
+            );
+        });
 }

@@ -1,0 +1,92 @@
+//! CPU time of one frame of the traces panel (egui pass plus tessellation) with a 10⁷-sample
+//! trace loaded, and the latency of a Kalman slider change on a 10⁶-sample log, headless:
+//! `cargo run --release --example frame_time`.
+#![allow(clippy::unwrap_used)]
+use gyrolab::core::log::Series;
+use gyrolab::core::report::{self, AllanSettings, ModelSettings};
+use gyrolab::core::simulate::{SimSpec, simulate};
+use gyrolab::gui::{Command, GyrolabApp, Settings, Tab};
+use std::time::Instant;
+
+fn series(duration_s: f64, rate: f64) -> Series {
+    let spec = SimSpec {
+        n: 0.005,
+        b: 0.002,
+        rate_hz: rate,
+        duration_s,
+        ..Default::default()
+    };
+    Series {
+        samples: simulate(&spec).unwrap().samples,
+        rate_hz: rate,
+        units: spec.units,
+        source: "simulated".into(),
+        column: "rate".into(),
+        warnings: vec![],
+    }
+}
+
+fn session(s: Series, decimate: usize) -> gyrolab::gui::Session {
+    let allan = report::allan_report(&s, &AllanSettings::default()).unwrap();
+    let ms = ModelSettings {
+        decimate,
+        arma_max: report::Order { p: 2, q: 1 },
+        ..Default::default()
+    };
+    let a = report::analyze(&s, &AllanSettings::default(), &ms, None).unwrap();
+    gyrolab::gui::Session::for_bench(s, allan, a)
+}
+
+fn main() {
+    // 1. frame time of the traces panel with 10⁷ samples
+    let mut app = GyrolabApp::new(Settings {
+        tab: Tab::Traces,
+        ..Default::default()
+    });
+    app.blocking = true;
+    app.session = Some(session(series(1e5, 100.0), 100));
+    let ctx = egui::Context::default();
+    let input = || egui::RawInput {
+        screen_rect: Some(egui::Rect::from_min_size(
+            egui::Pos2::ZERO,
+            egui::vec2(1400.0, 900.0),
+        )),
+        ..Default::default()
+    };
+    let mut times = Vec::new();
+    for i in 0..30 {
+        let t = Instant::now();
+        let out = ctx.run_ui(input(), |ui| app.ui_root(ui));
+        let prims = ctx.tessellate(out.shapes, out.pixels_per_point);
+        let dt = t.elapsed().as_secs_f64() * 1e3;
+        if i >= 5 {
+            times.push(dt);
+        }
+        std::hint::black_box(prims);
+    }
+    times.sort_by(f64::total_cmp);
+    println!(
+        "traces panel, 1e7 samples: frame (UI + tessellation) median {:.2} ms, max {:.2} ms over {} frames",
+        times[times.len() / 2],
+        times[times.len() - 1],
+        times.len()
+    );
+    // 2. a Kalman slider change on a 10⁶-sample log (modelling at the full 100 Hz)
+    let mut app = GyrolabApp::new(Settings::default());
+    app.blocking = true;
+    app.session = Some(session(series(1e4, 100.0), 1));
+    let mut lat = Vec::new();
+    for k in 0..7 {
+        app.settings.r_log_scale = 0.5 * k as f64 - 1.0;
+        let t = Instant::now();
+        app.apply(Command::Refilter);
+        app.poll();
+        lat.push(t.elapsed().as_secs_f64() * 1e3);
+    }
+    lat.sort_by(f64::total_cmp);
+    println!(
+        "Kalman slider on 1e6 samples: result in median {:.1} ms, max {:.1} ms (refilter + comparison + Allan of the outputs)",
+        lat[lat.len() / 2],
+        lat[lat.len() - 1]
+    );
+}
