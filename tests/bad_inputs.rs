@@ -392,3 +392,24 @@ fn fuzzer_findings_stay_fixed() {
     eprintln!("{count} fuzzer finding(s) replayed");
     assert!(count >= 1, "the regression corpus is missing");
 }
+
+#[test]
+fn a_file_larger_than_memory_is_refused_not_killed() {
+    // a sparse .npy whose data (64 GB, all holes) exceeds any machine this runs on
+    let p = dir().join("larger_than_memory.npy");
+    {
+        let rows: u64 = 8_000_000_000;
+        let mut f = std::fs::File::create(&p).unwrap();
+        std::io::Write::write_all(&mut f, &npy("<f8", &format!("({rows},)"), &[])).unwrap();
+        let len = f.metadata().unwrap().len();
+        f.set_len(len + rows * 8).unwrap();
+    }
+    let avail = gyrolab::core::log::available_memory();
+    if avail.is_none_or(|a| a > 60_000_000_000) {
+        eprintln!("note: more than 60 GB available (or unknown): refusal test skipped");
+        let _ = std::fs::remove_file(&p);
+        return;
+    }
+    fails(&p, &["--rate", "1"], &["memory is available"]);
+    std::fs::remove_file(&p).unwrap();
+}

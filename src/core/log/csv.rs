@@ -268,6 +268,18 @@ pub(crate) fn read_column(path: &Path, opts: &LoadOptions) -> Result<RawColumn, 
         .and_then(|h| h.get(data_col).cloned())
         .unwrap_or_else(|| format!("column {data_col}"));
 
+    // Estimate the row count from the file size and the sniffed lines (a compressed file is
+    // assumed to expand 4×) and refuse what cannot fit, rather than be killed half-way.
+    if let Ok(meta) = std::fs::metadata(path) {
+        let sniffed: usize = prefix.iter().map(|l| l.len() + 1).sum::<usize>().max(1);
+        let per_line = sniffed as f64 / prefix.len().max(1) as f64;
+        let gz = path.to_string_lossy().ends_with(".gz");
+        let bytes = meta.len() as f64 * if gz { 4.0 } else { 1.0 };
+        let rows = bytes / per_line.max(1.0);
+        let per_row = if time_col.is_some() { 16.0 } else { 8.0 };
+        // growth by doubling can briefly hold 1.5× the final vectors
+        super::check_memory(path, (rows * per_row * 1.5) as u128)?;
+    }
     let mut values = Vec::new();
     let mut time: Option<Vec<f64>> = time_col.map(|_| Vec::new());
     let mut bad = BadRows::default();

@@ -141,6 +141,32 @@ impl LoadError {
     }
 }
 
+/// Memory the kernel says is available (Linux `MemAvailable`), in bytes.
+pub fn available_memory() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
+
+/// Refuses a load that would need more memory than is available (instead of an out-of-memory
+/// kill half-way): `need` is the bytes the samples will take.
+pub(crate) fn check_memory(path: &Path, need: u128) -> Result<(), LoadError> {
+    if let Some(avail) = available_memory()
+        && need > avail as u128
+    {
+        return Err(LoadError::format(
+            path,
+            format!(
+                "needs about {:.1} GB for its samples but only {:.1} GB of memory is available; analyse a part of it, or convert it to float32 .npy",
+                need as f64 / 1e9,
+                avail as f64 / 1e9
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// The raw result of a reader, before the quantity and rate are applied.
 #[derive(Debug, Default)]
 pub(crate) struct RawColumn {

@@ -147,6 +147,8 @@ pub(crate) fn read_column(path: &Path, column: Option<&ColumnSel>) -> Result<Raw
     if cols == 0 || rows == 0 {
         return Err(LoadError::format(path, "the array is empty"));
     }
+    // the samples as f64, and the Allan analysis's one spare slot
+    super::check_memory(path, (rows as u128 + 1) * 8)?;
     let mut values: Vec<f64> = Vec::new();
     // one spare slot: the Allan analysis turns n rates into n + 1 phase points in place
     values
