@@ -44,7 +44,9 @@ fn main() {
         ..Default::default()
     });
     app.blocking = true;
-    app.session = Some(session(series(1e5, 100.0), 100));
+    if std::env::var("EMPTY").is_err() {
+        app.session = Some(session(series(1e5, 100.0), 100));
+    }
     let ctx = egui::Context::default();
     let input = || egui::RawInput {
         screen_rect: Some(egui::Rect::from_min_size(
@@ -54,11 +56,22 @@ fn main() {
         ..Default::default()
     };
     let mut times = Vec::new();
-    for i in 0..30 {
+    let frames: usize = std::env::var("FRAMES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(30);
+    for i in 0..frames {
         let t = Instant::now();
         let out = ctx.run_ui(input(), |ui| app.ui_root(ui));
+        let t_ui = t.elapsed().as_secs_f64() * 1e3;
         let prims = ctx.tessellate(out.shapes, out.pixels_per_point);
         let dt = t.elapsed().as_secs_f64() * 1e3;
+        if i + 1 == frames {
+            println!(
+                "last frame: UI {t_ui:.2} ms, tessellation {:.2} ms",
+                dt - t_ui
+            );
+        }
         if i >= 5 {
             times.push(dt);
         }
@@ -66,7 +79,7 @@ fn main() {
     }
     times.sort_by(f64::total_cmp);
     println!(
-        "traces panel, 1e7 samples: frame (UI + tessellation) median {:.2} ms, max {:.2} ms over {} frames",
+        "{tab:?} tab, 1e7-sample log: frame (UI + tessellation) median {:.2} ms, max {:.2} ms over {} frames",
         times[times.len() / 2],
         times[times.len() - 1],
         times.len()

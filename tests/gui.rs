@@ -152,7 +152,7 @@ fn clicking_an_aic_cell_changes_the_kalman_model() {
             .unwrap()
             .aic
     };
-    let label = gyrolab::core::units::sig(aic, 7);
+    let label = format!("{aic:.1}");
     h.get_by_label_contains(&label).click();
     h.run();
     let s = h.state().session.as_ref().unwrap();

@@ -41,6 +41,90 @@ pub fn minmax(y: &[f64], rate_hz: f64, i0: usize, i1: usize, buckets: usize) -> 
     out
 }
 
+/// A min/max pyramid of a long trace: level j holds the (min, max) of blocks of 16·2^j samples.
+/// Built once (O(n), about n/4 values of memory), it answers [`MinMaxPyramid::decimate`] for any
+/// visible range in O(width), so panning a 10⁸-sample trace does not rescan it every frame.
+#[derive(Debug, Clone, Default)]
+pub struct MinMaxPyramid {
+    levels: Vec<Vec<(f64, f64)>>,
+    n: usize,
+}
+
+const BASE: usize = 16;
+
+impl MinMaxPyramid {
+    pub fn new(y: &[f64]) -> Self {
+        let mut levels = Vec::new();
+        let first: Vec<(f64, f64)> = y
+            .chunks(BASE)
+            .map(|c| {
+                c.iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                        (a.min(*v), b.max(*v))
+                    })
+            })
+            .collect();
+        let mut cur = first;
+        while cur.len() > 1 {
+            let next: Vec<(f64, f64)> = cur
+                .chunks(2)
+                .map(|c| {
+                    c.iter()
+                        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                            (a.min(v.0), b.max(v.1))
+                        })
+                })
+                .collect();
+            levels.push(cur);
+            cur = next;
+        }
+        levels.push(cur);
+        MinMaxPyramid { levels, n: y.len() }
+    }
+
+    /// As [`minmax`] over `y[i0..i1]` (the same `y` the pyramid was built from), in O(buckets):
+    /// bucket edges snap to the blocks of the level used, less than a pixel at that width.
+    pub fn decimate(
+        &self,
+        y: &[f64],
+        rate_hz: f64,
+        i0: usize,
+        i1: usize,
+        buckets: usize,
+    ) -> Vec<[f64; 2]> {
+        let i1 = i1.min(self.n).min(y.len());
+        if i0 >= i1 || buckets == 0 {
+            return Vec::new();
+        }
+        let per = (i1 - i0) / buckets;
+        if per < 2 * BASE || self.levels.is_empty() {
+            return minmax(y, rate_hz, i0, i1, buckets);
+        }
+        let j = ((per / BASE) as f64).log2().floor().max(0.0) as usize;
+        let j = j.min(self.levels.len() - 1);
+        let b = BASE << j;
+        let lvl = &self.levels[j];
+        let (k0, k1) = (i0 / b, i1.div_ceil(b).min(lvl.len()));
+        let nk = k1 - k0;
+        let mut out = Vec::with_capacity(2 * buckets);
+        for q in 0..buckets {
+            let (a, c) = (k0 + nk * q / buckets, k0 + nk * (q + 1) / buckets);
+            if a >= c {
+                continue;
+            }
+            let (mn, mx) = lvl[a..c]
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(x, z), v| {
+                    (x.min(v.0), z.max(v.1))
+                });
+            let t = (a * b) as f64 / rate_hz;
+            out.push([t, mn]);
+            out.push([t, mx]);
+        }
+        out
+    }
+}
+
 /// The sample range [i0, i1) covering times [t0, t1] (s), clamped to the series.
 pub fn visible_range(n: usize, rate_hz: f64, t0: f64, t1: f64) -> (usize, usize) {
     let f = |t: f64| ((t * rate_hz).floor().max(0.0) as usize).min(n);
@@ -65,5 +149,15 @@ mod tests {
         // short ranges are returned whole
         assert_eq!(minmax(&y, 1.0, 10, 20, 500).len(), 10);
         assert_eq!(visible_range(1000, 10.0, 5.0, 10.0), (50, 102));
+        // the pyramid keeps the same extremes, at the same cost for any range
+        let p = MinMaxPyramid::new(&y);
+        let d = p.decimate(&y, 100.0, 0, y.len(), 500);
+        assert!(d.len() <= 1000);
+        assert!(d.iter().any(|p| p[1] == 50.0) && d.iter().any(|p| p[1] == -50.0));
+        let lo = d.iter().map(|p| p[1]).fold(f64::INFINITY, f64::min);
+        assert_eq!(lo, -50.0);
+        let part = p.decimate(&y, 100.0, 50_000, 60_000, 100);
+        assert!(part.iter().any(|p| p[1] == 50.0));
+        assert!(part.iter().all(|p| p[0] >= 499.0 && p[0] <= 600.0));
     }
 }

@@ -143,6 +143,8 @@ pub struct Session {
     pub selected: Option<Order>,
     /// the default Kalman R (before the slider's scale)
     pub base_r: Option<(f64, String)>,
+    /// min/max pyramid of the raw trace, for drawing
+    pub raw_pyramid: crate::core::trace::MinMaxPyramid,
 }
 
 impl Session {
@@ -152,12 +154,13 @@ impl Session {
             form: LoadForm::new(series.source.clone()),
             selected: Some(analysis.arma.selected),
             base_r: Some((analysis.kalman.r, analysis.kalman.r_source.clone())),
-            series,
             allan,
             analysis: Some(analysis),
             model_error: None,
             truth: None,
             filters: None,
+            raw_pyramid: crate::core::trace::MinMaxPyramid::new(&series.samples),
+            series,
         }
     }
 }
@@ -214,6 +217,7 @@ enum JobResult {
         series: Box<Series>,
         allan: Box<AllanReport>,
         truth: Option<Vec<f64>>,
+        pyramid: Box<crate::core::trace::MinMaxPyramid>,
     },
     Analysed {
         generation: u64,
@@ -353,12 +357,14 @@ impl GyrolabApp {
                 Some(spec) => Some(simulate::true_signal(&spec, series.samples.len())),
                 None => read_truth_beside(&form.path, &series),
             };
+            let pyramid = Box::new(crate::core::trace::MinMaxPyramid::new(&series.samples));
             JobResult::Loaded {
                 generation,
                 form,
                 series: Box::new(series),
                 allan: Box::new(allan),
                 truth,
+                pyramid,
             }
         });
     }
@@ -469,6 +475,7 @@ impl GyrolabApp {
                     series,
                     allan,
                     truth,
+                    pyramid,
                 } if generation == self.generation => {
                     self.busy = None;
                     self.error = None;
@@ -486,6 +493,7 @@ impl GyrolabApp {
                         filters: None,
                         selected: None,
                         base_r: None,
+                        raw_pyramid: *pyramid,
                     });
                     self.start_analysis();
                 }

@@ -437,10 +437,10 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec
                 };
                 let star = |o: &Order| if o.p == p && o.q == q { "*" } else { "" };
                 let text = format!(
-                    "{}{}\n{}{}{}",
-                    sig(f.aic, 7),
+                    "{:.1}{}\n{:.1}{}{}",
+                    f.aic,
                     star(&a.arma.best_aic),
-                    sig(f.bic, 7),
+                    f.bic,
                     star(&a.arma.best_bic),
                     if f.converged { "" } else { " (x)" }
                 );

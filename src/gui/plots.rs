@@ -264,7 +264,7 @@ fn traces(app: &mut GyrolabApp, ui: &mut egui::Ui) {
             pui.line(
                 Line::new(
                     "raw",
-                    PlotPoints::from(trace::minmax(raw, fs, i0, i1, width)),
+                    PlotPoints::from(s.raw_pyramid.decimate(raw, fs, i0, i1, width)),
                 )
                 .color(Color32::from_gray(110)),
             );
