@@ -39,8 +39,13 @@ fn session(s: Series, decimate: usize) -> gyrolab::gui::Session {
 
 fn main() {
     // 1. frame time of the traces panel with 10⁷ samples
+    let tab = match std::env::var("TAB").as_deref() {
+        Ok("allan") => Tab::Allan,
+        Ok("acf") => Tab::Correlation,
+        _ => Tab::Traces,
+    };
     let mut app = GyrolabApp::new(Settings {
-        tab: Tab::Traces,
+        tab,
         ..Default::default()
     });
     app.blocking = true;

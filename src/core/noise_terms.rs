@@ -404,6 +404,12 @@ pub fn fit_terms(curve: &AllanCurve, weights: FitWeights) -> Result<TermFit, Noi
             };
         }
     }
+    // an overflowing standard error (values near 1e150) is no interval at all
+    for sd in coefficient_sd.iter_mut() {
+        if sd.is_some_and(|v| !v.is_finite()) {
+            *sd = None;
+        }
+    }
     // Dominance ranges over the analysed τ.
     let mut ranges: [Option<(f64, f64)>; 5] = [None; 5];
     for p in &pts {
