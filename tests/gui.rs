@@ -247,3 +247,24 @@ fn main_window_snapshot() {
     h.run();
     h.snapshot("main_window");
 }
+
+#[test]
+fn the_simulate_dialog_loads_a_log_with_its_truth() {
+    let mut app = app_with(None);
+    app.sim.duration_s = 300.0;
+    app.sim.k = 1e-4;
+    app.apply(Command::Simulate);
+    app.poll();
+    app.poll();
+    let s = app.session.as_ref().expect("a simulated session");
+    assert_eq!(s.series.samples.len(), 30_000);
+    assert!(s.truth.is_some());
+    let f = s.filters.as_ref().unwrap();
+    assert!(
+        f.filters.kalman.rmse.is_some(),
+        "RMSE against the simulator's truth"
+    );
+    let mut h = harness(app);
+    h.run();
+    h.get_by_label("Kalman filter");
+}
