@@ -193,15 +193,19 @@ pub fn state_space(ar: &[f64], ma: &[f64]) -> (DMatrix<f64>, DVector<f64>) {
     (t, rv)
 }
 
-/// The stationary state covariance P = T P Tᵀ + R Rᵀ (σ² = 1), solved through vec(P).
-pub fn stationary_covariance(t: &DMatrix<f64>, rv: &DVector<f64>) -> Option<DMatrix<f64>> {
-    let r = t.nrows();
-    let kron = t.kronecker(t);
-    let a = DMatrix::<f64>::identity(r * r, r * r) - kron;
-    let q = rv * rv.transpose();
+/// The solution P of the discrete Lyapunov equation P = A P Aᵀ + Q (the stationary covariance of
+/// x_{t+1} = A x_t + w_t, Var w = Q), solved exactly through vec(P); None if A is not stable.
+pub fn discrete_lyapunov(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Option<DMatrix<f64>> {
+    let r = a.nrows();
+    let lhs = DMatrix::<f64>::identity(r * r, r * r) - a.kronecker(a);
     let b = DVector::from_iterator(r * r, q.iter().copied()); // column-major vec
-    let x = a.lu().solve(&b)?;
+    let x = lhs.lu().solve(&b)?;
     Some(DMatrix::from_column_slice(r, r, x.as_slice()))
+}
+
+/// The stationary state covariance P = T P Tᵀ + R Rᵀ (σ² = 1).
+pub fn stationary_covariance(t: &DMatrix<f64>, rv: &DVector<f64>) -> Option<DMatrix<f64>> {
+    discrete_lyapunov(t, &(rv * rv.transpose()))
 }
 
 /// Autocovariances γ_0..γ_L of an ARMA model.

@@ -146,14 +146,10 @@ pub fn kalman_filter(
         KalmanInit::Stationary => {
             let am = nalgebra::DMatrix::from_row_slice(s, s, &a);
             let qm = nalgebra::DMatrix::from_row_slice(s, s, &q);
-            let kron = am.kronecker(&am);
-            let lhs = nalgebra::DMatrix::<f64>::identity(s * s, s * s) - kron;
-            let rhs = nalgebra::DVector::from_iterator(s * s, qm.transpose().iter().copied());
-            let x = lhs.lu().solve(&rhs).ok_or(KalmanError::NotStationary)?;
-            // x is vec(P) in column-major order of P; P is symmetric
+            let pm = arma::discrete_lyapunov(&am, &qm).ok_or(KalmanError::NotStationary)?;
             for i in 0..s {
                 for j in 0..s {
-                    p[i * s + j] = x[j * s + i];
+                    p[i * s + j] = pm[(i, j)];
                 }
             }
         }

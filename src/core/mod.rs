@@ -1,6 +1,6 @@
 //! All of gyrolab's computation: pure, deterministic and headless.
 //!
-//! This module never depends on egui, eframe, rfd or anything that opens a window or a dialog;
+//! This module never depends on a GUI toolkit, a file dialog or anything that opens a window;
 //! randomness is seeded, and parallel reductions are combined in a fixed order.
 //! The pipeline: [`log`] → [`preprocess`] → [`allan`] → [`noise_terms`] → [`report`];
 //! [`simulate`] makes series with known truth; [`units`] holds every unit conversion.
