@@ -237,6 +237,17 @@ fn export_writes_beside_the_input_and_asks_before_overwriting() {
     );
     app.apply(Command::ConfirmOverwrite(out.clone()));
     assert!(std::fs::read_to_string(&out).unwrap().starts_with('{'));
+    // the figures, drawn by core
+    let svg = PathBuf::from(format!("{}.allan.svg", log.display()));
+    let _ = std::fs::remove_file(&svg);
+    app.apply(Command::ExportSvg);
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(text.starts_with("<svg") && text.contains("Allan deviation"));
+    assert!(
+        std::fs::read_to_string(format!("{}.traces.svg", log.display()))
+            .unwrap()
+            .contains("Kalman")
+    );
 }
 
 #[test]

@@ -9,6 +9,7 @@ pub mod allan;
 pub mod arma;
 pub mod correlation;
 pub mod export;
+pub mod figure;
 pub mod kalman;
 pub mod log;
 pub mod lowpass;

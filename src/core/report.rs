@@ -345,6 +345,9 @@ pub struct Filters {
     pub raw: FilterStats,
     pub lowpass: FilterStats,
     pub kalman: FilterStats,
+    /// a centred moving average whose length L = round(fs/(2 f_c)) puts its first null at twice
+    /// the low-pass cut-off (the simplest digital filter, for reference)
+    pub moving_average: FilterStats,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -538,10 +541,13 @@ pub fn run_filters(
         .map_err(|e| format!("low-pass: {e}"))?;
     let mut kstats = stats(&kal.filtered, truth, fs);
     kstats.innovations_ljung_box_p = ljung_box_p(&kal.innovations, 10);
+    let ma_len = ((fs / (2.0 * f.lowpass_hz)).round() as usize).max(1);
+    let ma = lowpass::moving_average(z, ma_len).map_err(|e| format!("moving average: {e}"))?;
     let filters = Filters {
         raw: stats(z, truth, fs),
         lowpass: stats(&lp, truth, fs),
         kalman: kstats,
+        moving_average: stats(&ma, truth, fs),
     };
     let fa = |y: &[f64]| {
         allan::allan_deviation(y, fs, units, &AllanOptions::default())

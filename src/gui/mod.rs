@@ -206,6 +206,7 @@ pub enum Command {
     Simulate,
     ExportJson,
     ExportCsv,
+    ExportSvg,
     ConfirmOverwrite(PathBuf),
     CancelJob,
 }
@@ -580,10 +581,14 @@ impl GyrolabApp {
             Command::Simulate => self.simulate(),
             Command::ExportJson => self.export(false, false),
             Command::ExportCsv => self.export(true, false),
+            Command::ExportSvg => self.export_svg(false),
             Command::ConfirmOverwrite(p) => {
-                let csv = p.extension().is_some_and(|e| e == "csv");
                 self.pending_overwrite = None;
-                self.export(csv, true);
+                match p.extension().and_then(|e| e.to_str()) {
+                    Some("svg") => self.export_svg(true),
+                    Some("csv") => self.export(true, true),
+                    _ => self.export(false, true),
+                }
             }
             Command::CancelJob => {
                 // results of the running job are discarded when they arrive
@@ -630,6 +635,76 @@ impl GyrolabApp {
         let mut form = LoadForm::new(path);
         form.rate = "100".into();
         self.start_load(form, Some(spec));
+    }
+
+    /// The Allan plot and the traces as SVG figures beside the input (FILE.allan.svg,
+    /// FILE.traces.svg), drawn by core from the results, not grabbed from the screen.
+    fn export_svg(&mut self, overwrite: bool) {
+        let Some(s) = &self.session else { return };
+        let stem = s
+            .form
+            .path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let dir = s
+            .form
+            .path
+            .parent()
+            .map(|p| p.to_path_buf())
+            .unwrap_or_default();
+        let allan_path = dir.join(format!("{stem}.allan.svg"));
+        let traces_path = dir.join(format!("{stem}.traces.svg"));
+        if !overwrite && let Some(p) = [&allan_path, &traces_path].into_iter().find(|p| p.exists())
+        {
+            self.pending_overwrite = Some(p.clone());
+            return;
+        }
+        let unit = s.series.units.symbol();
+        let terms: Vec<&crate::core::noise_terms::TermEstimate> = match &s.allan.noise.fit {
+            Some(f) => [&f.Q, &f.N, &f.B, &f.K, &f.R]
+                .into_iter()
+                .enumerate()
+                .filter(|(i, _)| self.settings.show_terms[*i])
+                .map(|(_, e)| e)
+                .collect(),
+            None => Vec::new(),
+        };
+        let allan = crate::core::figure::allan_svg(
+            &format!(
+                "{stem}: Allan deviation ({})",
+                self.settings.estimator.name()
+            ),
+            unit,
+            &s.allan.allan.points,
+            &terms,
+            s.allan
+                .noise
+                .coefficients
+                .filter(|_| self.settings.show_sum),
+        );
+        let mut series: Vec<(&str, &[f64], f64)> =
+            vec![("raw", &s.series.samples, s.series.rate_hz)];
+        if let (Some(a), Some(f)) = (&s.analysis, &s.filters)
+            && let Some(t) = &a.traces
+        {
+            let fm = a.modelling.rate_hz;
+            series.push(("preprocessed", &t.modelling, fm));
+            series.push(("low-pass", &f.lowpass_out, fm));
+            series.push(("Kalman", &f.kalman_out, fm));
+        }
+        let traces = crate::core::figure::traces_svg(&format!("{stem}: traces"), unit, &series);
+        for (p, text) in [(&allan_path, allan), (&traces_path, traces)] {
+            if let Err(e) = crate::core::export::atomic_write(p, |w| w.write_all(text.as_bytes())) {
+                self.error = Some(e.to_string());
+                return;
+            }
+        }
+        self.info = Some(format!(
+            "wrote {} and {}",
+            allan_path.display(),
+            traces_path.display()
+        ));
     }
 
     fn export(&mut self, csv: bool, overwrite: bool) {

@@ -114,6 +114,15 @@ pub(super) fn top_bar(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec<Co
             {
                 cmds.push(Command::ExportCsv);
             }
+            if ui
+                .button("Export SVG")
+                .on_hover_text(
+                    "the Allan plot and the traces as SVG figures, drawn from the results",
+                )
+                .clicked()
+            {
+                cmds.push(Command::ExportSvg);
+            }
         }
         if let Some(b) = &app.busy {
             ui.spinner();
