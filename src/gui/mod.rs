@@ -327,32 +327,38 @@ impl GyrolabApp {
     }
 
     fn start_load(&mut self, form: LoadForm, truth_from: Option<SimSpec>) {
+        self.start_load_after(form, truth_from, None);
+    }
+
+    /// Loads on a worker; `prepare` (e.g. writing a simulated log) runs first, on the worker too.
+    fn start_load_after(
+        &mut self,
+        form: LoadForm,
+        truth_from: Option<SimSpec>,
+        prepare: Option<Box<dyn FnOnce() -> Result<(), String> + Send>>,
+    ) {
         self.generation += 1;
         let generation = self.generation;
         self.busy = Some(format!("loading {}", form.path.display()));
         let settings = self.allan_settings();
         self.spawn(move || {
+            let failed = |msg: String| JobResult::Failed { generation, msg };
+            if let Some(p) = prepare
+                && let Err(msg) = p()
+            {
+                return failed(msg);
+            }
             let opts = match form.options() {
                 Ok(o) => o,
-                Err(msg) => return JobResult::Failed { generation, msg },
+                Err(msg) => return failed(msg),
             };
             let series = match log::load(&form.path, &opts) {
                 Ok(s) => s,
-                Err(e) => {
-                    return JobResult::Failed {
-                        generation,
-                        msg: e.to_string(),
-                    };
-                }
+                Err(e) => return failed(e.to_string()),
             };
             let allan = match report::allan_report(&series, &settings) {
                 Ok(a) => a,
-                Err(e) => {
-                    return JobResult::Failed {
-                        generation,
-                        msg: e.to_string(),
-                    };
-                }
+                Err(e) => return failed(e.to_string()),
             };
             let truth = match truth_from {
                 Some(spec) => Some(simulate::true_signal(&spec, series.samples.len())),
@@ -613,28 +619,19 @@ impl GyrolabApp {
             seed: 1,
             ..Default::default()
         };
-        let sim = match simulate::simulate(&spec) {
-            Ok(s) => s,
-            Err(e) => {
-                self.error = Some(format!("simulate: {e}"));
-                return;
-            }
-        };
         let dir = std::env::temp_dir().join(format!("gyrolab-sim-{}", std::process::id()));
-        if let Err(e) = std::fs::create_dir_all(&dir) {
-            self.error = Some(format!("simulate: {e}"));
-            return;
-        }
         let path = dir.join("simulated.npy");
-        let write =
-            crate::core::export::atomic_write(&path, |w| log::npy::write_f64(w, &sim.samples));
-        if let Err(e) = write {
-            self.error = Some(e.to_string());
-            return;
-        }
+        let (p2, spec2) = (path.clone(), spec.clone());
+        // generating and writing run on the worker with the load, so the UI never waits
+        let prepare = Box::new(move || -> Result<(), String> {
+            let sim = simulate::simulate(&spec2).map_err(|e| format!("simulate: {e}"))?;
+            std::fs::create_dir_all(&dir).map_err(|e| format!("simulate: {e}"))?;
+            crate::core::export::atomic_write(&p2, |w| log::npy::write_f64(w, &sim.samples))
+                .map_err(|e| e.to_string())
+        });
         let mut form = LoadForm::new(path);
         form.rate = "100".into();
-        self.start_load(form, Some(spec));
+        self.start_load_after(form, Some(spec), Some(prepare));
     }
 
     /// The Allan plot and the traces as SVG figures beside the input (FILE.allan.svg,
