@@ -536,28 +536,52 @@ pub fn run_filters(
         q_scale: f.q_scale,
         init: KalmanInit::Paper,
     };
-    let kal = kalman::kalman_filter(z, &f.model, &ks).map_err(|e| format!("Kalman: {e}"))?;
-    let lp = lowpass::lowpass(z, f.lowpass_order, f.lowpass_hz, fs)
-        .map_err(|e| format!("low-pass: {e}"))?;
-    let mut kstats = stats(&kal.filtered, truth, fs);
-    kstats.innovations_ljung_box_p = ljung_box_p(&kal.innovations, 10);
-    let ma_len = ((fs / (2.0 * f.lowpass_hz)).round() as usize).max(1);
-    let ma = lowpass::moving_average(z, ma_len).map_err(|e| format!("moving average: {e}"))?;
-    let filters = Filters {
-        raw: stats(z, truth, fs),
-        lowpass: stats(&lp, truth, fs),
-        kalman: kstats,
-        moving_average: stats(&ma, truth, fs),
-    };
     let fa = |y: &[f64]| {
         allan::allan_deviation(y, fs, units, &AllanOptions::default())
             .map(|c| c.points)
             .unwrap_or_default()
     };
+    // The Kalman branch and the low-pass branch are independent: the Kalman filter, its
+    // statistics and its Allan curve run on a second thread (each result is exactly what it would
+    // be alone, so this changes nothing but the time).
+    let (kal_branch, lp_branch) = std::thread::scope(|sc| {
+        let h = sc.spawn(|| -> Result<_, String> {
+            let kal =
+                kalman::kalman_filter(z, &f.model, &ks).map_err(|e| format!("Kalman: {e}"))?;
+            let mut kstats = stats(&kal.filtered, truth, fs);
+            kstats.innovations_ljung_box_p = ljung_box_p(&kal.innovations, 10);
+            let allan = fa(&kal.filtered);
+            Ok((kal, kstats, allan))
+        });
+        let lp_branch = (|| -> Result<_, String> {
+            let lp = lowpass::lowpass(z, f.lowpass_order, f.lowpass_hz, fs)
+                .map_err(|e| format!("low-pass: {e}"))?;
+            let ma_len = ((fs / (2.0 * f.lowpass_hz)).round() as usize).max(1);
+            let ma =
+                lowpass::moving_average(z, ma_len).map_err(|e| format!("moving average: {e}"))?;
+            let lp_stats = stats(&lp, truth, fs);
+            let ma_stats = stats(&ma, truth, fs);
+            let raw_stats = stats(z, truth, fs);
+            let (lp_allan, raw_allan) = (fa(&lp), fa(z));
+            Ok((lp, lp_stats, ma_stats, raw_stats, lp_allan, raw_allan))
+        })();
+        let kal_branch = h
+            .join()
+            .unwrap_or_else(|_| Err("Kalman: the filter thread failed".into()));
+        (kal_branch, lp_branch)
+    });
+    let (kal, kstats, kal_allan) = kal_branch?;
+    let (lp, lp_stats, ma_stats, raw_stats, lp_allan, raw_allan) = lp_branch?;
+    let filters = Filters {
+        raw: raw_stats,
+        lowpass: lp_stats,
+        kalman: kstats,
+        moving_average: ma_stats,
+    };
     let filter_allan = FilterAllan {
-        raw: fa(z),
-        lowpass: fa(&lp),
-        kalman: fa(&kal.filtered),
+        raw: raw_allan,
+        lowpass: lp_allan,
+        kalman: kal_allan,
     };
     Ok(FilterRun {
         kalman: KalmanSection {
