@@ -14,7 +14,7 @@ use crate::core::stationarity::Threshold;
 use crate::core::units::{RateUnit, Term};
 use clap::{Args, Parser, Subcommand};
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 #[derive(Parser, Debug)]
 #[command(
@@ -265,34 +265,13 @@ pub fn allan_run(a: &AllanArgs) -> Result<AllanReport, CliError> {
     report::allan_report_owned(series, &allan_settings(a)).map_err(CliError::from)
 }
 
-/// Reads a truth file written by `simulate` and regenerates the true signal for n samples.
-pub fn read_truth(path: &Path, n: usize, rate_hz: f64) -> Result<Vec<f64>, CliError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| CliError(format!("{}: cannot read: {e}", path.display())))?;
-    let v: serde_json::Value = serde_json::from_str(&text)
-        .map_err(|e| CliError(format!("{}: not a truth file: {e}", path.display())))?;
-    let spec: SimSpec = serde_json::from_value(v["spec"].clone()).map_err(|e| {
-        CliError(format!(
-            "{}: no simulator spec in the truth file: {e}",
-            path.display()
-        ))
-    })?;
-    if (spec.rate_hz - rate_hz).abs() > 1e-6 * rate_hz {
-        return Err(CliError(format!(
-            "{}: the truth is for {} Hz, the log is read at {} Hz",
-            path.display(),
-            spec.rate_hz,
-            rate_hz
-        )));
-    }
-    Ok(simulate::true_signal(&spec, n))
-}
-
 /// Loads and runs the whole method, as the `analyze` command does.
 pub fn analyze_run(a: &AnalyzeArgs) -> Result<AnalyzeReport, CliError> {
     let series = log::load(&a.allan.load.file, &a.allan.load.options()).map_err(CliError::from)?;
     let truth = match &a.truth {
-        Some(p) => Some(read_truth(p, series.samples.len(), series.rate_hz)?),
+        Some(p) => {
+            Some(simulate::read_truth(p, series.samples.len(), series.rate_hz).map_err(CliError)?)
+        }
         None => None,
     };
     let threshold = match a.threshold.as_str() {
@@ -678,7 +657,7 @@ fn simulate_cmd(s: &SimulateArgs, out: &mut dyn Write) -> Result<(), CliError> {
             s.out.display()
         )));
     }
-    let truth = truth_path(&s.out);
+    let truth = simulate::truth_path(&s.out);
     let json = serde_json::to_string_pretty(&truth_json(&spec, &sim)).map_err(CliError::from)?;
     atomic_write(&truth, |w| w.write_all(json.as_bytes())).map_err(CliError::from)?;
     writeln!(
@@ -691,13 +670,6 @@ fn simulate_cmd(s: &SimulateArgs, out: &mut dyn Write) -> Result<(), CliError> {
     )
     .map_err(io)?;
     Ok(())
-}
-
-/// FILE → FILE.truth.json
-pub fn truth_path(p: &Path) -> PathBuf {
-    let mut s = p.as_os_str().to_owned();
-    s.push(".truth.json");
-    PathBuf::from(s)
 }
 
 fn bench(b: &BenchArgs, out: &mut dyn Write) -> Result<(), CliError> {

@@ -4,6 +4,8 @@
 //! stdout — or, where a partial result is meaningful, success with the problem as a warning.
 //! Also: every input the fuzzers crashed on, kept in tests/fuzz-regressions/.
 
+mod common;
+use common::npy;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -174,19 +176,6 @@ fn binary_and_truncated_gzip() {
         &[],
         &["gzip"],
     );
-}
-
-fn npy(descr: &str, shape: &str, data: &[u8]) -> Vec<u8> {
-    let mut h = format!("{{'descr': '{descr}', 'fortran_order': False, 'shape': {shape}, }}");
-    while (10 + h.len() + 1) % 64 != 0 {
-        h.push(' ');
-    }
-    h.push('\n');
-    let mut v = b"\x93NUMPY\x01\x00".to_vec();
-    v.extend_from_slice(&(h.len() as u16).to_le_bytes());
-    v.extend_from_slice(h.as_bytes());
-    v.extend_from_slice(data);
-    v
 }
 
 #[test]

@@ -9,28 +9,16 @@ use gyrolab::core::report::Order;
 use gyrolab::gui::{Command, GyrolabApp, Settings, Tab};
 use std::path::PathBuf;
 
-fn static_log() -> PathBuf {
+/// A simulated log in a per-process directory, made once by `gyrolab simulate` with `args`.
+fn simulated(name: &str, args: &[&str]) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("gyrolab-gui-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let p = dir.join("static.csv");
+    let p = dir.join(name);
     if !p.exists() {
         let st = std::process::Command::new(env!("CARGO_BIN_EXE_gyrolab"))
             .args(["simulate", "--out"])
             .arg(&p)
-            .args([
-                "--duration",
-                "1200",
-                "--q",
-                "5e-4",
-                "--n",
-                "0.005",
-                "--b",
-                "0.002",
-                "--k",
-                "3e-5",
-                "--seed",
-                "1",
-            ])
+            .args(args)
             .status()
             .unwrap();
         assert!(st.success());
@@ -38,34 +26,46 @@ fn static_log() -> PathBuf {
     p
 }
 
+/// A 20-minute static log with Q, N, B and K (the snapshot's).
+fn static_log() -> PathBuf {
+    simulated(
+        "static.csv",
+        &[
+            "--duration",
+            "1200",
+            "--q",
+            "5e-4",
+            "--n",
+            "0.005",
+            "--b",
+            "0.002",
+            "--k",
+            "3e-5",
+            "--seed",
+            "1",
+        ],
+    )
+}
+
+/// A 10-minute log with motion, which keeps the ARMA table quick in debug builds.
 fn small_log() -> PathBuf {
-    // a 10-minute simulated log keeps the ARMA table quick in debug builds
-    let dir = std::env::temp_dir().join(format!("gyrolab-gui-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let p = dir.join("small.csv");
-    if !p.exists() {
-        let st = std::process::Command::new(env!("CARGO_BIN_EXE_gyrolab"))
-            .args(["simulate", "--out"])
-            .arg(&p)
-            .args([
-                "--duration",
-                "600",
-                "--n",
-                "0.005",
-                "--b",
-                "0.002",
-                "--q",
-                "5e-4",
-                "--motion",
-                "sine:0.3,0.05",
-                "--seed",
-                "2",
-            ])
-            .status()
-            .unwrap();
-        assert!(st.success());
-    }
-    p
+    simulated(
+        "small.csv",
+        &[
+            "--duration",
+            "600",
+            "--n",
+            "0.005",
+            "--b",
+            "0.002",
+            "--q",
+            "5e-4",
+            "--motion",
+            "sine:0.3,0.05",
+            "--seed",
+            "2",
+        ],
+    )
 }
 
 fn app_with(path: Option<PathBuf>) -> GyrolabApp {

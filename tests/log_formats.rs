@@ -1,6 +1,8 @@
 #![allow(clippy::unwrap_used)]
 //! Reading logs: CSV dialects, gzip, NumPy, quantities, time columns and their warnings.
 
+mod common;
+use common::npy;
 use gyrolab::core::log::{self, ColumnSel, LoadError, LoadOptions, Quantity};
 use std::io::Write;
 use std::path::PathBuf;
@@ -174,19 +176,6 @@ fn gzip_and_truncated_gzip() {
     )
     .unwrap_err();
     assert!(e.to_string().contains("gzip"), "{e}");
-}
-
-fn npy(descr: &str, shape: &str, data: &[u8]) -> Vec<u8> {
-    let mut h = format!("{{'descr': '{descr}', 'fortran_order': False, 'shape': {shape}, }}");
-    while (10 + h.len() + 1) % 64 != 0 {
-        h.push(' ');
-    }
-    h.push('\n');
-    let mut v = b"\x93NUMPY\x01\x00".to_vec();
-    v.extend_from_slice(&(h.len() as u16).to_le_bytes());
-    v.extend_from_slice(h.as_bytes());
-    v.extend_from_slice(data);
-    v
 }
 
 #[test]

@@ -280,17 +280,7 @@ pub fn loglik(y: &[f64], ar: &[f64], ma: &[f64], keep: bool) -> Option<Likelihoo
         }
         // predict: a = T a, P = T P Tᵀ + R Rᵀ (T a = φ a₀ + shifted a)
         predict_state(&phi, &mut a);
-        for i in 0..r {
-            for j in 0..r {
-                tmp[i * r + j] = (0..r).map(|l| tm[i * r + l] * p[l * r + j]).sum();
-            }
-        }
-        for i in 0..r {
-            for j in 0..r {
-                p[i * r + j] =
-                    (0..r).map(|l| tmp[i * r + l] * tm[j * r + l]).sum::<f64>() + rr[i * r + j];
-            }
-        }
+        propagate_covariance(&tm, &mut p, &rr, &mut tmp);
         t_idx += 1;
         let f_new = p[0];
         if (f_new - prev_f).abs() < 1e-13 * f_new {
@@ -336,6 +326,23 @@ pub fn loglik(y: &[f64], ar: &[f64], ma: &[f64], keep: bool) -> Option<Likelihoo
     })
 }
 
+/// P ← A P Aᵀ + Q for r × r matrices stored row-major (`tmp` is scratch of the same size): the
+/// covariance prediction shared by the likelihood and the Kalman filter.
+pub(crate) fn propagate_covariance(a: &[f64], p: &mut [f64], q: &[f64], tmp: &mut [f64]) {
+    let r = (a.len() as f64).sqrt() as usize;
+    for i in 0..r {
+        for j in 0..r {
+            tmp[i * r + j] = (0..r).map(|l| a[i * r + l] * p[l * r + j]).sum();
+        }
+    }
+    for i in 0..r {
+        for j in 0..r {
+            p[i * r + j] =
+                (0..r).map(|l| tmp[i * r + l] * a[j * r + l]).sum::<f64>() + q[i * r + j];
+        }
+    }
+}
+
 /// a ← T a for Harvey's T: (T a)_i = φ_i a₀ + a_{i+1}.
 #[inline]
 fn predict_state(phi: &[f64], a: &mut [f64]) {
@@ -369,23 +376,10 @@ impl CostFunction for &NegLogLik<'_> {
     }
 }
 
-/// Yule–Walker AR(m) coefficients from the ACF (Durbin–Levinson, keeping the coefficients).
+/// Yule–Walker AR(m) coefficients from the ACF (Levinson's recursion).
 fn yule_walker(y: &[f64], m: usize) -> Option<Vec<f64>> {
     let r = correlation::acf(y, m).ok()?;
-    let mut phi = vec![0.0; m];
-    let mut prev = vec![0.0; m];
-    let mut v = 1.0;
-    for k in 0..m {
-        let num = r[k + 1] - (0..k).map(|j| prev[j] * r[k - j]).sum::<f64>();
-        let a = num / v;
-        phi[k] = a;
-        for j in 0..k {
-            phi[j] = prev[j] - a * prev[k - 1 - j];
-        }
-        v *= 1.0 - a * a;
-        prev[..=k].copy_from_slice(&phi[..=k]);
-    }
-    Some(phi)
+    Some(correlation::levinson(&r).1)
 }
 
 /// Hannan–Rissanen start: long AR by Yule–Walker, then OLS on lagged values and residuals.
@@ -394,18 +388,17 @@ pub fn hannan_rissanen(y: &[f64], p: usize, q: usize) -> Option<(Vec<f64>, Vec<f
     if p + q == 0 {
         return Some((vec![], vec![]));
     }
-    let (ar, resid, start) = if q > 0 {
+    let (resid, start) = if q > 0 {
         let m = (2 * (p + q)).max(20).min(n / 10).max(p + q + 1);
         let a = yule_walker(y, m)?;
         let mut e = vec![0.0; n];
         for t in m..n {
             e[t] = y[t] - (0..m).map(|i| a[i] * y[t - 1 - i]).sum::<f64>();
         }
-        (Some(a), e, m + q)
+        (e, m + q)
     } else {
-        (None, vec![0.0; n], p)
+        (vec![0.0; n], p)
     };
-    let _ = ar;
     let k = p + q;
     let rows = n.checked_sub(start)?;
     if rows <= k {
@@ -432,7 +425,9 @@ pub fn hannan_rissanen(y: &[f64], p: usize, q: usize) -> Option<(Vec<f64>, Vec<f
     Some((beta.as_slice()[..p].to_vec(), beta.as_slice()[p..].to_vec()))
 }
 
-fn ljung_box(resid: &[f64], lags: usize, model_df: usize) -> (Option<f64>, Option<f64>) {
+/// Ljung–Box Q of `resid` at `lags` lags and its p-value with `model_df` degrees of freedom
+/// removed (as statsmodels' `acorr_ljungbox(resid, lags=[lags], model_df=model_df)`).
+pub fn ljung_box(resid: &[f64], lags: usize, model_df: usize) -> (Option<f64>, Option<f64>) {
     let Ok(r) = correlation::acf(resid, lags) else {
         return (None, None);
     };

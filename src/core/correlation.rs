@@ -51,8 +51,9 @@ fn lagged_sums(z: &[f64], lags: usize) -> Vec<f64> {
         .collect()
 }
 
-/// The ACF (1/n autocovariance) up to `lags`.
-pub fn acf(x: &[f64], lags: usize) -> Result<Vec<f64>, CorrelationError> {
+/// Σ_t z_t z_{t+k} of the demeaned series for k = 0..lags, after checking the length and that
+/// the series is not constant.
+fn checked_sums(x: &[f64], lags: usize) -> Result<Vec<f64>, CorrelationError> {
     let n = x.len();
     if n <= 2 * lags || n < 3 {
         return Err(CorrelationError::TooShort { n, lags });
@@ -61,11 +62,32 @@ pub fn acf(x: &[f64], lags: usize) -> Result<Vec<f64>, CorrelationError> {
     if s[0] <= 0.0 {
         return Err(CorrelationError::Constant);
     }
-    Ok(s.iter().map(|c| c / s[0]).collect())
+    Ok(s)
 }
 
-/// Durbin–Levinson: partial autocorrelations from autocorrelations r_0..r_L (r_0 = 1).
-pub fn durbin_levinson(r: &[f64]) -> Vec<f64> {
+fn acf_from_sums(s: &[f64]) -> Vec<f64> {
+    s.iter().map(|c| c / s[0]).collect()
+}
+
+/// PACF (ywadjusted) from the lagged sums of a series of length n.
+fn pacf_from_sums(s: &[f64], n: usize) -> Vec<f64> {
+    let c: Vec<f64> = s
+        .iter()
+        .enumerate()
+        .map(|(k, v)| v / (n - k) as f64)
+        .collect();
+    let r: Vec<f64> = c.iter().map(|v| v / c[0]).collect();
+    durbin_levinson(&r)
+}
+
+/// The ACF (1/n autocovariance) up to `lags`.
+pub fn acf(x: &[f64], lags: usize) -> Result<Vec<f64>, CorrelationError> {
+    Ok(acf_from_sums(&checked_sums(x, lags)?))
+}
+
+/// Levinson's recursion on autocorrelations r_0..r_L (r_0 = 1): the partial autocorrelations
+/// (index 0 = 1) and the Yule–Walker AR(L) coefficients φ_1..φ_L.
+pub fn levinson(r: &[f64]) -> (Vec<f64>, Vec<f64>) {
     let lags = r.len() - 1;
     let mut pacf = vec![1.0; lags + 1];
     let mut phi = vec![0.0; lags + 1];
@@ -82,32 +104,24 @@ pub fn durbin_levinson(r: &[f64]) -> Vec<f64> {
         pacf[k] = a;
         prev[..=k].copy_from_slice(&phi[..=k]);
     }
-    pacf
+    (pacf, phi[1..].to_vec())
+}
+
+/// Durbin–Levinson: partial autocorrelations from autocorrelations r_0..r_L (r_0 = 1).
+pub fn durbin_levinson(r: &[f64]) -> Vec<f64> {
+    levinson(r).0
 }
 
 /// The PACF as statsmodels' `ywadjusted`: Durbin–Levinson on the 1/(n − k) autocovariance.
 pub fn pacf(x: &[f64], lags: usize) -> Result<Vec<f64>, CorrelationError> {
-    let n = x.len();
-    if n <= 2 * lags || n < 3 {
-        return Err(CorrelationError::TooShort { n, lags });
-    }
-    let s = lagged_sums(&demeaned(x), lags);
-    if s[0] <= 0.0 {
-        return Err(CorrelationError::Constant);
-    }
-    let c: Vec<f64> = s
-        .iter()
-        .enumerate()
-        .map(|(k, v)| v / (n - k) as f64)
-        .collect();
-    let r: Vec<f64> = c.iter().map(|v| v / c[0]).collect();
-    Ok(durbin_levinson(&r))
+    Ok(pacf_from_sums(&checked_sums(x, lags)?, x.len()))
 }
 
 /// ACF, PACF and bands together.
 pub fn correlogram(x: &[f64], lags: usize) -> Result<Correlogram, CorrelationError> {
-    let a = acf(x, lags)?;
-    let p = pacf(x, lags)?;
+    let sums = checked_sums(x, lags)?;
+    let a = acf_from_sums(&sums);
+    let p = pacf_from_sums(&sums, x.len());
     let n = x.len() as f64;
     let mut bartlett = vec![0.0; lags + 1];
     let mut cum = 0.0;

@@ -177,7 +177,7 @@ pub fn allan_svg(
         .collect();
     let clip = |v: f64| v.clamp(ax.y0 - 1.0, ax.y1 + 1.0);
     let mut legend = Vec::new();
-    for (i, e) in terms.iter().enumerate() {
+    for e in terms {
         let Some(v) = e.value.filter(|v| *v > 0.0) else {
             continue;
         };
@@ -197,7 +197,6 @@ pub fn allan_svg(
             ),
             c,
         ));
-        let _ = i;
     }
     if let Some(c) = coefficients {
         let line: Vec<[f64; 2]> = taus

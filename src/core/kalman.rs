@@ -168,17 +168,8 @@ pub fn kalman_filter(
     while t < n {
         // predict
         matvec(&a, &x, &mut xp);
-        for i in 0..s {
-            for j in 0..s {
-                tmp[i * s + j] = (0..s).map(|l| a[i * s + l] * p[l * s + j]).sum();
-            }
-        }
-        for i in 0..s {
-            for j in 0..s {
-                pp[i * s + j] =
-                    (0..s).map(|l| tmp[i * s + l] * a[j * s + l]).sum::<f64>() + q[i * s + j];
-            }
-        }
+        pp.copy_from_slice(&p);
+        arma::propagate_covariance(&a, &mut pp, &q, &mut tmp);
         // gain and update
         let f = pp[0] + settings.r;
         for i in 0..s {

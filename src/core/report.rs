@@ -484,18 +484,6 @@ fn delay(y: &[f64], truth: &[f64], rate_hz: f64) -> Option<f64> {
     Some((imax as i64 - max_lag) as f64 + frac)
 }
 
-fn ljung_box_p(resid: &[f64], lags: usize) -> Option<f64> {
-    use statrs::distribution::{ChiSquared, ContinuousCDF};
-    let r = correlation::acf(resid, lags).ok()?;
-    let n = resid.len() as f64;
-    let q: f64 = (1..=lags)
-        .map(|k| r[k] * r[k] / (n - k as f64))
-        .sum::<f64>()
-        * n
-        * (n + 2.0);
-    ChiSquared::new(lags as f64).ok().map(|c| 1.0 - c.cdf(q))
-}
-
 /// The filter knobs (what the GUI's sliders move).
 #[derive(Debug, Clone)]
 pub struct FilterSettings {
@@ -549,7 +537,7 @@ pub fn run_filters(
             let kal =
                 kalman::kalman_filter(z, &f.model, &ks).map_err(|e| format!("Kalman: {e}"))?;
             let mut kstats = stats(&kal.filtered, truth, fs);
-            kstats.innovations_ljung_box_p = ljung_box_p(&kal.innovations, 10);
+            kstats.innovations_ljung_box_p = arma::ljung_box(&kal.innovations, 10, 0).1;
             let allan = fa(&kal.filtered);
             Ok((kal, kstats, allan))
         });

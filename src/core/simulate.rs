@@ -214,6 +214,37 @@ pub fn true_signal(spec: &SimSpec, n: usize) -> Vec<f64> {
         .collect()
 }
 
+/// FILE → FILE.truth.json, where `gyrolab simulate` writes the truth of FILE.
+pub fn truth_path(p: &std::path::Path) -> std::path::PathBuf {
+    let mut s = p.as_os_str().to_owned();
+    s.push(".truth.json");
+    std::path::PathBuf::from(s)
+}
+
+/// Reads a truth file written by `gyrolab simulate` and regenerates the noise-free signal
+/// (bias + motion) for `n` samples; the message names the file.
+pub fn read_truth(path: &std::path::Path, n: usize, rate_hz: f64) -> Result<Vec<f64>, String> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+    let v: serde_json::Value = serde_json::from_str(&text)
+        .map_err(|e| format!("{}: not a truth file: {e}", path.display()))?;
+    let spec: SimSpec = serde_json::from_value(v["spec"].clone()).map_err(|e| {
+        format!(
+            "{}: no simulator spec in the truth file: {e}",
+            path.display()
+        )
+    })?;
+    if (spec.rate_hz - rate_hz).abs() > 1e-6 * rate_hz {
+        return Err(format!(
+            "{}: the truth is for {} Hz, the log is read at {} Hz",
+            path.display(),
+            spec.rate_hz,
+            rate_hz
+        ));
+    }
+    Ok(true_signal(&spec, n))
+}
+
 /// What to simulate. Term values are in native units of `units` (see [`crate::core::units`]).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct SimSpec {

@@ -98,7 +98,6 @@ pub fn critical_values(
     n_minus: usize,
     alpha: f64,
 ) -> (Option<usize>, Option<usize>) {
-    let n = n_plus + n_minus;
     if n_plus == 0 || n_minus == 0 {
         return (None, None);
     }
@@ -128,7 +127,6 @@ pub fn critical_values(
             break;
         }
     }
-    let _ = n;
     (lower, upper)
 }
 

@@ -510,8 +510,7 @@ impl GyrolabApp {
                         match *result {
                             Ok(a) => {
                                 s.selected = Some(a.arma.selected);
-                                s.base_r =
-                                    Some((a.kalman.r / 10f64.powf(0.0), a.kalman.r_source.clone()));
+                                s.base_r = Some((a.kalman.r, a.kalman.r_source.clone()));
                                 s.filters = None;
                                 s.model_error = None;
                                 s.analysis = Some(a);
@@ -638,20 +637,11 @@ impl GyrolabApp {
     /// FILE.traces.svg), drawn by core from the results, not grabbed from the screen.
     fn export_svg(&mut self, overwrite: bool) {
         let Some(s) = &self.session else { return };
-        let stem = s
-            .form
-            .path
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        let dir = s
-            .form
-            .path
-            .parent()
-            .map(|p| p.to_path_buf())
-            .unwrap_or_default();
-        let allan_path = dir.join(format!("{stem}.allan.svg"));
-        let traces_path = dir.join(format!("{stem}.traces.svg"));
+        let stem = file_name(&s.form.path);
+        let (allan_path, traces_path) = (
+            beside(&s.form.path, "allan.svg"),
+            beside(&s.form.path, "traces.svg"),
+        );
         if !overwrite && let Some(p) = [&allan_path, &traces_path].into_iter().find(|p| p.exists())
         {
             self.pending_overwrite = Some(p.clone());
@@ -706,22 +696,10 @@ impl GyrolabApp {
 
     fn export(&mut self, csv: bool, overwrite: bool) {
         let Some(s) = &self.session else { return };
-        let stem = s
-            .form
-            .path
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        let dir = s
-            .form
-            .path
-            .parent()
-            .map(|p| p.to_path_buf())
-            .unwrap_or_default();
-        let out = dir.join(format!(
-            "{stem}.gyrolab.{}",
-            if csv { "csv" } else { "json" }
-        ));
+        let out = beside(
+            &s.form.path,
+            if csv { "gyrolab.csv" } else { "gyrolab.json" },
+        );
         if out == s.form.path {
             self.error = Some("refusing to overwrite the input file".into());
             return;
@@ -817,7 +795,7 @@ impl GyrolabApp {
             if self.session.is_none() {
                 panels::start_page(self, ui, &mut cmds);
             } else {
-                plots::central(self, ui, &mut cmds);
+                plots::central(self, ui);
             }
         });
         for c in cmds {
@@ -830,10 +808,21 @@ impl GyrolabApp {
     }
 }
 
+fn file_name(p: &std::path::Path) -> String {
+    p.file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default()
+}
+
+/// An export's path: FILE.SUFFIX in the input's directory (never the input itself).
+fn beside(input: &std::path::Path, suffix: &str) -> PathBuf {
+    input.with_file_name(format!("{}.{suffix}", file_name(input)))
+}
+
 /// A simulator truth file beside the log (FILE.truth.json), if there is one.
 fn read_truth_beside(path: &std::path::Path, series: &Series) -> Option<Vec<f64>> {
-    let t = crate::cli::truth_path(path);
-    crate::cli::read_truth(&t, series.samples.len(), series.rate_hz).ok()
+    let t = simulate::truth_path(path);
+    simulate::read_truth(&t, series.samples.len(), series.rate_hz).ok()
 }
 
 impl eframe::App for GyrolabApp {

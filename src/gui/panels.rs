@@ -1,7 +1,7 @@
 //! The top bar, the start page and the side panel: forms, tables and sliders. Each returns its
 //! side effects as [`Command`]s.
 
-use super::{Command, GyrolabApp, Tab, UnitSystem};
+use super::{Command, GyrolabApp, UnitSystem};
 use crate::core::allan::{Estimator, TauGrid};
 use crate::core::log::Quantity;
 use crate::core::noise_terms::TermEstimate;
@@ -525,5 +525,4 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec
             ui.label("(RMSE and delay need a truth: simulate, or open a log with its .truth.json)");
         }
     }
-    let _ = Tab::Allan;
 }

@@ -1,7 +1,7 @@
 //! The central plots. egui_plot has no log axes, so the Allan plot draws log10 values on a decade
 //! grid with 10^k labels. Traces are min/max-decimated by core to the visible pixel width.
 
-use super::{Command, GyrolabApp, Tab};
+use super::{GyrolabApp, Tab};
 use crate::core::allan::AllanPoint;
 use crate::core::trace;
 use crate::core::units::{Term, sig};
@@ -27,7 +27,7 @@ fn decade_label(m: GridMark, _r: &std::ops::RangeInclusive<f64>) -> String {
     }
 }
 
-pub(super) fn central(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec<Command>) {
+pub(super) fn central(app: &mut GyrolabApp, ui: &mut egui::Ui) {
     ui.horizontal(|ui| {
         for (t, name) in [
             (Tab::Allan, "Allan deviation"),
@@ -45,7 +45,6 @@ pub(super) fn central(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec<Co
         Tab::Correlation => correlation(app, ui),
         Tab::Stationarity => stationarity(app, ui),
     }
-    let _ = cmds;
 }
 
 fn log_curve(points: &[AllanPoint]) -> Vec<[f64; 2]> {
@@ -122,13 +121,11 @@ fn allan_plot(app: &mut GyrolabApp, ui: &mut egui::Ui) {
                 }
                 egui_plot::HoverPosition::Elsewhere { position } => (position.x, position.y),
             };
-            let tau = 10f64.powf(x);
             let p = hover_pts.iter().min_by(|a, b| {
                 (a.tau.log10() - x)
                     .abs()
                     .total_cmp(&(b.tau.log10() - x).abs())
             })?;
-            let _ = tau;
             Some(format!(
                 "τ = {} s (m = {})\nσ = {} {}\n68 % interval [{}, {}]\nEDF {}, α = {}",
                 sig(p.tau, 4),
@@ -254,7 +251,7 @@ fn traces(app: &mut GyrolabApp, ui: &mut egui::Ui) {
         .data(|d| d.get_temp::<(f64, f64)>(bounds_key))
         .unwrap_or((0.0, raw.len() as f64 / fs));
     let mut new_bounds = None;
-    let r = Plot::new("raw_trace")
+    Plot::new("raw_trace")
         .height(h)
         .link_axis(link, [true, false])
         .legend(Legend::default())
@@ -287,7 +284,6 @@ fn traces(app: &mut GyrolabApp, ui: &mut egui::Ui) {
             }
             new_bounds = Some(pui.plot_bounds());
         });
-    let _ = r;
     if !overlay && let Some((t, fm)) = model {
         Plot::new("model_trace")
             .height(h)

@@ -174,7 +174,6 @@ pub(crate) fn read_column(path: &Path, opts: &LoadOptions) -> Result<RawColumn, 
     // Sniff: keep the first lines (comments included, to replay them).
     let mut prefix: Vec<Vec<u8>> = Vec::new();
     let mut data_lines: Vec<usize> = Vec::new();
-    let mut line_no_of_first = Vec::new();
     let mut line_no = 0u64;
     while data_lines.len() < SNIFF_LINES {
         let mut buf = Vec::new();
@@ -200,7 +199,6 @@ pub(crate) fn read_column(path: &Path, opts: &LoadOptions) -> Result<RawColumn, 
         }
         if !is_comment_or_blank(&buf) {
             data_lines.push(prefix.len());
-            line_no_of_first.push(line_no);
         }
         prefix.push(buf);
     }
