@@ -270,3 +270,23 @@ fn unreadable_inputs_are_named() {
     let e = log::load(&tmp("ok.csv", b"1\n2\n"), &rate(0.0)).unwrap_err();
     assert!(e.to_string().contains("positive"), "{e}");
 }
+
+#[test]
+fn a_column_name_that_contradicts_the_units_is_warned() {
+    let p = tmp("rad.csv", b"t_s,gyro_x_rad_s\n0,0.1\n0.01,0.2\n0.02,0.3\n");
+    let s = log::load(&p, &LoadOptions::default()).unwrap();
+    assert!(
+        s.warnings.iter().any(|w| w.contains("suggests rad/s")),
+        "{:?}",
+        s.warnings
+    );
+    let s = log::load(
+        &p,
+        &LoadOptions {
+            units: gyrolab::core::units::RateUnit::RadPerS,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert!(s.warnings.is_empty(), "{:?}", s.warnings);
+}

@@ -259,6 +259,14 @@ pub(crate) fn finish(path: &Path, raw: RawColumn, opts: &LoadOptions) -> Result<
             format!("sample {i} is not finite after conversion to rate (values too large?)"),
         ));
     }
+    if let Some(hint) = unit_hint(&column)
+        && hint != opts.units
+    {
+        warnings.push(format!(
+            "the column name '{column}' suggests {hint}, but the data are read as {} (set the units if that is wrong)",
+            opts.units
+        ));
+    }
     Ok(Series {
         samples: values,
         rate_hz,
@@ -267,6 +275,20 @@ pub(crate) fn finish(path: &Path, raw: RawColumn, opts: &LoadOptions) -> Result<
         column,
         warnings,
     })
+}
+
+/// The rate unit a column name suggests (`gyro_x_rad_s`, `wx [dps]`, `rate_deg_h` …), if any.
+fn unit_hint(column: &str) -> Option<RateUnit> {
+    let c = column.to_ascii_lowercase();
+    if c.contains("rad") {
+        Some(RateUnit::RadPerS)
+    } else if c.contains("deg_h") || c.contains("deg/h") || c.contains("dph") {
+        Some(RateUnit::DegPerH)
+    } else if c.contains("dps") || c.contains("deg_s") || c.contains("deg/s") {
+        Some(RateUnit::DegPerS)
+    } else {
+        None
+    }
 }
 
 /// Rate from the time column: the mean step where the clock is regular, else the median step;
