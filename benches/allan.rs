@@ -3,7 +3,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use gyrolab::core::allan::{self, AllanOptions};
 use gyrolab::core::noise_terms::{self, FitWeights};
 use gyrolab::core::simulate::{SimSpec, simulate};
-use gyrolab::core::units::RateUnit;
+use gyrolab::core::units::Unit;
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
@@ -23,12 +23,12 @@ fn bench(c: &mut Criterion) {
             allan::allan_deviation(
                 black_box(&y),
                 100.0,
-                RateUnit::DegPerS,
+                Unit::DegPerS,
                 &AllanOptions::default(),
             )
         })
     });
-    let curve = allan::allan_deviation(&y, 100.0, RateUnit::DegPerS, &AllanOptions::default());
+    let curve = allan::allan_deviation(&y, 100.0, Unit::DegPerS, &AllanOptions::default());
     if let Ok(curve) = curve {
         g.bench_function("five-term fit with jackknife", |b| {
             b.iter(|| noise_terms::fit_terms(black_box(&curve), FitWeights::Edf))

@@ -22,6 +22,7 @@ fn series(duration_s: f64, rate: f64) -> Series {
         units: spec.units,
         source: "simulated".into(),
         column: "rate".into(),
+        topic: None,
         warnings: vec![],
     }
 }

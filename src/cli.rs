@@ -4,14 +4,14 @@
 use crate::core::allan::{AllanOptions, Estimator, TauGrid};
 use crate::core::export::atomic_write;
 use crate::core::kalman::KalmanForm;
-use crate::core::log::{self, ColumnSel, LoadOptions, Quantity};
+use crate::core::log::{self, ChannelSel, ColumnSel, LoadOptions, Quantity};
 use crate::core::noise_terms::{FitWeights, TermEstimate};
 use crate::core::report::{
-    self, AllanInput, AllanReport, AllanSettings, AnalyzeReport, ModelSettings, Order,
+    self, AllanInput, AllanReport, AllanSettings, AnalyzeReport, ModelSettings, MultiReport, Order,
 };
 use crate::core::simulate::{self, ArmaSpec, SimSpec};
 use crate::core::stationarity::Threshold;
-use crate::core::units::{RateUnit, Term};
+use crate::core::units::{Sensor, Term, Unit};
 use clap::{Args, Parser, Subcommand};
 use std::io::Write;
 use std::path::PathBuf;
@@ -38,12 +38,35 @@ pub enum Command {
     Simulate(SimulateArgs),
     /// Time the Allan analysis of a file (whole pipeline, as the `allan` command runs it)
     Bench(BenchArgs),
+    /// Write Kalibr's IMU noise file (imu.yaml) from the Allan analysis of every IMU axis
+    Kalibr(KalibrArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct KalibrArgs {
+    #[command(flatten)]
+    pub load: LoadArgs,
+    /// write the YAML here (atomically) instead of to standard output
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// where N and K come from: slopes (IEEE 952 read-off, as allan_variance_ros) or fit
+    #[arg(long, default_value = "slopes")]
+    pub from: crate::core::kalibr::KalibrFrom,
+    /// the axis to take (x, y, z or a channel name); default: the largest value over the axes
+    #[arg(long)]
+    pub axis: Option<String>,
+    /// the `rostopic` to write (default: the log's IMU topic, or /imu0 for non-ROS logs)
+    #[arg(long)]
+    pub rostopic: Option<String>,
+    /// channels of a text log: a list of names (default: the columns whose names say gyro/acc)
+    #[arg(long, conflicts_with = "column")]
+    pub channels: Option<String>,
 }
 
 /// How to read a log.
 #[derive(Args, Debug, Clone)]
 pub struct LoadArgs {
-    /// the log: .csv, .txt, .csv.gz or .npy
+    /// the log: .csv, .txt, .csv.gz, .npy, a ROS 1 bag (.bag), MCAP (.mcap) or PX4 ULog (.ulg)
     pub file: PathBuf,
     /// data column: header name or 0-based index (default: first numeric non-time column)
     #[arg(long)]
@@ -54,9 +77,15 @@ pub struct LoadArgs {
     /// sample rate in Hz (required without a time column; overrides it otherwise)
     #[arg(long)]
     pub rate: Option<f64>,
-    /// rate unit of the data: deg/s, rad/s or deg/h
-    #[arg(long, default_value = "deg/s")]
-    pub units: RateUnit,
+    /// units of the data: one unit (deg/s, rad/s, deg/h; m/s^2, g, mg) or per group,
+    /// "gyro=deg/s,accel=g". Text/.npy default deg/s and m/s²; ROS and PX4 logs are rad/s and
+    /// m/s², and a unit given here converts them
+    #[arg(long)]
+    pub units: Option<UnitsArg>,
+    /// IMU source of a ROS or PX4 log: topic (/imu/data) or PX4 topic/instance (sensor_gyro/1);
+    /// default: the one with the most messages (list them with --channels list)
+    #[arg(long)]
+    pub topic: Option<String>,
     /// what the column holds: rate, angle (integrated) or increment (delta angle per sample)
     #[arg(long, default_value = "rate")]
     pub quantity: Quantity,
@@ -68,9 +97,57 @@ impl LoadArgs {
             column: self.column.as_deref().map(ColumnSel::parse),
             time_column: self.time_column.as_deref().map(ColumnSel::parse),
             rate_hz: self.rate,
-            units: self.units,
+            units: self.units.and_then(|u| u.gyro.or(u.single)),
+            accel_units: self.units.and_then(|u| u.accel.or(u.single)),
             quantity: self.quantity,
+            topic: self.topic.clone(),
         }
+    }
+}
+
+/// `--units`: one unit, or "gyro=U,accel=U".
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct UnitsArg {
+    pub single: Option<Unit>,
+    pub gyro: Option<Unit>,
+    pub accel: Option<Unit>,
+}
+
+impl std::str::FromStr for UnitsArg {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let mut u = UnitsArg::default();
+        if !s.contains('=') {
+            u.single = Some(s.parse()?);
+            return Ok(u);
+        }
+        for part in s.split(',') {
+            let (k, v) = part
+                .split_once('=')
+                .ok_or_else(|| format!("'{part}': expected gyro=UNIT or accel=UNIT"))?;
+            let unit: Unit = v.parse()?;
+            let want = match k.trim() {
+                "gyro" => Sensor::Gyro,
+                "accel" | "acc" => Sensor::Accel,
+                o => return Err(format!("unknown group '{o}': expected gyro or accel")),
+            };
+            if unit.sensor() != want {
+                return Err(format!(
+                    "{} is not a {} unit",
+                    unit,
+                    if want == Sensor::Gyro {
+                        "gyro (deg/s, rad/s, deg/h)"
+                    } else {
+                        "accelerometer (m/s^2, g, mg)"
+                    }
+                ));
+            }
+            match want {
+                Sensor::Gyro => u.gyro = Some(unit),
+                Sensor::Accel => u.accel = Some(unit),
+            }
+        }
+        Ok(u)
     }
 }
 
@@ -93,6 +170,10 @@ pub struct AllanArgs {
     /// print one JSON object instead of tables
     #[arg(long)]
     pub json: bool,
+    /// analyse several channels at once: gyro, accel, all, a list of column/channel names, or
+    /// `list` to show the IMU sources and channels of the file (exclusive with --column)
+    #[arg(long, conflicts_with = "column")]
+    pub channels: Option<String>,
 }
 
 #[derive(Args, Debug)]
@@ -200,7 +281,7 @@ pub struct SimulateArgs {
     #[arg(long, default_value_t = 0.0)]
     pub outliers: f64,
     #[arg(long, default_value = "deg/s")]
-    pub units: RateUnit,
+    pub units: Unit,
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// a motion profile: "sine:AMP,HZ" or "steps:DUR=RATE,DUR=RATE,…" (adds a true_rate column)
@@ -235,7 +316,160 @@ pub fn run(cli: Cli, out: &mut dyn Write) -> Result<(), CliError> {
         Command::Analyze(a) => analyze_cmd(&a, out),
         Command::Simulate(s) => simulate_cmd(&s, out),
         Command::Bench(b) => bench(&b, out),
+        Command::Kalibr(k) => kalibr_cmd(&k, out),
     }
+}
+
+/// Loads the chosen channels and analyses each, as `allan --channels` does.
+pub fn channels_run(a: &AllanArgs, sel: &ChannelSel) -> Result<MultiReport, CliError> {
+    let series =
+        log::load_channels(&a.load.file, &a.load.options(), sel).map_err(CliError::from)?;
+    report::channels_report(series, &allan_settings(a)).map_err(CliError::from)
+}
+
+fn list_cmd(a: &AllanArgs, out: &mut dyn Write) -> Result<(), CliError> {
+    let sources = log::list_sources(&a.load.file).map_err(CliError::from)?;
+    if a.json {
+        serde_json::to_writer(&mut *out, &serde_json::json!({ "sources": sources }))
+            .map_err(CliError::from)?;
+        writeln!(out).map_err(io)?;
+        return Ok(());
+    }
+    for s in &sources {
+        if s.format == "columns" {
+            writeln!(out, "{}: columns {}", s.name, s.channels.join(", ")).map_err(io)?;
+            continue;
+        }
+        writeln!(
+            out,
+            "{:<24} {:<20} {:>8} msgs {:>10} Hz  {}  [{}]{}",
+            s.name,
+            s.message_type,
+            s.messages,
+            s.rate_hz
+                .map(|r| crate::core::units::sig(r, 5))
+                .unwrap_or("—".into()),
+            s.channels.join(","),
+            s.clock,
+            s.detail
+                .as_ref()
+                .map(|d| format!("  {d}"))
+                .unwrap_or_default()
+        )
+        .map_err(io)?;
+    }
+    Ok(())
+}
+
+fn print_multi(rep: &MultiReport, out: &mut dyn Write) -> std::io::Result<()> {
+    writeln!(
+        out,
+        "{}{}",
+        rep.input.path,
+        rep.input
+            .topic
+            .as_ref()
+            .map(|t| format!("  [{t}]"))
+            .unwrap_or_default()
+    )?;
+    for w in &rep.input.warnings {
+        writeln!(out, "  ! {w}")?;
+    }
+    let v = |e: &TermEstimate| fmt_opt(e.value);
+    writeln!(
+        out,
+        "\n  {:<10} {:>9} {:>9} {:<7} | fit: {:>11} {:>11} {:>11} | slopes: {:>11} {:>11} {:>11}",
+        "channel", "samples", "rate Hz", "units", "N", "B", "K", "N", "B", "K"
+    )?;
+    for c in &rep.channels {
+        let (fn_, fb, fk) = match &c.noise.fit {
+            Some(f) => (v(&f.N), v(&f.B), v(&f.K)),
+            None => ("—".into(), "—".into(), "—".into()),
+        };
+        let s = &c.noise.slopes;
+        writeln!(
+            out,
+            "  {:<10} {:>9} {:>9} {:<7} |      {:>11} {:>11} {:>11} |         {:>11} {:>11} {:>11}",
+            c.name,
+            c.samples,
+            crate::core::units::sig(c.rate_hz, 5),
+            c.units,
+            fn_,
+            fb,
+            fk,
+            v(&s.N),
+            v(&s.B),
+            v(&s.K)
+        )?;
+    }
+    writeln!(
+        out,
+        "\n  in customary units (gyro: the paper's; accelerometer: VRW, bias, acceleration random walk), and Kalibr's SI:"
+    )?;
+    for c in &rep.channels {
+        let s = &c.noise.slopes;
+        let alt = |e: &TermEstimate| {
+            e.alt()
+                .map(|a| format!("{} {}", fmt_opt(a.value), a.unit))
+                .unwrap_or_default()
+        };
+        let kal = |e: &TermEstimate| {
+            e.kalibr
+                .as_ref()
+                .map(|k| format!("{} {}", fmt_opt(k.value), k.unit))
+                .unwrap_or_default()
+        };
+        writeln!(
+            out,
+            "  {:<10} N {:<24} B {:<20} K {:<24} | N {} K {}",
+            c.name,
+            alt(&s.N),
+            alt(&s.B),
+            alt(&s.K),
+            kal(&s.N),
+            kal(&s.K)
+        )?;
+        for w in c.warnings.iter().chain(&c.allan.warnings) {
+            writeln!(out, "      ! {w}")?;
+        }
+    }
+    Ok(())
+}
+
+fn kalibr_cmd(k: &KalibrArgs, out: &mut dyn Write) -> Result<(), CliError> {
+    let sel = match &k.channels {
+        Some(c) => c.parse::<ChannelSel>().map_err(CliError)?,
+        None => ChannelSel::All,
+    };
+    let opts = k.load.options();
+    let series = log::load_channels(&k.load.file, &opts, &sel).map_err(CliError::from)?;
+    let rep = report::channels_report(series, &AllanSettings::default()).map_err(CliError::from)?;
+    let topic = k
+        .rostopic
+        .clone()
+        .unwrap_or_else(|| match &rep.input.topic {
+            Some(t) if t.starts_with('/') => t.clone(),
+            _ => "/imu0".into(),
+        });
+    let imu = crate::core::kalibr::kalibr_imu(&rep, &topic, k.from, k.axis.as_deref())
+        .map_err(|e| CliError(format!("{}: {e}", k.load.file.display())))?;
+    let yaml = imu.to_yaml(&format!(
+        "{}{}",
+        k.load.file.display(),
+        rep.input
+            .topic
+            .as_ref()
+            .map(|t| format!(" [{t}]"))
+            .unwrap_or_default()
+    ));
+    match &k.out {
+        Some(p) => {
+            atomic_write(p, |w| w.write_all(yaml.as_bytes())).map_err(CliError::from)?;
+            writeln!(out, "wrote {}", p.display()).map_err(io)?;
+        }
+        None => out.write_all(yaml.as_bytes()).map_err(io)?,
+    }
+    Ok(())
 }
 
 fn io(e: std::io::Error) -> CliError {
@@ -267,6 +501,11 @@ pub fn allan_run(a: &AllanArgs) -> Result<AllanReport, CliError> {
 
 /// Loads and runs the whole method, as the `analyze` command does.
 pub fn analyze_run(a: &AnalyzeArgs) -> Result<AnalyzeReport, CliError> {
+    if a.allan.channels.is_some() {
+        return Err(CliError(
+            "analyze models one series: choose it with --column (allan --channels analyses several)".into(),
+        ));
+    }
     let series = log::load(&a.allan.load.file, &a.allan.load.options()).map_err(CliError::from)?;
     let truth = match &a.truth {
         Some(p) => {
@@ -452,6 +691,20 @@ pub fn print_analysis(r: &AnalyzeReport, out: &mut dyn Write) -> std::io::Result
 }
 
 fn allan(a: &AllanArgs, out: &mut dyn Write) -> Result<(), CliError> {
+    if let Some(c) = &a.channels {
+        if c.trim() == "list" {
+            return list_cmd(a, out);
+        }
+        let sel = c.parse::<ChannelSel>().map_err(CliError)?;
+        let rep = channels_run(a, &sel)?;
+        if a.json {
+            serde_json::to_writer(&mut *out, &rep).map_err(CliError::from)?;
+            writeln!(out).map_err(io)?;
+        } else {
+            print_multi(&rep, out).map_err(io)?;
+        }
+        return Ok(());
+    }
     let rep = allan_run(a)?;
     if a.json {
         serde_json::to_writer(&mut *out, &rep).map_err(CliError::from)?;
@@ -480,8 +733,8 @@ fn print_term(out: &mut dyn Write, e: &TermEstimate) -> std::io::Result<()> {
         fmt_opt(e.lo),
         fmt_opt(e.hi),
         e.unit,
-        fmt_opt(e.paper.value),
-        e.paper.unit,
+        fmt_opt(e.alt().and_then(|c| c.value)),
+        e.alt().map(|c| c.unit.as_str()).unwrap_or(""),
         kal
     )?;
     for w in &e.warnings {

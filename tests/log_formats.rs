@@ -283,7 +283,7 @@ fn a_column_name_that_contradicts_the_units_is_warned() {
     let s = log::load(
         &p,
         &LoadOptions {
-            units: gyrolab::core::units::RateUnit::RadPerS,
+            units: Some(gyrolab::core::units::Unit::RadPerS),
             ..Default::default()
         },
     )

@@ -35,8 +35,8 @@ fn adis16405_gyro_x_against_its_datasheet() {
     assert!(s.warnings.is_empty(), "{:?}", s.warnings);
     let r = report::allan_report_owned(s, &AllanSettings::default()).unwrap();
     let fit = r.noise.fit.as_ref().unwrap();
-    let n_paper = fit.N.paper.value.unwrap();
-    let n_slope = r.noise.slopes.N.paper.value.unwrap();
+    let n_paper = fit.N.paper.as_ref().unwrap().value.unwrap();
+    let n_slope = r.noise.slopes.N.paper.as_ref().unwrap().value.unwrap();
     let sigma_min = r.noise.slopes.sigma_min.unwrap();
     eprintln!(
         "ADIS16405 gyro X: N fit {n_paper:.3} °/√h, slope {n_slope:.3} °/√h; B fit {:.5} deg/s, slope {:.5} deg/s; σ_min {sigma_min:.5} deg/s",

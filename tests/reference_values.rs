@@ -9,7 +9,7 @@
 
 use gyrolab::core::allan::{self, AllanOptions, Estimator, TauGrid};
 use gyrolab::core::log::{self, LoadOptions, Quantity};
-use gyrolab::core::units::RateUnit;
+use gyrolab::core::units::Unit;
 use std::path::PathBuf;
 
 /// n(0) = 1234567890, n(i+1) = 16807 n(i) mod 2147483647, x(i) = n(i)/2147483647.
@@ -97,7 +97,7 @@ fn stable32_phase_dat_confidence_intervals() {
         let curve = allan::allan_deviation(
             &series.samples,
             1.0,
-            RateUnit::DegPerS,
+            Unit::DegPerS,
             &AllanOptions {
                 estimator: est,
                 grid: TauGrid::Octave,

@@ -6,7 +6,7 @@
 use gyrolab::core::allan::{self, AllanCurve, AllanOptions, Estimator, TauGrid, edf};
 use gyrolab::core::noise_terms::{self, FitWeights, TermEstimate, TermFit};
 use gyrolab::core::simulate::{self, SimSpec};
-use gyrolab::core::units::{RateUnit, Term};
+use gyrolab::core::units::{Term, Unit};
 
 fn curve(spec: &SimSpec) -> AllanCurve {
     let y = simulate::simulate(spec).unwrap().samples;
@@ -42,7 +42,7 @@ fn single_term_cases() -> Vec<(Term, SimSpec, f64)> {
     let base = SimSpec {
         rate_hz: 100.0,
         duration_s: 2000.0,
-        units: RateUnit::DegPerS,
+        units: Unit::DegPerS,
         ..Default::default()
     };
     let slow = SimSpec {

@@ -210,6 +210,7 @@ fn series_of(spec: &SimSpec) -> log::Series {
         units: spec.units,
         source: PathBuf::from("simulated"),
         column: "rate".into(),
+        topic: None,
         warnings: vec![],
     }
 }

@@ -3,7 +3,7 @@
 #![no_main]
 use gyrolab::core::log::Series;
 use gyrolab::core::report::{self, AllanSettings, ModelSettings, Order};
-use gyrolab::core::units::RateUnit;
+use gyrolab::core::units::Unit;
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
@@ -15,9 +15,10 @@ fuzz_target!(|data: &[u8]| {
     let series = Series {
         samples,
         rate_hz: 10.0,
-        units: RateUnit::DegPerS,
+        units: Unit::DegPerS,
         source: "fuzz".into(),
         column: "x".into(),
+        topic: None,
         warnings: vec![],
     };
     let ms = ModelSettings {

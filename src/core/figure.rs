@@ -308,13 +308,13 @@ pub fn traces_svg(title: &str, unit: &str, series: &[(&str, &[f64], f64)]) -> St
 mod tests {
     use super::*;
     use crate::core::allan::{AllanOptions, allan_deviation};
-    use crate::core::units::RateUnit;
+    use crate::core::units::Unit;
 
     #[test]
     fn allan_svg_is_well_formed_and_drawn_from_the_points() {
         let mut rng = crate::core::simulate::Rng::new(1);
         let y: Vec<f64> = (0..20_000).map(|_| rng.normal()).collect();
-        let c = allan_deviation(&y, 100.0, RateUnit::DegPerS, &AllanOptions::default()).unwrap();
+        let c = allan_deviation(&y, 100.0, Unit::DegPerS, &AllanOptions::default()).unwrap();
         let svg = allan_svg("test", "deg/s", &c.points, &[], None);
         assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
         // one marker per point and decade labels

@@ -10,6 +10,7 @@ pub mod arma;
 pub mod correlation;
 pub mod export;
 pub mod figure;
+pub mod kalibr;
 pub mod kalman;
 pub mod log;
 pub mod lowpass;

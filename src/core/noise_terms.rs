@@ -40,7 +40,7 @@
 //! the chi-square interval of the point used.
 
 use crate::core::allan::AllanCurve;
-use crate::core::units::{BIAS_INSTABILITY_FACTOR, RateUnit, Term, sig};
+use crate::core::units::{BIAS_INSTABILITY_FACTOR, Sensor, Term, Unit, sig};
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
@@ -60,7 +60,12 @@ pub struct TermEstimate {
     pub lo: Option<f64>,
     pub hi: Option<f64>,
     pub unit: String,
-    pub paper: Converted,
+    /// the paper's units (gyros only; absent for accelerometer axes)
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub paper: Option<Converted>,
+    /// the customary accelerometer units (absent for gyros; see [`Term::customary`])
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub customary: Vec<Converted>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub kalibr: Option<Converted>,
     /// τ (s) at which the term's line reads the value (see [`Term::read_tau_s`])
@@ -72,7 +77,7 @@ pub struct TermEstimate {
 }
 
 impl TermEstimate {
-    fn new(term: Term, value: Option<f64>, lo: Option<f64>, hi: Option<f64>, u: RateUnit) -> Self {
+    fn new(term: Term, value: Option<f64>, lo: Option<f64>, hi: Option<f64>, u: Unit) -> Self {
         let fin = |v: Option<f64>| v.filter(|x| x.is_finite());
         let (value, lo, hi) = (fin(value), fin(lo), fin(hi));
         TermEstimate {
@@ -81,11 +86,19 @@ impl TermEstimate {
             lo,
             hi,
             unit: u.term_unit(term),
-            paper: Converted {
+            paper: (u.sensor() == Sensor::Gyro).then(|| Converted {
                 value: value.map(|v| term.to_paper(v, u)),
                 unit: term.paper_unit().into(),
-            },
-            kalibr: term.kalibr().map(|(_, unit)| Converted {
+            }),
+            customary: term
+                .customary(1.0, u)
+                .into_iter()
+                .map(|(f, unit)| Converted {
+                    value: value.map(|v| v * f),
+                    unit: unit.into(),
+                })
+                .collect(),
+            kalibr: term.kalibr_for(u.sensor()).map(|(_, unit)| Converted {
                 value: value.and_then(|v| term.to_kalibr(v, u)),
                 unit: unit.into(),
             }),
@@ -96,8 +109,14 @@ impl TermEstimate {
     }
 
     /// A term known exactly (a simulator's truth): lo = hi = value.
-    pub fn exact(term: Term, value: f64, u: RateUnit) -> Self {
+    pub fn exact(term: Term, value: f64, u: Unit) -> Self {
         TermEstimate::new(term, Some(value), Some(value), Some(value), u)
+    }
+
+    /// The value in the sensor's customary system: the paper's units for a gyro, the first
+    /// customary accelerometer unit otherwise.
+    pub fn alt(&self) -> Option<&Converted> {
+        self.paper.as_ref().or(self.customary.first())
     }
 
     /// The term's Allan-deviation line at τ (native units), for plotting.
@@ -445,14 +464,14 @@ pub fn fit_terms(curve: &AllanCurve, weights: FitWeights) -> Result<TermFit, Noi
             if cj == 0.0 {
                 e.warnings.push(format!(
                     "{} not found in τ = {}…{} s (fit coefficient 0); hi is a 1σ upper bound",
-                    t.long_name(),
+                    t.long_name_for(curve.units.sensor()),
                     sig(tmin, 3),
                     sig(tmax, 3)
                 ));
             } else if ranges[j].is_none() {
                 e.warnings.push(format!(
                     "{} dominates at no analysed τ ({}…{} s): its value is set by the curve's tails",
-                    t.long_name(),
+                    t.long_name_for(curve.units.sensor()),
                     sig(tmin, 3),
                     sig(tmax, 3)
                 ));

@@ -5,7 +5,7 @@ use crate::core::allan::{self, AllanCurve, AllanOptions, AllanPoint, Estimator};
 use crate::core::log::Series;
 use crate::core::noise_terms::{self, SlopeReadoff, TermEstimate, TermFit};
 use crate::core::preprocess;
-use crate::core::units::{RateUnit, Term};
+use crate::core::units::{Term, Unit};
 use serde::{Deserialize, Serialize};
 use std::borrow::Cow;
 
@@ -175,7 +175,7 @@ fn run_allan(
     input: InputInfo,
     samples: Cow<[f64]>,
     rate_hz: f64,
-    units: RateUnit,
+    units: Unit,
     settings: &AllanSettings,
 ) -> Result<AllanReport, ReportError> {
     let path = input.path.clone();
@@ -243,6 +243,111 @@ fn run_allan(
         },
         curve: Some(curve),
         term_fit: fit,
+    })
+}
+
+// ---------------------------------------------------------------------------------------------
+// Several channels at once: `gyrolab allan --channels`.
+
+/// The file several channels came from.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct MultiInput {
+    pub path: String,
+    /// the IMU source of a ROS or PX4 log
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub topic: Option<String>,
+    pub warnings: Vec<String>,
+}
+
+/// One channel's Allan branch, as in the single-series report.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct ChannelReport {
+    pub name: String,
+    pub samples: usize,
+    pub rate_hz: f64,
+    pub units: String,
+    pub sensor: crate::core::units::Sensor,
+    pub allan: AllanSection,
+    pub noise: NoiseSection,
+    /// problems of this channel's column that are not shared by the others
+    pub warnings: Vec<String>,
+    #[serde(skip)]
+    pub curve: Option<AllanCurve>,
+    #[serde(skip)]
+    pub term_fit: Option<TermFit>,
+}
+
+/// What `gyrolab allan --channels … --json` prints.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct MultiReport {
+    pub input: MultiInput,
+    pub channels: Vec<ChannelReport>,
+}
+
+/// The Allan branch of each channel, independent channels in parallel (rayon; each channel's
+/// result is exactly what it is alone, so the report does not depend on the thread count).
+pub fn channels_report(
+    series: Vec<Series>,
+    settings: &AllanSettings,
+) -> Result<MultiReport, ReportError> {
+    use rayon::prelude::*;
+    let path = series
+        .first()
+        .map(|s| s.source.display().to_string())
+        .unwrap_or_default();
+    let topic = series.first().and_then(|s| s.topic.clone());
+    // warnings every channel has belong to the input
+    let shared: Vec<String> = series
+        .first()
+        .map(|s| {
+            s.warnings
+                .iter()
+                .filter(|w| series.iter().all(|o| o.warnings.contains(w)))
+                .cloned()
+                .collect()
+        })
+        .unwrap_or_default();
+    let meta: Vec<(String, crate::core::units::Sensor, Vec<String>)> = series
+        .iter()
+        .map(|s| {
+            (
+                s.column.clone(),
+                s.units.sensor(),
+                s.warnings
+                    .iter()
+                    .filter(|w| !shared.contains(w))
+                    .cloned()
+                    .collect(),
+            )
+        })
+        .collect();
+    let reports: Vec<AllanReport> = series
+        .into_par_iter()
+        .map(|s| allan_report_owned(s, settings))
+        .collect::<Result<_, _>>()?;
+    let channels = reports
+        .into_iter()
+        .zip(meta)
+        .map(|(r, (name, sensor, warnings))| ChannelReport {
+            name,
+            samples: r.input.samples,
+            rate_hz: r.input.rate_hz,
+            units: r.input.units.clone(),
+            sensor,
+            allan: r.allan,
+            noise: r.noise,
+            warnings,
+            curve: r.curve,
+            term_fit: r.term_fit,
+        })
+        .collect();
+    Ok(MultiReport {
+        input: MultiInput {
+            path,
+            topic,
+            warnings: shared,
+        },
+        channels,
     })
 }
 
@@ -515,7 +620,7 @@ pub fn run_filters(
     z: &[f64],
     truth: Option<&[f64]>,
     fs: f64,
-    units: crate::core::units::RateUnit,
+    units: crate::core::units::Unit,
     f: &FilterSettings,
 ) -> Result<FilterRun, String> {
     let ks = KalmanSettings {

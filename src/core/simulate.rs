@@ -22,7 +22,7 @@
 //! The generator is xoshiro256** seeded through splitmix64, with Box–Muller normals: the same
 //! seed gives the same series on every machine.
 
-use crate::core::units::{BIAS_INSTABILITY_FACTOR, RateUnit, Term};
+use crate::core::units::{BIAS_INSTABILITY_FACTOR, Term, Unit};
 use serde::{Deserialize, Serialize};
 
 /// xoshiro256** (Blackman & Vigna), seeded by splitmix64.
@@ -250,7 +250,7 @@ pub fn read_truth(path: &std::path::Path, n: usize, rate_hz: f64) -> Result<Vec<
 pub struct SimSpec {
     pub rate_hz: f64,
     pub duration_s: f64,
-    pub units: RateUnit,
+    pub units: Unit,
     pub q: f64,
     pub n: f64,
     pub b: f64,
@@ -270,7 +270,7 @@ impl Default for SimSpec {
         SimSpec {
             rate_hz: 100.0,
             duration_s: 3600.0,
-            units: RateUnit::DegPerS,
+            units: Unit::DegPerS,
             q: 0.0,
             n: 0.0,
             b: 0.0,

@@ -1,6 +1,7 @@
 //! Units: the one place where gyrolab converts between unit systems.
 //!
-//! A gyro log is read in a *rate unit* chosen by the user (`deg/s`, `rad/s` or `deg/h`); every
+//! A gyro log is read in a *rate unit* chosen by the user (`deg/s`, `rad/s` or `deg/h`), an
+//! accelerometer log in `m/s²`, `g` or `mg` (g₀ = 9.80665 m/s²); every
 //! statistic the core computes is in that unit, with time in seconds ("native" units). The noise
 //! terms are then offered in two further systems:
 //!
@@ -19,9 +20,30 @@ use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::str::FromStr;
 
-/// The unit of an angular-rate series.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-pub enum RateUnit {
+/// What a series measures: angular rate (a gyro axis) or specific force (an accelerometer axis).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, Hash)]
+#[serde(rename_all = "lowercase")]
+pub enum Sensor {
+    #[default]
+    Gyro,
+    Accel,
+}
+
+impl Sensor {
+    pub fn name(self) -> &'static str {
+        match self {
+            Sensor::Gyro => "gyro",
+            Sensor::Accel => "accel",
+        }
+    }
+}
+
+/// g₀, the standard gravity (m/s²) of the `g` and `mg` units.
+pub const STANDARD_GRAVITY: f64 = 9.806_65;
+
+/// The unit of a series: an angular rate (gyro) or an acceleration (accelerometer).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, Hash)]
+pub enum Unit {
     /// degrees per second (the default: most MEMS datasheets and loggers)
     #[default]
     #[serde(rename = "deg/s")]
@@ -32,69 +54,135 @@ pub enum RateUnit {
     /// degrees per hour (navigation-grade specs, the paper)
     #[serde(rename = "deg/h")]
     DegPerH,
+    /// metres per second squared (ROS, PX4, Kalibr)
+    #[serde(rename = "m/s²", alias = "m/s^2")]
+    MPerS2,
+    /// standard gravities, g₀ = 9.80665 m/s²
+    #[serde(rename = "g")]
+    G,
+    /// thousandths of g₀
+    #[serde(rename = "mg")]
+    MilliG,
 }
 
-impl RateUnit {
-    /// Factor that turns a value in this unit into degrees per hour.
-    pub fn to_deg_per_h(self) -> f64 {
+impl Unit {
+    pub const GYRO: [Unit; 3] = [Unit::DegPerS, Unit::RadPerS, Unit::DegPerH];
+    pub const ACCEL: [Unit; 3] = [Unit::MPerS2, Unit::G, Unit::MilliG];
+
+    pub fn sensor(self) -> Sensor {
         match self {
-            RateUnit::DegPerS => 3600.0,
-            RateUnit::RadPerS => 3600.0 * 180.0 / std::f64::consts::PI,
-            RateUnit::DegPerH => 1.0,
+            Unit::DegPerS | Unit::RadPerS | Unit::DegPerH => Sensor::Gyro,
+            Unit::MPerS2 | Unit::G | Unit::MilliG => Sensor::Accel,
         }
     }
 
-    /// Factor that turns a value in this unit into radians per second.
+    /// The SI unit of the sensor kind: rad/s for gyros, m/s² for accelerometers.
+    pub fn si(sensor: Sensor) -> Unit {
+        match sensor {
+            Sensor::Gyro => Unit::RadPerS,
+            Sensor::Accel => Unit::MPerS2,
+        }
+    }
+
+    /// Factor that turns a value in this unit into SI (rad/s or m/s²).
+    pub fn to_si(self) -> f64 {
+        match self {
+            Unit::DegPerS => std::f64::consts::PI / 180.0,
+            Unit::RadPerS => 1.0,
+            Unit::DegPerH => std::f64::consts::PI / 180.0 / 3600.0,
+            Unit::MPerS2 => 1.0,
+            Unit::G => STANDARD_GRAVITY,
+            Unit::MilliG => STANDARD_GRAVITY * 1e-3,
+        }
+    }
+
+    /// Factor that turns a value in this unit into `other` (same sensor kind; NaN otherwise).
+    pub fn factor_to(self, other: Unit) -> f64 {
+        if self.sensor() != other.sensor() {
+            return f64::NAN;
+        }
+        if self == other {
+            return 1.0;
+        }
+        self.to_si() / other.to_si()
+    }
+
+    /// Factor that turns a gyro value in this unit into degrees per hour (NaN for accelerometer
+    /// units).
+    pub fn to_deg_per_h(self) -> f64 {
+        match self.sensor() {
+            Sensor::Gyro => self.to_si() * 180.0 / std::f64::consts::PI * 3600.0,
+            Sensor::Accel => f64::NAN,
+        }
+    }
+
+    /// Factor that turns a gyro value in this unit into radians per second (NaN for
+    /// accelerometer units).
     pub fn to_rad_per_s(self) -> f64 {
-        self.to_deg_per_h() / 3600.0 * std::f64::consts::PI / 180.0
+        match self.sensor() {
+            Sensor::Gyro => self.to_si(),
+            Sensor::Accel => f64::NAN,
+        }
     }
 
     /// The symbol, as accepted on the command line.
     pub fn symbol(self) -> &'static str {
         match self {
-            RateUnit::DegPerS => "deg/s",
-            RateUnit::RadPerS => "rad/s",
-            RateUnit::DegPerH => "deg/h",
+            Unit::DegPerS => "deg/s",
+            Unit::RadPerS => "rad/s",
+            Unit::DegPerH => "deg/h",
+            Unit::MPerS2 => "m/s²",
+            Unit::G => "g",
+            Unit::MilliG => "mg",
         }
     }
 
-    /// Native unit of a noise term, as a string.
+    /// Native unit of a noise term, as a string: Q in `U·s`, N in `U·√s`, B in `U`, K in
+    /// `U/√s`, R in `U/s` for a series in `U`.
     pub fn term_unit(self, term: Term) -> String {
-        match (self, term) {
-            (RateUnit::DegPerS, Term::Q) => "deg".into(),
-            (RateUnit::DegPerS, Term::N) => "deg/√s".into(),
-            (RateUnit::DegPerS, Term::B) => "deg/s".into(),
-            (RateUnit::DegPerS, Term::K) => "deg/s/√s".into(),
-            (RateUnit::DegPerS, Term::R) => "deg/s²".into(),
-            (RateUnit::RadPerS, Term::Q) => "rad".into(),
-            (RateUnit::RadPerS, Term::N) => "rad/√s".into(),
-            (RateUnit::RadPerS, Term::B) => "rad/s".into(),
-            (RateUnit::RadPerS, Term::K) => "rad/s/√s".into(),
-            (RateUnit::RadPerS, Term::R) => "rad/s²".into(),
-            (RateUnit::DegPerH, Term::Q) => "deg/h·s".into(),
-            (RateUnit::DegPerH, Term::N) => "deg/h·√s".into(),
-            (RateUnit::DegPerH, Term::B) => "deg/h".into(),
-            (RateUnit::DegPerH, Term::K) => "deg/h/√s".into(),
-            (RateUnit::DegPerH, Term::R) => "deg/h/s".into(),
+        let (integral, rate, ramp) = match self {
+            Unit::DegPerS => ("deg", "deg/s", "deg/s²"),
+            Unit::RadPerS => ("rad", "rad/s", "rad/s²"),
+            Unit::DegPerH => ("deg/h·s", "deg/h", "deg/h/s"),
+            Unit::MPerS2 => ("m/s", "m/s²", "m/s³"),
+            Unit::G => ("g·s", "g", "g/s"),
+            Unit::MilliG => ("mg·s", "mg", "mg/s"),
+        };
+        match term {
+            Term::Q => integral.into(),
+            Term::N => match self {
+                Unit::DegPerS | Unit::RadPerS => format!("{integral}/√s"),
+                Unit::MPerS2 => "m/s/√s".into(),
+                _ => format!("{rate}·√s"),
+            },
+            Term::B => rate.into(),
+            Term::K => format!("{rate}/√s"),
+            Term::R => ramp.into(),
         }
     }
 }
 
-impl fmt::Display for RateUnit {
+impl fmt::Display for Unit {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(self.symbol())
     }
 }
 
-impl FromStr for RateUnit {
+impl FromStr for Unit {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s.trim().replace(' ', "").as_str() {
+            "mg" | "milli-g" => return Ok(Unit::MilliG),
+            "g" | "G" | "g0" => return Ok(Unit::G),
+            _ => {}
+        }
         match s.trim().to_ascii_lowercase().replace(' ', "").as_str() {
-            "deg/s" | "dps" | "°/s" => Ok(RateUnit::DegPerS),
-            "rad/s" | "rps" => Ok(RateUnit::RadPerS),
-            "deg/h" | "deg/hr" | "dph" | "°/h" => Ok(RateUnit::DegPerH),
+            "deg/s" | "dps" | "°/s" => Ok(Unit::DegPerS),
+            "rad/s" | "rps" => Ok(Unit::RadPerS),
+            "deg/h" | "deg/hr" | "dph" | "°/h" => Ok(Unit::DegPerH),
+            "m/s²" | "m/s^2" | "m/s2" | "mps2" | "m/s/s" => Ok(Unit::MPerS2),
             other => Err(format!(
-                "unknown rate unit '{other}': expected deg/s, rad/s or deg/h"
+                "unknown unit '{other}': expected deg/s, rad/s or deg/h (gyro), m/s^2, g or mg (accelerometer)"
             )),
         }
     }
@@ -144,6 +232,18 @@ impl Term {
             Term::B => "B",
             Term::K => "K",
             Term::R => "R",
+        }
+    }
+
+    /// Long name for a sensor kind: IEEE Std 952 for gyros, IEEE Std 1293 for accelerometers.
+    pub fn long_name_for(self, sensor: Sensor) -> &'static str {
+        match (sensor, self) {
+            (Sensor::Gyro, t) => t.long_name(),
+            (Sensor::Accel, Term::Q) => "velocity quantization",
+            (Sensor::Accel, Term::N) => "velocity random walk",
+            (Sensor::Accel, Term::B) => "bias instability",
+            (Sensor::Accel, Term::K) => "acceleration random walk",
+            (Sensor::Accel, Term::R) => "acceleration ramp",
         }
     }
 
@@ -217,8 +317,9 @@ impl Term {
         }
     }
 
-    /// Converts a native value (rate unit `u`, time in s) into the paper's unit.
-    pub fn to_paper(self, value: f64, u: RateUnit) -> f64 {
+    /// Converts a native value (rate unit `u`, time in s) into the paper's unit (NaN for
+    /// accelerometer units: the paper's units are for gyros only).
+    pub fn to_paper(self, value: f64, u: Unit) -> f64 {
         let v = value * u.to_deg_per_h(); // now in (deg/h)·s^(−n/2) with τ in s
         match self {
             // (deg/h)·s = deg/3600; to µrad
@@ -233,18 +334,45 @@ impl Term {
         }
     }
 
-    /// Kalibr's name and unit for N and K; None for the other terms.
+    /// Kalibr's name and unit for N and K of a gyro; None for the other terms.
     pub fn kalibr(self) -> Option<(&'static str, &'static str)> {
-        match self {
-            Term::N => Some(("gyroscope_noise_density", "rad/s/√Hz")),
-            Term::K => Some(("gyroscope_random_walk", "rad/s²/√Hz")),
+        self.kalibr_for(Sensor::Gyro)
+    }
+
+    /// Kalibr's name and SI unit for N and K (its `*_noise_density` and `*_random_walk`).
+    pub fn kalibr_for(self, sensor: Sensor) -> Option<(&'static str, &'static str)> {
+        match (sensor, self) {
+            (Sensor::Gyro, Term::N) => Some(("gyroscope_noise_density", "rad/s/√Hz")),
+            (Sensor::Gyro, Term::K) => Some(("gyroscope_random_walk", "rad/s²/√Hz")),
+            (Sensor::Accel, Term::N) => Some(("accelerometer_noise_density", "m/s²/√Hz")),
+            (Sensor::Accel, Term::K) => Some(("accelerometer_random_walk", "m/s³/√Hz")),
             _ => None,
         }
     }
 
-    /// Converts a native N or K into Kalibr's SI unit (rad/s/√Hz, rad/s²/√Hz).
-    pub fn to_kalibr(self, value: f64, u: RateUnit) -> Option<f64> {
-        self.kalibr().map(|_| value * u.to_rad_per_s())
+    /// Converts a native N or K into Kalibr's SI unit (rad/s/√Hz, rad/s²/√Hz for gyros;
+    /// m/s²/√Hz, m/s³/√Hz for accelerometers): N in U·√s is U/√Hz, K in U/√s is U·√Hz.
+    pub fn to_kalibr(self, value: f64, u: Unit) -> Option<f64> {
+        self.kalibr_for(u.sensor()).map(|_| value * u.to_si())
+    }
+
+    /// The customary units of an accelerometer term (IEEE Std 1293 and datasheets), with the
+    /// value converted from native `u`: velocity random walk in m/s/√h and m/s²/√Hz, bias
+    /// instability in mg and m/s², acceleration random walk in m/s²/√s, Q in m/s, R in m/s³.
+    /// Empty for gyro units (their customary units are the paper's).
+    pub fn customary(self, value: f64, u: Unit) -> Vec<(f64, &'static str)> {
+        if u.sensor() != Sensor::Accel {
+            return Vec::new();
+        }
+        let si = value * u.to_si();
+        match self {
+            Term::Q => vec![(si, "m/s")],
+            // (m/s²)·√s = m/s/√s = 60 m/s/√h
+            Term::N => vec![(si * 60.0, "m/s/√h"), (si, "m/s²/√Hz")],
+            Term::B => vec![(si / (STANDARD_GRAVITY * 1e-3), "mg"), (si, "m/s²")],
+            Term::K => vec![(si, "m/s²/√s")],
+            Term::R => vec![(si, "m/s³")],
+        }
     }
 }
 
@@ -293,7 +421,7 @@ mod tests {
         for term in Term::ALL {
             for c in [1e-6, 0.37, 42.0] {
                 let native = term.value_from_coefficient(c);
-                let ours = term.to_paper(native, RateUnit::DegPerH);
+                let ours = term.to_paper(native, Unit::DegPerH);
                 let theirs = eq5(term, c);
                 // eq. 5 rounds √(2 ln 2/π) to 0.6643
                 let tol = if term == Term::B { 1e-4 } else { 1e-12 };
@@ -309,27 +437,27 @@ mod tests {
     fn paper_units_from_deg_per_s() {
         // N = 1 deg/√s is 60 deg/√h; in deg/s input that is C_{-1} = 1 (deg/s)²·s,
         // i.e. 3600² (deg/h)²·s in the paper's eq. 5: √(3600²)/60 = 60.
-        assert!((Term::N.to_paper(1.0, RateUnit::DegPerS) - 60.0).abs() < 1e-12);
+        assert!((Term::N.to_paper(1.0, Unit::DegPerS) - 60.0).abs() < 1e-12);
         // K = 1 deg/s/√s = 3600 (deg/h)/√s = 3600·60 (deg/h)/√h
-        assert!((Term::K.to_paper(1.0, RateUnit::DegPerS) - 216_000.0).abs() < 1e-9);
+        assert!((Term::K.to_paper(1.0, Unit::DegPerS) - 216_000.0).abs() < 1e-9);
         // B = 0.007 deg/s = 25.2 deg/h
-        assert!((Term::B.to_paper(0.007, RateUnit::DegPerS) - 25.2).abs() < 1e-12);
+        assert!((Term::B.to_paper(0.007, Unit::DegPerS) - 25.2).abs() < 1e-12);
         // R = 1 deg/s² = 3600 deg/h / s = 3600·3600 deg/h²
-        assert!((Term::R.to_paper(1.0, RateUnit::DegPerS) - 12_960_000.0).abs() < 1e-6);
+        assert!((Term::R.to_paper(1.0, Unit::DegPerS) - 12_960_000.0).abs() < 1e-6);
         // Q = 1 deg = 17453.29 µrad
-        assert!((Term::Q.to_paper(1.0, RateUnit::DegPerS) - 17_453.292_519_943_3).abs() < 1e-6);
+        assert!((Term::Q.to_paper(1.0, Unit::DegPerS) - 17_453.292_519_943_3).abs() < 1e-6);
     }
 
     #[test]
     fn kalibr_units() {
         // Kalibr's noise density is in rad/s/√Hz; 1 deg/√s = π/180 rad/s/√Hz.
-        let n = Term::N.to_kalibr(1.0, RateUnit::DegPerS).unwrap();
+        let n = Term::N.to_kalibr(1.0, Unit::DegPerS).unwrap();
         assert!((n - std::f64::consts::PI / 180.0).abs() < 1e-15);
         // rad/s input passes through unchanged
-        assert_eq!(Term::K.to_kalibr(2.5e-5, RateUnit::RadPerS), Some(2.5e-5));
-        assert_eq!(Term::B.to_kalibr(1.0, RateUnit::RadPerS), None);
+        assert_eq!(Term::K.to_kalibr(2.5e-5, Unit::RadPerS), Some(2.5e-5));
+        assert_eq!(Term::B.to_kalibr(1.0, Unit::RadPerS), None);
         // deg/h: 1 (deg/h)/√Hz = π/180/3600 rad/s/√Hz
-        let n = Term::N.to_kalibr(1.0, RateUnit::DegPerH).unwrap();
+        let n = Term::N.to_kalibr(1.0, Unit::DegPerH).unwrap();
         assert!((n / (std::f64::consts::PI / 180.0 / 3600.0) - 1.0).abs() < 1e-14);
     }
 
@@ -344,9 +472,39 @@ mod tests {
 
     #[test]
     fn parse_units() {
-        assert_eq!("deg/s".parse::<RateUnit>(), Ok(RateUnit::DegPerS));
-        assert_eq!("RAD/S".parse::<RateUnit>(), Ok(RateUnit::RadPerS));
-        assert_eq!("deg/h".parse::<RateUnit>(), Ok(RateUnit::DegPerH));
-        assert!("furlong/fortnight".parse::<RateUnit>().is_err());
+        assert_eq!("deg/s".parse::<Unit>(), Ok(Unit::DegPerS));
+        assert_eq!("RAD/S".parse::<Unit>(), Ok(Unit::RadPerS));
+        assert_eq!("deg/h".parse::<Unit>(), Ok(Unit::DegPerH));
+        assert_eq!("m/s^2".parse::<Unit>(), Ok(Unit::MPerS2));
+        assert_eq!("g".parse::<Unit>(), Ok(Unit::G));
+        assert_eq!("mg".parse::<Unit>(), Ok(Unit::MilliG));
+        assert!("furlong/fortnight".parse::<Unit>().is_err());
+        for u in Unit::GYRO.into_iter().chain(Unit::ACCEL) {
+            assert_eq!(u.symbol().parse::<Unit>(), Ok(u));
+        }
+    }
+
+    #[test]
+    fn accelerometer_units() {
+        // 1 mg = 9.80665e-3 m/s²; 1 g = 1000 mg
+        assert!((Unit::MilliG.factor_to(Unit::MPerS2) - 9.80665e-3).abs() < 1e-18);
+        assert!((Unit::G.factor_to(Unit::MilliG) - 1000.0).abs() < 1e-9);
+        assert!(Unit::G.factor_to(Unit::DegPerS).is_nan());
+        // VRW: 1 m/s/√s = 60 m/s/√h; the ADIS16405's 0.2 m/s/√h is 3.33e-3 m/s²/√Hz
+        let c = Term::N.customary(0.2 / 60.0, Unit::MPerS2);
+        assert!((c[0].0 - 0.2).abs() < 1e-15 && c[0].1 == "m/s/√h");
+        assert!((c[1].0 - 0.2 / 60.0).abs() < 1e-15);
+        // bias 0.2 mg given in g: 2e-4 g → 0.2 mg → 1.96e-3 m/s²
+        let b = Term::B.customary(2e-4, Unit::G);
+        assert!((b[0].0 - 0.2).abs() < 1e-12 && (b[1].0 - 1.96133e-3).abs() < 1e-9);
+        // Kalibr accelerometer terms are SI: N in g·√s → m/s²/√Hz
+        let n = Term::N.to_kalibr(1.0, Unit::G).unwrap();
+        assert!((n - 9.80665).abs() < 1e-12);
+        assert_eq!(
+            Term::N.kalibr_for(Sensor::Accel).unwrap().0,
+            "accelerometer_noise_density"
+        );
+        assert!(Term::N.to_paper(1.0, Unit::MPerS2).is_nan());
+        assert!(Term::N.customary(1.0, Unit::DegPerS).is_empty());
     }
 }

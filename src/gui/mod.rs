@@ -17,7 +17,7 @@ use crate::core::report::{
     Order,
 };
 use crate::core::simulate::{self, SimSpec};
-use crate::core::units::RateUnit;
+use crate::core::units::Unit;
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 use std::sync::mpsc::{Receiver, Sender, channel};
@@ -88,8 +88,11 @@ pub struct LoadForm {
     pub column: String,
     pub time_column: String,
     pub rate: String,
-    pub units: RateUnit,
+    /// None: deg/s (gyro) or m/s² (accelerometer) for text, the file's own for ROS and PX4 logs
+    pub units: Option<Unit>,
     pub quantity: Quantity,
+    /// IMU source of a ROS or PX4 log; empty: the one with the most messages
+    pub topic: String,
     pub decimate: usize,
 }
 
@@ -100,8 +103,9 @@ impl LoadForm {
             column: String::new(),
             time_column: String::new(),
             rate: String::new(),
-            units: RateUnit::DegPerS,
+            units: None,
             quantity: Quantity::Rate,
+            topic: String::new(),
             decimate: 0,
         }
     }
@@ -123,7 +127,9 @@ impl LoadForm {
             time_column: sel(&self.time_column),
             rate_hz,
             units: self.units,
+            accel_units: self.units,
             quantity: self.quantity,
+            topic: (!self.topic.trim().is_empty()).then(|| self.topic.trim().to_string()),
         })
     }
 }

@@ -6,7 +6,7 @@ use crate::core::allan::{Estimator, TauGrid};
 use crate::core::log::Quantity;
 use crate::core::noise_terms::TermEstimate;
 use crate::core::report::{AllanReport, Order};
-use crate::core::units::{RateUnit, Term, sig};
+use crate::core::units::{Sensor, Term, Unit, sig};
 
 /// Two sentences per term: what it is physically, why its slope, how it is read.
 pub fn explain(term: Term) -> &'static str {
@@ -215,15 +215,25 @@ pub(super) fn start_page(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec
 fn term_value(
     e: &TermEstimate,
     sys: UnitSystem,
-    u: RateUnit,
+    u: Unit,
 ) -> (Option<f64>, Option<f64>, Option<f64>, String) {
     match sys {
         UnitSystem::Native => (e.value, e.lo, e.hi, e.unit.clone()),
-        UnitSystem::Paper => {
-            let f = |v: Option<f64>| v.map(|x| e.term.to_paper(x, u));
-            (f(e.value), f(e.lo), f(e.hi), e.paper.unit.clone())
-        }
-        UnitSystem::Kalibr => match e.term.kalibr() {
+        UnitSystem::Paper => match u.sensor() {
+            Sensor::Gyro => {
+                let f = |v: Option<f64>| v.map(|x| e.term.to_paper(x, u));
+                let unit = e.paper.as_ref().map(|c| c.unit.clone()).unwrap_or_default();
+                (f(e.value), f(e.lo), f(e.hi), unit)
+            }
+            Sensor::Accel => match e.term.customary(1.0, u).first() {
+                Some(&(k, unit)) => {
+                    let f = |v: Option<f64>| v.map(|x| x * k);
+                    (f(e.value), f(e.lo), f(e.hi), unit.into())
+                }
+                None => (None, None, None, String::new()),
+            },
+        },
+        UnitSystem::Kalibr => match e.term.kalibr_for(u.sensor()) {
             Some((_, unit)) => {
                 let f = |v: Option<f64>| v.and_then(|x| e.term.to_kalibr(x, u));
                 (f(e.value), f(e.lo), f(e.hi), unit.into())
@@ -256,8 +266,8 @@ pub fn coefficients_csv(a: &AllanReport) -> String {
             o(e.lo),
             o(e.hi),
             e.unit,
-            o(e.paper.value),
-            e.paper.unit
+            o(e.alt().and_then(|c| c.value)),
+            e.alt().map(|c| c.unit.as_str()).unwrap_or("")
         ));
     };
     if let Some(f) = &a.noise.fit {
@@ -307,12 +317,21 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec
                 ui.end_row();
                 ui.label("units");
                 egui::ComboBox::from_id_salt("units_in")
-                    .selected_text(s.form.units.symbol())
+                    .selected_text(s.form.units.map(|u| u.symbol()).unwrap_or("auto"))
                     .show_ui(ui, |ui| {
-                        for u in [RateUnit::DegPerS, RateUnit::RadPerS, RateUnit::DegPerH] {
-                            ui.selectable_value(&mut s.form.units, u, u.symbol());
+                        ui.selectable_value(&mut s.form.units, None, "auto")
+                            .on_hover_text(
+                                "deg/s or m/s² for text logs; rad/s and m/s² for ROS and PX4 logs",
+                            );
+                        for u in Unit::GYRO.into_iter().chain(Unit::ACCEL) {
+                            ui.selectable_value(&mut s.form.units, Some(u), u.symbol());
                         }
                     });
+                ui.end_row();
+                ui.label("IMU topic");
+                ui.text_edit_singleline(&mut s.form.topic).on_hover_text(
+                    "ROS topic or PX4 topic/instance; empty: the one with the most messages",
+                );
                 ui.end_row();
                 ui.label("quantity");
                 egui::ComboBox::from_id_salt("quantity")

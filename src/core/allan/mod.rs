@@ -29,7 +29,7 @@
 
 pub mod edf;
 
-use crate::core::units::RateUnit;
+use crate::core::units::Unit;
 use serde::{Deserialize, Serialize};
 
 /// Which Allan variance estimator.
@@ -178,7 +178,7 @@ pub struct AllanPoint {
 pub struct AllanCurve {
     pub estimator: Estimator,
     pub grid: TauGrid,
-    pub units: RateUnit,
+    pub units: Unit,
     pub rate_hz: f64,
     pub samples: usize,
     pub points: Vec<AllanPoint>,
@@ -292,7 +292,7 @@ fn cumsum_part(v: &mut [f64], base: Compensated, mu: f64) -> Compensated {
 /// x_0 = 0, x_{k+1} = x_k + (y_k − mean), in rate·samples. Within blocks of 1024 the running sum is
 /// plain (its terms are small); the block totals are carried with Neumaier's compensation, so each
 /// x_k carries about one rounding of its own magnitude, however long the series and whatever its
-/// bias. Long series are done in two halves on two threads (the split depends on n alone, and the
+/// bias. Long series are done in two halves, on two threads where rayon has them (the split depends on n alone, and the
 /// halves' sums are combined in a fixed order, so the result is the same on any machine).
 pub fn phase_in_place(v: &mut Vec<f64>) {
     let n = v.len();
@@ -311,11 +311,7 @@ pub fn phase_in_place(v: &mut Vec<f64>) {
     let half = n / 2;
     let (s1, s2) = {
         let (a, b) = v.split_at(half);
-        std::thread::scope(|s| {
-            let h = s.spawn(|| block_sum(b));
-            let s1 = block_sum(a);
-            (s1, h.join().unwrap_or_default())
-        })
+        rayon::join(|| block_sum(a), || block_sum(b))
     };
     let mut tot = Compensated::default();
     for part in [s1.sum, s1.c, s2.sum, s2.c] {
@@ -329,11 +325,10 @@ pub fn phase_in_place(v: &mut Vec<f64>) {
     base2.add(-(half as f64) * mu);
     v.push(0.0);
     let (a, b) = v[..n].split_at_mut(half);
-    let end = std::thread::scope(|s| {
-        let h = s.spawn(move || cumsum_part(b, base2, mu));
-        cumsum_part(a, Compensated::default(), mu);
-        h.join().unwrap_or_default()
-    });
+    let (_, end) = rayon::join(
+        || cumsum_part(a, Compensated::default(), mu),
+        move || cumsum_part(b, base2, mu),
+    );
     v[n] = end.value();
 }
 
@@ -453,15 +448,9 @@ pub fn overlapping_avar_groups(x: &[f64], ms: &[usize]) -> Vec<AvarGroups> {
         sweep(&bounds)
     } else {
         let (first, second) = bounds.split_at(g / 2);
-        std::thread::scope(|s| {
-            let h = s.spawn(|| sweep(second));
-            let mut a = sweep(first);
-            match h.join() {
-                Ok(b) => a.extend(b),
-                Err(_) => a.extend(second.iter().map(|_| vec![f64::NAN; ms.len()])),
-            }
-            a
-        })
+        let (mut a, b) = rayon::join(|| sweep(first), || sweep(second));
+        a.extend(b);
+        a
     };
     ms.iter()
         .enumerate()
@@ -596,7 +585,7 @@ impl Default for AllanOptions {
 pub fn allan_deviation(
     y: &[f64],
     rate_hz: f64,
-    units: RateUnit,
+    units: Unit,
     opts: &AllanOptions,
 ) -> Result<AllanCurve, AllanError> {
     check_samples(y, rate_hz)?;
@@ -614,7 +603,7 @@ pub fn allan_deviation(
 pub fn allan_deviation_owned(
     mut y: Vec<f64>,
     rate_hz: f64,
-    units: RateUnit,
+    units: Unit,
     opts: &AllanOptions,
 ) -> Result<AllanCurve, AllanError> {
     check_samples(&y, rate_hz)?;
@@ -631,7 +620,7 @@ pub fn allan_deviation_owned(
 pub fn allan_from_phase(
     x: &[f64],
     rate_hz: f64,
-    units: RateUnit,
+    units: Unit,
     opts: &AllanOptions,
 ) -> Result<AllanCurve, AllanError> {
     let n = x.len().saturating_sub(1);

@@ -109,7 +109,7 @@ fn detect_delim(lines: &[Vec<u8>]) -> Delim {
 }
 
 /// Time-column name → factor to seconds.
-fn time_name_scale(name: &str) -> Option<f64> {
+pub(crate) fn time_name_scale(name: &str) -> Option<f64> {
     let n = name.trim().to_ascii_lowercase();
     let (base, scale) = if let Some(b) = n.strip_suffix("_ns") {
         (b.to_string(), 1e-9)
@@ -167,6 +167,40 @@ fn resolve(
             )),
         },
     }
+}
+
+/// The header names of a delimited file (None without a header row), for choosing several
+/// columns at once.
+pub(crate) fn header_names(path: &Path) -> Result<Option<Vec<String>>, LoadError> {
+    let mut reader = open(path)?;
+    let mut lines: Vec<Vec<u8>> = Vec::new();
+    while lines.len() < 8 {
+        let mut buf = Vec::new();
+        let n = reader
+            .read_until(b'\n', &mut buf)
+            .map_err(|e| read_err(path, e))?;
+        if n == 0 {
+            break;
+        }
+        if lines.is_empty() && buf.starts_with(b"\xEF\xBB\xBF") {
+            buf.drain(..3);
+        }
+        while buf.last().is_some_and(|c| *c == b'\n' || *c == b'\r') {
+            buf.pop();
+        }
+        if !is_comment_or_blank(&buf) {
+            lines.push(buf);
+        }
+    }
+    let Some(first) = lines.first() else {
+        return Err(LoadError::format(path, "empty file: no data rows"));
+    };
+    let delim = detect_delim(&lines);
+    let cells = split_line(first, delim);
+    let has_header = cells
+        .iter()
+        .any(|c| !c.is_empty() && parse_num(c).is_none());
+    Ok(has_header.then(|| cells.iter().map(|c| cell_name(c)).collect()))
 }
 
 pub(crate) fn read_column(path: &Path, opts: &LoadOptions) -> Result<RawColumn, LoadError> {

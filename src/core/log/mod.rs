@@ -1,7 +1,9 @@
-//! Reading gyro logs into a [`Series`]: samples, sample rate, units, source and warnings.
+//! Reading gyro and accelerometer logs into [`Series`]: samples, sample rate, units, source and
+//! warnings; one series per channel with [`load_channels`].
 //!
-//! Formats: delimited text (`.csv`, `.txt`, `.dat`, and the same gzip-compressed, `.gz`) and
-//! NumPy `.npy`. The file holds one of three [`Quantity`]s, all turned into angular rate:
+//! Formats: delimited text (`.csv`, `.txt`, `.dat`, and the same gzip-compressed, `.gz`),
+//! NumPy `.npy`, and the robot and drone logs ROS 1 bags (`.bag`), MCAP (`.mcap`, ROS 2) and
+//! PX4 ULog (`.ulg`), whose IMU sources [`list_sources`] lists. The file holds one of three [`Quantity`]s, all turned into angular rate:
 //! rate itself, integrated angle (differenced: N angle samples give N − 1 rates, like phase data
 //! in frequency metrology), or angle increments per sample (divided by the sample interval).
 //!
@@ -10,9 +12,13 @@
 //! when more than 10 % of the rows are bad, or none is good, loading fails with an error instead.
 
 pub mod csv;
+pub mod imu;
+pub mod mcap;
 pub mod npy;
+pub mod rosbag;
+pub mod ulog;
 
-use crate::core::units::RateUnit;
+use crate::core::units::{Sensor, Unit};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -76,8 +82,42 @@ pub struct LoadOptions {
     pub time_column: Option<ColumnSel>,
     /// Sample rate in Hz; overrides the rate derived from a time column.
     pub rate_hz: Option<f64>,
-    pub units: RateUnit,
+    /// Unit of the data (of gyro channels, with `accel_units` set). Text and .npy files: what the
+    /// numbers are in (default deg/s, or m/s² for an accelerometer column). ROS and PX4 logs,
+    /// whose units are fixed (rad/s, m/s²): the unit to convert into (default: theirs).
+    pub units: Option<Unit>,
+    /// Unit of accelerometer channels (as `units`).
+    pub accel_units: Option<Unit>,
     pub quantity: Quantity,
+    /// The IMU source of a ROS or PX4 log (topic, or `sensor_gyro/1`); default: the one with
+    /// the most messages.
+    pub topic: Option<String>,
+}
+
+impl LoadOptions {
+    /// The unit for a channel of the given sensor kind (None: not known from its name).
+    pub fn unit_for(&self, sensor: Option<Sensor>, file_si: bool) -> Unit {
+        let of = |u: Option<Unit>, s: Sensor| u.filter(|u| u.sensor() == s);
+        let default = |s: Sensor| {
+            if file_si {
+                Unit::si(s)
+            } else {
+                match s {
+                    Sensor::Gyro => Unit::DegPerS,
+                    Sensor::Accel => Unit::MPerS2,
+                }
+            }
+        };
+        match sensor {
+            Some(s) => of(self.units, s)
+                .or(of(self.accel_units, s))
+                .unwrap_or_else(|| default(s)),
+            None => self
+                .units
+                .or(self.accel_units)
+                .unwrap_or_else(|| default(Sensor::Gyro)),
+        }
+    }
 }
 
 /// A loaded gyro series, always angular rate.
@@ -87,11 +127,15 @@ pub struct Series {
     pub samples: Vec<f64>,
     /// Sample rate in Hz.
     pub rate_hz: f64,
-    pub units: RateUnit,
+    pub units: Unit,
     /// File the series came from.
     pub source: PathBuf,
-    /// Name of the column read (header name, or `column N`).
+    /// Name of the column read (header name, or `column N`; `gyro_x` … `accel_z` for ROS and
+    /// PX4 logs).
     pub column: String,
+    /// The IMU source of a ROS or PX4 log: topic, or topic/instance.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub topic: Option<String>,
     /// Problems found while loading that did not stop it.
     pub warnings: Vec<String>,
 }
@@ -195,12 +239,305 @@ pub fn load(path: &Path, opts: &LoadOptions) -> Result<Series, LoadError> {
         .file_name()
         .map(|n| n.to_string_lossy().to_ascii_lowercase())
         .unwrap_or_default();
+    if let Some(c) = container(path) {
+        let stream = read_container(path, c, opts.topic.as_deref())?;
+        let name = match &opts.column {
+            None => stream
+                .data
+                .channel_names()
+                .into_iter()
+                .next()
+                .unwrap_or_default(),
+            Some(ColumnSel::Name(n)) => n.clone(),
+            Some(ColumnSel::Index(i)) => imu::CHANNELS
+                .get(*i)
+                .map(|s| s.to_string())
+                .unwrap_or_default(),
+        };
+        return container_series(path, &stream, &name, opts);
+    }
     let raw = if name.ends_with(".npy") {
         npy::read_column(path, opts.column.as_ref())?
     } else {
         csv::read_column(path, opts)?
     };
     finish(path, raw, opts)
+}
+
+/// The robot and drone log formats.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Container {
+    RosBag,
+    Mcap,
+    ULog,
+}
+
+/// The container format of a file, by its first bytes (or, for an unreadable file, its name).
+pub fn container(path: &Path) -> Option<Container> {
+    let mut head = [0u8; 16];
+    let n = std::fs::File::open(path)
+        .and_then(|mut f| std::io::Read::read(&mut f, &mut head))
+        .unwrap_or(0);
+    let head = &head[..n];
+    if head.starts_with(b"#ROSBAG") {
+        return Some(Container::RosBag);
+    }
+    if head.starts_with(b"\x89MCAP") {
+        return Some(Container::Mcap);
+    }
+    if head.starts_with(b"ULog") {
+        return Some(Container::ULog);
+    }
+    let name = path.to_string_lossy().to_ascii_lowercase();
+    if name.ends_with(".bag") {
+        Some(Container::RosBag)
+    } else if name.ends_with(".mcap") {
+        Some(Container::Mcap)
+    } else if name.ends_with(".ulg") {
+        Some(Container::ULog)
+    } else {
+        None
+    }
+}
+
+fn read_streams(path: &Path, c: Container) -> Result<Vec<imu::ImuStream>, LoadError> {
+    match c {
+        Container::RosBag => rosbag::read(path),
+        Container::Mcap => mcap::read(path),
+        Container::ULog => ulog::read(path),
+    }
+}
+
+fn read_container(
+    path: &Path,
+    c: Container,
+    topic: Option<&str>,
+) -> Result<imu::ImuStream, LoadError> {
+    imu::choose(path, read_streams(path, c)?, topic)
+}
+
+/// The IMU sources of a ROS or PX4 log; for text and .npy files, one source whose channels are
+/// the data columns.
+pub fn list_sources(path: &Path) -> Result<Vec<imu::ImuSource>, LoadError> {
+    if let Some(c) = container(path) {
+        return Ok(read_streams(path, c)?
+            .into_iter()
+            .map(|s| s.source)
+            .collect());
+    }
+    let channels = columns(path)?;
+    Ok(vec![imu::ImuSource {
+        name: path.display().to_string(),
+        format: "columns".into(),
+        message_type: String::new(),
+        messages: 0,
+        rate_hz: None,
+        channels,
+        clock: String::new(),
+        detail: None,
+    }])
+}
+
+/// The data column names of a text or .npy file (`column N` for .npy and headerless text).
+fn columns(path: &Path) -> Result<Vec<String>, LoadError> {
+    let name = path.to_string_lossy().to_ascii_lowercase();
+    if name.ends_with(".npy") {
+        let n = npy::column_count(path)?;
+        return Ok((0..n).map(|i| format!("column {i}")).collect());
+    }
+    match csv::header_names(path)? {
+        Some(h) => Ok(h
+            .into_iter()
+            .filter(|c| csv::time_name_scale(c).is_none())
+            .collect()),
+        None => Err(LoadError::format(
+            path,
+            "the file has no header row, so its columns have no names; give them by 0-based index",
+        )),
+    }
+}
+
+fn container_series(
+    path: &Path,
+    s: &imu::ImuStream,
+    name: &str,
+    opts: &LoadOptions,
+) -> Result<Series, LoadError> {
+    let Some(values) = s.data.channel(name) else {
+        return Err(LoadError::format(
+            path,
+            format!(
+                "IMU source '{}' has no channel '{name}'; it has: {}",
+                s.source.name,
+                s.data.channel_names().join(", ")
+            ),
+        ));
+    };
+    if opts.quantity != Quantity::Rate {
+        return Err(LoadError::format(
+            path,
+            "--quantity applies to text and .npy logs; ROS and PX4 IMU messages hold rates (vehicle_imu's delta angles are divided by their dt)",
+        ));
+    }
+    let sensor = if name.starts_with("accel") {
+        Sensor::Accel
+    } else {
+        Sensor::Gyro
+    };
+    let unit = opts.unit_for(Some(sensor), true);
+    let k = Unit::si(sensor).factor_to(unit);
+    let mut warnings = s.data.warnings.clone();
+    warnings.push(format!(
+        "{} '{}' ({}, {} messages); clock: {}{}",
+        s.source.format,
+        s.source.name,
+        s.source.message_type,
+        s.source.messages,
+        s.source.clock,
+        s.source
+            .detail
+            .as_ref()
+            .map(|d| format!("; {d}"))
+            .unwrap_or_default()
+    ));
+    let raw = RawColumn {
+        values: values.iter().map(|v| v * k).collect(),
+        column: name.to_string(),
+        time: Some(s.data.times_s()),
+        warnings,
+    };
+    let mut o = opts.clone();
+    o.units = Some(unit);
+    o.accel_units = None;
+    let mut series = finish(path, raw, &o)?;
+    series.topic = Some(s.source.name.clone());
+    Ok(series)
+}
+
+/// Which channels to analyse together.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum ChannelSel {
+    Gyro,
+    Accel,
+    All,
+    /// column or channel names (or 0-based indices)
+    List(Vec<ColumnSel>),
+}
+
+impl std::str::FromStr for ChannelSel {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s.trim() {
+            "gyro" => Ok(ChannelSel::Gyro),
+            "accel" => Ok(ChannelSel::Accel),
+            "all" => Ok(ChannelSel::All),
+            "" => Err("no channels given".into()),
+            l => Ok(ChannelSel::List(
+                l.split(',').map(ColumnSel::parse).collect(),
+            )),
+        }
+    }
+}
+
+/// The sensor kind and axis a column name suggests: `gyro_x_dps` is a gyro, `acc_y_g` an
+/// accelerometer.
+pub fn classify_column(name: &str) -> Option<Sensor> {
+    let n = name.to_ascii_lowercase();
+    if n.contains("acc") {
+        Some(Sensor::Accel)
+    } else if n.contains("gyr") || n.contains("omega") {
+        Some(Sensor::Gyro)
+    } else {
+        None
+    }
+}
+
+/// Loads several channels of one log, each as its own [`Series`] (files are read once for ROS
+/// and PX4 logs; text columns are read in parallel). The channels share the file's clock.
+pub fn load_channels(
+    path: &Path,
+    opts: &LoadOptions,
+    sel: &ChannelSel,
+) -> Result<Vec<Series>, LoadError> {
+    use rayon::prelude::*;
+    let pick = |names: &[String], sensor: Option<Sensor>| -> Vec<String> {
+        names
+            .iter()
+            .filter(|n| sensor.is_none() || classify_column(n) == sensor)
+            .cloned()
+            .collect()
+    };
+    if let Some(c) = container(path) {
+        let stream = read_container(path, c, opts.topic.as_deref())?;
+        let have = stream.data.channel_names();
+        let names: Vec<String> = match sel {
+            ChannelSel::All => have.clone(),
+            ChannelSel::Gyro => pick(&have, Some(Sensor::Gyro)),
+            ChannelSel::Accel => pick(&have, Some(Sensor::Accel)),
+            ChannelSel::List(l) => l
+                .iter()
+                .map(|c| match c {
+                    ColumnSel::Name(n) => n.clone(),
+                    ColumnSel::Index(i) => imu::CHANNELS
+                        .get(*i)
+                        .map(|s| s.to_string())
+                        .unwrap_or_else(|| i.to_string()),
+                })
+                .collect(),
+        };
+        if names.is_empty() {
+            return Err(LoadError::format(
+                path,
+                format!(
+                    "IMU source '{}' has none of the channels asked for; it has: {}",
+                    stream.source.name,
+                    have.join(", ")
+                ),
+            ));
+        }
+        return names
+            .iter()
+            .map(|n| container_series(path, &stream, n, opts))
+            .collect();
+    }
+    let cols: Vec<ColumnSel> = match sel {
+        ChannelSel::List(l) => l.clone(),
+        _ => {
+            let have = columns(path)?;
+            let names = match sel {
+                ChannelSel::Gyro => pick(&have, Some(Sensor::Gyro)),
+                ChannelSel::Accel => pick(&have, Some(Sensor::Accel)),
+                _ => have
+                    .iter()
+                    .filter(|n| classify_column(n).is_some())
+                    .cloned()
+                    .collect(),
+            };
+            if names.is_empty() {
+                return Err(LoadError::format(
+                    path,
+                    format!(
+                        "no column names say gyro or accelerometer (looked for 'gyr', 'acc'); name the columns with --channels A,B,…; the columns are: {}",
+                        have.join(", ")
+                    ),
+                ));
+            }
+            names.into_iter().map(ColumnSel::Name).collect()
+        }
+    };
+    cols.par_iter()
+        .map(|c| {
+            let sensor = match c {
+                ColumnSel::Name(n) => classify_column(n),
+                ColumnSel::Index(_) => None,
+            };
+            let mut o = opts.clone();
+            o.column = Some(c.clone());
+            o.units = Some(opts.unit_for(sensor, false));
+            o.accel_units = None;
+            load(path, &o)
+        })
+        .collect()
 }
 
 /// Applies time column, rate and quantity to a reader's output.
@@ -259,33 +596,46 @@ pub(crate) fn finish(path: &Path, raw: RawColumn, opts: &LoadOptions) -> Result<
             format!("sample {i} is not finite after conversion to rate (values too large?)"),
         ));
     }
+    let units = opts.unit_for(classify_column(&column), false);
     if let Some(hint) = unit_hint(&column)
-        && hint != opts.units
+        && hint != units
     {
         warnings.push(format!(
-            "the column name '{column}' suggests {hint}, but the data are read as {} (set the units if that is wrong)",
-            opts.units
+            "the column name '{column}' suggests {hint}, but the data are read as {units} (set the units if that is wrong)"
         ));
     }
     Ok(Series {
         samples: values,
         rate_hz,
-        units: opts.units,
+        units,
         source: path.to_path_buf(),
         column,
+        topic: None,
         warnings,
     })
 }
 
-/// The rate unit a column name suggests (`gyro_x_rad_s`, `wx [dps]`, `rate_deg_h` …), if any.
-fn unit_hint(column: &str) -> Option<RateUnit> {
+/// The unit a column name suggests (`gyro_x_rad_s`, `wx [dps]`, `rate_deg_h`, `acc_x_g`,
+/// `accel_m_s2` …), if any.
+fn unit_hint(column: &str) -> Option<Unit> {
     let c = column.to_ascii_lowercase();
+    if classify_column(&c) == Some(Sensor::Accel) {
+        return if c.contains("m_s2") || c.contains("m/s") || c.contains("mps2") {
+            Some(Unit::MPerS2)
+        } else if c.ends_with("_mg") || c.ends_with("[mg]") || c.ends_with("(mg)") {
+            Some(Unit::MilliG)
+        } else if c.ends_with("_g") || c.ends_with("[g]") || c.ends_with("(g)") {
+            Some(Unit::G)
+        } else {
+            None
+        };
+    }
     if c.contains("rad") {
-        Some(RateUnit::RadPerS)
+        Some(Unit::RadPerS)
     } else if c.contains("deg_h") || c.contains("deg/h") || c.contains("dph") {
-        Some(RateUnit::DegPerH)
+        Some(Unit::DegPerH)
     } else if c.contains("dps") || c.contains("deg_s") || c.contains("deg/s") {
-        Some(RateUnit::DegPerS)
+        Some(Unit::DegPerS)
     } else {
         None
     }

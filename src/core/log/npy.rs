@@ -99,6 +99,21 @@ fn parse_header(path: &Path, f: &mut impl Read) -> Result<Header, LoadError> {
     })
 }
 
+/// The number of columns of a 1-D (1) or 2-D array.
+pub(crate) fn column_count(path: &Path) -> Result<usize, LoadError> {
+    let file = File::open(path).map_err(|e| LoadError::io(path, e))?;
+    let mut f = BufReader::new(file);
+    let h = parse_header(path, &mut f)?;
+    match h.shape.as_slice() {
+        [_] => Ok(1),
+        [_, c] => Ok(*c),
+        s => Err(LoadError::format(
+            path,
+            format!("unsupported .npy shape {s:?}: gyrolab reads 1-D or 2-D arrays"),
+        )),
+    }
+}
+
 pub(crate) fn read_column(path: &Path, column: Option<&ColumnSel>) -> Result<RawColumn, LoadError> {
     let file = File::open(path).map_err(|e| LoadError::io(path, e))?;
     let file_len = file.metadata().map_err(|e| LoadError::io(path, e))?.len();
@@ -272,14 +287,8 @@ fn read_f64_parallel(path: &Path, offset: u64, out: &mut [f64]) -> Result<(), Lo
     let r = if out.len() >= 1 << 20 {
         let half = out.len() / 2;
         let (a, b) = out.split_at_mut(half);
-        std::thread::scope(|s| {
-            let h = s.spawn(|| read_part(half, b));
-            let ra = read_part(0, a);
-            let rb = h
-                .join()
-                .unwrap_or_else(|_| Err(std::io::Error::other("reader thread failed")));
-            ra.and(rb)
-        })
+        let (ra, rb) = rayon::join(|| read_part(0, a), || read_part(half, b));
+        ra.and(rb)
     } else {
         read_part(0, out)
     };

@@ -1,0 +1,216 @@
+//! Kalibr's IMU file (`imu.yaml`, <https://github.com/ethz-asl/kalibr/wiki/IMU-Noise-Model>):
+//! the continuous-time white-noise densities and random walks of the gyro and the accelerometer
+//! in SI units, with the topic and the rate.
+//!
+//! Kalibr's noise density is the white-noise term N (σ of the Allan deviation at τ = 1 s, in
+//! unit/√Hz) and its random walk the rate random walk K (the +1/2 slope read at τ = 3 s, in
+//! unit·√Hz). By default both come from the slope read-off (as allan_variance_ros does); `Fit`
+//! takes them from the five-term fit. One value per sensor: the worst (largest) axis unless an
+//! axis is named.
+
+use crate::core::noise_terms::TermEstimate;
+use crate::core::report::{ChannelReport, MultiReport};
+use crate::core::units::{Sensor, Term, sig};
+use serde::{Deserialize, Serialize};
+
+/// Where the values come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum KalibrFrom {
+    /// IEEE 952 slope read-off: N at τ = 1 s on the −1/2 line, K at τ = 3 s on the +1/2 line
+    #[default]
+    Slopes,
+    /// the five-term least-squares fit
+    Fit,
+}
+
+impl std::str::FromStr for KalibrFrom {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "slopes" | "slope" => Ok(KalibrFrom::Slopes),
+            "fit" => Ok(KalibrFrom::Fit),
+            o => Err(format!("unknown source '{o}': expected slopes or fit")),
+        }
+    }
+}
+
+/// One value of the file and how it was obtained.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct KalibrValue {
+    pub key: &'static str,
+    /// SI value
+    pub value: f64,
+    pub unit: &'static str,
+    pub axis: String,
+    pub how: String,
+}
+
+/// The file's contents.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct KalibrImu {
+    pub rostopic: String,
+    pub update_rate: f64,
+    pub values: Vec<KalibrValue>,
+    pub notes: Vec<String>,
+}
+
+fn estimate(c: &ChannelReport, term: Term, from: KalibrFrom) -> Option<(&TermEstimate, String)> {
+    let slope = match term {
+        Term::N => &c.noise.slopes.N,
+        _ => &c.noise.slopes.K,
+    };
+    let fit = c.noise.fit.as_ref().map(|f| match term {
+        Term::N => &f.N,
+        _ => &f.K,
+    });
+    let has = |e: &&TermEstimate| e.kalibr.as_ref().and_then(|k| k.value).is_some();
+    let slope_how = match term {
+        Term::N => "slope read-off: the -1/2 line at tau = 1 s",
+        _ => "slope read-off: the +1/2 line at tau = 3 s",
+    };
+    match from {
+        KalibrFrom::Slopes => Some(slope)
+            .filter(has)
+            .map(|e| (e, slope_how.to_string()))
+            .or_else(|| {
+                fit.filter(has)
+                    .map(|e| (e, "five-term fit (no slope region to read)".into()))
+            }),
+        KalibrFrom::Fit => fit
+            .filter(has)
+            .map(|e| (e, "five-term least-squares fit".to_string()))
+            .or_else(|| {
+                Some(slope)
+                    .filter(has)
+                    .map(|e| (e, format!("{slope_how} (the fit has no value)")))
+            }),
+    }
+}
+
+/// Builds the file from a multi-channel report: `axis` names one channel per sensor
+/// (e.g. `x`, or `gyro_x`); None takes the largest value over the axes.
+pub fn kalibr_imu(
+    rep: &MultiReport,
+    rostopic: &str,
+    from: KalibrFrom,
+    axis: Option<&str>,
+) -> Result<KalibrImu, String> {
+    let mut values = Vec::new();
+    let mut notes = Vec::new();
+    let mut rate = None;
+    for sensor in [Sensor::Gyro, Sensor::Accel] {
+        let chans: Vec<&ChannelReport> = rep
+            .channels
+            .iter()
+            .filter(|c| c.sensor == sensor)
+            .filter(|c| match axis {
+                None => true,
+                Some(a) => c.name == a || c.name.ends_with(&format!("_{a}")),
+            })
+            .collect();
+        if chans.is_empty() {
+            return Err(format!(
+                "Kalibr's IMU file needs {} channels{}; the log gives: {}",
+                sensor.name(),
+                axis.map(|a| format!(" (axis '{a}')")).unwrap_or_default(),
+                rep.channels
+                    .iter()
+                    .map(|c| c.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ));
+        }
+        rate = rate.or(chans.first().map(|c| c.rate_hz));
+        for term in [Term::N, Term::K] {
+            let (key, unit) = term.kalibr_for(sensor).ok_or("no Kalibr key")?;
+            let mut best: Option<(f64, &ChannelReport, String, Vec<String>)> = None;
+            for c in &chans {
+                let Some((e, how)) = estimate(c, term, from) else {
+                    continue;
+                };
+                let v = e.kalibr.as_ref().and_then(|k| k.value).unwrap_or(0.0);
+                if best.as_ref().is_none_or(|b| v > b.0) {
+                    best = Some((v, c, how, e.warnings.clone()));
+                }
+            }
+            let Some((v, c, how, warns)) = best else {
+                return Err(format!(
+                    "no {} {} could be obtained on any {} axis (see the Allan report's warnings)",
+                    term.long_name_for(sensor),
+                    term,
+                    sensor.name()
+                ));
+            };
+            let axis_note = if axis.is_some() || chans.len() == 1 {
+                c.name.clone()
+            } else {
+                format!("{} (the largest of {})", c.name, chans.len())
+            };
+            for w in warns {
+                notes.push(format!("{key} ({}): {w}", c.name));
+            }
+            values.push(KalibrValue {
+                key,
+                value: v,
+                unit,
+                axis: axis_note,
+                how,
+            });
+        }
+    }
+    Ok(KalibrImu {
+        rostopic: rostopic.to_string(),
+        update_rate: rate.unwrap_or(0.0),
+        values,
+        notes,
+    })
+}
+
+impl KalibrImu {
+    /// The YAML text, with a comment header saying how each value was obtained.
+    pub fn to_yaml(&self, source: &str) -> String {
+        let mut s = String::new();
+        s.push_str("# Kalibr IMU noise parameters (https://github.com/ethz-asl/kalibr/wiki/IMU-Noise-Model)\n");
+        s.push_str(&format!(
+            "# written by gyrolab {} from {source}\n",
+            env!("CARGO_PKG_VERSION")
+        ));
+        s.push_str(
+            "# noise_density = white-noise term N (Allan deviation at tau = 1 s, unit/sqrt(Hz));\n",
+        );
+        s.push_str("# random_walk = random-walk term K (+1/2 slope read at tau = 3 s, unit*sqrt(Hz)). SI units.\n");
+        s.push_str("# These are static-bench values; Kalibr's wiki advises inflating them for a moving platform.\n");
+        for v in &self.values {
+            s.push_str(&format!(
+                "#   {}: {} {}, axis {}, {}\n",
+                v.key,
+                sig(v.value, 6),
+                v.unit,
+                v.axis,
+                v.how
+            ));
+        }
+        for n in &self.notes {
+            s.push_str(&format!("#   note: {}\n", n.replace('\n', " ")));
+        }
+        s.push_str(&format!("rostopic: {}\n", yaml_str(&self.rostopic)));
+        s.push_str(&format!("update_rate: {}\n", sig(self.update_rate, 6)));
+        for v in &self.values {
+            s.push_str(&format!("{}: {:e}\n", v.key, v.value));
+        }
+        s
+    }
+}
+
+/// A YAML scalar: plain where safe, else double-quoted.
+fn yaml_str(s: &str) -> String {
+    let plain = !s.is_empty()
+        && s.chars()
+            .all(|c| c.is_ascii_alphanumeric() || "/_-.".contains(c));
+    if plain {
+        s.to_string()
+    } else {
+        format!("{:?}", s)
+    }
+}

@@ -1,0 +1,182 @@
+//! MCAP files (<https://mcap.dev>) through the `mcap` crate (uncompressed, zstd and lz4 chunks):
+//! `sensor_msgs/msg/Imu` channels in CDR (ROS 2), and `sensor_msgs/Imu` in `ros1` encoding.
+//!
+//! Samples carry the message's `header.stamp` (the sensor's time), not the MCAP `log_time` (when
+//! the recorder received it; the two can differ by seconds). Where every stamp of a channel is
+//! zero, `log_time` is used, with a warning.
+
+use super::LoadError;
+use super::imu::{ByteResult, Bytes, ImuData, ImuSource, ImuStream};
+use super::rosbag::{ImuMsg, decode_imu_ros1};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// Decodes a CDR-serialised ROS 2 `sensor_msgs/msg/Imu` (little-endian plain CDR, as every
+/// ROS 2 middleware writes it). Alignment counts from the end of the 4-byte encapsulation header.
+pub fn decode_imu_cdr(data: &[u8]) -> ByteResult<ImuMsg> {
+    let mut b = Bytes::new(data);
+    let enc = b.take(4)?;
+    match enc[1] {
+        0x01 => {}
+        0x00 => return Err("big-endian CDR is not supported".into()),
+        k => return Err(format!("CDR encapsulation kind {k} is not plain CDR")),
+    }
+    let origin = 4;
+    let sec = b.i32()?;
+    let nsec = b.u32()?;
+    let flen = b.u32()? as usize;
+    b.take(flen)?;
+    b.align(origin, 8)?;
+    b.take(4 * 8 + 9 * 8)?;
+    let gyro = b.f64_3()?;
+    b.take(9 * 8)?;
+    let accel = b.f64_3()?;
+    b.take(9 * 8)?;
+    Ok(ImuMsg {
+        stamp_ns: sec as i64 * 1_000_000_000 + nsec as i64,
+        gyro,
+        accel,
+    })
+}
+
+/// Every IMU channel of an MCAP file, with its samples.
+pub fn read(path: &Path) -> Result<Vec<ImuStream>, LoadError> {
+    let buf = super::imu::read_file(path)?;
+    read_bytes(path, &buf)
+}
+
+pub fn read_bytes(path: &Path, buf: &[u8]) -> Result<Vec<ImuStream>, LoadError> {
+    let stream = ::mcap::MessageStream::new(buf)
+        .map_err(|e| LoadError::format(path, format!("MCAP: {e}")))?;
+    // per topic: data, log times, type, encoding
+    let mut topics: BTreeMap<String, (ImuData, Vec<i64>, String, String)> = BTreeMap::new();
+    for (i, m) in stream.enumerate() {
+        let m = m.map_err(|e| LoadError::format(path, format!("MCAP, message {i}: {e}")))?;
+        let schema = m
+            .channel
+            .schema
+            .as_ref()
+            .map(|s| s.name.as_str())
+            .unwrap_or("");
+        let enc = m.channel.message_encoding.as_str();
+        let decoded = match (schema, enc) {
+            ("sensor_msgs/msg/Imu", "cdr") => decode_imu_cdr(&m.data),
+            ("sensor_msgs/Imu", "ros1") => decode_imu_ros1(&m.data),
+            _ => continue,
+        }
+        .map_err(|e| {
+            LoadError::format(
+                path,
+                format!(
+                    "MCAP, topic {}, message {i}: {schema}: {e}",
+                    m.channel.topic
+                ),
+            )
+        })?;
+        let e = topics.entry(m.channel.topic.clone()).or_insert_with(|| {
+            (
+                ImuData::with(true, true),
+                Vec::new(),
+                schema.to_string(),
+                enc.to_string(),
+            )
+        });
+        e.0.push(decoded.stamp_ns, Some(decoded.gyro), Some(decoded.accel));
+        e.1.push(m.log_time as i64);
+    }
+    let mut out = Vec::new();
+    for (topic, (mut data, log_times, ty, enc)) in topics {
+        let mut clock = "header.stamp (the sensor's time; not the MCAP log_time)".to_string();
+        if data.t_ns.iter().all(|t| *t == 0) {
+            data.t_ns = log_times;
+            clock = "MCAP log_time (every header.stamp is zero)".into();
+            data.warnings.push(format!(
+                "{topic}: every header.stamp is zero; using the MCAP log times, which carry transport jitter"
+            ));
+        }
+        out.push(ImuStream::new(
+            ImuSource {
+                name: topic,
+                format: format!("MCAP ({enc})"),
+                message_type: ty,
+                messages: 0,
+                rate_hz: None,
+                channels: Vec::new(),
+                clock,
+                detail: None,
+            },
+            data,
+        ));
+    }
+    Ok(out)
+}
+
+/// Writing MCAP files, for tests: CDR `sensor_msgs/msg/Imu` messages with the `mcap` crate.
+pub mod write {
+    /// A CDR-serialised `sensor_msgs/msg/Imu` with frame id `frame`.
+    pub fn imu_cdr(stamp_ns: i64, frame: &str, gyro: [f64; 3], accel: [f64; 3]) -> Vec<u8> {
+        let mut m = vec![0u8, 1, 0, 0];
+        m.extend_from_slice(&((stamp_ns.div_euclid(1_000_000_000)) as i32).to_le_bytes());
+        m.extend_from_slice(&((stamp_ns.rem_euclid(1_000_000_000)) as u32).to_le_bytes());
+        m.extend_from_slice(&((frame.len() + 1) as u32).to_le_bytes());
+        m.extend_from_slice(frame.as_bytes());
+        m.push(0);
+        while (m.len() - 4) % 8 != 0 {
+            m.push(0);
+        }
+        let mut f = |v: f64| m.extend_from_slice(&v.to_le_bytes());
+        [0.0, 0.0, 0.0, 1.0].into_iter().for_each(&mut f);
+        (0..9).for_each(|_| f(0.0));
+        gyro.into_iter().for_each(&mut f);
+        (0..9).for_each(|_| f(0.0));
+        accel.into_iter().for_each(&mut f);
+        (0..9).for_each(|_| f(0.0));
+        m
+    }
+
+    /// Compression of the chunks.
+    #[derive(Debug, Clone, Copy)]
+    pub enum Chunks {
+        None,
+        Zstd,
+        Lz4,
+    }
+
+    /// An MCAP file with one `sensor_msgs/msg/Imu` channel on `topic`: (log time, stamp, gyro,
+    /// accel) per message.
+    pub fn mcap(
+        topic: &str,
+        msgs: &[(u64, i64, [f64; 3], [f64; 3])],
+        chunks: Chunks,
+    ) -> ::mcap::McapResult<Vec<u8>> {
+        let comp = match chunks {
+            Chunks::None => None,
+            Chunks::Zstd => Some(::mcap::Compression::Zstd),
+            Chunks::Lz4 => Some(::mcap::Compression::Lz4),
+        };
+        let mut w = ::mcap::WriteOptions::new()
+            .compression(comp)
+            .profile("ros2")
+            .chunk_size(Some(4096))
+            .create(std::io::Cursor::new(Vec::new()))?;
+        let schema = w.add_schema(
+            "sensor_msgs/msg/Imu",
+            "ros2msg",
+            b"std_msgs/Header header\ngeometry_msgs/Quaternion orientation\nfloat64[9] orientation_covariance\ngeometry_msgs/Vector3 angular_velocity\nfloat64[9] angular_velocity_covariance\ngeometry_msgs/Vector3 linear_acceleration\nfloat64[9] linear_acceleration_covariance\n",
+        )?;
+        let ch = w.add_channel(schema, topic, "cdr", &Default::default())?;
+        for (i, (log_time, stamp, g, a)) in msgs.iter().enumerate() {
+            w.write_to_known_channel(
+                &::mcap::records::MessageHeader {
+                    channel_id: ch,
+                    sequence: i as u32,
+                    log_time: *log_time,
+                    publish_time: *log_time,
+                },
+                &imu_cdr(*stamp, "imu_link", *g, *a),
+            )?;
+        }
+        w.finish()?;
+        Ok(w.into_inner().into_inner())
+    }
+}

@@ -1,0 +1,403 @@
+//! ROS 1 bags (format 2.0, <http://wiki.ros.org/Bags/Format/2.0>): `sensor_msgs/Imu` topics,
+//! in uncompressed, bz2 or lz4 chunks.
+//!
+//! The file is read record by record from the start (not through the index at its end), so a bag
+//! whose index was never written (a recording that was killed) reads the same as a closed one.
+//! Samples carry the message's `header.stamp` (the sensor's time); where every stamp of a topic
+//! is zero (a driver that does not fill it in) the bag's receive time is used instead, with a
+//! warning.
+
+use super::LoadError;
+use super::imu::{ByteResult, Bytes, ImuData, ImuSource, ImuStream};
+use std::collections::BTreeMap;
+use std::io::Read;
+use std::path::Path;
+
+pub const MAGIC: &[u8] = b"#ROSBAG V2.0\n";
+/// md5sum of the `sensor_msgs/Imu` definition the decoder follows.
+pub const IMU_MD5: &str = "6a62c6daae103f4ff57a132d6f95cec2";
+
+const OP_MSG_DATA: u8 = 0x02;
+const OP_CHUNK: u8 = 0x05;
+const OP_CONNECTION: u8 = 0x07;
+
+/// A decoded `sensor_msgs/Imu`: header stamp (ns), angular velocity, linear acceleration.
+pub struct ImuMsg {
+    pub stamp_ns: i64,
+    pub gyro: [f64; 3],
+    pub accel: [f64; 3],
+}
+
+/// Decodes a ROS 1-serialised `sensor_msgs/Imu` (also used for MCAP channels in `ros1` encoding).
+pub fn decode_imu_ros1(data: &[u8]) -> ByteResult<ImuMsg> {
+    let mut b = Bytes::new(data);
+    let _seq = b.u32()?;
+    let sec = b.u32()?;
+    let nsec = b.u32()?;
+    let flen = b.u32()? as usize;
+    b.take(flen)?;
+    b.take(4 * 8 + 9 * 8)?; // orientation, its covariance
+    let gyro = b.f64_3()?;
+    b.take(9 * 8)?;
+    let accel = b.f64_3()?;
+    b.take(9 * 8)?;
+    Ok(ImuMsg {
+        stamp_ns: sec as i64 * 1_000_000_000 + nsec as i64,
+        gyro,
+        accel,
+    })
+}
+
+/// Header fields of a record: `name=value` entries, each prefixed by its length.
+fn header_fields(h: &[u8]) -> ByteResult<BTreeMap<String, Vec<u8>>> {
+    let mut b = Bytes::new(h);
+    let mut map = BTreeMap::new();
+    while b.remaining() > 0 {
+        let len = b.u32()? as usize;
+        let f = b.take(len)?;
+        let eq = f
+            .iter()
+            .position(|c| *c == b'=')
+            .ok_or("header field without '='")?;
+        map.insert(
+            String::from_utf8_lossy(&f[..eq]).into_owned(),
+            f[eq + 1..].to_vec(),
+        );
+    }
+    Ok(map)
+}
+
+fn field_u32(m: &BTreeMap<String, Vec<u8>>, k: &str) -> ByteResult<u32> {
+    let v = m.get(k).ok_or_else(|| format!("record without '{k}'"))?;
+    Bytes::new(v).u32()
+}
+
+struct Conn {
+    topic: String,
+    is_imu: bool,
+}
+
+#[derive(Default)]
+struct State {
+    conns: BTreeMap<u32, Conn>,
+    /// per IMU topic: samples by header stamp, and the record times
+    topics: BTreeMap<String, (ImuData, Vec<i64>)>,
+    md5_warning: Option<String>,
+}
+
+impl State {
+    fn connection(&mut self, fields: &BTreeMap<String, Vec<u8>>, data: &[u8]) -> ByteResult<()> {
+        let id = field_u32(fields, "conn")?;
+        let topic = fields
+            .get("topic")
+            .map(|t| String::from_utf8_lossy(t).into_owned())
+            .unwrap_or_default();
+        let inner = header_fields(data)?;
+        let ty = inner
+            .get("type")
+            .map(|t| String::from_utf8_lossy(t).into_owned())
+            .unwrap_or_default();
+        let is_imu = ty == "sensor_msgs/Imu";
+        if is_imu
+            && let Some(md5) = inner.get("md5sum")
+            && md5.as_slice() != IMU_MD5.as_bytes()
+            && md5.as_slice() != b"*"
+        {
+            self.md5_warning = Some(format!(
+                "topic {topic}: sensor_msgs/Imu md5sum {} differs from the standard {IMU_MD5}; decoded with the standard layout",
+                String::from_utf8_lossy(md5)
+            ));
+        }
+        self.conns.insert(id, Conn { topic, is_imu });
+        Ok(())
+    }
+
+    fn message(&mut self, fields: &BTreeMap<String, Vec<u8>>, data: &[u8]) -> ByteResult<()> {
+        let id = field_u32(fields, "conn")?;
+        let Some(c) = self.conns.get(&id) else {
+            return Err(format!("message on connection {id} before its definition"));
+        };
+        if !c.is_imu {
+            return Ok(());
+        }
+        let time = fields.get("time").ok_or("message record without 'time'")?;
+        let mut tb = Bytes::new(time);
+        let rec_ns = tb.u32()? as i64 * 1_000_000_000 + tb.u32()? as i64;
+        let m = decode_imu_ros1(data)
+            .map_err(|e| format!("topic {}: sensor_msgs/Imu: {e}", c.topic))?;
+        let entry = self
+            .topics
+            .entry(c.topic.clone())
+            .or_insert_with(|| (ImuData::with(true, true), Vec::new()));
+        entry.0.push(m.stamp_ns, Some(m.gyro), Some(m.accel));
+        entry.1.push(rec_ns);
+        Ok(())
+    }
+
+    /// Parses a sequence of records (the file body, or a decompressed chunk).
+    fn records(&mut self, buf: &[u8], base: usize, in_chunk: bool) -> Result<(), String> {
+        let mut b = Bytes::new(buf);
+        while b.remaining() > 0 {
+            let at = base + b.pos;
+            let rec = (|| -> ByteResult<()> {
+                let hlen = b.u32()? as usize;
+                let h = b.take(hlen)?;
+                let dlen = b.u32()? as usize;
+                let data = b.take(dlen)?;
+                let fields = header_fields(h)?;
+                let op = fields
+                    .get("op")
+                    .and_then(|v| v.first().copied())
+                    .ok_or("record without 'op'")?;
+                match op {
+                    OP_CONNECTION => self.connection(&fields, data),
+                    OP_MSG_DATA => self.message(&fields, data),
+                    OP_CHUNK if !in_chunk => {
+                        let comp = fields
+                            .get("compression")
+                            .map(|c| String::from_utf8_lossy(c).into_owned())
+                            .unwrap_or_else(|| "none".into());
+                        let size = field_u32(&fields, "size")? as usize;
+                        let inner = decompress(&comp, data, size)?;
+                        self.records(&inner, 0, true)
+                            .map_err(|e| format!("in the chunk at byte {at}: {e}"))
+                    }
+                    _ => Ok(()), // bag header, index data, chunk info
+                }
+            })();
+            rec.map_err(|e| {
+                if in_chunk {
+                    format!("record at chunk offset {at}: {e}")
+                } else {
+                    format!("record at byte {at}: {e}")
+                }
+            })?;
+        }
+        Ok(())
+    }
+}
+
+fn decompress(comp: &str, data: &[u8], size: usize) -> ByteResult<Vec<u8>> {
+    // the declared size bounds the allocation: a corrupt field cannot ask for more than
+    // a generous multiple of the compressed bytes
+    let cap = size.min(data.len().saturating_mul(64).max(1 << 16));
+    let mut out = Vec::with_capacity(cap);
+    match comp {
+        "none" => return Ok(data.to_vec()),
+        "bz2" => bzip2::read::BzDecoder::new(data)
+            .take(size as u64)
+            .read_to_end(&mut out)
+            .map_err(|e| format!("bz2 chunk: {e}"))?,
+        "lz4" => lz4::Decoder::new(data)
+            .map_err(|e| format!("lz4 chunk: {e}"))?
+            .take(size as u64)
+            .read_to_end(&mut out)
+            .map_err(|e| format!("lz4 chunk: {e}"))?,
+        o => return Err(format!("unknown chunk compression '{o}'")),
+    };
+    if out.len() != size {
+        return Err(format!(
+            "{comp} chunk decompressed to {} bytes, its header says {size}",
+            out.len()
+        ));
+    }
+    Ok(out)
+}
+
+/// Every `sensor_msgs/Imu` topic of a bag, with its samples.
+pub fn read(path: &Path) -> Result<Vec<ImuStream>, LoadError> {
+    let buf = super::imu::read_file(path)?;
+    read_bytes(path, &buf)
+}
+
+pub fn read_bytes(path: &Path, buf: &[u8]) -> Result<Vec<ImuStream>, LoadError> {
+    if !buf.starts_with(MAGIC) {
+        let what = if buf.starts_with(b"#ROSBAG V") {
+            "a ROS bag of another version than 2.0 (only 2.0 is read; `rosbag fix` converts 1.2 bags)"
+        } else {
+            "not a ROS 1 bag (no '#ROSBAG V2.0' line)"
+        };
+        return Err(LoadError::format(path, what));
+    }
+    let mut st = State::default();
+    st.records(&buf[MAGIC.len()..], MAGIC.len(), false)
+        .map_err(|e| LoadError::format(path, format!("ROS bag: {e}")))?;
+    let mut out = Vec::new();
+    for (topic, (mut data, rec)) in std::mem::take(&mut st.topics) {
+        let mut clock = "header.stamp (the sensor's time)".to_string();
+        if data.t_ns.iter().all(|t| *t == 0) {
+            data.t_ns = rec;
+            clock = "bag receive time (every header.stamp is zero)".into();
+            data.warnings.push(format!(
+                "{topic}: every header.stamp is zero; using the bag's receive times, which carry transport jitter"
+            ));
+        }
+        if let Some(w) = &st.md5_warning {
+            data.warnings.push(w.clone());
+        }
+        out.push(ImuStream::new(
+            ImuSource {
+                name: topic,
+                format: "ROS 1 bag".into(),
+                message_type: "sensor_msgs/Imu".into(),
+                messages: 0,
+                rate_hz: None,
+                channels: Vec::new(),
+                clock,
+                detail: None,
+            },
+            data,
+        ));
+    }
+    Ok(out)
+}
+
+/// Writing bags, for tests and examples: a minimal ROS 1 bag writer (no index; readers that scan
+/// records, like this one and `rosbag reindex`, accept it).
+pub mod write {
+    use super::*;
+
+    fn field(out: &mut Vec<u8>, name: &str, value: &[u8]) {
+        out.extend_from_slice(&((name.len() + 1 + value.len()) as u32).to_le_bytes());
+        out.extend_from_slice(name.as_bytes());
+        out.push(b'=');
+        out.extend_from_slice(value);
+    }
+
+    fn record(out: &mut Vec<u8>, fields: &[(&str, Vec<u8>)], data: &[u8]) {
+        let mut h = Vec::new();
+        for (n, v) in fields {
+            field(&mut h, n, v);
+        }
+        out.extend_from_slice(&(h.len() as u32).to_le_bytes());
+        out.extend_from_slice(&h);
+        out.extend_from_slice(&(data.len() as u32).to_le_bytes());
+        out.extend_from_slice(data);
+    }
+
+    /// A ROS 1-serialised `sensor_msgs/Imu`.
+    pub fn imu_ros1(seq: u32, stamp_ns: i64, gyro: [f64; 3], accel: [f64; 3]) -> Vec<u8> {
+        let mut m = Vec::new();
+        m.extend_from_slice(&seq.to_le_bytes());
+        m.extend_from_slice(&((stamp_ns / 1_000_000_000) as u32).to_le_bytes());
+        m.extend_from_slice(&((stamp_ns % 1_000_000_000) as u32).to_le_bytes());
+        let frame = b"imu_link";
+        m.extend_from_slice(&(frame.len() as u32).to_le_bytes());
+        m.extend_from_slice(frame);
+        let mut f = |v: f64| m.extend_from_slice(&v.to_le_bytes());
+        [0.0, 0.0, 0.0, 1.0].into_iter().for_each(&mut f);
+        (0..9).for_each(|_| f(0.0));
+        gyro.into_iter().for_each(&mut f);
+        (0..9).for_each(|_| f(0.0));
+        accel.into_iter().for_each(&mut f);
+        (0..9).for_each(|_| f(0.0));
+        m
+    }
+
+    /// A message to write: topic, receive time (ns), serialised data.
+    pub struct Msg {
+        pub topic: String,
+        pub msg_type: String,
+        pub time_ns: i64,
+        pub data: Vec<u8>,
+    }
+
+    /// A bag with the messages in chunks of `per_chunk`, compressed with `compression`
+    /// ("none", "bz2" or "lz4").
+    pub fn bag(msgs: &[Msg], per_chunk: usize, compression: &str) -> std::io::Result<Vec<u8>> {
+        let mut out = MAGIC.to_vec();
+        let mut topics: Vec<(String, String)> = Vec::new();
+        for m in msgs {
+            if !topics.iter().any(|(t, _)| *t == m.topic) {
+                topics.push((m.topic.clone(), m.msg_type.clone()));
+            }
+        }
+        let conn_rec = |out: &mut Vec<u8>, id: u32, topic: &str, ty: &str| {
+            let mut d = Vec::new();
+            field(&mut d, "topic", topic.as_bytes());
+            field(&mut d, "type", ty.as_bytes());
+            let md5 = if ty == "sensor_msgs/Imu" {
+                IMU_MD5
+            } else {
+                "*"
+            };
+            field(&mut d, "md5sum", md5.as_bytes());
+            record(
+                out,
+                &[
+                    ("op", vec![OP_CONNECTION]),
+                    ("conn", id.to_le_bytes().to_vec()),
+                    ("topic", topic.as_bytes().to_vec()),
+                ],
+                &d,
+            );
+        };
+        // bag header record, padded to 4096 bytes as rosbag does
+        let hdr_fields = [
+            ("op", vec![0x03]),
+            ("index_pos", 0u64.to_le_bytes().to_vec()),
+            ("conn_count", (topics.len() as u32).to_le_bytes().to_vec()),
+            ("chunk_count", 0u32.to_le_bytes().to_vec()),
+        ];
+        let mut hdr = Vec::new();
+        record(&mut hdr, &hdr_fields, &[]);
+        let pad = vec![b' '; 4096usize.saturating_sub(hdr.len())];
+        hdr.clear();
+        record(&mut hdr, &hdr_fields, &pad);
+        out.extend_from_slice(&hdr);
+        let mut first = true;
+        for chunk in msgs.chunks(per_chunk.max(1)) {
+            let mut inner = Vec::new();
+            if first {
+                for (i, (t, ty)) in topics.iter().enumerate() {
+                    conn_rec(&mut inner, i as u32, t, ty);
+                }
+                first = false;
+            }
+            for m in chunk {
+                let id = topics.iter().position(|(t, _)| *t == m.topic).unwrap_or(0) as u32;
+                let mut time = ((m.time_ns / 1_000_000_000) as u32).to_le_bytes().to_vec();
+                time.extend_from_slice(&((m.time_ns % 1_000_000_000) as u32).to_le_bytes());
+                record(
+                    &mut inner,
+                    &[
+                        ("op", vec![OP_MSG_DATA]),
+                        ("conn", id.to_le_bytes().to_vec()),
+                        ("time", time),
+                    ],
+                    &m.data,
+                );
+            }
+            let data = match compression {
+                "bz2" => {
+                    let mut e =
+                        bzip2::write::BzEncoder::new(Vec::new(), bzip2::Compression::best());
+                    std::io::Write::write_all(&mut e, &inner)?;
+                    e.finish()?
+                }
+                "lz4" => {
+                    let mut e = lz4::EncoderBuilder::new().build(Vec::new())?;
+                    std::io::Write::write_all(&mut e, &inner)?;
+                    let (v, r) = e.finish();
+                    r?;
+                    v
+                }
+                _ => inner.clone(),
+            };
+            record(
+                &mut out,
+                &[
+                    ("op", vec![OP_CHUNK]),
+                    ("compression", compression.as_bytes().to_vec()),
+                    ("size", (inner.len() as u32).to_le_bytes().to_vec()),
+                ],
+                &data,
+            );
+        }
+        // connection records after the chunks, as rosbag writes them with the index
+        for (i, (t, ty)) in topics.iter().enumerate() {
+            conn_rec(&mut out, i as u32, t, ty);
+        }
+        Ok(out)
+    }
+}
