@@ -12,6 +12,7 @@ fn main() -> ExitCode {
         "analyze",
         "simulate",
         "bench",
+        "kalibr",
         "help",
         "-h",
         "--help",

@@ -279,3 +279,108 @@ fn the_simulate_dialog_loads_a_log_with_its_truth() {
     h.run();
     h.get_by_label("Kalman filter");
 }
+
+/// A ROS 1 bag with six simulated axes (10 minutes at 100 Hz), written by the project's writer.
+fn six_axis_bag() -> PathBuf {
+    use gyrolab::core::log::rosbag::write::{Msg, bag, imu_ros1};
+    use gyrolab::core::simulate::{SimSpec, simulate};
+    let dir = std::env::temp_dir().join(format!("gyrolab-gui-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join("six.bag");
+    if p.exists() {
+        return p;
+    }
+    let axes: Vec<Vec<f64>> = (0..6)
+        .map(|k| {
+            simulate(&SimSpec {
+                rate_hz: 100.0,
+                duration_s: 600.0,
+                n: if k < 3 { 1e-3 * (1 + k) as f64 } else { 2e-3 },
+                b: if k < 3 { 2e-4 } else { 5e-4 },
+                bias: if k == 5 { 9.8 } else { 0.0 },
+                seed: 40 + k as u64,
+                ..Default::default()
+            })
+            .unwrap()
+            .samples
+        })
+        .collect();
+    let msgs: Vec<Msg> = (0..axes[0].len())
+        .map(|i| {
+            let t = 1_600_000_000_000_000_000i64 + i as i64 * 10_000_000;
+            Msg {
+                topic: "/imu/data".into(),
+                msg_type: "sensor_msgs/Imu".into(),
+                time_ns: t,
+                data: imu_ros1(
+                    i as u32,
+                    t,
+                    [axes[0][i], axes[1][i], axes[2][i]],
+                    [axes[3][i], axes[4][i], axes[5][i]],
+                ),
+            }
+        })
+        .collect();
+    // written whole, then renamed: the tests run in parallel
+    let part = dir.join(format!("six.bag.{:?}", std::thread::current().id()));
+    std::fs::write(&part, bag(&msgs, 5000, "lz4").unwrap()).unwrap();
+    std::fs::rename(&part, &p).unwrap();
+    p
+}
+
+#[test]
+fn a_multi_axis_log_overlays_its_axes_and_exports_kalibr() {
+    let log = six_axis_bag();
+    let mut h = harness(app_with(Some(log.clone())));
+    h.run();
+    let s = h.state().session.as_ref().unwrap();
+    let ch = s
+        .channels
+        .as_ref()
+        .unwrap_or_else(|| panic!("{:?} {:?}", h.state().info, h.state().error));
+    assert_eq!(ch.channels.len(), 6);
+    assert_eq!(ch.input.topic.as_deref(), Some("/imu/data"));
+    assert_eq!(s.series.column, "gyro_x");
+    h.get_by_label("All axes");
+    h.get_by_label("IMU source /imu/data");
+    h.get_by_label("accel_z");
+    // the overlay draws both groups
+    h.state_mut().settings.axes_group = gyrolab::core::units::Sensor::Accel;
+    h.run();
+    h.state_mut().settings.overlay_axes = false;
+    h.run();
+    // Kalibr's file beside the log, not overwritten without asking
+    let out = PathBuf::from(format!("{}.kalibr.yaml", log.display()));
+    let _ = std::fs::remove_file(&out);
+    h.get_by_label("Export Kalibr imu.yaml").click();
+    h.run();
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert!(text.contains("rostopic: /imu/data"), "{text}");
+    assert!(text.contains("update_rate: 100"));
+    let n: f64 = text
+        .lines()
+        .find_map(|l| l.strip_prefix("gyroscope_noise_density: "))
+        .unwrap()
+        .parse()
+        .unwrap();
+    // the worst gyro axis has N = 3e-3 rad/√s (the bag is in rad/s): within 10 %
+    assert!((n / 3e-3 - 1.0).abs() < 0.1, "{n}");
+    std::fs::write(&out, "keep me").unwrap();
+    h.state_mut().apply(Command::ExportKalibr);
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), "keep me");
+    h.state_mut().apply(Command::ConfirmOverwrite(out.clone()));
+    assert!(
+        std::fs::read_to_string(&out)
+            .unwrap()
+            .starts_with("# Kalibr")
+    );
+}
+
+#[test]
+fn axes_window_snapshot() {
+    let mut app = app_with(Some(six_axis_bag()));
+    app.settings.tab = Tab::Allan;
+    let mut h = harness(app);
+    h.run();
+    h.snapshot("axes_window");
+}

@@ -106,7 +106,10 @@ pub fn kalibr_imu(
             .filter(|c| c.sensor == sensor)
             .filter(|c| match axis {
                 None => true,
-                Some(a) => c.name == a || c.name.ends_with(&format!("_{a}")),
+                Some(a) => {
+                    c.name == a
+                        || (a.len() == 1 && crate::core::log::axis_of(&c.name) == a.chars().next())
+                }
             })
             .collect();
         if chans.is_empty() {
@@ -177,10 +180,12 @@ impl KalibrImu {
             env!("CARGO_PKG_VERSION")
         ));
         s.push_str(
-            "# noise_density = white-noise term N (Allan deviation at tau = 1 s, unit/sqrt(Hz));\n",
+            "# noise_density = white-noise term N (unit/sqrt(Hz)); random_walk = random-walk term K\n",
         );
-        s.push_str("# random_walk = random-walk term K (+1/2 slope read at tau = 3 s, unit*sqrt(Hz)). SI units.\n");
-        s.push_str("# These are static-bench values; Kalibr's wiki advises inflating them for a moving platform.\n");
+        s.push_str("# (unit*sqrt(Hz)); SI units (rad, m, s). These are static-bench values; Kalibr's wiki\n");
+        s.push_str(
+            "# advises inflating them for a moving platform. How each value was obtained:\n",
+        );
         for v in &self.values {
             s.push_str(&format!(
                 "#   {}: {} {}, axis {}, {}\n",

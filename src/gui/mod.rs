@@ -60,6 +60,12 @@ pub struct Settings {
     pub lowpass_fraction: f64,
     pub arma_max: (usize, usize),
     pub overlay_traces: bool,
+    /// draw every axis of a multi-axis log on the Allan plot
+    pub overlay_axes: bool,
+    /// which axes: gyro or accelerometer (their units differ)
+    pub axes_group: crate::core::units::Sensor,
+    /// where the per-axis table and the Kalibr file take N and K from
+    pub kalibr_from: crate::core::kalibr::KalibrFrom,
 }
 
 impl Default for Settings {
@@ -77,6 +83,9 @@ impl Default for Settings {
             lowpass_fraction: 0.1,
             arma_max: (3, 2),
             overlay_traces: false,
+            overlay_axes: true,
+            axes_group: crate::core::units::Sensor::Gyro,
+            kalibr_from: crate::core::kalibr::KalibrFrom::Slopes,
         }
     }
 }
@@ -151,6 +160,8 @@ pub struct Session {
     pub base_r: Option<(f64, String)>,
     /// min/max pyramid of the raw trace, for drawing
     pub raw_pyramid: crate::core::trace::MinMaxPyramid,
+    /// every axis of a multi-axis log (ROS/PX4 IMU source, or a CSV with gyro/acc columns)
+    pub channels: Option<report::MultiReport>,
 }
 
 impl Session {
@@ -167,6 +178,7 @@ impl Session {
             filters: None,
             raw_pyramid: crate::core::trace::MinMaxPyramid::new(&series.samples),
             series,
+            channels: None,
         }
     }
 }
@@ -213,6 +225,7 @@ pub enum Command {
     ExportJson,
     ExportCsv,
     ExportSvg,
+    ExportKalibr,
     ConfirmOverwrite(PathBuf),
     CancelJob,
 }
@@ -234,6 +247,10 @@ enum JobResult {
         generation: u64,
         result: Box<Result<FilterRun, String>>,
     },
+    Channels {
+        generation: u64,
+        result: Box<Result<Option<report::MultiReport>, String>>,
+    },
     Failed {
         generation: u64,
         msg: String,
@@ -253,6 +270,8 @@ pub struct GyrolabApp {
     pending_overwrite: Option<PathBuf>,
     generation: u64,
     filter_generation: u64,
+    /// the generation of the last load: the all-axes job belongs to it
+    load_generation: u64,
     tx: Sender<JobResult>,
     rx: Receiver<JobResult>,
     /// run jobs inline (tests): deterministic, no threads
@@ -288,6 +307,7 @@ impl GyrolabApp {
             pending_overwrite: None,
             generation: 0,
             filter_generation: 0,
+            load_generation: 0,
             tx,
             rx,
             blocking: false,
@@ -378,6 +398,53 @@ impl GyrolabApp {
                 allan: Box::new(allan),
                 truth,
                 pyramid,
+            }
+        });
+    }
+
+    /// Every axis of the log, on a worker, where the file has more than one gyro/accel channel.
+    fn start_channels(&mut self) {
+        let Some(s) = &self.session else { return };
+        self.load_generation = self.generation;
+        let generation = self.generation;
+        let form = s.form.clone();
+        let settings = self.allan_settings();
+        self.spawn(move || {
+            let result = (|| -> Result<Option<report::MultiReport>, String> {
+                let mut opts = form.options()?;
+                opts.column = None;
+                let path = &form.path;
+                let sources = log::list_sources(path).map_err(|e| e.to_string())?;
+                let multi = match log::container(path) {
+                    Some(_) => true,
+                    None => {
+                        sources
+                            .first()
+                            .map(|s| {
+                                s.channels
+                                    .iter()
+                                    .filter(|c| log::classify_column(c).is_some())
+                                    .count()
+                            })
+                            .unwrap_or(0)
+                            > 1
+                    }
+                };
+                if !multi {
+                    return Ok(None);
+                }
+                let series = log::load_channels(path, &opts, &log::ChannelSel::All)
+                    .map_err(|e| e.to_string())?;
+                if series.len() < 2 {
+                    return Ok(None);
+                }
+                report::channels_report(series, &settings)
+                    .map(Some)
+                    .map_err(|e| e.to_string())
+            })();
+            JobResult::Channels {
+                generation,
+                result: Box::new(result),
             }
         });
     }
@@ -507,8 +574,23 @@ impl GyrolabApp {
                         selected: None,
                         base_r: None,
                         raw_pyramid: *pyramid,
+                        channels: None,
                     });
+                    self.start_channels();
                     self.start_analysis();
+                }
+                JobResult::Channels { generation, result }
+                    if generation == self.load_generation =>
+                {
+                    if let Some(s) = &mut self.session {
+                        match *result {
+                            Ok(c) => s.channels = c,
+                            Err(e) => {
+                                s.channels = None;
+                                self.info = Some(format!("axes not analysed together: {e}"));
+                            }
+                        }
+                    }
                 }
                 JobResult::Analysed { generation, result } if generation == self.generation => {
                     self.busy = None;
@@ -562,7 +644,10 @@ impl GyrolabApp {
                 let ctx = self.ctx.clone();
                 std::thread::spawn(move || {
                     let p = rfd::FileDialog::new()
-                        .add_filter("gyro logs", &["csv", "gz", "txt", "dat", "npy"])
+                        .add_filter(
+                            "gyro and IMU logs",
+                            &["csv", "gz", "txt", "dat", "npy", "bag", "mcap", "ulg"],
+                        )
                         .pick_file();
                     let _ = tx.send(JobResult::Picked(p));
                     if let Some(c) = ctx {
@@ -593,10 +678,12 @@ impl GyrolabApp {
             Command::ExportJson => self.export(false, false),
             Command::ExportCsv => self.export(true, false),
             Command::ExportSvg => self.export_svg(false),
+            Command::ExportKalibr => self.export_kalibr(false),
             Command::ConfirmOverwrite(p) => {
                 self.pending_overwrite = None;
                 match p.extension().and_then(|e| e.to_str()) {
                     Some("svg") => self.export_svg(true),
+                    Some("yaml") => self.export_kalibr(true),
                     Some("csv") => self.export(true, true),
                     _ => self.export(false, true),
                 }
@@ -698,6 +785,40 @@ impl GyrolabApp {
             allan_path.display(),
             traces_path.display()
         ));
+    }
+
+    /// Kalibr's imu.yaml beside the input (FILE.kalibr.yaml), from every axis of the log.
+    fn export_kalibr(&mut self, overwrite: bool) {
+        let Some(s) = &self.session else { return };
+        let Some(ch) = &s.channels else {
+            self.error = Some(
+                "Kalibr's file needs the gyro and accelerometer axes of one log; this log has one channel"
+                    .into(),
+            );
+            return;
+        };
+        let out = beside(&s.form.path, "kalibr.yaml");
+        if out.exists() && !overwrite {
+            self.pending_overwrite = Some(out);
+            return;
+        }
+        let topic = match &ch.input.topic {
+            Some(t) if t.starts_with('/') => t.clone(),
+            _ => "/imu0".into(),
+        };
+        let imu = match crate::core::kalibr::kalibr_imu(ch, &topic, self.settings.kalibr_from, None)
+        {
+            Ok(i) => i,
+            Err(e) => {
+                self.error = Some(e);
+                return;
+            }
+        };
+        let text = imu.to_yaml(&s.form.path.display().to_string());
+        match crate::core::export::atomic_write(&out, |w| w.write_all(text.as_bytes())) {
+            Ok(()) => self.info = Some(format!("wrote {}", out.display())),
+            Err(e) => self.error = Some(e.to_string()),
+        }
     }
 
     fn export(&mut self, csv: bool, overwrite: bool) {

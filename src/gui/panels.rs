@@ -243,6 +243,95 @@ fn term_value(
     }
 }
 
+/// Every axis of a multi-axis log: N, B, K of each (slope read-off or fit) in the unit system
+/// shown, and the Kalibr export.
+fn axes_table(
+    ch: &crate::core::report::MultiReport,
+    sys: UnitSystem,
+    from: &mut crate::core::kalibr::KalibrFrom,
+    ui: &mut egui::Ui,
+    cmds: &mut Vec<Command>,
+) {
+    use crate::core::kalibr::KalibrFrom;
+    ui.heading("All axes").on_hover_text(
+        "each gyro and accelerometer axis of the log analysed on its own (in parallel); N, B, K in the unit system chosen above",
+    );
+    if let Some(t) = &ch.input.topic {
+        ui.label(format!("IMU source {t}"));
+    }
+    ui.horizontal(|ui| {
+        ui.label("from");
+        ui.radio_value(from, KalibrFrom::Slopes, "slope read-off");
+        ui.radio_value(from, KalibrFrom::Fit, "five-term fit");
+    });
+    let mut notes = Vec::new();
+    egui::Grid::new("axes")
+        .striped(true)
+        .num_columns(4)
+        .show(ui, |ui| {
+            ui.label("axis");
+            for t in [Term::N, Term::B, Term::K] {
+                ui.label(egui::RichText::new(t.name()).strong())
+                    .on_hover_text(explain(t));
+            }
+            ui.end_row();
+            for c in &ch.channels {
+                let Ok(u) = c.units.parse::<Unit>() else {
+                    continue;
+                };
+                ui.label(&c.name).on_hover_text(format!(
+                    "{} samples at {} Hz, {}",
+                    c.samples,
+                    sig(c.rate_hz, 5),
+                    c.units
+                ));
+                for t in [Term::N, Term::B, Term::K] {
+                    let e = match (*from, &c.noise.fit) {
+                        (KalibrFrom::Fit, Some(f)) => match t {
+                            Term::N => &f.N,
+                            Term::B => &f.B,
+                            _ => &f.K,
+                        },
+                        _ => match t {
+                            Term::N => &c.noise.slopes.N,
+                            Term::B => &c.noise.slopes.B,
+                            _ => &c.noise.slopes.K,
+                        },
+                    };
+                    let (v, _, _, unit) = term_value(e, sys, u);
+                    ui.label(format!("{} {unit}", fmt(v)))
+                        .on_hover_text(e.term.long_name_for(u.sensor()));
+                    if !e.warnings.is_empty() {
+                        notes.push(format!(
+                            "{} {}: {}",
+                            c.name,
+                            t.name(),
+                            e.warnings.join("; ")
+                        ));
+                    }
+                }
+                ui.end_row();
+            }
+        });
+    egui::CollapsingHeader::new(format!("{} note(s) on the axes", notes.len()))
+        .id_salt("axes_notes")
+        .default_open(false)
+        .show(ui, |ui| {
+            for n in notes {
+                ui.colored_label(egui::Color32::from_rgb(180, 120, 0), format!("! {n}"));
+            }
+        });
+    if ui
+        .button("Export Kalibr imu.yaml")
+        .on_hover_text(
+            "Kalibr's IMU noise file beside the log: noise densities (N) and random walks (K) of the gyro and accelerometer in SI, the worst axis of each, from the source chosen above",
+        )
+        .clicked()
+    {
+        cmds.push(Command::ExportKalibr);
+    }
+}
+
 fn fmt(v: Option<f64>) -> String {
     v.map(|x| sig(x, 4)).unwrap_or_else(|| "—".into())
 }
@@ -352,6 +441,10 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec
             }
         });
     ui.separator();
+    if let Some(ch) = &s.channels {
+        axes_table(ch, sys, &mut app.settings.kalibr_from, ui, cmds);
+        ui.separator();
+    }
     ui.heading("Noise terms");
     let u = s.series.units;
     let mut copy = String::new();

@@ -55,8 +55,133 @@ fn log_curve(points: &[AllanPoint]) -> Vec<[f64; 2]> {
         .collect()
 }
 
+const AXIS_COLORS: [Color32; 6] = [
+    Color32::from_rgb(214, 39, 40),
+    Color32::from_rgb(44, 160, 44),
+    Color32::from_rgb(31, 119, 180),
+    Color32::from_rgb(255, 127, 14),
+    Color32::from_rgb(148, 103, 189),
+    Color32::from_rgb(23, 190, 207),
+];
+
+/// Every axis of a multi-axis log of one sensor kind on one log-log plot, each with its 68 %
+/// band and its slope read-off points.
+fn axes_plot(app: &mut GyrolabApp, ui: &mut egui::Ui) {
+    use crate::core::units::Sensor;
+    let Some(ch) = app.session.as_ref().and_then(|s| s.channels.as_ref()) else {
+        return;
+    };
+    let group = app.settings.axes_group;
+    let chans: Vec<_> = ch.channels.iter().filter(|c| c.sensor == group).collect();
+    if chans.is_empty() {
+        ui.label(format!("This log has no {} axes.", group.name()));
+        return;
+    }
+    let unit = chans[0].units.clone();
+    let same_units = chans.iter().all(|c| c.units == unit);
+    let hover: Vec<(String, Vec<AllanPoint>)> = chans
+        .iter()
+        .map(|c| (c.name.clone(), c.allan.points.clone()))
+        .collect();
+    let unit_h = unit.clone();
+    Plot::new(match group {
+        Sensor::Gyro => "axes_gyro",
+        Sensor::Accel => "axes_accel",
+    })
+    .legend(Legend::default().position(egui_plot::Corner::LeftBottom))
+    .x_grid_spacer(uniform_grid_spacer(|_| [1.0, 1.0, 1.0]))
+    .y_grid_spacer(uniform_grid_spacer(|_| [1.0, 1.0, 1.0]))
+    .x_axis_formatter(decade_label)
+    .y_axis_formatter(decade_label)
+    .x_axis_label("τ [s]")
+    .y_axis_label(if same_units {
+        format!("Allan deviation [{unit}]")
+    } else {
+        "Allan deviation [each axis in its own unit]".into()
+    })
+    .label_formatter(move |h: &egui_plot::HoverPosition<'_>| {
+        let x = match h {
+            egui_plot::HoverPosition::NearDataPoint { position, .. } => position.x,
+            egui_plot::HoverPosition::Elsewhere { position } => position.x,
+        };
+        let mut out = String::new();
+        for (name, pts) in &hover {
+            let p = pts.iter().filter(|p| p.adev > 0.0).min_by(|a, b| {
+                (a.tau.log10() - x)
+                    .abs()
+                    .total_cmp(&(b.tau.log10() - x).abs())
+            })?;
+            out.push_str(&format!(
+                "{name}: σ({} s) = {} {unit_h}\n",
+                sig(p.tau, 4),
+                sig(p.adev, 4)
+            ));
+        }
+        Some(out)
+    })
+    .show(ui, |pui| {
+        for (i, c) in chans.iter().enumerate() {
+            let col = AXIS_COLORS[i % AXIS_COLORS.len()];
+            let valid: Vec<&AllanPoint> = c.allan.points.iter().filter(|p| p.adev > 0.0).collect();
+            let bx: Vec<f64> = valid.iter().map(|p| p.tau.log10()).collect();
+            let lo: Vec<f64> = valid
+                .iter()
+                .map(|p| p.adev_lo.unwrap_or(p.adev).max(1e-300).log10())
+                .collect();
+            let hi: Vec<f64> = valid
+                .iter()
+                .map(|p| p.adev_hi.unwrap_or(p.adev).log10())
+                .collect();
+            pui.add(
+                FilledArea::new(format!("{} 68 %", c.name), &bx, &lo, &hi).fill_color(
+                    Color32::from_rgba_unmultiplied(col.r(), col.g(), col.b(), 40),
+                ),
+            );
+            pui.line(
+                Line::new(c.name.clone(), PlotPoints::from(log_curve(&c.allan.points)))
+                    .color(col)
+                    .width(2.0),
+            );
+            let s = &c.noise.slopes;
+            let mut marks = Vec::new();
+            if let Some(v) = s.N.value.filter(|v| *v > 0.0) {
+                marks.push([0.0, v.log10()]);
+            }
+            if let Some(v) = s.K.value.filter(|v| *v > 0.0) {
+                marks.push([3f64.log10(), v.log10()]);
+            }
+            if let (Some(m), Some(t)) = (s.sigma_min, s.tau_at_min_s)
+                && m > 0.0
+            {
+                marks.push([t.log10(), m.log10()]);
+            }
+            pui.points(
+                Points::new(format!("{} read-off", c.name), PlotPoints::from(marks))
+                    .shape(MarkerShape::Diamond)
+                    .radius(5.0)
+                    .color(col),
+            );
+        }
+    });
+}
+
 fn allan_plot(app: &mut GyrolabApp, ui: &mut egui::Ui) {
     let Some(s) = &app.session else { return };
+    if s.channels.is_some() {
+        use crate::core::units::Sensor;
+        ui.horizontal(|ui| {
+            ui.checkbox(&mut app.settings.overlay_axes, "all axes")
+                .on_hover_text("every gyro (or accelerometer) axis of the log on one plot; off: the one series of the load form, with its fit");
+            if app.settings.overlay_axes {
+                ui.radio_value(&mut app.settings.axes_group, Sensor::Gyro, "gyro");
+                ui.radio_value(&mut app.settings.axes_group, Sensor::Accel, "accelerometer");
+            }
+        });
+        if app.settings.overlay_axes {
+            axes_plot(app, ui);
+            return;
+        }
+    }
     ui.horizontal_wrapped(|ui| {
         for (i, t) in Term::ALL.iter().enumerate() {
             ui.checkbox(

@@ -452,6 +452,19 @@ pub fn classify_column(name: &str) -> Option<Sensor> {
     }
 }
 
+/// The axis (`x`, `y` or `z`) a channel name names: `gyro_x`, `acc_y_g`, `wz` …
+pub fn axis_of(name: &str) -> Option<char> {
+    let n = name.to_ascii_lowercase();
+    let tokens: Vec<&str> = n.split(|c: char| !c.is_ascii_alphanumeric()).collect();
+    if let Some(t) = tokens.iter().find(|t| matches!(**t, "x" | "y" | "z")) {
+        return t.chars().next();
+    }
+    // a trailing axis letter on the first token: gyrox, wz, accy
+    let first = tokens.first()?;
+    let last = first.chars().last()?;
+    (first.len() > 1 && matches!(last, 'x' | 'y' | 'z')).then_some(last)
+}
+
 /// Loads several channels of one log, each as its own [`Series`] (files are read once for ROS
 /// and PX4 logs; text columns are read in parallel). The channels share the file's clock.
 pub fn load_channels(
