@@ -531,3 +531,56 @@ fn the_synthetic_mcap_uses_header_stamps_not_log_times() {
         [1_749_315_324_953_324_032, 1_749_315_325_013_542_912]
     );
 }
+
+/// Every reader on damaged copies of a good file (bytes flipped, cut short at many places)
+/// returns data or an error, and never panics.
+#[test]
+fn damaged_files_never_panic() {
+    let msgs: Vec<Msg> = (0..200)
+        .map(|i| Msg {
+            topic: "/imu".into(),
+            msg_type: "sensor_msgs/Imu".into(),
+            time_ns: 1_000_000_000 + i * 10_000_000,
+            data: imu_ros1(i as u32, 1_000_000_000 + i * 10_000_000, gyro(i as usize), accel(i as usize)),
+        })
+        .collect();
+    let mc: Vec<_> = (0..200)
+        .map(|i| (i as u64 * 1000, i as i64 * 1000, gyro(i), accel(i)))
+        .collect();
+    let files: Vec<(&str, Vec<u8>)> = vec![
+        ("bag", bag(&msgs, 50, "none").unwrap()),
+        ("bag", bag(&msgs, 50, "lz4").unwrap()),
+        ("mcap", mcap("/imu", &mc, Chunks::None).unwrap()),
+        ("mcap", mcap("/imu", &mc, Chunks::Zstd).unwrap()),
+        ("ulg", ulog_file(1, 200, false)),
+        ("ulg", ulog_file(0, 200, false)),
+    ];
+    let p = Path::new("damaged");
+    let read = |kind: &str, b: &[u8]| {
+        let _ = match kind {
+            "bag" => log::rosbag::read_bytes(p, b),
+            "mcap" => log::mcap::read_bytes(p, b),
+            _ => log::ulog::read_bytes(p, b),
+        };
+    };
+    let mut state = 0x9E37_79B9_7F4A_7C15u64;
+    let mut next = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        state
+    };
+    for (kind, good) in &files {
+        for cut in (0..good.len()).step_by((good.len() / 97).max(1)) {
+            read(kind, &good[..cut]);
+        }
+        for _ in 0..300 {
+            let mut b = good.clone();
+            for _ in 0..1 + next() % 4 {
+                let at = (next() as usize) % b.len();
+                b[at] = next() as u8;
+            }
+            read(kind, &b);
+        }
+    }
+}

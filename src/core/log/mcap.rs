@@ -46,6 +46,101 @@ pub fn read(path: &Path) -> Result<Vec<ImuStream>, LoadError> {
 }
 
 pub fn read_bytes(path: &Path, buf: &[u8]) -> Result<Vec<ImuStream>, LoadError> {
+    // The mcap crate (0.26) can panic on some damaged files (an arithmetic overflow when a record
+    // overruns its chunk, found by tests/imu_formats.rs); a damaged file must be an error here.
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| read_inner(path, buf))).unwrap_or_else(
+        |_| {
+            Err(LoadError::format(
+                path,
+                "MCAP: the file is damaged (its records overrun their chunks); the mcap reader stopped",
+            ))
+        },
+    )
+}
+
+/// Checks the chunk records' declared sizes before the mcap crate allocates them: a damaged
+/// `uncompressed_size` would otherwise ask for terabytes and abort the process.
+fn check_chunks(path: &Path, buf: &[u8]) -> Result<(), LoadError> {
+    let avail = super::available_memory().unwrap_or(u64::MAX);
+    let mut b = Bytes::new(buf);
+    if b.take(8).is_err() {
+        return Ok(()); // the crate reports the missing magic
+    }
+    while b.remaining() >= 9 {
+        let at = b.pos;
+        let (Ok(op), Ok(len)) = (b.u8(), b.u64()) else {
+            break;
+        };
+        let Ok(body) = b.take(len.min(usize::MAX as u64) as usize) else {
+            break; // a record past the end: the crate reports it
+        };
+        if op == 0x02 {
+            break; // footer
+        }
+        if op == 0x06 {
+            check_chunk(body, avail).map_err(|e| {
+                LoadError::format(path, format!("MCAP: the chunk at byte {at}: {e}: the file is damaged"))
+            })?;
+        }
+    }
+    Ok(())
+}
+
+/// One chunk: its declared size within reason, its content decompressing to that size, and every
+/// record inside it within the chunk.
+fn check_chunk(body: &[u8], avail: u64) -> ByteResult<()> {
+    use std::io::Read;
+    let mut c = Bytes::new(body);
+    c.u64()?;
+    c.u64()?;
+    let size = c.u64()?;
+    c.u32()?;
+    let clen = c.u32()? as usize;
+    let comp = String::from_utf8_lossy(c.take(clen)?).into_owned();
+    let rlen = c.u64()?;
+    let records = c.take(rlen.min(usize::MAX as u64) as usize)?;
+    let limit = (avail / 2).min((records.len() as u64).saturating_mul(1000).max(1 << 24));
+    if size > limit {
+        return Err(format!(
+            "claims {size} bytes uncompressed from {} compressed",
+            records.len()
+        ));
+    }
+    let size = size as usize;
+    let inner: std::borrow::Cow<[u8]> = match comp.as_str() {
+        "" => records.into(),
+        "zstd" => zstd::bulk::decompress(records, size)
+            .map_err(|e| format!("zstd: {e}"))?
+            .into(),
+        "lz4" => {
+            let mut out = Vec::with_capacity(size);
+            lz4::Decoder::new(records)
+                .map_err(|e| format!("lz4: {e}"))?
+                .take(size as u64)
+                .read_to_end(&mut out)
+                .map_err(|e| format!("lz4: {e}"))?;
+            out.into()
+        }
+        o => return Err(format!("unknown compression '{o}'")),
+    };
+    if inner.len() != size {
+        return Err(format!(
+            "decompresses to {} bytes, its header says {size}",
+            inner.len()
+        ));
+    }
+    let mut r = Bytes::new(&inner);
+    while r.remaining() > 0 {
+        r.u8()?;
+        let len = r.u64()?;
+        r.take(len.min(usize::MAX as u64) as usize)
+            .map_err(|_| "a record overruns the chunk".to_string())?;
+    }
+    Ok(())
+}
+
+fn read_inner(path: &Path, buf: &[u8]) -> Result<Vec<ImuStream>, LoadError> {
+    check_chunks(path, buf)?;
     let stream = ::mcap::MessageStream::new(buf)
         .map_err(|e| LoadError::format(path, format!("MCAP: {e}")))?;
     // per topic: data, log times, type, encoding

@@ -74,6 +74,9 @@ fn flatten(
     let mut off = 0usize;
     for f in fields {
         let (ty, len, fname) = parse_field(f)?;
+        if len > u16::MAX as usize {
+            return Err(format!("field '{fname}' of '{name}': array of {len} cannot fit a message"));
+        }
         let full = format!("{prefix}{fname}");
         let size = match base_size(&ty) {
             Some(s) => {
@@ -103,6 +106,9 @@ fn flatten(
         off = off
             .checked_add(size.checked_mul(len).ok_or("format too large")?)
             .ok_or("format too large")?;
+        if off > u16::MAX as usize {
+            return Err(format!("format '{name}' is larger than a ULog message can be"));
+        }
     }
     Ok(off)
 }
