@@ -384,3 +384,82 @@ fn axes_window_snapshot() {
     h.run();
     h.snapshot("axes_window");
 }
+
+/// A PX4 ULog with sensor_combined at 250 Hz (5 minutes) and one sensor_gyro instance at 25 Hz.
+fn px4_log() -> PathBuf {
+    use gyrolab::core::log::ulog::write::ULogWriter;
+    use gyrolab::core::simulate::{SimSpec, simulate};
+    let dir = std::env::temp_dir().join(format!("gyrolab-gui-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join("px4.ulg");
+    if p.exists() {
+        return p;
+    }
+    let axes: Vec<Vec<f64>> = (0..6)
+        .map(|k| {
+            simulate(&SimSpec {
+                rate_hz: 250.0,
+                duration_s: 300.0,
+                n: 2e-3,
+                bias: if k == 5 { -9.8 } else { 0.0 },
+                seed: 70 + k as u64,
+                ..Default::default()
+            })
+            .unwrap()
+            .samples
+        })
+        .collect();
+    let mut w = ULogWriter::new(1, 0);
+    w.format("sensor_combined:uint64_t timestamp;float[3] gyro_rad;uint32_t gyro_integral_dt;int32_t accelerometer_timestamp_relative;float[3] accelerometer_m_s2;uint32_t accelerometer_integral_dt;");
+    w.format("sensor_gyro:uint64_t timestamp;uint64_t timestamp_sample;uint32_t device_id;float x;float y;float z;");
+    w.subscribe(0, 0, "sensor_combined");
+    w.subscribe(0, 1, "sensor_gyro");
+    let f = |v: f64| (v as f32).to_le_bytes();
+    for i in 0..axes[0].len() {
+        let t = 1_000_000u64 + i as u64 * 4000;
+        let mut d = t.to_le_bytes().to_vec();
+        (0..3).for_each(|k| d.extend(f(axes[k][i])));
+        d.extend(4000u32.to_le_bytes());
+        d.extend(0i32.to_le_bytes());
+        (3..6).for_each(|k| d.extend(f(axes[k][i])));
+        d.extend(4000u32.to_le_bytes());
+        w.data(0, &d);
+        if i % 10 == 0 {
+            let mut g = t.to_le_bytes().to_vec();
+            g.extend(t.to_le_bytes());
+            g.extend(7u32.to_le_bytes());
+            (0..3).for_each(|k| g.extend(f(axes[k][i])));
+            w.data(1, &g);
+        }
+    }
+    let part = dir.join(format!("px4.ulg.{:?}", std::thread::current().id()));
+    std::fs::write(&part, &w.buf).unwrap();
+    std::fs::rename(&part, &p).unwrap();
+    p
+}
+
+#[test]
+fn the_imu_source_of_a_px4_log_is_chosen_from_a_list() {
+    let mut h = harness(app_with(Some(px4_log())));
+    h.run();
+    let s = h.state().session.as_ref().unwrap();
+    assert_eq!(s.series.topic.as_deref(), Some("sensor_combined"));
+    let names: Vec<&str> = s.sources.iter().map(|s| s.name.as_str()).collect();
+    assert_eq!(names, ["sensor_combined", "sensor_gyro/0"]);
+    assert_eq!(s.channels.as_ref().unwrap().channels.len(), 6);
+    // the source combo is inside the collapsed "How the file is read"
+    h.get_by_label("How the file is read").click();
+    h.run();
+    h.get_by_label("IMU source");
+    // choosing the other source reloads it: three gyro axes at 25 Hz
+    h.state_mut().session.as_mut().unwrap().form.topic = "sensor_gyro/0".into();
+    h.state_mut().apply(Command::Reload);
+    h.state_mut().poll();
+    h.run();
+    let s = h.state().session.as_ref().unwrap();
+    assert_eq!(s.series.topic.as_deref(), Some("sensor_gyro/0"));
+    assert!((s.series.rate_hz - 25.0).abs() < 1e-9);
+    let ch = s.channels.as_ref().unwrap();
+    assert_eq!(ch.channels.len(), 3);
+    assert!(ch.channels.iter().all(|c| c.name.starts_with("gyro_")));
+}

@@ -541,7 +541,12 @@ fn damaged_files_never_panic() {
             topic: "/imu".into(),
             msg_type: "sensor_msgs/Imu".into(),
             time_ns: 1_000_000_000 + i * 10_000_000,
-            data: imu_ros1(i as u32, 1_000_000_000 + i * 10_000_000, gyro(i as usize), accel(i as usize)),
+            data: imu_ros1(
+                i as u32,
+                1_000_000_000 + i * 10_000_000,
+                gyro(i as usize),
+                accel(i as usize),
+            ),
         })
         .collect();
     let mc: Vec<_> = (0..200)

@@ -102,6 +102,9 @@ pub struct LoadForm {
     pub quantity: Quantity,
     /// IMU source of a ROS or PX4 log; empty: the one with the most messages
     pub topic: String,
+    /// channels analysed together (gyro, accel, all, or names/indices); empty: every gyro/accel
+    /// channel
+    pub channels: String,
     pub decimate: usize,
 }
 
@@ -115,6 +118,7 @@ impl LoadForm {
             units: None,
             quantity: Quantity::Rate,
             topic: String::new(),
+            channels: String::new(),
             decimate: 0,
         }
     }
@@ -162,6 +166,8 @@ pub struct Session {
     pub raw_pyramid: crate::core::trace::MinMaxPyramid,
     /// every axis of a multi-axis log (ROS/PX4 IMU source, or a CSV with gyro/acc columns)
     pub channels: Option<report::MultiReport>,
+    /// the IMU sources of a ROS or PX4 log
+    pub sources: Vec<log::imu::ImuSource>,
 }
 
 impl Session {
@@ -179,6 +185,7 @@ impl Session {
             raw_pyramid: crate::core::trace::MinMaxPyramid::new(&series.samples),
             series,
             channels: None,
+            sources: Vec::new(),
         }
     }
 }
@@ -249,6 +256,7 @@ enum JobResult {
     },
     Channels {
         generation: u64,
+        sources: Vec<log::imu::ImuSource>,
         result: Box<Result<Option<report::MultiReport>, String>>,
     },
     Failed {
@@ -410,31 +418,29 @@ impl GyrolabApp {
         let form = s.form.clone();
         let settings = self.allan_settings();
         self.spawn(move || {
+            let path = &form.path;
+            let sources = log::list_sources(path).unwrap_or_default();
             let result = (|| -> Result<Option<report::MultiReport>, String> {
                 let mut opts = form.options()?;
                 opts.column = None;
-                let path = &form.path;
-                let sources = log::list_sources(path).map_err(|e| e.to_string())?;
-                let multi = match log::container(path) {
-                    Some(_) => true,
-                    None => {
-                        sources
-                            .first()
-                            .map(|s| {
-                                s.channels
-                                    .iter()
-                                    .filter(|c| log::classify_column(c).is_some())
-                                    .count()
-                            })
-                            .unwrap_or(0)
-                            > 1
-                    }
+                let sel = if form.channels.trim().is_empty() {
+                    log::ChannelSel::All
+                } else {
+                    form.channels.parse::<log::ChannelSel>()?
                 };
+                let named = |s: &log::imu::ImuSource| {
+                    s.channels
+                        .iter()
+                        .filter(|c| log::classify_column(c).is_some())
+                        .count()
+                };
+                let multi = log::container(path).is_some()
+                    || !form.channels.trim().is_empty()
+                    || sources.first().map(named).unwrap_or(0) > 1;
                 if !multi {
                     return Ok(None);
                 }
-                let series = log::load_channels(path, &opts, &log::ChannelSel::All)
-                    .map_err(|e| e.to_string())?;
+                let series = log::load_channels(path, &opts, &sel).map_err(|e| e.to_string())?;
                 if series.len() < 2 {
                     return Ok(None);
                 }
@@ -442,8 +448,14 @@ impl GyrolabApp {
                     .map(Some)
                     .map_err(|e| e.to_string())
             })();
+            let sources = if log::container(path).is_some() {
+                sources
+            } else {
+                Vec::new()
+            };
             JobResult::Channels {
                 generation,
+                sources,
                 result: Box::new(result),
             }
         });
@@ -575,14 +587,18 @@ impl GyrolabApp {
                         base_r: None,
                         raw_pyramid: *pyramid,
                         channels: None,
+                        sources: Vec::new(),
                     });
                     self.start_channels();
                     self.start_analysis();
                 }
-                JobResult::Channels { generation, result }
-                    if generation == self.load_generation =>
-                {
+                JobResult::Channels {
+                    generation,
+                    sources,
+                    result,
+                } if generation == self.load_generation => {
                     if let Some(s) = &mut self.session {
+                        s.sources = sources;
                         match *result {
                             Ok(c) => s.channels = c,
                             Err(e) => {

@@ -79,7 +79,10 @@ fn check_chunks(path: &Path, buf: &[u8]) -> Result<(), LoadError> {
         }
         if op == 0x06 {
             check_chunk(body, avail).map_err(|e| {
-                LoadError::format(path, format!("MCAP: the chunk at byte {at}: {e}: the file is damaged"))
+                LoadError::format(
+                    path,
+                    format!("MCAP: the chunk at byte {at}: {e}: the file is damaged"),
+                )
             })?;
         }
     }

@@ -75,7 +75,9 @@ fn flatten(
     for f in fields {
         let (ty, len, fname) = parse_field(f)?;
         if len > u16::MAX as usize {
-            return Err(format!("field '{fname}' of '{name}': array of {len} cannot fit a message"));
+            return Err(format!(
+                "field '{fname}' of '{name}': array of {len} cannot fit a message"
+            ));
         }
         let full = format!("{prefix}{fname}");
         let size = match base_size(&ty) {
@@ -107,7 +109,9 @@ fn flatten(
             .checked_add(size.checked_mul(len).ok_or("format too large")?)
             .ok_or("format too large")?;
         if off > u16::MAX as usize {
-            return Err(format!("format '{name}' is larger than a ULog message can be"));
+            return Err(format!(
+                "format '{name}' is larger than a ULog message can be"
+            ));
         }
     }
     Ok(off)
