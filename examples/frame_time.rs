@@ -23,6 +23,7 @@ fn series(duration_s: f64, rate: f64) -> Series {
         source: "simulated".into(),
         column: "rate".into(),
         topic: None,
+        source_info: None,
         warnings: vec![],
     }
 }

@@ -376,6 +376,9 @@ fn print_multi(rep: &MultiReport, out: &mut dyn Write) -> std::io::Result<()> {
             .map(|t| format!("  [{t}]"))
             .unwrap_or_default()
     )?;
+    if let Some(src) = &rep.input.imu_source {
+        writeln!(out, "  {src}")?;
+    }
     for w in &rep.input.warnings {
         writeln!(out, "  ! {w}")?;
     }
@@ -760,6 +763,9 @@ pub fn print_report(rep: &AllanReport, out: &mut dyn Write) -> std::io::Result<(
         i.samples as f64 / i.rate_hz,
         i.units
     )?;
+    if let Some(src) = &i.imu_source {
+        writeln!(out, "  {src}")?;
+    }
     for w in &i.warnings {
         writeln!(out, "  ! {w}")?;
     }

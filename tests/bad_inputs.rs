@@ -338,7 +338,7 @@ fn input_files_are_never_modified() {
 fn fuzzer_findings_stay_fixed() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fuzz-regressions");
     let mut count = 0;
-    for target in ["csv_reader", "npy_reader", "analysis"] {
+    for target in ["csv_reader", "npy_reader", "analysis", "imu_readers"] {
         let Ok(entries) = std::fs::read_dir(root.join(target)) else {
             continue;
         };
@@ -346,6 +346,8 @@ fn fuzzer_findings_stay_fixed() {
             let p = e.unwrap().path();
             let ext = match target {
                 "npy_reader" => "npy",
+                // the reader is chosen by the file's first bytes (bag, MCAP or ULog magic)
+                "imu_readers" => "bin",
                 _ => "csv",
             };
             let copy = dir().join(format!("fuzz-{count}.{ext}"));

@@ -281,6 +281,11 @@ fn load_picks_source_channel_and_converts_units() {
     assert_eq!(s.units, Unit::RadPerS);
     assert_eq!(s.samples[5], widen(gyro(5))[0]);
     assert!(s.warnings.iter().any(|w| w.contains("4 IMU sources")));
+    let info = s.source_info.as_deref().unwrap();
+    assert!(
+        info.contains("PX4 ULog v1 'sensor_combined'") && info.contains("clock: timestamp"),
+        "{info}"
+    );
     // a named source and channel, converted to deg/s
     let s = log::load(
         &p,
@@ -363,6 +368,36 @@ fn broken_files_give_clear_errors() {
         assert!(e.contains(name), "{e}");
         assert!(e.contains(want), "{name}: {e}");
     }
+    // found by `cargo fuzz run imu_readers` (rebuilt here from scratch, not the fuzzer's file):
+    // an uncompressed MCAP chunk that runs past the end of the file and holds a record claiming
+    // u64::MAX − 3 bytes made the mcap crate panic (overflow) instead of failing
+    let mut m = b"\x89MCAP0\r\n".to_vec();
+    let mut rec = |op: u8, body: &[u8], claimed: Option<u64>| {
+        m.push(op);
+        m.extend(claimed.unwrap_or(body.len() as u64).to_le_bytes());
+        m.extend(body);
+    };
+    let mut header = Vec::new();
+    for s in ["ros2", "gyrolab-test"] {
+        header.extend((s.len() as u32).to_le_bytes());
+        header.extend(s.as_bytes());
+    }
+    rec(0x01, &header, None);
+    let mut chunk = Vec::new();
+    chunk.extend(0u64.to_le_bytes());
+    chunk.extend(0u64.to_le_bytes());
+    chunk.extend(100u64.to_le_bytes());
+    chunk.extend(0u32.to_le_bytes());
+    chunk.extend(0u32.to_le_bytes()); // no compression
+    chunk.extend(100u64.to_le_bytes());
+    chunk.push(0x05);
+    chunk.extend((u64::MAX - 3).to_le_bytes());
+    rec(0x06, &chunk, Some(1000));
+    let p = tmp("overrun.mcap", &m);
+    let e = log::load(&p, &LoadOptions::default())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("runs past the end"), "{e}");
     // a corrupt byte inside a bz2 chunk
     let mut bad = good.clone();
     let at = bad.len() - 2000;

@@ -211,6 +211,7 @@ fn series_of(spec: &SimSpec) -> log::Series {
         source: PathBuf::from("simulated"),
         column: "rate".into(),
         topic: None,
+        source_info: None,
         warnings: vec![],
     }
 }

@@ -19,6 +19,7 @@ fuzz_target!(|data: &[u8]| {
         source: "fuzz".into(),
         column: "x".into(),
         topic: None,
+        source_info: None,
         warnings: vec![],
     };
     let ms = ModelSettings {

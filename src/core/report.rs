@@ -23,6 +23,9 @@ pub enum AllanInput {
 pub struct InputInfo {
     pub path: String,
     pub column: String,
+    /// the IMU source of a ROS or PX4 log (format, type, count, clock)
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub imu_source: Option<String>,
     pub samples: usize,
     pub rate_hz: f64,
     pub units: String,
@@ -34,6 +37,7 @@ impl InputInfo {
         InputInfo {
             path: s.source.display().to_string(),
             column: s.column.clone(),
+            imu_source: s.source_info.clone(),
             samples: s.samples.len(),
             rate_hz: s.rate_hz,
             units: s.units.symbol().into(),
@@ -256,6 +260,9 @@ pub struct MultiInput {
     /// the IMU source of a ROS or PX4 log
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub topic: Option<String>,
+    /// the IMU source (format, type, count, clock)
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub imu_source: Option<String>,
     pub warnings: Vec<String>,
 }
 
@@ -296,6 +303,7 @@ pub fn channels_report(
         .map(|s| s.source.display().to_string())
         .unwrap_or_default();
     let topic = series.first().and_then(|s| s.topic.clone());
+    let imu_source = series.first().and_then(|s| s.source_info.clone());
     // warnings every channel has belong to the input
     let shared: Vec<String> = series
         .first()
@@ -345,6 +353,7 @@ pub fn channels_report(
         input: MultiInput {
             path,
             topic,
+            imu_source,
             warnings: shared,
         },
         channels,

@@ -386,6 +386,9 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec
         sig(s.series.rate_hz, 6),
         s.series.column
     ));
+    if let Some(src) = &s.series.source_info {
+        ui.label(src);
+    }
     for w in &s.series.warnings {
         ui.colored_label(egui::Color32::from_rgb(180, 120, 0), format!("! {w}"));
     }

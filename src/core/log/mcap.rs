@@ -72,7 +72,12 @@ fn check_chunks(path: &Path, buf: &[u8]) -> Result<(), LoadError> {
             break;
         };
         let Ok(body) = b.take(len.min(usize::MAX as u64) as usize) else {
-            break; // a record past the end: the crate reports it
+            return Err(LoadError::format(
+                path,
+                format!(
+                    "MCAP: the record at byte {at} ({len} bytes) runs past the end of the file: truncated or damaged"
+                ),
+            ));
         };
         if op == 0x02 {
             break; // footer

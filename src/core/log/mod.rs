@@ -136,6 +136,9 @@ pub struct Series {
     /// The IMU source of a ROS or PX4 log: topic, or topic/instance.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub topic: Option<String>,
+    /// What the IMU source of a ROS or PX4 log is: format, type, message count, clock.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub source_info: Option<String>,
     /// Problems found while loading that did not stop it.
     pub warnings: Vec<String>,
 }
@@ -386,8 +389,8 @@ fn container_series(
     };
     let unit = opts.unit_for(Some(sensor), true);
     let k = Unit::si(sensor).factor_to(unit);
-    let mut warnings = s.data.warnings.clone();
-    warnings.push(format!(
+    let warnings = s.data.warnings.clone();
+    let info = format!(
         "{} '{}' ({}, {} messages); clock: {}{}",
         s.source.format,
         s.source.name,
@@ -399,7 +402,7 @@ fn container_series(
             .as_ref()
             .map(|d| format!("; {d}"))
             .unwrap_or_default()
-    ));
+    );
     let raw = RawColumn {
         values: values.iter().map(|v| v * k).collect(),
         column: name.to_string(),
@@ -411,6 +414,7 @@ fn container_series(
     o.accel_units = None;
     let mut series = finish(path, raw, &o)?;
     series.topic = Some(s.source.name.clone());
+    series.source_info = Some(info);
     Ok(series)
 }
 
@@ -624,6 +628,7 @@ pub(crate) fn finish(path: &Path, raw: RawColumn, opts: &LoadOptions) -> Result<
         source: path.to_path_buf(),
         column,
         topic: None,
+        source_info: None,
         warnings,
     })
 }
