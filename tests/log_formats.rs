@@ -274,19 +274,48 @@ fn unreadable_inputs_are_named() {
 #[test]
 fn a_column_name_that_contradicts_the_units_is_warned() {
     let p = tmp("rad.csv", b"t_s,gyro_x_rad_s\n0,0.1\n0.01,0.2\n0.02,0.3\n");
+    use gyrolab::core::units::Unit;
+    // no units given: the column name's, said so
     let s = log::load(&p, &LoadOptions::default()).unwrap();
+    assert_eq!(s.units, Unit::RadPerS);
+    assert!(
+        s.warnings
+            .iter()
+            .any(|w| w.contains("units rad/s taken from the column name")),
+        "{:?}",
+        s.warnings
+    );
+    // units given that contradict the name: the user's, with a warning
+    let s = log::load(
+        &p,
+        &LoadOptions {
+            units: Some(Unit::DegPerS),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(s.units, Unit::DegPerS);
     assert!(
         s.warnings.iter().any(|w| w.contains("suggests rad/s")),
         "{:?}",
         s.warnings
     );
+    // units given that agree: nothing to say
     let s = log::load(
         &p,
         &LoadOptions {
-            units: Some(gyrolab::core::units::Unit::RadPerS),
+            units: Some(Unit::RadPerS),
             ..Default::default()
         },
     )
     .unwrap();
     assert!(s.warnings.is_empty(), "{:?}", s.warnings);
+    // an accelerometer column in g, among others: each takes its own
+    let p = tmp(
+        "acc.csv",
+        b"t_s,gyro_z_dps,acc_x_g,acc_y_mg,accel_z_m_s2\n0,1,1,1,1\n0.01,2,2,2,2\n0.02,3,3,3,3\n",
+    );
+    let s = log::load_channels(&p, &LoadOptions::default(), &log::ChannelSel::All).unwrap();
+    let units: Vec<Unit> = s.iter().map(|s| s.units).collect();
+    assert_eq!(units, [Unit::DegPerS, Unit::G, Unit::MilliG, Unit::MPerS2]);
 }

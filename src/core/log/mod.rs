@@ -95,6 +95,16 @@ pub struct LoadOptions {
 }
 
 impl LoadOptions {
+    /// The unit the user gave for a channel of the given sensor kind (None: not known from its
+    /// name), if any.
+    pub fn explicit_unit(&self, sensor: Option<Sensor>) -> Option<Unit> {
+        let of = |u: Option<Unit>, s: Sensor| u.filter(|u| u.sensor() == s);
+        match sensor {
+            Some(s) => of(self.units, s).or(of(self.accel_units, s)),
+            None => self.units.or(self.accel_units),
+        }
+    }
+
     /// The unit for a channel of the given sensor kind (None: not known from its name).
     pub fn unit_for(&self, sensor: Option<Sensor>, file_si: bool) -> Unit {
         let of = |u: Option<Unit>, s: Sensor| u.filter(|u| u.sensor() == s);
@@ -550,7 +560,7 @@ pub fn load_channels(
             };
             let mut o = opts.clone();
             o.column = Some(c.clone());
-            o.units = Some(opts.unit_for(sensor, false));
+            o.units = opts.explicit_unit(sensor);
             o.accel_units = None;
             load(path, &o)
         })
@@ -613,14 +623,28 @@ pub(crate) fn finish(path: &Path, raw: RawColumn, opts: &LoadOptions) -> Result<
             format!("sample {i} is not finite after conversion to rate (values too large?)"),
         ));
     }
-    let units = opts.unit_for(classify_column(&column), false);
-    if let Some(hint) = unit_hint(&column)
-        && hint != units
-    {
-        warnings.push(format!(
-            "the column name '{column}' suggests {hint}, but the data are read as {units} (set the units if that is wrong)"
-        ));
-    }
+    // units: the user's; else what the column name says (`gyro_x_rad_s`, `acc_y_g`), stated;
+    // else deg/s or m/s²
+    let sensor = classify_column(&column);
+    let hint = unit_hint(&column);
+    let units = match (opts.explicit_unit(sensor), hint) {
+        (Some(u), Some(h)) if h != u => {
+            warnings.push(format!(
+                "the column name '{column}' suggests {h}, but the data are read as {u}, as the units given say"
+            ));
+            u
+        }
+        (Some(u), _) => u,
+        (None, Some(h)) => {
+            if h != opts.unit_for(sensor, false) {
+                warnings.push(format!(
+                    "units {h} taken from the column name '{column}' (give the units to override)"
+                ));
+            }
+            h
+        }
+        (None, None) => opts.unit_for(sensor, false),
+    };
     Ok(Series {
         samples: values,
         rate_hz,
