@@ -398,6 +398,18 @@ fn broken_files_give_clear_errors() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("runs past the end"), "{e}");
+    // also found by the fuzzer: an attachment record too short for its own header made the
+    // crate slice out of bounds; attachments are not read at all now
+    let mut m = b"\x89MCAP0\r\n".to_vec();
+    m.push(0x09);
+    m.extend(5u64.to_le_bytes());
+    m.extend([0u8; 5]);
+    m.extend(b"\x89MCAP0\r\n");
+    let p = tmp("attach.mcap", &m);
+    let e = log::load(&p, &LoadOptions::default())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("no IMU data"), "{e}");
     // a corrupt byte inside a bz2 chunk
     let mut bad = good.clone();
     let at = bad.len() - 2000;

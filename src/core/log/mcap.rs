@@ -58,40 +58,54 @@ pub fn read_bytes(path: &Path, buf: &[u8]) -> Result<Vec<ImuStream>, LoadError> 
     )
 }
 
-/// Checks the chunk records' declared sizes before the mcap crate allocates them: a damaged
-/// `uncompressed_size` would otherwise ask for terabytes and abort the process.
-fn check_chunks(path: &Path, buf: &[u8]) -> Result<(), LoadError> {
+/// The records the messages need (header, schemas, channels, messages, chunks), each checked,
+/// copied into a minimal MCAP file for the mcap crate; attachments, metadata, indexes and the
+/// summary are left out. Found by fuzzing: the crate allocated 2.8·10¹⁴ bytes for a damaged chunk
+/// size, overflowed on a record running past its chunk and sliced out of bounds on a short
+/// attachment; none of those reach it now.
+fn sanitize(path: &Path, buf: &[u8]) -> Result<Vec<u8>, LoadError> {
+    const MAGIC: &[u8] = b"\x89MCAP0\r\n";
+    let err = |m: String| LoadError::format(path, format!("MCAP: {m}"));
+    if !buf.starts_with(MAGIC) {
+        return Err(err("not an MCAP file (no MCAP magic)".into()));
+    }
     let avail = super::available_memory().unwrap_or(u64::MAX);
+    let mut out = MAGIC.to_vec();
     let mut b = Bytes::new(buf);
-    if b.take(8).is_err() {
-        return Ok(()); // the crate reports the missing magic
-    }
-    while b.remaining() >= 9 {
+    b.pos = MAGIC.len();
+    while b.remaining() > 0 {
         let at = b.pos;
-        let (Ok(op), Ok(len)) = (b.u8(), b.u64()) else {
-            break;
-        };
+        if b.remaining() < 9 {
+            if buf[at..].starts_with(&MAGIC[..b.remaining().min(MAGIC.len())]) {
+                break; // the end magic
+            }
+            return Err(err(format!("truncated record at byte {at}")));
+        }
+        let op = b.u8().map_err(&err)?;
+        let len = b.u64().map_err(&err)?;
         let Ok(body) = b.take(len.min(usize::MAX as u64) as usize) else {
-            return Err(LoadError::format(
-                path,
-                format!(
-                    "MCAP: the record at byte {at} ({len} bytes) runs past the end of the file: truncated or damaged"
-                ),
-            ));
+            return Err(err(format!(
+                "the record at byte {at} ({len} bytes) runs past the end of the file: truncated or damaged"
+            )));
         };
-        if op == 0x02 {
-            break; // footer
+        match op {
+            0x02 | 0x0F => break, // footer, data end: the data section is over
+            0x06 => check_chunk(body, avail)
+                .map_err(|e| err(format!("the chunk at byte {at}: {e}: the file is damaged")))?,
+            0x01 | 0x03 | 0x04 | 0x05 => {}
+            _ => continue, // attachments, metadata, indexes, statistics: not needed
         }
-        if op == 0x06 {
-            check_chunk(body, avail).map_err(|e| {
-                LoadError::format(
-                    path,
-                    format!("MCAP: the chunk at byte {at}: {e}: the file is damaged"),
-                )
-            })?;
-        }
+        out.extend_from_slice(&buf[at..b.pos]);
     }
-    Ok(())
+    // data end (crc 0: not checked), footer (no summary), end magic
+    out.push(0x0F);
+    out.extend_from_slice(&4u64.to_le_bytes());
+    out.extend_from_slice(&0u32.to_le_bytes());
+    out.push(0x02);
+    out.extend_from_slice(&20u64.to_le_bytes());
+    out.extend_from_slice(&[0u8; 20]);
+    out.extend_from_slice(MAGIC);
+    Ok(out)
 }
 
 /// One chunk: its declared size within reason, its content decompressing to that size, and every
@@ -139,7 +153,10 @@ fn check_chunk(body: &[u8], avail: u64) -> ByteResult<()> {
     }
     let mut r = Bytes::new(&inner);
     while r.remaining() > 0 {
-        r.u8()?;
+        let op = r.u8()?;
+        if !matches!(op, 0x03..=0x05) {
+            return Err(format!("record type 0x{op:02x} inside a chunk"));
+        }
         let len = r.u64()?;
         r.take(len.min(usize::MAX as u64) as usize)
             .map_err(|_| "a record overruns the chunk".to_string())?;
@@ -148,8 +165,8 @@ fn check_chunk(body: &[u8], avail: u64) -> ByteResult<()> {
 }
 
 fn read_inner(path: &Path, buf: &[u8]) -> Result<Vec<ImuStream>, LoadError> {
-    check_chunks(path, buf)?;
-    let stream = ::mcap::MessageStream::new(buf)
+    let clean = sanitize(path, buf)?;
+    let stream = ::mcap::MessageStream::new(&clean)
         .map_err(|e| LoadError::format(path, format!("MCAP: {e}")))?;
     // per topic: data, log times, type, encoding
     let mut topics: BTreeMap<String, (ImuData, Vec<i64>, String, String)> = BTreeMap::new();
