@@ -10,7 +10,7 @@ export XDG_CONFIG_HOME=$(mktemp -d) XDG_DATA_HOME=$(mktemp -d)   # no persisted 
 xvfb-run -a -s "-screen 0 1400x900x24" bash -c "
   target/release/gyrolab gui '$log' &
   pid=\$!
-  sleep \${WAIT:-25}
+  sleep \${WAIT:-40}
   import -window root '$out'
   kill \$pid
 "
