@@ -55,6 +55,18 @@ fn log_curve(points: &[AllanPoint]) -> Vec<[f64; 2]> {
         .collect()
 }
 
+/// The 68 % band of a curve in log10: x, lower and upper edges (points with σ > 0).
+fn log_band(points: &[AllanPoint]) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    let valid = points.iter().filter(|p| p.adev > 0.0);
+    let x = valid.clone().map(|p| p.tau.log10()).collect();
+    let lo = valid
+        .clone()
+        .map(|p| p.adev_lo.unwrap_or(p.adev).max(1e-300).log10())
+        .collect();
+    let hi = valid.map(|p| p.adev_hi.unwrap_or(p.adev).log10()).collect();
+    (x, lo, hi)
+}
+
 const AXIS_COLORS: [Color32; 6] = [
     Color32::from_rgb(214, 39, 40),
     Color32::from_rgb(44, 160, 44),
@@ -122,16 +134,7 @@ fn axes_plot(app: &mut GyrolabApp, ui: &mut egui::Ui) {
     .show(ui, |pui| {
         for (i, c) in chans.iter().enumerate() {
             let col = AXIS_COLORS[i % AXIS_COLORS.len()];
-            let valid: Vec<&AllanPoint> = c.allan.points.iter().filter(|p| p.adev > 0.0).collect();
-            let bx: Vec<f64> = valid.iter().map(|p| p.tau.log10()).collect();
-            let lo: Vec<f64> = valid
-                .iter()
-                .map(|p| p.adev_lo.unwrap_or(p.adev).max(1e-300).log10())
-                .collect();
-            let hi: Vec<f64> = valid
-                .iter()
-                .map(|p| p.adev_hi.unwrap_or(p.adev).log10())
-                .collect();
+            let (bx, lo, hi) = log_band(&c.allan.points);
             pui.add(
                 FilledArea::new(format!("{} 68 %", c.name), &bx, &lo, &hi).fill_color(
                     Color32::from_rgba_unmultiplied(col.r(), col.g(), col.b(), 40),
@@ -203,15 +206,7 @@ fn allan_plot(app: &mut GyrolabApp, ui: &mut egui::Ui) {
     let taus: Vec<f64> = (0..=60)
         .map(|i| t0 * (t1 / t0).powf(i as f64 / 60.0))
         .collect();
-    let band_x: Vec<f64> = valid.iter().map(|p| p.tau.log10()).collect();
-    let band_lo: Vec<f64> = valid
-        .iter()
-        .map(|p| p.adev_lo.unwrap_or(p.adev).max(1e-300).log10())
-        .collect();
-    let band_hi: Vec<f64> = valid
-        .iter()
-        .map(|p| p.adev_hi.unwrap_or(p.adev).log10())
-        .collect();
+    let (band_x, band_lo, band_hi) = log_band(&pts);
     let hover_pts = pts.clone();
     let unit = units.symbol().to_string();
     let show = app.settings.show_terms;

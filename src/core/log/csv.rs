@@ -169,25 +169,40 @@ fn resolve(
     }
 }
 
+/// The next line without its line ending (and, for the first line, without a UTF-8 BOM);
+/// None at the end of the file.
+fn next_line(
+    reader: &mut dyn BufRead,
+    path: &Path,
+    first: bool,
+) -> Result<Option<Vec<u8>>, LoadError> {
+    let mut buf = Vec::new();
+    let n = reader
+        .read_until(b'\n', &mut buf)
+        .map_err(|e| read_err(path, e))?;
+    if n == 0 {
+        return Ok(None);
+    }
+    if first && buf.starts_with(b"\xEF\xBB\xBF") {
+        buf.drain(..3);
+    }
+    while buf.last().is_some_and(|c| *c == b'\n' || *c == b'\r') {
+        buf.pop();
+    }
+    Ok(Some(buf))
+}
+
 /// The header names of a delimited file (None without a header row), for choosing several
 /// columns at once.
 pub(crate) fn header_names(path: &Path) -> Result<Option<Vec<String>>, LoadError> {
     let mut reader = open(path)?;
     let mut lines: Vec<Vec<u8>> = Vec::new();
+    let mut first = true;
     while lines.len() < 8 {
-        let mut buf = Vec::new();
-        let n = reader
-            .read_until(b'\n', &mut buf)
-            .map_err(|e| read_err(path, e))?;
-        if n == 0 {
+        let Some(buf) = next_line(&mut *reader, path, first)? else {
             break;
-        }
-        if lines.is_empty() && buf.starts_with(b"\xEF\xBB\xBF") {
-            buf.drain(..3);
-        }
-        while buf.last().is_some_and(|c| *c == b'\n' || *c == b'\r') {
-            buf.pop();
-        }
+        };
+        first = false;
         if !is_comment_or_blank(&buf) {
             lines.push(buf);
         }
@@ -210,26 +225,16 @@ pub(crate) fn read_column(path: &Path, opts: &LoadOptions) -> Result<RawColumn, 
     let mut data_lines: Vec<usize> = Vec::new();
     let mut line_no = 0u64;
     while data_lines.len() < SNIFF_LINES {
-        let mut buf = Vec::new();
-        let n = reader
-            .read_until(b'\n', &mut buf)
-            .map_err(|e| read_err(path, e))?;
-        if n == 0 {
+        let Some(buf) = next_line(&mut *reader, path, line_no == 0)? else {
             break;
-        }
+        };
         line_no += 1;
-        if line_no == 1 && buf.starts_with(b"\xEF\xBB\xBF") {
-            buf.drain(..3);
-        }
         if buf.contains(&0) {
             return Err(LoadError::Line {
                 path: path.to_path_buf(),
                 line: line_no,
                 msg: "binary data (NUL bytes): not a text log".into(),
             });
-        }
-        while buf.last().is_some_and(|c| *c == b'\n' || *c == b'\r') {
-            buf.pop();
         }
         if !is_comment_or_blank(&buf) {
             data_lines.push(prefix.len());

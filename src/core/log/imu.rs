@@ -34,6 +34,28 @@ pub struct ImuSource {
     pub detail: Option<String>,
 }
 
+impl ImuSource {
+    /// A source before its data are counted (see [`ImuStream::new`]).
+    pub fn new(
+        name: String,
+        format: String,
+        message_type: String,
+        clock: String,
+        detail: Option<String>,
+    ) -> Self {
+        ImuSource {
+            name,
+            format,
+            message_type,
+            messages: 0,
+            rate_hz: None,
+            channels: Vec::new(),
+            clock,
+            detail,
+        }
+    }
+}
+
 /// The samples of one source: times in ns, gyro in rad/s, accel in m/s² (either may be absent).
 #[derive(Debug, Clone, Default)]
 pub struct ImuData {

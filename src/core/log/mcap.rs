@@ -215,16 +215,7 @@ fn read_inner(path: &Path, buf: &[u8]) -> Result<Vec<ImuStream>, LoadError> {
             ));
         }
         out.push(ImuStream::new(
-            ImuSource {
-                name: topic,
-                format: format!("MCAP ({enc})"),
-                message_type: ty,
-                messages: 0,
-                rate_hz: None,
-                channels: Vec::new(),
-                clock,
-                detail: None,
-            },
+            ImuSource::new(topic, format!("MCAP ({enc})"), ty, clock, None),
             data,
         ));
     }

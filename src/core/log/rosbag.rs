@@ -236,16 +236,13 @@ pub fn read_bytes(path: &Path, buf: &[u8]) -> Result<Vec<ImuStream>, LoadError> 
             data.warnings.push(w.clone());
         }
         out.push(ImuStream::new(
-            ImuSource {
-                name: topic,
-                format: "ROS 1 bag".into(),
-                message_type: "sensor_msgs/Imu".into(),
-                messages: 0,
-                rate_hz: None,
-                channels: Vec::new(),
+            ImuSource::new(
+                topic,
+                "ROS 1 bag".into(),
+                "sensor_msgs/Imu".into(),
                 clock,
-                detail: None,
-            },
+                None,
+            ),
             data,
         ));
     }

@@ -394,16 +394,13 @@ pub fn read_bytes(path: &Path, buf: &[u8]) -> Result<Vec<ImuStream>, LoadError> 
         }
         let message_type = s.name.split('/').next().unwrap_or("").to_string();
         out.push(ImuStream::new(
-            ImuSource {
-                name: s.name,
-                format: format!("PX4 ULog v{version}"),
+            ImuSource::new(
+                s.name,
+                format!("PX4 ULog v{version}"),
                 message_type,
-                messages: 0,
-                rate_hz: None,
-                channels: Vec::new(),
                 clock,
-                detail: s.detail,
-            },
+                s.detail,
+            ),
             data,
         ));
     }
