@@ -418,6 +418,30 @@ fn broken_files_give_clear_errors() {
     assert!(log::load(&p, &LoadOptions::default()).is_err());
 }
 
+/// Found by `cargo fuzz run imu_readers`: a damaged format declaring signed timestamps gave
+/// times from −9·10¹⁸ to +9·10¹⁸ ns, whose step overflowed.
+#[test]
+fn timestamps_spanning_more_than_i64_do_not_overflow() {
+    let mut w = ULogWriter::new(1, 0);
+    w.format("sensor_gyro:int64_t timestamp;int64_t timestamp_sample;uint32_t device_id;float x;float y;float z;");
+    w.subscribe(0, 0, "sensor_gyro");
+    for t in [i64::MIN / 2, i64::MAX / 2, 5] {
+        let mut g = t.to_le_bytes().to_vec();
+        g.extend(t.to_le_bytes());
+        g.extend(1u32.to_le_bytes());
+        g.extend(f32s([0.1, 0.2, 0.3]));
+        w.data(0, &g);
+    }
+    let s = only(log::ulog::read_bytes(Path::new("x.ulg"), &w.buf).unwrap());
+    assert_eq!(s.source.messages, 3);
+    let _ = s.data.times_s();
+    let p = tmp("span.ulg", &w.buf);
+    // loads or fails, with a clear message either way
+    if let Err(e) = log::load(&p, &LoadOptions::default()) {
+        assert!(e.to_string().contains("span.ulg"), "{e}");
+    }
+}
+
 fn ulog_empty() -> Vec<u8> {
     let mut w = ULogWriter::new(1, 0);
     w.format(GYRO);

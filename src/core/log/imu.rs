@@ -107,13 +107,18 @@ impl ImuData {
         let t0 = self.t_ns.first().copied().unwrap_or(0);
         self.t_ns
             .iter()
-            .map(|t| (t.wrapping_sub(t0)) as f64 * 1e-9)
+            .map(|t| (*t as i128 - t0 as i128) as f64 * 1e-9)
             .collect()
     }
 
     /// Rate from the median positive time step.
     pub fn median_rate_hz(&self) -> Option<f64> {
-        let mut d: Vec<i64> = self.t_ns.windows(2).map(|w| w[1] - w[0]).collect();
+        // saturating: a damaged file's timestamps may span more than i64 (found by fuzzing)
+        let mut d: Vec<i64> = self
+            .t_ns
+            .windows(2)
+            .map(|w| w[1].saturating_sub(w[0]))
+            .collect();
         if d.is_empty() {
             return None;
         }
