@@ -448,6 +448,19 @@ fn ulog_empty() -> Vec<u8> {
     w.buf
 }
 
+/// Files written by other tools from known values (tests/data/imu/make_fixtures.py): ROS 1 bags
+/// with lz4 (roslz4) and bz2 chunks by rosbags 0.11.9, an MCAP with lz4 chunks by mcap 1.6.0.
+#[test]
+fn files_written_by_rosbags_and_mcap_read_back_exactly() {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/imu");
+    let (t0, dt) = (1_700_000_000_000_000_000i64, 5_000_000i64);
+    for f in ["rosbags_lz4.bag", "rosbags_bz2.bag", "mcap_lz4.mcap"] {
+        let s = only(read_any(&dir.join(f)));
+        assert_eq!(s.source.name, "/imu", "{f}");
+        check_written(&s, 200, t0, dt);
+    }
+}
+
 // ------------------------------------------------------------------------ ../shared/formats
 
 fn shared() -> Option<PathBuf> {
