@@ -451,15 +451,9 @@ fn kalibr_cmd(k: &KalibrArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let opts = k.load.options();
     let series = log::load_channels(&k.load.file, &opts, &sel).map_err(CliError::from)?;
     let rep = report::channels_report(series, &AllanSettings::default()).map_err(CliError::from)?;
-    let topic = k
-        .rostopic
-        .clone()
-        .unwrap_or_else(|| match &rep.input.topic {
-            Some(t) if t.starts_with('/') => t.clone(),
-            _ => "/imu0".into(),
-        });
-    let imu = crate::core::kalibr::kalibr_imu(&rep, &topic, k.from, k.axis.as_deref())
-        .map_err(|e| CliError(format!("{}: {e}", k.load.file.display())))?;
+    let imu =
+        crate::core::kalibr::kalibr_imu(&rep, k.rostopic.as_deref(), k.from, k.axis.as_deref())
+            .map_err(|e| CliError(format!("{}: {e}", k.load.file.display())))?;
     let yaml = imu.to_yaml(&format!(
         "{}{}",
         k.load.file.display(),

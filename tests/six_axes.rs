@@ -128,7 +128,7 @@ fn results_do_not_depend_on_the_thread_count() {
 #[test]
 fn kalibr_takes_the_worst_axis_in_si() {
     let r = analyse(2);
-    let imu = kalibr::kalibr_imu(&r, "/imu0", KalibrFrom::Slopes, None).unwrap();
+    let imu = kalibr::kalibr_imu(&r, None, KalibrFrom::Slopes, None).unwrap();
     let get = |k: &str| imu.values.iter().find(|v| v.key == k).unwrap();
     let g = get("gyroscope_noise_density");
     assert!(g.axis.starts_with("gyro_z_dps"), "{}", g.axis);
@@ -139,8 +139,10 @@ fn kalibr_takes_the_worst_axis_in_si() {
     assert!((a.value / (N[5] * 9.80665) - 1.0).abs() < 0.05);
     assert_eq!(imu.update_rate, RATE);
     // a named axis
-    let x = kalibr::kalibr_imu(&r, "/imu0", KalibrFrom::Fit, Some("x")).unwrap();
+    let x = kalibr::kalibr_imu(&r, Some("/imu"), KalibrFrom::Fit, Some("x")).unwrap();
     assert!(x.values.iter().all(|v| v.axis.contains("_x")));
+    assert_eq!(x.rostopic, "/imu");
+    assert!(imu.notes.iter().any(|n| n.contains("placeholder")));
     let yaml = imu.to_yaml("six.csv");
     for key in [
         "rostopic: /imu0",
@@ -164,7 +166,7 @@ fn kalibr_takes_the_worst_axis_in_si() {
         input: r.input.clone(),
         channels: r.channels[..3].to_vec(),
     };
-    let e = kalibr::kalibr_imu(&gyro_only, "/imu0", KalibrFrom::Slopes, None).unwrap_err();
+    let e = kalibr::kalibr_imu(&gyro_only, None, KalibrFrom::Slopes, None).unwrap_err();
     assert!(e.contains("needs accel channels"), "{e}");
 }
 

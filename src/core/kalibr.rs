@@ -88,16 +88,28 @@ fn estimate(c: &ChannelReport, term: Term, from: KalibrFrom) -> Option<(&TermEst
     }
 }
 
-/// Builds the file from a multi-channel report: `axis` names one channel per sensor
-/// (e.g. `x`, or `gyro_x`); None takes the largest value over the axes.
+/// Builds the file from a multi-channel report: `rostopic` (None: the log's ROS topic, or
+/// `/imu0` for other logs, noted); `axis` names one channel per sensor (e.g. `x`, or `gyro_x`);
+/// None takes the largest value over the axes.
 pub fn kalibr_imu(
     rep: &MultiReport,
-    rostopic: &str,
+    rostopic: Option<&str>,
     from: KalibrFrom,
     axis: Option<&str>,
 ) -> Result<KalibrImu, String> {
     let mut values = Vec::new();
     let mut notes = Vec::new();
+    let rostopic = match (rostopic, &rep.input.topic) {
+        (Some(t), _) => t.to_string(),
+        (None, Some(t)) if t.starts_with('/') => t.clone(),
+        (None, _) => {
+            notes.push(
+                "rostopic: /imu0 is a placeholder (the log is not a ROS log): set the topic your bags use"
+                    .into(),
+            );
+            "/imu0".into()
+        }
+    };
     let mut rate = None;
     for sensor in [Sensor::Gyro, Sensor::Accel] {
         let chans: Vec<&ChannelReport> = rep
@@ -163,7 +175,7 @@ pub fn kalibr_imu(
         }
     }
     Ok(KalibrImu {
-        rostopic: rostopic.to_string(),
+        rostopic,
         update_rate: rate.unwrap_or(0.0),
         values,
         notes,

@@ -818,12 +818,7 @@ impl GyrolabApp {
             self.pending_overwrite = Some(out);
             return;
         }
-        let topic = match &ch.input.topic {
-            Some(t) if t.starts_with('/') => t.clone(),
-            _ => "/imu0".into(),
-        };
-        let imu = match crate::core::kalibr::kalibr_imu(ch, &topic, self.settings.kalibr_from, None)
-        {
+        let imu = match crate::core::kalibr::kalibr_imu(ch, None, self.settings.kalibr_from, None) {
             Ok(i) => i,
             Err(e) => {
                 self.error = Some(e);
