@@ -49,7 +49,8 @@ fn six_axis_csv() -> PathBuf {
             .samples
         })
         .collect();
-    let tmp = dir.join("six.csv.part");
+    // each test thread writes its own copy and renames it into place: the tests run in parallel
+    let tmp = dir.join(format!("six.csv.{:?}", std::thread::current().id()));
     let mut w = std::io::BufWriter::new(std::fs::File::create(&tmp).unwrap());
     writeln!(w, "t_s,{}", NAMES.join(",")).unwrap();
     for i in 0..cols[0].len() {
