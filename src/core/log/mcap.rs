@@ -7,7 +7,7 @@
 
 use super::LoadError;
 use super::imu::{ByteResult, Bytes, ImuData, ImuSource, ImuStream};
-use super::rosbag::{ImuMsg, decode_imu_ros1};
+use super::rosbag::{ImuMsg, decode_imu_ros1, imu_body};
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -27,11 +27,7 @@ pub fn decode_imu_cdr(data: &[u8]) -> ByteResult<ImuMsg> {
     let flen = b.u32()? as usize;
     b.take(flen)?;
     b.align(origin, 8)?;
-    b.take(4 * 8 + 9 * 8)?;
-    let gyro = b.f64_3()?;
-    b.take(9 * 8)?;
-    let accel = b.f64_3()?;
-    b.take(9 * 8)?;
+    let (gyro, accel) = imu_body(&mut b)?;
     Ok(ImuMsg {
         stamp_ns: sec as i64 * 1_000_000_000 + nsec as i64,
         gyro,
@@ -235,13 +231,7 @@ pub mod write {
         while (m.len() - 4) % 8 != 0 {
             m.push(0);
         }
-        let mut f = |v: f64| m.extend_from_slice(&v.to_le_bytes());
-        [0.0, 0.0, 0.0, 1.0].into_iter().for_each(&mut f);
-        (0..9).for_each(|_| f(0.0));
-        gyro.into_iter().for_each(&mut f);
-        (0..9).for_each(|_| f(0.0));
-        accel.into_iter().for_each(&mut f);
-        (0..9).for_each(|_| f(0.0));
+        crate::core::log::rosbag::write::imu_body(&mut m, gyro, accel);
         m
     }
 

@@ -36,16 +36,24 @@ pub fn decode_imu_ros1(data: &[u8]) -> ByteResult<ImuMsg> {
     let nsec = b.u32()?;
     let flen = b.u32()? as usize;
     b.take(flen)?;
-    b.take(4 * 8 + 9 * 8)?; // orientation, its covariance
-    let gyro = b.f64_3()?;
-    b.take(9 * 8)?;
-    let accel = b.f64_3()?;
-    b.take(9 * 8)?;
+    let (gyro, accel) = imu_body(&mut b)?;
     Ok(ImuMsg {
         stamp_ns: sec as i64 * 1_000_000_000 + nsec as i64,
         gyro,
         accel,
     })
+}
+
+/// The part of `sensor_msgs/Imu` after the header, the same in ROS 1 and CDR (aligned): orientation
+/// and its covariance (skipped), angular velocity, its covariance, linear acceleration, its
+/// covariance.
+pub(crate) fn imu_body(b: &mut Bytes) -> ByteResult<([f64; 3], [f64; 3])> {
+    b.take(4 * 8 + 9 * 8)?;
+    let gyro = b.f64_3()?;
+    b.take(9 * 8)?;
+    let accel = b.f64_3()?;
+    b.take(9 * 8)?;
+    Ok((gyro, accel))
 }
 
 /// Header fields of a record: `name=value` entries, each prefixed by its length.
@@ -281,6 +289,12 @@ pub mod write {
         let frame = b"imu_link";
         m.extend_from_slice(&(frame.len() as u32).to_le_bytes());
         m.extend_from_slice(frame);
+        imu_body(&mut m, gyro, accel);
+        m
+    }
+
+    /// Writes what [`super::imu_body`] reads: identity orientation, zero covariances.
+    pub(crate) fn imu_body(m: &mut Vec<u8>, gyro: [f64; 3], accel: [f64; 3]) {
         let mut f = |v: f64| m.extend_from_slice(&v.to_le_bytes());
         [0.0, 0.0, 0.0, 1.0].into_iter().for_each(&mut f);
         (0..9).for_each(|_| f(0.0));
@@ -288,7 +302,6 @@ pub mod write {
         (0..9).for_each(|_| f(0.0));
         accel.into_iter().for_each(&mut f);
         (0..9).for_each(|_| f(0.0));
-        m
     }
 
     /// A message to write: topic, receive time (ns), serialised data.
