@@ -298,9 +298,14 @@ fn axes_table(
                             _ => &c.noise.slopes.K,
                         },
                     };
-                    let (v, _, _, unit) = term_value(e, sys, u);
+                    let (v, lo, hi, unit) = term_value(e, sys, u);
                     ui.label(format!("{} {unit}", fmt(v)))
-                        .on_hover_text(e.term.long_name_for(u.sensor()));
+                        .on_hover_text(format!(
+                            "{}: 68 % interval [{}, {}] {unit}",
+                            e.term.long_name_for(u.sensor()),
+                            fmt(lo),
+                            fmt(hi)
+                        ));
                     if !e.warnings.is_empty() {
                         notes.push(format!(
                             "{} {}: {}",

@@ -100,7 +100,11 @@ fn axes_plot(app: &mut GyrolabApp, ui: &mut egui::Ui) {
         Sensor::Gyro => "axes_gyro",
         Sensor::Accel => "axes_accel",
     })
-    .legend(Legend::default().position(egui_plot::Corner::LeftBottom))
+    .legend(
+        Legend::default()
+            .position(egui_plot::Corner::LeftBottom)
+            .color_conflict_handling(egui_plot::ColorConflictHandling::PickFirst),
+    )
     .x_grid_spacer(uniform_grid_spacer(|_| [1.0, 1.0, 1.0]))
     .y_grid_spacer(uniform_grid_spacer(|_| [1.0, 1.0, 1.0]))
     .x_axis_formatter(decade_label)
@@ -134,17 +138,17 @@ fn axes_plot(app: &mut GyrolabApp, ui: &mut egui::Ui) {
     .show(ui, |pui| {
         for (i, c) in chans.iter().enumerate() {
             let col = AXIS_COLORS[i % AXIS_COLORS.len()];
-            let (bx, lo, hi) = log_band(&c.allan.points);
-            pui.add(
-                FilledArea::new(format!("{} 68 %", c.name), &bx, &lo, &hi).fill_color(
-                    Color32::from_rgba_unmultiplied(col.r(), col.g(), col.b(), 40),
-                ),
-            );
+            // curve, band and read-off share the axis's name: one legend entry shows or hides
+            // all three, and takes the colour of the first (the curve)
             pui.line(
                 Line::new(c.name.clone(), PlotPoints::from(log_curve(&c.allan.points)))
                     .color(col)
                     .width(2.0),
             );
+            let (bx, lo, hi) = log_band(&c.allan.points);
+            pui.add(FilledArea::new(c.name.clone(), &bx, &lo, &hi).fill_color(
+                Color32::from_rgba_unmultiplied(col.r(), col.g(), col.b(), 40),
+            ));
             let s = &c.noise.slopes;
             let mut marks = Vec::new();
             if let Some(v) = s.N.value.filter(|v| *v > 0.0) {
@@ -159,7 +163,7 @@ fn axes_plot(app: &mut GyrolabApp, ui: &mut egui::Ui) {
                 marks.push([t.log10(), m.log10()]);
             }
             pui.points(
-                Points::new(format!("{} read-off", c.name), PlotPoints::from(marks))
+                Points::new(c.name.clone(), PlotPoints::from(marks))
                     .shape(MarkerShape::Diamond)
                     .radius(5.0)
                     .color(col),
