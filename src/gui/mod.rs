@@ -419,7 +419,7 @@ impl GyrolabApp {
         let settings = self.allan_settings();
         self.spawn(move || {
             let path = &form.path;
-            let sources = log::list_sources(path).unwrap_or_default();
+            let mut sources = Vec::new();
             let result = (|| -> Result<Option<report::MultiReport>, String> {
                 let mut opts = form.options()?;
                 opts.column = None;
@@ -428,19 +428,30 @@ impl GyrolabApp {
                 } else {
                     form.channels.parse::<log::ChannelSel>()?
                 };
-                let named = |s: &log::imu::ImuSource| {
-                    s.channels
-                        .iter()
-                        .filter(|c| log::classify_column(c).is_some())
-                        .count()
-                };
-                let multi = log::container(path).is_some()
-                    || !form.channels.trim().is_empty()
-                    || sources.first().map(named).unwrap_or(0) > 1;
-                if !multi {
-                    return Ok(None);
+                let series = match log::read_imu_streams(path).map_err(|e| e.to_string())? {
+                    // a ROS or PX4 log, read once for its source list and its channels
+                    Some(streams) => {
+                        sources = streams.iter().map(|s| s.source.clone()).collect();
+                        log::channels_of_streams(path, streams, &opts, &sel)
+                    }
+                    None => {
+                        let named = log::list_sources(path)
+                            .map_err(|e| e.to_string())?
+                            .first()
+                            .map(|s| {
+                                s.channels
+                                    .iter()
+                                    .filter(|c| log::classify_column(c).is_some())
+                                    .count()
+                            })
+                            .unwrap_or(0);
+                        if form.channels.trim().is_empty() && named < 2 {
+                            return Ok(None);
+                        }
+                        log::load_channels(path, &opts, &sel)
+                    }
                 }
-                let series = log::load_channels(path, &opts, &sel).map_err(|e| e.to_string())?;
+                .map_err(|e| e.to_string())?;
                 if series.len() < 2 {
                     return Ok(None);
                 }
@@ -448,11 +459,6 @@ impl GyrolabApp {
                     .map(Some)
                     .map_err(|e| e.to_string())
             })();
-            let sources = if log::container(path).is_some() {
-                sources
-            } else {
-                Vec::new()
-            };
             JobResult::Channels {
                 generation,
                 sources,

@@ -253,7 +253,7 @@ pub fn load(path: &Path, opts: &LoadOptions) -> Result<Series, LoadError> {
         .map(|n| n.to_string_lossy().to_ascii_lowercase())
         .unwrap_or_default();
     if let Some(c) = container(path) {
-        let stream = read_container(path, c, opts.topic.as_deref())?;
+        let stream = imu::choose(path, read_streams(path, c)?, opts.topic.as_deref())?;
         let name = match &opts.column {
             None => stream
                 .data
@@ -261,13 +261,9 @@ pub fn load(path: &Path, opts: &LoadOptions) -> Result<Series, LoadError> {
                 .into_iter()
                 .next()
                 .unwrap_or_default(),
-            Some(ColumnSel::Name(n)) => n.clone(),
-            Some(ColumnSel::Index(i)) => imu::CHANNELS
-                .get(*i)
-                .map(|s| s.to_string())
-                .unwrap_or_default(),
+            Some(sel) => channel_name(sel),
         };
-        return container_series(path, &stream, &name, opts);
+        return container_series(path, &stream, &name, &stream.data.times_s(), opts);
     }
     let raw = if name.ends_with(".npy") {
         npy::read_column(path, opts.column.as_ref())?
@@ -321,34 +317,37 @@ fn read_streams(path: &Path, c: Container) -> Result<Vec<imu::ImuStream>, LoadEr
     }
 }
 
-fn read_container(
-    path: &Path,
-    c: Container,
-    topic: Option<&str>,
-) -> Result<imu::ImuStream, LoadError> {
-    imu::choose(path, read_streams(path, c)?, topic)
-}
-
 /// The IMU sources of a ROS or PX4 log; for text and .npy files, one source whose channels are
 /// the data columns.
 pub fn list_sources(path: &Path) -> Result<Vec<imu::ImuSource>, LoadError> {
-    if let Some(c) = container(path) {
-        return Ok(read_streams(path, c)?
-            .into_iter()
-            .map(|s| s.source)
-            .collect());
+    if let Some(streams) = read_imu_streams(path)? {
+        return Ok(streams.into_iter().map(|s| s.source).collect());
     }
-    let channels = columns(path)?;
-    Ok(vec![imu::ImuSource {
-        name: path.display().to_string(),
-        format: "columns".into(),
-        message_type: String::new(),
-        messages: 0,
-        rate_hz: None,
-        channels,
-        clock: String::new(),
-        detail: None,
-    }])
+    let mut src = imu::ImuSource::new(
+        path.display().to_string(),
+        "columns".into(),
+        String::new(),
+        String::new(),
+        None,
+    );
+    src.channels = columns(path)?;
+    Ok(vec![src])
+}
+
+/// Every IMU source of a ROS or PX4 log with its samples, read once; None for text and .npy.
+pub fn read_imu_streams(path: &Path) -> Result<Option<Vec<imu::ImuStream>>, LoadError> {
+    container(path).map(|c| read_streams(path, c)).transpose()
+}
+
+/// A channel named by a selector: a name, or an index into [`imu::CHANNELS`].
+fn channel_name(sel: &ColumnSel) -> String {
+    match sel {
+        ColumnSel::Name(n) => n.clone(),
+        ColumnSel::Index(i) => imu::CHANNELS
+            .get(*i)
+            .map(|s| s.to_string())
+            .unwrap_or_else(|| i.to_string()),
+    }
 }
 
 /// The data column names of a text or .npy file (`column N` for .npy and headerless text).
@@ -374,6 +373,7 @@ fn container_series(
     path: &Path,
     s: &imu::ImuStream,
     name: &str,
+    times_s: &[f64],
     opts: &LoadOptions,
 ) -> Result<Series, LoadError> {
     let Some(values) = s.data.channel(name) else {
@@ -416,7 +416,7 @@ fn container_series(
     let raw = RawColumn {
         values: values.iter().map(|v| v * k).collect(),
         column: name.to_string(),
-        time: Some(s.data.times_s()),
+        time: Some(times_s.to_vec()),
         warnings,
     };
     let mut o = opts.clone();
@@ -479,6 +479,48 @@ pub fn axis_of(name: &str) -> Option<char> {
     (first.len() > 1 && matches!(last, 'x' | 'y' | 'z')).then_some(last)
 }
 
+/// The names among `names` that say they are of `sensor`.
+fn pick(names: &[String], sensor: Sensor) -> Vec<String> {
+    names
+        .iter()
+        .filter(|n| classify_column(n) == Some(sensor))
+        .cloned()
+        .collect()
+}
+
+/// The channels of a ROS or PX4 log already read with [`read_imu_streams`]: the source chosen by
+/// `opts.topic`, the channels by `sel`.
+pub fn channels_of_streams(
+    path: &Path,
+    streams: Vec<imu::ImuStream>,
+    opts: &LoadOptions,
+    sel: &ChannelSel,
+) -> Result<Vec<Series>, LoadError> {
+    let stream = imu::choose(path, streams, opts.topic.as_deref())?;
+    let have = stream.data.channel_names();
+    let names: Vec<String> = match sel {
+        ChannelSel::All => have.clone(),
+        ChannelSel::Gyro => pick(&have, Sensor::Gyro),
+        ChannelSel::Accel => pick(&have, Sensor::Accel),
+        ChannelSel::List(l) => l.iter().map(channel_name).collect(),
+    };
+    if names.is_empty() {
+        return Err(LoadError::format(
+            path,
+            format!(
+                "IMU source '{}' has none of the channels asked for; it has: {}",
+                stream.source.name,
+                have.join(", ")
+            ),
+        ));
+    }
+    let times = stream.data.times_s();
+    names
+        .iter()
+        .map(|n| container_series(path, &stream, n, &times, opts))
+        .collect()
+}
+
 /// Loads several channels of one log, each as its own [`Series`] (files are read once for ROS
 /// and PX4 logs; text columns are read in parallel). The channels share the file's clock.
 pub fn load_channels(
@@ -487,53 +529,16 @@ pub fn load_channels(
     sel: &ChannelSel,
 ) -> Result<Vec<Series>, LoadError> {
     use rayon::prelude::*;
-    let pick = |names: &[String], sensor: Option<Sensor>| -> Vec<String> {
-        names
-            .iter()
-            .filter(|n| sensor.is_none() || classify_column(n) == sensor)
-            .cloned()
-            .collect()
-    };
-    if let Some(c) = container(path) {
-        let stream = read_container(path, c, opts.topic.as_deref())?;
-        let have = stream.data.channel_names();
-        let names: Vec<String> = match sel {
-            ChannelSel::All => have.clone(),
-            ChannelSel::Gyro => pick(&have, Some(Sensor::Gyro)),
-            ChannelSel::Accel => pick(&have, Some(Sensor::Accel)),
-            ChannelSel::List(l) => l
-                .iter()
-                .map(|c| match c {
-                    ColumnSel::Name(n) => n.clone(),
-                    ColumnSel::Index(i) => imu::CHANNELS
-                        .get(*i)
-                        .map(|s| s.to_string())
-                        .unwrap_or_else(|| i.to_string()),
-                })
-                .collect(),
-        };
-        if names.is_empty() {
-            return Err(LoadError::format(
-                path,
-                format!(
-                    "IMU source '{}' has none of the channels asked for; it has: {}",
-                    stream.source.name,
-                    have.join(", ")
-                ),
-            ));
-        }
-        return names
-            .iter()
-            .map(|n| container_series(path, &stream, n, opts))
-            .collect();
+    if let Some(streams) = read_imu_streams(path)? {
+        return channels_of_streams(path, streams, opts, sel);
     }
     let cols: Vec<ColumnSel> = match sel {
         ChannelSel::List(l) => l.clone(),
         _ => {
             let have = columns(path)?;
             let names = match sel {
-                ChannelSel::Gyro => pick(&have, Some(Sensor::Gyro)),
-                ChannelSel::Accel => pick(&have, Some(Sensor::Accel)),
+                ChannelSel::Gyro => pick(&have, Sensor::Gyro),
+                ChannelSel::Accel => pick(&have, Sensor::Accel),
                 _ => have
                     .iter()
                     .filter(|n| classify_column(n).is_some())
