@@ -3,7 +3,7 @@
 //! `cargo run --release --example frame_time`.
 #![allow(clippy::unwrap_used)]
 use gyrolab::core::log::Series;
-use gyrolab::core::report::{self, AllanSettings, ModelSettings};
+use gyrolab::core::pipeline::{self as report, AllanSettings, ModelSettings};
 use gyrolab::core::simulate::{SimSpec, simulate};
 use gyrolab::gui::{Command, GyrolabApp, Settings, Tab};
 use std::time::Instant;
@@ -31,11 +31,20 @@ fn series(duration_s: f64, rate: f64) -> Series {
 fn session(s: Series, decimate: usize) -> gyrolab::gui::Session {
     let allan = report::allan_report(&s, &AllanSettings::default()).unwrap();
     let ms = ModelSettings {
-        decimate,
-        arma_max: report::Order { p: 2, q: 1 },
+        decimate: report::Decimate::By(decimate),
+        arma_max: gyrolab::core::arma::Order { p: 2, q: 1 },
         ..Default::default()
     };
-    let a = report::analyze(&s, &AllanSettings::default(), &ms, None).unwrap();
+    let a = report::analyze(
+        &s,
+        &report::Settings {
+            model: ms.clone(),
+            ..Default::default()
+        },
+        None,
+        None,
+    )
+    .unwrap();
     gyrolab::gui::Session::for_bench(s, allan, a)
 }
 

@@ -2,17 +2,21 @@
 //! `main` as one line on stderr, with exit code 2.
 
 use crate::core::allan::{AllanOptions, Estimator, TauGrid};
+use crate::core::arma::Order;
 use crate::core::export::atomic_write;
 use crate::core::kalman::KalmanForm;
 use crate::core::log::{self, ChannelSel, ColumnSel, LoadOptions, Quantity};
 use crate::core::noise_terms::{FitWeights, TermEstimate};
-use crate::core::report::{
-    self, AllanInput, AllanReport, AllanSettings, AnalyzeReport, ModelSettings, MultiReport, Order,
+use crate::core::pipeline::settings::{self as defaults, AllGridCap, Cutoff, Decimate};
+use crate::core::pipeline::truth::{TruthFile, read_truth};
+use crate::core::pipeline::{
+    self as pipeline, AllanInput, AllanReport, AllanSettings, AnalyzeReport, ModelSettings,
+    MultiReport, Settings,
 };
 use crate::core::simulate::{self, ArmaSpec, SimSpec};
 use crate::core::stationarity::Threshold;
 use crate::core::units::{Sensor, Term, Unit};
-use clap::{Args, Parser, Subcommand};
+use clap::{Args, CommandFactory, Parser, Subcommand};
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -40,6 +44,45 @@ pub enum Command {
     Bench(BenchArgs),
     /// Write Kalibr's IMU noise file (imu.yaml) from the Allan analysis of every IMU axis
     Kalibr(KalibrArgs),
+    /// Open the workbench window (also: `gyrolab` alone, or `gyrolab FILE`)
+    Gui {
+        /// a log to open straight away
+        file: Option<PathBuf>,
+    },
+}
+
+/// Whether `arg` names a subcommand (or clap's `help`): the first argument is then a command,
+/// never a file to open.
+pub fn is_command(arg: &str) -> bool {
+    arg == "help"
+        || Cli::command()
+            .get_subcommands()
+            .any(|c| c.get_name() == arg || c.get_all_aliases().any(|a| a == arg))
+}
+
+/// The headless commands, for messages (from clap's definition, so never out of date).
+pub fn headless_commands() -> Vec<String> {
+    Cli::command()
+        .get_subcommands()
+        .map(|c| c.get_name().to_string())
+        .filter(|n| n != "gui")
+        .collect()
+}
+
+/// Why the window cannot open here, if that is known before trying: no display server to draw
+/// on (Linux and the BSDs: neither `DISPLAY` nor `WAYLAND_DISPLAY` is set).
+pub fn no_display_reason() -> Option<String> {
+    if !cfg!(all(unix, not(target_os = "macos"))) {
+        return None;
+    }
+    let set = |v: &str| std::env::var_os(v).is_some_and(|x| !x.is_empty());
+    if set("DISPLAY") || set("WAYLAND_DISPLAY") {
+        return None;
+    }
+    Some(format!(
+        "the window needs a display (neither DISPLAY nor WAYLAND_DISPLAY is set); the headless commands are {} (see gyrolab --help)",
+        headless_commands().join(", ")
+    ))
 }
 
 #[derive(Args, Debug)]
@@ -50,7 +93,7 @@ pub struct KalibrArgs {
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// where N and K come from: slopes (IEEE 952 read-off, as allan_variance_ros) or fit
-    #[arg(long, default_value = "slopes")]
+    #[arg(long, default_value_t = crate::core::kalibr::KalibrFrom::default())]
     pub from: crate::core::kalibr::KalibrFrom,
     /// the axis to take (x, y, z or a channel name); default: the largest value over the axes
     #[arg(long)]
@@ -101,6 +144,7 @@ impl LoadArgs {
             accel_units: self.units.and_then(|u| u.accel.or(u.single)),
             quantity: self.quantity,
             topic: self.topic.clone(),
+            cancel: None,
         }
     }
 }
@@ -156,16 +200,19 @@ pub struct AllanArgs {
     #[command(flatten)]
     pub load: LoadArgs,
     /// overlapping or non-overlapping (the paper's eq. 1–2)
-    #[arg(long, default_value = "overlapping")]
+    #[arg(long, default_value_t = AllanOptions::default().estimator)]
     pub estimator: Estimator,
     /// tau grid: octave, decade, all or log:N
-    #[arg(long, default_value = "octave")]
+    #[arg(long, default_value_t = AllanOptions::default().grid)]
     pub taus: TauGrid,
+    /// above this many samples, --taus all becomes log:50 (0: never)
+    #[arg(long, default_value_t = defaults::ALL_GRID_CAP.above)]
+    pub all_grid_cap: usize,
     /// delete 3σ outliers before the analysis (the paper's section 3.1, first step)
     #[arg(long)]
     pub remove_outliers: bool,
     /// weights of the five-term fit: edf (inverse variance of each point) or uniform (the paper's)
-    #[arg(long, default_value = "edf")]
+    #[arg(long, default_value_t = FitWeights::default())]
     pub fit_weights: FitWeights,
     /// print one JSON object instead of tables
     #[arg(long)]
@@ -184,25 +231,26 @@ pub struct AnalyzeArgs {
     #[arg(long)]
     pub no_preprocess: bool,
     /// order of the polynomial trend removed by preprocessing
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = defaults::DEFAULT_TREND_ORDER)]
     pub trend_order: usize,
-    /// block means of K samples before modelling (the model lives at rate/K)
-    #[arg(long, default_value_t = 1)]
-    pub decimate: usize,
+    /// block means of K samples before modelling (the model lives at rate/K); auto: down to
+    /// about 10 Hz (K = round(rate/10)); 1: model at the log's rate
+    #[arg(long, default_value_t = Decimate::Auto)]
+    pub decimate: Decimate,
     /// largest ARMA orders "P,Q" of the AIC table
-    #[arg(long, default_value = "3,2")]
-    pub arma_max: OrderArg,
+    #[arg(long, default_value_t = defaults::DEFAULT_ARMA_MAX)]
+    pub arma_max: Order,
     /// segments of the run test
-    #[arg(long, default_value_t = 20)]
+    #[arg(long, default_value_t = defaults::DEFAULT_SEGMENTS)]
     pub segments: usize,
     /// significance of the run test
-    #[arg(long, default_value_t = 0.05)]
+    #[arg(long, default_value_t = defaults::DEFAULT_ALPHA)]
     pub alpha: f64,
     /// run-test threshold: midrange ((max+min)/2, the paper's) or median
-    #[arg(long, default_value = "midrange")]
-    pub threshold: String,
+    #[arg(long, default_value_t = Threshold::default())]
+    pub threshold: Threshold,
     /// lags of the ACF/PACF
-    #[arg(long, default_value_t = 40)]
+    #[arg(long, default_value_t = defaults::DEFAULT_LAGS)]
     pub lags: usize,
     /// Kalman measurement variance R (units² per modelling sample); default N² · rate/K
     #[arg(long)]
@@ -211,39 +259,17 @@ pub struct AnalyzeArgs {
     #[arg(long, default_value_t = 1.0)]
     pub kalman_q_scale: f64,
     /// state space: harvey (correct) or paper (the paper's, which drops the MA term)
-    #[arg(long, default_value = "harvey")]
+    #[arg(long, default_value_t = KalmanForm::default())]
     pub kalman_form: KalmanForm,
     /// ARMA order "P,Q" for the filter (default: best by AIC)
     #[arg(long)]
-    pub model: Option<OrderArg>,
+    pub model: Option<Order>,
     /// low-pass cut-off in Hz (default: a tenth of the modelling rate)
     #[arg(long)]
     pub lowpass_hz: Option<f64>,
     /// a simulator truth file (FILE.truth.json): adds RMSE and delay against the true rate
     #[arg(long)]
     pub truth: Option<PathBuf>,
-}
-
-/// "P,Q"
-#[derive(Debug, Clone, Copy)]
-pub struct OrderArg(pub Order);
-
-impl std::str::FromStr for OrderArg {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        let (p, q) = s
-            .split_once(',')
-            .ok_or_else(|| format!("'{s}': expected P,Q"))?;
-        let p = p
-            .trim()
-            .parse()
-            .map_err(|_| format!("'{p}' is not an order"))?;
-        let q = q
-            .trim()
-            .parse()
-            .map_err(|_| format!("'{q}' is not an order"))?;
-        Ok(OrderArg(Order { p, q }))
-    }
 }
 
 #[derive(Args, Debug)]
@@ -321,6 +347,9 @@ pub fn run(cli: Cli, out: &mut dyn Write) -> Result<(), CliError> {
         Command::Simulate(s) => simulate_cmd(&s, out),
         Command::Bench(b) => bench(&b, out),
         Command::Kalibr(k) => kalibr_cmd(&k, out),
+        Command::Gui { .. } => Err(CliError(
+            "the window is opened by the gyrolab binary, not by cli::run".into(),
+        )),
     }
 }
 
@@ -328,7 +357,7 @@ pub fn run(cli: Cli, out: &mut dyn Write) -> Result<(), CliError> {
 pub fn channels_run(a: &AllanArgs, sel: &ChannelSel) -> Result<MultiReport, CliError> {
     let series =
         log::load_channels(&a.load.file, &a.load.options(), sel).map_err(CliError::from)?;
-    report::channels_report(series, &allan_settings(a)).map_err(CliError::from)
+    pipeline::channels_report(series, &allan_settings(a)).map_err(CliError::from)
 }
 
 fn list_cmd(a: &AllanArgs, out: &mut dyn Write) -> Result<(), CliError> {
@@ -389,11 +418,16 @@ fn print_multi(rep: &MultiReport, out: &mut dyn Write) -> std::io::Result<()> {
         "channel", "samples", "rate Hz", "units", "N", "B", "K", "N", "B", "K"
     )?;
     for c in &rep.channels {
-        let (fn_, fb, fk) = match &c.noise.fit {
-            Some(f) => (v(&f.N), v(&f.B), v(&f.K)),
-            None => ("—".into(), "—".into(), "—".into()),
+        let fitted = |t: Term| {
+            c.noise
+                .fit
+                .as_ref()
+                .and_then(|f| f.get(t))
+                .map(v)
+                .unwrap_or_else(|| "—".into())
         };
-        let s = &c.noise.slopes;
+        let (fn_, fb, fk) = (fitted(Term::N), fitted(Term::B), fitted(Term::K));
+        let s = &c.noise.slopes.terms;
         writeln!(
             out,
             "  {:<10} {:>9} {:>9} {:<7} |      {:>11} {:>11} {:>11} |         {:>11} {:>11} {:>11}",
@@ -404,9 +438,9 @@ fn print_multi(rep: &MultiReport, out: &mut dyn Write) -> std::io::Result<()> {
             fn_,
             fb,
             fk,
-            v(&s.N),
-            v(&s.B),
-            v(&s.K)
+            v(&s[Term::N]),
+            v(&s[Term::B]),
+            v(&s[Term::K])
         )?;
     }
     writeln!(
@@ -414,7 +448,7 @@ fn print_multi(rep: &MultiReport, out: &mut dyn Write) -> std::io::Result<()> {
         "\n  in customary units (gyro: the paper's; accelerometer: VRW, bias, acceleration random walk), and Kalibr's SI:"
     )?;
     for c in &rep.channels {
-        let s = &c.noise.slopes;
+        let s = &c.noise.slopes.terms;
         let alt = |e: &TermEstimate| {
             e.alt()
                 .map(|a| format!("{} {}", fmt_opt(a.value), a.unit))
@@ -430,11 +464,11 @@ fn print_multi(rep: &MultiReport, out: &mut dyn Write) -> std::io::Result<()> {
             out,
             "  {:<10} N {:<24} B {:<20} K {:<24} | N {} K {}",
             c.name,
-            alt(&s.N),
-            alt(&s.B),
-            alt(&s.K),
-            kal(&s.N),
-            kal(&s.K)
+            alt(&s[Term::N]),
+            alt(&s[Term::B]),
+            alt(&s[Term::K]),
+            kal(&s[Term::N]),
+            kal(&s[Term::K])
         )?;
         for w in c.warnings.iter().chain(&c.allan.warnings) {
             writeln!(out, "      ! {w}")?;
@@ -450,7 +484,8 @@ fn kalibr_cmd(k: &KalibrArgs, out: &mut dyn Write) -> Result<(), CliError> {
     };
     let opts = k.load.options();
     let series = log::load_channels(&k.load.file, &opts, &sel).map_err(CliError::from)?;
-    let rep = report::channels_report(series, &AllanSettings::default()).map_err(CliError::from)?;
+    let rep =
+        pipeline::channels_report(series, &AllanSettings::default()).map_err(CliError::from)?;
     let imu =
         crate::core::kalibr::kalibr_imu(&rep, k.rostopic.as_deref(), k.from, k.axis.as_deref())
             .map_err(|e| CliError(format!("{}: {e}", k.load.file.display())))?;
@@ -490,14 +525,18 @@ fn allan_settings(a: &AllanArgs) -> AllanSettings {
             AllanInput::Raw
         },
         fit_weights: a.fit_weights,
-        trend_order: 1,
+        trend_order: defaults::DEFAULT_TREND_ORDER,
+        all_grid_cap: (a.all_grid_cap > 0).then_some(AllGridCap {
+            above: a.all_grid_cap,
+            to: defaults::ALL_GRID_CAP.to,
+        }),
     }
 }
 
 /// Loads and analyses, as the `allan` command does.
 pub fn allan_run(a: &AllanArgs) -> Result<AllanReport, CliError> {
     let series = log::load(&a.load.file, &a.load.options()).map_err(CliError::from)?;
-    report::allan_report_owned(series, &allan_settings(a)).map_err(CliError::from)
+    pipeline::allan_report_owned(series, &allan_settings(a)).map_err(CliError::from)
 }
 
 /// Loads and runs the whole method, as the `analyze` command does.
@@ -510,37 +549,35 @@ pub fn analyze_run(a: &AnalyzeArgs) -> Result<AnalyzeReport, CliError> {
     let series = log::load(&a.allan.load.file, &a.allan.load.options()).map_err(CliError::from)?;
     let truth = match &a.truth {
         Some(p) => {
-            Some(simulate::read_truth(p, series.samples.len(), series.rate_hz).map_err(CliError)?)
+            Some(read_truth(p, series.samples.len(), series.rate_hz).map_err(CliError::from)?)
         }
         None => None,
     };
-    let threshold = match a.threshold.as_str() {
-        "midrange" => Threshold::Midrange,
-        "median" => Threshold::Median,
-        o => {
-            return Err(CliError(format!(
-                "unknown threshold '{o}': expected midrange or median"
-            )));
-        }
-    };
-    let ms = ModelSettings {
-        preprocess: !a.no_preprocess,
-        trend_order: a.trend_order,
-        decimate: a.decimate,
-        arma_max: a.arma_max.0,
-        segments: a.segments,
-        alpha: a.alpha,
-        threshold,
-        lags: a.lags,
-        kalman_r: a.kalman_r,
-        kalman_q_scale: a.kalman_q_scale,
-        kalman_form: a.kalman_form,
-        model: a.model.map(|m| m.0),
-        lowpass_hz: a.lowpass_hz,
-        lowpass_order: 2,
-    };
-    report::analyze(&series, &allan_settings(&a.allan), &ms, truth.as_deref())
-        .map_err(CliError::from)
+    pipeline::analyze(&series, &analyze_settings(a), truth.as_deref(), None).map_err(CliError::from)
+}
+
+/// The settings of an `analyze` command line.
+pub fn analyze_settings(a: &AnalyzeArgs) -> Settings {
+    let d = ModelSettings::default();
+    Settings {
+        allan: allan_settings(&a.allan),
+        model: ModelSettings {
+            preprocess: !a.no_preprocess,
+            trend_order: a.trend_order,
+            decimate: a.decimate,
+            arma_max: a.arma_max,
+            segments: a.segments,
+            alpha: a.alpha,
+            threshold: a.threshold,
+            lags: a.lags,
+            kalman_r: a.kalman_r,
+            kalman_q_scale: a.kalman_q_scale,
+            kalman_form: a.kalman_form,
+            model: a.model,
+            lowpass: a.lowpass_hz.map(Cutoff::Hz).unwrap_or(d.lowpass),
+            lowpass_order: d.lowpass_order,
+        },
+    }
 }
 
 fn analyze_cmd(a: &AnalyzeArgs, out: &mut dyn Write) -> Result<(), CliError> {
@@ -565,10 +602,14 @@ pub fn print_analysis(r: &AnalyzeReport, out: &mut dyn Write) -> std::io::Result
     let u = &r.allan_report.input.units;
     writeln!(
         out,
-        "\nModelling series: {} samples at {} Hz (decimate {}); preprocessing {} ({} outliers removed, trend order {}, coefficients {:?})",
+        "\nModelling series: {} samples at {} Hz (decimate {}, {}); preprocessing {} ({} outliers removed, trend order {}, coefficients {:?})",
         r.modelling.samples,
         crate::core::units::sig(r.modelling.rate_hz, 6),
         r.modelling.decimate,
+        match r.modelling.decimate_rule {
+            Decimate::Auto => "auto: block means to about 10 Hz",
+            Decimate::By(_) => "as asked",
+        },
         if r.preprocess.applied {
             "applied"
         } else {
@@ -624,7 +665,7 @@ pub fn print_analysis(r: &AnalyzeReport, out: &mut dyn Write) -> std::io::Result
         "p", "q", "log L", "AIC", "BIC", "LB p(10)", "conv"
     )?;
     for f in &r.arma.fits {
-        let mark = |o: &Order| o.p == f.p && o.q == f.q;
+        let mark = |o: &Order| *o == f.order();
         writeln!(
             out,
             "  {:>2} {:>2} {:>14.3} {:>14.3}{} {:>14.3}{} {:>10} {:>5}  φ {:?} θ {:?} σ² {}",
@@ -767,11 +808,7 @@ pub fn print_report(rep: &AllanReport, out: &mut dyn Write) -> std::io::Result<(
         out,
         "\nAllan deviation ({}, {} series, taus {}), 68.3 % intervals:",
         rep.allan.estimator.name(),
-        match rep.allan.input {
-            AllanInput::Raw => "raw",
-            AllanInput::OutliersRemoved => "outliers-removed",
-            AllanInput::Preprocessed => "preprocessed",
-        },
+        rep.allan.input.name(),
         rep.allan.taus
     )?;
     writeln!(
@@ -805,7 +842,7 @@ pub fn print_report(rep: &AllanReport, out: &mut dyn Write) -> std::io::Result<(
     match &rep.noise.fit {
         Some(f) => {
             writeln!(out, " five-term least-squares fit (eq. 3–5):")?;
-            for e in [&f.Q, &f.N, &f.B, &f.K, &f.R] {
+            for e in f {
                 print_term(out, e)?;
             }
         }
@@ -820,7 +857,7 @@ pub fn print_report(rep: &AllanReport, out: &mut dyn Write) -> std::io::Result<(
         out,
         " slope read-off (IEEE 952: N at τ=1 s, K at τ=3 s, B = σmin/0.6643):"
     )?;
-    for e in [&s.N, &s.B, &s.K] {
+    for e in &s.terms {
         print_term(out, e)?;
     }
     if let (Some(m), Some(t)) = (s.sigma_min, s.tau_at_min_s) {
@@ -832,20 +869,6 @@ pub fn print_report(rep: &AllanReport, out: &mut dyn Write) -> std::io::Result<(
         )?;
     }
     Ok(())
-}
-
-/// Truth file contents for a simulated log.
-pub fn truth_json(spec: &SimSpec, sim: &simulate::Simulated) -> serde_json::Value {
-    let t = |term: Term| TermEstimate::exact(term, spec.term(term), spec.units);
-    serde_json::json!({
-        "generator": "gyrolab simulate",
-        "spec": spec,
-        "samples": sim.samples.len(),
-        "rate_hz": spec.rate_hz,
-        "units": spec.units.symbol(),
-        "Q": t(Term::Q), "N": t(Term::N), "B": t(Term::B), "K": t(Term::K), "R": t(Term::R),
-        "outlier_indices": sim.outlier_indices,
-    })
 }
 
 /// Writes a rate series as `t_s,rate` CSV, with a `true_rate` column where one is given.
@@ -915,7 +938,7 @@ fn simulate_cmd(s: &SimulateArgs, out: &mut dyn Write) -> Result<(), CliError> {
         )));
     }
     let truth = simulate::truth_path(&s.out);
-    let json = serde_json::to_string_pretty(&truth_json(&spec, &sim)).map_err(CliError::from)?;
+    let json = serde_json::to_string_pretty(&TruthFile::of(&spec, &sim)).map_err(CliError::from)?;
     atomic_write(&truth, |w| w.write_all(json.as_bytes())).map_err(CliError::from)?;
     writeln!(
         out,
@@ -938,7 +961,7 @@ fn bench(b: &BenchArgs, out: &mut dyn Write) -> Result<(), CliError> {
             let series = log::load_channels(&b.load.file, &b.load.options(), &sel)
                 .map_err(CliError::from)?;
             let t1 = t0.elapsed().as_secs_f64();
-            let rep = report::channels_report(series, &AllanSettings::default())
+            let rep = pipeline::channels_report(series, &AllanSettings::default())
                 .map_err(CliError::from)?;
             let t = t0.elapsed().as_secs_f64() - t1;
             n = (
@@ -968,7 +991,7 @@ fn bench(b: &BenchArgs, out: &mut dyn Write) -> Result<(), CliError> {
         let series = log::load(&b.load.file, &b.load.options()).map_err(CliError::from)?;
         let t1 = t0.elapsed().as_secs_f64();
         let rep =
-            report::allan_report(&series, &AllanSettings::default()).map_err(CliError::from)?;
+            pipeline::allan_report(&series, &AllanSettings::default()).map_err(CliError::from)?;
         let t = t0.elapsed().as_secs_f64();
         n = rep.input.samples;
         best = best.min(t);

@@ -1,57 +1,65 @@
 //! gyrolab's binary: parse the command line, then run a command or the window.
 //!
-//! `gyrolab` opens the window on its start page; `gyrolab gui [FILE]` and `gyrolab FILE` (FILE
-//! not a command's name) open straight into a file; anything else is a headless command.
+//! `gyrolab` opens the window on its start page; `gyrolab gui [FILE]` and `gyrolab FILE` (an
+//! existing file, not a command's name) open straight into a file. Everything else goes to clap,
+//! so a mistyped command gets clap's "unrecognized subcommand" error (exit 2), never a window.
 use clap::Parser;
+use gyrolab::cli::{self, Cli, Command};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
     let args: Vec<std::ffi::OsString> = std::env::args_os().collect();
-    let commands = [
-        "allan",
-        "analyze",
-        "simulate",
-        "bench",
-        "kalibr",
-        "help",
-        "-h",
-        "--help",
-        "-V",
-        "--version",
-    ];
     let first = args.get(1).map(|a| a.to_string_lossy().into_owned());
     let gui_file = match first.as_deref() {
         None => Some(None),
-        Some("gui") => Some(args.get(2).map(std::path::PathBuf::from)),
-        Some(a) if !commands.contains(&a) && !a.starts_with('-') => {
-            Some(Some(std::path::PathBuf::from(a)))
+        Some(a) if !a.starts_with('-') && !cli::is_command(a) && PathBuf::from(a).exists() => {
+            Some(Some(PathBuf::from(a)))
         }
         _ => None,
     };
-    if let Some(file) = gui_file {
-        #[cfg(not(feature = "gui"))]
-        {
-            let _ = file;
-            eprintln!("gyrolab: built without the GUI (feature 'gui'); use a command, see --help");
+    let parsed = match gui_file {
+        Some(f) => Command::Gui { file: f },
+        None => Cli::parse().command,
+    };
+    match parsed {
+        Command::Gui { file } => window(file),
+        command => {
+            let stdout = std::io::stdout();
+            let mut out = stdout.lock();
+            match cli::run(Cli { command }, &mut out) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(e) => {
+                    eprintln!("gyrolab: {e}");
+                    ExitCode::from(2)
+                }
+            }
+        }
+    }
+}
+
+fn window(file: Option<PathBuf>) -> ExitCode {
+    #[cfg(not(feature = "gui"))]
+    {
+        let _ = file;
+        eprintln!(
+            "gyrolab: built without the GUI (feature 'gui'); the commands are {} (see --help)",
+            cli::headless_commands().join(", ")
+        );
+        ExitCode::from(2)
+    }
+    #[cfg(feature = "gui")]
+    {
+        if let Some(why) = cli::no_display_reason() {
+            eprintln!("gyrolab: {why}");
             return ExitCode::from(2);
         }
-        #[cfg(feature = "gui")]
-        return match gyrolab::gui::run(file) {
+        match gyrolab::gui::run(file) {
             Ok(()) => ExitCode::SUCCESS,
             Err(e) => {
                 eprintln!("gyrolab: {e}");
                 ExitCode::from(2)
             }
-        };
-    }
-    let cli = gyrolab::cli::Cli::parse();
-    let stdout = std::io::stdout();
-    let mut out = stdout.lock();
-    match gyrolab::cli::run(cli, &mut out) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("gyrolab: {e}");
-            ExitCode::from(2)
         }
     }
 }

@@ -5,7 +5,7 @@
 
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
-use gyrolab::core::report::Order;
+use gyrolab::core::arma::Order;
 use gyrolab::gui::{Command, GyrolabApp, Settings, Tab};
 use std::path::PathBuf;
 
@@ -70,7 +70,7 @@ fn small_log() -> PathBuf {
 
 fn app_with(path: Option<PathBuf>) -> GyrolabApp {
     let mut app = GyrolabApp::new(Settings {
-        arma_max: (2, 1),
+        arma_max: Order::new(2, 1),
         ..Default::default()
     });
     app.blocking = true;

@@ -5,7 +5,8 @@
 //! deviation).
 
 use gyrolab::core::log::{self, ColumnSel, LoadOptions};
-use gyrolab::core::report::{self, AllanSettings};
+use gyrolab::core::pipeline::{self as report, AllanSettings};
+use gyrolab::core::units::Term;
 use std::path::PathBuf;
 
 fn adis() -> Option<PathBuf> {
@@ -35,13 +36,18 @@ fn adis16405_gyro_x_against_its_datasheet() {
     assert!(s.warnings.is_empty(), "{:?}", s.warnings);
     let r = report::allan_report_owned(s, &AllanSettings::default()).unwrap();
     let fit = r.noise.fit.as_ref().unwrap();
-    let n_paper = fit.N.paper.as_ref().unwrap().value.unwrap();
-    let n_slope = r.noise.slopes.N.paper.as_ref().unwrap().value.unwrap();
+    let n_paper = fit[Term::N].paper.as_ref().unwrap().value.unwrap();
+    let n_slope = r.noise.slopes.terms[Term::N]
+        .paper
+        .as_ref()
+        .unwrap()
+        .value
+        .unwrap();
     let sigma_min = r.noise.slopes.sigma_min.unwrap();
     eprintln!(
         "ADIS16405 gyro X: N fit {n_paper:.3} °/√h, slope {n_slope:.3} °/√h; B fit {:.5} deg/s, slope {:.5} deg/s; σ_min {sigma_min:.5} deg/s",
-        fit.B.value.unwrap(),
-        r.noise.slopes.B.value.unwrap()
+        fit[Term::B].value.unwrap(),
+        r.noise.slopes.terms[Term::B].value.unwrap()
     );
     // the same order as the datasheet's typical values (a unit varies from the typical one)
     assert!((1.5..3.0).contains(&n_paper), "N {n_paper}");
@@ -49,6 +55,9 @@ fn adis16405_gyro_x_against_its_datasheet() {
     assert!((0.0035..0.014).contains(&sigma_min), "σ_min {sigma_min}");
     // the two methods agree within their known biases
     assert!((n_paper / n_slope - 1.0).abs() < 0.15);
-    let (bf, bs) = (fit.B.value.unwrap(), r.noise.slopes.B.value.unwrap());
+    let (bf, bs) = (
+        fit[Term::B].value.unwrap(),
+        r.noise.slopes.terms[Term::B].value.unwrap(),
+    );
     assert!((bf / bs - 1.0).abs() < 0.5, "B fit {bf} vs slope {bs}");
 }

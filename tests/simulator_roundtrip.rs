@@ -101,7 +101,7 @@ fn each_term_alone_is_recovered_by_the_fit() {
         let got = f.get(term).value.unwrap();
         let want = spec.term(term);
         assert!(rel(got, want) < tol, "{term}: fitted {got}, truth {want}");
-        assert_eq!(f.interval_method, "jackknife");
+        assert_eq!(f.interval_method, noise_terms::IntervalMethod::Jackknife);
     }
 }
 
@@ -132,9 +132,17 @@ fn slope_readoff_recovers_n_and_k() {
             ..Default::default()
         };
         let s = noise_terms::read_slopes(&curve(&spec));
-        assert!(rel(s.n.value.unwrap(), 0.01) < 0.02, "{:?}", s.n.value);
-        assert!(s.n.warnings.is_empty(), "{:?}", s.n.warnings);
-        covered += inside(&s.n, 0.01) as u32;
+        assert!(
+            rel(s.terms[Term::N].value.unwrap(), 0.01) < 0.02,
+            "{:?}",
+            s.terms[Term::N].value
+        );
+        assert!(
+            s.terms[Term::N].warnings.is_empty(),
+            "{:?}",
+            s.terms[Term::N].warnings
+        );
+        covered += inside(&s.terms[Term::N], 0.01) as u32;
     }
     assert!(covered > 5, "slope N covered {covered}/10");
     let spec = SimSpec {
@@ -144,8 +152,16 @@ fn slope_readoff_recovers_n_and_k() {
         ..Default::default()
     };
     let s = noise_terms::read_slopes(&curve(&spec));
-    assert!(rel(s.k.value.unwrap(), 1e-4) < 0.05, "{:?}", s.k.value);
-    assert!(s.k.warnings.is_empty(), "{:?}", s.k.warnings);
+    assert!(
+        rel(s.terms[Term::K].value.unwrap(), 1e-4) < 0.05,
+        "{:?}",
+        s.terms[Term::K].value
+    );
+    assert!(
+        s.terms[Term::K].warnings.is_empty(),
+        "{:?}",
+        s.terms[Term::K].warnings
+    );
 }
 
 #[test]
@@ -199,5 +215,5 @@ fn slope_readoff_warns_when_extrapolating() {
         ..Default::default()
     };
     let s = noise_terms::read_slopes(&curve(&spec));
-    assert!(!s.n.warnings.is_empty());
+    assert!(!s.terms[Term::N].warnings.is_empty());
 }

@@ -6,8 +6,9 @@
 
 use gyrolab::core::kalibr::{self, KalibrFrom};
 use gyrolab::core::log::{self, ChannelSel, LoadOptions};
-use gyrolab::core::report::{self, AllanSettings, MultiReport};
+use gyrolab::core::pipeline::{self as report, AllanSettings, MultiReport};
 use gyrolab::core::simulate::{SimSpec, simulate};
+use gyrolab::core::units::Term;
 use gyrolab::core::units::{Sensor, Unit};
 use std::io::Write;
 use std::path::PathBuf;
@@ -94,27 +95,28 @@ fn every_axis_recovers_its_own_noise() {
         assert_eq!(c.samples, (RATE * DURATION) as usize);
         assert_eq!(c.sensor, if k < 3 { Sensor::Gyro } else { Sensor::Accel });
         assert_eq!(c.units, if k < 3 { "deg/s" } else { "g" });
-        let n = c.noise.slopes.N.value.unwrap();
+        let n = c.noise.slopes.terms[Term::N].value.unwrap();
         assert!(
             (n / N[k] - 1.0).abs() < 0.05,
             "{}: N {n} vs {}",
             c.name,
             N[k]
         );
-        let fit = c.noise.fit.as_ref().unwrap().N.value.unwrap();
+        let fit = c.noise.fit.as_ref().unwrap()[Term::N].value.unwrap();
         assert!((fit / N[k] - 1.0).abs() < 0.05, "{}: fit N {fit}", c.name);
         if k >= 3 {
             // velocity random walk: (g·√s) · g₀ · 60 = m/s/√h; no paper units for accelerometers
-            let vrw = &c.noise.slopes.N.customary[0];
+            let vrw = &c.noise.slopes.terms[Term::N].customary[0];
             assert_eq!(vrw.unit, "m/s/√h");
             assert!((vrw.value.unwrap() / (n * 9.80665 * 60.0) - 1.0).abs() < 1e-12);
-            assert!(c.noise.slopes.N.paper.is_none());
+            assert!(c.noise.slopes.terms[Term::N].paper.is_none());
             assert_eq!(
-                c.noise.slopes.B.customary[0].unit, "mg",
+                c.noise.slopes.terms[Term::B].customary[0].unit,
+                "mg",
                 "bias instability in mg"
             );
         } else {
-            assert!(c.noise.slopes.N.paper.is_some());
+            assert!(c.noise.slopes.terms[Term::N].paper.is_some());
         }
     }
 }
@@ -168,7 +170,7 @@ fn kalibr_takes_the_worst_axis_in_si() {
         channels: r.channels[..3].to_vec(),
     };
     let e = kalibr::kalibr_imu(&gyro_only, None, KalibrFrom::Slopes, None).unwrap_err();
-    assert!(e.contains("needs accel channels"), "{e}");
+    assert!(e.to_string().contains("needs accel channels"), "{e}");
 }
 
 fn bin() -> Command {
@@ -288,7 +290,7 @@ fn adis16405_six_axes_against_the_datasheet() {
         match c.sensor {
             Sensor::Gyro => {
                 // datasheet: ARW 2 °/√h, in-run bias stability 0.007 °/s (the Allan minimum)
-                let arw = alt(&sl.N);
+                let arw = alt(&sl.terms[Term::N]);
                 let smin = sl.sigma_min.unwrap();
                 eprintln!("{}: ARW {arw:.3} deg/√h, σ_min {smin:.5} deg/s", c.name);
                 assert!((1.5..3.5).contains(&arw), "{}: {arw}", c.name);
@@ -296,7 +298,7 @@ fn adis16405_six_axes_against_the_datasheet() {
             }
             Sensor::Accel => {
                 // datasheet: VRW 0.2 m/s/√h, bias stability 0.2 mg (the Allan minimum)
-                let vrw = alt(&sl.N);
+                let vrw = alt(&sl.terms[Term::N]);
                 let smin_mg = sl.sigma_min.unwrap() * 1000.0;
                 eprintln!("{}: VRW {vrw:.3} m/s/√h, σ_min {smin_mg:.3} mg", c.name);
                 assert!((0.1..0.5).contains(&vrw), "{}: {vrw}", c.name);

@@ -2,10 +2,11 @@
 //! The modelling branch: ARMA recovery on simulated series, the paper's ARMA(2,1), agreement with
 //! statsmodels on the real preprocessed logs, nested log-likelihoods, and the filter comparison.
 
+use gyrolab::core::arma::Order;
 use gyrolab::core::arma::{self, ArmaModel};
 use gyrolab::core::correlation;
 use gyrolab::core::log::{self, LoadOptions};
-use gyrolab::core::report::{self, AllanSettings, ModelSettings};
+use gyrolab::core::pipeline::{self as report, ModelSettings};
 use gyrolab::core::simulate::{self, ArmaSpec, Motion, SimSpec};
 use std::path::PathBuf;
 
@@ -90,7 +91,7 @@ fn nested_loglik_never_decreases() {
     let g = arma::arma_grid(&y, 0..=3, 0..=2).unwrap();
     for f in &g.fits {
         for (np, nq) in [(f.p.wrapping_sub(1), f.q), (f.p, f.q.wrapping_sub(1))] {
-            if let Some(n) = g.get(np, nq) {
+            if let Some(n) = g.get(Order::new(np, nq)) {
                 assert!(
                     f.loglik >= n.loglik - 1e-9,
                     "({},{}) {} < ({np},{nq}) {}",
@@ -163,7 +164,7 @@ fn against_statsmodels(reference: &str) {
             r["p"].as_u64().unwrap() as usize,
             r["q"].as_u64().unwrap() as usize,
         );
-        let ours = g.get(p, q).unwrap();
+        let ours = g.get(Order::new(p, q)).unwrap();
         let theirs = r["aic"].as_f64().unwrap();
         assert!(
             ours.aic <= theirs + 0.1,
@@ -180,10 +181,10 @@ fn against_statsmodels(reference: &str) {
     );
     for f in &g.fits {
         if f.p > 0 {
-            assert!(f.loglik >= g.get(f.p - 1, f.q).unwrap().loglik - 1e-9);
+            assert!(f.loglik >= g.get(Order::new(f.p - 1, f.q)).unwrap().loglik - 1e-9);
         }
         if f.q > 0 {
-            assert!(f.loglik >= g.get(f.p, f.q - 1).unwrap().loglik - 1e-9);
+            assert!(f.loglik >= g.get(Order::new(f.p, f.q - 1)).unwrap().loglik - 1e-9);
         }
     }
 }
@@ -226,10 +227,19 @@ fn filters_on_a_static_log() {
         ..Default::default()
     };
     let ms = ModelSettings {
-        decimate: 10,
+        decimate: report::Decimate::By(10),
         ..Default::default()
     };
-    let r = report::analyze(&series_of(&spec), &AllanSettings::default(), &ms, None).unwrap();
+    let r = report::analyze(
+        &series_of(&spec),
+        &report::Settings {
+            model: ms.clone(),
+            ..Default::default()
+        },
+        None,
+        None,
+    )
+    .unwrap();
     let f = &r.filters;
     eprintln!(
         "static: std raw {:.4e}, low-pass {:.4e}, Kalman {:.4e}",
@@ -254,14 +264,17 @@ fn filters_against_the_truth_of_a_moving_log() {
     };
     let truth = simulate::true_signal(&spec, spec.samples());
     let ms = ModelSettings {
-        decimate: 10,
+        decimate: report::Decimate::By(10),
         ..Default::default()
     };
     let r = report::analyze(
         &series_of(&spec),
-        &AllanSettings::default(),
-        &ms,
+        &report::Settings {
+            model: ms.clone(),
+            ..Default::default()
+        },
         Some(&truth),
+        None,
     )
     .unwrap();
     let f = &r.filters;

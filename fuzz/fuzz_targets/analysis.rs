@@ -2,7 +2,8 @@
 //! stage returns a result or an error, never panics, never hangs.
 #![no_main]
 use gyrolab::core::log::Series;
-use gyrolab::core::report::{self, AllanSettings, ModelSettings, Order};
+use gyrolab::core::arma::Order;
+use gyrolab::core::pipeline::{self as report, ModelSettings};
 use gyrolab::core::units::Unit;
 use libfuzzer_sys::fuzz_target;
 
@@ -28,7 +29,7 @@ fuzz_target!(|data: &[u8]| {
         lags: 5,
         ..Default::default()
     };
-    if let Ok(r) = report::analyze(&series, &AllanSettings::default(), &ms, None) {
+    if let Ok(r) = report::analyze(&series, &report::Settings { model: ms.clone(), ..Default::default() }, None, None) {
         let json = serde_json::to_string(&r).unwrap_or_default();
         assert!(!json.contains("NaN") && !json.contains("inf"));
     }

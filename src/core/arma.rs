@@ -37,6 +37,7 @@
 //! * E. J. Hannan, J. Rissanen, "Recursive estimation of mixed autoregressive-moving average
 //!   order", Biometrika 69 (1982).
 
+use crate::core::cancel::{Cancel, cancelled};
 use crate::core::correlation;
 use argmin::core::{CostFunction, Executor, State, TerminationReason, TerminationStatus};
 use argmin::solver::neldermead::NelderMead;
@@ -69,6 +70,9 @@ pub struct ArmaFit {
 }
 
 impl ArmaFit {
+    pub fn order(&self) -> Order {
+        Order::new(self.p, self.q)
+    }
     pub fn model(&self) -> ArmaModel {
         ArmaModel {
             ar: self.ar.clone(),
@@ -90,14 +94,14 @@ pub struct ArmaModel {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct ArmaGrid {
     pub fits: Vec<ArmaFit>,
-    pub best_aic: (usize, usize),
-    pub best_bic: (usize, usize),
+    pub best_aic: Order,
+    pub best_bic: Order,
     pub n: usize,
 }
 
 impl ArmaGrid {
-    pub fn get(&self, p: usize, q: usize) -> Option<&ArmaFit> {
-        self.fits.iter().find(|f| f.p == p && f.q == q)
+    pub fn get(&self, o: Order) -> Option<&ArmaFit> {
+        self.fits.iter().find(|f| f.order() == o)
     }
 }
 
@@ -115,6 +119,43 @@ pub enum ArmaError {
     Constant,
     #[error("ARMA orders above 10 are not supported (asked for {0})")]
     OrderTooHigh(usize),
+    #[error("cancelled")]
+    Cancelled,
+}
+
+/// An ARMA order (p AR coefficients, q MA coefficients).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, Hash)]
+pub struct Order {
+    pub p: usize,
+    pub q: usize,
+}
+
+impl Order {
+    pub fn new(p: usize, q: usize) -> Self {
+        Order { p, q }
+    }
+}
+
+impl std::fmt::Display for Order {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{},{}", self.p, self.q)
+    }
+}
+
+/// "P,Q"
+impl std::str::FromStr for Order {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let (p, q) = s
+            .split_once(',')
+            .ok_or_else(|| format!("'{s}': expected P,Q"))?;
+        let n = |v: &str| {
+            v.trim()
+                .parse::<usize>()
+                .map_err(|_| format!("'{v}' is not an order"))
+        };
+        Ok(Order { p: n(p)?, q: n(q)? })
+    }
 }
 
 /// Partial autocorrelations (|y| < 1) → AR coefficients of a stationary polynomial.
@@ -359,6 +400,7 @@ struct NegLogLik<'a> {
     p: usize,
     q: usize,
     evaluations: std::cell::Cell<u64>,
+    cancel: Option<&'a Cancel>,
 }
 
 impl CostFunction for &NegLogLik<'_> {
@@ -366,6 +408,9 @@ impl CostFunction for &NegLogLik<'_> {
     type Output = f64;
     fn cost(&self, u: &Vec<f64>) -> Result<f64, argmin::core::Error> {
         self.evaluations.set(self.evaluations.get() + 1);
+        if cancelled(self.cancel) {
+            return Err(argmin::core::Error::msg("cancelled"));
+        }
         if u.iter().any(|v| !v.is_finite() || v.abs() > 1e6) {
             return Ok(f64::INFINITY);
         }
@@ -453,6 +498,17 @@ pub fn fit_arma(
     q: usize,
     extra_starts: &[Vec<f64>],
 ) -> Result<ArmaFit, ArmaError> {
+    fit_arma_cancellable(y, p, q, extra_starts, None)
+}
+
+/// As [`fit_arma`], checking `cancel` at every likelihood evaluation.
+pub fn fit_arma_cancellable(
+    y: &[f64],
+    p: usize,
+    q: usize,
+    extra_starts: &[Vec<f64>],
+    cancel: Option<&Cancel>,
+) -> Result<ArmaFit, ArmaError> {
     if p > 10 || q > 10 {
         return Err(ArmaError::OrderTooHigh(p.max(q)));
     }
@@ -485,6 +541,7 @@ pub fn fit_arma(
             p,
             q,
             evaluations: std::cell::Cell::new(0),
+            cancel,
         };
         // rank the starts by their own likelihood; optimise from the best two
         let mut ranked: Vec<(f64, Vec<f64>)> = starts
@@ -528,6 +585,9 @@ pub fn fit_arma(
             }
         }
         evaluations = problem.evaluations.get();
+        if cancelled(cancel) {
+            return Err(ArmaError::Cancelled);
+        }
         match best {
             Some((u, _, conv)) => (u, conv),
             None => (vec![0.0; k], false),
@@ -566,9 +626,22 @@ pub fn arma_grid(
     ps: std::ops::RangeInclusive<usize>,
     qs: std::ops::RangeInclusive<usize>,
 ) -> Result<ArmaGrid, ArmaError> {
+    arma_grid_cancellable(y, ps, qs, None)
+}
+
+/// As [`arma_grid`], checking `cancel` between fits and at every likelihood evaluation.
+pub fn arma_grid_cancellable(
+    y: &[f64],
+    ps: std::ops::RangeInclusive<usize>,
+    qs: std::ops::RangeInclusive<usize>,
+    cancel: Option<&Cancel>,
+) -> Result<ArmaGrid, ArmaError> {
     let mut fits: Vec<ArmaFit> = Vec::new();
     for p in ps.clone() {
         for q in qs.clone() {
+            if cancelled(cancel) {
+                return Err(ArmaError::Cancelled);
+            }
             let mut starts = Vec::new();
             // nested optima extended by a zero coefficient (φ_p = 0 or θ_q = 0)
             let nested = [(p.checked_sub(1), Some(q)), (Some(p), q.checked_sub(1))];
@@ -586,14 +659,14 @@ pub fn arma_grid(
                     }
                 }
             }
-            fits.push(fit_arma(y, p, q, &starts)?);
+            fits.push(fit_arma_cancellable(y, p, q, &starts, cancel)?);
         }
     }
     let by = |key: fn(&ArmaFit) -> f64| {
         fits.iter()
             .min_by(|a, b| key(a).total_cmp(&key(b)))
-            .map(|f| (f.p, f.q))
-            .unwrap_or((0, 0))
+            .map(ArmaFit::order)
+            .unwrap_or_default()
     };
     let best_aic = by(|f| f.aic);
     let best_bic = by(|f| f.bic);

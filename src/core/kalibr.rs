@@ -9,7 +9,7 @@
 //! axis is named.
 
 use crate::core::noise_terms::TermEstimate;
-use crate::core::report::{ChannelReport, MultiReport};
+use crate::core::pipeline::{ChannelReport, MultiReport};
 use crate::core::units::{Sensor, Term, sig};
 use serde::{Deserialize, Serialize};
 
@@ -24,6 +24,15 @@ pub enum KalibrFrom {
     Fit,
 }
 
+impl std::fmt::Display for KalibrFrom {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            KalibrFrom::Slopes => "slopes",
+            KalibrFrom::Fit => "fit",
+        })
+    }
+}
+
 impl std::str::FromStr for KalibrFrom {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, Self::Err> {
@@ -34,6 +43,11 @@ impl std::str::FromStr for KalibrFrom {
         }
     }
 }
+
+/// A log that cannot give Kalibr's file (the message names what is missing).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct KalibrError(pub String);
 
 /// One value of the file and how it was obtained.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -56,14 +70,8 @@ pub struct KalibrImu {
 }
 
 fn estimate(c: &ChannelReport, term: Term, from: KalibrFrom) -> Option<(&TermEstimate, String)> {
-    let slope = match term {
-        Term::N => &c.noise.slopes.N,
-        _ => &c.noise.slopes.K,
-    };
-    let fit = c.noise.fit.as_ref().map(|f| match term {
-        Term::N => &f.N,
-        _ => &f.K,
-    });
+    let slope = c.noise.slopes.terms.get(term)?;
+    let fit = c.noise.fit.as_ref().and_then(|f| f.get(term));
     let has = |e: &&TermEstimate| e.kalibr.as_ref().and_then(|k| k.value).is_some();
     let slope_how = match term {
         Term::N => "slope read-off: the -1/2 line at tau = 1 s",
@@ -96,7 +104,7 @@ pub fn kalibr_imu(
     rostopic: Option<&str>,
     from: KalibrFrom,
     axis: Option<&str>,
-) -> Result<KalibrImu, String> {
+) -> Result<KalibrImu, KalibrError> {
     let mut values = Vec::new();
     let mut notes = Vec::new();
     let rostopic = match (rostopic, &rep.input.topic) {
@@ -125,7 +133,7 @@ pub fn kalibr_imu(
             })
             .collect();
         if chans.is_empty() {
-            return Err(format!(
+            return Err(KalibrError(format!(
                 "Kalibr's IMU file needs {} channels{}; the log gives: {}",
                 sensor.name(),
                 axis.map(|a| format!(" (axis '{a}')")).unwrap_or_default(),
@@ -134,11 +142,13 @@ pub fn kalibr_imu(
                     .map(|c| c.name.as_str())
                     .collect::<Vec<_>>()
                     .join(", ")
-            ));
+            )));
         }
         rate = rate.or(chans.first().map(|c| c.rate_hz));
         for term in [Term::N, Term::K] {
-            let (key, unit) = term.kalibr_for(sensor).ok_or("no Kalibr key")?;
+            let (key, unit) = term
+                .kalibr_for(sensor)
+                .ok_or_else(|| KalibrError("no Kalibr key".into()))?;
             let mut best: Option<(f64, &ChannelReport, String, Vec<String>)> = None;
             for c in &chans {
                 let Some((e, how)) = estimate(c, term, from) else {
@@ -150,12 +160,12 @@ pub fn kalibr_imu(
                 }
             }
             let Some((v, c, how, warns)) = best else {
-                return Err(format!(
+                return Err(KalibrError(format!(
                     "no {} {} could be obtained on any {} axis (see the Allan report's warnings)",
                     term.long_name_for(sensor),
                     term,
                     sensor.name()
-                ));
+                )));
             };
             let axis_note = if axis.is_some() || chans.len() == 1 {
                 c.name.clone()

@@ -31,6 +31,15 @@ pub enum KalmanForm {
     Paper,
 }
 
+impl std::fmt::Display for KalmanForm {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            KalmanForm::Harvey => "harvey",
+            KalmanForm::Paper => "paper",
+        })
+    }
+}
+
 impl std::str::FromStr for KalmanForm {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, Self::Err> {

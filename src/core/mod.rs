@@ -2,11 +2,12 @@
 //!
 //! This module never depends on a GUI toolkit, a file dialog or anything that opens a window;
 //! randomness is seeded, and parallel reductions are combined in a fixed order.
-//! The pipeline: [`log`] → [`preprocess`] → [`allan`] → [`noise_terms`] → [`report`];
+//! The pipeline: [`log`] → [`preprocess`] → [`allan`] → [`noise_terms`] → [`pipeline`] (every default and report);
 //! [`simulate`] makes series with known truth; [`units`] holds every unit conversion.
 
 pub mod allan;
 pub mod arma;
+pub mod cancel;
 pub mod correlation;
 pub mod export;
 pub mod figure;
@@ -15,8 +16,8 @@ pub mod kalman;
 pub mod log;
 pub mod lowpass;
 pub mod noise_terms;
+pub mod pipeline;
 pub mod preprocess;
-pub mod report;
 pub mod simulate;
 pub mod stationarity;
 pub mod trace;

@@ -125,6 +125,79 @@ impl TermEstimate {
     }
 }
 
+/// Noise-term estimates indexed by [`Term`], in slope order (Q N B K R): the five of a fit, or
+/// the N, B, K of a slope read-off. Serialised as an object keyed by the term's name
+/// (`{"N": {...}, "B": {...}}`), the JSON interface since the first release.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct TermSet(Vec<TermEstimate>);
+
+impl TermSet {
+    /// A set from estimates of distinct terms (sorted into slope order; a later duplicate wins).
+    pub fn new(terms: impl IntoIterator<Item = TermEstimate>) -> Self {
+        let mut v: Vec<TermEstimate> = Vec::new();
+        for e in terms {
+            v.retain(|o| o.term != e.term);
+            v.push(e);
+        }
+        v.sort_by_key(|e| e.term);
+        TermSet(v)
+    }
+    pub fn get(&self, t: Term) -> Option<&TermEstimate> {
+        self.0.iter().find(|e| e.term == t)
+    }
+    /// The estimates in slope order.
+    pub fn iter(&self) -> std::slice::Iter<'_, TermEstimate> {
+        self.0.iter()
+    }
+    pub fn terms(&self) -> impl Iterator<Item = Term> + '_ {
+        self.0.iter().map(|e| e.term)
+    }
+    pub fn len(&self) -> usize {
+        self.0.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
+}
+
+impl std::ops::Index<Term> for TermSet {
+    type Output = TermEstimate;
+    /// The estimate of `t`. A fit holds all five terms and a slope read-off holds N, B and K by
+    /// construction; asking a set for a term it does not hold is a programming error.
+    fn index(&self, t: Term) -> &TermEstimate {
+        match self.get(t) {
+            Some(e) => e,
+            None => panic!("term {} is not in this set", t.name()),
+        }
+    }
+}
+
+impl<'a> IntoIterator for &'a TermSet {
+    type Item = &'a TermEstimate;
+    type IntoIter = std::slice::Iter<'a, TermEstimate>;
+    fn into_iter(self) -> Self::IntoIter {
+        self.0.iter()
+    }
+}
+
+impl Serialize for TermSet {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let mut m = s.serialize_map(Some(self.0.len()))?;
+        for e in &self.0 {
+            m.serialize_entry(e.term.name(), e)?;
+        }
+        m.end()
+    }
+}
+
+impl<'de> Deserialize<'de> for TermSet {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let m = std::collections::BTreeMap::<Term, TermEstimate>::deserialize(d)?;
+        Ok(TermSet::new(m.into_values()))
+    }
+}
+
 /// Weights of the five-term fit's relative residuals.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "lowercase")]
@@ -134,6 +207,15 @@ pub enum FitWeights {
     Edf,
     /// w_i = 1: the paper's plain least squares
     Uniform,
+}
+
+impl std::fmt::Display for FitWeights {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            FitWeights::Edf => "edf",
+            FitWeights::Uniform => "uniform",
+        })
+    }
 }
 
 impl std::str::FromStr for FitWeights {
@@ -159,10 +241,20 @@ pub struct TermFit {
     pub weights: FitWeights,
     /// the model-error variance δ² (relative) added to each point's 2/EDF; 0 where the model holds
     pub model_error_variance: f64,
-    /// how the intervals were obtained: "jackknife" or "sandwich"
-    pub interval_method: String,
+    /// how the intervals were obtained
+    pub interval_method: IntervalMethod,
     pub points_used: usize,
-    pub terms: Vec<TermEstimate>,
+    pub terms: TermSet,
+}
+
+/// How the five-term fit's intervals were obtained.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum IntervalMethod {
+    /// leave-one-group-out jackknife over the Allan sums' groups
+    Jackknife,
+    /// the weighted least-squares sandwich covariance
+    Sandwich,
 }
 
 impl TermFit {
@@ -177,7 +269,7 @@ impl TermFit {
     }
 
     pub fn get(&self, t: Term) -> &TermEstimate {
-        &self.terms[idx(t)]
+        &self.terms[t]
     }
 }
 
@@ -490,24 +582,28 @@ pub fn fit_terms(curve: &AllanCurve, weights: FitWeights) -> Result<TermFit, Noi
             }
             e
         })
-        .collect();
+        .collect::<Vec<_>>();
     Ok(TermFit {
         coefficients,
         coefficient_sd,
         weights,
         model_error_variance: delta2,
-        interval_method: if jackknife { "jackknife" } else { "sandwich" }.into(),
+        interval_method: if jackknife {
+            IntervalMethod::Jackknife
+        } else {
+            IntervalMethod::Sandwich
+        },
         points_used: rows,
-        terms,
+        terms: TermSet::new(terms),
     })
 }
 
 /// The slope read-off of N, K and B.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct SlopeReadoff {
-    pub n: TermEstimate,
-    pub k: TermEstimate,
-    pub b: TermEstimate,
+    /// N, B and K
+    #[serde(flatten)]
+    pub terms: TermSet,
     /// the minimum of the Allan deviation (native rate units) and where it is (s)
     pub sigma_min: Option<f64>,
     pub tau_at_min_s: Option<f64>,
@@ -617,10 +713,8 @@ pub fn read_slopes(curve: &AllanCurve) -> SlopeReadoff {
         }
     };
     SlopeReadoff {
-        n,
-        k,
+        terms: TermSet::new([n, b, k]),
         sigma_min: min.map(|(_, p)| p.adev),
         tau_at_min_s: min.map(|(_, p)| p.tau),
-        b,
     }
 }

@@ -200,8 +200,9 @@ impl Motion {
     }
 }
 
-/// The noise-free output of a simulated sensor at each sample: bias + motion (native units).
-pub fn true_signal(spec: &SimSpec, n: usize) -> Vec<f64> {
+/// Bias + motion at each sample: what the generator starts from (the ramp is added with the
+/// noise terms).
+fn base_signal(spec: &SimSpec, n: usize) -> Vec<f64> {
     (0..n)
         .map(|i| {
             spec.bias
@@ -214,6 +215,21 @@ pub fn true_signal(spec: &SimSpec, n: usize) -> Vec<f64> {
         .collect()
 }
 
+/// The deterministic part of a simulated sensor's output at each sample (native units): the
+/// motion (the true rate) plus the constant bias and the rate ramp R·t. A filter's output is
+/// compared with this after the same preprocessing as the data; the random terms (Q, N, B, K,
+/// ARMA) and the outliers are the error to be filtered.
+pub fn true_signal(spec: &SimSpec, n: usize) -> Vec<f64> {
+    let tau0 = 1.0 / spec.rate_hz;
+    let mut y = base_signal(spec, n);
+    if spec.r > 0.0 {
+        for (i, v) in y.iter_mut().enumerate() {
+            *v += spec.r * i as f64 * tau0;
+        }
+    }
+    y
+}
+
 /// FILE → FILE.truth.json, where `gyrolab simulate` writes the truth of FILE.
 pub fn truth_path(p: &std::path::Path) -> std::path::PathBuf {
     let mut s = p.as_os_str().to_owned();
@@ -221,29 +237,10 @@ pub fn truth_path(p: &std::path::Path) -> std::path::PathBuf {
     std::path::PathBuf::from(s)
 }
 
-/// Reads a truth file written by `gyrolab simulate` and regenerates the noise-free signal
-/// (bias + motion) for `n` samples; the message names the file.
-pub fn read_truth(path: &std::path::Path, n: usize, rate_hz: f64) -> Result<Vec<f64>, String> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
-    let v: serde_json::Value = serde_json::from_str(&text)
-        .map_err(|e| format!("{}: not a truth file: {e}", path.display()))?;
-    let spec: SimSpec = serde_json::from_value(v["spec"].clone()).map_err(|e| {
-        format!(
-            "{}: no simulator spec in the truth file: {e}",
-            path.display()
-        )
-    })?;
-    if (spec.rate_hz - rate_hz).abs() > 1e-6 * rate_hz {
-        return Err(format!(
-            "{}: the truth is for {} Hz, the log is read at {} Hz",
-            path.display(),
-            spec.rate_hz,
-            rate_hz
-        ));
-    }
-    Ok(true_signal(&spec, n))
-}
+/// A simulation that cannot be made: the message says which setting is wrong.
+#[derive(Debug, thiserror::Error, PartialEq)]
+#[error("{0}")]
+pub struct SimError(pub String);
 
 /// What to simulate. Term values are in native units of `units` (see [`crate::core::units`]).
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -301,7 +298,11 @@ impl SimSpec {
     }
 
     /// Checks the spec; the message says which value is wrong.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), SimError> {
+        self.check().map_err(SimError)
+    }
+
+    fn check(&self) -> Result<(), String> {
         if !(self.rate_hz.is_finite() && self.rate_hz > 0.0) {
             return Err(format!("rate must be positive, got {}", self.rate_hz));
         }
@@ -406,12 +407,16 @@ pub struct Simulated {
 }
 
 /// Generates the series.
-pub fn simulate(spec: &SimSpec) -> Result<Simulated, String> {
-    spec.validate()?;
+pub fn simulate(spec: &SimSpec) -> Result<Simulated, SimError> {
+    generate(spec).map_err(SimError)
+}
+
+fn generate(spec: &SimSpec) -> Result<Simulated, String> {
+    spec.check()?;
     let n = spec.samples();
     let tau0 = 1.0 / spec.rate_hz;
     let mut rng = Rng::new(spec.seed);
-    let mut y = true_signal(spec, n);
+    let mut y = base_signal(spec, n);
     // Q: difference of white angle noise
     if spec.q > 0.0 {
         let mut prev = spec.q * rng.normal();

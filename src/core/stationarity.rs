@@ -30,6 +30,28 @@ pub enum Threshold {
     Median,
 }
 
+impl std::str::FromStr for Threshold {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "midrange" => Ok(Threshold::Midrange),
+            "median" => Ok(Threshold::Median),
+            o => Err(format!(
+                "unknown threshold '{o}': expected midrange or median"
+            )),
+        }
+    }
+}
+
+impl std::fmt::Display for Threshold {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Threshold::Midrange => "midrange",
+            Threshold::Median => "median",
+        })
+    }
+}
+
 /// The run test's result.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct RunTest {

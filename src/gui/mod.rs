@@ -11,10 +11,13 @@ mod panels;
 mod plots;
 
 use crate::core::allan::{AllanOptions, Estimator, TauGrid};
+use crate::core::arma::Order;
+use crate::core::cancel::Cancel;
 use crate::core::log::{self, ColumnSel, LoadOptions, Quantity, Series};
-use crate::core::report::{
-    self, AllanReport, AllanSettings, AnalyzeReport, FilterRun, FilterSettings, ModelSettings,
-    Order,
+use crate::core::pipeline::settings::{DEFAULT_ARMA_MAX, DEFAULT_LOWPASS_FRACTION};
+use crate::core::pipeline::{
+    self, AllanReport, AllanSettings, AnalyzeReport, Cutoff, Decimate, FilterKnobs, FilterRun,
+    ModelSettings,
 };
 use crate::core::simulate::{self, SimSpec};
 use crate::core::units::Unit;
@@ -58,7 +61,7 @@ pub struct Settings {
     pub q_log_scale: f64,
     /// low-pass cut-off as a fraction of the modelling rate
     pub lowpass_fraction: f64,
-    pub arma_max: (usize, usize),
+    pub arma_max: Order,
     pub overlay_traces: bool,
     /// draw every axis of a multi-axis log on the Allan plot
     pub overlay_axes: bool,
@@ -80,8 +83,8 @@ impl Default for Settings {
             recent: Vec::new(),
             r_log_scale: 0.0,
             q_log_scale: 0.0,
-            lowpass_fraction: 0.1,
-            arma_max: (3, 2),
+            lowpass_fraction: DEFAULT_LOWPASS_FRACTION,
+            arma_max: DEFAULT_ARMA_MAX,
             overlay_traces: false,
             overlay_axes: true,
             axes_group: crate::core::units::Sensor::Gyro,
@@ -105,7 +108,8 @@ pub struct LoadForm {
     /// channels analysed together (gyro, accel, all, or names/indices); empty: every gyro/accel
     /// channel
     pub channels: String,
-    pub decimate: usize,
+    /// the modelling rate's block length (auto: to about 10 Hz, as `analyze`)
+    pub decimate: Decimate,
 }
 
 impl LoadForm {
@@ -119,7 +123,7 @@ impl LoadForm {
             quantity: Quantity::Rate,
             topic: String::new(),
             channels: String::new(),
-            decimate: 0,
+            decimate: Decimate::Auto,
         }
     }
 
@@ -143,6 +147,7 @@ impl LoadForm {
             accel_units: self.units,
             quantity: self.quantity,
             topic: (!self.topic.trim().is_empty()).then(|| self.topic.trim().to_string()),
+            cancel: None,
         })
     }
 }
@@ -155,17 +160,15 @@ pub struct Session {
     /// the modelling branch (None while it runs or where it failed; see `model_error`)
     pub analysis: Option<AnalyzeReport>,
     pub model_error: Option<String>,
-    /// the noise-free signal of a simulated log
+    /// the deterministic signal of a simulated log (bias, ramp, motion)
     pub truth: Option<Vec<f64>>,
     /// the filter run on display (updated by the sliders)
     pub filters: Option<FilterRun>,
     pub selected: Option<Order>,
-    /// the default Kalman R (before the slider's scale)
-    pub base_r: Option<(f64, String)>,
     /// min/max pyramid of the raw trace, for drawing
     pub raw_pyramid: crate::core::trace::MinMaxPyramid,
     /// every axis of a multi-axis log (ROS/PX4 IMU source, or a CSV with gyro/acc columns)
-    pub channels: Option<report::MultiReport>,
+    pub channels: Option<pipeline::MultiReport>,
     /// the IMU sources of a ROS or PX4 log
     pub sources: Vec<log::imu::ImuSource>,
 }
@@ -176,7 +179,6 @@ impl Session {
         Session {
             form: LoadForm::new(series.source.clone()),
             selected: Some(analysis.arma.selected),
-            base_r: Some((analysis.kalman.r, analysis.kalman.r_source.clone())),
             allan,
             analysis: Some(analysis),
             model_error: None,
@@ -237,6 +239,22 @@ pub enum Command {
     CancelJob,
 }
 
+/// The kinds of job, each with its own generation and cancel token.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Job {
+    Load,
+    Axes,
+    Analysis,
+    Filters,
+}
+
+impl Job {
+    const ALL: [Job; 4] = [Job::Load, Job::Axes, Job::Analysis, Job::Filters];
+    fn idx(self) -> usize {
+        self as usize
+    }
+}
+
 enum JobResult {
     Loaded {
         generation: u64,
@@ -257,9 +275,10 @@ enum JobResult {
     Channels {
         generation: u64,
         sources: Vec<log::imu::ImuSource>,
-        result: Box<Result<Option<report::MultiReport>, String>>,
+        result: Box<Result<Option<pipeline::MultiReport>, String>>,
     },
     Failed {
+        job: Job,
         generation: u64,
         msg: String,
     },
@@ -274,12 +293,13 @@ pub struct GyrolabApp {
     pub error: Option<String>,
     pub info: Option<String>,
     pub sim: SimForm,
-    pub busy: Option<String>,
+    /// the running jobs and what each is doing
+    pub busy: std::collections::BTreeMap<Job, String>,
     pending_overwrite: Option<PathBuf>,
-    generation: u64,
-    filter_generation: u64,
-    /// the generation of the last load: the all-axes job belongs to it
-    load_generation: u64,
+    /// the newest request of each kind of job; an older job's result is dropped on arrival
+    generations: [u64; 4],
+    /// the running job of each kind; cancelled when a newer one starts or on Cancel
+    cancels: [Cancel; 4],
     tx: Sender<JobResult>,
     rx: Receiver<JobResult>,
     /// run jobs inline (tests): deterministic, no threads
@@ -297,10 +317,6 @@ pub fn sample_path() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(rel)
 }
 
-fn auto_decimate(rate_hz: f64) -> usize {
-    ((rate_hz / 10.0).round() as usize).max(1)
-}
-
 impl GyrolabApp {
     /// A new app; `settings` from persistence if any.
     pub fn new(settings: Settings) -> Self {
@@ -311,11 +327,10 @@ impl GyrolabApp {
             error: None,
             info: None,
             sim: SimForm::default(),
-            busy: None,
+            busy: Default::default(),
             pending_overwrite: None,
-            generation: 0,
-            filter_generation: 0,
-            load_generation: 0,
+            generations: [0; 4],
+            cancels: Default::default(),
             tx,
             rx,
             blocking: false,
@@ -364,6 +379,22 @@ impl GyrolabApp {
         self.start_load_after(form, truth_from, None);
     }
 
+    /// A new job of kind `job`: the previous one of its kind is cancelled and its result will be
+    /// dropped. Returns the job's generation and cancel token.
+    fn begin(&mut self, job: Job, what: String) -> (u64, Cancel) {
+        let i = job.idx();
+        self.cancels[i].cancel();
+        self.cancels[i] = Cancel::new();
+        self.generations[i] += 1;
+        self.busy.insert(job, what);
+        (self.generations[i], self.cancels[i].clone())
+    }
+
+    /// Whether a result of `job` with `generation` is the newest request of its kind.
+    fn current(&self, job: Job, generation: u64) -> bool {
+        self.generations[job.idx()] == generation
+    }
+
     /// Loads on a worker; `prepare` (e.g. writing a simulated log) runs first, on the worker too.
     fn start_load_after(
         &mut self,
@@ -371,32 +402,41 @@ impl GyrolabApp {
         truth_from: Option<SimSpec>,
         prepare: Option<Box<dyn FnOnce() -> Result<(), String> + Send>>,
     ) {
-        self.generation += 1;
-        let generation = self.generation;
-        self.busy = Some(format!("loading {}", form.path.display()));
+        let (generation, cancel) =
+            self.begin(Job::Load, format!("loading {}", form.path.display()));
         let settings = self.allan_settings();
         self.spawn(move || {
-            let failed = |msg: String| JobResult::Failed { generation, msg };
+            let failed = |msg: String| JobResult::Failed {
+                job: Job::Load,
+                generation,
+                msg,
+            };
             if let Some(p) = prepare
                 && let Err(msg) = p()
             {
                 return failed(msg);
             }
-            let opts = match form.options() {
+            let mut opts = match form.options() {
                 Ok(o) => o,
                 Err(msg) => return failed(msg),
             };
+            opts.cancel = Some(cancel.clone());
             let series = match log::load(&form.path, &opts) {
                 Ok(s) => s,
                 Err(e) => return failed(e.to_string()),
             };
-            let allan = match report::allan_report(&series, &settings) {
+            if cancel.is_cancelled() {
+                return failed("cancelled".into());
+            }
+            let allan = match pipeline::allan_report(&series, &settings) {
                 Ok(a) => a,
                 Err(e) => return failed(e.to_string()),
             };
             let truth = match truth_from {
                 Some(spec) => Some(simulate::true_signal(&spec, series.samples.len())),
-                None => read_truth_beside(&form.path, &series),
+                None => {
+                    pipeline::truth::truth_beside(&form.path, series.samples.len(), series.rate_hz)
+                }
             };
             let pyramid = Box::new(crate::core::trace::MinMaxPyramid::new(&series.samples));
             JobResult::Loaded {
@@ -410,55 +450,22 @@ impl GyrolabApp {
         });
     }
 
-    /// Every axis of the log, on a worker, where the file has more than one gyro/accel channel.
+    /// Every axis of the log, on a worker, where it is a multi-axis log (the rule is core's).
     fn start_channels(&mut self) {
         let Some(s) = &self.session else { return };
-        self.load_generation = self.generation;
-        let generation = self.generation;
         let form = s.form.clone();
+        let (generation, cancel) = self.begin(Job::Axes, "analysing every axis".into());
         let settings = self.allan_settings();
         self.spawn(move || {
-            let path = &form.path;
-            let mut sources = Vec::new();
-            let result = (|| -> Result<Option<report::MultiReport>, String> {
-                let mut opts = form.options()?;
-                opts.column = None;
-                let sel = if form.channels.trim().is_empty() {
-                    log::ChannelSel::All
-                } else {
-                    form.channels.parse::<log::ChannelSel>()?
-                };
-                let series = match log::read_imu_streams(path).map_err(|e| e.to_string())? {
-                    // a ROS or PX4 log, read once for its source list and its channels
-                    Some(streams) => {
-                        sources = streams.iter().map(|s| s.source.clone()).collect();
-                        log::channels_of_streams(path, streams, &opts, &sel)
-                    }
-                    None => {
-                        let named = log::list_sources(path)
-                            .map_err(|e| e.to_string())?
-                            .first()
-                            .map(|s| {
-                                s.channels
-                                    .iter()
-                                    .filter(|c| log::classify_column(c).is_some())
-                                    .count()
-                            })
-                            .unwrap_or(0);
-                        if form.channels.trim().is_empty() && named < 2 {
-                            return Ok(None);
-                        }
-                        log::load_channels(path, &opts, &sel)
-                    }
-                }
-                .map_err(|e| e.to_string())?;
-                if series.len() < 2 {
-                    return Ok(None);
-                }
-                report::channels_report(series, &settings)
-                    .map(Some)
+            let result = form.options().and_then(|mut opts| {
+                opts.cancel = Some(cancel);
+                pipeline::axes_report(&form.path, &opts, Some(&form.channels), &settings)
                     .map_err(|e| e.to_string())
-            })();
+            });
+            let (sources, result) = match result {
+                Ok((sources, r)) => (sources, Ok(r)),
+                Err(e) => (Vec::new(), Err(e)),
+            };
             JobResult::Channels {
                 generation,
                 sources,
@@ -478,36 +485,43 @@ impl GyrolabApp {
         }
     }
 
-    fn model_settings(&self, form: &LoadForm, rate_hz: f64, model: Option<Order>) -> ModelSettings {
-        let k = if form.decimate == 0 {
-            auto_decimate(rate_hz)
-        } else {
-            form.decimate
-        };
-        ModelSettings {
-            decimate: k,
-            arma_max: Order {
-                p: self.settings.arma_max.0,
-                q: self.settings.arma_max.1,
+    /// The pipeline settings the window's widgets describe (everything else: core's defaults,
+    /// as `gyrolab analyze` has them).
+    pub fn pipeline_settings(&self) -> pipeline::Settings {
+        let form_decimate = self
+            .session
+            .as_ref()
+            .map(|s| s.form.decimate)
+            .unwrap_or_default();
+        pipeline::Settings {
+            allan: self.allan_settings(),
+            model: ModelSettings {
+                decimate: form_decimate,
+                arma_max: self.settings.arma_max,
+                ..Default::default()
             },
-            model,
-            lowpass_hz: Some(self.settings.lowpass_fraction * rate_hz / k as f64),
-            kalman_q_scale: 10f64.powf(self.settings.q_log_scale),
-            ..Default::default()
+        }
+    }
+
+    /// The sliders' knobs for the selected model.
+    fn knobs(&self, order: Order) -> FilterKnobs {
+        FilterKnobs {
+            order,
+            r_log_scale: self.settings.r_log_scale,
+            q_log_scale: self.settings.q_log_scale,
+            lowpass: Cutoff::Fraction(self.settings.lowpass_fraction),
         }
     }
 
     fn start_analysis(&mut self) {
         let Some(s) = &self.session else { return };
-        self.generation += 1;
-        let generation = self.generation;
         let series = s.series.clone();
         let truth = s.truth.clone();
-        let ms = self.model_settings(&s.form, s.series.rate_hz, s.selected);
-        let settings = self.allan_settings();
-        self.busy = Some("fitting the ARMA table".into());
+        let mut settings = self.pipeline_settings();
+        settings.model.model = s.selected;
+        let (generation, cancel) = self.begin(Job::Analysis, "fitting the ARMA table".into());
         self.spawn(move || {
-            let r = report::analyze(&series, &settings, &ms, truth.as_deref())
+            let r = pipeline::analyze(&series, &settings, truth.as_deref(), Some(&cancel))
                 .map_err(|e| e.to_string());
             JobResult::Analysed {
                 generation,
@@ -519,41 +533,15 @@ impl GyrolabApp {
     fn start_filter(&mut self) {
         let Some(s) = &self.session else { return };
         let Some(a) = &s.analysis else { return };
-        let Some(traces) = &a.traces else { return };
         let Some(order) = s.selected else { return };
-        let Some(fit) = a
-            .arma
-            .fits
-            .iter()
-            .find(|f| f.p == order.p && f.q == order.q)
-        else {
-            return;
-        };
-        let Some((base_r, src)) = s.base_r.clone() else {
-            return;
-        };
-        self.filter_generation += 1;
-        let generation = self.filter_generation;
-        let fs = a.modelling.rate_hz;
-        let fset = FilterSettings {
-            model: fit.model(),
-            order,
-            form: a.kalman.form,
-            r: base_r * 10f64.powf(self.settings.r_log_scale),
-            r_source: if self.settings.r_log_scale == 0.0 {
-                src
-            } else {
-                format!("{src} × {:.3}", 10f64.powf(self.settings.r_log_scale))
-            },
-            q_scale: 10f64.powf(self.settings.q_log_scale),
-            lowpass_hz: (self.settings.lowpass_fraction * fs).min(0.49 * fs),
-            lowpass_order: a.lowpass.order,
-        };
-        let z = traces.modelling.clone();
-        let truth = traces.truth.clone();
+        let a = a.clone();
         let units = s.series.units;
+        let knobs = self.knobs(order);
+        let (generation, cancel) = self.begin(Job::Filters, "filtering".into());
         self.spawn(move || {
-            let r = report::run_filters(&z, truth.as_deref(), fs, units, &fset);
+            let r = a
+                .rerun_filters(&knobs, units, Some(&cancel))
+                .map_err(|e| e.to_string());
             JobResult::Filtered {
                 generation,
                 result: Box::new(r),
@@ -574,8 +562,8 @@ impl GyrolabApp {
                     allan,
                     truth,
                     pyramid,
-                } if generation == self.generation => {
-                    self.busy = None;
+                } if self.current(Job::Load, generation) => {
+                    self.busy.remove(&Job::Load);
                     self.error = None;
                     let path = form.path.clone();
                     self.settings.recent.retain(|p| p != &path);
@@ -590,7 +578,6 @@ impl GyrolabApp {
                         truth,
                         filters: None,
                         selected: None,
-                        base_r: None,
                         raw_pyramid: *pyramid,
                         channels: None,
                         sources: Vec::new(),
@@ -602,7 +589,8 @@ impl GyrolabApp {
                     generation,
                     sources,
                     result,
-                } if generation == self.load_generation => {
+                } if self.current(Job::Axes, generation) => {
+                    self.busy.remove(&Job::Axes);
                     if let Some(s) = &mut self.session {
                         s.sources = sources;
                         match *result {
@@ -614,13 +602,14 @@ impl GyrolabApp {
                         }
                     }
                 }
-                JobResult::Analysed { generation, result } if generation == self.generation => {
-                    self.busy = None;
+                JobResult::Analysed { generation, result }
+                    if self.current(Job::Analysis, generation) =>
+                {
+                    self.busy.remove(&Job::Analysis);
                     if let Some(s) = &mut self.session {
                         match *result {
                             Ok(a) => {
                                 s.selected = Some(a.arma.selected);
-                                s.base_r = Some((a.kalman.r, a.kalman.r_source.clone()));
                                 s.filters = None;
                                 s.model_error = None;
                                 s.analysis = Some(a);
@@ -635,8 +624,9 @@ impl GyrolabApp {
                     self.start_filter();
                 }
                 JobResult::Filtered { generation, result }
-                    if generation == self.filter_generation =>
+                    if self.current(Job::Filters, generation) =>
                 {
+                    self.busy.remove(&Job::Filters);
                     if let Some(s) = &mut self.session {
                         match *result {
                             Ok(f) => s.filters = Some(f),
@@ -644,8 +634,12 @@ impl GyrolabApp {
                         }
                     }
                 }
-                JobResult::Failed { generation, msg } if generation == self.generation => {
-                    self.busy = None;
+                JobResult::Failed {
+                    job,
+                    generation,
+                    msg,
+                } if self.current(job, generation) => {
+                    self.busy.remove(&job);
                     self.error = Some(msg);
                 }
                 JobResult::Picked(Some(p)) => self.apply(Command::Open(p)),
@@ -711,9 +705,14 @@ impl GyrolabApp {
                 }
             }
             Command::CancelJob => {
-                // results of the running job are discarded when they arrive
-                self.generation += 1;
-                self.busy = None;
+                // every running job stops at its next check; whatever it would still send is
+                // dropped, and the previous results stay shown
+                for job in Job::ALL {
+                    if self.busy.remove(&job).is_some() {
+                        self.cancels[job.idx()].cancel();
+                        self.generations[job.idx()] += 1;
+                    }
+                }
                 self.info = Some("cancelled".into());
             }
         }
@@ -763,15 +762,14 @@ impl GyrolabApp {
             return;
         }
         let unit = s.series.units.symbol();
-        let terms: Vec<&crate::core::noise_terms::TermEstimate> = match &s.allan.noise.fit {
-            Some(f) => [&f.Q, &f.N, &f.B, &f.K, &f.R]
-                .into_iter()
-                .enumerate()
-                .filter(|(i, _)| self.settings.show_terms[*i])
-                .map(|(_, e)| e)
-                .collect(),
-            None => Vec::new(),
-        };
+        let terms: Vec<&crate::core::noise_terms::TermEstimate> = s
+            .allan
+            .noise
+            .fit
+            .iter()
+            .flatten()
+            .filter(|e| self.settings.show_terms[e.term as usize])
+            .collect();
         let allan = crate::core::figure::allan_svg(
             &format!(
                 "{stem}: Allan deviation ({})",
@@ -827,7 +825,7 @@ impl GyrolabApp {
         let imu = match crate::core::kalibr::kalibr_imu(ch, None, self.settings.kalibr_from, None) {
             Ok(i) => i,
             Err(e) => {
-                self.error = Some(e);
+                self.error = Some(e.to_string());
                 return;
             }
         };
@@ -852,34 +850,25 @@ impl GyrolabApp {
             self.pending_overwrite = Some(out);
             return;
         }
-        let result = if csv {
-            let text = panels::coefficients_csv(&s.allan);
-            crate::core::export::atomic_write(&out, |w| w.write_all(text.as_bytes()))
+        let text = if csv {
+            pipeline::export::coefficients_csv(&s.allan)
         } else {
-            let settings = serde_json::json!({
-                "estimator": self.settings.estimator,
-                "taus": self.settings.grid.to_string(),
-                "decimate": s.analysis.as_ref().map(|a| a.modelling.decimate),
-                "selected": s.selected,
-                "kalman_r": s.filters.as_ref().map(|f| f.kalman.r),
-                "kalman_q_scale": 10f64.powf(self.settings.q_log_scale),
-            });
-            let body = match &s.analysis {
-                Some(a) => serde_json::to_value(a),
-                None => serde_json::to_value(&s.allan),
-            };
-            match body {
-                Ok(mut v) => {
-                    v["settings"] = settings;
-                    let text = v.to_string();
-                    crate::core::export::atomic_write(&out, |w| w.write_all(text.as_bytes()))
-                }
+            let knobs = s.selected.map(|o| self.knobs(o));
+            match pipeline::export::report_json(
+                &s.allan,
+                s.analysis.as_ref(),
+                &self.pipeline_settings(),
+                knobs.as_ref(),
+                s.filters.as_ref(),
+            ) {
+                Ok(t) => t,
                 Err(e) => {
                     self.error = Some(e.to_string());
                     return;
                 }
             }
         };
+        let result = crate::core::export::atomic_write(&out, |w| w.write_all(text.as_bytes()));
         match result {
             Ok(()) => self.info = Some(format!("wrote {}", out.display())),
             Err(e) => self.error = Some(e.to_string()),
@@ -945,7 +934,7 @@ impl GyrolabApp {
         for c in cmds {
             self.apply(c);
         }
-        if self.busy.is_some() {
+        if !self.busy.is_empty() {
             ui.ctx()
                 .request_repaint_after(std::time::Duration::from_millis(100));
         }
@@ -961,12 +950,6 @@ fn file_name(p: &std::path::Path) -> String {
 /// An export's path: FILE.SUFFIX in the input's directory (never the input itself).
 fn beside(input: &std::path::Path, suffix: &str) -> PathBuf {
     input.with_file_name(format!("{}.{suffix}", file_name(input)))
-}
-
-/// A simulator truth file beside the log (FILE.truth.json), if there is one.
-fn read_truth_beside(path: &std::path::Path, series: &Series) -> Option<Vec<f64>> {
-    let t = simulate::truth_path(path);
-    simulate::read_truth(&t, series.samples.len(), series.rate_hz).ok()
 }
 
 impl eframe::App for GyrolabApp {

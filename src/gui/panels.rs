@@ -3,9 +3,10 @@
 
 use super::{Command, GyrolabApp, UnitSystem};
 use crate::core::allan::{Estimator, TauGrid};
+use crate::core::arma::Order;
 use crate::core::log::Quantity;
 use crate::core::noise_terms::TermEstimate;
-use crate::core::report::{AllanReport, Order};
+use crate::core::pipeline::settings::Decimate;
 use crate::core::units::{Sensor, Term, Unit, sig};
 
 /// Two sentences per term: what it is physically, why its slope, how it is read.
@@ -124,17 +125,21 @@ pub(super) fn top_bar(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec<Co
                 cmds.push(Command::ExportSvg);
             }
         }
-        if let Some(b) = &app.busy {
+        if !app.busy.is_empty() {
             ui.spinner();
-            ui.label(b.clone());
-            if ui.button("Cancel").clicked() {
+            ui.label(app.busy.values().cloned().collect::<Vec<_>>().join("; "));
+            if ui
+                .button("Cancel")
+                .on_hover_text("stop the running work; the results shown stay")
+                .clicked()
+            {
                 cmds.push(Command::CancelJob);
             }
         }
     });
     if let Some(e) = app.error.clone() {
         ui.horizontal(|ui| {
-            ui.colored_label(egui::Color32::from_rgb(200, 40, 40), format!("Error: {e}"));
+            ui.colored_label(ui.visuals().error_fg_color, format!("Error: {e}"));
             if ui.small_button("dismiss").clicked() {
                 app.error = None;
             }
@@ -246,7 +251,7 @@ fn term_value(
 /// Every axis of a multi-axis log: N, B, K of each (slope read-off or fit) in the unit system
 /// shown, and the Kalibr export.
 fn axes_table(
-    ch: &crate::core::report::MultiReport,
+    ch: &crate::core::pipeline::MultiReport,
     sys: UnitSystem,
     from: &mut crate::core::kalibr::KalibrFrom,
     ui: &mut egui::Ui,
@@ -286,17 +291,10 @@ fn axes_table(
                     c.units
                 ));
                 for t in [Term::N, Term::B, Term::K] {
-                    let e = match (*from, &c.noise.fit) {
-                        (KalibrFrom::Fit, Some(f)) => match t {
-                            Term::N => &f.N,
-                            Term::B => &f.B,
-                            _ => &f.K,
-                        },
-                        _ => match t {
-                            Term::N => &c.noise.slopes.N,
-                            Term::B => &c.noise.slopes.B,
-                            _ => &c.noise.slopes.K,
-                        },
+                    let fitted = c.noise.fit.as_ref().and_then(|f| f.get(t));
+                    let e = match (*from, fitted) {
+                        (KalibrFrom::Fit, Some(e)) => e,
+                        _ => &c.noise.slopes.terms[t],
                     };
                     let (v, lo, hi, unit) = term_value(e, sys, u);
                     ui.label(format!("{} {unit}", fmt(v)))
@@ -323,7 +321,7 @@ fn axes_table(
         .default_open(false)
         .show(ui, |ui| {
             for n in notes {
-                ui.colored_label(egui::Color32::from_rgb(180, 120, 0), format!("! {n}"));
+                ui.colored_label(ui.visuals().warn_fg_color, format!("! {n}"));
             }
         });
     if ui
@@ -339,41 +337,6 @@ fn axes_table(
 
 fn fmt(v: Option<f64>) -> String {
     v.map(|x| sig(x, 4)).unwrap_or_else(|| "—".into())
-}
-
-/// The coefficients as CSV (native units, with the paper's and Kalibr's).
-pub fn coefficients_csv(a: &AllanReport) -> String {
-    let mut s = String::from(
-        "method,term,value,lo,hi,unit,paper_value,paper_unit,kalibr_value,kalibr_unit\n",
-    );
-    let mut row = |method: &str, e: &TermEstimate| {
-        let o = |v: Option<f64>| v.map(|x| x.to_string()).unwrap_or_default();
-        let (kv, ku) = e
-            .kalibr
-            .as_ref()
-            .map(|k| (o(k.value), k.unit.clone()))
-            .unwrap_or_default();
-        s.push_str(&format!(
-            "{method},{},{},{},{},{},{},{},{kv},{ku}\n",
-            e.term.name(),
-            o(e.value),
-            o(e.lo),
-            o(e.hi),
-            e.unit,
-            o(e.alt().and_then(|c| c.value)),
-            e.alt().map(|c| c.unit.as_str()).unwrap_or("")
-        ));
-    };
-    if let Some(f) = &a.noise.fit {
-        for e in [&f.Q, &f.N, &f.B, &f.K, &f.R] {
-            row("fit", e);
-        }
-    }
-    let sl = &a.noise.slopes;
-    for e in [&sl.N, &sl.B, &sl.K] {
-        row("slope", e);
-    }
-    s
 }
 
 pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec<Command>) {
@@ -395,7 +358,7 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec
         ui.label(src);
     }
     for w in &s.series.warnings {
-        ui.colored_label(egui::Color32::from_rgb(180, 120, 0), format!("! {w}"));
+        ui.colored_label(ui.visuals().warn_fg_color, format!("! {w}"));
     }
     egui::CollapsingHeader::new("How the file is read")
         .default_open(false)
@@ -483,9 +446,17 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec
                     .labelled_by(l_q);
                 ui.end_row();
                 let l_dec = ui.label("decimate").id;
-                ui.add(egui::DragValue::new(&mut s.form.decimate).range(0..=10_000))
+                let mut k = match s.form.decimate {
+                    Decimate::Auto => 0,
+                    Decimate::By(k) => k,
+                };
+                let r = ui
+                    .add(egui::DragValue::new(&mut k).range(0..=10_000))
                     .labelled_by(l_dec)
-                    .on_hover_text("block means before modelling; 0: to about 10 Hz");
+                    .on_hover_text("block means before modelling; 0: auto, to about 10 Hz (as `gyrolab analyze`)");
+                if r.changed() {
+                    s.form.decimate = if k == 0 { Decimate::Auto } else { Decimate::By(k) };
+                }
                 ui.end_row();
             });
             if ui.button("Apply").clicked() {
@@ -527,26 +498,21 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec
                 }
             });
         for n in notes {
-            ui.colored_label(egui::Color32::from_rgb(180, 120, 0), format!("! {n}"));
+            ui.colored_label(ui.visuals().warn_fg_color, format!("! {n}"));
         }
     };
     if let Some(f) = &s.allan.noise.fit {
-        table(
-            ui,
-            "five-term fit (eq. 3–5)",
-            "fit",
-            vec![&f.Q, &f.N, &f.B, &f.K, &f.R],
-        );
+        table(ui, "five-term fit (eq. 3–5)", "fit", f.iter().collect());
     }
     let sl = &s.allan.noise.slopes;
     table(
         ui,
         "slope read-off (IEEE 952)",
         "slopes",
-        vec![&sl.N, &sl.B, &sl.K],
+        sl.terms.iter().collect(),
     );
     for w in s.allan.noise.warnings.iter().chain(&s.allan.allan.warnings) {
-        ui.colored_label(egui::Color32::from_rgb(180, 120, 0), format!("! {w}"));
+        ui.colored_label(ui.visuals().warn_fg_color, format!("! {w}"));
     }
     if ui.button("Copy coefficients").clicked() {
         ui.ctx().copy_text(copy);
@@ -554,10 +520,7 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec
     ui.separator();
     let Some(a) = &s.analysis else {
         if let Some(e) = &s.model_error {
-            ui.colored_label(
-                egui::Color32::from_rgb(200, 40, 40),
-                format!("modelling: {e}"),
-            );
+            ui.colored_label(ui.visuals().error_fg_color, format!("modelling: {e}"));
         } else {
             ui.horizontal(|ui| {
                 ui.spinner();
@@ -604,11 +567,12 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec
         for p in 0..=pmax {
             ui.label(format!("p={p}"));
             for q in 0..=qmax {
-                let Some(f) = a.arma.fits.iter().find(|f| f.p == p && f.q == q) else {
+                let o = Order::new(p, q);
+                let Some(f) = a.arma.fits.iter().find(|f| f.order() == o) else {
                     ui.label("");
                     continue;
                 };
-                let star = |o: &Order| if o.p == p && o.q == q { "*" } else { "" };
+                let star = |b: &Order| if *b == o { "*" } else { "" };
                 let text = format!(
                     "{:.1}{}\n{:.1}{}{}",
                     f.aic,
@@ -617,7 +581,7 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec
                     star(&a.arma.best_bic),
                     if f.converged { "" } else { " (x)" }
                 );
-                let selected = s.selected == Some(Order { p, q });
+                let selected = s.selected == Some(o);
                 let r = ui.selectable_label(selected, text).on_hover_text(format!(
                     "ARMA({p},{q}): φ {:?}, θ {:?}, σ² {}, Ljung–Box p {}",
                     f.ar,
@@ -626,7 +590,7 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec
                     fmt(f.ljung_box_p)
                 ));
                 if r.clicked() {
-                    cmds.push(Command::SelectModel(Order { p, q }));
+                    cmds.push(Command::SelectModel(o));
                 }
             }
             ui.end_row();
@@ -681,7 +645,14 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec
                 ui.label(sig(x.mean, 4));
                 ui.label(sig(x.std, 4));
                 ui.label(fmt(x.rmse));
-                ui.label(fmt(x.delay_s));
+                match (&x.delay_s, &x.delay_note) {
+                    (None, Some(why)) => {
+                        ui.label("—").on_hover_text(why);
+                    }
+                    _ => {
+                        ui.label(fmt(x.delay_s));
+                    }
+                }
                 ui.end_row();
             }
         });

@@ -150,13 +150,16 @@ fn axes_plot(app: &mut GyrolabApp, ui: &mut egui::Ui) {
                 Color32::from_rgba_unmultiplied(col.r(), col.g(), col.b(), 40),
             ));
             let s = &c.noise.slopes;
-            let mut marks = Vec::new();
-            if let Some(v) = s.N.value.filter(|v| *v > 0.0) {
-                marks.push([0.0, v.log10()]);
-            }
-            if let Some(v) = s.K.value.filter(|v| *v > 0.0) {
-                marks.push([3f64.log10(), v.log10()]);
-            }
+            let mut marks: Vec<[f64; 2]> = s
+                .terms
+                .iter()
+                .filter(|e| e.term != crate::core::units::Term::B)
+                .filter_map(|e| {
+                    e.value
+                        .filter(|v| *v > 0.0)
+                        .map(|v| [e.read_tau_s.log10(), v.log10()])
+                })
+                .collect();
             if let (Some(m), Some(t)) = (s.sigma_min, s.tau_at_min_s)
                 && m > 0.0
             {
@@ -278,7 +281,8 @@ fn allan_plot(app: &mut GyrolabApp, ui: &mut egui::Ui) {
                     .color(fg),
             );
             if let Some(f) = &fit {
-                for (i, e) in [&f.Q, &f.N, &f.B, &f.K, &f.R].into_iter().enumerate() {
+                for e in f {
+                    let i = e.term as usize;
                     if !show[i] || e.value.is_none_or(|v| v <= 0.0) {
                         continue;
                     }
@@ -315,13 +319,16 @@ fn allan_plot(app: &mut GyrolabApp, ui: &mut egui::Ui) {
                 );
             }
             // slope read-off points: N at 1 s, K at 3 s, B at the minimum
-            let mut marks = Vec::new();
-            if let Some(v) = slopes.N.value {
-                marks.push([0.0, v.log10()]);
-            }
-            if let Some(v) = slopes.K.value {
-                marks.push([3f64.log10(), v.log10()]);
-            }
+            let mut marks: Vec<[f64; 2]> = slopes
+                .terms
+                .iter()
+                .filter(|e| e.term != crate::core::units::Term::B)
+                .filter_map(|e| {
+                    e.value
+                        .filter(|v| *v > 0.0)
+                        .map(|v| [e.read_tau_s.log10(), v.log10()])
+                })
+                .collect();
             if let (Some(m), Some(t)) = (slopes.sigma_min, slopes.tau_at_min_s) {
                 marks.push([t.log10(), m.log10()]);
             }
@@ -424,9 +431,9 @@ fn traces(app: &mut GyrolabApp, ui: &mut egui::Ui) {
 
 fn overlay_model(
     pui: &mut egui_plot::PlotUi<'_>,
-    t: &crate::core::report::Traces,
+    t: &crate::core::pipeline::Traces,
     fm: f64,
-    filters: Option<&crate::core::report::FilterRun>,
+    filters: Option<&crate::core::pipeline::FilterRun>,
     width: usize,
     x0: f64,
     x1: f64,
@@ -461,7 +468,7 @@ fn overlay_model(
         pui.line(
             Line::new(
                 "truth",
-                PlotPoints::from(trace::minmax(tr, fm, i0, i1, width)),
+                PlotPoints::from(trace::minmax(&tr.samples, fm, i0, i1, width)),
             )
             .color(Color32::from_rgb(214, 39, 40)),
         );

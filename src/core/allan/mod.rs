@@ -55,6 +55,12 @@ impl std::str::FromStr for Estimator {
     }
 }
 
+impl std::fmt::Display for Estimator {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 impl Estimator {
     pub fn name(self) -> &'static str {
         match self {

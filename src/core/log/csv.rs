@@ -391,6 +391,13 @@ pub(crate) fn read_column(path: &Path, opts: &LoadOptions) -> Result<RawColumn, 
             break;
         }
         ln += 1;
+        if ln.is_multiple_of(crate::core::cancel::CHECK_EVERY as u64)
+            && crate::core::cancel::cancelled(opts.cancel.as_ref())
+        {
+            return Err(LoadError::Cancelled {
+                path: path.to_path_buf(),
+            });
+        }
         while buf.last().is_some_and(|c| *c == b'\n' || *c == b'\r') {
             buf.pop();
         }

@@ -92,6 +92,8 @@ pub struct LoadOptions {
     /// The IMU source of a ROS or PX4 log (topic, or `sensor_gyro/1`); default: the one with
     /// the most messages.
     pub topic: Option<String>,
+    /// checked per chunk of a text log (the GUI's Cancel)
+    pub cancel: Option<crate::core::cancel::Cancel>,
 }
 
 impl LoadOptions {
@@ -181,6 +183,8 @@ pub enum LoadError {
         line: u64,
         msg: String,
     },
+    #[error("{path}: reading cancelled")]
+    Cancelled { path: PathBuf },
 }
 
 impl LoadError {

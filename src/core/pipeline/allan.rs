@@ -1,0 +1,211 @@
+//! The Allan branch as a report: the curve with its intervals, the five-term fit and the slope
+//! read-off of one series (`gyrolab allan --json`).
+
+use super::settings::{AllanInput, AllanSettings};
+use crate::core::allan::{self, AllanOptions, AllanPoint, Estimator};
+use crate::core::log::Series;
+use crate::core::noise_terms::{self, IntervalMethod, SlopeReadoff, TermSet};
+use crate::core::preprocess;
+use crate::core::units::Unit;
+use serde::{Deserialize, Serialize};
+use std::borrow::Cow;
+
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct InputInfo {
+    pub path: String,
+    pub column: String,
+    /// the IMU source of a ROS or PX4 log (format, type, count, clock)
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub imu_source: Option<String>,
+    pub samples: usize,
+    pub rate_hz: f64,
+    pub units: String,
+    pub warnings: Vec<String>,
+}
+
+impl InputInfo {
+    pub fn of(s: &Series) -> Self {
+        InputInfo {
+            path: s.source.display().to_string(),
+            column: s.column.clone(),
+            imu_source: s.source_info.clone(),
+            samples: s.samples.len(),
+            rate_hz: s.rate_hz,
+            units: s.units.symbol().into(),
+            warnings: s.warnings.clone(),
+        }
+    }
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct AllanSection {
+    pub estimator: Estimator,
+    pub input: AllanInput,
+    /// the τ grid used (after the `all` cap, see warnings)
+    pub taus: String,
+    pub points: Vec<AllanPoint>,
+    pub warnings: Vec<String>,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct NoiseSection {
+    /// Q, N, B, K, R of the five-term fit; None where the curve has too few points (see
+    /// `warnings`)
+    pub fit: Option<TermSet>,
+    /// the fit's coefficients C_{−2..2} (native units² · sⁿ)
+    pub coefficients: Option<[f64; 5]>,
+    /// N, B, K read off the slopes, and the curve's minimum
+    pub slopes: SlopeReadoff,
+    /// weights of the fit and how its intervals were obtained
+    pub fit_weights: noise_terms::FitWeights,
+    pub fit_interval: Option<IntervalMethod>,
+    pub warnings: Vec<String>,
+}
+
+impl NoiseSection {
+    /// The fitted model's Allan deviation at τ: √(Σ C_n τⁿ), where there is a fit.
+    pub fn model_adev(&self, tau_s: f64) -> Option<f64> {
+        self.coefficients.map(|c| {
+            c.iter()
+                .zip(-2..=2)
+                .map(|(c, n)| c * tau_s.powi(n))
+                .sum::<f64>()
+                .sqrt()
+        })
+    }
+}
+
+/// What `gyrolab allan --json` prints.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct AllanReport {
+    pub input: InputInfo,
+    pub allan: AllanSection,
+    pub noise: NoiseSection,
+}
+
+/// Errors of the Allan branch, naming the file.
+#[derive(Debug, thiserror::Error)]
+pub enum ReportError {
+    #[error("{path}: {source}")]
+    Allan {
+        path: String,
+        #[source]
+        source: allan::AllanError,
+    },
+    #[error("{path}: {source}")]
+    Preprocess {
+        path: String,
+        #[source]
+        source: preprocess::PreprocessError,
+    },
+}
+
+/// Runs the Allan branch on a series.
+pub fn allan_report(series: &Series, settings: &AllanSettings) -> Result<AllanReport, ReportError> {
+    run_allan(
+        InputInfo::of(series),
+        Cow::Borrowed(&series.samples),
+        series.rate_hz,
+        series.units,
+        settings,
+    )
+}
+
+/// As [`allan_report`], consuming the series so that the Allan analysis reuses its memory
+/// (the command line's path: peak memory about one array).
+pub fn allan_report_owned(
+    series: Series,
+    settings: &AllanSettings,
+) -> Result<AllanReport, ReportError> {
+    let info = InputInfo::of(&series);
+    run_allan(
+        info,
+        Cow::Owned(series.samples),
+        series.rate_hz,
+        series.units,
+        settings,
+    )
+}
+
+fn run_allan(
+    input: InputInfo,
+    samples: Cow<[f64]>,
+    rate_hz: f64,
+    units: Unit,
+    settings: &AllanSettings,
+) -> Result<AllanReport, ReportError> {
+    let path = input.path.clone();
+    let mut warnings = Vec::new();
+    let data: Cow<[f64]> = match settings.input {
+        AllanInput::Raw => samples,
+        AllanInput::OutliersRemoved => {
+            let (y, out) = preprocess::remove_outliers(&samples);
+            if !out.is_empty() {
+                warnings.push(format!(
+                    "{} outlier(s) beyond 3σ removed before the Allan analysis; the samples after each are moved up in time",
+                    out.len()
+                ));
+            }
+            Cow::Owned(y)
+        }
+        AllanInput::Preprocessed => {
+            let p = preprocess::preprocess(&samples, rate_hz, settings.trend_order).map_err(
+                |source| ReportError::Preprocess {
+                    path: path.clone(),
+                    source,
+                },
+            )?;
+            warnings.push(format!(
+                "Allan analysis of the preprocessed series: the order-{} trend removal also removes the rate ramp R",
+                settings.trend_order
+            ));
+            Cow::Owned(p.samples)
+        }
+    };
+    let (grid, capped) = settings.grid_for(data.len());
+    warnings.extend(capped);
+    let opts = AllanOptions {
+        grid,
+        ..settings.allan
+    };
+    let curve = match data {
+        Cow::Borrowed(y) => allan::allan_deviation(y, rate_hz, units, &opts),
+        Cow::Owned(y) => allan::allan_deviation_owned(y, rate_hz, units, &opts),
+    }
+    .map_err(|source| ReportError::Allan {
+        path: path.clone(),
+        source,
+    })?;
+    warnings.extend(curve.warnings.iter().cloned());
+    let mut noise_warnings = Vec::new();
+    let fit = match noise_terms::fit_terms(&curve, settings.fit_weights) {
+        Ok(f) => Some(f),
+        Err(e) => {
+            noise_warnings.push(e.to_string());
+            None
+        }
+    };
+    let slopes = noise_terms::read_slopes(&curve);
+    let (coefficients, fit_interval) = match &fit {
+        Some(f) => (Some(f.coefficients), Some(f.interval_method)),
+        None => (None, None),
+    };
+    Ok(AllanReport {
+        input,
+        allan: AllanSection {
+            estimator: settings.allan.estimator,
+            input: settings.input,
+            taus: grid.to_string(),
+            points: curve.points,
+            warnings,
+        },
+        noise: NoiseSection {
+            fit: fit.map(|f| f.terms),
+            coefficients,
+            slopes,
+            fit_weights: settings.fit_weights,
+            fit_interval,
+            warnings: noise_warnings,
+        },
+    })
+}

@@ -1,0 +1,366 @@
+//! The whole method: `gyrolab analyze`. The Allan branch (see [`super::allan`]) and the modelling
+//! branch of the paper's sections 3.1–5: preprocessing, decimation, the run test, ACF/PACF, the
+//! ARMA table by AIC, the Kalman and low-pass filters and their comparison.
+
+use super::allan::{AllanReport, ReportError, allan_report};
+use super::filters::{
+    FilterAllan, FilterError, FilterKnobs, FilterRun, FilterSettings, Filters, KalmanSection,
+    LowpassSection, Truth, run_filters,
+};
+use super::settings::{Decimate, Settings};
+use crate::core::arma::{self, ArmaFit, ArmaGrid, Order};
+use crate::core::cancel::Cancel;
+use crate::core::correlation::{self, Correlogram};
+use crate::core::log::Series;
+use crate::core::preprocess;
+use crate::core::stationarity::{self, RunTest};
+use crate::core::units::Term;
+use serde::{Deserialize, Serialize};
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct PreprocessSection {
+    pub applied: bool,
+    pub outliers_removed: usize,
+    pub trend_order: usize,
+    pub trend_coefficients: Vec<f64>,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct ModellingSection {
+    /// the block length used
+    pub decimate: usize,
+    /// how it was chosen: "auto" (block means to about 10 Hz) or the length asked for
+    pub decimate_rule: Decimate,
+    pub rate_hz: f64,
+    pub samples: usize,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct ArmaSection {
+    pub fits: Vec<ArmaFit>,
+    pub best_aic: Order,
+    pub best_bic: Order,
+    pub selected: Order,
+}
+
+/// What `gyrolab analyze --json` prints: the Allan report plus the modelling branch.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct AnalyzeReport {
+    #[serde(flatten)]
+    pub allan_report: AllanReport,
+    pub preprocess: PreprocessSection,
+    pub modelling: ModellingSection,
+    pub stationarity: RunTest,
+    pub acf: Vec<f64>,
+    pub pacf: Vec<f64>,
+    pub band: f64,
+    pub bartlett: Vec<f64>,
+    pub arma: ArmaSection,
+    pub kalman: KalmanSection,
+    pub lowpass: LowpassSection,
+    pub filters: Filters,
+    pub filter_allan: FilterAllan,
+    pub warnings: Vec<String>,
+    /// the Kalman R the sliders scale (N² · fs/K, or the series' variance) and its source
+    #[serde(skip)]
+    pub base_r: f64,
+    #[serde(skip)]
+    pub base_r_source: String,
+    /// series for drawing (not serialised): modelling series, low-pass and Kalman outputs,
+    /// the truth at the modelling rate where given, and the residual correlogram of the model
+    #[serde(skip)]
+    pub traces: Option<Traces>,
+}
+
+/// The modelling-rate series behind an [`AnalyzeReport`].
+#[derive(Debug, Clone)]
+pub struct Traces {
+    pub modelling: Vec<f64>,
+    pub lowpass: Vec<f64>,
+    pub kalman: Vec<f64>,
+    pub truth: Option<Truth>,
+    pub residual_correlogram: Option<Correlogram>,
+    pub preprocessed: preprocess::Preprocessed,
+}
+
+/// Errors of the modelling branch, naming the file and the stage.
+#[derive(Debug, thiserror::Error)]
+pub enum AnalyzeError {
+    #[error(transparent)]
+    Allan(#[from] ReportError),
+    #[error("{path}: {stage}: {msg}")]
+    Stage {
+        path: String,
+        stage: &'static str,
+        msg: String,
+    },
+    #[error("{path}: filters: {source}")]
+    Filters {
+        path: String,
+        #[source]
+        source: FilterError,
+    },
+    #[error("cancelled")]
+    Cancelled,
+}
+
+impl AnalyzeReport {
+    /// The filter settings for the sliders' knobs: the model chosen in the table, the default
+    /// Kalman R (N² · fs/K) and Q scaled by 10^knob, the low-pass cut-off.
+    pub fn filter_settings(&self, k: &FilterKnobs) -> Result<FilterSettings, FilterError> {
+        let fit = self
+            .arma
+            .fits
+            .iter()
+            .find(|f| f.order() == k.order)
+            .ok_or(FilterError::NoModel(k.order))?;
+        let (base_r, src) = (self.base_r, &self.base_r_source);
+        let r_scale = 10f64.powf(k.r_log_scale);
+        Ok(FilterSettings {
+            model: fit.model(),
+            order: k.order,
+            form: self.kalman.form,
+            r: base_r * r_scale,
+            r_source: if k.r_log_scale == 0.0 {
+                src.clone()
+            } else {
+                format!("{src} × {}", crate::core::units::sig(r_scale, 4))
+            },
+            q_scale: 10f64.powf(k.q_log_scale),
+            lowpass_hz: k.lowpass.hz(self.modelling.rate_hz),
+            lowpass_order: self.lowpass.order,
+        })
+    }
+
+    /// The filters of this analysis rerun with other knobs (on the modelling series it kept).
+    pub fn rerun_filters(
+        &self,
+        k: &FilterKnobs,
+        units: crate::core::units::Unit,
+        cancel: Option<&Cancel>,
+    ) -> Result<FilterRun, FilterError> {
+        let f = self.filter_settings(k)?;
+        let empty = Vec::new();
+        let (z, truth) = match &self.traces {
+            Some(t) => (&t.modelling, t.truth.as_ref()),
+            None => (&empty, None),
+        };
+        run_filters(z, truth, self.modelling.rate_hz, units, &f, cancel)
+    }
+
+    /// The report with the filter sections of `run` (the sliders' current state).
+    pub fn with_filters(&self, run: &FilterRun) -> AnalyzeReport {
+        let mut r = self.clone();
+        r.kalman = run.kalman.clone();
+        r.lowpass = run.lowpass.clone();
+        r.filters = run.filters.clone();
+        r.filter_allan = run.filter_allan.clone();
+        if let Some(t) = &mut r.traces {
+            t.lowpass = run.lowpass_out.clone();
+            t.kalman = run.kalman_out.clone();
+        }
+        r
+    }
+}
+
+/// The truth at the modelling rate: the deterministic signal put through the data's
+/// preprocessing and decimation. Where nothing but a polynomial of the trend's order is left
+/// (a static log: its bias and ramp are what the trend removal takes out), there is no motion
+/// to lag behind, and the delay is not defined.
+fn modelling_truth(t: &[f64], pre: &preprocess::Preprocessed, rate_hz: f64, k: usize) -> Truth {
+    let samples = correlation::decimate(&pre.apply_to(t, rate_hz), k);
+    let scale = t.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let times: Vec<f64> = (0..samples.len()).map(|i| i as f64).collect();
+    let order = pre.trend_order;
+    let resid_rms = preprocess::fit_polynomial(&times, &samples, order)
+        .ok()
+        .map(|c| {
+            (samples
+                .iter()
+                .zip(&times)
+                .map(|(v, t)| (v - preprocess::polyval(&c, *t)).powi(2))
+                .sum::<f64>()
+                / samples.len().max(1) as f64)
+                .sqrt()
+        });
+    let still = resid_rms.is_none_or(|r| r <= 1e-9 * scale.max(f64::MIN_POSITIVE));
+    Truth {
+        samples,
+        no_motion: still.then(|| {
+            format!(
+                "the truth has no motion left after preprocessing (it is a polynomial of order ≤ {order}: bias and ramp), so there is nothing to lag behind; RMSE only"
+            )
+        }),
+    }
+}
+
+/// The whole method on a series: the Allan branch (as [`allan_report`]) and the modelling branch
+/// (preprocessing, decimation, run test, ACF/PACF, ARMA grid, Kalman and low-pass filters and their
+/// comparison). `truth` is the deterministic signal at the original samples
+/// ([`crate::core::simulate::true_signal`]), where known; `cancel` is checked at the long loops.
+pub fn analyze(
+    series: &Series,
+    settings: &Settings,
+    truth: Option<&[f64]>,
+    cancel: Option<&Cancel>,
+) -> Result<AnalyzeReport, AnalyzeError> {
+    let ms = &settings.model;
+    let path = series.source.display().to_string();
+    let stage = |stage: &'static str, msg: String| AnalyzeError::Stage {
+        path: path.clone(),
+        stage,
+        msg,
+    };
+    let allan_report = allan_report(series, &settings.allan)?;
+    if crate::core::cancel::cancelled(cancel) {
+        return Err(AnalyzeError::Cancelled);
+    }
+    let mut warnings = Vec::new();
+    let pre = if ms.preprocess {
+        preprocess::preprocess(&series.samples, series.rate_hz, ms.trend_order)
+            .map_err(|e| stage("preprocessing", e.to_string()))?
+    } else {
+        preprocess::Preprocessed::mean_only(&series.samples)
+    };
+    let k = ms.decimate.factor(series.rate_hz);
+    if k == 0 {
+        return Err(stage("decimation", "--decimate must be at least 1".into()));
+    }
+    let fs = series.rate_hz / k as f64;
+    let z = correlation::decimate(&pre.samples, k);
+    if !pre.outlier_indices.is_empty() && k > 1 {
+        warnings.push(format!(
+            "{} outliers were deleted before decimation: blocks spanning them average {} consecutive kept samples",
+            pre.outlier_indices.len(),
+            k
+        ));
+    }
+    let scale = series
+        .samples
+        .iter()
+        .fold(0.0f64, |m, v| m.max(v.abs()))
+        .max(f64::MIN_POSITIVE);
+    let zstd = (z.iter().map(|v| v * v).sum::<f64>() / z.len().max(1) as f64).sqrt();
+    if zstd <= 1e-12 * scale {
+        return Err(stage(
+            "modelling",
+            format!(
+                "the modelling series is constant to rounding (std {zstd:.1e} against values up to {scale:.3e}): no noise to model"
+            ),
+        ));
+    }
+    let truth_z = truth.map(|t| modelling_truth(t, &pre, series.rate_hz, k));
+    let run_test = stationarity::run_test(&z, ms.segments, ms.alpha, ms.threshold)
+        .map_err(|e| stage("run test", e.to_string()))?;
+    if !run_test.stationary {
+        warnings.push(format!(
+            "the run test rejects stationarity (r = {} outside ({:?}, {:?})): ARMA models assume it",
+            run_test.runs, run_test.lower, run_test.upper
+        ));
+    }
+    let corr =
+        correlation::correlogram(&z, ms.lags).map_err(|e| stage("ACF/PACF", e.to_string()))?;
+    let grid: ArmaGrid =
+        arma::arma_grid_cancellable(&z, 0..=ms.arma_max.p, 0..=ms.arma_max.q, cancel).map_err(
+            |e| match e {
+                arma::ArmaError::Cancelled => AnalyzeError::Cancelled,
+                e => stage("ARMA", e.to_string()),
+            },
+        )?;
+    let selected = ms.model.unwrap_or(grid.best_aic);
+    let fit = grid.get(selected).ok_or_else(|| {
+        stage(
+            "ARMA",
+            format!(
+                "model ({selected}) is outside the grid 0..={}, 0..={}",
+                ms.arma_max.p, ms.arma_max.q
+            ),
+        )
+    })?;
+    // R: the white-noise level of the Allan analysis at the modelling rate
+    let n_fit = allan_report
+        .noise
+        .fit
+        .as_ref()
+        .and_then(|f| f[Term::N].value)
+        .filter(|v| *v > 0.0);
+    let n_slope = allan_report.noise.slopes.terms[Term::N]
+        .value
+        .filter(|v| *v > 0.0);
+    let (base_r, base_r_source) = match (n_fit, n_slope) {
+        (Some(n), _) => (n * n * fs, "N² · fs/K from the five-term fit".to_string()),
+        (None, Some(n)) => (n * n * fs, "N² · fs/K from the slope read-off".to_string()),
+        (None, None) => {
+            let v = z.iter().map(|v| v * v).sum::<f64>() / z.len() as f64;
+            warnings
+                .push("no white-noise level N found: Kalman R set to the series' variance".into());
+            (v, "variance of the modelling series".to_string())
+        }
+    };
+    let (r, r_source) = match ms.kalman_r {
+        Some(r) => (r, "--kalman-r".to_string()),
+        None => (base_r, base_r_source.clone()),
+    };
+    let fset = FilterSettings {
+        model: fit.model(),
+        order: selected,
+        form: ms.kalman_form,
+        r,
+        r_source,
+        q_scale: ms.kalman_q_scale,
+        lowpass_hz: ms.lowpass.hz(fs),
+        lowpass_order: ms.lowpass_order,
+    };
+    let run =
+        run_filters(&z, truth_z.as_ref(), fs, series.units, &fset, cancel).map_err(|source| {
+            match source {
+                FilterError::Cancelled => AnalyzeError::Cancelled,
+                source => AnalyzeError::Filters {
+                    path: path.clone(),
+                    source,
+                },
+            }
+        })?;
+    let residual_correlogram = correlation::correlogram(&fit.residuals, ms.lags).ok();
+    Ok(AnalyzeReport {
+        allan_report,
+        preprocess: PreprocessSection {
+            applied: ms.preprocess,
+            outliers_removed: pre.outlier_indices.len(),
+            trend_order: pre.trend_order,
+            trend_coefficients: pre.trend_coefficients.clone(),
+        },
+        modelling: ModellingSection {
+            decimate: k,
+            decimate_rule: ms.decimate,
+            rate_hz: fs,
+            samples: z.len(),
+        },
+        stationarity: run_test,
+        acf: corr.acf.clone(),
+        pacf: corr.pacf.clone(),
+        band: corr.band,
+        bartlett: corr.bartlett.clone(),
+        arma: ArmaSection {
+            best_aic: grid.best_aic,
+            best_bic: grid.best_bic,
+            selected,
+            fits: grid.fits.clone(),
+        },
+        kalman: run.kalman,
+        lowpass: run.lowpass,
+        filters: run.filters,
+        filter_allan: run.filter_allan,
+        warnings,
+        base_r,
+        base_r_source,
+        traces: Some(Traces {
+            modelling: z,
+            lowpass: run.lowpass_out,
+            kalman: run.kalman_out,
+            truth: truth_z,
+            residual_correlogram,
+            preprocessed: pre,
+        }),
+    })
+}

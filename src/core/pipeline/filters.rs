@@ -1,0 +1,280 @@
+//! The filter comparison of the paper's section 5: the ARMA-based Kalman filter, a zero-phase
+//! Butterworth low-pass and a moving average on the modelling series, with mean, standard
+//! deviation and (against a truth) RMSE and delay, and the Allan deviation of each output. This
+//! is the part of `analyze` that the GUI reruns when a slider moves.
+
+use super::settings::Cutoff;
+use crate::core::allan::{self, AllanOptions, AllanPoint};
+use crate::core::arma::{self, ArmaModel, Order};
+use crate::core::cancel::{Cancel, cancelled};
+use crate::core::kalman::{self, KalmanForm, KalmanInit, KalmanSettings};
+use crate::core::lowpass;
+use crate::core::units::Unit;
+use serde::{Deserialize, Serialize};
+
+/// Mean, standard deviation and (with a truth) RMSE and delay of one filter's output.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct FilterStats {
+    pub mean: f64,
+    pub std: f64,
+    pub rmse: Option<f64>,
+    pub delay_s: Option<f64>,
+    /// why there is no delay where there is a truth (e.g. a static log: nothing to lag behind)
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub delay_note: Option<String>,
+    /// Ljung–Box p-value of the filter's innovations at 10 lags, where it has them
+    pub innovations_ljung_box_p: Option<f64>,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Filters {
+    pub raw: FilterStats,
+    pub lowpass: FilterStats,
+    pub kalman: FilterStats,
+    /// a centred moving average whose length L = round(fs/(2 f_c)) puts its first null at twice
+    /// the low-pass cut-off (the simplest digital filter, for reference)
+    pub moving_average: FilterStats,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct KalmanSection {
+    pub form: KalmanForm,
+    pub model: Order,
+    pub r: f64,
+    /// where R came from
+    pub r_source: String,
+    pub q_scale: f64,
+    pub steady_gain: Option<Vec<f64>>,
+    pub converged_at: Option<usize>,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct LowpassSection {
+    pub cutoff_hz: f64,
+    pub order: usize,
+}
+
+/// Allan deviations of the three outputs at the modelling rate.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct FilterAllan {
+    pub raw: Vec<AllanPoint>,
+    pub lowpass: Vec<AllanPoint>,
+    pub kalman: Vec<AllanPoint>,
+}
+
+/// The truth at the modelling rate, after the data's preprocessing.
+#[derive(Debug, Clone)]
+pub struct Truth {
+    pub samples: Vec<f64>,
+    /// None: the truth still moves, so a delay can be measured; Some(reason): it does not
+    /// (a static log once bias and ramp are removed), and only the RMSE is reported
+    pub no_motion: Option<String>,
+}
+
+/// The filter knobs (what the GUI's sliders move).
+#[derive(Debug, Clone)]
+pub struct FilterSettings {
+    pub model: ArmaModel,
+    pub order: Order,
+    pub form: KalmanForm,
+    pub r: f64,
+    pub r_source: String,
+    pub q_scale: f64,
+    pub lowpass_hz: f64,
+    pub lowpass_order: usize,
+}
+
+/// The outputs of [`run_filters`].
+#[derive(Debug, Clone)]
+pub struct FilterRun {
+    pub kalman: KalmanSection,
+    pub lowpass: LowpassSection,
+    pub filters: Filters,
+    pub filter_allan: FilterAllan,
+    pub lowpass_out: Vec<f64>,
+    pub kalman_out: Vec<f64>,
+}
+
+/// Errors of the filters.
+#[derive(Debug, thiserror::Error)]
+pub enum FilterError {
+    #[error("Kalman: {0}")]
+    Kalman(#[from] kalman::KalmanError),
+    #[error("low-pass: {0}")]
+    Lowpass(#[from] lowpass::LowpassError),
+    #[error("model ({0}) is not in the ARMA table")]
+    NoModel(Order),
+    #[error("cancelled")]
+    Cancelled,
+}
+
+/// What the sliders set, relative to the analysis' defaults.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FilterKnobs {
+    pub order: Order,
+    /// log10 of the factor on the default Kalman R
+    pub r_log_scale: f64,
+    /// log10 of the factor on the model's σ² in Q
+    pub q_log_scale: f64,
+    pub lowpass: Cutoff,
+}
+
+fn stats(y: &[f64], truth: Option<&Truth>, rate_hz: f64) -> FilterStats {
+    let n = y.len().max(1) as f64;
+    let mean = y.iter().sum::<f64>() / n;
+    let std = (y.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n).sqrt();
+    let (mut rmse, mut delay_s, mut delay_note) = (None, None, None);
+    if let Some(t) = truth
+        && t.samples.len() == y.len()
+        && !y.is_empty()
+    {
+        rmse = Some(
+            (y.iter()
+                .zip(&t.samples)
+                .map(|(a, b)| (a - b).powi(2))
+                .sum::<f64>()
+                / n)
+                .sqrt(),
+        );
+        match &t.no_motion {
+            None => delay_s = delay(y, &t.samples, rate_hz).map(|d| d / rate_hz),
+            Some(why) => delay_note = Some(why.clone()),
+        }
+    }
+    FilterStats {
+        mean,
+        std,
+        rmse,
+        delay_s,
+        delay_note,
+        innovations_ljung_box_p: None,
+    }
+}
+
+/// The lag (samples, fractional; positive = `y` lags `truth`) that maximises their cross-covariance (the
+/// biased 1/n estimate, which favours the shortest of equal peaks of a periodic truth), within
+/// ±min(n/4, 10 s) samples; None for a constant truth.
+fn delay(y: &[f64], truth: &[f64], rate_hz: f64) -> Option<f64> {
+    let n = y.len();
+    let my = y.iter().sum::<f64>() / n as f64;
+    let mt = truth.iter().sum::<f64>() / n as f64;
+    let var_t: f64 = truth.iter().map(|v| (v - mt).powi(2)).sum();
+    if var_t <= 0.0 {
+        return None;
+    }
+    let max_lag = ((n / 4) as f64).min(10.0 * rate_hz).max(1.0) as i64;
+    let cov = |lag: i64| -> f64 {
+        let mut s = 0.0;
+        for i in 0..n {
+            let j = i as i64 - lag;
+            if j >= 0 && j < n as i64 {
+                s += (y[i] - my) * (truth[j as usize] - mt);
+            }
+        }
+        s / n as f64
+    };
+    let covs: Vec<f64> = (-max_lag..=max_lag).map(cov).collect();
+    let (imax, _) = covs
+        .iter()
+        .enumerate()
+        .fold((0usize, f64::NEG_INFINITY), |b, (i, v)| {
+            if *v > b.1 { (i, *v) } else { b }
+        });
+    // sub-sample peak by a parabola through the maximum and its neighbours
+    let frac = if imax > 0 && imax + 1 < covs.len() {
+        let (a, b, c) = (covs[imax - 1], covs[imax], covs[imax + 1]);
+        let d = a - 2.0 * b + c;
+        if d < 0.0 { 0.5 * (a - c) / d } else { 0.0 }
+    } else {
+        0.0
+    };
+    Some((imax as i64 - max_lag) as f64 + frac)
+}
+
+/// The Kalman and low-pass filters on the modelling series `z` (rate `fs`), their comparison
+/// (against `truth` where given) and the Allan deviation of each output. `cancel` is checked
+/// between the stages.
+pub fn run_filters(
+    z: &[f64],
+    truth: Option<&Truth>,
+    fs: f64,
+    units: Unit,
+    f: &FilterSettings,
+    cancel: Option<&Cancel>,
+) -> Result<FilterRun, FilterError> {
+    let ks = KalmanSettings {
+        form: f.form,
+        r: f.r,
+        q_scale: f.q_scale,
+        init: KalmanInit::Paper,
+    };
+    let check = || {
+        if cancelled(cancel) {
+            Err(FilterError::Cancelled)
+        } else {
+            Ok(())
+        }
+    };
+    let fa = |y: &[f64]| {
+        allan::allan_deviation(y, fs, units, &AllanOptions::default())
+            .map(|c| c.points)
+            .unwrap_or_default()
+    };
+    // The Kalman branch and the low-pass branch are independent (rayon::join: each result is
+    // exactly what it would be alone, so this changes nothing but the time).
+    let (kal_branch, lp_branch) = rayon::join(
+        || -> Result<_, FilterError> {
+            check()?;
+            let kal = kalman::kalman_filter(z, &f.model, &ks)?;
+            check()?;
+            let mut kstats = stats(&kal.filtered, truth, fs);
+            kstats.innovations_ljung_box_p = arma::ljung_box(&kal.innovations, 10, 0).1;
+            let allan = fa(&kal.filtered);
+            Ok((kal, kstats, allan))
+        },
+        || -> Result<_, FilterError> {
+            check()?;
+            let lp = lowpass::lowpass(z, f.lowpass_order, f.lowpass_hz, fs)?;
+            let ma_len = ((fs / (2.0 * f.lowpass_hz)).round() as usize).max(1);
+            let ma = lowpass::moving_average(z, ma_len)?;
+            check()?;
+            let lp_stats = stats(&lp, truth, fs);
+            let ma_stats = stats(&ma, truth, fs);
+            let raw_stats = stats(z, truth, fs);
+            check()?;
+            let (lp_allan, raw_allan) = (fa(&lp), fa(z));
+            Ok((lp, lp_stats, ma_stats, raw_stats, lp_allan, raw_allan))
+        },
+    );
+    let (kal, kstats, kal_allan) = kal_branch?;
+    let (lp, lp_stats, ma_stats, raw_stats, lp_allan, raw_allan) = lp_branch?;
+    check()?;
+    Ok(FilterRun {
+        kalman: KalmanSection {
+            form: f.form,
+            model: f.order,
+            r: f.r,
+            r_source: f.r_source.clone(),
+            q_scale: f.q_scale,
+            steady_gain: kal.steady_gain.clone(),
+            converged_at: kal.converged_at,
+        },
+        lowpass: LowpassSection {
+            cutoff_hz: f.lowpass_hz,
+            order: f.lowpass_order,
+        },
+        filters: Filters {
+            raw: raw_stats,
+            lowpass: lp_stats,
+            kalman: kstats,
+            moving_average: ma_stats,
+        },
+        filter_allan: FilterAllan {
+            raw: raw_allan,
+            lowpass: lp_allan,
+            kalman: kal_allan,
+        },
+        lowpass_out: lp,
+        kalman_out: kal.filtered,
+    })
+}
