@@ -318,3 +318,34 @@ fn analyze_json_interface() {
         "outside the grid",
     );
 }
+
+/// A mistyped command is clap's "unrecognized subcommand" error with the list of commands,
+/// exit 2 — never a window opened on a file of that name.
+#[test]
+fn a_mistyped_command_is_not_taken_for_a_file() {
+    let o = bin().args(["alan", "x.csv"]).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("unrecognized subcommand 'alan'"), "{err}");
+    assert!(err.contains("allan"), "{err}");
+}
+
+/// `gyrolab FILE` without a display says so in one line and names the headless commands.
+#[test]
+fn opening_the_window_without_a_display_says_so() {
+    let f = dir().join("no-display.csv");
+    std::fs::write(&f, "t,rate\n0,1\n0.01,2\n").unwrap();
+    let o = bin()
+        .arg(&f)
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("needs a display"), "{err}");
+    for c in ["allan", "analyze", "simulate", "kalibr"] {
+        assert!(err.contains(c), "{err}");
+    }
+}

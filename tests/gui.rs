@@ -463,3 +463,85 @@ fn the_imu_source_of_a_px4_log_is_chosen_from_a_list() {
     assert_eq!(ch.channels.len(), 3);
     assert!(ch.channels.iter().all(|c| c.name.starts_with("gyro_")));
 }
+
+/// The window's JSON export is what `gyrolab analyze --json` prints with the same settings,
+/// key for key and value for value, apart from `input.path` (as typed vs as opened) and the
+/// export's `settings` key.
+#[test]
+fn the_json_export_equals_analyze_json() {
+    let log = small_log();
+    let mut app = app_with(Some(log.clone()));
+    assert!(app.session.as_ref().unwrap().filters.is_some());
+    let out = PathBuf::from(format!("{}.gyrolab.json", log.display()));
+    let _ = std::fs::remove_file(&out);
+    app.apply(Command::ExportJson);
+    let mut exported: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert_eq!(exported["settings"]["decimate"], "auto");
+    let truth = format!("{}.truth.json", log.display());
+    let cli = std::process::Command::new(env!("CARGO_BIN_EXE_gyrolab"))
+        .arg("analyze")
+        .arg(&log)
+        .args(["--arma-max", "2,1", "--json", "--truth", &truth])
+        .output()
+        .unwrap();
+    assert!(
+        cli.status.success(),
+        "{}",
+        String::from_utf8_lossy(&cli.stderr)
+    );
+    let mut printed: serde_json::Value = serde_json::from_slice(&cli.stdout).unwrap();
+    exported.as_object_mut().unwrap().remove("settings");
+    exported["input"]["path"] = serde_json::Value::Null;
+    printed["input"]["path"] = serde_json::Value::Null;
+    let (e, p) = (exported.as_object().unwrap(), printed.as_object().unwrap());
+    let keys =
+        |m: &serde_json::Map<String, serde_json::Value>| m.keys().cloned().collect::<Vec<_>>();
+    assert_eq!(keys(e), keys(p));
+    for (k, v) in e {
+        assert_eq!(v, &p[k], "key {k}");
+    }
+    assert_eq!(printed["modelling"]["decimate_rule"], "auto");
+    assert_eq!(printed["modelling"]["rate_hz"], 10.0);
+}
+
+/// Cancel stops a long ARMA table: the worker's result arrives (and is dropped) within a second
+/// of the click, and what was shown before stays.
+#[test]
+fn cancel_stops_a_long_arma_table() {
+    let mut app = GyrolabApp::new(Settings {
+        arma_max: Order::new(4, 4),
+        ..Default::default()
+    });
+    app.open(static_log());
+    let mut h = harness(app);
+    let t0 = std::time::Instant::now();
+    while !h.state().busy.contains_key(&gyrolab::gui::Job::Analysis) {
+        assert!(t0.elapsed().as_secs() < 60, "the analysis never started");
+        h.step();
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    // let the grid get into its fits
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    h.step();
+    assert!(h.state().busy.contains_key(&gyrolab::gui::Job::Analysis));
+    h.get_by_label("Cancel").click();
+    h.step();
+    let clicked = std::time::Instant::now();
+    assert!(h.state().busy.is_empty());
+    assert_eq!(h.state().info.as_deref(), Some("cancelled"));
+    while h.state().dropped_results == 0 {
+        assert!(
+            clicked.elapsed().as_secs() < 10,
+            "the cancelled job did not stop"
+        );
+        h.state_mut().poll();
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    let took = clicked.elapsed();
+    eprintln!("the ARMA table stopped {took:?} after Cancel");
+    assert!(took < std::time::Duration::from_secs(1), "{took:?}");
+    let s = h.state().session.as_ref().unwrap();
+    assert!(!s.allan.allan.points.is_empty(), "the Allan results stay");
+    assert!(s.analysis.is_none());
+}

@@ -408,8 +408,10 @@ impl CostFunction for &NegLogLik<'_> {
     type Output = f64;
     fn cost(&self, u: &Vec<f64>) -> Result<f64, argmin::core::Error> {
         self.evaluations.set(self.evaluations.get() + 1);
+        // argmin's Nelder–Mead unwraps the cost's errors: a cancelled fit sees +∞ everywhere,
+        // which ends it in microseconds per iteration, and the caller reports the cancel
         if cancelled(self.cancel) {
-            return Err(argmin::core::Error::msg("cancelled"));
+            return Ok(f64::INFINITY);
         }
         if u.iter().any(|v| !v.is_finite() || v.abs() > 1e6) {
             return Ok(f64::INFINITY);

@@ -304,6 +304,8 @@ pub struct GyrolabApp {
     rx: Receiver<JobResult>,
     /// run jobs inline (tests): deterministic, no threads
     pub blocking: bool,
+    /// results of superseded or cancelled jobs that arrived and were dropped
+    pub dropped_results: u64,
     ctx: Option<egui::Context>,
     sample_path: PathBuf,
 }
@@ -334,6 +336,7 @@ impl GyrolabApp {
             tx,
             rx,
             blocking: false,
+            dropped_results: 0,
             ctx: None,
             sample_path: sample_path(),
         }
@@ -643,7 +646,8 @@ impl GyrolabApp {
                     self.error = Some(msg);
                 }
                 JobResult::Picked(Some(p)) => self.apply(Command::Open(p)),
-                _ => {} // superseded
+                JobResult::Picked(None) => {}
+                _ => self.dropped_results += 1, // superseded or cancelled
             }
         }
         changed

@@ -169,20 +169,19 @@ impl AnalyzeReport {
 /// to lag behind, and the delay is not defined.
 fn modelling_truth(t: &[f64], pre: &preprocess::Preprocessed, rate_hz: f64, k: usize) -> Truth {
     let samples = correlation::decimate(&pre.apply_to(t, rate_hz), k);
-    let scale = t.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    let times: Vec<f64> = (0..samples.len()).map(|i| i as f64).collect();
+    // the test is on the truth itself, at its own times (the kept samples of the data are not
+    // evenly spaced once outliers are deleted)
     let order = pre.trend_order;
-    let resid_rms = preprocess::fit_polynomial(&times, &samples, order)
-        .ok()
-        .map(|c| {
-            (samples
-                .iter()
-                .zip(&times)
-                .map(|(v, t)| (v - preprocess::polyval(&c, *t)).powi(2))
-                .sum::<f64>()
-                / samples.len().max(1) as f64)
-                .sqrt()
-        });
+    let scale = t.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let times: Vec<f64> = (0..t.len()).map(|i| i as f64 / rate_hz).collect();
+    let resid_rms = preprocess::fit_polynomial(&times, t, order).ok().map(|c| {
+        (t.iter()
+            .zip(&times)
+            .map(|(v, x)| (v - preprocess::polyval(&c, *x)).powi(2))
+            .sum::<f64>()
+            / t.len().max(1) as f64)
+            .sqrt()
+    });
     let still = resid_rms.is_none_or(|r| r <= 1e-9 * scale.max(f64::MIN_POSITIVE));
     Truth {
         samples,
