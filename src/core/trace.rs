@@ -161,3 +161,66 @@ mod tests {
         assert!(part.iter().all(|p| p[0] >= 499.0 && p[0] <= 600.0));
     }
 }
+
+/// Markers for a sparse subset of samples (removed outliers), thinned like the trace: within
+/// the visible range [i0, i1), at most one marker per pixel column of `width` — the one farthest
+/// from zero — over the whole range, never the first N. `indices` ascending; returns (t, value).
+pub fn thin_marks(
+    indices: &[usize],
+    values: &[f64],
+    fs: f64,
+    i0: usize,
+    i1: usize,
+    width: usize,
+) -> Vec<[f64; 2]> {
+    let (i0, i1) = (i0.min(values.len()), i1.min(values.len()));
+    if i1 <= i0 || width == 0 {
+        return Vec::new();
+    }
+    let start = indices.partition_point(|&i| i < i0);
+    let end = indices.partition_point(|&i| i < i1);
+    let span = (i1 - i0) as f64;
+    let mut out: Vec<[f64; 2]> = Vec::new();
+    let mut col_of_last = usize::MAX;
+    for &i in &indices[start..end] {
+        let Some(&v) = values.get(i) else { continue };
+        let col = (((i - i0) as f64 / span) * width as f64) as usize;
+        let p = [i as f64 / fs, v];
+        if col == col_of_last {
+            if let Some(last) = out.last_mut()
+                && v.abs() > last[1].abs()
+            {
+                *last = p;
+            }
+        } else {
+            out.push(p);
+            col_of_last = col;
+        }
+    }
+    out
+}
+
+/// Whether the removed outliers are drawn by default: not when they are under 1 % of the samples
+/// and only the 3σ rule removed them (a Gaussian log loses 0.27 % to it by construction, and
+/// marking those says "alarm" on a healthy sensor).
+pub fn outliers_shown_by_default(removed: usize, samples: usize) -> bool {
+    samples > 0 && removed as f64 >= 0.01 * samples as f64
+}
+
+#[cfg(test)]
+mod thin_tests {
+    use super::*;
+
+    #[test]
+    fn marks_cover_the_whole_range_one_per_column() {
+        let n = 100_000;
+        let values: Vec<f64> = (0..n).map(|i| if i % 7 == 0 { 5.0 } else { 0.0 }).collect();
+        let idx: Vec<usize> = (0..n).filter(|i| i % 7 == 0).collect();
+        let m = thin_marks(&idx, &values, 100.0, 0, n, 500);
+        assert!(m.len() <= 500 && m.len() >= 490, "{}", m.len());
+        // the last marker is near the end of the log, not cut at the first N
+        assert!(m.last().unwrap()[0] > 0.99 * n as f64 / 100.0);
+        assert!(outliers_shown_by_default(2000, 100_000));
+        assert!(!outliers_shown_by_default(270, 100_000));
+    }
+}

@@ -63,6 +63,8 @@ pub struct Settings {
     pub lowpass_fraction: f64,
     pub arma_max: Order,
     pub overlay_traces: bool,
+    /// draw the removed outliers on the raw trace; None: core's default for the log
+    pub show_outliers: Option<bool>,
     /// draw every axis of a multi-axis log on the Allan plot
     pub overlay_axes: bool,
     /// which axes: gyro or accelerometer (their units differ)
@@ -86,6 +88,7 @@ impl Default for Settings {
             lowpass_fraction: DEFAULT_LOWPASS_FRACTION,
             arma_max: DEFAULT_ARMA_MAX,
             overlay_traces: false,
+            show_outliers: None,
             overlay_axes: true,
             axes_group: crate::core::units::Sensor::Gyro,
             kalibr_from: crate::core::kalibr::KalibrFrom::Slopes,

@@ -10,14 +10,6 @@ use egui_plot::{
     FilledArea, GridMark, Legend, Line, MarkerShape, Plot, PlotPoints, Points, uniform_grid_spacer,
 };
 
-const TERM_COLORS: [Color32; 5] = [
-    Color32::from_rgb(148, 103, 189),
-    Color32::from_rgb(31, 119, 180),
-    Color32::from_rgb(44, 160, 44),
-    Color32::from_rgb(214, 39, 40),
-    Color32::from_rgb(255, 127, 14),
-];
-
 fn decade_label(m: GridMark, _r: &std::ops::RangeInclusive<f64>) -> String {
     let k = m.value.round();
     if (m.value - k).abs() < 1e-9 {
@@ -209,150 +201,168 @@ fn allan_plot(app: &mut GyrolabApp, ui: &mut egui::Ui) {
         ui.label("No Allan deviation to draw (constant series?).");
         return;
     }
-    let (t0, t1) = (valid[0].tau, valid[valid.len() - 1].tau);
-    let taus: Vec<f64> = (0..=60)
-        .map(|i| t0 * (t1 / t0).powf(i as f64 / 60.0))
-        .collect();
-    let (band_x, band_lo, band_hi) = log_band(&pts);
     let hover_pts = pts.clone();
     let unit = units.symbol().to_string();
-    let show = app.settings.show_terms;
-    let show_sum = app.settings.show_sum;
-    let fit = s.allan.noise.fit.clone();
-    let coeffs = s.allan.noise.coefficients;
-    let slopes = s.allan.noise.slopes.clone();
-    let filter_curves = s.filters.as_ref().map(|f| {
-        (
-            log_curve(&f.filter_allan.raw),
-            log_curve(&f.filter_allan.lowpass),
-            log_curve(&f.filter_allan.kalman),
-        )
-    });
+    let layers = crate::core::figure::allan::AllanLayers {
+        terms: app.settings.show_terms,
+        sum: app.settings.show_sum,
+    };
+    let fig = crate::core::figure::allan::allan_figure(
+        &pts,
+        &unit,
+        &s.allan.noise,
+        layers,
+        s.filters.as_ref().map(|f| &f.filter_allan),
+    );
     let fg = if ui.visuals().dark_mode {
         Color32::from_gray(235)
     } else {
         Color32::BLACK
     };
-    Plot::new("allan")
-        .legend(Legend::default().position(egui_plot::Corner::LeftBottom))
-        .x_grid_spacer(uniform_grid_spacer(|_| [1.0, 1.0, 1.0]))
-        .y_grid_spacer(uniform_grid_spacer(|_| [1.0, 1.0, 1.0]))
+    draw_allan_figure(ui, "allan", &fig, fg, move |x| {
+        let p = hover_pts.iter().min_by(|a, b| {
+            (a.tau.log10() - x)
+                .abs()
+                .total_cmp(&(b.tau.log10() - x).abs())
+        })?;
+        Some(format!(
+            "τ = {} s (m = {})\nσ = {} {}\n68 % interval [{}, {}]\nEDF {}, α = {}",
+            sig(p.tau, 4),
+            p.m,
+            sig(p.adev, 4),
+            unit,
+            p.adev_lo.map(|v| sig(v, 4)).unwrap_or("—".into()),
+            p.adev_hi.map(|v| sig(v, 4)).unwrap_or("—".into()),
+            p.edf.map(|v| sig(v, 4)).unwrap_or("—".into()),
+            p.alpha
+        ))
+    });
+}
+
+fn color(c: crate::core::figure::Rgb) -> Color32 {
+    Color32::from_rgb(c.0, c.1, c.2)
+}
+
+/// Decade grid lines with minor lines at 2 and 5 per decade (log10 coordinates).
+fn log_grid(input: egui_plot::GridInput) -> Vec<GridMark> {
+    let (lo, hi) = input.bounds;
+    let mut marks = Vec::new();
+    let (k0, k1) = (lo.floor() as i64 - 1, hi.ceil() as i64 + 1);
+    if k1 - k0 > 200 {
+        return marks;
+    }
+    for k in k0..=k1 {
+        let k = k as f64;
+        marks.push(GridMark {
+            value: k,
+            step_size: 1.0,
+        });
+        for m in [2f64, 5.0] {
+            marks.push(GridMark {
+                value: k + m.log10(),
+                step_size: 0.1,
+            });
+        }
+    }
+    marks.retain(|m| m.value >= lo && m.value <= hi);
+    marks
+}
+
+/// Draws an Allan figure model: default view, grouped legend in the emptiest corner, bands,
+/// curves, term segments labelled at their ends, read-off marks on their lines.
+fn draw_allan_figure(
+    ui: &mut egui::Ui,
+    id: &str,
+    fig: &crate::core::figure::allan::AllanFigure,
+    fg: Color32,
+    hover: impl Fn(f64) -> Option<String> + 'static,
+) {
+    use crate::core::figure::Corner as C;
+    let corner = match fig.legend_corner {
+        C::LeftTop => egui_plot::Corner::LeftTop,
+        C::RightTop => egui_plot::Corner::RightTop,
+        C::LeftBottom => egui_plot::Corner::LeftBottom,
+        C::RightBottom => egui_plot::Corner::RightBottom,
+    };
+    let data_color = |c: crate::core::figure::Rgb| {
+        if c == crate::core::figure::Rgb(0, 0, 0) {
+            fg
+        } else {
+            color(c)
+        }
+    };
+    Plot::new(id)
+        .legend(
+            Legend::default()
+                .position(corner)
+                .background_alpha(0.85)
+                .follow_insertion_order(true),
+        )
+        .default_x_bounds(fig.view.0[0], fig.view.0[1])
+        .default_y_bounds(fig.view.1[0], fig.view.1[1])
+        .x_grid_spacer(log_grid)
+        .y_grid_spacer(log_grid)
         .x_axis_formatter(decade_label)
         .y_axis_formatter(decade_label)
         .x_axis_label("τ [s]")
-        .y_axis_label(format!("Allan deviation [{unit}]"))
+        .y_axis_label(format!("Allan deviation [{}]", fig.unit))
         .label_formatter(move |h: &egui_plot::HoverPosition<'_>| {
-            let (x, _) = match h {
-                egui_plot::HoverPosition::NearDataPoint { position, .. } => {
-                    (position.x, position.y)
-                }
-                egui_plot::HoverPosition::Elsewhere { position } => (position.x, position.y),
+            let x = match h {
+                egui_plot::HoverPosition::NearDataPoint { position, .. } => position.x,
+                egui_plot::HoverPosition::Elsewhere { position } => position.x,
             };
-            let p = hover_pts.iter().min_by(|a, b| {
-                (a.tau.log10() - x)
-                    .abs()
-                    .total_cmp(&(b.tau.log10() - x).abs())
-            })?;
-            Some(format!(
-                "τ = {} s (m = {})\nσ = {} {}\n68 % interval [{}, {}]\nEDF {}, α = {}",
-                sig(p.tau, 4),
-                p.m,
-                sig(p.adev, 4),
-                unit,
-                p.adev_lo.map(|v| sig(v, 4)).unwrap_or("—".into()),
-                p.adev_hi.map(|v| sig(v, 4)).unwrap_or("—".into()),
-                p.edf.map(|v| sig(v, 4)).unwrap_or("—".into()),
-                p.alpha
-            ))
+            hover(x)
         })
         .show(ui, |pui| {
-            pui.add(
-                FilledArea::new("68 % interval", &band_x, &band_lo, &band_hi)
-                    .fill_color(Color32::from_rgba_unmultiplied(100, 100, 100, 60)),
-            );
-            pui.line(
-                Line::new("Allan deviation", PlotPoints::from(log_curve(&pts)))
-                    .color(fg)
-                    .width(2.0),
-            );
-            pui.points(
-                Points::new("points", PlotPoints::from(log_curve(&pts)))
-                    .radius(2.5)
-                    .color(fg),
-            );
-            if let Some(f) = &fit {
-                for e in f {
-                    let i = e.term as usize;
-                    if !show[i] || e.value.is_none_or(|v| v <= 0.0) {
-                        continue;
-                    }
-                    let line: Vec<[f64; 2]> = taus
-                        .iter()
-                        .filter_map(|t| {
-                            e.line(*t)
-                                .filter(|v| *v > 0.0)
-                                .map(|v| [t.log10(), v.log10()])
-                        })
-                        .collect();
-                    pui.line(
-                        Line::new(
-                            format!("{} (slope {:+})", e.term.name(), e.term.slope()),
-                            PlotPoints::from(line),
-                        )
-                        .color(TERM_COLORS[i])
-                        .style(egui_plot::LineStyle::dashed_loose()),
+            for b in &fig.bands {
+                let c = color(b.color);
+                pui.add(
+                    FilledArea::new(b.label.clone(), &b.x, &b.lo, &b.hi)
+                        .fill_color(Color32::from_rgba_unmultiplied(c.r(), c.g(), c.b(), 60)),
+                );
+            }
+            for c in &fig.curves {
+                let col = data_color(c.color);
+                let mut l = Line::new(c.label.clone(), PlotPoints::from(c.points.clone()))
+                    .color(col)
+                    .width(c.width);
+                if c.dashed {
+                    l = l.style(egui_plot::LineStyle::dashed_loose());
+                }
+                pui.line(l);
+                if c.markers {
+                    pui.points(
+                        Points::new(c.label.clone(), PlotPoints::from(c.points.clone()))
+                            .radius(2.5)
+                            .color(col),
                     );
                 }
             }
-            if show_sum && let Some(c) = coeffs {
-                let line: Vec<[f64; 2]> = taus
-                    .iter()
-                    .map(|t| {
-                        let v: f64 = c.iter().zip(-2..=2).map(|(c, n)| c * t.powi(n)).sum();
-                        [t.log10(), v.max(1e-300).sqrt().log10()]
-                    })
-                    .collect();
+            for (t, c) in &fig.terms {
+                let col = color(c.color);
                 pui.line(
-                    Line::new("sum of fit", PlotPoints::from(line))
-                        .color(Color32::from_rgb(120, 120, 120))
-                        .width(1.5),
+                    Line::new(c.label.clone(), PlotPoints::from(c.points.clone()))
+                        .color(col)
+                        .width(c.width)
+                        .style(egui_plot::LineStyle::dashed_loose()),
                 );
+                if let Some(end) = c.points.last() {
+                    pui.text(
+                        egui_plot::Text::new(
+                            "",
+                            egui_plot::PlotPoint::new(end[0], end[1]),
+                            egui::RichText::new(t.name()).color(col).strong(),
+                        )
+                        .anchor(egui::Align2::LEFT_BOTTOM),
+                    );
+                }
             }
-            // slope read-off points: N at 1 s, K at 3 s, B at the minimum
-            let mut marks: Vec<[f64; 2]> = slopes
-                .terms
-                .iter()
-                .filter(|e| e.term != crate::core::units::Term::B)
-                .filter_map(|e| {
-                    e.value
-                        .filter(|v| *v > 0.0)
-                        .map(|v| [e.read_tau_s.log10(), v.log10()])
-                })
-                .collect();
-            if let (Some(m), Some(t)) = (slopes.sigma_min, slopes.tau_at_min_s) {
-                marks.push([t.log10(), m.log10()]);
-            }
-            pui.points(
-                Points::new(
-                    "slope read-off (N at 1 s, K at 3 s, σmin)",
-                    PlotPoints::from(marks),
-                )
-                .shape(MarkerShape::Diamond)
-                .radius(6.0)
-                .color(Color32::from_rgb(200, 0, 120)),
-            );
-            if let Some((r, l, k)) = &filter_curves {
-                pui.line(
-                    Line::new("raw (modelling rate)", PlotPoints::from(r.clone()))
-                        .color(Color32::from_gray(160)),
-                );
-                pui.line(
-                    Line::new("low-pass output", PlotPoints::from(l.clone()))
-                        .color(Color32::from_rgb(23, 190, 207)),
-                );
-                pui.line(
-                    Line::new("Kalman output", PlotPoints::from(k.clone()))
-                        .color(Color32::from_rgb(188, 189, 34)),
+            for m in &fig.marks {
+                pui.points(
+                    Points::new("slope read-off", PlotPoints::from(vec![m.at]))
+                        .shape(MarkerShape::Diamond)
+                        .radius(6.0)
+                        .color(color(m.color)),
                 );
             }
         });
@@ -360,7 +370,29 @@ fn allan_plot(app: &mut GyrolabApp, ui: &mut egui::Ui) {
 
 fn traces(app: &mut GyrolabApp, ui: &mut egui::Ui) {
     let Some(s) = &app.session else { return };
-    ui.checkbox(&mut app.settings.overlay_traces, "overlay (else stacked)");
+    let removed = s
+        .analysis
+        .as_ref()
+        .and_then(|a| a.traces.as_ref())
+        .map(|t| t.preprocessed.outlier_indices.len())
+        .unwrap_or(0);
+    let mut show_outliers = app
+        .settings
+        .show_outliers
+        .unwrap_or_else(|| trace::outliers_shown_by_default(removed, s.series.samples.len()));
+    ui.horizontal(|ui| {
+        ui.checkbox(&mut app.settings.overlay_traces, "overlay (else stacked)");
+        if ui
+            .checkbox(
+                &mut show_outliers,
+                format!("removed outliers ({removed})"),
+            )
+            .on_hover_text("samples the 3σ rule removed; off by default under 1 % of the samples (a Gaussian log loses 0.27 % to it)")
+            .changed()
+        {
+            app.settings.show_outliers = Some(show_outliers);
+        }
+    });
     let width = ui.available_width().max(100.0) as usize;
     let link = egui::Id::unique("traces_x");
     let raw = &s.series.samples;
@@ -387,6 +419,7 @@ fn traces(app: &mut GyrolabApp, ui: &mut egui::Ui) {
         .link_axis(link, [true, false])
         .legend(Legend::default())
         .x_axis_label("t [s]")
+        .y_axis_label(format!("rate [{}]", s.series.units.symbol()))
         .show(ui, |pui| {
             let (i0, i1) = trace::visible_range(raw.len(), fs, x0, x1);
             pui.line(
@@ -396,18 +429,18 @@ fn traces(app: &mut GyrolabApp, ui: &mut egui::Ui) {
                 )
                 .color(Color32::from_gray(110)),
             );
-            if let Some((t, _)) = model {
+            if let Some((t, _)) = model
+                && show_outliers
+            {
                 let pre = &t.preprocessed;
-                let marks: Vec<[f64; 2]> = pre
-                    .outlier_indices
-                    .iter()
-                    .take(5000)
-                    .filter_map(|&i| raw.get(i).map(|v| [i as f64 / fs, *v]))
-                    .collect();
+                let marks = trace::thin_marks(&pre.outlier_indices, raw, fs, i0, i1, width);
                 pui.points(
-                    Points::new("removed outliers", PlotPoints::from(marks))
-                        .color(Color32::RED)
-                        .radius(2.0),
+                    Points::new(
+                        format!("removed outliers ({})", pre.outlier_indices.len()),
+                        PlotPoints::from(marks),
+                    )
+                    .color(Color32::RED)
+                    .radius(2.0),
                 );
             }
             if overlay && let Some((t, fm)) = model {
@@ -519,11 +552,21 @@ fn correlation(app: &mut GyrolabApp, ui: &mut egui::Ui) {
             resid.as_ref().map(|c| c.pacf.clone()),
         ),
     ] {
+        let mut bands = vec![band];
+        if title == "ACF" {
+            bands.extend(a.bartlett.iter().skip(1).copied());
+        }
+        let shown: Vec<f64> = vals
+            .iter()
+            .chain(rv.iter().flatten().skip(1))
+            .map(|v| v.clamp(-1.0, 1.0))
+            .collect();
+        let (ylo, yhi) = crate::core::figure::correlogram_range(&shown, &bands);
         Plot::new(title)
             .height(h)
-            .legend(Legend::default())
-            .include_y(-0.2)
-            .include_y(1.0)
+            .legend(Legend::default().position(egui_plot::Corner::RightTop))
+            .default_y_bounds(ylo, yhi)
+            .default_x_bounds(0.5, lags + 0.5)
             .x_axis_label("lag")
             .show(ui, |pui| {
                 let (p, clipped) = stems(

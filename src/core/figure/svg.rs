@@ -1,4 +1,4 @@
-//! Figures as SVG, drawn from core results (not screen grabs): the log-log Allan plot with its
+//! The SVG writer of the figure models, drawn from core results (not screen grabs): the log-log Allan plot with its
 //! band, the fitted term lines and their sum, and a min/max-decimated trace. Plain SVG text, no
 //! fonts or GPU needed.
 

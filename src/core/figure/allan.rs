@@ -1,0 +1,386 @@
+//! The Allan plot of one series as a figure model, in log10 coordinates.
+//!
+//! Framing: the default view is the curve with its 68 % band plus half a decade above and below
+//! (and a fifth of a decade left and right), never the extent of the term lines. A term's line
+//! (σ of the five-term fit's Q, N, B, K or R alone) is drawn only over the τ where it lies
+//! between a decade below the curve and the top of the view — where it explains a part of the
+//! curve — and is labelled at its end. The slope read-off values of N and K are marked on short
+//! segments of their own ±1/2 lines through the read-off τ, so no mark floats on its own; B's
+//! mark is the curve's minimum.
+
+use super::{Corner, FILTER_COLORS, Rgb, TERM_COLORS, emptiest_corner};
+use crate::core::allan::AllanPoint;
+use crate::core::pipeline::NoiseSection;
+use crate::core::pipeline::filters::FilterAllan;
+use crate::core::units::Term;
+
+/// Legend groups, in the legend's order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Group {
+    Data,
+    Fit,
+    Terms,
+    Filters,
+}
+
+/// A polyline (log10 τ, log10 σ).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Curve {
+    pub label: String,
+    pub group: Group,
+    pub color: Rgb,
+    pub width: f32,
+    pub dashed: bool,
+    /// draw a marker at each point
+    pub markers: bool,
+    pub points: Vec<[f64; 2]>,
+}
+
+/// A filled band between two edges over the same x.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Band {
+    /// the legend label it shares with its curve
+    pub label: String,
+    pub color: Rgb,
+    pub x: Vec<f64>,
+    pub lo: Vec<f64>,
+    pub hi: Vec<f64>,
+}
+
+/// A marker with a hover text.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Mark {
+    pub label: String,
+    pub at: [f64; 2],
+    pub color: Rgb,
+}
+
+/// One entry of the legend.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LegendEntry {
+    pub group: Group,
+    pub label: String,
+    pub color: Rgb,
+}
+
+/// The Allan figure.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AllanFigure {
+    pub unit: String,
+    pub bands: Vec<Band>,
+    pub curves: Vec<Curve>,
+    /// each term's segment; its label sits at the segment's last point
+    pub terms: Vec<(Term, Curve)>,
+    pub marks: Vec<Mark>,
+    /// default view: ([x0, x1], [y0, y1]) in log10
+    pub view: ([f64; 2], [f64; 2]),
+    pub legend: Vec<LegendEntry>,
+    pub legend_corner: Corner,
+}
+
+/// Margins of the default view in decades.
+pub const Y_MARGIN_DECADES: f64 = 0.5;
+pub const X_MARGIN_DECADES: f64 = 0.2;
+/// How far below the curve a term's line is still drawn (a factor of 10: one decade).
+pub const TERM_DEPTH_DECADES: f64 = 1.0;
+
+fn log_points(points: &[AllanPoint]) -> Vec<[f64; 2]> {
+    points
+        .iter()
+        .filter(|p| p.adev > 0.0 && p.tau > 0.0)
+        .map(|p| [p.tau.log10(), p.adev.log10()])
+        .collect()
+}
+
+/// The curve's log10 σ at log10 τ = x, interpolated linearly in log-log between its points
+/// (None outside its τ range).
+fn curve_at(c: &[[f64; 2]], x: f64) -> Option<f64> {
+    let i = c.windows(2).position(|w| w[0][0] <= x && x <= w[1][0])?;
+    let (a, b) = (c[i], c[i + 1]);
+    if b[0] == a[0] {
+        return Some(a[1]);
+    }
+    Some(a[1] + (b[1] - a[1]) * (x - a[0]) / (b[0] - a[0]))
+}
+
+/// What to draw besides the data.
+#[derive(Debug, Clone, Copy)]
+pub struct AllanLayers {
+    /// per term, in slope order
+    pub terms: [bool; 5],
+    pub sum: bool,
+}
+
+impl Default for AllanLayers {
+    fn default() -> Self {
+        AllanLayers {
+            terms: [true; 5],
+            sum: true,
+        }
+    }
+}
+
+/// The figure of one series' Allan deviation with its noise terms, and the Allan deviations of
+/// the filter outputs where given.
+pub fn allan_figure(
+    points: &[AllanPoint],
+    unit: &str,
+    noise: &NoiseSection,
+    layers: AllanLayers,
+    filters: Option<&FilterAllan>,
+) -> AllanFigure {
+    let curve = log_points(points);
+    let valid: Vec<&AllanPoint> = points
+        .iter()
+        .filter(|p| p.adev > 0.0 && p.tau > 0.0)
+        .collect();
+    let band_x: Vec<f64> = valid.iter().map(|p| p.tau.log10()).collect();
+    let lo = |p: &AllanPoint| p.adev_lo.filter(|v| *v > 0.0).unwrap_or(p.adev).log10();
+    let hi = |p: &AllanPoint| p.adev_hi.filter(|v| *v > 0.0).unwrap_or(p.adev).log10();
+    let band_lo: Vec<f64> = valid.iter().map(|p| lo(p)).collect();
+    let band_hi: Vec<f64> = valid.iter().map(|p| hi(p)).collect();
+    // the default view frames the data and its band
+    let (mut x0, mut x1, mut y0, mut y1) = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
+    for i in 0..band_x.len() {
+        x0 = x0.min(band_x[i]);
+        x1 = x1.max(band_x[i]);
+        y0 = y0.min(band_lo[i]);
+        y1 = y1.max(band_hi[i]);
+    }
+    if !(x0.is_finite() && y0.is_finite()) {
+        (x0, x1, y0, y1) = (-1.0, 1.0, -1.0, 1.0);
+    }
+    if x1 - x0 < 1e-9 {
+        (x0, x1) = (x0 - 0.5, x1 + 0.5);
+    }
+    let view = (
+        [x0 - X_MARGIN_DECADES, x1 + X_MARGIN_DECADES],
+        [y0 - Y_MARGIN_DECADES, y1 + Y_MARGIN_DECADES],
+    );
+    let data_label = "Allan deviation, 68 % band".to_string();
+    let fg = Rgb(0, 0, 0);
+    let mut legend = vec![LegendEntry {
+        group: Group::Data,
+        label: data_label.clone(),
+        color: fg,
+    }];
+    let bands = vec![Band {
+        label: data_label.clone(),
+        color: Rgb(100, 100, 100),
+        x: band_x.clone(),
+        lo: band_lo,
+        hi: band_hi,
+    }];
+    let mut curves = vec![Curve {
+        label: data_label,
+        group: Group::Data,
+        color: fg,
+        width: 2.0,
+        dashed: false,
+        markers: true,
+        points: curve.clone(),
+    }];
+    // the τ grid of the lines: 61 points per the curve's τ range
+    let grid: Vec<f64> = (0..=60).map(|i| x0 + (x1 - x0) * i as f64 / 60.0).collect();
+    let mut terms = Vec::new();
+    if let Some(fit) = &noise.fit {
+        for e in fit {
+            let i = e.term as usize;
+            let Some(v) = e.value.filter(|v| *v > 0.0) else {
+                continue;
+            };
+            if !layers.terms[i] {
+                continue;
+            }
+            // the longest run of grid points where the line lies in the drawn depth
+            let mut best: Vec<[f64; 2]> = Vec::new();
+            let mut run: Vec<[f64; 2]> = Vec::new();
+            for &x in &grid {
+                let y = e.term.adev_line(v, 10f64.powf(x)).log10();
+                let inside = curve_at(&curve, x)
+                    .is_some_and(|c| y >= c - TERM_DEPTH_DECADES && y <= view.1[1]);
+                if inside {
+                    run.push([x, y]);
+                } else if !run.is_empty() {
+                    if run.len() > best.len() {
+                        best = std::mem::take(&mut run);
+                    }
+                    run.clear();
+                }
+            }
+            if run.len() > best.len() {
+                best = run;
+            }
+            if best.len() < 2 {
+                continue;
+            }
+            let label = format!("{} ({})", e.term.name(), slope_text(e.term));
+            legend.push(LegendEntry {
+                group: Group::Terms,
+                label: label.clone(),
+                color: TERM_COLORS[i],
+            });
+            terms.push((
+                e.term,
+                Curve {
+                    label,
+                    group: Group::Terms,
+                    color: TERM_COLORS[i],
+                    width: 1.5,
+                    dashed: true,
+                    markers: false,
+                    points: best,
+                },
+            ));
+        }
+    }
+    if layers.sum
+        && let Some(_) = noise.coefficients
+    {
+        let pts: Vec<[f64; 2]> = grid
+            .iter()
+            .filter_map(|&x| {
+                noise
+                    .model_adev(10f64.powf(x))
+                    .filter(|v| *v > 0.0)
+                    .map(|v| [x, v.log10()])
+            })
+            .collect();
+        let label = "five-term fit".to_string();
+        legend.push(LegendEntry {
+            group: Group::Fit,
+            label: label.clone(),
+            color: Rgb(120, 120, 120),
+        });
+        curves.push(Curve {
+            label,
+            group: Group::Fit,
+            color: Rgb(120, 120, 120),
+            width: 1.5,
+            dashed: false,
+            markers: false,
+            points: pts,
+        });
+    }
+    // slope read-off: N and K on a short segment of their line through the read-off τ
+    let mut marks = Vec::new();
+    let readoff = "slope read-off".to_string();
+    let mut any_readoff = false;
+    for e in &noise.slopes.terms {
+        let Some(v) = e.value.filter(|v| *v > 0.0) else {
+            continue;
+        };
+        let color = TERM_COLORS[e.term as usize];
+        if e.term == Term::B {
+            if let (Some(m), Some(t)) = (noise.slopes.sigma_min, noise.slopes.tau_at_min_s)
+                && m > 0.0
+                && t > 0.0
+            {
+                marks.push(Mark {
+                    label: format!(
+                        "σ_min = {} at τ = {} s (B = σ_min/0.664)",
+                        crate::core::units::sig(m, 4),
+                        crate::core::units::sig(t, 3)
+                    ),
+                    at: [t.log10(), m.log10()],
+                    color,
+                });
+                any_readoff = true;
+            }
+            continue;
+        }
+        let read = e.read_tau_s;
+        let (a, b) = e.tau_range_s.unwrap_or((read, read));
+        let (a, b) = (a.min(read).log10() - 0.15, b.max(read).log10() + 0.15);
+        let seg: Vec<[f64; 2]> = (0..=8)
+            .map(|i| {
+                let x = a + (b - a) * i as f64 / 8.0;
+                [x, e.term.adev_line(v, 10f64.powf(x)).log10()]
+            })
+            .collect();
+        curves.push(Curve {
+            label: readoff.clone(),
+            group: Group::Fit,
+            color,
+            width: 1.0,
+            dashed: false,
+            markers: false,
+            points: seg,
+        });
+        marks.push(Mark {
+            label: format!(
+                "{} = {} {} (read at τ = {} s)",
+                e.term.name(),
+                crate::core::units::sig(v, 4),
+                e.unit,
+                read
+            ),
+            at: [read.log10(), v.log10()],
+            color,
+        });
+        any_readoff = true;
+    }
+    if any_readoff {
+        legend.push(LegendEntry {
+            group: Group::Fit,
+            label: readoff,
+            color: Rgb(80, 80, 80),
+        });
+    }
+    if let Some(f) = filters {
+        for ((name, pts), color) in [
+            ("modelling series", &f.raw),
+            ("low-pass output", &f.lowpass),
+            ("Kalman output", &f.kalman),
+        ]
+        .into_iter()
+        .zip(FILTER_COLORS)
+        {
+            let p = log_points(pts);
+            if p.is_empty() {
+                continue;
+            }
+            legend.push(LegendEntry {
+                group: Group::Filters,
+                label: name.into(),
+                color,
+            });
+            curves.push(Curve {
+                label: name.into(),
+                group: Group::Filters,
+                color,
+                width: 1.5,
+                dashed: false,
+                markers: false,
+                points: p,
+            });
+        }
+    }
+    legend.sort_by_key(|e| e.group);
+    let legend_corner = emptiest_corner(view, &curve);
+    AllanFigure {
+        unit: unit.into(),
+        bands,
+        curves,
+        terms,
+        marks,
+        view,
+        legend,
+        legend_corner,
+    }
+}
+
+fn slope_text(t: Term) -> &'static str {
+    match t {
+        Term::Q => "slope −1",
+        Term::N => "slope −½",
+        Term::B => "slope 0",
+        Term::K => "slope +½",
+        Term::R => "slope +1",
+    }
+}

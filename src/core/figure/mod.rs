@@ -1,0 +1,81 @@
+//! Figure models: what each plot shows, in data coordinates, decided once in core and drawn by
+//! the window (egui_plot) and the SVG writer alike. A model holds the curves, bands, term
+//! segments, marks, legend entries (grouped, one per member, no duplicate labels), colours and the
+//! default view; the drawers add pixels and nothing else.
+//!
+//! - [`allan`]: the log-log Allan plot of one series (log10 coordinates; egui_plot has no log
+//!   axes), framed on the data, with each term's line only where it lies within a decade below
+//!   the curve.
+//! - [`correlogram_range`]: the ACF/PACF y range from the values and the bands.
+//! - [`svg`]: the SVG writer.
+
+pub mod allan;
+pub mod svg;
+
+pub use svg::{allan_svg, traces_svg};
+
+/// An sRGB colour.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Rgb(pub u8, pub u8, pub u8);
+
+impl Rgb {
+    pub fn hex(self) -> String {
+        format!("#{:02x}{:02x}{:02x}", self.0, self.1, self.2)
+    }
+}
+
+/// The palette of the five terms, in slope order (Q N B K R).
+pub const TERM_COLORS: [Rgb; 5] = [
+    Rgb(148, 103, 189),
+    Rgb(31, 119, 180),
+    Rgb(44, 160, 44),
+    Rgb(214, 39, 40),
+    Rgb(255, 127, 14),
+];
+
+/// Colours of the filter outputs: modelling series, low-pass, Kalman.
+pub const FILTER_COLORS: [Rgb; 3] = [Rgb(200, 0, 120), Rgb(23, 190, 207), Rgb(188, 189, 34)];
+
+/// A corner of the plot area (where the legend goes).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Corner {
+    LeftTop,
+    RightTop,
+    LeftBottom,
+    RightBottom,
+}
+
+/// The corner whose quarter of `view` ([x0, x1], [y0, y1]) holds the fewest of `points`: where a
+/// legend covers the least data.
+pub fn emptiest_corner(view: ([f64; 2], [f64; 2]), points: &[[f64; 2]]) -> Corner {
+    let (xm, ym) = (0.5 * (view.0[0] + view.0[1]), 0.5 * (view.1[0] + view.1[1]));
+    let count = |left: bool, top: bool| {
+        points
+            .iter()
+            .filter(|p| (p[0] < xm) == left && (p[1] > ym) == top)
+            .count()
+    };
+    [
+        (Corner::RightTop, count(false, true)),
+        (Corner::LeftTop, count(true, true)),
+        (Corner::RightBottom, count(false, false)),
+        (Corner::LeftBottom, count(true, false)),
+    ]
+    .into_iter()
+    .min_by_key(|(_, n)| *n)
+    .map(|(c, _)| c)
+    .unwrap_or(Corner::RightTop)
+}
+
+/// The y range of an ACF/PACF plot: symmetric about zero, covering every value at lags ≥ 1
+/// (lag 0 is 1 by definition and is neither drawn nor framed) and the bands, with a 15 % margin.
+pub fn correlogram_range(values: &[f64], bands: &[f64]) -> (f64, f64) {
+    let m = values
+        .iter()
+        .skip(1)
+        .chain(bands)
+        .filter(|v| v.is_finite())
+        .fold(0.0f64, |m, v| m.max(v.abs()));
+    let m = if m > 0.0 { 1.15 * m } else { 1.0 };
+    (-m, m)
+}
