@@ -256,7 +256,7 @@ pub struct AnalyzeArgs {
     #[arg(long)]
     pub kalman_r: Option<f64>,
     /// factor on the model's σ² in the Kalman Q
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = defaults::DEFAULT_KALMAN_Q_SCALE)]
     pub kalman_q_scale: f64,
     /// state space: harvey (correct) or paper (the paper's, which drops the MA term)
     #[arg(long, default_value_t = KalmanForm::default())]
@@ -411,7 +411,7 @@ fn print_multi(rep: &MultiReport, out: &mut dyn Write) -> std::io::Result<()> {
     for w in &rep.input.warnings {
         writeln!(out, "  ! {w}")?;
     }
-    let v = |e: &TermEstimate| fmt_opt(e.value);
+    let v = |e: Option<&TermEstimate>| fmt_opt(e.and_then(|e| e.value));
     writeln!(
         out,
         "\n  {:<10} {:>9} {:>9} {:<7} | fit: {:>11} {:>11} {:>11} | slopes: {:>11} {:>11} {:>11}",
@@ -423,7 +423,7 @@ fn print_multi(rep: &MultiReport, out: &mut dyn Write) -> std::io::Result<()> {
                 .fit
                 .as_ref()
                 .and_then(|f| f.get(t))
-                .map(v)
+                .map(|e| v(Some(e)))
                 .unwrap_or_else(|| "—".into())
         };
         let (fn_, fb, fk) = (fitted(Term::N), fitted(Term::B), fitted(Term::K));
@@ -438,9 +438,9 @@ fn print_multi(rep: &MultiReport, out: &mut dyn Write) -> std::io::Result<()> {
             fn_,
             fb,
             fk,
-            v(&s[Term::N]),
-            v(&s[Term::B]),
-            v(&s[Term::K])
+            v(s.get(Term::N)),
+            v(s.get(Term::B)),
+            v(s.get(Term::K))
         )?;
     }
     writeln!(
@@ -449,14 +449,13 @@ fn print_multi(rep: &MultiReport, out: &mut dyn Write) -> std::io::Result<()> {
     )?;
     for c in &rep.channels {
         let s = &c.noise.slopes.terms;
-        let alt = |e: &TermEstimate| {
-            e.alt()
+        let alt = |e: Option<&TermEstimate>| {
+            e.and_then(|e| e.alt())
                 .map(|a| format!("{} {}", fmt_opt(a.value), a.unit))
                 .unwrap_or_default()
         };
-        let kal = |e: &TermEstimate| {
-            e.kalibr
-                .as_ref()
+        let kal = |e: Option<&TermEstimate>| {
+            e.and_then(|e| e.kalibr.as_ref())
                 .map(|k| format!("{} {}", fmt_opt(k.value), k.unit))
                 .unwrap_or_default()
         };
@@ -464,11 +463,11 @@ fn print_multi(rep: &MultiReport, out: &mut dyn Write) -> std::io::Result<()> {
             out,
             "  {:<10} N {:<24} B {:<20} K {:<24} | N {} K {}",
             c.name,
-            alt(&s[Term::N]),
-            alt(&s[Term::B]),
-            alt(&s[Term::K]),
-            kal(&s[Term::N]),
-            kal(&s[Term::K])
+            alt(s.get(Term::N)),
+            alt(s.get(Term::B)),
+            alt(s.get(Term::K)),
+            kal(s.get(Term::N)),
+            kal(s.get(Term::K))
         )?;
         for w in c.warnings.iter().chain(&c.allan.warnings) {
             writeln!(out, "      ! {w}")?;

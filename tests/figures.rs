@@ -5,7 +5,7 @@
 
 use gyrolab::core::figure::{
     self,
-    allan::{AllanLayers, allan_figure},
+    allan::{AllanFigure, AllanLayers, allan_figure},
 };
 use gyrolab::core::pipeline::{self, AllanSettings};
 use std::path::PathBuf;
@@ -16,8 +16,8 @@ fn sample_report() -> pipeline::AllanReport {
     pipeline::allan_report_owned(s, &AllanSettings::default()).unwrap()
 }
 
-#[test]
-fn the_allan_view_frames_the_curve_and_its_band() {
+/// The bundled sample's report and its Allan figure with every layer.
+fn sample_figure() -> (pipeline::AllanReport, AllanFigure) {
     let r = sample_report();
     let f = allan_figure(
         &r.allan.points,
@@ -26,6 +26,12 @@ fn the_allan_view_frames_the_curve_and_its_band() {
         AllanLayers::default(),
         None,
     );
+    (r, f)
+}
+
+#[test]
+fn the_allan_view_frames_the_curve_and_its_band() {
+    let (r, f) = sample_figure();
     let pts = &r.allan.points;
     let lo = pts
         .iter()
@@ -53,14 +59,7 @@ fn the_allan_view_frames_the_curve_and_its_band() {
 
 #[test]
 fn term_lines_are_drawn_only_within_a_decade_below_the_curve() {
-    let r = sample_report();
-    let f = allan_figure(
-        &r.allan.points,
-        "deg/s",
-        &r.noise,
-        AllanLayers::default(),
-        None,
-    );
+    let (r, f) = sample_figure();
     assert!(!f.terms.is_empty());
     let curve: Vec<[f64; 2]> = r
         .allan
@@ -90,14 +89,7 @@ fn term_lines_are_drawn_only_within_a_decade_below_the_curve() {
 
 #[test]
 fn the_legend_is_grouped_without_duplicates() {
-    let r = sample_report();
-    let f = allan_figure(
-        &r.allan.points,
-        "deg/s",
-        &r.noise,
-        AllanLayers::default(),
-        None,
-    );
+    let (_, f) = sample_figure();
     let mut labels: Vec<&str> = f.legend.iter().map(|e| e.label.as_str()).collect();
     let n = labels.len();
     labels.sort();
@@ -112,10 +104,10 @@ fn the_legend_is_grouped_without_duplicates() {
 fn the_correlogram_range_excludes_lag_zero_and_frames_the_values() {
     let acf = [1.0, 0.04, -0.03, 0.02, 0.01];
     let band = 0.012;
-    let (lo, hi) = figure::correlogram_range(&acf, &[band]);
+    let (lo, hi) = figure::correlogram_range(&[&acf], &[band]);
     assert_eq!(lo, -hi);
     assert!((0.04..=0.04 * 1.5).contains(&hi), "{hi}");
     // the bands alone set it when the values are smaller
-    let (_, hi) = figure::correlogram_range(&[1.0, 0.001], &[0.02]);
+    let (_, hi) = figure::correlogram_range(&[&[1.0, 0.001]], &[0.02]);
     assert!((0.02..=0.03).contains(&hi));
 }

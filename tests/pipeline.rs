@@ -2,26 +2,14 @@
 //! The pipeline's decisions: the truth the filters are compared with, cancellation, and the
 //! defaults shared by the command line and the window.
 
+mod common;
+use common::series_of;
 use gyrolab::core::arma::Order;
 use gyrolab::core::cancel::Cancel;
-use gyrolab::core::log::Series;
 use gyrolab::core::pipeline::{self, AnalyzeError, Decimate, ModelSettings, Settings};
 use gyrolab::core::simulate::{self, Motion, SimSpec};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
-
-fn series_of(spec: &SimSpec) -> Series {
-    Series {
-        samples: simulate::simulate(spec).unwrap().samples,
-        rate_hz: spec.rate_hz,
-        units: spec.units,
-        source: PathBuf::from("simulated"),
-        column: "rate".into(),
-        topic: None,
-        source_info: None,
-        warnings: vec![],
-    }
-}
 
 fn quick() -> Settings {
     Settings {

@@ -2,6 +2,8 @@
 //! The modelling branch: ARMA recovery on simulated series, the paper's ARMA(2,1), agreement with
 //! statsmodels on the real preprocessed logs, nested log-likelihoods, and the filter comparison.
 
+mod common;
+use common::series_of;
 use gyrolab::core::arma::Order;
 use gyrolab::core::arma::{self, ArmaModel};
 use gyrolab::core::correlation;
@@ -202,19 +204,6 @@ fn agrees_with_statsmodels_on_mtig_10hz() {
 #[test]
 fn agrees_with_statsmodels_on_adis16405_1hz() {
     against_statsmodels("statsmodels_adis16405_1hz.json");
-}
-
-fn series_of(spec: &SimSpec) -> log::Series {
-    log::Series {
-        samples: simulate::simulate(spec).unwrap().samples,
-        rate_hz: spec.rate_hz,
-        units: spec.units,
-        source: PathBuf::from("simulated"),
-        column: "rate".into(),
-        topic: None,
-        source_info: None,
-        warnings: vec![],
-    }
 }
 
 #[test]

@@ -149,9 +149,6 @@ impl TermSet {
     pub fn iter(&self) -> std::slice::Iter<'_, TermEstimate> {
         self.0.iter()
     }
-    pub fn terms(&self) -> impl Iterator<Item = Term> + '_ {
-        self.0.iter().map(|e| e.term)
-    }
     pub fn len(&self) -> usize {
         self.0.len()
     }

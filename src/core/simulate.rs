@@ -220,14 +220,19 @@ fn base_signal(spec: &SimSpec, n: usize) -> Vec<f64> {
 /// compared with this after the same preprocessing as the data; the random terms (Q, N, B, K,
 /// ARMA) and the outliers are the error to be filtered.
 pub fn true_signal(spec: &SimSpec, n: usize) -> Vec<f64> {
-    let tau0 = 1.0 / spec.rate_hz;
     let mut y = base_signal(spec, n);
+    add_ramp(spec, &mut y);
+    y
+}
+
+/// Adds the rate ramp R·t.
+fn add_ramp(spec: &SimSpec, y: &mut [f64]) {
     if spec.r > 0.0 {
+        let tau0 = 1.0 / spec.rate_hz;
         for (i, v) in y.iter_mut().enumerate() {
             *v += spec.r * i as f64 * tau0;
         }
     }
-    y
 }
 
 /// FILE → FILE.truth.json, where `gyrolab simulate` writes the truth of FILE.
@@ -452,11 +457,7 @@ fn generate(spec: &SimSpec) -> Result<Simulated, String> {
             *v += w;
         }
     }
-    if spec.r > 0.0 {
-        for (i, v) in y.iter_mut().enumerate() {
-            *v += spec.r * i as f64 * tau0;
-        }
-    }
+    add_ramp(spec, &mut y);
     if let Some(arma) = &spec.arma {
         let burn = 1000;
         let sd = arma.sigma2.sqrt();

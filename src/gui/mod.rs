@@ -160,8 +160,9 @@ pub struct Session {
     pub form: LoadForm,
     pub series: Series,
     pub allan: AllanReport,
-    /// the modelling branch (None while it runs or where it failed; see `model_error`)
-    pub analysis: Option<AnalyzeReport>,
+    /// the modelling branch (None while it runs or where it failed; see `model_error`); shared
+    /// with the filter jobs the sliders start, so a slider never copies the series
+    pub analysis: Option<std::sync::Arc<AnalyzeReport>>,
     pub model_error: Option<String>,
     /// the deterministic signal of a simulated log (bias, ramp, motion)
     pub truth: Option<Vec<f64>>,
@@ -183,7 +184,7 @@ impl Session {
             form: LoadForm::new(series.source.clone()),
             selected: Some(analysis.arma.selected),
             allan,
-            analysis: Some(analysis),
+            analysis: Some(std::sync::Arc::new(analysis)),
             model_error: None,
             truth: None,
             filters: None,
@@ -396,6 +397,14 @@ impl GyrolabApp {
         (self.generations[i], self.cancels[i].clone())
     }
 
+    /// Stops a running job: it ends at its next check, and whatever it still sends is dropped.
+    fn stop(&mut self, job: Job) {
+        if self.busy.remove(&job).is_some() {
+            self.cancels[job.idx()].cancel();
+            self.generations[job.idx()] += 1;
+        }
+    }
+
     /// Whether a result of `job` with `generation` is the newest request of its kind.
     fn current(&self, job: Job, generation: u64) -> bool {
         self.generations[job.idx()] == generation
@@ -408,6 +417,10 @@ impl GyrolabApp {
         truth_from: Option<SimSpec>,
         prepare: Option<Box<dyn FnOnce() -> Result<(), String> + Send>>,
     ) {
+        // the other jobs belong to the log being replaced
+        for job in [Job::Axes, Job::Analysis, Job::Filters] {
+            self.stop(job);
+        }
         let (generation, cancel) =
             self.begin(Job::Load, format!("loading {}", form.path.display()));
         let settings = self.allan_settings();
@@ -540,7 +553,7 @@ impl GyrolabApp {
         let Some(s) = &self.session else { return };
         let Some(a) = &s.analysis else { return };
         let Some(order) = s.selected else { return };
-        let a = a.clone();
+        let a = std::sync::Arc::clone(a);
         let units = s.series.units;
         let knobs = self.knobs(order);
         let (generation, cancel) = self.begin(Job::Filters, "filtering".into());
@@ -618,7 +631,7 @@ impl GyrolabApp {
                                 s.selected = Some(a.arma.selected);
                                 s.filters = None;
                                 s.model_error = None;
-                                s.analysis = Some(a);
+                                s.analysis = Some(std::sync::Arc::new(a));
                             }
                             Err(e) => {
                                 s.model_error = Some(e.clone());
@@ -715,10 +728,7 @@ impl GyrolabApp {
                 // every running job stops at its next check; whatever it would still send is
                 // dropped, and the previous results stay shown
                 for job in Job::ALL {
-                    if self.busy.remove(&job).is_some() {
-                        self.cancels[job.idx()].cancel();
-                        self.generations[job.idx()] += 1;
-                    }
+                    self.stop(job);
                 }
                 self.info = Some("cancelled".into());
             }
@@ -863,7 +873,7 @@ impl GyrolabApp {
             let knobs = s.selected.map(|o| self.knobs(o));
             match pipeline::export::report_json(
                 &s.allan,
-                s.analysis.as_ref(),
+                s.analysis.as_deref(),
                 &self.pipeline_settings(),
                 knobs.as_ref(),
                 s.filters.as_ref(),

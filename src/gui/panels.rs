@@ -292,9 +292,12 @@ fn axes_table(
                 ));
                 for t in [Term::N, Term::B, Term::K] {
                     let fitted = c.noise.fit.as_ref().and_then(|f| f.get(t));
-                    let e = match (*from, fitted) {
-                        (KalibrFrom::Fit, Some(e)) => e,
-                        _ => &c.noise.slopes.terms[t],
+                    let Some(e) = (match (*from, fitted) {
+                        (KalibrFrom::Fit, Some(e)) => Some(e),
+                        _ => c.noise.slopes.terms.get(t),
+                    }) else {
+                        ui.label("—");
+                        continue;
                     };
                     let (v, lo, hi, unit) = term_value(e, sys, u);
                     ui.label(format!("{} {unit}", fmt(v)))

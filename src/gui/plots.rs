@@ -285,7 +285,7 @@ fn draw_allan_figure(
         C::RightBottom => egui_plot::Corner::RightBottom,
     };
     let data_color = |c: crate::core::figure::Rgb| {
-        if c == crate::core::figure::Rgb(0, 0, 0) {
+        if c == crate::core::figure::FOREGROUND {
             fg
         } else {
             color(c)
@@ -314,56 +314,67 @@ fn draw_allan_figure(
             hover(x)
         })
         .show(ui, |pui| {
-            for b in &fig.bands {
-                let c = color(b.color);
-                pui.add(
-                    FilledArea::new(b.label.clone(), &b.x, &b.lo, &b.hi)
-                        .fill_color(Color32::from_rgba_unmultiplied(c.r(), c.g(), c.b(), 60)),
-                );
-            }
-            for c in &fig.curves {
-                let col = data_color(c.color);
-                let mut l = Line::new(c.label.clone(), PlotPoints::from(c.points.clone()))
-                    .color(col)
-                    .width(c.width);
-                if c.dashed {
-                    l = l.style(egui_plot::LineStyle::dashed_loose());
+            // drawn group by group, so the legend (in insertion order) follows the model's groups
+            use crate::core::figure::allan::Group;
+            for group in [Group::Data, Group::Fit, Group::Terms, Group::Filters] {
+                if group == Group::Data {
+                    for b in &fig.bands {
+                        let c = color(b.color);
+                        pui.add(
+                            FilledArea::new(b.label.clone(), &b.x, &b.lo, &b.hi).fill_color(
+                                Color32::from_rgba_unmultiplied(c.r(), c.g(), c.b(), 60),
+                            ),
+                        );
+                    }
                 }
-                pui.line(l);
-                if c.markers {
-                    pui.points(
-                        Points::new(c.label.clone(), PlotPoints::from(c.points.clone()))
-                            .radius(2.5)
-                            .color(col),
-                    );
-                }
-            }
-            for (t, c) in &fig.terms {
-                let col = color(c.color);
-                pui.line(
-                    Line::new(c.label.clone(), PlotPoints::from(c.points.clone()))
+                for c in fig.curves.iter().filter(|c| c.group == group) {
+                    let col = data_color(c.color);
+                    let mut l = Line::new(c.label.clone(), PlotPoints::from(c.points.clone()))
                         .color(col)
-                        .width(c.width)
-                        .style(egui_plot::LineStyle::dashed_loose()),
-                );
-                if let Some(end) = c.points.last() {
-                    pui.text(
-                        egui_plot::Text::new(
-                            "",
-                            egui_plot::PlotPoint::new(end[0], end[1]),
-                            egui::RichText::new(t.name()).color(col).strong(),
-                        )
-                        .anchor(egui::Align2::LEFT_BOTTOM),
-                    );
+                        .width(c.width);
+                    if c.dashed {
+                        l = l.style(egui_plot::LineStyle::dashed_loose());
+                    }
+                    pui.line(l);
+                    if c.markers {
+                        pui.points(
+                            Points::new(c.label.clone(), PlotPoints::from(c.points.clone()))
+                                .radius(2.5)
+                                .color(col),
+                        );
+                    }
                 }
-            }
-            for m in &fig.marks {
-                pui.points(
-                    Points::new("slope read-off", PlotPoints::from(vec![m.at]))
-                        .shape(MarkerShape::Diamond)
-                        .radius(6.0)
-                        .color(color(m.color)),
-                );
+                if group == Group::Fit {
+                    for m in &fig.marks {
+                        pui.points(
+                            Points::new("slope read-off", PlotPoints::from(vec![m.at]))
+                                .shape(MarkerShape::Diamond)
+                                .radius(6.0)
+                                .color(color(m.color)),
+                        );
+                    }
+                }
+                if group == Group::Terms {
+                    for (t, c) in &fig.terms {
+                        let col = color(c.color);
+                        pui.line(
+                            Line::new(c.label.clone(), PlotPoints::from(c.points.clone()))
+                                .color(col)
+                                .width(c.width)
+                                .style(egui_plot::LineStyle::dashed_loose()),
+                        );
+                        if let Some(end) = c.points.last() {
+                            pui.text(
+                                egui_plot::Text::new(
+                                    "",
+                                    egui_plot::PlotPoint::new(end[0], end[1]),
+                                    egui::RichText::new(t.name()).color(col).strong(),
+                                )
+                                .anchor(egui::Align2::LEFT_BOTTOM),
+                            );
+                        }
+                    }
+                }
             }
         });
 }
@@ -556,11 +567,8 @@ fn correlation(app: &mut GyrolabApp, ui: &mut egui::Ui) {
         if title == "ACF" {
             bands.extend(a.bartlett.iter().skip(1).copied());
         }
-        let shown: Vec<f64> = vals
-            .iter()
-            .chain(rv.iter().flatten().skip(1))
-            .map(|v| v.clamp(-1.0, 1.0))
-            .collect();
+        let mut shown: Vec<&[f64]> = vec![vals];
+        shown.extend(rv.as_deref());
         let (ylo, yhi) = crate::core::figure::correlogram_range(&shown, &bands);
         Plot::new(title)
             .height(h)

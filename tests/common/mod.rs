@@ -14,3 +14,18 @@ pub fn npy(descr: &str, shape: &str, data: &[u8]) -> Vec<u8> {
     v.extend_from_slice(data);
     v
 }
+
+/// A simulated series as `load` would return it (source "simulated", column "rate").
+#[allow(clippy::unwrap_used)]
+pub fn series_of(spec: &gyrolab::core::simulate::SimSpec) -> gyrolab::core::log::Series {
+    gyrolab::core::log::Series {
+        samples: gyrolab::core::simulate::simulate(spec).unwrap().samples,
+        rate_hz: spec.rate_hz,
+        units: spec.units,
+        source: std::path::PathBuf::from("simulated"),
+        column: "rate".into(),
+        topic: None,
+        source_info: None,
+        warnings: vec![],
+    }
+}

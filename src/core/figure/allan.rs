@@ -8,7 +8,7 @@
 //! segments of their own ±1/2 lines through the read-off τ, so no mark floats on its own; B's
 //! mark is the curve's minimum.
 
-use super::{Corner, FILTER_COLORS, Rgb, TERM_COLORS, emptiest_corner};
+use super::{Corner, FILTER_COLORS, FOREGROUND, Rgb, TERM_COLORS, emptiest_corner};
 use crate::core::allan::AllanPoint;
 use crate::core::pipeline::NoiseSection;
 use crate::core::pipeline::filters::FilterAllan;
@@ -47,10 +47,9 @@ pub struct Band {
     pub hi: Vec<f64>,
 }
 
-/// A marker with a hover text.
+/// A read-off marker (legend entry "slope read-off", group [`Group::Fit`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Mark {
-    pub label: String,
     pub at: [f64; 2],
     pub color: Rgb,
 }
@@ -163,7 +162,7 @@ pub fn allan_figure(
         [y0 - Y_MARGIN_DECADES, y1 + Y_MARGIN_DECADES],
     );
     let data_label = "Allan deviation, 68 % band".to_string();
-    let fg = Rgb(0, 0, 0);
+    let fg = FOREGROUND;
     let mut legend = vec![LegendEntry {
         group: Group::Data,
         label: data_label.clone(),
@@ -198,24 +197,13 @@ pub fn allan_figure(
                 continue;
             }
             // the longest run of grid points where the line lies in the drawn depth
-            let mut best: Vec<[f64; 2]> = Vec::new();
-            let mut run: Vec<[f64; 2]> = Vec::new();
-            for &x in &grid {
-                let y = e.term.adev_line(v, 10f64.powf(x)).log10();
-                let inside = curve_at(&curve, x)
-                    .is_some_and(|c| y >= c - TERM_DEPTH_DECADES && y <= view.1[1]);
-                if inside {
-                    run.push([x, y]);
-                } else if !run.is_empty() {
-                    if run.len() > best.len() {
-                        best = std::mem::take(&mut run);
-                    }
-                    run.clear();
-                }
-            }
-            if run.len() > best.len() {
-                best = run;
-            }
+            let line: Vec<[f64; 2]> = grid
+                .iter()
+                .map(|&x| [x, e.term.adev_line(v, 10f64.powf(x)).log10()])
+                .collect();
+            let best = longest_run(&line, |[x, y]| {
+                curve_at(&curve, x).is_some_and(|c| y >= c - TERM_DEPTH_DECADES && y <= view.1[1])
+            });
             if best.len() < 2 {
                 continue;
             }
@@ -234,14 +222,12 @@ pub fn allan_figure(
                     width: 1.5,
                     dashed: true,
                     markers: false,
-                    points: best,
+                    points: best.to_vec(),
                 },
             ));
         }
     }
-    if layers.sum
-        && let Some(_) = noise.coefficients
-    {
+    if layers.sum && noise.coefficients.is_some() {
         let pts: Vec<[f64; 2]> = grid
             .iter()
             .filter_map(|&x| {
@@ -282,11 +268,6 @@ pub fn allan_figure(
                 && t > 0.0
             {
                 marks.push(Mark {
-                    label: format!(
-                        "σ_min = {} at τ = {} s (B = σ_min/0.664)",
-                        crate::core::units::sig(m, 4),
-                        crate::core::units::sig(t, 3)
-                    ),
                     at: [t.log10(), m.log10()],
                     color,
                 });
@@ -313,13 +294,6 @@ pub fn allan_figure(
             points: seg,
         });
         marks.push(Mark {
-            label: format!(
-                "{} = {} {} (read at τ = {} s)",
-                e.term.name(),
-                crate::core::units::sig(v, 4),
-                e.unit,
-                read
-            ),
             at: [read.log10(), v.log10()],
             color,
         });
@@ -373,6 +347,24 @@ pub fn allan_figure(
         legend,
         legend_corner,
     }
+}
+
+/// The longest contiguous run of `pts` that satisfies `keep`.
+fn longest_run(pts: &[[f64; 2]], keep: impl Fn([f64; 2]) -> bool) -> &[[f64; 2]] {
+    let (mut best, mut start) = (0..0, None);
+    for i in 0..=pts.len() {
+        match (i < pts.len() && keep(pts[i]), start) {
+            (true, None) => start = Some(i),
+            (false, Some(s)) => {
+                if i - s > best.len() {
+                    best = s..i;
+                }
+                start = None;
+            }
+            _ => {}
+        }
+    }
+    &pts[best]
 }
 
 fn slope_text(t: Term) -> &'static str {

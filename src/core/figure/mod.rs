@@ -1,10 +1,11 @@
-//! Figure models: what each plot shows, in data coordinates, decided once in core and drawn by
-//! the window (egui_plot) and the SVG writer alike. A model holds the curves, bands, term
-//! segments, marks, legend entries (grouped, one per member, no duplicate labels), colours and the
-//! default view; the drawers add pixels and nothing else.
+//! Figure models: what each plot shows, in data coordinates, decided once in core. A model holds
+//! the curves, bands, term segments, marks, legend entries (grouped, one per member, no duplicate
+//! labels), colours and the default view; a drawer adds pixels and nothing else. The window draws
+//! the Allan model; the SVG writer ([`svg`]) still builds its own Allan figure and is to move
+//! onto the model.
 //!
-//! - [`allan`]: the log-log Allan plot of one series (log10 coordinates; egui_plot has no log
-//!   axes), framed on the data, with each term's line only where it lies within a decade below
+//! - [`allan`]: the log-log Allan plot of one series (log10 coordinates, as the window's plots
+//!   have no log axes), framed on the data, with each term's line only where it lies within a decade below
 //!   the curve.
 //! - [`correlogram_range`]: the ACF/PACF y range from the values and the bands.
 //! - [`svg`]: the SVG writer.
@@ -23,6 +24,9 @@ impl Rgb {
         format!("#{:02x}{:02x}{:02x}", self.0, self.1, self.2)
     }
 }
+
+/// The data's colour: drawn in the theme's text colour by the window, black in SVG.
+pub const FOREGROUND: Rgb = Rgb(0, 0, 0);
 
 /// The palette of the five terms, in slope order (Q N B K R).
 pub const TERM_COLORS: [Rgb; 5] = [
@@ -67,13 +71,14 @@ pub fn emptiest_corner(view: ([f64; 2], [f64; 2]), points: &[[f64; 2]]) -> Corne
     .unwrap_or(Corner::RightTop)
 }
 
-/// The y range of an ACF/PACF plot: symmetric about zero, covering every value at lags ≥ 1
-/// (lag 0 is 1 by definition and is neither drawn nor framed) and the bands, with a 15 % margin.
-pub fn correlogram_range(values: &[f64], bands: &[f64]) -> (f64, f64) {
-    let m = values
+/// The y range of an ACF/PACF plot: symmetric about zero, covering every value at lags ≥ 1 of
+/// each correlogram in `series` (lag 0 is 1 by definition and is neither drawn nor framed;
+/// values beyond ±1 are drawn clipped at ±1) and the bands, with a 15 % margin.
+pub fn correlogram_range(series: &[&[f64]], bands: &[f64]) -> (f64, f64) {
+    let m = series
         .iter()
-        .skip(1)
-        .chain(bands)
+        .flat_map(|v| v.iter().skip(1).map(|x| x.clamp(-1.0, 1.0)))
+        .chain(bands.iter().copied())
         .filter(|v| v.is_finite())
         .fold(0.0f64, |m, v| m.max(v.abs()));
     let m = if m > 0.0 { 1.15 * m } else { 1.0 };

@@ -147,20 +147,6 @@ impl AnalyzeReport {
         };
         run_filters(z, truth, self.modelling.rate_hz, units, &f, cancel)
     }
-
-    /// The report with the filter sections of `run` (the sliders' current state).
-    pub fn with_filters(&self, run: &FilterRun) -> AnalyzeReport {
-        let mut r = self.clone();
-        r.kalman = run.kalman.clone();
-        r.lowpass = run.lowpass.clone();
-        r.filters = run.filters.clone();
-        r.filter_allan = run.filter_allan.clone();
-        if let Some(t) = &mut r.traces {
-            t.lowpass = run.lowpass_out.clone();
-            t.kalman = run.kalman_out.clone();
-        }
-        r
-    }
 }
 
 /// The truth at the modelling rate: the deterministic signal put through the data's
@@ -281,10 +267,15 @@ pub fn analyze(
         .noise
         .fit
         .as_ref()
-        .and_then(|f| f[Term::N].value)
+        .and_then(|f| f.get(Term::N))
+        .and_then(|e| e.value)
         .filter(|v| *v > 0.0);
-    let n_slope = allan_report.noise.slopes.terms[Term::N]
-        .value
+    let n_slope = allan_report
+        .noise
+        .slopes
+        .terms
+        .get(Term::N)
+        .and_then(|e| e.value)
         .filter(|v| *v > 0.0);
     let (base_r, base_r_source) = match (n_fit, n_slope) {
         (Some(n), _) => (n * n * fs, "N² · fs/K from the five-term fit".to_string()),

@@ -4,7 +4,7 @@
 
 use super::allan::AllanReport;
 use super::analyze::AnalyzeReport;
-use super::filters::FilterKnobs;
+use super::filters::{FilterKnobs, FilterRun};
 use super::settings::Settings;
 use crate::core::noise_terms::TermEstimate;
 use serde::Serialize;
@@ -23,22 +23,30 @@ pub struct SettingsRecord {
 }
 
 /// The JSON export of an analysis (or, while the modelling branch runs or where it failed, of
-/// the Allan branch alone), with the filters as the knobs have them and a `settings` key.
+/// the Allan branch alone), with the filter sections of `filters` (the sliders' current run)
+/// where given, and a `settings` key.
 pub fn report_json(
     allan: &AllanReport,
     analysis: Option<&AnalyzeReport>,
     settings: &Settings,
     knobs: Option<&FilterKnobs>,
-    filters: Option<&super::filters::FilterRun>,
+    filters: Option<&FilterRun>,
 ) -> Result<String, serde_json::Error> {
-    let current = match (analysis, filters) {
-        (Some(a), Some(f)) => Some(a.with_filters(f)),
-        (Some(a), None) => Some(a.clone()),
-        _ => None,
-    };
-    let mut v = match &current {
+    let mut v = match analysis {
         Some(a) => serde_json::to_value(a)?,
         None => serde_json::to_value(allan)?,
+    };
+    if analysis.is_some()
+        && let Some(f) = filters
+    {
+        v["kalman"] = serde_json::to_value(&f.kalman)?;
+        v["lowpass"] = serde_json::to_value(&f.lowpass)?;
+        v["filters"] = serde_json::to_value(&f.filters)?;
+        v["filter_allan"] = serde_json::to_value(&f.filter_allan)?;
+    }
+    let kalman = match (filters, analysis) {
+        (Some(f), Some(_)) => Some(&f.kalman),
+        (_, a) => a.map(|a| &a.kalman),
     };
     let record = SettingsRecord {
         estimator: settings.allan.allan.estimator,
@@ -46,12 +54,14 @@ pub fn report_json(
         decimate: settings.model.decimate.to_string(),
         arma_max: settings.model.arma_max,
         selected: knobs.map(|k| k.order),
-        kalman_r: current.as_ref().map(|a| a.kalman.r),
-        kalman_q_scale: current
-            .as_ref()
-            .map(|a| a.kalman.q_scale)
+        kalman_r: kalman.map(|k| k.r),
+        kalman_q_scale: kalman
+            .map(|k| k.q_scale)
             .unwrap_or(settings.model.kalman_q_scale),
-        lowpass_hz: current.as_ref().map(|a| a.lowpass.cutoff_hz),
+        lowpass_hz: match (filters, analysis) {
+            (Some(f), Some(_)) => Some(f.lowpass.cutoff_hz),
+            (_, a) => a.map(|a| a.lowpass.cutoff_hz),
+        },
     };
     v["settings"] = serde_json::to_value(record)?;
     Ok(v.to_string())

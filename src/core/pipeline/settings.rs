@@ -202,6 +202,8 @@ pub const DEFAULT_SEGMENTS: usize = 20;
 pub const DEFAULT_ALPHA: f64 = 0.05;
 /// Lags of the ACF/PACF.
 pub const DEFAULT_LAGS: usize = 40;
+/// The factor on the ARMA model's σ² in the Kalman filter's Q.
+pub const DEFAULT_KALMAN_Q_SCALE: f64 = 1.0;
 /// The largest orders of the AIC table.
 pub const DEFAULT_ARMA_MAX: Order = Order { p: 3, q: 2 };
 
@@ -217,7 +219,7 @@ impl Default for ModelSettings {
             threshold: Threshold::Midrange,
             lags: DEFAULT_LAGS,
             kalman_r: None,
-            kalman_q_scale: 1.0,
+            kalman_q_scale: DEFAULT_KALMAN_Q_SCALE,
             kalman_form: KalmanForm::Harvey,
             model: None,
             lowpass: Cutoff::default(),
