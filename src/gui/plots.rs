@@ -6,9 +6,7 @@ use crate::core::allan::AllanPoint;
 use crate::core::trace;
 use crate::core::units::{Term, sig};
 use egui::Color32;
-use egui_plot::{
-    FilledArea, GridMark, Legend, Line, MarkerShape, Plot, PlotPoints, Points, uniform_grid_spacer,
-};
+use egui_plot::{FilledArea, GridMark, Legend, Line, MarkerShape, Plot, PlotPoints, Points};
 
 fn decade_label(m: GridMark, _r: &std::ops::RangeInclusive<f64>) -> String {
     let k = m.value.round();
@@ -37,26 +35,6 @@ pub(super) fn central(app: &mut GyrolabApp, ui: &mut egui::Ui) {
         Tab::Correlation => correlation(app, ui),
         Tab::Stationarity => stationarity(app, ui),
     }
-}
-
-fn log_curve(points: &[AllanPoint]) -> Vec<[f64; 2]> {
-    points
-        .iter()
-        .filter(|p| p.adev > 0.0)
-        .map(|p| [p.tau.log10(), p.adev.log10()])
-        .collect()
-}
-
-/// The 68 % band of a curve in log10: x, lower and upper edges (points with σ > 0).
-fn log_band(points: &[AllanPoint]) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
-    let valid = points.iter().filter(|p| p.adev > 0.0);
-    let x = valid.clone().map(|p| p.tau.log10()).collect();
-    let lo = valid
-        .clone()
-        .map(|p| p.adev_lo.unwrap_or(p.adev).max(1e-300).log10())
-        .collect();
-    let hi = valid.map(|p| p.adev_hi.unwrap_or(p.adev).log10()).collect();
-    (x, lo, hi)
 }
 
 const AXIS_COLORS: [Color32; 6] = [
@@ -88,6 +66,35 @@ fn axes_plot(app: &mut GyrolabApp, ui: &mut egui::Ui) {
         .map(|c| (c.name.clone(), c.allan.points.clone()))
         .collect();
     let unit_h = unit.clone();
+    // each axis's figure without the fit's layers: curve, band and read-off on its lines
+    let bare = crate::core::figure::allan::AllanLayers {
+        terms: [false; 5],
+        sum: false,
+    };
+    let figs: Vec<_> = chans
+        .iter()
+        .map(|c| {
+            crate::core::figure::allan::allan_figure(
+                &c.allan.points,
+                &c.units,
+                &c.noise,
+                bare,
+                None,
+            )
+        })
+        .collect();
+    let view = figs.iter().fold(
+        (
+            [f64::INFINITY, f64::NEG_INFINITY],
+            [f64::INFINITY, f64::NEG_INFINITY],
+        ),
+        |v, f| {
+            (
+                [v.0[0].min(f.view.0[0]), v.0[1].max(f.view.0[1])],
+                [v.1[0].min(f.view.1[0]), v.1[1].max(f.view.1[1])],
+            )
+        },
+    );
     Plot::new(match group {
         Sensor::Gyro => "axes_gyro",
         Sensor::Accel => "axes_accel",
@@ -97,8 +104,10 @@ fn axes_plot(app: &mut GyrolabApp, ui: &mut egui::Ui) {
             .position(egui_plot::Corner::LeftBottom)
             .color_conflict_handling(egui_plot::ColorConflictHandling::PickFirst),
     )
-    .x_grid_spacer(uniform_grid_spacer(|_| [1.0, 1.0, 1.0]))
-    .y_grid_spacer(uniform_grid_spacer(|_| [1.0, 1.0, 1.0]))
+    .default_x_bounds(view.0[0], view.0[1])
+    .default_y_bounds(view.1[0], view.1[1])
+    .x_grid_spacer(log_grid)
+    .y_grid_spacer(log_grid)
     .x_axis_formatter(decade_label)
     .y_axis_formatter(decade_label)
     .x_axis_label("τ [s]")
@@ -128,35 +137,33 @@ fn axes_plot(app: &mut GyrolabApp, ui: &mut egui::Ui) {
         Some(out)
     })
     .show(ui, |pui| {
-        for (i, c) in chans.iter().enumerate() {
+        use crate::core::figure::allan::Group;
+        for (i, (c, fig)) in chans.iter().zip(&figs).enumerate() {
             let col = AXIS_COLORS[i % AXIS_COLORS.len()];
             // curve, band and read-off share the axis's name: one legend entry shows or hides
-            // all three, and takes the colour of the first (the curve)
-            pui.line(
-                Line::new(c.name.clone(), PlotPoints::from(log_curve(&c.allan.points)))
-                    .color(col)
-                    .width(2.0),
-            );
-            let (bx, lo, hi) = log_band(&c.allan.points);
-            pui.add(FilledArea::new(c.name.clone(), &bx, &lo, &hi).fill_color(
-                Color32::from_rgba_unmultiplied(col.r(), col.g(), col.b(), 40),
-            ));
-            let s = &c.noise.slopes;
-            let mut marks: Vec<[f64; 2]> = s
-                .terms
-                .iter()
-                .filter(|e| e.term != crate::core::units::Term::B)
-                .filter_map(|e| {
-                    e.value
-                        .filter(|v| *v > 0.0)
-                        .map(|v| [e.read_tau_s.log10(), v.log10()])
-                })
-                .collect();
-            if let (Some(m), Some(t)) = (s.sigma_min, s.tau_at_min_s)
-                && m > 0.0
-            {
-                marks.push([t.log10(), m.log10()]);
+            // all of them, and takes the colour of the first (the curve)
+            for curve in fig.curves.iter().filter(|k| k.group == Group::Data) {
+                pui.line(
+                    Line::new(c.name.clone(), PlotPoints::from(curve.points.clone()))
+                        .color(col)
+                        .width(2.0),
+                );
             }
+            for b in &fig.bands {
+                pui.add(
+                    FilledArea::new(c.name.clone(), &b.x, &b.lo, &b.hi).fill_color(
+                        Color32::from_rgba_unmultiplied(col.r(), col.g(), col.b(), 40),
+                    ),
+                );
+            }
+            for seg in fig.curves.iter().filter(|k| k.group == Group::Fit) {
+                pui.line(
+                    Line::new(c.name.clone(), PlotPoints::from(seg.points.clone()))
+                        .color(col)
+                        .width(1.0),
+                );
+            }
+            let marks: Vec<[f64; 2]> = fig.marks.iter().map(|m| m.at).collect();
             pui.points(
                 Points::new(c.name.clone(), PlotPoints::from(marks))
                     .shape(MarkerShape::Diamond)

@@ -6,7 +6,8 @@
 //! between a decade below the curve and the top of the view — where it explains a part of the
 //! curve — and is labelled at its end. The slope read-off values of N and K are marked on short
 //! segments of their own ±1/2 lines through the read-off τ, so no mark floats on its own; B's
-//! mark is the curve's minimum.
+//! mark is the curve's minimum. A mark outside the band's view widens it, to at most a decade
+//! past the band.
 
 use super::{Corner, FILTER_COLORS, FOREGROUND, Rgb, TERM_COLORS, emptiest_corner};
 use crate::core::allan::AllanPoint;
@@ -80,6 +81,8 @@ pub struct AllanFigure {
 /// Margins of the default view in decades.
 pub const Y_MARGIN_DECADES: f64 = 0.5;
 pub const X_MARGIN_DECADES: f64 = 0.2;
+/// Room around a read-off mark that lies outside the band's view.
+pub const MARK_MARGIN_DECADES: f64 = 0.1;
 /// How far below the curve a term's line is still drawn (a factor of 10: one decade).
 pub const TERM_DEPTH_DECADES: f64 = 1.0;
 
@@ -157,7 +160,7 @@ pub fn allan_figure(
     if x1 - x0 < 1e-9 {
         (x0, x1) = (x0 - 0.5, x1 + 0.5);
     }
-    let view = (
+    let mut view = (
         [x0 - X_MARGIN_DECADES, x1 + X_MARGIN_DECADES],
         [y0 - Y_MARGIN_DECADES, y1 + Y_MARGIN_DECADES],
     );
@@ -334,6 +337,13 @@ pub fn allan_figure(
                 points: p,
             });
         }
+    }
+    // a read-off mark extrapolated off the band (K read at τ = 3 s far from its +1/2 region)
+    // widens the view to show it, but never beyond a decade past the band
+    let (floor, ceil) = (y0 - TERM_DEPTH_DECADES, y1 + TERM_DEPTH_DECADES);
+    for m in &marks {
+        view.1[0] = view.1[0].min((m.at[1] - MARK_MARGIN_DECADES).max(floor));
+        view.1[1] = view.1[1].max((m.at[1] + MARK_MARGIN_DECADES).min(ceil));
     }
     legend.sort_by_key(|e| e.group);
     let legend_corner = emptiest_corner(view, &curve);
