@@ -257,12 +257,7 @@ pub enum IntervalMethod {
 impl TermFit {
     /// The fitted model's Allan deviation at τ: √(Σ C_n τⁿ).
     pub fn model_adev(&self, tau_s: f64) -> f64 {
-        self.coefficients
-            .iter()
-            .zip(-2..=2)
-            .map(|(c, n)| c * tau_s.powi(n))
-            .sum::<f64>()
-            .sqrt()
+        model_at(&self.coefficients, tau_s).sqrt()
     }
 
     pub fn get(&self, t: Term) -> &TermEstimate {
@@ -356,74 +351,118 @@ fn sandwich_sd(
     sd.iter().all(|v| v.is_finite()).then_some(sd)
 }
 
-/// The paper's five-term fit of the Allan variance.
-pub fn fit_terms(curve: &AllanCurve, weights: FitWeights) -> Result<TermFit, NoiseTermError> {
-    let edf_weighted = weights == FitWeights::Edf;
-    let pts: Vec<_> = curve
-        .points
-        .iter()
-        .filter(|p| p.adev.is_finite() && p.adev > 0.0)
-        .collect();
-    if pts.len() < 3 {
-        return Err(NoiseTermError::TooFewPoints(pts.len()));
+/// The five-term model's Allan variance Σ C_n τⁿ at τ (C_{−2..2} in native units² · sⁿ).
+pub fn model_at(c: &[f64], tau: f64) -> f64 {
+    c.iter().zip(-2..=2).map(|(c, n)| c * tau.powi(n)).sum()
+}
+
+/// One weighted least-squares system of the fit: the design `a`, the right-hand side `b`, each
+/// row's residual variance `sigma` and weight `w`.
+struct Design {
+    a: DMatrix<f64>,
+    b: DVector<f64>,
+    sigma: DVector<f64>,
+    w: DVector<f64>,
+}
+
+/// One IRLS solution: the coefficients, the active set and the last pass's system.
+struct Solution {
+    c: Vec<f64>,
+    active: Vec<usize>,
+    design: Design,
+}
+
+/// The usable points of a curve and the fit's weighting: the five-term fit as named steps
+/// ([`FitProblem::weight`], [`FitProblem::irls`], [`FitProblem::model_error_variance`],
+/// [`FitProblem::standard_errors`], [`FitProblem::dominance_ranges`], [`term_estimates`]).
+struct FitProblem<'a> {
+    pts: Vec<&'a crate::core::allan::AllanPoint>,
+    edfs: Vec<f64>,
+    edf_weighted: bool,
+}
+
+impl<'a> FitProblem<'a> {
+    fn new(curve: &'a AllanCurve, weights: FitWeights) -> Result<Self, NoiseTermError> {
+        let pts: Vec<_> = curve
+            .points
+            .iter()
+            .filter(|p| p.adev.is_finite() && p.adev > 0.0)
+            .collect();
+        if pts.len() < 3 {
+            return Err(NoiseTermError::TooFewPoints(pts.len()));
+        }
+        let edfs = pts
+            .iter()
+            .map(|p| p.edf.unwrap_or(p.terms as f64).max(1.0))
+            .collect();
+        Ok(FitProblem {
+            pts,
+            edfs,
+            edf_weighted: weights == FitWeights::Edf,
+        })
     }
-    let rows = pts.len();
-    // Row i: √w_i (Σ_n C_n τ_iⁿ − σ̂²_i) / d_i with d_i the reference variance: σ̂²_i on the first
-    // pass, then the previous pass's model (iteratively reweighted least squares), which removes
-    // the downward bias of dividing by the noisy σ̂²_i itself.
-    let design = |adev: &dyn Fn(usize) -> f64, denom: &dyn Fn(usize) -> f64, delta2: f64| {
-        let mut a = DMatrix::<f64>::zeros(rows, 5);
-        let mut b = DVector::<f64>::zeros(rows);
-        let mut sigma = DVector::<f64>::zeros(rows);
-        let mut w = DVector::<f64>::zeros(rows);
-        for (i, p) in pts.iter().enumerate() {
+
+    fn rows(&self) -> usize {
+        self.pts.len()
+    }
+
+    /// Step 1, the weights: w_i = 1/(2/EDF_i + δ²) with EDF weighting, else 1 (the paper's).
+    fn weight(&self, i: usize, delta2: f64) -> f64 {
+        if self.edf_weighted {
+            1.0 / (2.0 / self.edfs[i] + delta2)
+        } else {
+            1.0
+        }
+    }
+
+    /// Row i: √w_i (Σ_n C_n τ_iⁿ − σ̂²_i) / d_i with d_i the reference variance.
+    fn design(&self, adev: &dyn Fn(usize) -> f64, denom: &[f64], delta2: f64) -> Design {
+        let rows = self.rows();
+        let mut d = Design {
+            a: DMatrix::<f64>::zeros(rows, 5),
+            b: DVector::<f64>::zeros(rows),
+            sigma: DVector::<f64>::zeros(rows),
+            w: DVector::<f64>::zeros(rows),
+        };
+        for (i, p) in self.pts.iter().enumerate() {
             let var = adev(i).powi(2);
-            let d = denom(i);
-            let edf = p.edf.unwrap_or(p.terms as f64).max(1.0);
-            let wi = if edf_weighted {
-                1.0 / (2.0 / edf + delta2)
-            } else {
-                1.0
-            };
+            let wi = self.weight(i, delta2);
             let sw = wi.sqrt();
             for (j, n) in (-2..=2).enumerate() {
-                a[(i, j)] = sw * p.tau.powi(n) / d;
+                d.a[(i, j)] = sw * p.tau.powi(n) / denom[i];
             }
-            b[i] = sw * var / d;
-            sigma[i] = (2.0 / edf + delta2) * (var / d).powi(2);
-            w[i] = wi;
+            d.b[i] = sw * var / denom[i];
+            d.sigma[i] = (2.0 / self.edfs[i] + delta2) * (var / denom[i]).powi(2);
+            d.w[i] = wi;
         }
-        (a, b, sigma, w)
-    };
-    let model_at =
-        |c: &[f64], tau: f64| -> f64 { c.iter().zip(-2..=2).map(|(c, n)| c * tau.powi(n)).sum() };
-    let irls = |adev: &dyn Fn(usize) -> f64, delta2: f64| {
-        let mut denom: Vec<f64> = (0..rows).map(|i| adev(i).powi(2)).collect();
+        d
+    }
+
+    /// Step 2, iteratively reweighted least squares: the reference variance d_i is σ̂²_i on the
+    /// first pass, then the previous pass's model, which removes the downward bias of dividing by
+    /// the noisy σ̂²_i itself. `adev` gives the deviations fitted (the curve's, or a jackknife
+    /// replicate's).
+    fn irls(&self, adev: &dyn Fn(usize) -> f64, delta2: f64) -> Option<Solution> {
+        let mut denom: Vec<f64> = (0..self.rows()).map(|i| adev(i).powi(2)).collect();
         let mut out = None;
         for _ in 0..IRLS_PASSES {
-            let (a, b, sigma, w) = design(adev, &|i| denom[i], delta2);
-            let (c, active) = nnls5(&a, &b);
-            let next: Vec<f64> = pts.iter().map(|p| model_at(&c, p.tau)).collect();
+            let design = self.design(adev, &denom, delta2);
+            let (c, active) = nnls5(&design.a, &design.b);
+            let next: Vec<f64> = self.pts.iter().map(|p| model_at(&c, p.tau)).collect();
             if next.iter().all(|v| v.is_finite() && *v > 0.0) {
                 denom = next;
             }
-            out = Some((c, active, a, sigma, w));
+            out = Some(Solution { c, active, design });
         }
         out
-    };
-    // Model error: where the five-term model does not hold (a real sensor's internal filter, a
-    // temperature drift), the relative residuals exceed their chi-square scatter 2/EDF. A
-    // model-error variance δ² is then added to every point's (random-effects weighting): δ² is the
-    // value that brings the reduced chi-square to 1, found by bisection in log δ². Where the
-    // model holds, δ² = 0 and the weights are the plain inverse variances.
-    let edfs: Vec<f64> = pts
-        .iter()
-        .map(|p| p.edf.unwrap_or(p.terms as f64).max(1.0))
-        .collect();
-    let chi2 = |c: &[f64], active: usize, delta2: f64| -> f64 {
-        let dof = rows.saturating_sub(active).max(1) as f64;
-        pts.iter()
-            .zip(&edfs)
+    }
+
+    /// The reduced chi-square of the relative residuals with model-error variance δ².
+    fn chi2(&self, c: &[f64], active: usize, delta2: f64) -> f64 {
+        let dof = self.rows().saturating_sub(active).max(1) as f64;
+        self.pts
+            .iter()
+            .zip(&self.edfs)
             .map(|(p, e)| {
                 let m = model_at(c, p.tau);
                 let r = if m > 0.0 {
@@ -435,24 +474,33 @@ pub fn fit_terms(curve: &AllanCurve, weights: FitWeights) -> Result<TermFit, Noi
             })
             .sum::<f64>()
             / dof
-    };
-    let mut delta2 = 0.0;
-    if edf_weighted && rows > 5 {
+    }
+
+    /// Step 3, the model-error variance δ²: where the five-term model does not hold (a real
+    /// sensor's internal filter, a temperature drift), the relative residuals exceed their
+    /// chi-square scatter 2/EDF; δ² is the value that brings the reduced chi-square to 1, found
+    /// by bisection in log δ² (random-effects weighting). Where the model holds, δ² = 0.
+    fn model_error_variance(&self) -> f64 {
+        let mut delta2 = 0.0;
+        if !(self.edf_weighted && self.rows() > 5) {
+            return delta2;
+        }
         for _ in 0..3 {
-            let Some((c, active, ..)) = irls(&|i| pts[i].adev, delta2) else {
+            let Some(s) = self.irls(&|i| self.pts[i].adev, delta2) else {
                 break;
             };
-            if chi2(&c, active.len(), delta2) <= 1.0 {
+            let active = s.active.len();
+            if self.chi2(&s.c, active, delta2) <= 1.0 {
                 break;
             }
             let (mut lo, mut hi) = (-20.0f64, 0.0f64); // log10 δ²
-            if chi2(&c, active.len(), 10f64.powf(hi)) > 1.0 {
+            if self.chi2(&s.c, active, 10f64.powf(hi)) > 1.0 {
                 delta2 = 1.0;
                 continue;
             }
             for _ in 0..50 {
                 let mid = 0.5 * (lo + hi);
-                if chi2(&c, active.len(), 10f64.powf(mid)) > 1.0 {
+                if self.chi2(&s.c, active, 10f64.powf(mid)) > 1.0 {
                     lo = mid;
                 } else {
                     hi = mid;
@@ -460,138 +508,186 @@ pub fn fit_terms(curve: &AllanCurve, weights: FitWeights) -> Result<TermFit, Noi
             }
             delta2 = 10f64.powf(hi);
         }
+        delta2
     }
-    let Some((c, active, a, sigma, w)) = irls(&|i| pts[i].adev, delta2) else {
-        return Err(NoiseTermError::TooFewPoints(rows));
-    };
-    let coefficients = [c[0], c[1], c[2], c[3], c[4]];
-    // Standard errors: the delete-a-group jackknife where every replicate exists (it sees the
-    // correlation between τ that the sandwich below ignores), else the sandwich.
-    let groups = pts.iter().map(|p| p.jackknife.len()).min().unwrap_or(0);
-    let mut replicates: Vec<Vec<f64>> = Vec::new();
-    for g in 0..groups {
-        let ok = pts
+
+    /// Step 4, the coefficients' standard errors: the delete-a-group jackknife where every
+    /// replicate exists (it sees the correlation between τ that the sandwich ignores), else the
+    /// sandwich; a term fitted at zero gets the larger of its own and the all-terms sandwich's.
+    fn standard_errors(&self, fit: &Solution, delta2: f64) -> ([Option<f64>; 5], IntervalMethod) {
+        let groups = self
+            .pts
             .iter()
-            .all(|p| p.jackknife[g].is_some_and(|v| v.is_finite() && v > 0.0));
-        if !ok {
-            replicates.clear();
-            break;
+            .map(|p| p.jackknife.len())
+            .min()
+            .unwrap_or(0);
+        let mut replicates: Vec<Vec<f64>> = Vec::new();
+        for g in 0..groups {
+            let ok = self
+                .pts
+                .iter()
+                .all(|p| p.jackknife[g].is_some_and(|v| v.is_finite() && v > 0.0));
+            if !ok {
+                replicates.clear();
+                break;
+            }
+            if let Some(s) = self.irls(&|i| self.pts[i].jackknife[g].unwrap_or(f64::NAN), delta2) {
+                replicates.push(s.c);
+            }
         }
-        if let Some((cg, ..)) = irls(&|i| pts[i].jackknife[g].unwrap_or(f64::NAN), delta2) {
-            replicates.push(cg);
+        let Design { a, sigma, w, .. } = &fit.design;
+        // The sandwich over all five terms gives an upper bound for terms fitted at zero, whose
+        // jackknife replicates are often all zero too.
+        let all: Vec<usize> = (0..5).collect();
+        let full_sd = if self.rows() >= 5 {
+            sandwich_sd(a, sigma, w, &all)
+        } else {
+            None
+        };
+        let mut sd = [None; 5];
+        let jackknife = replicates.len() >= 2;
+        if jackknife {
+            let gf = replicates.len() as f64;
+            for (j, s) in sd.iter_mut().enumerate() {
+                let mean = replicates.iter().map(|r| r[j]).sum::<f64>() / gf;
+                let ss: f64 = replicates.iter().map(|r| (r[j] - mean).powi(2)).sum();
+                *s = Some(((gf - 1.0) / gf * ss).sqrt());
+            }
+        } else if let Some(s) = sandwich_sd(a, sigma, w, &fit.active) {
+            for (j, &col) in fit.active.iter().enumerate() {
+                sd[col] = Some(s[j]);
+            }
         }
+        for j in 0..5 {
+            if fit.c[j] == 0.0 || sd[j].is_none() {
+                let f = full_sd.as_ref().map(|s| s[j]);
+                sd[j] = match (sd[j], f) {
+                    (Some(a), Some(b)) => Some(a.max(b)),
+                    (a, b) => a.or(b),
+                };
+            }
+        }
+        // an overflowing standard error (values near 1e150) is no interval at all
+        for s in sd.iter_mut() {
+            if s.is_some_and(|v| !v.is_finite()) {
+                *s = None;
+            }
+        }
+        let method = if jackknife {
+            IntervalMethod::Jackknife
+        } else {
+            IntervalMethod::Sandwich
+        };
+        (sd, method)
     }
-    // The sandwich over all five terms gives an upper bound for terms fitted at zero, whose
-    // jackknife replicates are often all zero too.
-    let all: Vec<usize> = (0..5).collect();
-    let full_sd = if rows >= 5 {
-        sandwich_sd(&a, &sigma, &w, &all)
-    } else {
-        None
+
+    /// Step 5, where each term dominates: the τ range over which its C_n τⁿ is the largest.
+    fn dominance_ranges(&self, coefficients: &[f64; 5]) -> [Option<(f64, f64)>; 5] {
+        let mut ranges: [Option<(f64, f64)>; 5] = [None; 5];
+        for p in &self.pts {
+            let contrib: Vec<f64> = (-2..=2)
+                .enumerate()
+                .map(|(j, n)| coefficients[j] * p.tau.powi(n))
+                .collect();
+            let (jmax, vmax) = contrib
+                .iter()
+                .enumerate()
+                .fold(
+                    (0, f64::MIN),
+                    |acc, (j, v)| if *v > acc.1 { (j, *v) } else { acc },
+                );
+            if vmax > 0.0 {
+                let r = &mut ranges[jmax];
+                *r = Some(match *r {
+                    None => (p.tau, p.tau),
+                    Some((lo, hi)) => (lo.min(p.tau), hi.max(p.tau)),
+                });
+            }
+        }
+        ranges
+    }
+
+    fn tau_span(&self) -> (f64, f64) {
+        (self.pts[0].tau, self.pts[self.rows() - 1].tau)
+    }
+}
+
+/// Step 6, the term estimates: each coefficient through table 1 with its interval and the
+/// warnings a reader needs (not found, dominant nowhere, poorly determined, no interval).
+fn term_estimates(
+    coefficients: &[f64; 5],
+    sd: &[Option<f64>; 5],
+    ranges: &[Option<(f64, f64)>; 5],
+    (tmin, tmax): (f64, f64),
+    units: Unit,
+) -> TermSet {
+    let terms = Term::ALL.iter().map(|&t| {
+        let j = idx(t);
+        let cj = coefficients[j];
+        let sd = sd[j];
+        let v = t.value_from_coefficient(cj);
+        let lo = sd.map(|s| t.value_from_coefficient((cj - s).max(0.0)));
+        let hi = sd.map(|s| t.value_from_coefficient(cj + s));
+        let mut e = TermEstimate::new(t, Some(v), lo, hi, units);
+        e.tau_range_s = ranges[j];
+        let name = t.long_name_for(units.sensor());
+        if cj == 0.0 {
+            e.warnings.push(format!(
+                "{name} not found in τ = {}…{} s (fit coefficient 0); hi is a 1σ upper bound",
+                sig(tmin, 3),
+                sig(tmax, 3)
+            ));
+        } else if ranges[j].is_none() {
+            e.warnings.push(format!(
+                "{name} dominates at no analysed τ ({}…{} s): its value is set by the curve's tails",
+                sig(tmin, 3),
+                sig(tmax, 3)
+            ));
+        }
+        if let Some(s) = sd
+            && cj > 0.0
+            && s > cj
+        {
+            e.warnings.push(format!(
+                "poorly determined: the coefficient's standard error is {:.0} % of its value",
+                100.0 * s / cj
+            ));
+        }
+        if sd.is_none() {
+            e.warnings.push("no interval: too few points for the fit's covariance".into());
+        }
+        e
+    });
+    TermSet::new(terms.collect::<Vec<_>>())
+}
+
+/// The paper's five-term fit of the Allan variance, in the steps of [`FitProblem`]: usable
+/// points, weights, the model-error variance, IRLS, standard errors, dominance, term estimates.
+pub fn fit_terms(curve: &AllanCurve, weights: FitWeights) -> Result<TermFit, NoiseTermError> {
+    let problem = FitProblem::new(curve, weights)?;
+    let delta2 = problem.model_error_variance();
+    let Some(fit) = problem.irls(&|i| problem.pts[i].adev, delta2) else {
+        return Err(NoiseTermError::TooFewPoints(problem.rows()));
     };
-    let mut coefficient_sd = [None; 5];
-    let jackknife = replicates.len() >= 2;
-    if jackknife {
-        let gf = replicates.len() as f64;
-        for (j, sd) in coefficient_sd.iter_mut().enumerate() {
-            let mean = replicates.iter().map(|r| r[j]).sum::<f64>() / gf;
-            let ss: f64 = replicates.iter().map(|r| (r[j] - mean).powi(2)).sum();
-            *sd = Some(((gf - 1.0) / gf * ss).sqrt());
-        }
-    } else if let Some(sd) = sandwich_sd(&a, &sigma, &w, &active) {
-        for (j, &col) in active.iter().enumerate() {
-            coefficient_sd[col] = Some(sd[j]);
-        }
-    }
-    for j in 0..5 {
-        if coefficients[j] == 0.0 || coefficient_sd[j].is_none() {
-            let f = full_sd.as_ref().map(|s| s[j]);
-            coefficient_sd[j] = match (coefficient_sd[j], f) {
-                (Some(a), Some(b)) => Some(a.max(b)),
-                (a, b) => a.or(b),
-            };
-        }
-    }
-    // an overflowing standard error (values near 1e150) is no interval at all
-    for sd in coefficient_sd.iter_mut() {
-        if sd.is_some_and(|v| !v.is_finite()) {
-            *sd = None;
-        }
-    }
-    // Dominance ranges over the analysed τ.
-    let mut ranges: [Option<(f64, f64)>; 5] = [None; 5];
-    for p in &pts {
-        let contrib: Vec<f64> = (-2..=2)
-            .enumerate()
-            .map(|(j, n)| coefficients[j] * p.tau.powi(n))
-            .collect();
-        let (jmax, vmax) =
-            contrib.iter().enumerate().fold(
-                (0, f64::MIN),
-                |acc, (j, v)| if *v > acc.1 { (j, *v) } else { acc },
-            );
-        if vmax > 0.0 {
-            let r = &mut ranges[jmax];
-            *r = Some(match *r {
-                None => (p.tau, p.tau),
-                Some((lo, hi)) => (lo.min(p.tau), hi.max(p.tau)),
-            });
-        }
-    }
-    let (tmin, tmax) = (pts[0].tau, pts[rows - 1].tau);
-    let terms = Term::ALL
-        .iter()
-        .map(|&t| {
-            let j = idx(t);
-            let cj = coefficients[j];
-            let sd = coefficient_sd[j];
-            let v = t.value_from_coefficient(cj);
-            let lo = sd.map(|s| t.value_from_coefficient((cj - s).max(0.0)));
-            let hi = sd.map(|s| t.value_from_coefficient(cj + s));
-            let mut e = TermEstimate::new(t, Some(v), lo, hi, curve.units);
-            e.tau_range_s = ranges[j];
-            if cj == 0.0 {
-                e.warnings.push(format!(
-                    "{} not found in τ = {}…{} s (fit coefficient 0); hi is a 1σ upper bound",
-                    t.long_name_for(curve.units.sensor()),
-                    sig(tmin, 3),
-                    sig(tmax, 3)
-                ));
-            } else if ranges[j].is_none() {
-                e.warnings.push(format!(
-                    "{} dominates at no analysed τ ({}…{} s): its value is set by the curve's tails",
-                    t.long_name_for(curve.units.sensor()),
-                    sig(tmin, 3),
-                    sig(tmax, 3)
-                ));
-            }
-            if let Some(s) = sd
-                && cj > 0.0
-                && s > cj
-            {
-                e.warnings.push(format!(
-                    "poorly determined: the coefficient's standard error is {:.0} % of its value",
-                    100.0 * s / cj
-                ));
-            }
-            if sd.is_none() {
-                e.warnings.push("no interval: too few points for the fit's covariance".into());
-            }
-            e
-        })
-        .collect::<Vec<_>>();
+    let c = &fit.c;
+    let coefficients = [c[0], c[1], c[2], c[3], c[4]];
+    let (coefficient_sd, interval_method) = problem.standard_errors(&fit, delta2);
+    let ranges = problem.dominance_ranges(&coefficients);
+    let terms = term_estimates(
+        &coefficients,
+        &coefficient_sd,
+        &ranges,
+        problem.tau_span(),
+        curve.units,
+    );
     Ok(TermFit {
         coefficients,
         coefficient_sd,
         weights,
         model_error_variance: delta2,
-        interval_method: if jackknife {
-            IntervalMethod::Jackknife
-        } else {
-            IntervalMethod::Sandwich
-        },
-        points_used: rows,
-        terms: TermSet::new(terms),
+        interval_method,
+        points_used: problem.rows(),
+        terms,
     })
 }
 

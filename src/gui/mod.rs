@@ -234,6 +234,10 @@ pub enum Command {
     Reanalyse,
     SelectModel(Order),
     Refilter,
+    /// the Kalman and low-pass sliders moved: store them and rerun the filters
+    SetKnobs(panels::SliderKnobs),
+    /// where the per-axis table and the Kalibr file take N and K from
+    SetKalibrFrom(crate::core::kalibr::KalibrFrom),
     Simulate,
     ExportJson,
     ExportCsv,
@@ -710,6 +714,13 @@ impl GyrolabApp {
                 self.start_filter();
             }
             Command::Refilter => self.start_filter(),
+            Command::SetKnobs(k) => {
+                self.settings.r_log_scale = k.r_log_scale;
+                self.settings.q_log_scale = k.q_log_scale;
+                self.settings.lowpass_fraction = k.lowpass_fraction;
+                self.start_filter();
+            }
+            Command::SetKalibrFrom(f) => self.settings.kalibr_from = f,
             Command::Simulate => self.simulate(),
             Command::ExportJson => self.export(false, false),
             Command::ExportCsv => self.export(true, false),

@@ -6,7 +6,7 @@ use crate::core::allan::{Estimator, TauGrid};
 use crate::core::arma::Order;
 use crate::core::log::Quantity;
 use crate::core::noise_terms::TermEstimate;
-use crate::core::pipeline::settings::Decimate;
+use crate::core::pipeline::settings::{Decimate, MAX_LOWPASS_FRACTION};
 use crate::core::units::{Sensor, Term, Unit, sig};
 
 /// Two sentences per term: what it is physically, why its slope, how it is read.
@@ -344,7 +344,59 @@ fn fmt(v: Option<f64>) -> String {
 
 pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec<Command>) {
     let sys = app.settings.units_shown;
+    let knobs = SliderKnobs::of(&app.settings);
+    let mut kalibr_from = app.settings.kalibr_from;
     let Some(s) = &mut app.session else { return };
+    log_section(s, ui);
+    load_form(s, ui, cmds);
+    ui.separator();
+    if let Some(ch) = &s.channels {
+        axes_table(ch, sys, &mut kalibr_from, ui, cmds);
+        ui.separator();
+    }
+    noise_section(s, sys, ui);
+    ui.separator();
+    let Some(a) = &s.analysis else {
+        if let Some(e) = &s.model_error {
+            ui.colored_label(ui.visuals().error_fg_color, format!("modelling: {e}"));
+        } else {
+            ui.horizontal(|ui| {
+                ui.spinner();
+                ui.label("modelling…");
+            });
+        }
+        return;
+    };
+    run_test_section(a, ui);
+    ui.separator();
+    arma_section(a, s.selected, ui, cmds);
+    ui.separator();
+    kalman_section(s, a, knobs, ui, cmds);
+    if kalibr_from != app.settings.kalibr_from {
+        cmds.push(Command::SetKalibrFrom(kalibr_from));
+    }
+}
+
+/// The Kalman and low-pass sliders' values, sent back as [`Command::SetKnobs`] when one moves.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SliderKnobs {
+    pub r_log_scale: f64,
+    pub q_log_scale: f64,
+    pub lowpass_fraction: f64,
+}
+
+impl SliderKnobs {
+    fn of(st: &super::Settings) -> Self {
+        SliderKnobs {
+            r_log_scale: st.r_log_scale,
+            q_log_scale: st.q_log_scale,
+            lowpass_fraction: st.lowpass_fraction,
+        }
+    }
+}
+
+/// The opened log: name, size, rate, column, source and the loader's warnings.
+fn log_section(s: &super::Session, ui: &mut egui::Ui) {
     ui.heading("Log");
     ui.label(format!(
         "{} — {} samples at {} Hz ({})",
@@ -363,6 +415,10 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec
     for w in &s.series.warnings {
         ui.colored_label(ui.visuals().warn_fg_color, format!("! {w}"));
     }
+}
+
+/// "How the file is read": the load form (edited in place; Apply or a new source reloads).
+fn load_form(s: &mut super::Session, ui: &mut egui::Ui, cmds: &mut Vec<Command>) {
     egui::CollapsingHeader::new("How the file is read")
         .default_open(false)
         .show(ui, |ui| {
@@ -466,11 +522,10 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec
                 cmds.push(Command::Reload);
             }
         });
-    ui.separator();
-    if let Some(ch) = &s.channels {
-        axes_table(ch, sys, &mut app.settings.kalibr_from, ui, cmds);
-        ui.separator();
-    }
+}
+
+/// The noise-term tables of the fit and the slope read-off, with their warnings.
+fn noise_section(s: &super::Session, sys: UnitSystem, ui: &mut egui::Ui) {
     ui.heading("Noise terms");
     let u = s.series.units;
     let mut copy = String::new();
@@ -520,18 +575,10 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec
     if ui.button("Copy coefficients").clicked() {
         ui.ctx().copy_text(copy);
     }
-    ui.separator();
-    let Some(a) = &s.analysis else {
-        if let Some(e) = &s.model_error {
-            ui.colored_label(ui.visuals().error_fg_color, format!("modelling: {e}"));
-        } else {
-            ui.horizontal(|ui| {
-                ui.spinner();
-                ui.label("modelling…");
-            });
-        }
-        return;
-    };
+}
+
+/// The run test's counts, bounds and verdict.
+fn run_test_section(a: &crate::core::pipeline::AnalyzeReport, ui: &mut egui::Ui) {
     ui.heading("Run test").on_hover_text(RUN_TEST_HELP);
     let st = &a.stationarity;
     ui.label(format!(
@@ -548,7 +595,15 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec
         }
     ))
     .on_hover_text(RUN_TEST_HELP);
-    ui.separator();
+}
+
+/// The ARMA grid's AIC/BIC table; a click selects the Kalman filter's model.
+fn arma_section(
+    a: &crate::core::pipeline::AnalyzeReport,
+    selected: Option<Order>,
+    ui: &mut egui::Ui,
+    cmds: &mut Vec<Command>,
+) {
     ui.heading("ARMA models (AIC / BIC)")
         .on_hover_text(AIC_HELP);
     ui.label(format!(
@@ -584,7 +639,7 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec
                     star(&a.arma.best_bic),
                     if f.converged { "" } else { " (x)" }
                 );
-                let selected = s.selected == Some(o);
+                let selected = selected == Some(o);
                 let r = ui.selectable_label(selected, text).on_hover_text(format!(
                     "ARMA({p},{q}): φ {:?}, θ {:?}, σ² {}, Ljung–Box p {}",
                     f.ar,
@@ -599,7 +654,16 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec
             ui.end_row();
         }
     });
-    ui.separator();
+}
+
+/// The Kalman and low-pass sliders and the comparison table of the paper's tables 3–4.
+fn kalman_section(
+    s: &super::Session,
+    a: &crate::core::pipeline::AnalyzeReport,
+    knobs: SliderKnobs,
+    ui: &mut egui::Ui,
+    cmds: &mut Vec<Command>,
+) {
     ui.heading("Kalman filter");
     if let Some(o) = s.selected {
         ui.label(format!(
@@ -607,7 +671,7 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec
             o.p, o.q, a.kalman.form
         ));
     }
-    let st = &mut app.settings;
+    let mut st = knobs;
     let mut moved = false;
     let r = ui
         .add(egui::Slider::new(&mut st.r_log_scale, -3.0..=3.0).text("R scale (log10)"))
@@ -618,13 +682,13 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec
         .on_hover_text("process noise Q = scale × the model's σ²");
     moved |= r.changed();
     let r = ui.add(
-        egui::Slider::new(&mut st.lowpass_fraction, 0.01..=0.45)
+        egui::Slider::new(&mut st.lowpass_fraction, 0.01..=MAX_LOWPASS_FRACTION)
             .logarithmic(true)
             .text("low-pass cut-off / fs"),
     );
     moved |= r.changed();
     if moved {
-        cmds.push(Command::Refilter);
+        cmds.push(Command::SetKnobs(st));
     }
     if let Some(f) = &s.filters {
         ui.label(format!(

@@ -65,13 +65,8 @@ pub struct NoiseSection {
 impl NoiseSection {
     /// The fitted model's Allan deviation at τ: √(Σ C_n τⁿ), where there is a fit.
     pub fn model_adev(&self, tau_s: f64) -> Option<f64> {
-        self.coefficients.map(|c| {
-            c.iter()
-                .zip(-2..=2)
-                .map(|(c, n)| c * tau_s.powi(n))
-                .sum::<f64>()
-                .sqrt()
-        })
+        self.coefficients
+            .map(|c| noise_terms::model_at(&c, tau_s).sqrt())
     }
 }
 
