@@ -4,6 +4,8 @@
 use crate::core::allan::{AllanOptions, Estimator, TauGrid};
 use crate::core::arma::Order;
 use crate::core::export::atomic_write;
+use crate::core::figure::allan::{AllanLayers, AxisCurve, allan_figure, axes_figure};
+use crate::core::figure::{Figure, FigureFormat, FigureSource, write_figure};
 use crate::core::kalman::KalmanForm;
 use crate::core::log::{self, ChannelSel, ColumnSel, LoadOptions, Quantity};
 use crate::core::noise_terms::{FitWeights, TermEstimate};
@@ -221,6 +223,9 @@ pub struct AllanArgs {
     /// `list` to show the IMU sources and channels of the file (exclusive with --column)
     #[arg(long, conflicts_with = "column")]
     pub channels: Option<String>,
+    /// write the Allan figure (with --channels: every gyro axis) to this .png or .svg file
+    #[arg(long, value_name = "FILE.png|FILE.svg")]
+    pub plot: Option<PathBuf>,
 }
 
 #[derive(Args, Debug)]
@@ -258,6 +263,13 @@ pub struct AnalyzeArgs {
     /// factor on the model's σ² in the Kalman Q
     #[arg(long, default_value_t = defaults::DEFAULT_KALMAN_Q_SCALE)]
     pub kalman_q_scale: f64,
+    /// write every figure to DIR/NAME.EXT (created if missing): allan, allan_axes (multi-axis
+    /// logs), traces_raw, traces_model, acf, pacf, runtest
+    #[arg(long, value_name = "DIR")]
+    pub figures: Option<PathBuf>,
+    /// format of --figures: png or svg
+    #[arg(long, default_value_t = FigureFormat::Png, requires = "figures")]
+    pub figure_format: FigureFormat,
     /// state space: harvey (correct) or paper (the paper's, which drops the MA term)
     #[arg(long, default_value_t = KalmanForm::default())]
     pub kalman_form: KalmanForm,
@@ -540,6 +552,11 @@ pub fn allan_run(a: &AllanArgs) -> Result<AllanReport, CliError> {
 
 /// Loads and runs the whole method, as the `analyze` command does.
 pub fn analyze_run(a: &AnalyzeArgs) -> Result<AnalyzeReport, CliError> {
+    analyze_load(a).map(|(_, r)| r)
+}
+
+/// As [`analyze_run`], keeping the series read (for the figures).
+fn analyze_load(a: &AnalyzeArgs) -> Result<(log::Series, AnalyzeReport), CliError> {
     if a.allan.channels.is_some() {
         return Err(CliError(
             "analyze models one series: choose it with --column (allan --channels analyses several)".into(),
@@ -552,7 +569,40 @@ pub fn analyze_run(a: &AnalyzeArgs) -> Result<AnalyzeReport, CliError> {
         }
         None => None,
     };
-    pipeline::analyze(&series, &analyze_settings(a), truth.as_deref(), None).map_err(CliError::from)
+    let rep = pipeline::analyze(&series, &analyze_settings(a), truth.as_deref(), None)
+        .map_err(CliError::from)?;
+    Ok((series, rep))
+}
+
+/// Writes `figs` into `dir` as NAME.EXT; returns the paths written.
+fn write_figures(
+    figs: &[Figure],
+    dir: &std::path::Path,
+    format: FigureFormat,
+) -> Result<Vec<PathBuf>, CliError> {
+    std::fs::create_dir_all(dir).map_err(|e| {
+        CliError(format!(
+            "{}: cannot create the directory: {e}",
+            dir.display()
+        ))
+    })?;
+    let mut out = Vec::new();
+    for f in figs {
+        let p = dir.join(format!("{}.{}", f.name, format.extension()));
+        write_figure(f, format, &p).map_err(CliError::from)?;
+        out.push(p);
+    }
+    Ok(out)
+}
+
+/// The format a --plot path names by its extension.
+fn plot_format(p: &std::path::Path) -> Result<FigureFormat, CliError> {
+    FigureFormat::of_path(p).ok_or_else(|| {
+        CliError(format!(
+            "{}: --plot writes .png or .svg; name the file with one of them",
+            p.display()
+        ))
+    })
 }
 
 /// The settings of an `analyze` command line.
@@ -580,7 +630,7 @@ pub fn analyze_settings(a: &AnalyzeArgs) -> Settings {
 }
 
 fn analyze_cmd(a: &AnalyzeArgs, out: &mut dyn Write) -> Result<(), CliError> {
-    let rep = analyze_run(a)?;
+    let (series, rep) = analyze_load(a)?;
     if a.allan.json {
         serde_json::to_writer(&mut *out, &rep).map_err(CliError::from)?;
         writeln!(out).map_err(io)?;
@@ -588,7 +638,35 @@ fn analyze_cmd(a: &AnalyzeArgs, out: &mut dyn Write) -> Result<(), CliError> {
         print_report(&rep.allan_report, out).map_err(io)?;
         print_analysis(&rep, out).map_err(io)?;
     }
+    if let Some(dir) = &a.figures {
+        let name = file_label(&a.allan.load.file);
+        let src = FigureSource {
+            name: &name,
+            series: &series,
+            allan: &rep.allan_report,
+            analysis: Some(&rep),
+            filters: None,
+            channels: None,
+            layers: AllanLayers::default(),
+            show_outliers: crate::core::trace::outliers_shown_by_default(
+                rep.preprocess.outliers_removed,
+                series.samples.len(),
+            ),
+            axes_sensor: Sensor::Gyro,
+        };
+        let written = write_figures(&src.all(), dir, a.figure_format)?;
+        if !a.allan.json {
+            let names: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
+            writeln!(out, "\nFigures: {}", names.join(", ")).map_err(io)?;
+        }
+    }
     Ok(())
+}
+
+fn file_label(p: &std::path::Path) -> String {
+    p.file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| p.display().to_string())
 }
 
 fn fmt_o(v: Option<f64>) -> String {
@@ -737,7 +815,26 @@ fn allan(a: &AllanArgs, out: &mut dyn Write) -> Result<(), CliError> {
             return list_cmd(a, out);
         }
         let sel = c.parse::<ChannelSel>().map_err(CliError)?;
+        let format = a.plot.as_deref().map(plot_format).transpose()?;
         let rep = channels_run(a, &sel)?;
+        if let (Some(p), Some(format)) = (&a.plot, format) {
+            let axes: Vec<AxisCurve<'_>> = rep
+                .channels
+                .iter()
+                .filter(|c| c.sensor == Sensor::Gyro)
+                .map(|c| AxisCurve {
+                    name: &c.name,
+                    points: &c.allan.points,
+                    unit: &c.units,
+                    noise: &c.noise,
+                })
+                .collect();
+            let title = format!(
+                "{}: Allan deviation of every gyro axis",
+                file_label(&a.load.file)
+            );
+            write_figure(&axes_figure(&axes, &title), format, p).map_err(CliError::from)?;
+        }
         if a.json {
             serde_json::to_writer(&mut *out, &rep).map_err(CliError::from)?;
             writeln!(out).map_err(io)?;
@@ -746,7 +843,24 @@ fn allan(a: &AllanArgs, out: &mut dyn Write) -> Result<(), CliError> {
         }
         return Ok(());
     }
+    let format = a.plot.as_deref().map(plot_format).transpose()?;
     let rep = allan_run(a)?;
+    if let (Some(p), Some(format)) = (&a.plot, format) {
+        let title = format!(
+            "{}: Allan deviation ({})",
+            file_label(&a.load.file),
+            rep.allan.estimator.name()
+        );
+        let fig = allan_figure(
+            &rep.allan.points,
+            &rep.input.units,
+            &rep.noise,
+            AllanLayers::default(),
+            None,
+        )
+        .figure("allan", &title);
+        write_figure(&fig, format, p).map_err(CliError::from)?;
+    }
     if a.json {
         serde_json::to_writer(&mut *out, &rep).map_err(CliError::from)?;
         writeln!(out).map_err(io)?;

@@ -349,3 +349,79 @@ fn opening_the_window_without_a_display_says_so() {
         assert!(err.contains(c), "{err}");
     }
 }
+
+#[test]
+fn allan_plot_and_analyze_figures_write_their_files() {
+    let sample =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("sample-data/static_100hz_2h.csv.gz");
+    let d = dir().join("figs");
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    for ext in ["svg", "png"] {
+        let out = d.join(format!("a.{ext}"));
+        let r = bin()
+            .arg("allan")
+            .arg(&sample)
+            .arg("--plot")
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+        let bytes = std::fs::read(&out).unwrap();
+        match ext {
+            "svg" => {
+                let t = String::from_utf8(bytes).unwrap();
+                assert!(t.starts_with("<svg") && t.contains("Allan deviation [deg/s]"));
+            }
+            _ => assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n"),
+        }
+    }
+    // a --plot that names no figure format is refused before any work, with no file left
+    let bad = d.join("a.txt");
+    let r = bin()
+        .arg("allan")
+        .arg(&sample)
+        .arg("--plot")
+        .arg(&bad)
+        .output()
+        .unwrap();
+    assert_eq!(r.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(err.contains(".png or .svg") && !bad.exists());
+    // analyze --figures writes every figure under its name
+    let figs = d.join("all");
+    let r = bin()
+        .arg("analyze")
+        .arg(&sample)
+        .arg("--figures")
+        .arg(&figs)
+        .args(["--figure-format", "svg", "--json"])
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    // the JSON on stdout stays one object
+    let _: serde_json::Value = serde_json::from_slice(&r.stdout).unwrap();
+    let mut names: Vec<String> = std::fs::read_dir(&figs)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(
+        names,
+        [
+            "acf.svg",
+            "allan.svg",
+            "pacf.svg",
+            "runtest.svg",
+            "traces_model.svg",
+            "traces_raw.svg"
+        ]
+    );
+    // the names are listed in --help
+    let h = bin().args(["analyze", "--help"]).output().unwrap();
+    let help = String::from_utf8_lossy(&h.stdout);
+    for n in gyrolab::core::figure::FIGURE_NAMES {
+        assert!(help.contains(n), "{n} not in analyze --help");
+    }
+}

@@ -6,6 +6,7 @@
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use gyrolab::core::arma::Order;
+use gyrolab::core::figure::FigureFormat;
 use gyrolab::gui::{Command, GyrolabApp, Settings, Tab};
 use std::path::PathBuf;
 
@@ -237,17 +238,21 @@ fn export_writes_beside_the_input_and_asks_before_overwriting() {
     );
     app.apply(Command::ConfirmOverwrite(out.clone()));
     assert!(std::fs::read_to_string(&out).unwrap().starts_with('{'));
-    // the figures, drawn by core
+    // the current tab's figures, drawn by core from the figure models the window draws
+    app.settings.tab = Tab::Allan;
     let svg = PathBuf::from(format!("{}.allan.svg", log.display()));
     let _ = std::fs::remove_file(&svg);
-    app.apply(Command::ExportSvg);
+    app.apply(Command::ExportFigures(FigureFormat::Svg));
     let text = std::fs::read_to_string(&svg).unwrap();
     assert!(text.starts_with("<svg") && text.contains("Allan deviation"));
-    assert!(
-        std::fs::read_to_string(format!("{}.traces.svg", log.display()))
-            .unwrap()
-            .contains("Kalman")
-    );
+    app.settings.tab = Tab::Traces;
+    app.apply(Command::ExportFigures(FigureFormat::Png));
+    let png = std::fs::read(format!("{}.traces_model.png", log.display())).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+    app.settings.tab = Tab::Correlation;
+    app.apply(Command::ExportFigures(FigureFormat::Svg));
+    let acf = std::fs::read_to_string(format!("{}.acf.svg", log.display())).unwrap();
+    assert!(acf.contains(r#"data-kind="stems""#) && acf.contains("±1.96/√n"));
 }
 
 #[test]

@@ -13,6 +13,7 @@ mod plots;
 use crate::core::allan::{AllanOptions, Estimator, TauGrid};
 use crate::core::arma::Order;
 use crate::core::cancel::Cancel;
+use crate::core::figure::FigureFormat;
 use crate::core::log::{self, ColumnSel, LoadOptions, Quantity, Series};
 use crate::core::pipeline::settings::{DEFAULT_ARMA_MAX, DEFAULT_LOWPASS_FRACTION};
 use crate::core::pipeline::{
@@ -241,7 +242,8 @@ pub enum Command {
     Simulate,
     ExportJson,
     ExportCsv,
-    ExportSvg,
+    /// the current tab's figures as PNG or SVG
+    ExportFigures(FigureFormat),
     ExportKalibr,
     ConfirmOverwrite(PathBuf),
     CancelJob,
@@ -724,12 +726,13 @@ impl GyrolabApp {
             Command::Simulate => self.simulate(),
             Command::ExportJson => self.export(false, false),
             Command::ExportCsv => self.export(true, false),
-            Command::ExportSvg => self.export_svg(false),
+            Command::ExportFigures(f) => self.export_figures(f, false),
             Command::ExportKalibr => self.export_kalibr(false),
             Command::ConfirmOverwrite(p) => {
                 self.pending_overwrite = None;
                 match p.extension().and_then(|e| e.to_str()) {
-                    Some("svg") => self.export_svg(true),
+                    Some("svg") => self.export_figures(FigureFormat::Svg, true),
+                    Some("png") => self.export_figures(FigureFormat::Png, true),
                     Some("yaml") => self.export_kalibr(true),
                     Some("csv") => self.export(true, true),
                     _ => self.export(false, true),
@@ -775,63 +778,38 @@ impl GyrolabApp {
         self.start_load_after(form, Some(spec), Some(prepare));
     }
 
-    /// The Allan plot and the traces as SVG figures beside the input (FILE.allan.svg,
-    /// FILE.traces.svg), drawn by core from the results, not grabbed from the screen.
-    fn export_svg(&mut self, overwrite: bool) {
+    /// The current tab's figures beside the input (FILE.NAME.png or .svg, NAME from
+    /// [`crate::core::figure::FIGURE_NAMES`]), drawn by core from the same figure models as the
+    /// window, not grabbed from the screen; the traces over the whole log.
+    fn export_figures(&mut self, format: FigureFormat, overwrite: bool) {
         let Some(s) = &self.session else { return };
-        let stem = file_name(&s.form.path);
-        let (allan_path, traces_path) = (
-            beside(&s.form.path, "allan.svg"),
-            beside(&s.form.path, "traces.svg"),
-        );
-        if !overwrite && let Some(p) = [&allan_path, &traces_path].into_iter().find(|p| p.exists())
-        {
+        let input = s.form.path.clone();
+        let figs = plots::current_figures(self);
+        if figs.is_empty() {
+            self.error = Some("nothing to export on this tab yet".into());
+            return;
+        }
+        let paths: Vec<PathBuf> = figs
+            .iter()
+            .map(|f| beside(&input, &format!("{}.{}", f.name, format.extension())))
+            .collect();
+        if !overwrite && let Some(p) = paths.iter().find(|p| p.exists()) {
             self.pending_overwrite = Some(p.clone());
             return;
         }
-        let unit = s.series.units.symbol();
-        let terms: Vec<&crate::core::noise_terms::TermEstimate> = s
-            .allan
-            .noise
-            .fit
-            .iter()
-            .flatten()
-            .filter(|e| self.settings.show_terms[e.term as usize])
-            .collect();
-        let allan = crate::core::figure::allan_svg(
-            &format!(
-                "{stem}: Allan deviation ({})",
-                self.settings.estimator.name()
-            ),
-            unit,
-            &s.allan.allan.points,
-            &terms,
-            s.allan
-                .noise
-                .coefficients
-                .filter(|_| self.settings.show_sum),
-        );
-        let mut series: Vec<(&str, &[f64], f64)> =
-            vec![("raw", &s.series.samples, s.series.rate_hz)];
-        if let (Some(a), Some(f)) = (&s.analysis, &s.filters)
-            && let Some(t) = &a.traces
-        {
-            let fm = a.modelling.rate_hz;
-            series.push(("preprocessed", &t.modelling, fm));
-            series.push(("low-pass", &f.lowpass_out, fm));
-            series.push(("Kalman", &f.kalman_out, fm));
-        }
-        let traces = crate::core::figure::traces_svg(&format!("{stem}: traces"), unit, &series);
-        for (p, text) in [(&allan_path, allan), (&traces_path, traces)] {
-            if let Err(e) = crate::core::export::atomic_write(p, |w| w.write_all(text.as_bytes())) {
+        for (f, p) in figs.iter().zip(&paths) {
+            if let Err(e) = crate::core::figure::write_figure(f, format, p) {
                 self.error = Some(e.to_string());
                 return;
             }
         }
         self.info = Some(format!(
-            "wrote {} and {}",
-            allan_path.display(),
-            traces_path.display()
+            "wrote {}",
+            paths
+                .iter()
+                .map(|p| p.display().to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
         ));
     }
 

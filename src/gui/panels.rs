@@ -4,6 +4,7 @@
 use super::{Command, GyrolabApp, UnitSystem};
 use crate::core::allan::{Estimator, TauGrid};
 use crate::core::arma::Order;
+use crate::core::figure::FigureFormat;
 use crate::core::log::Quantity;
 use crate::core::noise_terms::TermEstimate;
 use crate::core::pipeline::settings::{Decimate, MAX_LOWPASS_FRACTION};
@@ -115,14 +116,20 @@ pub(super) fn top_bar(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec<Co
             {
                 cmds.push(Command::ExportCsv);
             }
-            if ui
-                .button("Export SVG")
-                .on_hover_text(
-                    "the Allan plot and the traces as SVG figures, drawn from the results",
-                )
-                .clicked()
-            {
-                cmds.push(Command::ExportSvg);
+            for (format, what) in [
+                (FigureFormat::Png, "PNG (2× pixels)"),
+                (FigureFormat::Svg, "SVG"),
+            ] {
+                if ui
+                    .button(format!("Export {}", format.extension().to_uppercase()))
+                    .on_hover_text(format!(
+                        "the current tab's plot as {what} beside the log (FILE.allan.{ext}, FILE.acf.{ext}, …), drawn from the results as on screen; traces over the whole log",
+                        ext = format.extension()
+                    ))
+                    .clicked()
+                {
+                    cmds.push(Command::ExportFigures(format));
+                }
             }
         }
         if !app.busy.is_empty() {

@@ -9,7 +9,8 @@
 //! mark is the curve's minimum. A mark outside the band's view widens it, to at most a decade
 //! past the band.
 
-use super::{Corner, FILTER_COLORS, FOREGROUND, Rgb, TERM_COLORS, emptiest_corner};
+use super::model::{Axis, Figure, Item, Marker, Scale, Shape};
+use super::{AXIS_COLORS, Corner, FILTER_COLORS, FOREGROUND, Rgb, TERM_COLORS, emptiest_corner};
 use crate::core::allan::AllanPoint;
 use crate::core::pipeline::NoiseSection;
 use crate::core::pipeline::filters::FilterAllan;
@@ -385,4 +386,199 @@ fn slope_text(t: Term) -> &'static str {
         Term::K => "slope +½",
         Term::R => "slope +1",
     }
+}
+
+impl AllanFigure {
+    /// The generic figure every drawer reads: the groups in the legend's order (data with its
+    /// band, the fit with the read-off lines and marks, the term lines labelled at their ends,
+    /// the filter outputs).
+    pub fn figure(&self, name: &str, title: &str) -> Figure {
+        let mut items = Vec::new();
+        for group in [Group::Data, Group::Fit, Group::Terms, Group::Filters] {
+            if group == Group::Data {
+                for b in &self.bands {
+                    items.push(Item::new(
+                        Some(&b.label),
+                        b.color,
+                        Shape::Band {
+                            x: b.x.clone(),
+                            lo: b.lo.clone(),
+                            hi: b.hi.clone(),
+                            opacity: 0.25,
+                        },
+                    ));
+                }
+            }
+            for c in self.curves.iter().filter(|c| c.group == group) {
+                items.push(curve_item(c));
+                if c.markers {
+                    items.push(Item::new(
+                        Some(&c.label),
+                        c.color,
+                        Shape::Markers {
+                            points: c.points.clone(),
+                            marker: Marker::Circle,
+                            radius: 2.5,
+                        },
+                    ));
+                }
+            }
+            if group == Group::Fit {
+                for m in &self.marks {
+                    items.push(Item::new(
+                        Some("slope read-off"),
+                        m.color,
+                        Shape::Markers {
+                            points: vec![m.at],
+                            marker: Marker::Diamond,
+                            radius: 6.0,
+                        },
+                    ));
+                }
+            }
+            if group == Group::Terms {
+                for (t, c) in &self.terms {
+                    items.push(curve_item(c));
+                    if let Some(end) = c.points.last() {
+                        items.push(Item::new(
+                            None,
+                            c.color,
+                            Shape::Text {
+                                at: *end,
+                                text: t.name().into(),
+                            },
+                        ));
+                    }
+                }
+            }
+        }
+        let mut fig = Figure {
+            name: name.into(),
+            title: title.into(),
+            x: Axis {
+                label: "τ [s]".into(),
+                scale: Scale::Log10,
+            },
+            y: Axis {
+                label: format!("Allan deviation [{}]", self.unit),
+                scale: Scale::Log10,
+            },
+            view: self.view,
+            items,
+            legend_corner: self.legend_corner,
+        };
+        fig.place_legend();
+        fig
+    }
+}
+
+fn curve_item(c: &Curve) -> Item {
+    Item::new(
+        Some(&c.label),
+        c.color,
+        Shape::Line {
+            points: c.points.clone(),
+            width: c.width,
+            dashed: c.dashed,
+        },
+    )
+}
+
+/// One axis of a multi-axis log for [`axes_figure`].
+pub struct AxisCurve<'a> {
+    pub name: &'a str,
+    pub points: &'a [AllanPoint],
+    pub unit: &'a str,
+    pub noise: &'a NoiseSection,
+}
+
+/// Every axis of one sensor kind on one Allan plot: each axis's curve, band and read-off marks
+/// on their lines in the axis's colour, under one legend entry per axis; the view frames every
+/// axis's figure.
+pub fn axes_figure(axes: &[AxisCurve<'_>], title: &str) -> Figure {
+    let bare = AllanLayers {
+        terms: [false; 5],
+        sum: false,
+    };
+    let same_units = axes.windows(2).all(|w| w[0].unit == w[1].unit);
+    let mut view = (
+        [f64::INFINITY, f64::NEG_INFINITY],
+        [f64::INFINITY, f64::NEG_INFINITY],
+    );
+    let mut items = Vec::new();
+    for (i, a) in axes.iter().enumerate() {
+        let f = allan_figure(a.points, a.unit, a.noise, bare, None);
+        view = (
+            [view.0[0].min(f.view.0[0]), view.0[1].max(f.view.0[1])],
+            [view.1[0].min(f.view.1[0]), view.1[1].max(f.view.1[1])],
+        );
+        let col = AXIS_COLORS[i % AXIS_COLORS.len()];
+        let label = Some(a.name);
+        for c in f.curves.iter().filter(|c| c.group == Group::Data) {
+            items.push(Item::new(
+                label,
+                col,
+                Shape::Line {
+                    points: c.points.clone(),
+                    width: 2.0,
+                    dashed: false,
+                },
+            ));
+        }
+        for b in &f.bands {
+            items.push(Item::new(
+                label,
+                col,
+                Shape::Band {
+                    x: b.x.clone(),
+                    lo: b.lo.clone(),
+                    hi: b.hi.clone(),
+                    opacity: 0.16,
+                },
+            ));
+        }
+        for c in f.curves.iter().filter(|c| c.group == Group::Fit) {
+            items.push(Item::new(
+                label,
+                col,
+                Shape::Line {
+                    points: c.points.clone(),
+                    width: 1.0,
+                    dashed: false,
+                },
+            ));
+        }
+        items.push(Item::new(
+            label,
+            col,
+            Shape::Markers {
+                points: f.marks.iter().map(|m| m.at).collect(),
+                marker: Marker::Diamond,
+                radius: 5.0,
+            },
+        ));
+    }
+    if !view.0[0].is_finite() {
+        view = ([-1.0, 1.0], [-1.0, 1.0]);
+    }
+    let mut fig = Figure {
+        name: "allan_axes".into(),
+        title: title.into(),
+        x: Axis {
+            label: "τ [s]".into(),
+            scale: Scale::Log10,
+        },
+        y: Axis {
+            label: match axes.first() {
+                Some(a) if same_units => format!("Allan deviation [{}]", a.unit),
+                _ => "Allan deviation [each axis in its own unit]".into(),
+            },
+            scale: Scale::Log10,
+        },
+        view,
+        items,
+        legend_corner: Corner::LeftBottom,
+    };
+    fig.place_legend();
+    fig
 }

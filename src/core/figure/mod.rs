@@ -11,9 +11,16 @@
 //! - [`svg`]: the SVG writer.
 
 pub mod allan;
+pub mod model;
+pub mod plots;
+pub mod png;
+pub mod set;
 pub mod svg;
 
-pub use svg::{allan_svg, traces_svg};
+pub use model::Figure;
+pub use png::figure_png;
+pub use set::{FIGURE_NAMES, FigureFormat, FigureSource, write_figure};
+pub use svg::{Page, figure_svg};
 
 /// An sRGB colour.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -36,6 +43,25 @@ pub const TERM_COLORS: [Rgb; 5] = [
     Rgb(214, 39, 40),
     Rgb(255, 127, 14),
 ];
+
+/// Colours of the axes of a multi-axis log (x, y, z of the gyro, then of the accelerometer).
+pub const AXIS_COLORS: [Rgb; 6] = [
+    Rgb(214, 39, 40),
+    Rgb(44, 160, 44),
+    Rgb(31, 119, 180),
+    Rgb(255, 127, 14),
+    Rgb(148, 103, 189),
+    Rgb(23, 190, 207),
+];
+
+/// The colour of a series' own data (preprocessed trace, correlogram stems, segment variances).
+pub const DATA_COLOR: Rgb = Rgb(31, 119, 180);
+/// The raw trace's colour.
+pub const RAW_COLOR: Rgb = Rgb(110, 110, 110);
+/// Alarms: removed outliers, clipped values, lags outside the band, the run test's threshold.
+pub const ALERT_COLOR: Rgb = Rgb(214, 39, 40);
+/// Reference lines and bands (the ±1.96/√n band, the truth).
+pub const REFERENCE_COLOR: Rgb = Rgb(128, 128, 128);
 
 /// Colours of the filter outputs: modelling series, low-pass, Kalman.
 pub const FILTER_COLORS: [Rgb; 3] = [Rgb(200, 0, 120), Rgb(23, 190, 207), Rgb(188, 189, 34)];

@@ -1,326 +1,424 @@
-//! The SVG writer of the figure models, drawn from core results (not screen grabs): the log-log Allan plot with its
-//! band, the fitted term lines and their sum, and a min/max-decimated trace. Plain SVG text, no
-//! fonts or GPU needed.
+//! The SVG writer of the figure model ([`super::model::Figure`]): the same items the window
+//! draws, in the same order, clipped to the plot area, with the grid (decades and 2, 5 minors on
+//! log axes, 1-2-5 steps on linear ones), 10^k labels, the title and the legend in the model's
+//! corner. Plain SVG text in the font [`FONT_FAMILY`] that the PNG writer embeds.
+//!
+//! Every item becomes one SVG group `<g class="item" data-kind="…" data-label="…">`, so a test
+//! (or a user's script) can count what was drawn; the legend is `<g class="legend">`.
 
-use crate::core::allan::AllanPoint;
-use crate::core::noise_terms::TermEstimate;
-use crate::core::trace;
+use super::model::{Figure, Item, Marker, Scale, Shape, linear_ticks, log_ticks, tick_label};
+use super::{Corner, FOREGROUND, Rgb};
 use std::fmt::Write as _;
 
-const W: f64 = 900.0;
-const H: f64 = 600.0;
-const ML: f64 = 80.0;
-const MR: f64 = 20.0;
-const MT: f64 = 30.0;
-const MB: f64 = 60.0;
-const COLORS: [&str; 5] = ["#9467bd", "#1f77b4", "#2ca02c", "#d62728", "#ff7f0e"];
+/// The font family the SVG names; the PNG writer loads it (egui's own Ubuntu Light) from the
+/// binary, so text renders the same everywhere.
+pub const FONT_FAMILY: &str = "Ubuntu";
 
-struct Axes {
-    x0: f64,
-    x1: f64,
-    y0: f64,
-    y1: f64,
+/// Page size and margins (px).
+#[derive(Debug, Clone, Copy)]
+pub struct Page {
+    pub width: f64,
+    pub height: f64,
 }
 
-impl Axes {
+impl Default for Page {
+    fn default() -> Self {
+        Page {
+            width: 960.0,
+            height: 600.0,
+        }
+    }
+}
+
+const ML: f64 = 88.0;
+const MR: f64 = 24.0;
+const MT: f64 = 40.0;
+const MB: f64 = 58.0;
+
+struct Frame {
+    x: [f64; 2],
+    y: [f64; 2],
+    w: f64,
+    h: f64,
+}
+
+impl Frame {
     fn px(&self, x: f64) -> f64 {
-        ML + (x - self.x0) / (self.x1 - self.x0) * (W - ML - MR)
+        ML + (x - self.x[0]) / (self.x[1] - self.x[0]) * (self.w - ML - MR)
     }
     fn py(&self, y: f64) -> f64 {
-        H - MB - (y - self.y0) / (self.y1 - self.y0) * (H - MT - MB)
+        self.h - MB - (y - self.y[0]) / (self.y[1] - self.y[0]) * (self.h - MT - MB)
     }
 }
 
-fn polyline(out: &mut String, ax: &Axes, pts: &[[f64; 2]], color: &str, width: f64, dash: bool) {
-    if pts.is_empty() {
-        return;
+/// The page's frame of a figure: its view (an empty or non-finite range widened to a unit one)
+/// on the plot area.
+fn frame(fig: &Figure, page: Page) -> Frame {
+    let mut view = fig.view;
+    for r in [&mut view.0, &mut view.1] {
+        if !(r[0].is_finite() && r[1].is_finite()) || r[1] <= r[0] {
+            *r = [r[0].min(0.0), r[0].max(0.0) + 1.0];
+            if !r[0].is_finite() {
+                *r = [0.0, 1.0];
+            }
+        }
     }
-    let d: Vec<String> = pts
-        .iter()
-        .map(|p| format!("{:.2},{:.2}", ax.px(p[0]), ax.py(p[1])))
-        .collect();
-    let _ = writeln!(
-        out,
-        r#"<polyline fill="none" stroke="{color}" stroke-width="{width}"{} points="{}"/>"#,
-        if dash {
-            r#" stroke-dasharray="6 4""#
-        } else {
-            ""
-        },
-        d.join(" ")
-    );
+    Frame {
+        x: view.0,
+        y: view.1,
+        w: page.width,
+        h: page.height,
+    }
 }
 
-fn header(title: &str, xlabel: &str, ylabel: &str) -> String {
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}" viewBox="0 0 {W} {H}" font-family="sans-serif" font-size="13">"#
-    );
-    let _ = writeln!(s, r#"<rect width="{W}" height="{H}" fill="white"/>"#);
-    let _ = writeln!(
-        s,
-        r#"<text x="{}" y="20" text-anchor="middle">{}</text>"#,
-        W / 2.0,
-        esc(title)
-    );
-    let _ = writeln!(
-        s,
-        r#"<text x="{}" y="{}" text-anchor="middle">{}</text>"#,
-        W / 2.0,
-        H - 15.0,
-        esc(xlabel)
-    );
-    let _ = writeln!(
-        s,
-        r#"<text x="18" y="{}" text-anchor="middle" transform="rotate(-90 18 {})">{}</text>"#,
-        H / 2.0,
-        H / 2.0,
-        esc(ylabel)
-    );
-    s
+/// Where a data point of `fig` lands on the page (px from the top left), as [`figure_svg`]
+/// draws it.
+pub fn page_point(fig: &Figure, page: Page, p: [f64; 2]) -> [f64; 2] {
+    let fr = frame(fig, page);
+    [fr.px(p[0]), fr.py(p[1])]
 }
 
 fn esc(t: &str) -> String {
     t.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")
+        .replace('"', "&quot;")
 }
 
-/// The Allan plot: points with the 68 % band, each term's line and the sum of the fit.
-pub fn allan_svg(
-    title: &str,
-    unit: &str,
-    points: &[AllanPoint],
-    terms: &[&TermEstimate],
-    coefficients: Option<[f64; 5]>,
-) -> String {
-    let pts: Vec<&AllanPoint> = points.iter().filter(|p| p.adev > 0.0).collect();
-    let mut s = header(title, "τ [s]", &format!("Allan deviation [{unit}]"));
-    if pts.is_empty() {
-        s.push_str("</svg>\n");
-        return s;
+fn hex(c: Rgb) -> String {
+    c.hex()
+}
+
+/// The figure as an SVG document of `page`'s size.
+pub fn figure_svg(fig: &Figure, page: Page) -> String {
+    let (w, h) = (page.width, page.height);
+    let fr = frame(fig, page);
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}" font-family="{FONT_FAMILY}" font-size="13">"#
+    );
+    let _ = writeln!(s, r#"<rect width="{w}" height="{h}" fill="white"/>"#);
+    let (x0, y0, pw, ph) = (ML, MT, w - ML - MR, h - MT - MB);
+    let _ = writeln!(
+        s,
+        r#"<defs><clipPath id="plot"><rect x="{x0}" y="{y0}" width="{pw}" height="{ph}"/></clipPath></defs>"#
+    );
+    grid(&mut s, &fr, fig);
+    let _ = writeln!(s, r#"<g clip-path="url(#plot)">"#);
+    for it in &fig.items {
+        item(&mut s, &fr, it);
     }
-    let lx: Vec<f64> = pts.iter().map(|p| p.tau.log10()).collect();
-    let lo: Vec<f64> = pts
-        .iter()
-        .map(|p| p.adev_lo.unwrap_or(p.adev).max(1e-300).log10())
-        .collect();
-    let hi: Vec<f64> = pts
-        .iter()
-        .map(|p| p.adev_hi.unwrap_or(p.adev).log10())
-        .collect();
-    let ax = Axes {
-        x0: lx[0].floor(),
-        x1: lx[lx.len() - 1].ceil().max(lx[0].floor() + 1.0),
-        y0: lo.iter().copied().fold(f64::INFINITY, f64::min).floor(),
-        y1: hi.iter().copied().fold(f64::NEG_INFINITY, f64::max).ceil(),
-    };
-    let ax = Axes {
-        y1: if ax.y1 > ax.y0 { ax.y1 } else { ax.y0 + 1.0 },
-        ..ax
-    };
-    // decade grid with 1eK labels
-    let mut k = ax.x0;
-    while k <= ax.x1 + 1e-9 {
-        let x = ax.px(k);
-        let _ = writeln!(
-            s,
-            r##"<line x1="{x:.1}" y1="{MT}" x2="{x:.1}" y2="{}" stroke="#ddd"/>"##,
-            H - MB
-        );
-        let _ = writeln!(
-            s,
-            r#"<text x="{x:.1}" y="{}" text-anchor="middle">1e{}</text>"#,
-            H - MB + 18.0,
-            k as i64
-        );
-        k += 1.0;
-    }
-    let mut k = ax.y0;
-    while k <= ax.y1 + 1e-9 {
-        let y = ax.py(k);
-        let _ = writeln!(
-            s,
-            r##"<line x1="{ML}" y1="{y:.1}" x2="{}" y2="{y:.1}" stroke="#ddd"/>"##,
-            W - MR
-        );
-        let _ = writeln!(
-            s,
-            r#"<text x="{}" y="{:.1}" text-anchor="end">1e{}</text>"#,
-            ML - 6.0,
-            y + 4.0,
-            k as i64
-        );
-        k += 1.0;
-    }
-    // band
-    let mut band: Vec<String> = lx
-        .iter()
-        .zip(&hi)
-        .map(|(x, y)| format!("{:.2},{:.2}", ax.px(*x), ax.py(*y)))
-        .collect();
-    band.extend(
-        lx.iter()
-            .zip(&lo)
-            .rev()
-            .map(|(x, y)| format!("{:.2},{:.2}", ax.px(*x), ax.py(*y))),
+    s.push_str("</g>\n");
+    let _ = writeln!(
+        s,
+        r##"<rect x="{x0}" y="{y0}" width="{pw}" height="{ph}" fill="none" stroke="#333"/>"##
     );
     let _ = writeln!(
         s,
-        r##"<polygon fill="#999" fill-opacity="0.3" stroke="none" points="{}"/>"##,
-        band.join(" ")
+        r#"<text x="{}" y="24" text-anchor="middle" font-size="15">{}</text>"#,
+        w / 2.0,
+        esc(&fig.title)
     );
-    let (t0, t1) = (pts[0].tau, pts[pts.len() - 1].tau);
-    let taus: Vec<f64> = (0..=60)
-        .map(|i| t0 * (t1 / t0).powf(i as f64 / 60.0))
-        .collect();
-    let clip = |v: f64| v.clamp(ax.y0 - 1.0, ax.y1 + 1.0);
-    let mut legend = Vec::new();
-    for e in terms {
-        let Some(v) = e.value.filter(|v| *v > 0.0) else {
-            continue;
+    let _ = writeln!(
+        s,
+        r#"<text x="{}" y="{}" text-anchor="middle">{}</text>"#,
+        ML + pw / 2.0,
+        h - 12.0,
+        esc(&fig.x.label)
+    );
+    let yl = MT + ph / 2.0;
+    let _ = writeln!(
+        s,
+        r#"<text x="18" y="{yl}" text-anchor="middle" transform="rotate(-90 18 {yl})">{}</text>"#,
+        esc(&fig.y.label)
+    );
+    legend(&mut s, &fr, fig);
+    s.push_str("</svg>\n");
+    s
+}
+
+fn grid(s: &mut String, fr: &Frame, fig: &Figure) {
+    let (left, right, top, bottom) = (ML, fr.w - MR, MT, fr.h - MB);
+    s.push_str(r#"<g class="grid">"#);
+    s.push('\n');
+    for (axis, range, horizontal) in [(&fig.x, fr.x, false), (&fig.y, fr.y, true)] {
+        let (major, minor, labels): (Vec<f64>, Vec<f64>, Vec<String>) = match axis.scale {
+            Scale::Log10 => {
+                let (maj, min) = log_ticks(range[0], range[1]);
+                let l = maj.iter().map(|k| format!("{}", *k as i64)).collect();
+                (maj, min, l)
+            }
+            Scale::Linear => {
+                let t = linear_ticks(range[0], range[1], if horizontal { 6 } else { 8 });
+                let step = if t.len() > 1 { t[1] - t[0] } else { 1.0 };
+                let l = t.iter().map(|v| tick_label(*v, step)).collect();
+                (t, vec![], l)
+            }
         };
-        let line: Vec<[f64; 2]> = taus
-            .iter()
-            .map(|t| [t.log10(), clip(e.term.adev_line(v, *t).log10())])
-            .collect();
-        let c = COLORS[(e.term.tau_exponent() + 2) as usize];
-        polyline(&mut s, &ax, &line, c, 1.5, true);
-        legend.push((
-            format!(
-                "{} (slope {:+}) = {:.4e} {}",
-                e.term.name(),
-                e.term.slope(),
-                v,
-                e.unit
-            ),
-            c,
-        ));
+        for v in &minor {
+            let _ = if horizontal {
+                let y = fr.py(*v);
+                writeln!(
+                    s,
+                    r##"<line x1="{left}" x2="{right}" y1="{y:.2}" y2="{y:.2}" stroke="#eee"/>"##
+                )
+            } else {
+                let x = fr.px(*v);
+                writeln!(
+                    s,
+                    r##"<line x1="{x:.2}" x2="{x:.2}" y1="{top}" y2="{bottom}" stroke="#eee"/>"##
+                )
+            };
+        }
+        for (v, l) in major.iter().zip(&labels) {
+            let text = match axis.scale {
+                Scale::Log10 => format!(
+                    r#"10<tspan dy="-6" font-size="10">{}</tspan>"#,
+                    esc(&l.replace('-', "−"))
+                ),
+                Scale::Linear => esc(&l.replace('-', "−")),
+            };
+            let _ = if horizontal {
+                let y = fr.py(*v);
+                writeln!(
+                    s,
+                    r##"<line x1="{left}" x2="{right}" y1="{y:.2}" y2="{y:.2}" stroke="#ccc"/><text class="tick" x="{}" y="{:.2}" text-anchor="end">{text}</text>"##,
+                    left - 6.0,
+                    y + 4.0
+                )
+            } else {
+                let x = fr.px(*v);
+                writeln!(
+                    s,
+                    r##"<line x1="{x:.2}" x2="{x:.2}" y1="{top}" y2="{bottom}" stroke="#ccc"/><text class="tick" x="{x:.2}" y="{}" text-anchor="middle">{text}</text>"##,
+                    bottom + 18.0
+                )
+            };
+        }
     }
-    if let Some(c) = coefficients {
-        let line: Vec<[f64; 2]> = taus
-            .iter()
-            .map(|t| {
-                let v: f64 = c.iter().zip(-2..=2).map(|(c, n)| c * t.powi(n)).sum();
-                [t.log10(), clip(v.max(1e-300).sqrt().log10())]
-            })
-            .collect();
-        polyline(&mut s, &ax, &line, "#777", 1.5, false);
-        legend.push(("sum of fit".into(), "#777"));
-    }
-    let curve: Vec<[f64; 2]> = lx
-        .iter()
-        .zip(pts.iter())
-        .map(|(x, p)| [*x, p.adev.log10()])
-        .collect();
-    polyline(&mut s, &ax, &curve, "black", 2.0, false);
-    for p in &curve {
-        let _ = writeln!(
-            s,
-            r#"<circle cx="{:.2}" cy="{:.2}" r="2.5" fill="black"/>"#,
-            ax.px(p[0]),
-            ax.py(p[1])
-        );
-    }
-    legend.push(("Allan deviation, 68 % band".into(), "black"));
-    for (i, (t, c)) in legend.iter().enumerate() {
-        let y = MT + 18.0 + 18.0 * i as f64;
-        let _ = writeln!(
-            s,
-            r#"<line x1="{}" y1="{y}" x2="{}" y2="{y}" stroke="{c}" stroke-width="2"/>"#,
-            W - 330.0,
-            W - 305.0
-        );
-        let _ = writeln!(
-            s,
-            r#"<text x="{}" y="{}">{}</text>"#,
-            W - 300.0,
-            y + 4.0,
-            esc(t)
-        );
-    }
-    s.push_str("</svg>\n");
-    s
+    s.push_str("</g>\n");
 }
 
-/// A trace (or several on one time axis), min/max-decimated to the figure's width.
-pub fn traces_svg(title: &str, unit: &str, series: &[(&str, &[f64], f64)]) -> String {
-    let mut s = header(title, "t [s]", &format!("rate [{unit}]"));
-    let cols = (W - ML - MR) as usize;
-    let decimated: Vec<Vec<[f64; 2]>> = series
-        .iter()
-        .map(|(_, y, fs)| trace::minmax(y, *fs, 0, y.len(), cols))
-        .collect();
-    let all = decimated.iter().flatten();
-    let (mut x0, mut x1, mut y0, mut y1) = (
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-        f64::INFINITY,
-        f64::NEG_INFINITY,
+fn points_attr(fr: &Frame, pts: &[[f64; 2]]) -> String {
+    pts.iter()
+        .filter(|p| p[0].is_finite() && p[1].is_finite())
+        .map(|p| format!("{:.2},{:.2}", fr.px(p[0]), fr.py(p[1])))
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+fn kind(shape: &Shape) -> &'static str {
+    match shape {
+        Shape::Line { .. } => "line",
+        Shape::Band { .. } => "band",
+        Shape::Stems { .. } => "stems",
+        Shape::Markers { .. } => "markers",
+        Shape::Text { .. } => "text",
+    }
+}
+
+fn marker(s: &mut String, marker: Marker, x: f64, y: f64, r: f64, c: &str) {
+    let _ = match marker {
+        Marker::Circle => writeln!(s, r#"<circle cx="{x:.2}" cy="{y:.2}" r="{r}" fill="{c}"/>"#),
+        Marker::Diamond => writeln!(
+            s,
+            r#"<path d="M{x:.2} {:.2}L{:.2} {y:.2}L{x:.2} {:.2}L{:.2} {y:.2}Z" fill="{c}" stroke="white" stroke-width="0.8"/>"#,
+            y - r,
+            x + r,
+            y + r,
+            x - r
+        ),
+        Marker::Cross => writeln!(
+            s,
+            r#"<path d="M{:.2} {:.2}L{:.2} {:.2}M{:.2} {:.2}L{:.2} {:.2}" stroke="{c}" stroke-width="2"/>"#,
+            x - r,
+            y - r,
+            x + r,
+            y + r,
+            x - r,
+            y + r,
+            x + r,
+            y - r
+        ),
+    };
+}
+
+fn item(s: &mut String, fr: &Frame, it: &Item) {
+    let c = hex(it.color);
+    let _ = writeln!(
+        s,
+        r#"<g class="item" data-kind="{}" data-label="{}">"#,
+        kind(&it.shape),
+        esc(it.label.as_deref().unwrap_or(""))
     );
-    for p in all {
-        x0 = x0.min(p[0]);
-        x1 = x1.max(p[0]);
-        y0 = y0.min(p[1]);
-        y1 = y1.max(p[1]);
+    match &it.shape {
+        Shape::Line {
+            points,
+            width,
+            dashed,
+        } => {
+            if points.len() >= 2 {
+                let _ = writeln!(
+                    s,
+                    r#"<polyline fill="none" stroke="{c}" stroke-width="{width}" stroke-linejoin="round"{} points="{}"/>"#,
+                    if *dashed {
+                        r#" stroke-dasharray="7 4""#
+                    } else {
+                        ""
+                    },
+                    points_attr(fr, points)
+                );
+            }
+        }
+        Shape::Band { x, lo, hi, opacity } => {
+            let mut pts: Vec<[f64; 2]> = x.iter().zip(hi).map(|(x, y)| [*x, *y]).collect();
+            pts.extend(x.iter().zip(lo).rev().map(|(x, y)| [*x, *y]));
+            if pts.len() >= 3 {
+                let _ = writeln!(
+                    s,
+                    r#"<polygon fill="{c}" fill-opacity="{opacity}" stroke="none" points="{}"/>"#,
+                    points_attr(fr, &pts)
+                );
+            }
+        }
+        Shape::Stems {
+            points,
+            base,
+            width,
+        } => {
+            let yb = fr.py(*base);
+            for p in points
+                .iter()
+                .filter(|p| p[0].is_finite() && p[1].is_finite())
+            {
+                let (x, y) = (fr.px(p[0]), fr.py(p[1]));
+                let _ = writeln!(
+                    s,
+                    r#"<line x1="{x:.2}" x2="{x:.2}" y1="{yb:.2}" y2="{y:.2}" stroke="{c}" stroke-width="{width}"/>"#
+                );
+                marker(s, Marker::Circle, x, y, 2.0 + *width as f64 * 0.5, &c);
+            }
+        }
+        Shape::Markers {
+            points,
+            marker: m,
+            radius,
+        } => {
+            for p in points
+                .iter()
+                .filter(|p| p[0].is_finite() && p[1].is_finite())
+            {
+                marker(s, *m, fr.px(p[0]), fr.py(p[1]), *radius as f64, &c);
+            }
+        }
+        Shape::Text { at, text } => {
+            let _ = writeln!(
+                s,
+                r#"<text x="{:.2}" y="{:.2}" fill="{c}" font-weight="bold">{}</text>"#,
+                fr.px(at[0]) + 3.0,
+                fr.py(at[1]) - 3.0,
+                esc(text)
+            );
+        }
     }
-    if x1.partial_cmp(&x0) != Some(std::cmp::Ordering::Greater)
-        || y1.partial_cmp(&y0) != Some(std::cmp::Ordering::Greater)
-    {
-        s.push_str("</svg>\n");
-        return s;
+    s.push_str("</g>\n");
+}
+
+fn legend(s: &mut String, fr: &Frame, fig: &Figure) {
+    let entries = fig.legend();
+    if entries.is_empty() {
+        return;
     }
-    let ax = Axes { x0, x1, y0, y1 };
-    let palette = ["#666", "#1f77b4", "#17becf", "#bcbd22", "#d62728"];
-    for (i, (d, (name, _, _))) in decimated.iter().zip(series).enumerate() {
-        let c = palette[i % palette.len()];
-        polyline(&mut s, &ax, d, c, 1.0, false);
-        let y = MT + 18.0 + 18.0 * i as f64;
+    let row = 18.0;
+    let width = 28.0
+        + entries
+            .iter()
+            .map(|e| e.label.chars().count() as f64 * 6.6)
+            .fold(0.0, f64::max);
+    let height = 8.0 + row * entries.len() as f64;
+    let (left, right, top, bottom) = (ML + 8.0, fr.w - MR - 8.0, MT + 8.0, fr.h - MB - 8.0);
+    let (x, y) = match fig.legend_corner {
+        Corner::LeftTop => (left, top),
+        Corner::RightTop => (right - width, top),
+        Corner::LeftBottom => (left, bottom - height),
+        Corner::RightBottom => (right - width, bottom - height),
+    };
+    let _ = writeln!(
+        s,
+        r##"<g class="legend"><rect x="{x:.1}" y="{y:.1}" width="{width:.1}" height="{height:.1}" fill="white" fill-opacity="0.85" stroke="#999"/>"##
+    );
+    for (i, e) in entries.iter().enumerate() {
+        let yy = y + 4.0 + row * (i as f64 + 0.5);
+        let c = if e.color == FOREGROUND {
+            "#000000".to_string()
+        } else {
+            hex(e.color)
+        };
         let _ = writeln!(
             s,
-            r#"<text x="{}" y="{y}" fill="{c}">{}</text>"#,
-            ML + 10.0,
-            esc(name)
+            r#"<line x1="{:.1}" x2="{:.1}" y1="{yy:.1}" y2="{yy:.1}" stroke="{c}" stroke-width="3"/><text x="{:.1}" y="{:.1}">{}</text>"#,
+            x + 6.0,
+            x + 20.0,
+            x + 24.0,
+            yy + 4.5,
+            esc(&e.label)
         );
     }
-    let _ = writeln!(
-        s,
-        r#"<text x="{ML}" y="{}">{:.4e} … {:.4e} {}</text>"#,
-        H - MB + 18.0,
-        y0,
-        y1,
-        esc(unit)
-    );
-    let _ = writeln!(
-        s,
-        r#"<text x="{}" y="{}" text-anchor="end">{:.1} … {:.1} s</text>"#,
-        W - MR,
-        H - MB + 18.0,
-        x0,
-        x1
-    );
-    s.push_str("</svg>\n");
-    s
+    s.push_str("</g>\n");
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::core::allan::{AllanOptions, allan_deviation};
-    use crate::core::units::Unit;
+    use crate::core::figure::model::{Axis, Item};
 
     #[test]
-    fn allan_svg_is_well_formed_and_drawn_from_the_points() {
-        let mut rng = crate::core::simulate::Rng::new(1);
-        let y: Vec<f64> = (0..20_000).map(|_| rng.normal()).collect();
-        let c = allan_deviation(&y, 100.0, Unit::DegPerS, &AllanOptions::default()).unwrap();
-        let svg = allan_svg("test", "deg/s", &c.points, &[], None);
-        assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
-        // one marker per point and decade labels
-        assert_eq!(svg.matches("<circle").count(), c.points.len());
-        assert!(svg.contains(">1e-2<") && svg.contains(">1e1<"));
-        let t = traces_svg("t", "deg/s", &[("raw", &y, 100.0)]);
-        assert!(t.contains("<polyline") && t.matches(',').count() < 4 * 900);
+    fn every_item_is_one_group_and_text_is_escaped() {
+        let f = Figure {
+            name: "t".into(),
+            title: "a < b & c".into(),
+            x: Axis {
+                label: "τ [s]".into(),
+                scale: Scale::Log10,
+            },
+            y: Axis {
+                label: "y".into(),
+                scale: Scale::Linear,
+            },
+            view: ([-1.0, 2.0], [0.0, 1.0]),
+            items: vec![
+                Item::new(
+                    Some("l"),
+                    Rgb(1, 2, 3),
+                    Shape::Line {
+                        points: vec![[0.0, 0.0], [1.0, 1.0]],
+                        width: 1.0,
+                        dashed: false,
+                    },
+                ),
+                Item::new(
+                    None,
+                    Rgb(1, 2, 3),
+                    Shape::Stems {
+                        points: vec![[0.0, 0.5], [1.0, 0.2]],
+                        base: 0.0,
+                        width: 1.0,
+                    },
+                ),
+            ],
+            legend_corner: Corner::RightTop,
+        };
+        let svg = figure_svg(&f, Page::default());
+        assert_eq!(svg.matches(r#"<g class="item""#).count(), 2);
+        assert!(svg.contains("a &lt; b &amp; c"));
+        // decades −1, 0, 1, 2 on the log x axis
+        assert_eq!(svg.matches(r#"10<tspan"#).count(), 4);
+        assert_eq!(
+            svg.matches("<line x1").count()
+                - svg.matches("stroke=\"#ccc\"").count()
+                - svg.matches("stroke=\"#eee\"").count(),
+            3
+        );
     }
 }

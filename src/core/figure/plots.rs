@@ -1,0 +1,395 @@
+//! Figure models of the traces, the ACF/PACF and the run test (the Allan plot is in
+//! [`super::allan`]).
+//!
+//! - Traces: min/max-decimated to the pixel columns of the visible time range (so a 10⁶-sample
+//!   log draws as two points a column and no spike is lost), the y axis in the rate's unit, the
+//!   removed outliers as a marker layer thinned the same way over the whole visible range, their
+//!   count in the legend.
+//! - ACF/PACF: stems from zero at lags ≥ 1 (lag 0 is 1 by definition: neither drawn nor framed),
+//!   the ±1.96/√n band shaded, lags outside it drawn in the alert colour, the y range from
+//!   [`super::correlogram_range`].
+//! - Run test: each segment's variance as a stem from the threshold (the median, or the mean),
+//!   so a run is a row of stems on one side; the y range framed on the variances.
+
+use super::model::{Axis, Figure, Item, Marker, Scale, Shape, linear_range};
+use super::{
+    ALERT_COLOR, Corner, DATA_COLOR, FILTER_COLORS, RAW_COLOR, REFERENCE_COLOR, correlogram_range,
+};
+use crate::core::pipeline::Traces;
+use crate::core::stationarity::RunTest;
+use crate::core::trace::{self, MinMaxPyramid};
+
+/// The modelling branch's traces for [`traces_figures`].
+pub struct ModelTraces<'a> {
+    pub traces: &'a Traces,
+    /// the modelling series' rate (Hz)
+    pub rate_hz: f64,
+    /// the filter outputs shown (the sliders' run, or the analysis's own)
+    pub lowpass: &'a [f64],
+    pub kalman: &'a [f64],
+}
+
+/// What the traces figures draw.
+pub struct TraceInput<'a> {
+    pub name: &'a str,
+    pub raw: &'a [f64],
+    pub raw_rate_hz: f64,
+    /// the raw series' min/max pyramid, for O(columns) decimation of long logs
+    pub pyramid: Option<&'a MinMaxPyramid>,
+    /// the rate's unit symbol
+    pub unit: &'a str,
+    pub model: Option<ModelTraces<'a>>,
+    pub show_outliers: bool,
+}
+
+/// The traces over the time range [t0, t1] (s), decimated to `columns` pixel columns: one figure
+/// (raw with the modelling series and the filter outputs) when `overlay`, else two (`raw`, then
+/// `model`: preprocessed, low-pass, Kalman and the truth where there is one).
+pub fn traces_figures(
+    input: &TraceInput<'_>,
+    overlay: bool,
+    (t0, t1): (f64, f64),
+    columns: usize,
+) -> Vec<Figure> {
+    let raw = input.raw;
+    let fs = input.raw_rate_hz;
+    let (i0, i1) = trace::visible_range(raw.len(), fs, t0, t1);
+    let raw_pts = match input.pyramid {
+        Some(p) => p.decimate(raw, fs, i0, i1, columns),
+        None => trace::minmax(raw, fs, i0, i1, columns),
+    };
+    let mut raw_items = vec![Item::new(
+        Some("raw"),
+        RAW_COLOR,
+        Shape::Line {
+            points: raw_pts,
+            width: 1.0,
+            dashed: false,
+        },
+    )];
+    if let Some(m) = &input.model
+        && input.show_outliers
+    {
+        let idx = &m.traces.preprocessed.outlier_indices;
+        let marks = trace::thin_marks(idx, raw, fs, i0, i1, columns);
+        raw_items.push(Item::new(
+            Some(&format!("removed outliers ({})", idx.len())),
+            ALERT_COLOR,
+            Shape::Markers {
+                points: marks,
+                marker: Marker::Circle,
+                radius: 2.0,
+            },
+        ));
+    }
+    let model_items = input
+        .model
+        .as_ref()
+        .map(|m| model_items(m, (t0, t1), columns))
+        .unwrap_or_default();
+    let full = (0.0, raw.len() as f64 / fs);
+    let y = |what: &str| Axis {
+        label: format!("{what} [{}]", input.unit),
+        scale: Scale::Linear,
+    };
+    let x = |what: &str| Axis {
+        label: what.into(),
+        scale: Scale::Linear,
+    };
+    let mut out = Vec::new();
+    if overlay {
+        raw_items.extend(model_items);
+        out.push(framed(Figure {
+            name: "traces".into(),
+            title: format!("{}: traces", input.name),
+            x: x("t [s]"),
+            y: y("rate"),
+            view: ([full.0, full.1], [0.0, 1.0]),
+            items: raw_items,
+            legend_corner: Corner::RightTop,
+        }));
+    } else {
+        out.push(framed(Figure {
+            name: "traces_raw".into(),
+            title: format!("{}: raw trace", input.name),
+            x: x("t [s]"),
+            y: y("rate"),
+            view: ([full.0, full.1], [0.0, 1.0]),
+            items: raw_items,
+            legend_corner: Corner::RightTop,
+        }));
+        if !model_items.is_empty() {
+            out.push(framed(Figure {
+                name: "traces_model".into(),
+                title: format!("{}: modelling series and filter outputs", input.name),
+                x: x("t [s] (modelling series: preprocessed, decimated)"),
+                y: y("rate"),
+                view: ([full.0, full.1], [0.0, 1.0]),
+                items: model_items,
+                legend_corner: Corner::RightTop,
+            }));
+        }
+    }
+    out
+}
+
+fn model_items(m: &ModelTraces<'_>, (t0, t1): (f64, f64), columns: usize) -> Vec<Item> {
+    let t = m.traces;
+    let fm = m.rate_hz;
+    let (i0, i1) = trace::visible_range(t.modelling.len(), fm, t0, t1);
+    let line = |label: &str, color, y: &[f64]| {
+        Item::new(
+            Some(label),
+            color,
+            Shape::Line {
+                points: trace::minmax(y, fm, i0, i1, columns),
+                width: 1.0,
+                dashed: false,
+            },
+        )
+    };
+    let mut items = vec![
+        line("preprocessed", DATA_COLOR, &t.modelling),
+        line("low-pass", FILTER_COLORS[1], m.lowpass),
+        line("Kalman", FILTER_COLORS[2], m.kalman),
+    ];
+    if let Some(tr) = &t.truth {
+        items.push(line("truth", ALERT_COLOR, &tr.samples));
+    }
+    items
+}
+
+/// Frames a linear figure's y on its items (5 % margin) and places its legend.
+fn framed(mut f: Figure) -> Figure {
+    let ys = f.items.iter().flat_map(|i| i.points()).map(|p| p[1]);
+    f.view.1 = linear_range(ys, 0.05);
+    f.place_legend();
+    f
+}
+
+/// The correlogram data of one analysis for [`correlogram_figures`].
+pub struct CorrelogramInput<'a> {
+    pub name: &'a str,
+    pub acf: &'a [f64],
+    pub pacf: &'a [f64],
+    /// 1.96/√n
+    pub band: f64,
+    /// Bartlett's band at each lag (lag 0 first)
+    pub bartlett: &'a [f64],
+    /// the selected model's residual ACF and PACF
+    pub residual: Option<(&'a [f64], &'a [f64])>,
+}
+
+/// The ACF and the PACF figures (`acf`, `pacf`).
+pub fn correlogram_figures(c: &CorrelogramInput<'_>) -> [Figure; 2] {
+    [
+        correlogram("acf", "ACF", c, c.acf, c.residual.map(|r| r.0), true),
+        correlogram(
+            "pacf",
+            "PACF (ywadjusted)",
+            c,
+            c.pacf,
+            c.residual.map(|r| r.1),
+            false,
+        ),
+    ]
+}
+
+fn correlogram(
+    name: &str,
+    what: &str,
+    c: &CorrelogramInput<'_>,
+    vals: &[f64],
+    resid: Option<&[f64]>,
+    bartlett: bool,
+) -> Figure {
+    let band = c.band;
+    let lags = vals.len().saturating_sub(1) as f64;
+    let mut bands = vec![band];
+    if bartlett {
+        bands.extend(c.bartlett.iter().skip(1).copied());
+    }
+    let mut shown: Vec<&[f64]> = vec![vals];
+    shown.extend(resid);
+    let (ylo, yhi) = correlogram_range(&shown, &bands);
+    let mut items = vec![Item::new(
+        Some("±1.96/√n"),
+        REFERENCE_COLOR,
+        Shape::Band {
+            x: vec![0.0, lags + 1.0],
+            lo: vec![-band, -band],
+            hi: vec![band, band],
+            opacity: 0.18,
+        },
+    )];
+    if bartlett && c.bartlett.len() > 1 {
+        let b: Vec<[f64; 2]> = c
+            .bartlett
+            .iter()
+            .enumerate()
+            .skip(1)
+            .map(|(k, v)| [k as f64, *v])
+            .collect();
+        let neg: Vec<[f64; 2]> = b.iter().map(|p| [p[0], -p[1]]).collect();
+        for pts in [b, neg] {
+            items.push(Item::new(
+                Some("Bartlett"),
+                FILTER_COLORS[0],
+                Shape::Line {
+                    points: pts,
+                    width: 1.0,
+                    dashed: true,
+                },
+            ));
+        }
+    }
+    let stems = |v: &[f64]| -> Vec<[f64; 2]> {
+        v.iter()
+            .enumerate()
+            .skip(1)
+            .map(|(k, y)| [k as f64, y.clamp(-1.0, 1.0)])
+            .collect()
+    };
+    let all = stems(vals);
+    let (outside, inside): (Vec<[f64; 2]>, Vec<[f64; 2]>) =
+        all.iter().partition(|p| p[1].abs() > band);
+    let label = format!("{what} of the modelling series");
+    items.push(Item::new(
+        Some(&label),
+        DATA_COLOR,
+        Shape::Stems {
+            points: inside,
+            base: 0.0,
+            width: 1.5,
+        },
+    ));
+    if !outside.is_empty() {
+        items.push(Item::new(
+            Some(&format!("outside ±1.96/√n ({})", outside.len())),
+            ALERT_COLOR,
+            Shape::Stems {
+                points: outside,
+                base: 0.0,
+                width: 2.0,
+            },
+        ));
+    }
+    let clipped: Vec<[f64; 2]> = vals
+        .iter()
+        .enumerate()
+        .skip(1)
+        .filter(|(_, y)| y.abs() > 1.0)
+        .map(|(k, y)| [k as f64, y.signum()])
+        .collect();
+    if !clipped.is_empty() {
+        items.push(Item::new(
+            Some("|value| > 1, clipped"),
+            ALERT_COLOR,
+            Shape::Markers {
+                points: clipped,
+                marker: Marker::Cross,
+                radius: 6.0,
+            },
+        ));
+    }
+    if let Some(r) = resid {
+        // offset a quarter lag so both stems of a lag show
+        let pts: Vec<[f64; 2]> = stems(r).into_iter().map(|p| [p[0] + 0.25, p[1]]).collect();
+        items.push(Item::new(
+            Some("residuals of the selected model"),
+            FILTER_COLORS[1],
+            Shape::Stems {
+                points: pts,
+                base: 0.0,
+                width: 1.5,
+            },
+        ));
+    }
+    let mut f = Figure {
+        name: name.into(),
+        title: format!("{}: {what}", c.name),
+        x: Axis {
+            label: "lag".into(),
+            scale: Scale::Linear,
+        },
+        y: Axis {
+            label: what.split(' ').next().unwrap_or(what).to_string(),
+            scale: Scale::Linear,
+        },
+        view: ([0.5, lags + 0.5], [ylo, yhi]),
+        items,
+        legend_corner: Corner::RightTop,
+    };
+    f.place_legend();
+    f
+}
+
+/// The run test's figure (`runtest`): each segment's variance as a stem from the threshold.
+pub fn runtest_figure(name: &str, st: &RunTest, unit: &str) -> Figure {
+    let pts: Vec<[f64; 2]> = st
+        .variances
+        .iter()
+        .enumerate()
+        .map(|(i, v)| [i as f64 + 1.0, *v])
+        .collect();
+    let n = st.variances.len() as f64;
+    let (above, below): (Vec<[f64; 2]>, Vec<[f64; 2]>) =
+        pts.iter().partition(|p| p[1] > st.threshold);
+    let items = vec![
+        Item::new(
+            Some(&format!("above the threshold ({})", above.len())),
+            DATA_COLOR,
+            Shape::Stems {
+                points: above,
+                base: st.threshold,
+                width: 2.0,
+            },
+        ),
+        Item::new(
+            Some(&format!("below ({})", below.len())),
+            FILTER_COLORS[0],
+            Shape::Stems {
+                points: below,
+                base: st.threshold,
+                width: 2.0,
+            },
+        ),
+        Item::new(
+            Some(&format!("threshold ({})", st.threshold_kind)),
+            ALERT_COLOR,
+            Shape::Line {
+                points: vec![[0.5, st.threshold], [n + 0.5, st.threshold]],
+                width: 1.5,
+                dashed: false,
+            },
+        ),
+    ];
+    let y = linear_range(pts.iter().map(|p| p[1]).chain([st.threshold]), 0.08);
+    let mut f = Figure {
+        name: "runtest".into(),
+        title: format!(
+            "{name}: run test, {} segments of {} samples, r = {} ({})",
+            st.segments,
+            st.segment_len,
+            st.runs,
+            if st.stationary {
+                "stationary"
+            } else {
+                "not stationary"
+            }
+        ),
+        x: Axis {
+            label: "segment".into(),
+            scale: Scale::Linear,
+        },
+        y: Axis {
+            label: format!("segment variance [({unit})²]"),
+            scale: Scale::Linear,
+        },
+        view: ([0.5, n + 0.5], y),
+        items,
+        legend_corner: Corner::RightTop,
+    };
+    f.place_legend();
+    f
+}

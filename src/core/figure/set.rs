@@ -1,0 +1,241 @@
+//! Every figure of one analysed log, as `gyrolab analyze --figures DIR` and the window's
+//! exports write them, and the writer of one figure file (SVG or PNG, written atomically).
+
+use super::allan::{AllanLayers, AxisCurve, allan_figure, axes_figure};
+use super::model::Figure;
+use super::plots::{
+    CorrelogramInput, ModelTraces, TraceInput, correlogram_figures, runtest_figure, traces_figures,
+};
+use super::svg::{Page, figure_svg};
+use crate::core::log::Series;
+use crate::core::pipeline::{AllanReport, AnalyzeReport, FilterRun, MultiReport};
+use crate::core::units::Sensor;
+use std::path::{Path, PathBuf};
+
+/// The figures' names (file stems), in the order they are written. `allan_axes` only for a
+/// multi-axis log; `acf`, `pacf`, `runtest` and `traces_model` only with the modelling branch.
+pub const FIGURE_NAMES: [&str; 7] = [
+    "allan",
+    "allan_axes",
+    "traces_raw",
+    "traces_model",
+    "acf",
+    "pacf",
+    "runtest",
+];
+
+/// Pixel columns of an exported trace (two min/max points each).
+pub const EXPORT_TRACE_COLUMNS: usize = 1600;
+
+/// A figure file's format.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FigureFormat {
+    Png,
+    Svg,
+}
+
+impl FigureFormat {
+    pub fn extension(self) -> &'static str {
+        match self {
+            FigureFormat::Png => "png",
+            FigureFormat::Svg => "svg",
+        }
+    }
+
+    /// The format a path's extension names (`.png`, `.svg`, any case).
+    pub fn of_path(p: &Path) -> Option<Self> {
+        match p.extension()?.to_str()?.to_ascii_lowercase().as_str() {
+            "png" => Some(FigureFormat::Png),
+            "svg" => Some(FigureFormat::Svg),
+            _ => None,
+        }
+    }
+}
+
+impl std::str::FromStr for FigureFormat {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s.to_ascii_lowercase().as_str() {
+            "png" => Ok(FigureFormat::Png),
+            "svg" => Ok(FigureFormat::Svg),
+            _ => Err(format!("{s:?}: a figure format is png or svg")),
+        }
+    }
+}
+
+impl std::fmt::Display for FigureFormat {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.extension())
+    }
+}
+
+/// Errors of writing a figure.
+#[derive(Debug, thiserror::Error)]
+pub enum FigureError {
+    #[error(transparent)]
+    Png(#[from] super::png::PngError),
+    #[error(transparent)]
+    Write(#[from] crate::core::export::WriteError),
+    #[error("{0}: not a figure file name (use .png or .svg)")]
+    Extension(PathBuf),
+}
+
+/// Writes `fig` to `path` in `format` (2× scale for PNG), atomically: a failure leaves no file.
+pub fn write_figure(fig: &Figure, format: FigureFormat, path: &Path) -> Result<(), FigureError> {
+    let svg = figure_svg(fig, Page::default());
+    let bytes = match format {
+        FigureFormat::Svg => svg.into_bytes(),
+        FigureFormat::Png => super::png::svg_to_png(&svg, 2.0)?,
+    };
+    crate::core::export::atomic_write(path, |w| w.write_all(&bytes))?;
+    Ok(())
+}
+
+/// What a log's figures are made from.
+pub struct FigureSource<'a> {
+    /// the file's name, for titles
+    pub name: &'a str,
+    pub series: &'a Series,
+    pub allan: &'a AllanReport,
+    pub analysis: Option<&'a AnalyzeReport>,
+    /// the sliders' filter run (else the analysis's own)
+    pub filters: Option<&'a FilterRun>,
+    pub channels: Option<&'a MultiReport>,
+    pub layers: AllanLayers,
+    pub show_outliers: bool,
+    /// all axes of a multi-axis log: which sensor
+    pub axes_sensor: Sensor,
+}
+
+impl FigureSource<'_> {
+    /// The Allan figure of the series, with the fit's layers and the filter outputs' curves.
+    pub fn allan(&self) -> Figure {
+        let filter_allan = self
+            .filters
+            .map(|f| &f.filter_allan)
+            .or(self.analysis.map(|a| &a.filter_allan));
+        allan_figure(
+            &self.allan.allan.points,
+            self.series.units.symbol(),
+            &self.allan.noise,
+            self.layers,
+            filter_allan,
+        )
+        .figure(
+            "allan",
+            &format!(
+                "{}: Allan deviation ({})",
+                self.name,
+                self.allan.allan.estimator.name()
+            ),
+        )
+    }
+
+    /// Every axis of the chosen sensor kind, where the log has several.
+    pub fn allan_axes(&self) -> Option<Figure> {
+        let ch = self.channels?;
+        let axes: Vec<AxisCurve<'_>> = ch
+            .channels
+            .iter()
+            .filter(|c| c.sensor == self.axes_sensor)
+            .map(|c| AxisCurve {
+                name: &c.name,
+                points: &c.allan.points,
+                unit: &c.units,
+                noise: &c.noise,
+            })
+            .collect();
+        (!axes.is_empty()).then(|| {
+            axes_figure(
+                &axes,
+                &format!(
+                    "{}: Allan deviation of every {} axis",
+                    self.name,
+                    self.axes_sensor.name()
+                ),
+            )
+        })
+    }
+
+    /// The traces over [t0, t1] s at `columns` pixel columns (see [`traces_figures`]).
+    pub fn traces(&self, overlay: bool, t: (f64, f64), columns: usize) -> Vec<Figure> {
+        self.traces_with(None, overlay, t, columns)
+    }
+
+    /// As [`Self::traces`], with the raw series' pyramid for long logs.
+    pub fn traces_with(
+        &self,
+        pyramid: Option<&crate::core::trace::MinMaxPyramid>,
+        overlay: bool,
+        t: (f64, f64),
+        columns: usize,
+    ) -> Vec<Figure> {
+        let model = self.analysis.and_then(|a| {
+            a.traces.as_ref().map(|tr| {
+                let (lowpass, kalman) = match self.filters {
+                    Some(f) => (&f.lowpass_out[..], &f.kalman_out[..]),
+                    None => (&tr.lowpass[..], &tr.kalman[..]),
+                };
+                ModelTraces {
+                    traces: tr,
+                    rate_hz: a.modelling.rate_hz,
+                    lowpass,
+                    kalman,
+                }
+            })
+        });
+        traces_figures(
+            &TraceInput {
+                name: self.name,
+                raw: &self.series.samples,
+                raw_rate_hz: self.series.rate_hz,
+                pyramid,
+                unit: self.series.units.symbol(),
+                model,
+                show_outliers: self.show_outliers,
+            },
+            overlay,
+            t,
+            columns,
+        )
+    }
+
+    /// The ACF and PACF figures, with the selected model's residual correlograms.
+    pub fn correlograms(&self) -> Option<[Figure; 2]> {
+        let a = self.analysis?;
+        let resid = a
+            .traces
+            .as_ref()
+            .and_then(|t| t.residual_correlogram.as_ref());
+        Some(correlogram_figures(&CorrelogramInput {
+            name: self.name,
+            acf: &a.acf,
+            pacf: &a.pacf,
+            band: a.band,
+            bartlett: &a.bartlett,
+            residual: resid.map(|c| (&c.acf[..], &c.pacf[..])),
+        }))
+    }
+
+    pub fn runtest(&self) -> Option<Figure> {
+        let a = self.analysis?;
+        Some(runtest_figure(
+            self.name,
+            &a.stationarity,
+            self.series.units.symbol(),
+        ))
+    }
+
+    /// Every figure, in [`FIGURE_NAMES`]' order; the traces over the whole log.
+    pub fn all(&self) -> Vec<Figure> {
+        let mut out = vec![self.allan()];
+        out.extend(self.allan_axes());
+        let full = (0.0, self.series.samples.len() as f64 / self.series.rate_hz);
+        out.extend(self.traces(false, full, EXPORT_TRACE_COLUMNS));
+        if let Some(c) = self.correlograms() {
+            out.extend(c);
+        }
+        out.extend(self.runtest());
+        out
+    }
+}
