@@ -673,3 +673,59 @@ fn damaged_files_never_panic() {
         }
     }
 }
+
+#[test]
+fn a_cancelled_token_stops_every_binary_reader() {
+    use gyrolab::core::cancel::Cancel;
+    let n = 40_000; // a few CHECK_EVERY blocks of records
+    let (t0, dt) = (1_700_000_000_000_000_000i64, 5_000_000i64);
+    let msgs: Vec<Msg> = (0..n)
+        .map(|i| {
+            let t = t0 + i as i64 * dt;
+            Msg {
+                topic: "/imu".into(),
+                msg_type: "sensor_msgs/Imu".into(),
+                time_ns: t,
+                data: imu_ros1(i as u32, t, gyro(i), accel(i)),
+            }
+        })
+        .collect();
+    let mc: Vec<_> = (0..n)
+        .map(|i| {
+            let t = t0 + i as i64 * dt;
+            (t as u64, t, gyro(i), accel(i))
+        })
+        .collect();
+    let files = [
+        tmp("cancel.bag", &bag(&msgs, 1000, "none").unwrap()),
+        tmp(
+            "cancel.mcap",
+            &mcap("/imu/data", &mc, Chunks::None).unwrap(),
+        ),
+        tmp("cancel.ulg", &ulog_file(1, n, false)),
+    ];
+    let stopped = Cancel::new();
+    stopped.cancel();
+    for p in &files {
+        let live = log::LoadOptions {
+            cancel: Some(Cancel::new()),
+            ..Default::default()
+        };
+        // a live token reads the whole file
+        assert_eq!(
+            log::load(p, &live).unwrap().samples.len(),
+            n,
+            "{}",
+            p.display()
+        );
+        let opts = log::LoadOptions {
+            cancel: Some(stopped.clone()),
+            ..Default::default()
+        };
+        assert!(
+            matches!(log::load(p, &opts), Err(log::LoadError::Cancelled { .. })),
+            "{}",
+            p.display()
+        );
+    }
+}

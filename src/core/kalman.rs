@@ -99,6 +99,8 @@ pub enum KalmanError {
     BadQScale(f64),
     #[error("the ARMA model has no stationary covariance (its AR part is not stationary)")]
     NotStationary,
+    #[error("cancelled")]
+    Cancelled,
 }
 
 /// (A, Q/σ² as a matrix, dimension) for a form.
@@ -140,6 +142,29 @@ pub fn kalman_filter(
     model: &ArmaModel,
     settings: &KalmanSettings,
 ) -> Result<KalmanOutput, KalmanError> {
+    kalman_filter_cancellable(y, model, settings, None)
+}
+
+/// As [`kalman_filter`], checking `cancel` every [`crate::core::cancel::CHECK_EVERY`] samples.
+pub fn kalman_filter_cancellable(
+    y: &[f64],
+    model: &ArmaModel,
+    settings: &KalmanSettings,
+    cancel: Option<&crate::core::cancel::Cancel>,
+) -> Result<KalmanOutput, KalmanError> {
+    filter_in_blocks(y, model, settings, cancel, crate::core::cancel::CHECK_EVERY)
+}
+
+/// The filter with the steady-state phase run in blocks of `block` samples and `cancel`
+/// checked before each.
+fn filter_in_blocks(
+    y: &[f64],
+    model: &ArmaModel,
+    settings: &KalmanSettings,
+    cancel: Option<&crate::core::cancel::Cancel>,
+    block: usize,
+) -> Result<KalmanOutput, KalmanError> {
+    use crate::core::cancel::{CHECK_EVERY, cancelled};
     if !(settings.r.is_finite() && settings.r > 0.0) {
         return Err(KalmanError::BadR(settings.r));
     }
@@ -175,6 +200,9 @@ pub fn kalman_filter(
     let mut converged_at = None;
     let mut t = 0;
     while t < n {
+        if t.is_multiple_of(CHECK_EVERY) && cancelled(cancel) {
+            return Err(KalmanError::Cancelled);
+        }
         // predict
         matvec(&a, &x, &mut xp);
         pp.copy_from_slice(&p);
@@ -203,16 +231,22 @@ pub fn kalman_filter(
         prev_k0 = k[0];
     }
     if converged_at.is_some() {
-        steady_loop(
-            &y[t..],
-            &a,
-            &k,
-            s,
-            &mut x,
-            &mut filtered,
-            &mut innovations,
-            settings.form,
-        );
+        // in blocks, the state carried from one to the next: the same recursion, checked
+        for block in y[t..].chunks(block.max(1)) {
+            if cancelled(cancel) {
+                return Err(KalmanError::Cancelled);
+            }
+            steady_loop(
+                block,
+                &a,
+                &k,
+                s,
+                &mut x,
+                &mut filtered,
+                &mut innovations,
+                settings.form,
+            );
+        }
     }
     Ok(KalmanOutput {
         filtered,
@@ -315,6 +349,33 @@ mod tests {
             }
         }
         (truth, y)
+    }
+
+    #[test]
+    fn blocks_change_nothing_and_a_cancel_stops() {
+        let m = ArmaModel {
+            ar: vec![0.6, 0.2],
+            ma: vec![0.3],
+            sigma2: 1.0,
+        };
+        let (_, y) = sim(&m, 100_000, 0.5, 4);
+        let ks = KalmanSettings {
+            form: KalmanForm::Harvey,
+            r: 0.5,
+            q_scale: 1.0,
+            init: KalmanInit::Paper,
+        };
+        let one = filter_in_blocks(&y, &m, &ks, None, usize::MAX).unwrap();
+        let blocked = filter_in_blocks(&y, &m, &ks, None, 1000).unwrap();
+        assert!(one.converged_at.is_some_and(|t| t < 1000));
+        assert_eq!(one.filtered, blocked.filtered);
+        assert_eq!(one.innovations, blocked.innovations);
+        let c = crate::core::cancel::Cancel::new();
+        c.cancel();
+        assert_eq!(
+            kalman_filter_cancellable(&y, &m, &ks, Some(&c)).map(|_| ()),
+            Err(KalmanError::Cancelled)
+        );
     }
 
     #[test]

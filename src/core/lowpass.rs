@@ -28,6 +28,8 @@ pub enum LowpassError {
     BadOrder(usize),
     #[error("moving-average length must be at least 1, got {0}")]
     BadLength(usize),
+    #[error("cancelled")]
+    Cancelled,
 }
 
 /// Butterworth low-pass sections for cut-off `fc` (Hz) at sample rate `fs` (Hz).
@@ -87,9 +89,19 @@ fn section_pass(sec: &Section, x: &mut [f64]) {
 
 /// Zero-phase (forward–backward) filtering by the cascade `sections`.
 pub fn filtfilt(sections: &[Section], x: &[f64]) -> Vec<f64> {
+    filtfilt_cancellable(sections, x, None).unwrap_or_default()
+}
+
+/// As [`filtfilt`], checking `cancel` before each of the 2 × sections passes (each one sweep of
+/// the series); `None` once cancelled.
+pub fn filtfilt_cancellable(
+    sections: &[Section],
+    x: &[f64],
+    cancel: Option<&crate::core::cancel::Cancel>,
+) -> Option<Vec<f64>> {
     let n = x.len();
     if n == 0 {
-        return Vec::new();
+        return Some(Vec::new());
     }
     let pad = (3 * (2 * sections.len() + 1)).min(n - 1);
     let mut ext = Vec::with_capacity(n + 2 * pad);
@@ -100,20 +112,34 @@ pub fn filtfilt(sections: &[Section], x: &[f64]) -> Vec<f64> {
     for i in 1..=pad {
         ext.push(2.0 * x[n - 1] - x[n - 1 - i]);
     }
+    let live = || !crate::core::cancel::cancelled(cancel);
     for s in sections {
+        live().then_some(())?;
         section_pass(s, &mut ext);
     }
     ext.reverse();
     for s in sections {
+        live().then_some(())?;
         section_pass(s, &mut ext);
     }
     ext.reverse();
-    ext[pad..pad + n].to_vec()
+    Some(ext[pad..pad + n].to_vec())
 }
 
 /// Butterworth low-pass, zero phase.
 pub fn lowpass(x: &[f64], order: usize, fc: f64, fs: f64) -> Result<Vec<f64>, LowpassError> {
-    Ok(filtfilt(&butterworth(order, fc, fs)?, x))
+    lowpass_cancellable(x, order, fc, fs, None)
+}
+
+/// As [`lowpass`], stopping between passes once `cancel` is set.
+pub fn lowpass_cancellable(
+    x: &[f64],
+    order: usize,
+    fc: f64,
+    fs: f64,
+    cancel: Option<&crate::core::cancel::Cancel>,
+) -> Result<Vec<f64>, LowpassError> {
+    filtfilt_cancellable(&butterworth(order, fc, fs)?, x, cancel).ok_or(LowpassError::Cancelled)
 }
 
 /// Centred moving average of `len` samples (shorter windows at the ends).
@@ -140,6 +166,21 @@ pub fn moving_average(x: &[f64], len: usize) -> Result<Vec<f64>, LowpassError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_cancelled_low_pass_stops() {
+        let x: Vec<f64> = (0..1000).map(|i| (i as f64 * 0.1).sin()).collect();
+        let c = crate::core::cancel::Cancel::new();
+        assert_eq!(
+            lowpass_cancellable(&x, 4, 1.0, 10.0, Some(&c)),
+            lowpass(&x, 4, 1.0, 10.0)
+        );
+        c.cancel();
+        assert_eq!(
+            lowpass_cancellable(&x, 4, 1.0, 10.0, Some(&c)),
+            Err(LowpassError::Cancelled)
+        );
+    }
 
     fn amplitude_ratio(f: f64, fc: f64, fs: f64, order: usize) -> f64 {
         let n = 20_000;

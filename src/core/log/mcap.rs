@@ -42,16 +42,27 @@ pub fn read(path: &Path) -> Result<Vec<ImuStream>, LoadError> {
 }
 
 pub fn read_bytes(path: &Path, buf: &[u8]) -> Result<Vec<ImuStream>, LoadError> {
+    read_bytes_cancellable(path, buf, None)
+}
+
+/// As [`read_bytes`], stopping every [`crate::core::cancel::CHECK_EVERY`] messages once `cancel`
+/// is set.
+pub fn read_bytes_cancellable(
+    path: &Path,
+    buf: &[u8],
+    cancel: Option<&crate::core::cancel::Cancel>,
+) -> Result<Vec<ImuStream>, LoadError> {
     // The mcap crate (0.26) can panic on some damaged files (an arithmetic overflow when a record
     // overruns its chunk, found by tests/imu_formats.rs); a damaged file must be an error here.
-    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| read_inner(path, buf))).unwrap_or_else(
-        |_| {
-            Err(LoadError::format(
-                path,
-                "MCAP: the file is damaged (its records overrun their chunks); the mcap reader stopped",
-            ))
-        },
-    )
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        read_inner(path, buf, cancel)
+    }))
+    .unwrap_or_else(|_| {
+        Err(LoadError::format(
+            path,
+            "MCAP: the file is damaged (its records overrun their chunks); the mcap reader stopped",
+        ))
+    })
 }
 
 /// The records the messages need (header, schemas, channels, messages, chunks), each checked,
@@ -160,13 +171,22 @@ fn check_chunk(body: &[u8], avail: u64) -> ByteResult<()> {
     Ok(())
 }
 
-fn read_inner(path: &Path, buf: &[u8]) -> Result<Vec<ImuStream>, LoadError> {
+fn read_inner(
+    path: &Path,
+    buf: &[u8],
+    cancel: Option<&crate::core::cancel::Cancel>,
+) -> Result<Vec<ImuStream>, LoadError> {
     let clean = sanitize(path, buf)?;
     let stream = ::mcap::MessageStream::new(&clean)
         .map_err(|e| LoadError::format(path, format!("MCAP: {e}")))?;
     // per topic: data, log times, type, encoding
     let mut topics: BTreeMap<String, (ImuData, Vec<i64>, String, String)> = BTreeMap::new();
     for (i, m) in stream.enumerate() {
+        if super::stop_at(i + 1, cancel) {
+            return Err(LoadError::Cancelled {
+                path: path.to_path_buf(),
+            });
+        }
         let m = m.map_err(|e| LoadError::format(path, format!("MCAP, message {i}: {e}")))?;
         let schema = m
             .channel

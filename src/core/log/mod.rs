@@ -257,7 +257,11 @@ pub fn load(path: &Path, opts: &LoadOptions) -> Result<Series, LoadError> {
         .map(|n| n.to_string_lossy().to_ascii_lowercase())
         .unwrap_or_default();
     if let Some(c) = container(path) {
-        let stream = imu::choose(path, read_streams(path, c)?, opts.topic.as_deref())?;
+        let stream = imu::choose(
+            path,
+            read_streams(path, c, opts.cancel.as_ref())?,
+            opts.topic.as_deref(),
+        )?;
         let name = match &opts.column {
             None => stream
                 .data
@@ -313,18 +317,30 @@ pub fn container(path: &Path) -> Option<Container> {
     }
 }
 
-fn read_streams(path: &Path, c: Container) -> Result<Vec<imu::ImuStream>, LoadError> {
+/// The IMU streams of a ROS or PX4 log; each reader checks `cancel` every
+/// [`crate::core::cancel::CHECK_EVERY`] records.
+fn read_streams(
+    path: &Path,
+    c: Container,
+    cancel: Option<&crate::core::cancel::Cancel>,
+) -> Result<Vec<imu::ImuStream>, LoadError> {
+    let buf = imu::read_file(path)?;
     match c {
-        Container::RosBag => rosbag::read(path),
-        Container::Mcap => mcap::read(path),
-        Container::ULog => ulog::read(path),
+        Container::RosBag => rosbag::read_bytes_cancellable(path, &buf, cancel),
+        Container::Mcap => mcap::read_bytes_cancellable(path, &buf, cancel),
+        Container::ULog => ulog::read_bytes_cancellable(path, &buf, cancel),
     }
+}
+
+/// Whether a binary reader should stop at record `i`.
+pub(crate) fn stop_at(i: usize, cancel: Option<&crate::core::cancel::Cancel>) -> bool {
+    i.is_multiple_of(crate::core::cancel::CHECK_EVERY) && crate::core::cancel::cancelled(cancel)
 }
 
 /// The IMU sources of a ROS or PX4 log; for text and .npy files, one source whose channels are
 /// the data columns.
 pub fn list_sources(path: &Path) -> Result<Vec<imu::ImuSource>, LoadError> {
-    if let Some(streams) = read_imu_streams(path)? {
+    if let Some(streams) = read_imu_streams(path, None)? {
         return Ok(streams.into_iter().map(|s| s.source).collect());
     }
     let mut src = imu::ImuSource::new(
@@ -339,8 +355,14 @@ pub fn list_sources(path: &Path) -> Result<Vec<imu::ImuSource>, LoadError> {
 }
 
 /// Every IMU source of a ROS or PX4 log with its samples, read once; None for text and .npy.
-pub fn read_imu_streams(path: &Path) -> Result<Option<Vec<imu::ImuStream>>, LoadError> {
-    container(path).map(|c| read_streams(path, c)).transpose()
+/// `cancel` stops the reader between records.
+pub fn read_imu_streams(
+    path: &Path,
+    cancel: Option<&crate::core::cancel::Cancel>,
+) -> Result<Option<Vec<imu::ImuStream>>, LoadError> {
+    container(path)
+        .map(|c| read_streams(path, c, cancel))
+        .transpose()
 }
 
 /// A channel named by a selector: a name, or an index into [`imu::CHANNELS`].
@@ -533,7 +555,7 @@ pub fn load_channels(
     sel: &ChannelSel,
 ) -> Result<Vec<Series>, LoadError> {
     use rayon::prelude::*;
-    if let Some(streams) = read_imu_streams(path)? {
+    if let Some(streams) = read_imu_streams(path, opts.cancel.as_ref())? {
         return channels_of_streams(path, streams, opts, sel);
     }
     let cols: Vec<ColumnSel> = match sel {

@@ -91,6 +91,11 @@ struct State {
     /// per IMU topic: samples by header stamp, and the record times
     topics: BTreeMap<String, (ImuData, Vec<i64>)>,
     md5_warning: Option<String>,
+    cancel: Option<crate::core::cancel::Cancel>,
+    /// records parsed so far (for the cancel check)
+    seen: usize,
+    /// the parse stopped at a cancel
+    stopped: bool,
 }
 
 impl State {
@@ -146,6 +151,11 @@ impl State {
     fn records(&mut self, buf: &[u8], base: usize, in_chunk: bool) -> Result<(), String> {
         let mut b = Bytes::new(buf);
         while b.remaining() > 0 {
+            self.seen += 1;
+            if super::stop_at(self.seen, self.cancel.as_ref()) {
+                self.stopped = true;
+                return Err("cancelled".into());
+            }
             let at = base + b.pos;
             let rec = (|| -> ByteResult<()> {
                 let hlen = b.u32()? as usize;
@@ -219,6 +229,16 @@ pub fn read(path: &Path) -> Result<Vec<ImuStream>, LoadError> {
 }
 
 pub fn read_bytes(path: &Path, buf: &[u8]) -> Result<Vec<ImuStream>, LoadError> {
+    read_bytes_cancellable(path, buf, None)
+}
+
+/// As [`read_bytes`], stopping every [`crate::core::cancel::CHECK_EVERY`] records once `cancel`
+/// is set.
+pub fn read_bytes_cancellable(
+    path: &Path,
+    buf: &[u8],
+    cancel: Option<&crate::core::cancel::Cancel>,
+) -> Result<Vec<ImuStream>, LoadError> {
     if !buf.starts_with(MAGIC) {
         let what = if buf.starts_with(b"#ROSBAG V") {
             "a ROS bag of another version than 2.0 (only 2.0 is read; `rosbag fix` converts 1.2 bags)"
@@ -227,9 +247,20 @@ pub fn read_bytes(path: &Path, buf: &[u8]) -> Result<Vec<ImuStream>, LoadError> 
         };
         return Err(LoadError::format(path, what));
     }
-    let mut st = State::default();
+    let mut st = State {
+        cancel: cancel.cloned(),
+        ..Default::default()
+    };
     st.records(&buf[MAGIC.len()..], MAGIC.len(), false)
-        .map_err(|e| LoadError::format(path, format!("ROS bag: {e}")))?;
+        .map_err(|e| {
+            if st.stopped {
+                LoadError::Cancelled {
+                    path: path.to_path_buf(),
+                }
+            } else {
+                LoadError::format(path, format!("ROS bag: {e}"))
+            }
+        })?;
     let mut out = Vec::new();
     for (topic, (mut data, rec)) in std::mem::take(&mut st.topics) {
         let mut clock = "header.stamp (the sensor's time)".to_string();

@@ -257,6 +257,16 @@ pub fn read(path: &Path) -> Result<Vec<ImuStream>, LoadError> {
 }
 
 pub fn read_bytes(path: &Path, buf: &[u8]) -> Result<Vec<ImuStream>, LoadError> {
+    read_bytes_cancellable(path, buf, None)
+}
+
+/// As [`read_bytes`], stopping every [`crate::core::cancel::CHECK_EVERY`] messages once `cancel`
+/// is set.
+pub fn read_bytes_cancellable(
+    path: &Path,
+    buf: &[u8],
+    cancel: Option<&crate::core::cancel::Cancel>,
+) -> Result<Vec<ImuStream>, LoadError> {
     let err = |m: String| LoadError::format(path, format!("ULog: {m}"));
     if buf.len() < 16 || buf[..7] != MAGIC {
         return Err(err("not a ULog file (no 'ULog' header)".into()));
@@ -269,7 +279,14 @@ pub fn read_bytes(path: &Path, buf: &[u8]) -> Result<Vec<ImuStream>, LoadError> 
     let mut done: Vec<Sub> = Vec::new();
     let mut dropouts = (0usize, 0f64);
     let mut truncated = None;
+    let mut seen = 0usize;
     while b.remaining() > 0 {
+        seen += 1;
+        if super::stop_at(seen, cancel) {
+            return Err(LoadError::Cancelled {
+                path: path.to_path_buf(),
+            });
+        }
         let at = b.pos;
         if b.remaining() < 3 {
             truncated = Some(at);

@@ -138,7 +138,7 @@ pub fn axes_report(
         None => ChannelSel::All,
     };
     let mut sources = Vec::new();
-    let series = match log::read_imu_streams(path)? {
+    let series = match log::read_imu_streams(path, opts.cancel.as_ref())? {
         Some(streams) => {
             sources = streams.iter().map(|s| s.source.clone()).collect();
             log::channels_of_streams(path, streams, &opts, &sel)?

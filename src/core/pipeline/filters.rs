@@ -193,7 +193,8 @@ fn delay(y: &[f64], truth: &[f64], rate_hz: f64) -> Option<f64> {
 
 /// The Kalman and low-pass filters on the modelling series `z` (rate `fs`), their comparison
 /// (against `truth` where given) and the Allan deviation of each output. `cancel` is checked
-/// between the stages.
+/// between the stages, inside the Kalman filter every block of samples and inside the low-pass
+/// filter between its passes.
 pub fn run_filters(
     z: &[f64],
     truth: Option<&Truth>,
@@ -225,7 +226,13 @@ pub fn run_filters(
     let (kal_branch, lp_branch) = rayon::join(
         || -> Result<_, FilterError> {
             check()?;
-            let kal = kalman::kalman_filter(z, &f.model, &ks)?;
+            let kal =
+                kalman::kalman_filter_cancellable(z, &f.model, &ks, cancel).map_err(
+                    |e| match e {
+                        kalman::KalmanError::Cancelled => FilterError::Cancelled,
+                        e => e.into(),
+                    },
+                )?;
             check()?;
             let mut kstats = stats(&kal.filtered, truth, fs);
             kstats.innovations_ljung_box_p = arma::ljung_box(&kal.innovations, 10, 0).1;
@@ -234,7 +241,11 @@ pub fn run_filters(
         },
         || -> Result<_, FilterError> {
             check()?;
-            let lp = lowpass::lowpass(z, f.lowpass_order, f.lowpass_hz, fs)?;
+            let lp = lowpass::lowpass_cancellable(z, f.lowpass_order, f.lowpass_hz, fs, cancel)
+                .map_err(|e| match e {
+                    lowpass::LowpassError::Cancelled => FilterError::Cancelled,
+                    e => e.into(),
+                })?;
             let ma_len = ((fs / (2.0 * f.lowpass_hz)).round() as usize).max(1);
             let ma = lowpass::moving_average(z, ma_len)?;
             check()?;
