@@ -404,3 +404,72 @@ fn a_file_larger_than_memory_is_refused_not_killed() {
     fails(&p, &["--rate", "1"], &["memory is available"]);
     std::fs::remove_file(&p).unwrap();
 }
+
+#[test]
+fn figure_outputs_to_bad_places_fail_cleanly() {
+    let f = write("fig_ok.txt", numbers(400).as_bytes());
+    let fs = f.to_str().unwrap();
+    let one_line = |args: &[&str], expect: &[&str]| {
+        let (code, _, err) = run(args);
+        assert_eq!(code, Some(2), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+        for e in expect {
+            assert!(err.contains(e), "{args:?}: expected '{e}' in: {err}");
+        }
+    };
+    // a --plot that is neither .png nor .svg, or in a directory that does not exist
+    let pdf = dir().join("fig.pdf");
+    one_line(
+        &["allan", fs, "--rate", "1", "--plot", pdf.to_str().unwrap()],
+        &["fig.pdf", ".png or .svg"],
+    );
+    assert!(!pdf.exists());
+    let nowhere = dir().join("no/such/dir/fig.png");
+    one_line(
+        &[
+            "allan",
+            fs,
+            "--rate",
+            "1",
+            "--plot",
+            nowhere.to_str().unwrap(),
+        ],
+        &["fig.png"],
+    );
+    // --figures naming a regular file, and --figure-format without --figures or unknown
+    one_line(
+        &["analyze", fs, "--rate", "1", "--figures", fs],
+        &["fig_ok.txt", "directory"],
+    );
+    let (code, _, err) = run(&["analyze", fs, "--rate", "1", "--figure-format", "svg"]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("--figures"), "{err}");
+    let (code, _, err) = run(&[
+        "analyze",
+        fs,
+        "--rate",
+        "1",
+        "--figures",
+        "/tmp/x",
+        "--figure-format",
+        "jpg",
+    ]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("png or svg"), "{err}");
+    // a constant series has no band and no fit: its figure is still written, framed
+    let c = write("fig_const.csv", "5\n".repeat(100).as_bytes());
+    for ext in ["svg", "png"] {
+        let out = dir().join(format!("fig_const.{ext}"));
+        let (code, _, err) = run(&[
+            "allan",
+            c.to_str().unwrap(),
+            "--rate",
+            "1",
+            "--plot",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(code, Some(0), "{err}");
+        assert!(std::fs::metadata(&out).unwrap().len() > 100);
+    }
+}

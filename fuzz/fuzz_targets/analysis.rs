@@ -1,5 +1,6 @@
 //! The whole analysis on an arbitrary f64 series (NaN, ±Inf, 1e308, constants included): every
-//! stage returns a result or an error, never panics, never hangs.
+//! stage returns a result or an error, never panics, never hangs; and every figure of the result
+//! is built and written as SVG (the PNG writer rasterises that same SVG).
 #![no_main]
 use gyrolab::core::log::Series;
 use gyrolab::core::arma::Order;
@@ -32,5 +33,20 @@ fuzz_target!(|data: &[u8]| {
     if let Ok(r) = report::analyze(&series, &report::Settings { model: ms.clone(), ..Default::default() }, None, None) {
         let json = serde_json::to_string(&r).unwrap_or_default();
         assert!(!json.contains("NaN") && !json.contains("inf"));
+        let src = gyrolab::core::figure::FigureSource {
+            name: "fuzz",
+            series: &series,
+            allan: &r.allan_report,
+            analysis: Some(&r),
+            filters: None,
+            channels: None,
+            layers: Default::default(),
+            show_outliers: true,
+            axes_sensor: gyrolab::core::units::Sensor::Gyro,
+        };
+        for f in src.all() {
+            let svg = gyrolab::core::figure::figure_svg(&f, Default::default());
+            assert!(svg.ends_with("</svg>\n") && !svg.contains("NaN"));
+        }
     }
 });
