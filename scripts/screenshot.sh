@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The README's screenshot: the real window under Xvfb on a real log, captured with ImageMagick.
-#   apt-get install xvfb imagemagick; bash scripts/screenshot.sh [LOG] [OUT.png]
+#   apt-get install xvfb imagemagick xdotool; bash scripts/screenshot.sh [LOG] [OUT.png]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 log=${1:-../shared/eval-data/real/adis16405_imu1.csv.gz}
@@ -11,6 +11,7 @@ xvfb-run -a -s "-screen 0 1400x900x24" bash -c "
   target/release/gyrolab gui '$log' &
   pid=\$!
   sleep \${WAIT:-40}
+  xdotool mousemove 5 895; sleep 1
   import -window root '$out'
   kill \$pid
 "

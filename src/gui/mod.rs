@@ -72,6 +72,8 @@ pub struct Settings {
     pub axes_group: crate::core::units::Sensor,
     /// where the per-axis table and the Kalibr file take N and K from
     pub kalibr_from: crate::core::kalibr::KalibrFrom,
+    /// the plots' legends (off: collapsed, the data alone)
+    pub show_legend: bool,
 }
 
 impl Default for Settings {
@@ -93,6 +95,7 @@ impl Default for Settings {
             overlay_axes: true,
             axes_group: crate::core::units::Sensor::Gyro,
             kalibr_from: crate::core::kalibr::KalibrFrom::Slopes,
+            show_legend: true,
         }
     }
 }

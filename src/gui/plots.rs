@@ -31,6 +31,11 @@ pub(super) fn central(app: &mut GyrolabApp, ui: &mut egui::Ui) {
         ] {
             ui.selectable_value(&mut app.settings.tab, t, name);
         }
+        ui.separator();
+        ui.checkbox(&mut app.settings.show_legend, "legend")
+            .on_hover_text(
+                "show or collapse the plots' legends (click an entry to hide its items)",
+            );
     });
     ui.separator();
     match app.settings.tab {
@@ -142,6 +147,7 @@ fn axes_plot(app: &mut GyrolabApp, ui: &mut egui::Ui) {
                 }
                 Some(out)
             })),
+            legend: app.settings.show_legend,
             ..Default::default()
         },
     );
@@ -216,6 +222,7 @@ fn allan_plot(app: &mut GyrolabApp, ui: &mut egui::Ui) {
                     p.alpha
                 ))
             })),
+            legend: app.settings.show_legend,
             ..Default::default()
         },
     );
@@ -260,8 +267,9 @@ fn linear_label(m: GridMark, _r: &std::ops::RangeInclusive<f64>) -> String {
 }
 
 /// How [`draw_figure`] places a plot.
-#[derive(Default)]
 pub(super) struct PlotOpts {
+    /// draw the legend (the "legend" checkbox)
+    pub legend: bool,
     pub height: Option<f32>,
     /// plots sharing this id share their x axis
     pub link_x: Option<egui::Id>,
@@ -270,6 +278,17 @@ pub(super) struct PlotOpts {
 
 /// Draws a figure model: its default view, the grid of its axes' scales, the items in order,
 /// the legend in the model's corner (one entry per label). Returns the plot's bounds.
+impl Default for PlotOpts {
+    fn default() -> Self {
+        PlotOpts {
+            legend: true,
+            height: None,
+            link_x: None,
+            hover: None,
+        }
+    }
+}
+
 pub(super) fn draw_figure(
     ui: &mut egui::Ui,
     fig: &Figure,
@@ -284,14 +303,17 @@ pub(super) fn draw_figure(
         C::RightBottom => egui_plot::Corner::RightBottom,
     };
     let paint = |c: Rgb| if c == FOREGROUND { fg } else { color(c) };
-    let mut plot = Plot::new(&fig.name)
-        .legend(
+    let mut plot = Plot::new(&fig.name);
+    if opts.legend {
+        plot = plot.legend(
             Legend::default()
                 .position(corner)
                 .background_alpha(0.85)
                 .follow_insertion_order(true)
                 .color_conflict_handling(egui_plot::ColorConflictHandling::PickFirst),
-        )
+        );
+    }
+    let mut plot = plot
         .default_x_bounds(fig.view.0[0], fig.view.0[1])
         .default_y_bounds(fig.view.1[0], fig.view.1[1])
         .x_axis_label(fig.x.label.clone())
@@ -441,6 +463,7 @@ fn traces(app: &mut GyrolabApp, ui: &mut egui::Ui) {
             f,
             fg,
             PlotOpts {
+                legend: app.settings.show_legend,
                 height: Some(h),
                 link_x: Some(link),
                 hover: None,
@@ -469,6 +492,7 @@ fn correlation(app: &mut GyrolabApp, ui: &mut egui::Ui) {
             f,
             fg,
             PlotOpts {
+                legend: app.settings.show_legend,
                 height: Some(h),
                 ..Default::default()
             },
@@ -499,5 +523,13 @@ fn stationarity(app: &mut GyrolabApp, ui: &mut egui::Ui) {
         }
     ));
     let fg = foreground(ui);
-    draw_figure(ui, &fig, fg, PlotOpts::default());
+    draw_figure(
+        ui,
+        &fig,
+        fg,
+        PlotOpts {
+            legend: app.settings.show_legend,
+            ..Default::default()
+        },
+    );
 }
