@@ -112,7 +112,12 @@ pub struct KalibrArgs {
 #[derive(Args, Debug, Clone)]
 pub struct LoadArgs {
     /// the log: .csv, .txt, .csv.gz, .npy, a ROS 1 bag (.bag), MCAP (.mcap) or PX4 ULog (.ulg)
-    pub file: PathBuf,
+    #[arg(required_unless_present = "sample")]
+    pub file: Option<PathBuf>,
+    /// the bundled sample instead of a file: a static gyro, 2 h at 100 Hz with all five terms,
+    /// made in memory by the simulator (the same samples as sample-data/static_100hz_2h.csv.gz)
+    #[arg(long, conflicts_with_all = ["file", "column", "time_column", "rate", "units", "topic"])]
+    pub sample: bool,
     /// data column: header name or 0-based index (default: first numeric non-time column)
     #[arg(long)]
     pub column: Option<String>,
@@ -137,6 +142,38 @@ pub struct LoadArgs {
 }
 
 impl LoadArgs {
+    /// The file named, or the sample's name.
+    pub fn path(&self) -> PathBuf {
+        match &self.file {
+            Some(f) if !self.sample => f.clone(),
+            _ => PathBuf::from(simulate::SAMPLE_NAME),
+        }
+    }
+
+    /// The one series asked for: the file's, or the bundled sample made in memory.
+    pub fn load(&self) -> Result<log::Series, CliError> {
+        match &self.file {
+            Some(f) if !self.sample => log::load(f, &self.options()).map_err(CliError::from),
+            _ => sample_series(),
+        }
+    }
+
+    /// Several channels of the file (the sample has one).
+    pub fn load_channels(&self, sel: &ChannelSel) -> Result<Vec<log::Series>, CliError> {
+        self.file_only()
+            .and_then(|f| log::load_channels(f, &self.options(), sel).map_err(CliError::from))
+    }
+
+    fn file_only(&self) -> Result<&std::path::Path, CliError> {
+        match &self.file {
+            Some(f) if !self.sample => Ok(f),
+            _ => Err(CliError(
+                "the bundled sample is one gyro channel: --channels and kalibr need a log with several axes"
+                    .into(),
+            )),
+        }
+    }
+
     pub fn options(&self) -> LoadOptions {
         LoadOptions {
             column: self.column.as_deref().map(ColumnSel::parse),
@@ -149,6 +186,23 @@ impl LoadArgs {
             cancel: None,
         }
     }
+}
+
+/// The bundled sample as `load` would return it, made by the simulator from
+/// [`simulate::sample_spec`].
+pub fn sample_series() -> Result<log::Series, CliError> {
+    let spec = simulate::sample_spec();
+    let sim = simulate::simulate(&spec).map_err(CliError::from)?;
+    Ok(log::Series {
+        samples: sim.samples,
+        rate_hz: spec.rate_hz,
+        units: spec.units,
+        source: PathBuf::from(simulate::SAMPLE_NAME),
+        column: "rate".into(),
+        topic: None,
+        source_info: None,
+        warnings: vec![],
+    })
 }
 
 /// `--units`: one unit, or "gyro=U,accel=U".
@@ -367,13 +421,12 @@ pub fn run(cli: Cli, out: &mut dyn Write) -> Result<(), CliError> {
 
 /// Loads the chosen channels and analyses each, as `allan --channels` does.
 pub fn channels_run(a: &AllanArgs, sel: &ChannelSel) -> Result<MultiReport, CliError> {
-    let series =
-        log::load_channels(&a.load.file, &a.load.options(), sel).map_err(CliError::from)?;
+    let series = a.load.load_channels(sel)?;
     pipeline::channels_report(series, &allan_settings(a)).map_err(CliError::from)
 }
 
 fn list_cmd(a: &AllanArgs, out: &mut dyn Write) -> Result<(), CliError> {
-    let sources = log::list_sources(&a.load.file).map_err(CliError::from)?;
+    let sources = log::list_sources(a.load.file_only()?).map_err(CliError::from)?;
     if a.json {
         serde_json::to_writer(&mut *out, &serde_json::json!({ "sources": sources }))
             .map_err(CliError::from)?;
@@ -494,15 +547,15 @@ fn kalibr_cmd(k: &KalibrArgs, out: &mut dyn Write) -> Result<(), CliError> {
         None => ChannelSel::All,
     };
     let opts = k.load.options();
-    let series = log::load_channels(&k.load.file, &opts, &sel).map_err(CliError::from)?;
+    let series = log::load_channels(k.load.file_only()?, &opts, &sel).map_err(CliError::from)?;
     let rep =
         pipeline::channels_report(series, &AllanSettings::default()).map_err(CliError::from)?;
     let imu =
         crate::core::kalibr::kalibr_imu(&rep, k.rostopic.as_deref(), k.from, k.axis.as_deref())
-            .map_err(|e| CliError(format!("{}: {e}", k.load.file.display())))?;
+            .map_err(|e| CliError(format!("{}: {e}", k.load.path().display())))?;
     let yaml = imu.to_yaml(&format!(
         "{}{}",
-        k.load.file.display(),
+        k.load.path().display(),
         rep.input
             .topic
             .as_ref()
@@ -546,7 +599,7 @@ fn allan_settings(a: &AllanArgs) -> AllanSettings {
 
 /// Loads and analyses, as the `allan` command does.
 pub fn allan_run(a: &AllanArgs) -> Result<AllanReport, CliError> {
-    let series = log::load(&a.load.file, &a.load.options()).map_err(CliError::from)?;
+    let series = a.load.load()?;
     pipeline::allan_report_owned(series, &allan_settings(a)).map_err(CliError::from)
 }
 
@@ -562,7 +615,7 @@ fn analyze_load(a: &AnalyzeArgs) -> Result<(log::Series, AnalyzeReport), CliErro
             "analyze models one series: choose it with --column (allan --channels analyses several)".into(),
         ));
     }
-    let series = log::load(&a.allan.load.file, &a.allan.load.options()).map_err(CliError::from)?;
+    let series = a.allan.load.load()?;
     let truth = match &a.truth {
         Some(p) => {
             Some(read_truth(p, series.samples.len(), series.rate_hz).map_err(CliError::from)?)
@@ -639,7 +692,7 @@ fn analyze_cmd(a: &AnalyzeArgs, out: &mut dyn Write) -> Result<(), CliError> {
         print_analysis(&rep, out).map_err(io)?;
     }
     if let Some(dir) = &a.figures {
-        let name = file_label(&a.allan.load.file);
+        let name = file_label(&a.allan.load.path());
         let src = FigureSource {
             name: &name,
             series: &series,
@@ -831,7 +884,7 @@ fn allan(a: &AllanArgs, out: &mut dyn Write) -> Result<(), CliError> {
                 .collect();
             let title = format!(
                 "{}: Allan deviation of every gyro axis",
-                file_label(&a.load.file)
+                file_label(&a.load.path())
             );
             write_figure(&axes_figure(&axes, &title), format, p).map_err(CliError::from)?;
         }
@@ -848,7 +901,7 @@ fn allan(a: &AllanArgs, out: &mut dyn Write) -> Result<(), CliError> {
     if let (Some(p), Some(format)) = (&a.plot, format) {
         let title = format!(
             "{}: Allan deviation ({})",
-            file_label(&a.load.file),
+            file_label(&a.load.path()),
             rep.allan.estimator.name()
         );
         let fig = allan_figure(
@@ -1071,8 +1124,7 @@ fn bench(b: &BenchArgs, out: &mut dyn Write) -> Result<(), CliError> {
         let (mut best, mut best_load, mut n) = (f64::INFINITY, f64::INFINITY, (0, 0));
         for _ in 0..b.repeat.max(1) {
             let t0 = std::time::Instant::now();
-            let series = log::load_channels(&b.load.file, &b.load.options(), &sel)
-                .map_err(CliError::from)?;
+            let series = b.load.load_channels(&sel)?;
             let t1 = t0.elapsed().as_secs_f64();
             let rep = pipeline::channels_report(series, &AllanSettings::default())
                 .map_err(CliError::from)?;
@@ -1087,7 +1139,7 @@ fn bench(b: &BenchArgs, out: &mut dyn Write) -> Result<(), CliError> {
         writeln!(
             out,
             "{}: {} channels of {} samples, {} thread(s): overlapping octave Allan with intervals + fits of every channel: best {best:.3} s (load best {best_load:.3} s) over {} run(s)",
-            b.load.file.display(),
+            b.load.path().display(),
             n.0,
             n.1,
             rayon::current_num_threads(),
@@ -1101,7 +1153,7 @@ fn bench(b: &BenchArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let mut n = 0;
     for _ in 0..b.repeat.max(1) {
         let t0 = std::time::Instant::now();
-        let series = log::load(&b.load.file, &b.load.options()).map_err(CliError::from)?;
+        let series = b.load.load()?;
         let t1 = t0.elapsed().as_secs_f64();
         let rep =
             pipeline::allan_report(&series, &AllanSettings::default()).map_err(CliError::from)?;
@@ -1113,7 +1165,7 @@ fn bench(b: &BenchArgs, out: &mut dyn Write) -> Result<(), CliError> {
     writeln!(
         out,
         "{}: {n} samples, load + overlapping octave Allan with intervals + fits: best {best:.3} s (load {best_load:.3} s) over {} run(s)",
-        b.load.file.display(),
+        b.load.path().display(),
         b.repeat.max(1)
     )
     .map_err(io)?;

@@ -425,3 +425,25 @@ fn allan_plot_and_analyze_figures_write_their_files() {
         assert!(help.contains(n), "{n} not in analyze --help");
     }
 }
+
+#[test]
+fn allan_sample_equals_the_bundled_file() {
+    let file = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("sample-data/static_100hz_2h.csv.gz");
+    let run = |args: &[&std::ffi::OsStr]| {
+        let r = bin().current_dir(dir()).args(args).output().unwrap();
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+        let mut j: serde_json::Value = serde_json::from_slice(&r.stdout).unwrap();
+        j["input"].as_object_mut().unwrap().remove("path");
+        j
+    };
+    let a = run(&["allan".as_ref(), "--sample".as_ref(), "--json".as_ref()]);
+    let b = run(&["allan".as_ref(), file.as_os_str(), "--json".as_ref()]);
+    assert_eq!(a, b);
+    // the sample is one channel: asking for several is a one-line error
+    let r = bin()
+        .args(["allan", "--sample", "--channels", "gyro"])
+        .output()
+        .unwrap();
+    assert_eq!(r.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("one gyro channel"));
+}

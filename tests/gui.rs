@@ -550,3 +550,20 @@ fn cancel_stops_a_long_arma_table() {
     assert!(!s.allan.allan.points.is_empty(), "the Allan results stay");
     assert!(s.analysis.is_none());
 }
+
+#[test]
+fn open_sample_makes_the_bundled_log_in_memory() {
+    // from another working directory, as an installed binary would run
+    let mut app = app_with(None);
+    app.apply(Command::OpenSample);
+    app.poll();
+    app.poll();
+    let s = app.session.as_ref().expect("the sample session");
+    assert_eq!(s.series.samples.len(), 720_000);
+    assert_eq!(s.series.rate_hz, 100.0);
+    assert!(s.truth.is_some(), "the sample opens with its truth");
+    // the very samples of sample-data/static_100hz_2h.csv.gz
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("sample-data/static_100hz_2h.csv.gz");
+    let file = gyrolab::core::log::load(&p, &Default::default()).unwrap();
+    assert_eq!(s.series.samples, file.samples);
+}

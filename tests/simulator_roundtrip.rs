@@ -217,3 +217,25 @@ fn slope_readoff_warns_when_extrapolating() {
     let s = noise_terms::read_slopes(&curve(&spec));
     assert!(!s.terms[Term::N].warnings.is_empty());
 }
+
+#[test]
+fn the_sample_spec_is_the_bundled_files_spec() {
+    use gyrolab::core::pipeline::truth::TruthFile;
+    let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("sample-data");
+    let t: TruthFile = serde_json::from_str(
+        &std::fs::read_to_string(dir.join("static_100hz_2h.csv.gz.truth.json")).unwrap(),
+    )
+    .unwrap();
+    let spec = gyrolab::core::simulate::sample_spec();
+    assert_eq!(
+        serde_json::to_value(&spec).unwrap(),
+        serde_json::to_value(&t.spec).unwrap()
+    );
+    let made = gyrolab::core::simulate::simulate(&spec).unwrap().samples;
+    let file =
+        gyrolab::core::log::load(&dir.join("static_100hz_2h.csv.gz"), &Default::default()).unwrap();
+    assert_eq!(
+        made, file.samples,
+        "the in-memory sample equals the file bit for bit"
+    );
+}

@@ -267,6 +267,31 @@ pub struct SimSpec {
     pub motion: Option<Motion>,
 }
 
+/// The bundled sample (`sample-data/static_100hz_2h.csv.gz`, written by `gyrolab simulate` with
+/// this spec; its truth file records the same): a static gyro, 2 h at 100 Hz, all five terms and
+/// a 0.1 deg/s bias. `gyrolab allan --sample` and the window's "Open sample" make it from this,
+/// so an installed binary needs no file beside it.
+pub fn sample_spec() -> SimSpec {
+    SimSpec {
+        rate_hz: 100.0,
+        duration_s: 7200.0,
+        units: Unit::DegPerS,
+        q: 0.0005,
+        n: 0.005,
+        b: 0.002,
+        k: 0.00003,
+        r: 3e-6,
+        bias: 0.1,
+        arma: None,
+        outliers: 0.0,
+        seed: 1,
+        motion: None,
+    }
+}
+
+/// The name the in-memory sample goes by (its `input.path`).
+pub const SAMPLE_NAME: &str = "static_100hz_2h (bundled sample, made in memory)";
+
 impl Default for SimSpec {
     fn default() -> Self {
         SimSpec {

@@ -320,16 +320,6 @@ pub struct GyrolabApp {
     /// results of superseded or cancelled jobs that arrived and were dropped
     pub dropped_results: u64,
     ctx: Option<egui::Context>,
-    sample_path: PathBuf,
-}
-
-/// The bundled sample log.
-pub fn sample_path() -> PathBuf {
-    let rel = PathBuf::from("sample-data/static_100hz_2h.csv.gz");
-    if rel.is_file() {
-        return rel;
-    }
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(rel)
 }
 
 impl GyrolabApp {
@@ -351,7 +341,6 @@ impl GyrolabApp {
             blocking: false,
             dropped_results: 0,
             ctx: None,
-            sample_path: sample_path(),
         }
     }
 
@@ -701,9 +690,9 @@ impl GyrolabApp {
                 });
             }
             Command::Open(p) => self.start_load(LoadForm::new(p), None),
+            // made by the simulator, with its truth: an installed binary needs no file beside it
             Command::OpenSample => {
-                let p = self.sample_path.clone();
-                self.start_load(LoadForm::new(p), None)
+                self.simulate_spec(simulate::sample_spec(), "static_100hz_2h (sample).npy")
             }
             Command::Reload => {
                 if let Some(s) = &self.session {
@@ -766,8 +755,13 @@ impl GyrolabApp {
             seed: 1,
             ..Default::default()
         };
+        self.simulate_spec(spec, "simulated.npy");
+    }
+
+    /// Simulates `spec` into a temporary .npy named `name` and opens it with its truth.
+    fn simulate_spec(&mut self, spec: SimSpec, name: &str) {
         let dir = std::env::temp_dir().join(format!("gyrolab-sim-{}", std::process::id()));
-        let path = dir.join("simulated.npy");
+        let path = dir.join(name);
         let (p2, spec2) = (path.clone(), spec.clone());
         // generating and writing run on the worker with the load, so the UI never waits
         let prepare = Box::new(move || -> Result<(), String> {
@@ -777,7 +771,7 @@ impl GyrolabApp {
                 .map_err(|e| e.to_string())
         });
         let mut form = LoadForm::new(path);
-        form.rate = "100".into();
+        form.rate = spec.rate_hz.to_string();
         self.start_load_after(form, Some(spec), Some(prepare));
     }
 
