@@ -22,10 +22,17 @@ use clap::{Args, CommandFactory, Parser, Subcommand};
 use std::io::Write;
 use std::path::PathBuf;
 
+/// The version `--version` prints: the crate's, and the git commit when built from a checkout
+/// (build.rs).
+pub const VERSION: &str = match option_env!("GYROLAB_VERSION_LONG") {
+    Some(v) => v,
+    None => env!("CARGO_PKG_VERSION"),
+};
+
 #[derive(Parser, Debug)]
 #[command(
     name = "gyrolab",
-    version,
+    version = VERSION,
     about = "Random-error analysis of MEMS gyroscopes: Allan variance, noise terms, simulation"
 )]
 pub struct Cli {
@@ -46,11 +53,44 @@ pub enum Command {
     Bench(BenchArgs),
     /// Write Kalibr's IMU noise file (imu.yaml) from the Allan analysis of every IMU axis
     Kalibr(KalibrArgs),
+    /// Print a shell completion script (bash, zsh, fish, powershell, elvish) to stdout
+    Completions { shell: clap_complete::Shell },
+    /// Print the manual page (roff) to stdout: `gyrolab man | man -l -`
+    Man,
     /// Open the workbench window (also: `gyrolab` alone, or `gyrolab FILE`)
     Gui {
         /// a log to open straight away
         file: Option<PathBuf>,
     },
+}
+
+/// The manual page: the top-level page, then each command's synopsis, description and options
+/// in sections of their own (one page, so `man -l` shows everything).
+pub fn man_page() -> std::io::Result<Vec<u8>> {
+    let cmd = Cli::command();
+    let mut buf = Vec::new();
+    let top = clap_mangen::Man::new(cmd.clone());
+    top.render_title(&mut buf)?;
+    top.render_name_section(&mut buf)?;
+    top.render_synopsis_section(&mut buf)?;
+    top.render_description_section(&mut buf)?;
+    top.render_options_section(&mut buf)?;
+    for sub in cmd.get_subcommands() {
+        let name = format!("gyrolab {}", sub.get_name());
+        writeln!(buf, ".SH \"{}\"", name.to_uppercase())?;
+        let sub = sub.clone().bin_name(name);
+        let m = clap_mangen::Man::new(sub);
+        // the synopsis and options of the command, without repeating a title
+        let mut part = Vec::new();
+        m.render_synopsis_section(&mut part)?;
+        m.render_description_section(&mut part)?;
+        m.render_options_section(&mut part)?;
+        // demote the command's sections to subsections of its own
+        let text = String::from_utf8_lossy(&part).replace(".SH ", ".SS ");
+        buf.extend_from_slice(text.as_bytes());
+    }
+    top.render_version_section(&mut buf)?;
+    Ok(buf)
 }
 
 /// Whether `arg` names a subcommand (or clap's `help`): the first argument is then a command,
@@ -413,6 +453,13 @@ pub fn run(cli: Cli, out: &mut dyn Write) -> Result<(), CliError> {
         Command::Simulate(s) => simulate_cmd(&s, out),
         Command::Bench(b) => bench(&b, out),
         Command::Kalibr(k) => kalibr_cmd(&k, out),
+        Command::Completions { shell } => {
+            // into memory first: clap_complete panics on a failed write (a closed pipe)
+            let mut buf = Vec::new();
+            clap_complete::generate(shell, &mut Cli::command(), "gyrolab", &mut buf);
+            out.write_all(&buf).map_err(io)
+        }
+        Command::Man => out.write_all(&man_page().map_err(io)?).map_err(io),
         Command::Gui { .. } => Err(CliError(
             "the window is opened by the gyrolab binary, not by cli::run".into(),
         )),

@@ -447,3 +447,51 @@ fn allan_sample_equals_the_bundled_file() {
     assert_eq!(r.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&r.stderr).contains("one gyro channel"));
 }
+
+#[test]
+fn completions_source_cleanly_and_the_man_page_renders() {
+    for shell in ["bash", "zsh", "fish", "powershell"] {
+        let r = bin().args(["completions", shell]).output().unwrap();
+        assert!(r.status.success(), "{shell}");
+        let text = String::from_utf8(r.stdout).unwrap();
+        assert!(
+            text.contains("analyze") && text.contains("--figures"),
+            "{shell}"
+        );
+        if shell == "bash" {
+            let f = dir().join("gyrolab.bash");
+            std::fs::write(&f, &text).unwrap();
+            let n = Command::new("bash").arg("-n").arg(&f).status().unwrap();
+            assert!(n.success(), "bash -n rejects the completion script");
+        }
+    }
+    let r = bin().arg("man").output().unwrap();
+    assert!(r.status.success());
+    let roff = String::from_utf8(r.stdout).unwrap();
+    assert!(roff.contains(".TH gyrolab 1"));
+    for c in ["ALLAN", "ANALYZE", "SIMULATE", "KALIBR", "BENCH"] {
+        assert!(roff.contains(&format!(".SH \"GYROLAB {c}\"")), "{c}");
+    }
+    // groff parses it without a warning, where groff is installed
+    let page = dir().join("gyrolab.1");
+    std::fs::write(&page, &roff).unwrap();
+    match Command::new("groff")
+        .args(["-man", "-k", "-Tutf8", "-ww", "-z"])
+        .arg(&page)
+        .output()
+    {
+        Ok(g) => {
+            assert!(g.status.success());
+            let w = String::from_utf8_lossy(&g.stderr);
+            assert!(w.trim().is_empty(), "groff: {w}");
+        }
+        Err(_) => eprintln!("groff is not installed here: the man page was not rendered"),
+    }
+    // --version names the crate version
+    let v = bin().arg("--version").output().unwrap();
+    let v = String::from_utf8_lossy(&v.stdout);
+    assert!(
+        v.starts_with(&format!("gyrolab {}", env!("CARGO_PKG_VERSION"))),
+        "{v}"
+    );
+}

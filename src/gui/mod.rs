@@ -966,11 +966,27 @@ impl eframe::App for GyrolabApp {
 }
 
 /// Opens the window (optionally straight into a file).
+/// The window's icon: `assets/icon/gyrolab-256.png`, compiled in.
+pub fn window_icon() -> Option<egui::IconData> {
+    let (width, height, rgba) =
+        crate::core::figure::png::decode_rgba(crate::core::figure::png::ICON_256)?;
+    Some(egui::IconData {
+        rgba,
+        width,
+        height,
+    })
+}
+
 pub fn run(open: Option<PathBuf>) -> Result<(), String> {
+    let mut viewport = egui::ViewportBuilder::default()
+        .with_inner_size([1400.0, 900.0])
+        .with_title("gyrolab")
+        .with_app_id("gyrolab");
+    if let Some(icon) = window_icon() {
+        viewport = viewport.with_icon(icon);
+    }
     let options = eframe::NativeOptions {
-        viewport: egui::ViewportBuilder::default()
-            .with_inner_size([1400.0, 900.0])
-            .with_title("gyrolab"),
+        viewport,
         ..Default::default()
     };
     eframe::run_native(

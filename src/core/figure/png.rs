@@ -7,6 +7,28 @@ use super::svg::{FONT_FAMILY, Page, figure_svg};
 use resvg::{tiny_skia, usvg};
 use std::sync::Arc;
 
+/// The sizes (px) of the application icon's PNGs, rendered from `assets/icon/gyrolab.svg`
+/// (256 px) by `cargo run --example icon`.
+pub const ICON_SIZES: [u32; 4] = [32, 64, 128, 256];
+
+/// The application icon at 256 px, as the window is given it.
+pub const ICON_256: &[u8] = include_bytes!("../../../assets/icon/gyrolab-256.png");
+
+/// A PNG's pixels as straight (not premultiplied) RGBA rows: (width, height, bytes); None if the
+/// bytes are not a PNG.
+pub fn decode_rgba(png: &[u8]) -> Option<(u32, u32, Vec<u8>)> {
+    let pix = tiny_skia::Pixmap::decode_png(png).ok()?;
+    let rgba = pix
+        .pixels()
+        .iter()
+        .flat_map(|p| {
+            let c = p.demultiply();
+            [c.red(), c.green(), c.blue(), c.alpha()]
+        })
+        .collect();
+    Some((pix.width(), pix.height(), rgba))
+}
+
 /// Errors of the PNG writer.
 #[derive(Debug, thiserror::Error)]
 pub enum PngError {
