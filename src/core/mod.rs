@@ -19,6 +19,7 @@ pub mod noise_terms;
 pub mod pipeline;
 pub mod preprocess;
 pub mod simulate;
+pub mod spectrum;
 pub mod stationarity;
 pub mod trace;
 pub mod units;
