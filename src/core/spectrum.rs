@@ -287,7 +287,7 @@ pub fn welch(x: &[f64], fs: f64, units: Unit, opts: &WelchOptions) -> Result<Psd
         }
     }
     let scale = 1.0 / (fs * s2 * k as f64);
-    let nyquist_bin = (seg % 2 == 0).then_some(bins - 1);
+    let nyquist_bin = seg.is_multiple_of(2).then_some(bins - 1);
     let psd: Vec<f64> = acc
         .iter()
         .enumerate()
