@@ -47,6 +47,8 @@ pub enum Command {
     /// The whole method: Allan branch, preprocessing, run test, ACF/PACF, ARMA table, Kalman and
     /// low-pass filters compared (the paper's tables 2–4)
     Analyze(AnalyzeArgs),
+    /// Power spectral density of a log by Welch's method, with its 68 % band
+    Psd(PsdArgs),
     /// Write a simulated gyro log with known noise terms (and FILE.truth.json)
     Simulate(SimulateArgs),
     /// Time the Allan analysis of a file (whole pipeline, as the `allan` command runs it)
@@ -323,6 +325,31 @@ pub struct AllanArgs {
 }
 
 #[derive(Args, Debug)]
+pub struct PsdArgs {
+    #[command(flatten)]
+    pub load: LoadArgs,
+    /// samples a segment (default: the largest power of two giving 16 half-overlapped
+    /// segments, at most 65536)
+    #[arg(long)]
+    pub segment: Option<usize>,
+    /// overlap of neighbouring segments, a fraction of the segment in [0, 1)
+    #[arg(long, default_value_t = crate::core::spectrum::DEFAULT_OVERLAP)]
+    pub overlap: f64,
+    /// the taper: hann, hamming, blackman or rect
+    #[arg(long, default_value_t = crate::core::spectrum::Window::default())]
+    pub window: crate::core::spectrum::Window,
+    /// removed from each segment: none, constant (its mean) or linear
+    #[arg(long, default_value_t = crate::core::spectrum::Detrend::default())]
+    pub detrend: crate::core::spectrum::Detrend,
+    /// print one JSON object instead of a table
+    #[arg(long)]
+    pub json: bool,
+    /// write the spectrum figure (with the five-term fit's term PSDs) to this .png or .svg file
+    #[arg(long, value_name = "FILE.png|FILE.svg")]
+    pub plot: Option<PathBuf>,
+}
+
+#[derive(Args, Debug)]
 pub struct AnalyzeArgs {
     #[command(flatten)]
     pub allan: AllanArgs,
@@ -450,6 +477,7 @@ pub fn run(cli: Cli, out: &mut dyn Write) -> Result<(), CliError> {
     match cli.command {
         Command::Allan(a) => allan(&a, out),
         Command::Analyze(a) => analyze_cmd(&a, out),
+        Command::Psd(p) => psd_cmd(&p, out),
         Command::Simulate(s) => simulate_cmd(&s, out),
         Command::Bench(b) => bench(&b, out),
         Command::Kalibr(k) => kalibr_cmd(&k, out),
@@ -759,6 +787,61 @@ fn analyze_cmd(a: &AnalyzeArgs, out: &mut dyn Write) -> Result<(), CliError> {
             let names: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
             writeln!(out, "\nFigures: {}", names.join(", ")).map_err(io)?;
         }
+    }
+    Ok(())
+}
+
+fn psd_cmd(a: &PsdArgs, out: &mut dyn Write) -> Result<(), CliError> {
+    let format = a.plot.as_deref().map(plot_format).transpose()?;
+    let series = a.load.load()?;
+    let opts = crate::core::spectrum::WelchOptions {
+        segment: a.segment,
+        overlap: a.overlap,
+        window: a.window,
+        detrend: a.detrend,
+    };
+    let rep = pipeline::psd_report(&series, &opts)
+        .map_err(|e| CliError(format!("{}: {e}", a.load.path().display())))?;
+    if let (Some(p), Some(format)) = (&a.plot, format) {
+        // the five-term fit of the same series, drawn as term PSDs against the data
+        let allan = pipeline::allan_report(&series, &AllanSettings::default()).ok();
+        let fit = allan.as_ref().and_then(|r| r.noise.fit.as_ref());
+        let fig =
+            crate::core::figure::plots::psd_figure(&file_label(&a.load.path()), &rep.psd, fit);
+        write_figure(&fig, format, p).map_err(CliError::from)?;
+    }
+    if a.json {
+        serde_json::to_writer(&mut *out, &rep).map_err(CliError::from)?;
+        writeln!(out).map_err(io)?;
+        return Ok(());
+    }
+    let p = &rep.psd;
+    writeln!(
+        out,
+        "{}  [{}]  {} samples at {} Hz, units {}",
+        rep.input.path, rep.input.column, rep.input.samples, rep.input.rate_hz, rep.input.units
+    )
+    .map_err(io)?;
+    writeln!(
+        out,
+        "Welch PSD: {} window, segments of {} samples overlapping by {}, detrend {}, {} averages (EDF {:.1}); one-sided, {}",
+        p.window, p.segment, p.overlap, p.detrend, p.averages, p.edf, p.unit
+    )
+    .map_err(io)?;
+    writeln!(
+        out,
+        "{:>12} {:>12} {:>12} {:>12}",
+        "f [Hz]", "PSD", "lo 68%", "hi 68%"
+    )
+    .map_err(io)?;
+    let la = p.log_averaged(10);
+    for i in 0..la.freq_hz.len() {
+        writeln!(
+            out,
+            "{:>12.5e} {:>12.5e} {:>12.5e} {:>12.5e}",
+            la.freq_hz[i], la.psd[i], la.lo[i], la.hi[i]
+        )
+        .map_err(io)?;
     }
     Ok(())
 }

@@ -495,3 +495,80 @@ fn completions_source_cleanly_and_the_man_page_renders() {
         "{v}"
     );
 }
+
+#[test]
+fn psd_json_and_plot() {
+    let r = bin()
+        .args([
+            "psd",
+            "--sample",
+            "--segment",
+            "4096",
+            "--window",
+            "hamming",
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let j: serde_json::Value = serde_json::from_slice(&r.stdout).unwrap();
+    let p = &j["psd"];
+    for k in [
+        "freq_hz", "psd", "lo", "hi", "unit", "segment", "averages", "window", "detrend",
+    ] {
+        assert!(p.get(k).is_some(), "{k}");
+    }
+    assert_eq!(p["segment"], 4096);
+    assert_eq!(p["window"], "hamming");
+    assert_eq!(p["unit"], "(deg/s)²/Hz");
+    assert_eq!(p["freq_hz"].as_array().unwrap().len(), 2049);
+    // against the simulator's truth (N = 0.005, Q = 5e-4, B = 0.002, K = 3e-5, R = 3e-6): the
+    // five-term model's one-sided PSD, white level 2N² = 5e-5 (deg/s)²/Hz, over 0.5–20 Hz where
+    // N and Q dominate and B's flicker bank is flat-sloped
+    use gyrolab::core::spectrum::term_psd;
+    use gyrolab::core::units::Term;
+    let truth = [
+        (Term::Q, 5e-4),
+        (Term::N, 0.005),
+        (Term::B, 0.002),
+        (Term::K, 3e-5),
+        (Term::R, 3e-6),
+    ];
+    let f: Vec<f64> = serde_json::from_value(p["freq_hz"].clone()).unwrap();
+    let s: Vec<f64> = serde_json::from_value(p["psd"].clone()).unwrap();
+    let ratios: Vec<f64> = f
+        .iter()
+        .zip(&s)
+        .filter(|(f, _)| (0.5..20.0).contains(*f))
+        .map(|(f, s)| {
+            s / truth
+                .iter()
+                .map(|(t, v)| term_psd(*t, *v, *f, 0.01))
+                .sum::<f64>()
+        })
+        .collect();
+    let mean = ratios.iter().sum::<f64>() / ratios.len() as f64;
+    eprintln!("sample PSD / truth model over 0.5–20 Hz: {mean:.4}");
+    assert!((mean - 1.0).abs() < 0.03, "PSD / truth model: {mean}");
+    let out = dir().join("psd.svg");
+    let r = bin()
+        .args(["psd", "--sample", "--plot"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let svg = std::fs::read_to_string(&out).unwrap();
+    assert!(svg.contains("Welch PSD, 68 % band") && svg.contains("five-term model"));
+    // bad settings: one line, exit 2
+    for (flag, val, expect) in [
+        ("--segment", "2", "segment"),
+        ("--segment", "99999999", "segment"),
+        ("--overlap", "1", "overlap"),
+    ] {
+        let r = bin().args(["psd", "--sample", flag, val]).output().unwrap();
+        assert_eq!(r.status.code(), Some(2));
+        let e = String::from_utf8_lossy(&r.stderr);
+        assert_eq!(e.trim().lines().count(), 1, "{e}");
+        assert!(e.contains(expect), "{e}");
+    }
+}

@@ -24,6 +24,8 @@ fuzz_target!(|data: &[u8]| {
         source_info: None,
         warnings: vec![],
     };
+    // the spectrum never panics either (it refuses non-finite samples and short series)
+    let _ = gyrolab::core::spectrum::welch(&series.samples, 10.0, Unit::DegPerS, &Default::default());
     let ms = ModelSettings {
         arma_max: Order { p: 1, q: 1 },
         segments: 4,

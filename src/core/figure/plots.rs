@@ -393,3 +393,165 @@ pub fn runtest_figure(name: &str, st: &RunTest, unit: &str) -> Figure {
     f.place_legend();
     f
 }
+
+/// Points per decade of the plotted PSD (bins averaged in log frequency above that density).
+pub const PSD_PER_DECADE: usize = 40;
+
+/// The spectrum figure (`psd`): Welch's PSD averaged in log frequency with its 68 % band, and,
+/// where a five-term fit is given, each fitted term's PSD (dashed, labelled at its end, drawn
+/// only within a decade below the data) and their sum — the five-term model against the data.
+/// Log-log; the view frames the band with half a decade of margin.
+pub fn psd_figure(
+    name: &str,
+    psd: &crate::core::spectrum::Psd,
+    fit: Option<&crate::core::noise_terms::TermSet>,
+) -> Figure {
+    use super::TERM_COLORS;
+    let p = psd.log_averaged(PSD_PER_DECADE);
+    let ok = |v: f64| v.is_finite() && v > 0.0;
+    let idx: Vec<usize> = (0..p.freq_hz.len())
+        .filter(|&i| ok(p.freq_hz[i]) && ok(p.psd[i]))
+        .collect();
+    let x: Vec<f64> = idx.iter().map(|&i| p.freq_hz[i].log10()).collect();
+    let y: Vec<f64> = idx.iter().map(|&i| p.psd[i].log10()).collect();
+    let lo: Vec<f64> = idx
+        .iter()
+        .map(|&i| if ok(p.lo[i]) { p.lo[i] } else { p.psd[i] }.log10())
+        .collect();
+    let hi: Vec<f64> = idx
+        .iter()
+        .map(|&i| if ok(p.hi[i]) { p.hi[i] } else { p.psd[i] }.log10())
+        .collect();
+    let fold = |v: &[f64], f: fn(f64, f64) -> f64, init: f64| v.iter().copied().fold(init, f);
+    let (x0, x1) = (
+        fold(&x, f64::min, f64::INFINITY),
+        fold(&x, f64::max, f64::NEG_INFINITY),
+    );
+    let (y0, y1) = (
+        fold(&lo, f64::min, f64::INFINITY),
+        fold(&hi, f64::max, f64::NEG_INFINITY),
+    );
+    let view = if x0.is_finite() && y0.is_finite() {
+        ([x0 - 0.1, x1 + 0.1], [y0 - 0.5, y1 + 0.5])
+    } else {
+        ([-1.0, 1.0], [-1.0, 1.0])
+    };
+    let label = "Welch PSD, 68 % band";
+    let mut items = vec![
+        Item::new(
+            Some(label),
+            super::REFERENCE_COLOR,
+            Shape::Band {
+                x: x.clone(),
+                lo,
+                hi,
+                opacity: 0.3,
+            },
+        ),
+        Item::new(
+            Some(label),
+            super::FOREGROUND,
+            Shape::Line {
+                points: x.iter().zip(&y).map(|(a, b)| [*a, *b]).collect(),
+                width: 1.5,
+                dashed: false,
+            },
+        ),
+    ];
+    if let Some(fit) = fit {
+        let tau0 = 1.0 / psd.rate_hz;
+        let mut sum = vec![0.0; x.len()];
+        for e in fit {
+            let Some(v) = e.value.filter(|v| *v > 0.0) else {
+                continue;
+            };
+            let line: Vec<[f64; 2]> = x
+                .iter()
+                .zip(sum.iter_mut())
+                .map(|(&lx, s)| {
+                    let t = crate::core::spectrum::term_psd(e.term, v, 10f64.powf(lx), tau0);
+                    *s += t;
+                    [lx, t.log10()]
+                })
+                .collect();
+            // only where the line is within a decade below the data, as on the Allan plot
+            let keep: Vec<[f64; 2]> = line
+                .iter()
+                .zip(&y)
+                .filter(|(p, d)| p[1] >= **d - 1.0 && p[1] <= view.1[1])
+                .map(|(p, _)| *p)
+                .collect();
+            if keep.len() < 2 {
+                continue;
+            }
+            let color = TERM_COLORS[e.term as usize];
+            let end = *keep.last().unwrap_or(&keep[0]);
+            items.push(Item::new(
+                Some(&format!("{} (f^{})", e.term.name(), psd_slope(e.term))),
+                color,
+                Shape::Line {
+                    points: keep,
+                    width: 1.5,
+                    dashed: true,
+                },
+            ));
+            items.push(Item::new(
+                None,
+                color,
+                Shape::Text {
+                    at: end,
+                    text: e.term.name().into(),
+                },
+            ));
+        }
+        let pts: Vec<[f64; 2]> = x
+            .iter()
+            .zip(&sum)
+            .filter(|(_, s)| **s > 0.0)
+            .map(|(a, s)| [*a, s.log10()])
+            .collect();
+        if pts.len() >= 2 {
+            items.push(Item::new(
+                Some("five-term model"),
+                super::Rgb(120, 120, 120),
+                Shape::Line {
+                    points: pts,
+                    width: 1.5,
+                    dashed: false,
+                },
+            ));
+        }
+    }
+    let mut f = Figure {
+        name: "psd".into(),
+        title: format!(
+            "{name}: PSD (Welch, {} window, segments of {}, {} averages)",
+            psd.window, psd.segment, psd.averages
+        ),
+        x: Axis {
+            label: "f [Hz]".into(),
+            scale: Scale::Log10,
+        },
+        y: Axis {
+            label: format!("PSD [{}]", psd.unit),
+            scale: Scale::Log10,
+        },
+        view,
+        items,
+        legend_corner: Corner::RightTop,
+    };
+    f.place_legend();
+    f
+}
+
+/// The exponent of f in a term's rate PSD.
+fn psd_slope(t: crate::core::units::Term) -> &'static str {
+    use crate::core::units::Term;
+    match t {
+        Term::Q => "+2",
+        Term::N => "0",
+        Term::B => "−1",
+        Term::K => "−2",
+        Term::R => "−3",
+    }
+}

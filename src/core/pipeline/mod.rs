@@ -19,6 +19,7 @@ pub mod channels;
 pub mod export;
 pub mod filters;
 pub mod settings;
+pub mod spectrum;
 pub mod truth;
 
 pub use allan::{
@@ -29,3 +30,4 @@ pub use analyze::{AnalyzeError, AnalyzeReport, Traces, analyze};
 pub use channels::{ChannelReport, MultiReport, axes_report, channels_report};
 pub use filters::{FilterKnobs, FilterRun, FilterSettings, FilterStats, Truth, run_filters};
 pub use settings::{AllanInput, AllanSettings, Cutoff, Decimate, ModelSettings, Settings};
+pub use spectrum::{PsdReport, psd_report};
