@@ -11,7 +11,7 @@ xvfb-run -a -s "-screen 0 1400x900x24" bash -c "
   target/release/gyrolab gui '$log' &
   pid=\$!
   sleep \${WAIT:-40}
-  xdotool mousemove 5 895; sleep 1
+  xdotool mousemove 1390 890; sleep 1
   import -window root '$out'
   kill \$pid
 "

@@ -385,7 +385,7 @@ pub struct AnalyzeArgs {
     #[arg(long, default_value_t = defaults::DEFAULT_KALMAN_Q_SCALE)]
     pub kalman_q_scale: f64,
     /// write every figure to DIR/NAME.EXT (created if missing): allan, allan_axes (multi-axis
-    /// logs), traces_raw, traces_model, acf, pacf, runtest
+    /// logs), psd, traces_raw, traces_model, acf, pacf, runtest
     #[arg(long, value_name = "DIR")]
     pub figures: Option<PathBuf>,
     /// format of --figures: png or svg
@@ -768,6 +768,13 @@ fn analyze_cmd(a: &AnalyzeArgs, out: &mut dyn Write) -> Result<(), CliError> {
     }
     if let Some(dir) = &a.figures {
         let name = file_label(&a.allan.load.path());
+        let psd = crate::core::spectrum::welch(
+            &series.samples,
+            series.rate_hz,
+            series.units,
+            &Default::default(),
+        )
+        .ok();
         let src = FigureSource {
             name: &name,
             series: &series,
@@ -781,6 +788,7 @@ fn analyze_cmd(a: &AnalyzeArgs, out: &mut dyn Write) -> Result<(), CliError> {
                 series.samples.len(),
             ),
             axes_sensor: Sensor::Gyro,
+            psd: psd.as_ref(),
         };
         let written = write_figures(&src.all(), dir, a.figure_format)?;
         if !a.allan.json {

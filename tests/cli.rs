@@ -413,6 +413,7 @@ fn allan_plot_and_analyze_figures_write_their_files() {
             "acf.svg",
             "allan.svg",
             "pacf.svg",
+            "psd.svg",
             "runtest.svg",
             "traces_model.svg",
             "traces_raw.svg"

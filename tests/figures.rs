@@ -134,6 +134,7 @@ fn source<'a>(
         layers: AllanLayers::default(),
         show_outliers: false,
         axes_sensor: gyrolab::core::units::Sensor::Gyro,
+        psd: None,
     }
 }
 

@@ -120,10 +120,17 @@ fn panels_are_present_after_loading() {
         );
     }
     // every tab draws without error
-    for t in [Tab::Traces, Tab::Correlation, Tab::Stationarity, Tab::Allan] {
+    for t in [
+        Tab::Traces,
+        Tab::Correlation,
+        Tab::Stationarity,
+        Tab::Spectrum,
+        Tab::Allan,
+    ] {
         h.state_mut().settings.tab = t;
         h.run();
     }
+    assert!(h.state().session.as_ref().unwrap().psd.is_some());
 }
 
 #[test]
@@ -253,6 +260,16 @@ fn export_writes_beside_the_input_and_asks_before_overwriting() {
     app.apply(Command::ExportFigures(FigureFormat::Svg));
     let acf = std::fs::read_to_string(format!("{}.acf.svg", log.display())).unwrap();
     assert!(acf.contains(r#"data-kind="stems""#) && acf.contains("±1.96/√n"));
+}
+
+#[test]
+fn spectrum_tab_snapshot() {
+    let mut app = app_with(Some(static_log()));
+    app.settings.tab = Tab::Spectrum;
+    let mut h = harness(app);
+    h.run();
+    h.get_by_label("Spectrum");
+    h.snapshot("spectrum_tab");
 }
 
 #[test]

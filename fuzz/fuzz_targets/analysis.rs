@@ -25,7 +25,7 @@ fuzz_target!(|data: &[u8]| {
         warnings: vec![],
     };
     // the spectrum never panics either (it refuses non-finite samples and short series)
-    let _ = gyrolab::core::spectrum::welch(&series.samples, 10.0, Unit::DegPerS, &Default::default());
+    let psd = gyrolab::core::spectrum::welch(&series.samples, 10.0, Unit::DegPerS, &Default::default()).ok();
     let ms = ModelSettings {
         arma_max: Order { p: 1, q: 1 },
         segments: 4,
@@ -45,6 +45,7 @@ fuzz_target!(|data: &[u8]| {
             layers: Default::default(),
             show_outliers: true,
             axes_sensor: gyrolab::core::units::Sensor::Gyro,
+            psd: psd.as_ref(),
         };
         for f in src.all() {
             let svg = gyrolab::core::figure::figure_svg(&f, Default::default());

@@ -367,13 +367,15 @@ impl Psd {
 
 /// The one-sided rate PSD of one noise term of value `v` (native units) at frequency `f` (Hz),
 /// for a series sampled every `tau0` s. From the two-sided forms of IEEE Std 952-1997 annex C
-/// (table C.1), doubled: Q: (2πf)² τ₀ Q² (below Nyquist); N: N²; B: B²/(2πf) (below the
-/// flicker corner); K: K²/(2πf)²; R: R²/(2πf)³.
+/// (table C.1), doubled: N: N²; B: B²/(2πf) (below the flicker corner); K: K²/(2πf)²;
+/// R: R²/(2πf)³. Q in the exact form for a sampled series — white angle noise of standard
+/// deviation Q differenced over τ₀: 8Q² sin²(πfτ₀)/τ₀, whose low-frequency limit is annex C's
+/// (2πf)² τ₀ Q² doubled; annex C's form overshoots by (πfτ₀/sin πfτ₀)², 2.5× at Nyquist.
 pub fn term_psd(term: crate::core::units::Term, v: f64, f: f64, tau0: f64) -> f64 {
     use crate::core::units::Term;
     let w = 2.0 * std::f64::consts::PI * f;
     2.0 * match term {
-        Term::Q => w * w * tau0 * v * v,
+        Term::Q => 4.0 * v * v * (std::f64::consts::PI * f * tau0).sin().powi(2) / tau0,
         Term::N => v * v,
         Term::B => v * v / w,
         Term::K => v * v / (w * w),

@@ -43,6 +43,7 @@ pub enum Tab {
     Traces,
     Correlation,
     Stationarity,
+    Spectrum,
 }
 
 /// Settings that survive a restart (eframe persistence).
@@ -179,6 +180,19 @@ pub struct Session {
     pub channels: Option<pipeline::MultiReport>,
     /// the IMU sources of a ROS or PX4 log
     pub sources: Vec<log::imu::ImuSource>,
+    /// Welch's PSD of the raw series with core's defaults (None: too short to have one)
+    pub psd: Option<crate::core::spectrum::Psd>,
+}
+
+/// Welch's PSD of a series with core's defaults.
+fn raw_psd(series: &Series) -> Option<crate::core::spectrum::Psd> {
+    crate::core::spectrum::welch(
+        &series.samples,
+        series.rate_hz,
+        series.units,
+        &Default::default(),
+    )
+    .ok()
 }
 
 impl Session {
@@ -193,6 +207,7 @@ impl Session {
             truth: None,
             filters: None,
             raw_pyramid: crate::core::trace::MinMaxPyramid::new(&series.samples),
+            psd: raw_psd(&series),
             series,
             channels: None,
             sources: Vec::new(),
@@ -276,6 +291,7 @@ enum JobResult {
         allan: Box<AllanReport>,
         truth: Option<Vec<f64>>,
         pyramid: Box<crate::core::trace::MinMaxPyramid>,
+        psd: Option<Box<crate::core::spectrum::Psd>>,
     },
     Analysed {
         generation: u64,
@@ -456,6 +472,7 @@ impl GyrolabApp {
                 }
             };
             let pyramid = Box::new(crate::core::trace::MinMaxPyramid::new(&series.samples));
+            let psd = raw_psd(&series).map(Box::new);
             JobResult::Loaded {
                 generation,
                 form,
@@ -463,6 +480,7 @@ impl GyrolabApp {
                 allan: Box::new(allan),
                 truth,
                 pyramid,
+                psd,
             }
         });
     }
@@ -579,6 +597,7 @@ impl GyrolabApp {
                     allan,
                     truth,
                     pyramid,
+                    psd,
                 } if self.current(Job::Load, generation) => {
                     self.busy.remove(&Job::Load);
                     self.error = None;
@@ -596,6 +615,7 @@ impl GyrolabApp {
                         filters: None,
                         selected: None,
                         raw_pyramid: *pyramid,
+                        psd: psd.map(|p| *p),
                         channels: None,
                         sources: Vec::new(),
                     });

@@ -28,6 +28,7 @@ pub(super) fn central(app: &mut GyrolabApp, ui: &mut egui::Ui) {
             (Tab::Traces, "Traces"),
             (Tab::Correlation, "ACF / PACF"),
             (Tab::Stationarity, "Run test"),
+            (Tab::Spectrum, "Spectrum"),
         ] {
             ui.selectable_value(&mut app.settings.tab, t, name);
         }
@@ -43,6 +44,7 @@ pub(super) fn central(app: &mut GyrolabApp, ui: &mut egui::Ui) {
         Tab::Traces => traces(app, ui),
         Tab::Correlation => correlation(app, ui),
         Tab::Stationarity => stationarity(app, ui),
+        Tab::Spectrum => spectrum(app, ui),
     }
 }
 
@@ -76,6 +78,7 @@ pub(super) fn figure_source(app: &GyrolabApp) -> Option<FigureSource<'_>> {
             .show_outliers
             .unwrap_or_else(|| trace::outliers_shown_by_default(removed, s.series.samples.len())),
         axes_sensor: app.settings.axes_group,
+        psd: s.psd.as_ref(),
     })
 }
 
@@ -106,6 +109,7 @@ pub(super) fn current_figures(app: &GyrolabApp) -> Vec<Figure> {
         }
         Tab::Correlation => src.correlograms().map(Vec::from).unwrap_or_default(),
         Tab::Stationarity => src.runtest().into_iter().collect(),
+        Tab::Spectrum => src.spectrum().into_iter().collect(),
     }
 }
 
@@ -522,6 +526,38 @@ fn stationarity(app: &mut GyrolabApp, ui: &mut egui::Ui) {
             "NOT stationary"
         }
     ));
+    let fg = foreground(ui);
+    draw_figure(
+        ui,
+        &fig,
+        fg,
+        PlotOpts {
+            legend: app.settings.show_legend,
+            ..Default::default()
+        },
+    );
+}
+
+fn spectrum(app: &mut GyrolabApp, ui: &mut egui::Ui) {
+    let Some(src) = figure_source(app) else {
+        return;
+    };
+    let Some(fig) = src.spectrum() else {
+        ui.label("The series is too short for a spectrum.");
+        return;
+    };
+    if let Some(p) = src.psd {
+        ui.label(format!(
+            "Welch: {} window, segments of {} samples overlapping by {}, detrend {}, {} averages (EDF {:.0}); one-sided, the raw series at {} Hz; dashed: the five-term fit's terms",
+            p.window,
+            p.segment,
+            p.overlap,
+            p.detrend,
+            p.averages,
+            p.edf,
+            sig(p.rate_hz, 6)
+        ));
+    }
     let fg = foreground(ui);
     draw_figure(
         ui,

@@ -14,9 +14,10 @@ use std::path::{Path, PathBuf};
 
 /// The figures' names (file stems), in the order they are written. `allan_axes` only for a
 /// multi-axis log; `acf`, `pacf`, `runtest` and `traces_model` only with the modelling branch.
-pub const FIGURE_NAMES: [&str; 7] = [
+pub const FIGURE_NAMES: [&str; 8] = [
     "allan",
     "allan_axes",
+    "psd",
     "traces_raw",
     "traces_model",
     "acf",
@@ -105,6 +106,8 @@ pub struct FigureSource<'a> {
     pub show_outliers: bool,
     /// all axes of a multi-axis log: which sensor
     pub axes_sensor: Sensor,
+    /// Welch's PSD of the raw series
+    pub psd: Option<&'a crate::core::spectrum::Psd>,
 }
 
 impl FigureSource<'_> {
@@ -217,6 +220,16 @@ impl FigureSource<'_> {
         }))
     }
 
+    /// The spectrum with the five-term fit's term PSDs.
+    pub fn spectrum(&self) -> Option<Figure> {
+        let psd = self.psd?;
+        Some(super::plots::psd_figure(
+            self.name,
+            psd,
+            self.allan.noise.fit.as_ref(),
+        ))
+    }
+
     pub fn runtest(&self) -> Option<Figure> {
         let a = self.analysis?;
         Some(runtest_figure(
@@ -230,6 +243,7 @@ impl FigureSource<'_> {
     pub fn all(&self) -> Vec<Figure> {
         let mut out = vec![self.allan()];
         out.extend(self.allan_axes());
+        out.extend(self.spectrum());
         let full = (0.0, self.series.samples.len() as f64 / self.series.rate_hz);
         out.extend(self.traces(false, full, EXPORT_TRACE_COLUMNS));
         if let Some(c) = self.correlograms() {
