@@ -371,6 +371,14 @@ fn fuzzer_findings_stay_fixed() {
                     "5",
                     "--arma-max",
                     "1,1",
+                    // every figure too: a finding crashed the SVG writer's tick labels
+                    "--figures",
+                    dir()
+                        .join(format!("fuzz-{count}-figures"))
+                        .to_str()
+                        .unwrap(),
+                    "--figure-format",
+                    "svg",
                 ])
             } else {
                 run(&["allan", copy.to_str().unwrap(), "--rate", "100"])

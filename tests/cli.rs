@@ -252,6 +252,15 @@ fn analyze_json_interface() {
     assert_eq!(j["acf"][0], 1.0);
     assert_eq!(j["pacf"].as_array().unwrap().len(), 21);
     assert!(j["band"].as_f64().unwrap() > 0.0);
+    // the spectra: the raw series at 100 Hz and the modelling series at 10 Hz
+    assert_eq!(j["psd"]["rate_hz"], 100.0);
+    assert_eq!(j["psd_modelling"]["rate_hz"], 10.0);
+    let f = j["psd_modelling"]["freq_hz"].as_array().unwrap();
+    assert_eq!(
+        f.last().unwrap().as_f64().unwrap(),
+        5.0,
+        "up to the modelling Nyquist"
+    );
     let fits = j["arma"]["fits"].as_array().unwrap();
     assert_eq!(fits.len(), 6);
     for f in fits {

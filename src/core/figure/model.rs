@@ -269,9 +269,15 @@ pub fn linear_ticks(lo: f64, hi: f64, target: usize) -> Vec<f64> {
         .map(|f| f * mag)
         .find(|s| *s >= raw)
         .unwrap_or(10.0 * mag);
-    let first = (lo / step).ceil() as i64;
-    let last = (hi / step).floor() as i64;
-    (first..=last).map(|k| k as f64 * step).collect()
+    let first = (lo / step).ceil();
+    let last = (hi / step).floor();
+    // a step too small for the values' precision gives no ticks rather than millions
+    if !(first.is_finite() && last.is_finite()) || last - first > 100.0 * target as f64 {
+        return vec![];
+    }
+    ((first as i64)..=(last as i64))
+        .map(|k| k as f64 * step)
+        .collect()
 }
 
 /// Decade and minor (2, 5 per decade) tick positions of a log10 axis over [lo, hi]:
@@ -300,12 +306,14 @@ pub fn tick_label(v: f64, step: f64) -> String {
     if v == 0.0 {
         return "0".into();
     }
+    // at most 17 significant digits (all an f64 has): a zero or subnormal step asks for more
+    // than a format can give (a fuzzer finding: "Formatting argument out of range")
     let a = v.abs();
     if !(1e-3..1e5).contains(&a) {
-        let digits = ((a.log10().floor() - step.abs().log10().floor()).max(0.0)) as usize;
+        let digits = (a.log10().floor() - step.abs().log10().floor()).clamp(0.0, 17.0) as usize;
         return format!("{v:.digits$e}");
     }
-    let decimals = (-step.abs().log10().floor()).max(0.0) as usize;
+    let decimals = (-step.abs().log10().floor()).clamp(0.0, 17.0) as usize;
     format!("{v:.decimals$}")
 }
 
@@ -328,6 +336,10 @@ mod tests {
         assert_eq!(tick_label(2e-6, 2e-6), "2e-6");
         assert_eq!(tick_label(0.25, 0.05), "0.25");
         assert_eq!(tick_label(150.0, 50.0), "150");
+        // degenerate steps (a fuzzer finding) label without panicking
+        assert!(tick_label(1e-300, 0.0).starts_with("1.0000000000000000"));
+        assert_eq!(tick_label(0.5, 0.0), "0.50000000000000000");
+        assert!(linear_ticks(1e300, 1e300 * (1.0 + 1e-15), 6).len() <= 600);
     }
 
     #[test]

@@ -60,6 +60,10 @@ pub struct AnalyzeReport {
     pub lowpass: LowpassSection,
     pub filters: Filters,
     pub filter_allan: FilterAllan,
+    /// Welch's PSD of the raw series at its full rate, core's defaults (null: too short)
+    pub psd: Option<crate::core::spectrum::Psd>,
+    /// Welch's PSD of the modelling series (preprocessed, decimated)
+    pub psd_modelling: Option<crate::core::spectrum::Psd>,
     pub warnings: Vec<String>,
     /// the Kalman R the sliders scale (N² · fs/K, or the series' variance) and its source
     #[serde(skip)]
@@ -341,6 +345,14 @@ pub fn analyze(
         lowpass: run.lowpass,
         filters: run.filters,
         filter_allan: run.filter_allan,
+        psd: crate::core::spectrum::welch(
+            &series.samples,
+            series.rate_hz,
+            series.units,
+            &Default::default(),
+        )
+        .ok(),
+        psd_modelling: crate::core::spectrum::welch(&z, fs, series.units, &Default::default()).ok(),
         warnings,
         base_r,
         base_r_source,
