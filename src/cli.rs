@@ -789,6 +789,7 @@ fn analyze_cmd(a: &AnalyzeArgs, out: &mut dyn Write) -> Result<(), CliError> {
             ),
             axes_sensor: Sensor::Gyro,
             psd: psd.as_ref(),
+            selected: None,
         };
         let written = write_figures(&src.all(), dir, a.figure_format)?;
         if !a.allan.json {

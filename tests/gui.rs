@@ -136,8 +136,25 @@ fn panels_are_present_after_loading() {
 #[test]
 fn clicking_an_aic_cell_changes_the_kalman_model() {
     let mut h = harness(app_with(Some(small_log())));
+    h.state_mut().settings.tab = Tab::Correlation;
     h.run();
     let before = h.state().session.as_ref().unwrap().selected.unwrap();
+    // the ACF tab draws the selected model's theoretical ACF
+    let model_line = |app: &GyrolabApp| -> (String, Vec<[f64; 2]>) {
+        let figs = gyrolab::gui::plots::current_figures(app);
+        let it = figs[0]
+            .items
+            .iter()
+            .find(|i| i.label.as_deref().is_some_and(|l| l.starts_with("ARMA(")))
+            .expect("a model ACF line")
+            .clone();
+        (it.label.clone().unwrap(), it.points())
+    };
+    let (label_before, acf_before) = model_line(h.state());
+    assert_eq!(
+        label_before,
+        format!("ARMA({},{}) model", before.p, before.q)
+    );
     let target = if before == (Order { p: 0, q: 0 }) {
         Order { p: 1, q: 0 }
     } else {
@@ -166,6 +183,15 @@ fn clicking_an_aic_cell_changes_the_kalman_model() {
     let s = h.state().session.as_ref().unwrap();
     assert_eq!(s.selected, Some(target));
     assert_eq!(s.filters.as_ref().unwrap().kalman.model, target);
+    let (label_after, acf_after) = model_line(h.state());
+    assert_eq!(
+        label_after,
+        format!("ARMA({},{}) model", target.p, target.q)
+    );
+    assert_ne!(
+        acf_before, acf_after,
+        "the model ACF drawn follows the click"
+    );
 }
 
 #[test]

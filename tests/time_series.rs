@@ -288,3 +288,42 @@ fn filters_against_the_truth_of_a_moving_log() {
     assert!(f.lowpass.rmse.unwrap() < f.raw.rmse.unwrap());
     assert!(f.kalman.rmse.unwrap() < f.raw.rmse.unwrap());
 }
+
+#[test]
+fn model_acf_and_pacf_equal_statsmodels_arma_process() {
+    use gyrolab::core::arma::{ArmaModel, model_acf, model_pacf};
+    let p = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/arma_acf_reference.json");
+    let r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap();
+    let models = r["models"].as_array().unwrap();
+    assert_eq!(models.len(), 12);
+    for m in models {
+        let model = ArmaModel {
+            ar: serde_json::from_value(m["ar"].clone()).unwrap(),
+            ma: serde_json::from_value(m["ma"].clone()).unwrap(),
+            sigma2: 1.0,
+        };
+        let want_acf: Vec<f64> = serde_json::from_value(m["acf"].clone()).unwrap();
+        let want_pacf: Vec<f64> = serde_json::from_value(m["pacf"].clone()).unwrap();
+        let acf = model_acf(&model, 40).unwrap();
+        let pacf = model_pacf(&model, 40).unwrap();
+        for k in 0..=40 {
+            assert!(
+                (acf[k] - want_acf[k]).abs() < 1e-9,
+                "ARMA({},{}) ACF lag {k}: {} vs {}",
+                m["p"],
+                m["q"],
+                acf[k],
+                want_acf[k]
+            );
+            assert!(
+                (pacf[k] - want_pacf[k]).abs() < 1e-9,
+                "ARMA({},{}) PACF lag {k}: {} vs {}",
+                m["p"],
+                m["q"],
+                pacf[k],
+                want_pacf[k]
+            );
+        }
+    }
+}

@@ -46,6 +46,7 @@ fuzz_target!(|data: &[u8]| {
             show_outliers: true,
             axes_sensor: gyrolab::core::units::Sensor::Gyro,
             psd: psd.as_ref(),
+            selected: None,
         };
         for f in src.all() {
             let svg = gyrolab::core::figure::figure_svg(&f, Default::default());

@@ -90,6 +90,20 @@ pub struct ArmaModel {
     pub sigma2: f64,
 }
 
+/// The model's theoretical autocorrelations ρ_0..ρ_lags (ρ_0 = 1), from its exact
+/// autocovariances; None where the AR part is not stationary.
+pub fn model_acf(m: &ArmaModel, lags: usize) -> Option<Vec<f64>> {
+    let g = autocovariances(m, lags)?;
+    let g0 = g[0];
+    (g0.is_finite() && g0 > 0.0).then(|| g.iter().map(|v| v / g0).collect())
+}
+
+/// The model's theoretical partial autocorrelations (index 0 = 1): Durbin–Levinson on
+/// [`model_acf`].
+pub fn model_pacf(m: &ArmaModel, lags: usize) -> Option<Vec<f64>> {
+    model_acf(m, lags).map(|r| crate::core::correlation::durbin_levinson(&r))
+}
+
 /// The AIC/BIC table over p = 0..P, q = 0..Q.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct ArmaGrid {

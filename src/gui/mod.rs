@@ -8,7 +8,7 @@
 //! [`Command`]s; the app applies them after drawing.
 
 mod panels;
-mod plots;
+pub mod plots;
 
 use crate::core::allan::{AllanOptions, Estimator, TauGrid};
 use crate::core::arma::Order;

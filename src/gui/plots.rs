@@ -49,7 +49,7 @@ pub(super) fn central(app: &mut GyrolabApp, ui: &mut egui::Ui) {
 }
 
 /// The figures of the open log as core builds them, with the window's layers.
-pub(super) fn figure_source(app: &GyrolabApp) -> Option<FigureSource<'_>> {
+pub fn figure_source(app: &GyrolabApp) -> Option<FigureSource<'_>> {
     let s = app.session.as_ref()?;
     let removed = s
         .analysis
@@ -79,12 +79,13 @@ pub(super) fn figure_source(app: &GyrolabApp) -> Option<FigureSource<'_>> {
             .unwrap_or_else(|| trace::outliers_shown_by_default(removed, s.series.samples.len())),
         axes_sensor: app.settings.axes_group,
         psd: s.psd.as_ref(),
+        selected: s.selected,
     })
 }
 
 /// The figures of the current tab, as "Export PNG/SVG" writes them: the Allan plot (or all
 /// axes), the traces over the whole log, ACF and PACF, the run test.
-pub(super) fn current_figures(app: &GyrolabApp) -> Vec<Figure> {
+pub fn current_figures(app: &GyrolabApp) -> Vec<Figure> {
     let Some(src) = figure_source(app) else {
         return vec![];
     };

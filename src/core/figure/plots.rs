@@ -167,6 +167,9 @@ fn framed(mut f: Figure) -> Figure {
     f
 }
 
+/// The colour of a model's implied curves (theoretical ACF/PACF).
+pub const MODEL_COLOR: super::Rgb = super::Rgb(255, 127, 14);
+
 /// The correlogram data of one analysis for [`correlogram_figures`].
 pub struct CorrelogramInput<'a> {
     pub name: &'a str,
@@ -178,18 +181,29 @@ pub struct CorrelogramInput<'a> {
     pub bartlett: &'a [f64],
     /// the selected model's residual ACF and PACF
     pub residual: Option<(&'a [f64], &'a [f64])>,
+    /// the selected model's theoretical ACF and PACF, with its name ("ARMA(2,1)")
+    pub model: Option<(String, Vec<f64>, Vec<f64>)>,
 }
 
 /// The ACF and the PACF figures (`acf`, `pacf`).
 pub fn correlogram_figures(c: &CorrelogramInput<'_>) -> [Figure; 2] {
     [
-        correlogram("acf", "ACF", c, c.acf, c.residual.map(|r| r.0), true),
+        correlogram(
+            "acf",
+            "ACF",
+            c,
+            c.acf,
+            c.residual.map(|r| r.0),
+            c.model.as_ref().map(|m| (m.0.as_str(), &m.1[..])),
+            true,
+        ),
         correlogram(
             "pacf",
             "PACF (ywadjusted)",
             c,
             c.pacf,
             c.residual.map(|r| r.1),
+            c.model.as_ref().map(|m| (m.0.as_str(), &m.2[..])),
             false,
         ),
     ]
@@ -201,6 +215,7 @@ fn correlogram(
     c: &CorrelogramInput<'_>,
     vals: &[f64],
     resid: Option<&[f64]>,
+    model: Option<(&str, &[f64])>,
     bartlett: bool,
 ) -> Figure {
     let band = c.band;
@@ -211,6 +226,7 @@ fn correlogram(
     }
     let mut shown: Vec<&[f64]> = vec![vals];
     shown.extend(resid);
+    shown.extend(model.map(|m| m.1));
     let (ylo, yhi) = correlogram_range(&shown, &bands);
     let mut items = vec![Item::new(
         Some("±1.96/√n"),
@@ -302,6 +318,35 @@ fn correlogram(
                 points: pts,
                 base: 0.0,
                 width: 1.5,
+            },
+        ));
+    }
+    if let Some((label, m)) = model {
+        // the model's theoretical values at the same lags, as a line through dots
+        let pts: Vec<[f64; 2]> = m
+            .iter()
+            .enumerate()
+            .skip(1)
+            .take(vals.len().saturating_sub(1))
+            .map(|(k, y)| [k as f64, y.clamp(-1.0, 1.0)])
+            .collect();
+        let label = format!("{label} model");
+        items.push(Item::new(
+            Some(&label),
+            MODEL_COLOR,
+            Shape::Line {
+                points: pts.clone(),
+                width: 1.5,
+                dashed: false,
+            },
+        ));
+        items.push(Item::new(
+            Some(&label),
+            MODEL_COLOR,
+            Shape::Markers {
+                points: pts,
+                marker: Marker::Circle,
+                radius: 2.5,
             },
         ));
     }

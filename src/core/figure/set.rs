@@ -108,6 +108,8 @@ pub struct FigureSource<'a> {
     pub axes_sensor: Sensor,
     /// Welch's PSD of the raw series
     pub psd: Option<&'a crate::core::spectrum::Psd>,
+    /// the ARMA model chosen in the AIC table (None: the analysis's own selection)
+    pub selected: Option<crate::core::arma::Order>,
 }
 
 impl FigureSource<'_> {
@@ -210,6 +212,21 @@ impl FigureSource<'_> {
             .traces
             .as_ref()
             .and_then(|t| t.residual_correlogram.as_ref());
+        let order = self.selected.unwrap_or(a.arma.selected);
+        let lags = a.acf.len().saturating_sub(1);
+        let model = a
+            .arma
+            .fits
+            .iter()
+            .find(|f| f.order() == order)
+            .and_then(|f| {
+                let m = f.model();
+                Some((
+                    format!("ARMA({},{})", order.p, order.q),
+                    crate::core::arma::model_acf(&m, lags)?,
+                    crate::core::arma::model_pacf(&m, lags)?,
+                ))
+            });
         Some(correlogram_figures(&CorrelogramInput {
             name: self.name,
             acf: &a.acf,
@@ -217,6 +234,7 @@ impl FigureSource<'_> {
             band: a.band,
             bartlett: &a.bartlett,
             residual: resid.map(|c| (&c.acf[..], &c.pacf[..])),
+            model,
         }))
     }
 

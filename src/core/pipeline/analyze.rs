@@ -64,6 +64,10 @@ pub struct AnalyzeReport {
     pub psd: Option<crate::core::spectrum::Psd>,
     /// Welch's PSD of the modelling series (preprocessed, decimated)
     pub psd_modelling: Option<crate::core::spectrum::Psd>,
+    /// the selected ARMA model's theoretical ACF and PACF at the lags of `acf` (null: its AR
+    /// part is not stationary)
+    pub model_acf: Option<Vec<f64>>,
+    pub model_pacf: Option<Vec<f64>>,
     pub warnings: Vec<String>,
     /// the Kalman R the sliders scale (N² · fs/K, or the series' variance) and its source
     #[serde(skip)]
@@ -266,6 +270,7 @@ pub fn analyze(
             ),
         )
     })?;
+    let selected_model = Some(fit.model());
     // R: the white-noise level of the Allan analysis at the modelling rate
     let n_fit = allan_report
         .noise
@@ -353,6 +358,12 @@ pub fn analyze(
         )
         .ok(),
         psd_modelling: crate::core::spectrum::welch(&z, fs, series.units, &Default::default()).ok(),
+        model_acf: selected_model
+            .as_ref()
+            .and_then(|m| arma::model_acf(m, corr.acf.len().saturating_sub(1))),
+        model_pacf: selected_model
+            .as_ref()
+            .and_then(|m| arma::model_pacf(m, corr.acf.len().saturating_sub(1))),
         warnings,
         base_r,
         base_r_source,
