@@ -327,3 +327,71 @@ fn model_acf_and_pacf_equal_statsmodels_arma_process() {
         }
     }
 }
+
+#[test]
+fn the_arma_implied_allan_variance_is_exact_and_matches_a_simulation() {
+    use gyrolab::core::allan::{AllanOptions, allan_deviation};
+    use gyrolab::core::arma::{ArmaModel, autocovariances, model_avar};
+    use gyrolab::core::simulate::{ArmaSpec, SimSpec, simulate};
+    use statrs::distribution::{ChiSquared, ContinuousCDF};
+    let m = ArmaModel {
+        ar: vec![1.2, -0.3],
+        ma: vec![-0.5],
+        sigma2: 0.01,
+    };
+    // 1. the closed form equals the direct quadratic form ½ wᵀ Γ w over 2m samples
+    let ms = [1usize, 2, 5, 13, 40];
+    let closed = model_avar(&m, &ms).unwrap();
+    for (mm, c) in ms.iter().zip(&closed) {
+        let g = autocovariances(&m, 2 * mm).unwrap();
+        let w: Vec<f64> = (0..2 * mm)
+            .map(|i| if i < *mm { -1.0 } else { 1.0 } / *mm as f64)
+            .collect();
+        let mut q = 0.0;
+        for i in 0..2 * mm {
+            for k in 0..2 * mm {
+                q += w[i] * w[k] * g[i.abs_diff(k)];
+            }
+        }
+        let direct = 0.5 * q;
+        assert!(
+            (c - direct).abs() <= 1e-12 * direct.abs(),
+            "m {mm}: {c} vs {direct}"
+        );
+    }
+    // 2. it matches the overlapping Allan deviation of a long simulated series of the model
+    let spec = SimSpec {
+        rate_hz: 10.0,
+        duration_s: 40_000.0,
+        arma: Some(ArmaSpec {
+            ar: m.ar.clone(),
+            ma: m.ma.clone(),
+            sigma2: m.sigma2,
+        }),
+        seed: 21,
+        ..Default::default()
+    };
+    let y = simulate(&spec).unwrap().samples;
+    let c = allan_deviation(
+        &y,
+        10.0,
+        gyrolab::core::units::Unit::DegPerS,
+        &AllanOptions::default(),
+    )
+    .unwrap();
+    let mut inside = 0;
+    let mut n = 0;
+    for p in c.points.iter().filter(|p| p.edf.is_some()) {
+        let model = model_avar(&m, &[p.m]).unwrap()[0].sqrt();
+        let edf = p.edf.unwrap();
+        let chi = ChiSquared::new(edf).unwrap();
+        let lo = p.adev * (edf / chi.inverse_cdf(0.975)).sqrt();
+        let hi = p.adev * (edf / chi.inverse_cdf(0.025)).sqrt();
+        n += 1;
+        if (lo..=hi).contains(&model) {
+            inside += 1;
+        }
+    }
+    eprintln!("ARMA-implied ADEV inside the 95 % interval at {inside} of {n} τ");
+    assert!(n >= 10 && inside as f64 >= 0.9 * n as f64, "{inside}/{n}");
+}

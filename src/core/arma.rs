@@ -104,6 +104,32 @@ pub fn model_pacf(m: &ArmaModel, lags: usize) -> Option<Vec<f64>> {
     model_acf(m, lags).map(|r| crate::core::correlation::durbin_levinson(&r))
 }
 
+/// The Allan variance the model implies for averages of m samples, each m in `ms`, in closed
+/// form from its autocovariances γ: σ²(m) = (1/m²) Σ_{|j|<m} (m − |j|) (γ_|j| − γ_{m+j}) — half the
+/// expected squared difference of two adjacent m-sample means (Var of a mean minus the covariance
+/// of neighbouring means). In the series' units² (the modelling series' rate units); τ = m/fs.
+/// None where the AR part is not stationary.
+pub fn model_avar(m: &ArmaModel, ms: &[usize]) -> Option<Vec<f64>> {
+    let top = ms.iter().copied().max().unwrap_or(0);
+    let g = autocovariances(m, 2 * top.max(1))?;
+    Some(
+        ms.iter()
+            .map(|&mm| {
+                if mm == 0 {
+                    return f64::NAN;
+                }
+                let mf = mm as f64;
+                let mut s = 0.0;
+                for j in -(mm as i64 - 1)..=(mm as i64 - 1) {
+                    let w = mf - j.abs() as f64;
+                    s += w * (g[j.unsigned_abs() as usize] - g[(mm as i64 + j) as usize]);
+                }
+                s / (mf * mf)
+            })
+            .collect(),
+    )
+}
+
 /// The AIC/BIC table over p = 0..P, q = 0..Q.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct ArmaGrid {

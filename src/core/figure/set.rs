@@ -119,7 +119,7 @@ impl FigureSource<'_> {
             .filters
             .map(|f| &f.filter_allan)
             .or(self.analysis.map(|a| &a.filter_allan));
-        allan_figure(
+        let mut fig = allan_figure(
             &self.allan.allan.points,
             self.series.units.symbol(),
             &self.allan.noise,
@@ -133,7 +133,41 @@ impl FigureSource<'_> {
                 self.name,
                 self.allan.allan.estimator.name()
             ),
-        )
+        );
+        // the Allan deviation the chosen ARMA model implies at the modelling rate (closed form)
+        if let Some(a) = self.analysis {
+            let order = self.selected.unwrap_or(a.arma.selected);
+            let fs = a.modelling.rate_hz;
+            let pts: Vec<[f64; 2]> = a
+                .arma
+                .fits
+                .iter()
+                .find(|f| f.order() == order)
+                .map(|f| {
+                    crate::core::pipeline::analyze::model_allan(
+                        &f.model(),
+                        &self.allan.allan.points,
+                        fs,
+                    )
+                })
+                .unwrap_or_default()
+                .iter()
+                .map(|p| [p.tau_s.log10(), p.adev.log10()])
+                .collect();
+            if pts.len() >= 2 {
+                fig.items.push(crate::core::figure::model::Item::new(
+                    Some(&format!("ARMA({},{}) model", order.p, order.q)),
+                    super::plots::MODEL_COLOR,
+                    crate::core::figure::model::Shape::Line {
+                        points: pts,
+                        width: 2.0,
+                        dashed: true,
+                    },
+                ));
+                fig.place_legend();
+            }
+        }
+        fig
     }
 
     /// Every axis of the chosen sensor kind, where the log has several.

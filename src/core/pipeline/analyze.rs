@@ -68,6 +68,10 @@ pub struct AnalyzeReport {
     /// part is not stationary)
     pub model_acf: Option<Vec<f64>>,
     pub model_pacf: Option<Vec<f64>>,
+    /// the Allan deviation the selected ARMA model implies (closed form from its
+    /// autocovariances, [`arma::model_avar`]) at the Allan points' τ that are whole multiples of
+    /// the modelling interval
+    pub model_allan: Vec<ModelAllanPoint>,
     pub warnings: Vec<String>,
     /// the Kalman R the sliders scale (N² · fs/K, or the series' variance) and its source
     #[serde(skip)]
@@ -78,6 +82,44 @@ pub struct AnalyzeReport {
     /// the truth at the modelling rate where given, and the residual correlogram of the model
     #[serde(skip)]
     pub traces: Option<Traces>,
+}
+
+/// The model's Allan deviation at each Allan point's τ that is a whole number m ≥ 1 of
+/// modelling samples (rate `fs`).
+pub fn model_allan(
+    m: &arma::ArmaModel,
+    points: &[crate::core::allan::AllanPoint],
+    fs: f64,
+) -> Vec<ModelAllanPoint> {
+    let taus: Vec<(f64, usize)> = points
+        .iter()
+        .filter_map(|p| {
+            let k = p.tau * fs;
+            let r = k.round();
+            (r >= 1.0 && (k - r).abs() < 1e-6 * k.max(1.0)).then_some((p.tau, r as usize))
+        })
+        .collect();
+    let ms: Vec<usize> = taus.iter().map(|t| t.1).collect();
+    match arma::model_avar(m, &ms) {
+        Some(v) => taus
+            .iter()
+            .zip(v)
+            .filter(|(_, a)| a.is_finite() && *a > 0.0)
+            .map(|((t, _), a)| ModelAllanPoint {
+                tau_s: *t,
+                adev: a.sqrt(),
+            })
+            .collect(),
+        None => vec![],
+    }
+}
+
+/// One τ of [`AnalyzeReport::model_allan`].
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct ModelAllanPoint {
+    pub tau_s: f64,
+    /// in the series' rate units
+    pub adev: f64,
 }
 
 /// The modelling-rate series behind an [`AnalyzeReport`].
@@ -271,6 +313,10 @@ pub fn analyze(
         )
     })?;
     let selected_model = Some(fit.model());
+    let model_allan = selected_model
+        .as_ref()
+        .map(|m| model_allan(m, &allan_report.allan.points, fs))
+        .unwrap_or_default();
     // R: the white-noise level of the Allan analysis at the modelling rate
     let n_fit = allan_report
         .noise
@@ -364,6 +410,7 @@ pub fn analyze(
         model_pacf: selected_model
             .as_ref()
             .and_then(|m| arma::model_pacf(m, corr.acf.len().saturating_sub(1))),
+        model_allan,
         warnings,
         base_r,
         base_r_source,
