@@ -144,11 +144,7 @@ impl FigureSource<'_> {
                 .iter()
                 .find(|f| f.order() == order)
                 .map(|f| {
-                    crate::core::pipeline::analyze::model_allan(
-                        &f.model(),
-                        &self.allan.allan.points,
-                        fs,
-                    )
+                    crate::core::pipeline::analyze::model_allan(&f.model(), a.modelling.samples, fs)
                 })
                 .unwrap_or_default()
                 .iter()

@@ -68,9 +68,9 @@ pub struct AnalyzeReport {
     /// part is not stationary)
     pub model_acf: Option<Vec<f64>>,
     pub model_pacf: Option<Vec<f64>>,
-    /// the Allan deviation the selected ARMA model implies (closed form from its
-    /// autocovariances, [`arma::model_avar`]) at the Allan points' τ that are whole multiples of
-    /// the modelling interval
+    /// the Allan deviation the selected ARMA model implies at the modelling rate (closed form
+    /// from its autocovariances, [`arma::model_avar`]), ten τ a decade up to a quarter of the
+    /// modelling series
     pub model_allan: Vec<ModelAllanPoint>,
     pub warnings: Vec<String>,
     /// the Kalman R the sliders scale (N² · fs/K, or the series' variance) and its source
@@ -84,29 +84,22 @@ pub struct AnalyzeReport {
     pub traces: Option<Traces>,
 }
 
-/// The model's Allan deviation at each Allan point's τ that is a whole number m ≥ 1 of
-/// modelling samples (rate `fs`).
-pub fn model_allan(
-    m: &arma::ArmaModel,
-    points: &[crate::core::allan::AllanPoint],
-    fs: f64,
-) -> Vec<ModelAllanPoint> {
-    let taus: Vec<(f64, usize)> = points
-        .iter()
-        .filter_map(|p| {
-            let k = p.tau * fs;
-            let r = k.round();
-            (r >= 1.0 && (k - r).abs() < 1e-6 * k.max(1.0)).then_some((p.tau, r as usize))
-        })
+/// The model's Allan deviation at the modelling rate `fs`, on its own grid: m = 1 … `samples`/4
+/// modelling samples, ten a decade (τ = m/fs), like the Allan curve's range.
+pub fn model_allan(m: &arma::ArmaModel, samples: usize, fs: f64) -> Vec<ModelAllanPoint> {
+    let top = (samples / 4).max(1);
+    let mut ms: Vec<usize> = (0..)
+        .map(|i| 10f64.powf(i as f64 / 10.0).round() as usize)
+        .take_while(|&k| k <= top)
         .collect();
-    let ms: Vec<usize> = taus.iter().map(|t| t.1).collect();
+    ms.dedup();
     match arma::model_avar(m, &ms) {
-        Some(v) => taus
+        Some(v) => ms
             .iter()
             .zip(v)
             .filter(|(_, a)| a.is_finite() && *a > 0.0)
-            .map(|((t, _), a)| ModelAllanPoint {
-                tau_s: *t,
+            .map(|(k, a)| ModelAllanPoint {
+                tau_s: *k as f64 / fs,
                 adev: a.sqrt(),
             })
             .collect(),
@@ -315,7 +308,7 @@ pub fn analyze(
     let selected_model = Some(fit.model());
     let model_allan = selected_model
         .as_ref()
-        .map(|m| model_allan(m, &allan_report.allan.points, fs))
+        .map(|m| model_allan(m, z.len(), fs))
         .unwrap_or_default();
     // R: the white-noise level of the Allan analysis at the modelling rate
     let n_fit = allan_report
