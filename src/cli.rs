@@ -4,7 +4,7 @@
 use crate::core::allan::{AllanOptions, Estimator, TauGrid};
 use crate::core::arma::Order;
 use crate::core::export::atomic_write;
-use crate::core::figure::allan::{AllanLayers, AxisCurve, allan_figure, axes_figure};
+use crate::core::figure::allan::{AllanLayers, allan_figure};
 use crate::core::figure::{Figure, FigureFormat, FigureSource, write_figure};
 use crate::core::kalman::KalmanForm;
 use crate::core::log::{self, ChannelSel, ColumnSel, LoadOptions, Quantity};
@@ -319,7 +319,8 @@ pub struct AllanArgs {
     /// `list` to show the IMU sources and channels of the file (exclusive with --column)
     #[arg(long, conflicts_with = "column")]
     pub channels: Option<String>,
-    /// write the Allan figure (with --channels: every gyro axis) to this .png or .svg file
+    /// write the Allan figure (with --channels: every gyro axis, or every accelerometer axis of a
+    /// log without gyros) to this .png or .svg file
     #[arg(long, value_name = "FILE.png|FILE.svg")]
     pub plot: Option<PathBuf>,
 }
@@ -768,13 +769,6 @@ fn analyze_cmd(a: &AnalyzeArgs, out: &mut dyn Write) -> Result<(), CliError> {
     }
     if let Some(dir) = &a.figures {
         let name = file_label(&a.allan.load.path());
-        let psd = crate::core::spectrum::welch(
-            &series.samples,
-            series.rate_hz,
-            series.units,
-            &Default::default(),
-        )
-        .ok();
         let src = FigureSource {
             name: &name,
             series: &series,
@@ -788,7 +782,7 @@ fn analyze_cmd(a: &AnalyzeArgs, out: &mut dyn Write) -> Result<(), CliError> {
                 series.samples.len(),
             ),
             axes_sensor: Sensor::Gyro,
-            psd: psd.as_ref(),
+            psd: rep.psd.as_ref(),
             selected: None,
         };
         let written = write_figures(&src.all(), dir, a.figure_format)?;
@@ -1010,22 +1004,12 @@ fn allan(a: &AllanArgs, out: &mut dyn Write) -> Result<(), CliError> {
         let format = a.plot.as_deref().map(plot_format).transpose()?;
         let rep = channels_run(a, &sel)?;
         if let (Some(p), Some(format)) = (&a.plot, format) {
-            let axes: Vec<AxisCurve<'_>> = rep
-                .channels
-                .iter()
-                .filter(|c| c.sensor == Sensor::Gyro)
-                .map(|c| AxisCurve {
-                    name: &c.name,
-                    points: &c.allan.points,
-                    unit: &c.units,
-                    noise: &c.noise,
-                })
-                .collect();
-            let title = format!(
-                "{}: Allan deviation of every gyro axis",
-                file_label(&a.load.path())
-            );
-            write_figure(&axes_figure(&axes, &title), format, p).map_err(CliError::from)?;
+            let name = file_label(&a.load.path());
+            let of = |s| crate::core::figure::set::axes_figure_of(&rep, s, &name);
+            let fig = of(Sensor::Gyro)
+                .or_else(|| of(Sensor::Accel))
+                .ok_or_else(|| CliError(format!("{name}: --plot: the log has no axes to draw")))?;
+            write_figure(&fig, format, p).map_err(CliError::from)?;
         }
         if a.json {
             serde_json::to_writer(&mut *out, &rep).map_err(CliError::from)?;

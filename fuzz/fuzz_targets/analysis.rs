@@ -25,7 +25,7 @@ fuzz_target!(|data: &[u8]| {
         warnings: vec![],
     };
     // the spectrum never panics either (it refuses non-finite samples and short series)
-    let psd = gyrolab::core::spectrum::welch(&series.samples, 10.0, Unit::DegPerS, &Default::default()).ok();
+    let _ = gyrolab::core::spectrum::welch(&series.samples, 10.0, Unit::DegPerS, &Default::default());
     let ms = ModelSettings {
         arma_max: Order { p: 1, q: 1 },
         segments: 4,
@@ -45,7 +45,7 @@ fuzz_target!(|data: &[u8]| {
             layers: Default::default(),
             show_outliers: true,
             axes_sensor: gyrolab::core::units::Sensor::Gyro,
-            psd: psd.as_ref(),
+            psd: r.psd.as_ref(),
             selected: None,
         };
         for f in src.all() {

@@ -92,6 +92,28 @@ pub fn write_figure(fig: &Figure, format: FigureFormat, path: &Path) -> Result<(
     Ok(())
 }
 
+/// The Allan figure of every `sensor` axis of a multi-axis report (None: it has none), titled
+/// with the log's `name`.
+pub fn axes_figure_of(ch: &MultiReport, sensor: Sensor, name: &str) -> Option<Figure> {
+    let axes: Vec<AxisCurve<'_>> = ch
+        .channels
+        .iter()
+        .filter(|c| c.sensor == sensor)
+        .map(|c| AxisCurve {
+            name: &c.name,
+            points: &c.allan.points,
+            unit: &c.units,
+            noise: &c.noise,
+        })
+        .collect();
+    (!axes.is_empty()).then(|| {
+        axes_figure(
+            &axes,
+            &format!("{name}: Allan deviation of every {} axis", sensor.name()),
+        )
+    })
+}
+
 /// What a log's figures are made from.
 pub struct FigureSource<'a> {
     /// the file's name, for titles
@@ -138,15 +160,26 @@ impl FigureSource<'_> {
         if let Some(a) = self.analysis {
             let order = self.selected.unwrap_or(a.arma.selected);
             let fs = a.modelling.rate_hz;
-            let pts: Vec<[f64; 2]> = a
-                .arma
-                .fits
-                .iter()
-                .find(|f| f.order() == order)
-                .map(|f| {
-                    crate::core::pipeline::analyze::model_allan(&f.model(), a.modelling.samples, fs)
-                })
-                .unwrap_or_default()
+            let computed;
+            let curve = if order == a.arma.selected {
+                &a.model_allan
+            } else {
+                computed = a
+                    .arma
+                    .fits
+                    .iter()
+                    .find(|f| f.order() == order)
+                    .map(|f| {
+                        crate::core::pipeline::analyze::model_allan(
+                            &f.model(),
+                            a.modelling.samples,
+                            fs,
+                        )
+                    })
+                    .unwrap_or_default();
+                &computed
+            };
+            let pts: Vec<[f64; 2]> = curve
                 .iter()
                 .map(|p| [p.tau_s.log10(), p.adev.log10()])
                 .collect();
@@ -168,28 +201,7 @@ impl FigureSource<'_> {
 
     /// Every axis of the chosen sensor kind, where the log has several.
     pub fn allan_axes(&self) -> Option<Figure> {
-        let ch = self.channels?;
-        let axes: Vec<AxisCurve<'_>> = ch
-            .channels
-            .iter()
-            .filter(|c| c.sensor == self.axes_sensor)
-            .map(|c| AxisCurve {
-                name: &c.name,
-                points: &c.allan.points,
-                unit: &c.units,
-                noise: &c.noise,
-            })
-            .collect();
-        (!axes.is_empty()).then(|| {
-            axes_figure(
-                &axes,
-                &format!(
-                    "{}: Allan deviation of every {} axis",
-                    self.name,
-                    self.axes_sensor.name()
-                ),
-            )
-        })
+        axes_figure_of(self.channels?, self.axes_sensor, self.name)
     }
 
     /// The traces over [t0, t1] s at `columns` pixel columns (see [`traces_figures`]).
@@ -244,19 +256,26 @@ impl FigureSource<'_> {
             .and_then(|t| t.residual_correlogram.as_ref());
         let order = self.selected.unwrap_or(a.arma.selected);
         let lags = a.acf.len().saturating_sub(1);
-        let model = a
-            .arma
-            .fits
-            .iter()
-            .find(|f| f.order() == order)
-            .and_then(|f| {
-                let m = f.model();
-                Some((
-                    format!("ARMA({},{})", order.p, order.q),
-                    crate::core::arma::model_acf(&m, lags)?,
-                    crate::core::arma::model_pacf(&m, lags)?,
-                ))
-            });
+        let label = format!("ARMA({},{})", order.p, order.q);
+        // the analysis holds its own selection's curves; another model's are computed here
+        let model = match (&a.model_acf, &a.model_pacf) {
+            (Some(acf), Some(pacf)) if order == a.arma.selected => {
+                Some((label, acf.clone(), pacf.clone()))
+            }
+            _ => a
+                .arma
+                .fits
+                .iter()
+                .find(|f| f.order() == order)
+                .and_then(|f| {
+                    let m = f.model();
+                    Some((
+                        label,
+                        crate::core::arma::model_acf(&m, lags)?,
+                        crate::core::arma::model_pacf(&m, lags)?,
+                    ))
+                }),
+        };
         Some(correlogram_figures(&CorrelogramInput {
             name: self.name,
             acf: &a.acf,

@@ -394,9 +394,7 @@ pub(crate) fn read_column(path: &Path, opts: &LoadOptions) -> Result<RawColumn, 
         if ln.is_multiple_of(crate::core::cancel::CHECK_EVERY as u64)
             && crate::core::cancel::cancelled(opts.cancel.as_ref())
         {
-            return Err(LoadError::Cancelled {
-                path: path.to_path_buf(),
-            });
+            return Err(LoadError::cancelled(path));
         }
         while buf.last().is_some_and(|c| *c == b'\n' || *c == b'\r') {
             buf.pop();

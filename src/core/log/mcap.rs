@@ -183,9 +183,7 @@ fn read_inner(
     let mut topics: BTreeMap<String, (ImuData, Vec<i64>, String, String)> = BTreeMap::new();
     for (i, m) in stream.enumerate() {
         if super::stop_at(i + 1, cancel) {
-            return Err(LoadError::Cancelled {
-                path: path.to_path_buf(),
-            });
+            return Err(LoadError::cancelled(path));
         }
         let m = m.map_err(|e| LoadError::format(path, format!("MCAP, message {i}: {e}")))?;
         let schema = m

@@ -188,6 +188,11 @@ pub enum LoadError {
 }
 
 impl LoadError {
+    pub fn cancelled(path: &Path) -> Self {
+        LoadError::Cancelled {
+            path: path.to_path_buf(),
+        }
+    }
     pub fn format(path: &Path, msg: impl Into<String>) -> Self {
         LoadError::Format {
             path: path.to_path_buf(),

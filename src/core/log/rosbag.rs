@@ -254,9 +254,7 @@ pub fn read_bytes_cancellable(
     st.records(&buf[MAGIC.len()..], MAGIC.len(), false)
         .map_err(|e| {
             if st.stopped {
-                LoadError::Cancelled {
-                    path: path.to_path_buf(),
-                }
+                LoadError::cancelled(path)
             } else {
                 LoadError::format(path, format!("ROS bag: {e}"))
             }

@@ -283,9 +283,7 @@ pub fn read_bytes_cancellable(
     while b.remaining() > 0 {
         seen += 1;
         if super::stop_at(seen, cancel) {
-            return Err(LoadError::Cancelled {
-                path: path.to_path_buf(),
-            });
+            return Err(LoadError::cancelled(path));
         }
         let at = b.pos;
         if b.remaining() < 3 {
