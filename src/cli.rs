@@ -379,6 +379,9 @@ pub struct AnalyzeArgs {
     /// lags of the ACF/PACF
     #[arg(long, default_value_t = defaults::DEFAULT_LAGS)]
     pub lags: usize,
+    /// lags of the residual diagnostics' Ljung–Box table (p-values at 1…N, p + q removed)
+    #[arg(long, default_value_t = defaults::DEFAULT_LJUNG_BOX_LAGS)]
+    pub ljung_box_lags: usize,
     /// Kalman measurement variance R (units² per modelling sample); default N² · rate/K
     #[arg(long)]
     pub kalman_r: Option<f64>,
@@ -386,7 +389,8 @@ pub struct AnalyzeArgs {
     #[arg(long, default_value_t = defaults::DEFAULT_KALMAN_Q_SCALE)]
     pub kalman_q_scale: f64,
     /// write every figure to DIR/NAME.EXT (created if missing): allan, allan_axes (multi-axis
-    /// logs), psd, traces_raw, traces_model, acf, pacf, runtest
+    /// logs), psd, traces_raw, traces_model, acf, pacf, runtest, and the selected model's
+    /// residual diagnostics: resid, resid_hist, qq, ljung_box, roots
     #[arg(long, value_name = "DIR")]
     pub figures: Option<PathBuf>,
     /// format of --figures: png or svg
@@ -748,6 +752,7 @@ pub fn analyze_settings(a: &AnalyzeArgs) -> Settings {
             alpha: a.alpha,
             threshold: a.threshold,
             lags: a.lags,
+            ljung_box_lags: a.ljung_box_lags,
             kalman_r: a.kalman_r,
             kalman_q_scale: a.kalman_q_scale,
             kalman_form: a.kalman_form,
@@ -783,7 +788,7 @@ fn analyze_cmd(a: &AnalyzeArgs, out: &mut dyn Write) -> Result<(), CliError> {
             ),
             axes_sensor: Sensor::Gyro,
             psd: rep.psd.as_ref(),
-            selected: None,
+            view: None,
         };
         let written = write_figures(&src.all(), dir, a.figure_format)?;
         if !a.allan.json {
@@ -809,8 +814,13 @@ fn psd_cmd(a: &PsdArgs, out: &mut dyn Write) -> Result<(), CliError> {
         // the five-term fit of the same series, drawn as term PSDs against the data
         let allan = pipeline::allan_report(&series, &AllanSettings::default()).ok();
         let fit = allan.as_ref().and_then(|r| r.noise.fit.as_ref());
-        let fig =
-            crate::core::figure::plots::psd_figure(&file_label(&a.load.path()), &rep.psd, fit);
+        let fig = crate::core::figure::plots::psd_figure(&crate::core::figure::plots::PsdInput {
+            name: &file_label(&a.load.path()),
+            psd: &rep.psd,
+            modelling: None,
+            fit,
+            arma: None,
+        });
         write_figure(&fig, format, p).map_err(CliError::from)?;
     }
     if a.json {

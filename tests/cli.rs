@@ -261,6 +261,30 @@ fn analyze_json_interface() {
         5.0,
         "up to the modelling Nyquist"
     );
+    // the selected model against the data: its curves, PSD and residual diagnostics
+    let sel = &j["arma"]["selected"];
+    let (p, q) = (sel["p"].as_u64().unwrap(), sel["q"].as_u64().unwrap());
+    assert_eq!(j["model_acf"].as_array().unwrap().len(), 21);
+    assert!(!j["model_allan"].as_array().unwrap().is_empty());
+    let d = &j["diagnostics"];
+    assert_eq!((d["p"].as_u64(), d["q"].as_u64()), (Some(p), Some(q)));
+    let lb = d["ljung_box"].as_array().unwrap();
+    assert_eq!(lb.len(), 20);
+    for l in lb {
+        let lag = l["lag"].as_u64().unwrap();
+        assert!(l["q"].as_f64().unwrap() >= 0.0);
+        assert_eq!(l["p"].is_null(), lag <= p + q, "lag {lag}");
+    }
+    assert!(d["jarque_bera"]["p"].as_f64().unwrap() <= 1.0);
+    assert_eq!(d["ar_roots"].as_array().unwrap().len() as u64, p);
+    assert!(d["cancelling_pairs"].is_array());
+    let arma_psd = &j["model_psd"]["arma"];
+    assert_eq!(arma_psd["model"], format!("ARMA({p},{q})"));
+    assert_eq!(arma_psd["rate_hz"], 10.0);
+    let fa = arma_psd["freq_hz"].as_array().unwrap();
+    assert_eq!(fa.len(), arma_psd["psd"].as_array().unwrap().len());
+    assert!(fa.iter().all(|f| f.as_f64().unwrap() < 5.0));
+    assert_eq!(j["model_psd"]["five_term"]["rate_hz"], 100.0);
     let fits = j["arma"]["fits"].as_array().unwrap();
     assert_eq!(fits.len(), 6);
     for f in fits {
@@ -421,8 +445,13 @@ fn allan_plot_and_analyze_figures_write_their_files() {
         [
             "acf.svg",
             "allan.svg",
+            "ljung_box.svg",
             "pacf.svg",
             "psd.svg",
+            "qq.svg",
+            "resid.svg",
+            "resid_hist.svg",
+            "roots.svg",
             "runtest.svg",
             "traces_model.svg",
             "traces_raw.svg"

@@ -134,8 +134,8 @@ fn source<'a>(
         layers: AllanLayers::default(),
         show_outliers: false,
         axes_sensor: gyrolab::core::units::Sensor::Gyro,
-        psd: None,
-        selected: None,
+        psd: rep.psd.as_ref(),
+        view: None,
     }
 }
 
@@ -159,11 +159,17 @@ fn svg_and_png_of_each_figure_show_the_same_elements() {
         names,
         [
             "allan",
+            "psd",
             "traces_raw",
             "traces_model",
             "acf",
             "pacf",
-            "runtest"
+            "runtest",
+            "resid",
+            "resid_hist",
+            "qq",
+            "ljung_box",
+            "roots"
         ]
     );
     assert!(names.iter().all(|n| figure::FIGURE_NAMES.contains(n)));

@@ -110,10 +110,17 @@ fn panels_are_present_after_loading() {
     h.get_by_label("slope read-off (IEEE 952)");
     // "Run test" is both a heading and a tab
     assert_eq!(h.get_all_by_label("Run test").count(), 2);
-    h.get_by_label("ARMA models (AIC / BIC)");
+    h.get_by_label("ARMA models");
     h.get_by_label("Kalman filter");
     h.get_by_label("Comparison (the paper's tables 3–4)");
-    for tab in ["Allan deviation", "Traces", "ACF / PACF", "Run test"] {
+    for tab in [
+        "Allan deviation",
+        "Traces",
+        "ACF / PACF",
+        "Run test",
+        "Spectrum",
+        "Residuals",
+    ] {
         assert!(
             !h.get_all_by_label(tab).collect::<Vec<_>>().is_empty(),
             "{tab}"
@@ -125,6 +132,7 @@ fn panels_are_present_after_loading() {
         Tab::Correlation,
         Tab::Stationarity,
         Tab::Spectrum,
+        Tab::Diagnostics,
         Tab::Allan,
     ] {
         h.state_mut().settings.tab = t;
@@ -151,6 +159,27 @@ fn clicking_an_aic_cell_changes_the_kalman_model() {
         (it.label.clone().unwrap(), it.points())
     };
     let (label_before, acf_before) = model_line(h.state());
+    // the Residuals tab's Ljung–Box p-values, as drawn
+    let ljung_box = |h: &mut egui_kittest::Harness<'_, GyrolabApp>| -> (String, Vec<[f64; 2]>) {
+        h.state_mut().settings.tab = Tab::Diagnostics;
+        h.run();
+        let figs = gyrolab::gui::plots::current_figures(h.state());
+        let lb = figs
+            .iter()
+            .find(|f| f.name == "ljung_box")
+            .expect("a Ljung–Box figure");
+        let pts = lb
+            .items
+            .iter()
+            .filter(|i| matches!(i.shape, gyrolab::core::figure::model::Shape::Stems { .. }))
+            .flat_map(|i| i.points())
+            .collect();
+        h.state_mut().settings.tab = Tab::Correlation;
+        h.run();
+        (lb.title.clone(), pts)
+    };
+    let (lb_title_before, lb_before) = ljung_box(&mut h);
+    assert!(lb_title_before.contains(&format!("ARMA({},{})", before.p, before.q)));
     assert_eq!(
         label_before,
         format!("ARMA({},{}) model", before.p, before.q)
@@ -191,6 +220,28 @@ fn clicking_an_aic_cell_changes_the_kalman_model() {
     assert_ne!(
         acf_before, acf_after,
         "the model ACF drawn follows the click"
+    );
+    // the diagnostics were made for the new model (by the filter job) and are drawn
+    let view = h
+        .state()
+        .session
+        .as_ref()
+        .unwrap()
+        .model_view
+        .as_ref()
+        .unwrap();
+    assert_eq!(
+        (view.diagnostics.p, view.diagnostics.q),
+        (target.p, target.q)
+    );
+    let (lb_title_after, lb_after) = ljung_box(&mut h);
+    assert!(
+        lb_title_after.contains(&format!("ARMA({},{})", target.p, target.q)),
+        "{lb_title_after}"
+    );
+    assert_ne!(
+        lb_before, lb_after,
+        "the Ljung–Box p-values follow the click"
     );
 }
 
@@ -296,6 +347,16 @@ fn spectrum_tab_snapshot() {
     h.run();
     h.get_by_label("Spectrum");
     h.snapshot("spectrum_tab");
+}
+
+#[test]
+fn diagnostics_tab_snapshot() {
+    let mut app = app_with(Some(static_log()));
+    app.settings.tab = Tab::Diagnostics;
+    let mut h = harness(app);
+    h.run();
+    h.get_by_label("Residuals");
+    h.snapshot("diagnostics_tab");
 }
 
 #[test]

@@ -395,3 +395,132 @@ fn the_arma_implied_allan_variance_is_exact_and_matches_a_simulation() {
     eprintln!("ARMA-implied ADEV inside the 95 % interval at {inside} of {n} τ");
     assert!(n >= 10 && inside as f64 >= 0.9 * n as f64, "{inside}/{n}");
 }
+
+/// Residual diagnostics against statsmodels 0.15.0 and numpy.roots (tests/data/
+/// diagnostics_reference.json, made by tests/data/diagnostics_reference.py): at statsmodels'
+/// own coefficients for each model of its grid on the ADIS16405 10 Hz series, the innovations,
+/// the standardised residuals, Ljung–Box Q and p at every lag 1…20 (p + q removed; none where
+/// lag ≤ p + q) to 1e-6, Jarque–Bera, and the AR/MA roots to 1e-9.
+#[test]
+fn diagnostics_equal_statsmodels_and_numpy_roots() {
+    use gyrolab::core::arma::{ArmaFit, loglik};
+    use gyrolab::core::diagnostics::{diagnose, standardised_residuals};
+    let r: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(
+            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/diagnostics_reference.json"),
+        )
+        .unwrap(),
+    )
+    .unwrap();
+    let models = r["models"].as_array().unwrap();
+    // the roots need no data
+    for m in models {
+        let ar: Vec<f64> = serde_json::from_value(m["ar"].clone()).unwrap();
+        let ma: Vec<f64> = serde_json::from_value(m["ma"].clone()).unwrap();
+        let (zar, zma) = gyrolab::core::diagnostics::roots(&ar, &ma);
+        for (got, want) in [(&zar, &m["ar_roots"]), (&zma, &m["ma_roots"])] {
+            let want = want.as_array().unwrap();
+            assert_eq!(got.len(), want.len(), "ARMA({},{})", m["p"], m["q"]);
+            for (g, w) in got.iter().zip(want) {
+                let (re, im) = (w["re"].as_f64().unwrap(), w["im"].as_f64().unwrap());
+                let scale = 1.0f64.max(re.hypot(im));
+                assert!(
+                    (g.re - re).abs() < 1e-9 * scale && (g.im - im).abs() < 1e-9 * scale,
+                    "ARMA({},{}) root {g:?} vs {re} {im}",
+                    m["p"],
+                    m["q"]
+                );
+            }
+        }
+    }
+    let Some(path) =
+        shared("eval-data/real/preprocessed/adis16405_imu1_gyroX_preprocessed_10hz.csv.gz")
+    else {
+        return;
+    };
+    let s = log::load(
+        &path,
+        &LoadOptions {
+            rate_hz: Some(10.0),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(s.samples.len() as u64, r["n"].as_u64().unwrap());
+    let mut checked_p = 0;
+    for m in models {
+        let (p, q) = (
+            m["p"].as_u64().unwrap() as usize,
+            m["q"].as_u64().unwrap() as usize,
+        );
+        let ar: Vec<f64> = serde_json::from_value(m["ar"].clone()).unwrap();
+        let ma: Vec<f64> = serde_json::from_value(m["ma"].clone()).unwrap();
+        let l = loglik(&s.samples, &ar, &ma, true).unwrap();
+        // statsmodels' σ² is its own estimate; the standardised residuals use it, as its filter does
+        let fit = ArmaFit {
+            p,
+            q,
+            ar: ar.clone(),
+            ma: ma.clone(),
+            sigma2: m["sigma2"].as_f64().unwrap(),
+            loglik: l.loglik,
+            aic: f64::NAN,
+            bic: f64::NAN,
+            aicc: f64::NAN,
+            converged: true,
+            evaluations: 0,
+            ljung_box_q: None,
+            ljung_box_p: None,
+            cancelling_pairs: 0,
+            residuals: l.innovations,
+            residual_f: l.innovation_f,
+        };
+        let std = standardised_residuals(&fit);
+        for k in 0..5 {
+            let (w, ws) = (
+                m["resid_head"][k].as_f64().unwrap(),
+                m["std_head"][k].as_f64().unwrap(),
+            );
+            assert!((fit.residuals[k] - w).abs() < 1e-9, "ARMA({p},{q}) v[{k}]");
+            assert!(
+                (std[k] - ws).abs() < 1e-6,
+                "ARMA({p},{q}) e[{k}] {} vs {ws}",
+                std[k]
+            );
+        }
+        let d = diagnose(&fit, 20);
+        assert_eq!(d.ljung_box.len(), 20);
+        for (k, lb) in d.ljung_box.iter().enumerate() {
+            let wq = m["lb_q"][k].as_f64().unwrap();
+            assert!(
+                (lb.q - wq).abs() < 1e-6 * wq.max(1.0),
+                "ARMA({p},{q}) Q({}) {} vs {wq}",
+                lb.lag,
+                lb.q
+            );
+            match (lb.p, m["lb_p"][k].as_f64()) {
+                (Some(a), Some(b)) => {
+                    assert!(
+                        (a - b).abs() < 1e-6,
+                        "ARMA({p},{q}) p({}) {a} vs {b}",
+                        lb.lag
+                    );
+                    checked_p += 1;
+                }
+                (None, None) => assert!(lb.lag <= p + q),
+                (a, b) => panic!("ARMA({p},{q}) lag {}: {a:?} vs {b:?}", lb.lag),
+            }
+        }
+        let jb = d.jarque_bera.unwrap();
+        let w = &m["jb"];
+        let rel = |a: f64, b: f64| (a - b).abs() <= 1e-6 * b.abs().max(1e-3);
+        assert!(
+            rel(jb.stat, w["stat"].as_f64().unwrap()),
+            "ARMA({p},{q}) JB {jb:?} vs {w}"
+        );
+        assert!((jb.p - w["p"].as_f64().unwrap()).abs() < 1e-6);
+        assert!(rel(jb.skew, w["skew"].as_f64().unwrap()));
+        assert!(rel(jb.kurtosis, w["kurtosis"].as_f64().unwrap()));
+    }
+    assert!(checked_p > 150, "{checked_p} p-values compared");
+}

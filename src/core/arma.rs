@@ -64,9 +64,15 @@ pub struct ArmaFit {
     pub evaluations: u64,
     pub ljung_box_q: Option<f64>,
     pub ljung_box_p: Option<f64>,
+    /// AR/MA root pairs that nearly cancel ([`crate::core::diagnostics::cancelling_pairs`])
+    #[serde(default)]
+    pub cancelling_pairs: usize,
     /// one-step innovations v_t (units), for the residual ACF
     #[serde(skip)]
     pub residuals: Vec<f64>,
+    /// their variances F_t in units of σ² while the filter converges, the last for every later t
+    #[serde(skip)]
+    pub residual_f: Vec<f64>,
 }
 
 impl ArmaFit {
@@ -309,6 +315,9 @@ pub struct Likelihood {
     pub sigma2: f64,
     /// one-step innovations v_t
     pub innovations: Vec<f64>,
+    /// their variances F_t (in units of σ²) while the filter converges; the last one holds for
+    /// every later t (the steady state). Only with `keep`.
+    pub innovation_f: Vec<f64>,
 }
 
 /// Exact concentrated Gaussian log-likelihood of `y` under ARMA(φ, θ) (σ² profiled out).
@@ -336,6 +345,7 @@ pub fn loglik(y: &[f64], ar: &[f64], ma: &[f64], keep: bool) -> Option<Likelihoo
     };
     let mut prev_f = f64::NAN;
     let mut t_idx = 0;
+    let mut innov_f = Vec::new();
     while t_idx < n {
         let f = p[0];
         if !(f.is_finite() && f > 0.0) {
@@ -344,6 +354,7 @@ pub fn loglik(y: &[f64], ar: &[f64], ma: &[f64], keep: bool) -> Option<Likelihoo
         let v = y[t_idx] - a[0];
         if keep {
             innov.push(v);
+            innov_f.push(f);
         }
         sum_logf += f.ln();
         sum_v2f += v * v / f;
@@ -379,6 +390,9 @@ pub fn loglik(y: &[f64], ar: &[f64], ma: &[f64], keep: bool) -> Option<Likelihoo
             k[i] = p[i * r] / f;
         }
         let logf = f.ln();
+        if keep {
+            innov_f.push(f);
+        }
         let mut s = 0.0;
         for &yt in &y[t_idx..] {
             let v = yt - a[0];
@@ -404,6 +418,7 @@ pub fn loglik(y: &[f64], ar: &[f64], ma: &[f64], keep: bool) -> Option<Likelihoo
         loglik: ll,
         sigma2,
         innovations: innov,
+        innovation_f: innov_f,
     })
 }
 
@@ -515,22 +530,32 @@ pub fn hannan_rissanen(y: &[f64], p: usize, q: usize) -> Option<(Vec<f64>, Vec<f
 /// Ljung–Box Q of `resid` at `lags` lags and its p-value with `model_df` degrees of freedom
 /// removed (as statsmodels' `acorr_ljungbox(resid, lags=[lags], model_df=model_df)`).
 pub fn ljung_box(resid: &[f64], lags: usize, model_df: usize) -> (Option<f64>, Option<f64>) {
+    match ljung_box_by_lag(resid, lags, model_df).pop() {
+        Some((q, p)) => (Some(q), p),
+        None => (None, None),
+    }
+}
+
+/// Ljung–Box (Q, p) at every lag 1…`lags`, p None where the lag is ≤ `model_df` (as
+/// statsmodels' `acorr_ljungbox(resid, lags=lags, model_df=model_df)`); empty where the ACF
+/// cannot be formed.
+pub fn ljung_box_by_lag(resid: &[f64], lags: usize, model_df: usize) -> Vec<(f64, Option<f64>)> {
     let Ok(r) = correlation::acf(resid, lags) else {
-        return (None, None);
+        return vec![];
     };
     let n = resid.len() as f64;
-    let qstat: f64 = (1..=lags)
-        .map(|k| r[k] * r[k] / (n - k as f64))
-        .sum::<f64>()
-        * n
-        * (n + 2.0);
-    if lags <= model_df {
-        return (Some(qstat), None);
-    }
-    let p = ChiSquared::new((lags - model_df) as f64)
-        .ok()
-        .map(|c| 1.0 - c.cdf(qstat));
-    (Some(qstat), p)
+    let mut sum = 0.0;
+    (1..=lags.min(r.len().saturating_sub(1)))
+        .map(|k| {
+            sum += r[k] * r[k] / (n - k as f64);
+            let qstat = sum * n * (n + 2.0);
+            let p = (k > model_df)
+                .then(|| ChiSquared::new((k - model_df) as f64).ok())
+                .flatten()
+                .map(|c| c.sf(qstat));
+            (qstat, p)
+        })
+        .collect()
 }
 
 /// Fits one ARMA(p, q) from the given unconstrained starts (plus Hannan–Rissanen and zero).
@@ -643,6 +668,8 @@ pub fn fit_arma_cancellable(
     let bic = -2.0 * l.loglik + kk * nf.ln();
     let aicc = aic + 2.0 * kk * (kk + 1.0) / (nf - kk - 1.0);
     let (lbq, lbp) = ljung_box(&l.innovations, 10, k);
+    let (zar, zma) = crate::core::diagnostics::roots(&ar, &ma);
+    let cancelling_pairs = crate::core::diagnostics::cancelling_pairs(&zar, &zma).len();
     Ok(ArmaFit {
         p,
         q,
@@ -657,7 +684,9 @@ pub fn fit_arma_cancellable(
         evaluations,
         ljung_box_q: lbq,
         ljung_box_p: lbp,
+        cancelling_pairs,
         residuals: l.innovations,
+        residual_f: l.innovation_f,
     })
 }
 

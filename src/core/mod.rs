@@ -9,6 +9,7 @@ pub mod allan;
 pub mod arma;
 pub mod cancel;
 pub mod correlation;
+pub mod diagnostics;
 pub mod export;
 pub mod figure;
 pub mod kalibr;

@@ -383,6 +383,40 @@ pub fn term_psd(term: crate::core::units::Term, v: f64, f: f64, tau0: f64) -> f6
     }
 }
 
+/// The one-sided PSD of an ARMA model sampled at `fs` Hz, at frequency `f` (0 < f < fs/2), in the
+/// series' units²/Hz: S(f) = (2σ²/fs) |θ(e^{−iω})|² / |φ(e^{−iω})|², ω = 2πf/fs, φ(z) = 1 − Σ φ_k z^k,
+/// θ(z) = 1 + Σ θ_j z^j — the spectral density of a linear process (Brockwell & Davis, *Time
+/// series: theory and methods*, §4.4), one-sided in Hz. Its integral over 0…fs/2 is γ₀.
+pub fn arma_psd(m: &crate::core::arma::ArmaModel, f: f64, fs: f64) -> f64 {
+    let w = 2.0 * std::f64::consts::PI * f / fs;
+    let poly = |c: &[f64], sign: f64| {
+        let (mut re, mut im) = (1.0, 0.0);
+        for (k, v) in c.iter().enumerate() {
+            let a = w * (k + 1) as f64;
+            re += sign * v * a.cos();
+            im -= sign * v * a.sin();
+        }
+        re * re + im * im
+    };
+    2.0 * m.sigma2 / fs * poly(&m.ma, 1.0) / poly(&m.ar, -1.0)
+}
+
+/// The five-term model's one-sided rate PSD at each frequency: the sum of [`term_psd`] over the
+/// fit's terms with a positive value, for a series sampled every `tau0` s (zero where none is).
+pub fn five_term_psd(fit: &crate::core::noise_terms::TermSet, f: &[f64], tau0: f64) -> Vec<f64> {
+    f.iter()
+        .map(|&fr| {
+            fit.into_iter()
+                .filter_map(|e| {
+                    e.value
+                        .filter(|v| *v > 0.0)
+                        .map(|v| term_psd(e.term, v, fr, tau0))
+                })
+                .sum()
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -409,6 +443,45 @@ mod tests {
         // Welch's EDF for 50 % Hann: about 1.89 K (Percival & Walden table 292)
         let ratio = p.edf / p.averages as f64;
         assert!((1.85..1.92).contains(&ratio), "{ratio}");
+    }
+
+    #[test]
+    fn the_arma_spectrum_integrates_to_the_variance() {
+        use crate::core::arma::{ArmaModel, autocovariances};
+        let fs = 10.0;
+        for m in [
+            ArmaModel {
+                ar: vec![],
+                ma: vec![],
+                sigma2: 2.0,
+            },
+            ArmaModel {
+                ar: vec![1.2, -0.3],
+                ma: vec![-0.5],
+                sigma2: 0.01,
+            },
+            ArmaModel {
+                ar: vec![0.0424, 0.0664],
+                ma: vec![0.2441],
+                sigma2: 0.0029,
+            },
+        ] {
+            // midpoint rule on 0…fs/2, against the exact γ₀
+            let k = 200_000;
+            let df = fs / 2.0 / k as f64;
+            let integral: f64 = (0..k)
+                .map(|i| arma_psd(&m, (i as f64 + 0.5) * df, fs) * df)
+                .sum();
+            let g0 = autocovariances(&m, 0).unwrap()[0];
+            assert!((integral / g0 - 1.0).abs() < 1e-6, "{integral} vs {g0}");
+        }
+        // white noise: 2σ²/fs everywhere
+        let w = ArmaModel {
+            ar: vec![],
+            ma: vec![],
+            sigma2: 2.0,
+        };
+        assert!((arma_psd(&w, 1.234, fs) - 0.4).abs() < 1e-15);
     }
 
     #[test]

@@ -44,6 +44,7 @@ pub enum Tab {
     Correlation,
     Stationarity,
     Spectrum,
+    Diagnostics,
 }
 
 /// Settings that survive a restart (eframe persistence).
@@ -75,6 +76,8 @@ pub struct Settings {
     pub kalibr_from: crate::core::kalibr::KalibrFrom,
     /// the plots' legends (off: collapsed, the data alone)
     pub show_legend: bool,
+    /// the ARMA table coloured and ranked by BIC instead of AIC
+    pub rank_by_bic: bool,
 }
 
 impl Default for Settings {
@@ -97,6 +100,7 @@ impl Default for Settings {
             axes_group: crate::core::units::Sensor::Gyro,
             kalibr_from: crate::core::kalibr::KalibrFrom::Slopes,
             show_legend: true,
+            rank_by_bic: false,
         }
     }
 }
@@ -174,6 +178,9 @@ pub struct Session {
     /// the filter run on display (updated by the sliders)
     pub filters: Option<FilterRun>,
     pub selected: Option<Order>,
+    /// the selected model's curves and diagnostics, made by the filter job (None: the
+    /// analysis's own selection's)
+    pub model_view: Option<pipeline::ModelView>,
     /// min/max pyramid of the raw trace, for drawing
     pub raw_pyramid: crate::core::trace::MinMaxPyramid,
     /// every axis of a multi-axis log (ROS/PX4 IMU source, or a CSV with gyro/acc columns)
@@ -206,6 +213,7 @@ impl Session {
             model_error: None,
             truth: None,
             filters: None,
+            model_view: None,
             raw_pyramid: crate::core::trace::MinMaxPyramid::new(&series.samples),
             psd: raw_psd(&series),
             series,
@@ -299,7 +307,7 @@ enum JobResult {
     },
     Filtered {
         generation: u64,
-        result: Box<Result<FilterRun, String>>,
+        result: Box<Result<(FilterRun, Option<pipeline::ModelView>), String>>,
     },
     Channels {
         generation: u64,
@@ -572,10 +580,18 @@ impl GyrolabApp {
         let a = std::sync::Arc::clone(a);
         let units = s.series.units;
         let knobs = self.knobs(order);
+        let lb_lags = self.pipeline_settings().model.ljung_box_lags;
         let (generation, cancel) = self.begin(Job::Filters, "filtering".into());
         self.spawn(move || {
+            // another model's curves and diagnostics are made here, off the UI thread
             let r = a
                 .rerun_filters(&knobs, units, Some(&cancel))
+                .map(|f| {
+                    let view = (order != a.arma.selected)
+                        .then(|| a.model_view_of(order, lb_lags))
+                        .flatten();
+                    (f, view)
+                })
                 .map_err(|e| e.to_string());
             JobResult::Filtered {
                 generation,
@@ -613,6 +629,7 @@ impl GyrolabApp {
                         model_error: None,
                         truth,
                         filters: None,
+                        model_view: None,
                         selected: None,
                         raw_pyramid: *pyramid,
                         psd: psd.map(|p| *p),
@@ -648,6 +665,7 @@ impl GyrolabApp {
                             Ok(a) => {
                                 s.selected = Some(a.arma.selected);
                                 s.filters = None;
+                                s.model_view = None;
                                 s.model_error = None;
                                 s.analysis = Some(std::sync::Arc::new(a));
                             }
@@ -666,7 +684,10 @@ impl GyrolabApp {
                     self.busy.remove(&Job::Filters);
                     if let Some(s) = &mut self.session {
                         match *result {
-                            Ok(f) => s.filters = Some(f),
+                            Ok((f, view)) => {
+                                s.filters = Some(f);
+                                s.model_view = view;
+                            }
                             Err(e) => self.error = Some(e),
                         }
                     }

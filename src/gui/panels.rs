@@ -32,7 +32,8 @@ pub fn explain(term: Term) -> &'static str {
 }
 
 const RUN_TEST_HELP: &str = "Run test: the series is cut into segments and each segment's variance is compared with a threshold; a stationary series gives a random-looking sequence of above/below signs. Too few runs (long stretches) or too many (alternation) reject stationarity at the chosen significance.";
-const AIC_HELP: &str = "AIC = −2 log L + 2k rewards likelihood and penalises parameters (k = p + q + 1); BIC penalises more for long series. Click a cell to filter with that model; the best of each criterion is starred, a fit whose optimiser did not converge is marked (x).";
+const AIC_HELP: &str = "AIC = −2 log L + 2k rewards likelihood and penalises parameters (k = p + q + 1); BIC penalises more for long series. Each cell shows Δ, its criterion minus the best model's, over the criterion itself, and is coloured by Δ. Click a cell to draw that model on every plot, see its residuals and filter with it. A marks the best by AIC, B the best by BIC; ≈ a model whose AR and MA roots nearly cancel (it is a smaller model with redundant parameters); (x) a fit whose optimiser did not converge.";
+const DELTA_HELP: &str = "Δ under 2: the data give no reason to prefer the best model over this one. Over 10: essentially no support for this one against the best (Burnham & Anderson).";
 
 pub(super) fn top_bar(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec<Command>) {
     ui.horizontal_wrapped(|ui| {
@@ -353,6 +354,7 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec
     let sys = app.settings.units_shown;
     let knobs = SliderKnobs::of(&app.settings);
     let mut kalibr_from = app.settings.kalibr_from;
+    let mut rank_by_bic = app.settings.rank_by_bic;
     let Some(s) = &mut app.session else { return };
     log_section(s, ui);
     load_form(s, ui, cmds);
@@ -376,9 +378,10 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec
     };
     run_test_section(a, ui);
     ui.separator();
-    arma_section(a, s.selected, ui, cmds);
+    arma_section(a, s.selected, &mut rank_by_bic, ui, cmds);
     ui.separator();
     kalman_section(s, a, knobs, ui, cmds);
+    app.settings.rank_by_bic = rank_by_bic;
     if kalibr_from != app.settings.kalibr_from {
         cmds.push(Command::SetKalibrFrom(kalibr_from));
     }
@@ -608,22 +611,38 @@ fn run_test_section(a: &crate::core::pipeline::AnalyzeReport, ui: &mut egui::Ui)
 fn arma_section(
     a: &crate::core::pipeline::AnalyzeReport,
     selected: Option<Order>,
+    rank_by_bic: &mut bool,
     ui: &mut egui::Ui,
     cmds: &mut Vec<Command>,
 ) {
-    ui.heading("ARMA models (AIC / BIC)")
-        .on_hover_text(AIC_HELP);
+    ui.horizontal(|ui| {
+        ui.heading("ARMA models").on_hover_text(AIC_HELP);
+        ui.selectable_value(rank_by_bic, false, "AIC");
+        ui.selectable_value(rank_by_bic, true, "BIC");
+    });
+    let crit = if *rank_by_bic { "BIC" } else { "AIC" };
     ui.label(format!(
-        "at {} Hz, {} samples",
+        "at {} Hz, {} samples; Δ{crit} to the best (hover: what Δ means)",
         sig(a.modelling.rate_hz, 4),
         a.modelling.samples
-    ));
+    ))
+    .on_hover_text(DELTA_HELP);
     let (pmax, qmax) = a
         .arma
         .fits
         .iter()
         .fold((0, 0), |m, f| (m.0.max(f.p), m.1.max(f.q)));
-    egui::Grid::new("aic").striped(true).show(ui, |ui| {
+    let by_bic = *rank_by_bic;
+    let value = |f: &crate::core::arma::ArmaFit| if by_bic { f.bic } else { f.aic };
+    let best = a
+        .arma
+        .fits
+        .iter()
+        .map(value)
+        .filter(|v| v.is_finite())
+        .fold(f64::INFINITY, f64::min);
+    let fg = ui.visuals().strong_text_color();
+    egui::Grid::new("aic").spacing([4.0, 4.0]).show(ui, |ui| {
         ui.label("p \\ q");
         for q in 0..=qmax {
             ui.label(format!("q={q}"));
@@ -637,22 +656,42 @@ fn arma_section(
                     ui.label("");
                     continue;
                 };
-                let star = |b: &Order| if *b == o { "*" } else { "" };
-                let text = format!(
-                    "{:.1}{}\n{:.1}{}{}",
-                    f.aic,
-                    star(&a.arma.best_aic),
-                    f.bic,
-                    star(&a.arma.best_bic),
+                let delta = value(f) - best;
+                let marks = format!(
+                    "{}{}{}{}",
+                    if a.arma.best_aic == o { " A" } else { "" },
+                    if a.arma.best_bic == o { " B" } else { "" },
+                    if f.cancelling_pairs > 0 { " ≈" } else { "" },
                     if f.converged { "" } else { " (x)" }
                 );
+                let text = egui::RichText::new(format!("Δ {delta:.1}{marks}\n{:.1}", value(f)))
+                    .color(egui::Color32::BLACK);
                 let selected = selected == Some(o);
-                let r = ui.selectable_label(selected, text).on_hover_text(format!(
-                    "ARMA({p},{q}): φ {:?}, θ {:?}, σ² {}, Ljung–Box p {}",
+                let fill = super::plots::color(crate::core::figure::delta_ic_color(delta));
+                let mut b = egui::Button::new(text).fill(fill).selected(selected);
+                if selected {
+                    b = b.stroke(egui::Stroke::new(2.5, fg));
+                }
+                let support = if delta < 2.0 {
+                    "as good as the best"
+                } else if delta > 10.0 {
+                    "no support against the best"
+                } else {
+                    "less support than the best"
+                };
+                let pairs = match f.cancelling_pairs {
+                    0 => String::new(),
+                    k => format!("; {k} AR/MA root pair(s) nearly cancel"),
+                };
+                let r = ui.add(b).on_hover_text(format!(
+                    "ARMA({p},{q}): Δ{crit} {delta:.2} ({support}); AIC {:.2}, BIC {:.2}; φ {:?}, θ {:?}, σ² {}; Ljung–Box p {} at lag 10{pairs}{}\n{DELTA_HELP}",
+                    f.aic,
+                    f.bic,
                     f.ar,
                     f.ma,
                     sig(f.sigma2, 4),
-                    fmt(f.ljung_box_p)
+                    fmt(f.ljung_box_p),
+                    if f.converged { "" } else { "; the optimiser did not converge" }
                 ));
                 if r.clicked() {
                     cmds.push(Command::SelectModel(o));
@@ -661,6 +700,18 @@ fn arma_section(
             ui.end_row();
         }
     });
+    if let Some(o) = selected
+        && let Some(f) = a.arma.fits.iter().find(|f| f.order() == o)
+        && f.cancelling_pairs > 0
+    {
+        ui.colored_label(
+            ui.visuals().warn_fg_color,
+            format!(
+                "ARMA({},{}): {} AR/MA root pair(s) nearly cancel: a smaller model describes the data as well (Residuals tab: roots)",
+                o.p, o.q, f.cancelling_pairs
+            ),
+        );
+    }
 }
 
 /// The Kalman and low-pass sliders and the comparison table of the paper's tables 3–4.

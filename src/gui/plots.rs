@@ -29,6 +29,7 @@ pub(super) fn central(app: &mut GyrolabApp, ui: &mut egui::Ui) {
             (Tab::Correlation, "ACF / PACF"),
             (Tab::Stationarity, "Run test"),
             (Tab::Spectrum, "Spectrum"),
+            (Tab::Diagnostics, "Residuals"),
         ] {
             ui.selectable_value(&mut app.settings.tab, t, name);
         }
@@ -45,6 +46,7 @@ pub(super) fn central(app: &mut GyrolabApp, ui: &mut egui::Ui) {
         Tab::Correlation => correlation(app, ui),
         Tab::Stationarity => stationarity(app, ui),
         Tab::Spectrum => spectrum(app, ui),
+        Tab::Diagnostics => diagnostics(app, ui),
     }
 }
 
@@ -79,7 +81,7 @@ pub fn figure_source(app: &GyrolabApp) -> Option<FigureSource<'_>> {
             .unwrap_or_else(|| trace::outliers_shown_by_default(removed, s.series.samples.len())),
         axes_sensor: app.settings.axes_group,
         psd: s.psd.as_ref(),
-        selected: s.selected,
+        view: s.model_view.as_ref(),
     })
 }
 
@@ -111,6 +113,9 @@ pub fn current_figures(app: &GyrolabApp) -> Vec<Figure> {
         Tab::Correlation => src.correlograms().map(Vec::from).unwrap_or_default(),
         Tab::Stationarity => src.runtest().into_iter().collect(),
         Tab::Spectrum => src.spectrum().into_iter().collect(),
+        Tab::Diagnostics => src
+            .diagnostics(crate::core::figure::set::EXPORT_TRACE_COLUMNS)
+            .unwrap_or_default(),
     }
 }
 
@@ -233,7 +238,7 @@ fn allan_plot(app: &mut GyrolabApp, ui: &mut egui::Ui) {
     );
 }
 
-fn color(c: Rgb) -> Color32 {
+pub(super) fn color(c: Rgb) -> Color32 {
     Color32::from_rgb(c.0, c.1, c.2)
 }
 
@@ -318,9 +323,20 @@ pub(super) fn draw_figure(
                 .color_conflict_handling(egui_plot::ColorConflictHandling::PickFirst),
         );
     }
+    let mut view = fig.view;
+    if fig.equal_aspect {
+        // widen the view's shorter side to the plot's shape, so the equal aspect shows all of it
+        let w = ui.available_width().max(1.0) as f64;
+        let h = opts.height.unwrap_or(ui.available_height()).max(1.0) as f64;
+        let per = ((view.0[1] - view.0[0]) / w).max((view.1[1] - view.1[0]) / h) * 1.1;
+        for (r, len) in [(&mut view.0, w), (&mut view.1, h)] {
+            let c = 0.5 * (r[0] + r[1]);
+            *r = [c - 0.5 * per * len, c + 0.5 * per * len];
+        }
+    }
     let mut plot = plot
-        .default_x_bounds(fig.view.0[0], fig.view.0[1])
-        .default_y_bounds(fig.view.1[0], fig.view.1[1])
+        .default_x_bounds(view.0[0], view.0[1])
+        .default_y_bounds(view.1[0], view.1[1])
         .x_axis_label(fig.x.label.clone())
         .y_axis_label(fig.y.label.clone());
     plot = match fig.x.scale {
@@ -337,6 +353,9 @@ pub(super) fn draw_figure(
     };
     if let Some(h) = opts.height {
         plot = plot.height(h);
+    }
+    if fig.equal_aspect {
+        plot = plot.data_aspect(1.0);
     }
     if let Some(id) = opts.link_x {
         plot = plot.link_axis(id, [true, false]);
@@ -569,4 +588,74 @@ fn spectrum(app: &mut GyrolabApp, ui: &mut egui::Ui) {
             ..Default::default()
         },
     );
+}
+
+/// The selected model's residual diagnostics: the residuals over time across the top, the
+/// histogram and the Q–Q plot, the Ljung–Box p-values and the roots below, and a summary line.
+fn diagnostics(app: &mut GyrolabApp, ui: &mut egui::Ui) {
+    let Some(src) = figure_source(app) else {
+        return;
+    };
+    let columns = ui.available_width().max(100.0) as usize;
+    let (Some(figs), Some(v)) = (src.diagnostics(columns), src.view()) else {
+        ui.label("The modelling branch is still running or failed; see the side panel.");
+        return;
+    };
+    ui.label(diagnostics_summary(&v.diagnostics));
+    let fg = foreground(ui);
+    let h = (ui.available_height() - 24.0) / 3.0;
+    let opts = |legend| PlotOpts {
+        legend,
+        height: Some(h),
+        ..Default::default()
+    };
+    let legend = app.settings.show_legend;
+    draw_figure(ui, &figs[0], fg, opts(legend));
+    for row in [[1, 2], [3, 4]] {
+        ui.columns(2, |cols| {
+            for (c, i) in cols.iter_mut().zip(row) {
+                draw_figure(c, &figs[i], fg, opts(legend));
+            }
+        });
+    }
+}
+
+/// One line: whiteness, normality and redundancy of the selected model, in words.
+pub fn diagnostics_summary(d: &crate::core::diagnostics::Diagnostics) -> String {
+    let mut s = format!("ARMA({},{}) on {} residuals. ", d.p, d.q, d.n);
+    if let Some(l) = d.ljung_box.iter().rev().find(|l| l.p.is_some()) {
+        let p = l.p.unwrap_or(f64::NAN);
+        s += &format!(
+            "Ljung–Box at lag {}: Q = {}, p = {} ({}). ",
+            l.lag,
+            sig(l.q, 4),
+            sig(p, 3),
+            if p < 0.05 {
+                "not white"
+            } else {
+                "white at 5 %"
+            }
+        );
+    }
+    if let Some(jb) = &d.jarque_bera {
+        s += &format!(
+            "Jarque–Bera {} (p = {}; skew {}, kurtosis {}). ",
+            sig(jb.stat, 4),
+            sig(jb.p, 3),
+            sig(jb.skew, 2),
+            sig(jb.kurtosis, 3)
+        );
+    }
+    match d.cancelling_pairs.len() {
+        0 => {}
+        k => {
+            s += &format!(
+                "{k} AR/MA root pair{} nearly cancel{}: a model with {k} order{} fewer on each side describes the data as well.",
+                if k > 1 { "s" } else { "" },
+                if k > 1 { "" } else { "s" },
+                if k > 1 { "s" } else { "" },
+            )
+        }
+    }
+    s
 }

@@ -466,6 +466,7 @@ impl AllanFigure {
             view: self.view,
             items,
             legend_corner: self.legend_corner,
+            equal_aspect: false,
         };
         fig.place_legend();
         fig
@@ -578,6 +579,7 @@ pub fn axes_figure(axes: &[AxisCurve<'_>], title: &str) -> Figure {
         view,
         items,
         legend_corner: Corner::LeftBottom,
+        equal_aspect: false,
     };
     fig.place_legend();
     fig

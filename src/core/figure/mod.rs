@@ -11,6 +11,7 @@
 //! - [`svg`]: the SVG writer.
 
 pub mod allan;
+pub mod diagnostics;
 pub mod model;
 pub mod plots;
 pub mod png;
@@ -56,6 +57,8 @@ pub const AXIS_COLORS: [Rgb; 6] = [
 
 /// The colour of a series' own data (preprocessed trace, correlogram stems, segment variances).
 pub const DATA_COLOR: Rgb = Rgb(31, 119, 180);
+/// The modelling series' PSD drawn over the raw one.
+pub const MODELLING_COLOR: Rgb = Rgb(140, 86, 75);
 /// The raw trace's colour.
 pub const RAW_COLOR: Rgb = Rgb(110, 110, 110);
 /// Alarms: removed outliers, clipped values, lags outside the band, the run test's threshold.
@@ -73,6 +76,26 @@ pub enum Corner {
     RightTop,
     LeftBottom,
     RightBottom,
+}
+
+/// The colour of an AIC (or BIC) table cell by its difference Δ to the best model: full green at
+/// 0, pale green at 2 (Burnham & Anderson, *Model selection and multimodel inference*, 2002,
+/// §2.6: Δ ≤ 2, substantial support), fading to grey at 10 and beyond (essentially none); an
+/// unknown Δ is grey.
+pub fn delta_ic_color(delta: f64) -> Rgb {
+    let mix = |a: Rgb, b: Rgb, t: f64| {
+        let t = t.clamp(0.0, 1.0);
+        let m = |x: u8, y: u8| (x as f64 + (y as f64 - x as f64) * t).round() as u8;
+        Rgb(m(a.0, b.0), m(a.1, b.1), m(a.2, b.2))
+    };
+    let (best, near, none) = (Rgb(44, 160, 44), Rgb(186, 228, 179), Rgb(225, 225, 225));
+    if !delta.is_finite() || delta < 0.0 {
+        none
+    } else if delta <= 2.0 {
+        mix(best, near, delta / 2.0)
+    } else {
+        mix(near, none, (delta - 2.0) / 8.0)
+    }
 }
 
 /// The corner whose quarter of `view` ([x0, x1], [y0, y1]) holds the fewest of `points`: where a

@@ -90,6 +90,8 @@ pub struct Figure {
     /// in drawing order
     pub items: Vec<Item>,
     pub legend_corner: Corner,
+    /// one data unit is as long on x as on y (drawers widen the view's shorter side)
+    pub equal_aspect: bool,
 }
 
 impl Item {
@@ -378,6 +380,7 @@ mod tests {
             view: ([0.0, 1.0], [0.0, 1.0]),
             items: vec![line("a"), line("b"), line("a")],
             legend_corner: Corner::RightTop,
+            equal_aspect: false,
         };
         let l: Vec<String> = f.legend().into_iter().map(|e| e.label).collect();
         assert_eq!(l, vec!["a", "b"]);

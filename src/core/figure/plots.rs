@@ -107,6 +107,7 @@ pub fn traces_figures(
             view: ([full.0, full.1], [0.0, 1.0]),
             items: raw_items,
             legend_corner: Corner::RightTop,
+            equal_aspect: false,
         }));
     } else {
         out.push(framed(Figure {
@@ -117,6 +118,7 @@ pub fn traces_figures(
             view: ([full.0, full.1], [0.0, 1.0]),
             items: raw_items,
             legend_corner: Corner::RightTop,
+            equal_aspect: false,
         }));
         if !model_items.is_empty() {
             out.push(framed(Figure {
@@ -127,6 +129,7 @@ pub fn traces_figures(
                 view: ([full.0, full.1], [0.0, 1.0]),
                 items: model_items,
                 legend_corner: Corner::RightTop,
+                equal_aspect: false,
             }));
         }
     }
@@ -364,6 +367,7 @@ fn correlogram(
         view: ([0.5, lags + 0.5], [ylo, yhi]),
         items,
         legend_corner: Corner::RightTop,
+        equal_aspect: false,
     };
     f.place_legend();
     f
@@ -434,6 +438,7 @@ pub fn runtest_figure(name: &str, st: &RunTest, unit: &str) -> Figure {
         view: ([0.5, n + 0.5], y),
         items,
         legend_corner: Corner::RightTop,
+        equal_aspect: false,
     };
     f.place_legend();
     f
@@ -442,15 +447,27 @@ pub fn runtest_figure(name: &str, st: &RunTest, unit: &str) -> Figure {
 /// Points per decade of the plotted PSD (bins averaged in log frequency above that density).
 pub const PSD_PER_DECADE: usize = 40;
 
-/// The spectrum figure (`psd`): Welch's PSD averaged in log frequency with its 68 % band, and,
-/// where a five-term fit is given, each fitted term's PSD (dashed, labelled at its end, drawn
-/// only within a decade below the data) and their sum — the five-term model against the data.
-/// Log-log; the view frames the band with half a decade of margin.
-pub fn psd_figure(
-    name: &str,
-    psd: &crate::core::spectrum::Psd,
-    fit: Option<&crate::core::noise_terms::TermSet>,
-) -> Figure {
+/// What the spectrum figure draws.
+pub struct PsdInput<'a> {
+    pub name: &'a str,
+    /// Welch's PSD of the raw series
+    pub psd: &'a crate::core::spectrum::Psd,
+    /// Welch's PSD of the modelling series (preprocessed, decimated), drawn over the raw one
+    pub modelling: Option<&'a crate::core::spectrum::Psd>,
+    /// the five-term fit
+    pub fit: Option<&'a crate::core::noise_terms::TermSet>,
+    /// the selected ARMA model's PSD at the modelling rate
+    pub arma: Option<&'a crate::core::pipeline::PsdCurve>,
+}
+
+/// The spectrum figure (`psd`): Welch's PSD of the raw series averaged in log frequency with its
+/// 68 % band; the modelling series' PSD over it; where a five-term fit is given, each fitted
+/// term's PSD (dashed, labelled at its end, drawn only within a decade below the data) and their
+/// sum — the five-term model against the data; the selected ARMA model's spectrum; and a fan of
+/// slope guides f^−3 … f^+2 in the emptiest corner. Log-log; the view frames the band with half
+/// a decade of margin.
+pub fn psd_figure(input: &PsdInput<'_>) -> Figure {
+    let (name, psd, fit) = (input.name, input.psd, input.fit);
     use super::TERM_COLORS;
     let p = psd.log_averaged(PSD_PER_DECADE);
     let ok = |v: f64| v.is_finite() && v > 0.0;
@@ -567,6 +584,48 @@ pub fn psd_figure(
             ));
         }
     }
+    let logline = |f: &[f64], v: &[f64]| -> Vec<[f64; 2]> {
+        f.iter()
+            .zip(v)
+            .filter(|(a, b)| ok(**a) && ok(**b))
+            .map(|(a, b)| [a.log10(), b.log10()])
+            .collect()
+    };
+    if let Some(m) = input.modelling {
+        let pm = m.log_averaged(PSD_PER_DECADE);
+        let pts = logline(&pm.freq_hz, &pm.psd);
+        if pts.len() >= 2 {
+            items.insert(
+                2,
+                Item::new(
+                    Some(&format!(
+                        "modelling series ({} Hz)",
+                        short_number(m.rate_hz)
+                    )),
+                    super::MODELLING_COLOR,
+                    Shape::Line {
+                        points: pts,
+                        width: 1.0,
+                        dashed: false,
+                    },
+                ),
+            );
+        }
+    }
+    if let Some(c) = input.arma {
+        let pts = logline(&c.freq_hz, &c.psd);
+        if pts.len() >= 2 {
+            items.push(Item::new(
+                Some(&format!("{} model", c.model)),
+                MODEL_COLOR,
+                Shape::Line {
+                    points: pts,
+                    width: 2.0,
+                    dashed: true,
+                },
+            ));
+        }
+    }
     let mut f = Figure {
         name: "psd".into(),
         title: format!(
@@ -584,9 +643,85 @@ pub fn psd_figure(
         view,
         items,
         legend_corner: Corner::RightTop,
+        equal_aspect: false,
     };
     f.place_legend();
+    let guides = slope_guides(f.view, &f.items, f.legend_corner);
+    f.items.extend(guides);
     f
+}
+
+/// A fan of short lines of slope −3 … +2 from one point, each labelled with its exponent: the
+/// slopes of R, K, B, N and Q (and −3…+2 in between) to hold the data against. It goes where its
+/// box covers the fewest of the figure's points, outside the legend's quarter of the view.
+fn slope_guides(view: ([f64; 2], [f64; 2]), items: &[Item], legend: Corner) -> Vec<Item> {
+    let pts: Vec<[f64; 2]> = items.iter().flat_map(|i| i.points()).collect();
+    let (w, h) = (view.0[1] - view.0[0], view.1[1] - view.1[0]);
+    // run in x (decades); the fan spans +2 run up and 3 run down
+    let run = (0.07 * w).min(0.4 * h / 5.0);
+    let (xm, ym) = (0.5 * (view.0[0] + view.0[1]), 0.5 * (view.1[0] + view.1[1]));
+    let in_legend = |x: f64, y: f64| {
+        let left = matches!(legend, Corner::LeftTop | Corner::LeftBottom);
+        let top = matches!(legend, Corner::LeftTop | Corner::RightTop);
+        (x < xm) == left && (y > ym) == top
+    };
+    let mut best: Option<(usize, [f64; 2])> = None;
+    for i in 0..=12 {
+        for j in 0..=10 {
+            let x0 = view.0[0] + 0.04 * w + (0.88 * w - 1.5 * run) * i as f64 / 12.0;
+            let y0 = view.1[0] + 3.0 * run + 0.04 * h + (0.92 * h - 5.0 * run) * j as f64 / 10.0;
+            let (bx, by) = ([x0, x0 + 1.5 * run], [y0 - 3.2 * run, y0 + 2.2 * run]);
+            if [bx[0], bx[1]]
+                .iter()
+                .any(|&x| [by[0], by[1]].iter().any(|&y| in_legend(x, y)))
+            {
+                continue;
+            }
+            let n = pts
+                .iter()
+                .filter(|p| p[0] >= bx[0] && p[0] <= bx[1] && p[1] >= by[0] && p[1] <= by[1])
+                .count();
+            if best.is_none_or(|(m, _)| n < m) {
+                best = Some((n, [x0, y0]));
+            }
+        }
+    }
+    let Some((_, [x0, y0])) = best else {
+        return vec![];
+    };
+    let mut out = vec![];
+    for k in -3i32..=2 {
+        let end = [x0 + run, y0 + k as f64 * run];
+        out.push(Item::new(
+            Some("slopes f^−3 … f^+2"),
+            REFERENCE_COLOR,
+            Shape::Line {
+                points: vec![[x0, y0], end],
+                width: 1.5,
+                dashed: false,
+            },
+        ));
+        let text = if k > 0 {
+            format!("+{k}")
+        } else {
+            format!("{k}").replace('-', "−")
+        };
+        out.push(Item::new(
+            None,
+            REFERENCE_COLOR,
+            Shape::Text {
+                at: [end[0] + 0.1 * run, end[1] - 0.15 * run],
+                text,
+            },
+        ));
+    }
+    out
+}
+
+/// A number in at most four decimals, without trailing zeros ("10", "3.3333").
+fn short_number(v: f64) -> String {
+    let s = format!("{v:.4}");
+    s.trim_end_matches('0').trim_end_matches('.').to_string()
 }
 
 /// The exponent of f in a term's rate PSD.

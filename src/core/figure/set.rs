@@ -8,13 +8,13 @@ use super::plots::{
 };
 use super::svg::{Page, figure_svg};
 use crate::core::log::Series;
-use crate::core::pipeline::{AllanReport, AnalyzeReport, FilterRun, MultiReport};
+use crate::core::pipeline::{AllanReport, AnalyzeReport, FilterRun, ModelView, MultiReport};
 use crate::core::units::Sensor;
 use std::path::{Path, PathBuf};
 
 /// The figures' names (file stems), in the order they are written. `allan_axes` only for a
 /// multi-axis log; `acf`, `pacf`, `runtest` and `traces_model` only with the modelling branch.
-pub const FIGURE_NAMES: [&str; 8] = [
+pub const FIGURE_NAMES: [&str; 13] = [
     "allan",
     "allan_axes",
     "psd",
@@ -23,6 +23,11 @@ pub const FIGURE_NAMES: [&str; 8] = [
     "acf",
     "pacf",
     "runtest",
+    "resid",
+    "resid_hist",
+    "qq",
+    "ljung_box",
+    "roots",
 ];
 
 /// Pixel columns of an exported trace (two min/max points each).
@@ -130,11 +135,17 @@ pub struct FigureSource<'a> {
     pub axes_sensor: Sensor,
     /// Welch's PSD of the raw series
     pub psd: Option<&'a crate::core::spectrum::Psd>,
-    /// the ARMA model chosen in the AIC table (None: the analysis's own selection)
-    pub selected: Option<crate::core::arma::Order>,
+    /// the curves and diagnostics of the model chosen in the AIC table (None: the analysis's own
+    /// selection's)
+    pub view: Option<&'a ModelView>,
 }
 
 impl FigureSource<'_> {
+    /// The selected model's curves and diagnostics.
+    pub fn view(&self) -> Option<&ModelView> {
+        self.view.or(self.analysis.map(|a| &a.model))
+    }
+
     /// The Allan figure of the series, with the fit's layers and the filter outputs' curves.
     pub fn allan(&self) -> Figure {
         let filter_allan = self
@@ -157,28 +168,9 @@ impl FigureSource<'_> {
             ),
         );
         // the Allan deviation the chosen ARMA model implies at the modelling rate (closed form)
-        if let Some(a) = self.analysis {
-            let order = self.selected.unwrap_or(a.arma.selected);
-            let fs = a.modelling.rate_hz;
-            let computed;
-            let curve = if order == a.arma.selected {
-                &a.model_allan
-            } else {
-                computed = a
-                    .arma
-                    .fits
-                    .iter()
-                    .find(|f| f.order() == order)
-                    .map(|f| {
-                        crate::core::pipeline::analyze::model_allan(
-                            &f.model(),
-                            a.modelling.samples,
-                            fs,
-                        )
-                    })
-                    .unwrap_or_default();
-                &computed
-            };
+        if let Some(v) = self.view() {
+            let order = v.order;
+            let curve = &v.model_allan;
             let pts: Vec<[f64; 2]> = curve
                 .iter()
                 .map(|p| [p.tau_s.log10(), p.adev.log10()])
@@ -250,32 +242,16 @@ impl FigureSource<'_> {
     /// The ACF and PACF figures, with the selected model's residual correlograms.
     pub fn correlograms(&self) -> Option<[Figure; 2]> {
         let a = self.analysis?;
-        let resid = a
-            .traces
-            .as_ref()
-            .and_then(|t| t.residual_correlogram.as_ref());
-        let order = self.selected.unwrap_or(a.arma.selected);
-        let lags = a.acf.len().saturating_sub(1);
-        let label = format!("ARMA({},{})", order.p, order.q);
-        // the analysis holds its own selection's curves; another model's are computed here
-        let model = match (&a.model_acf, &a.model_pacf) {
-            (Some(acf), Some(pacf)) if order == a.arma.selected => {
-                Some((label, acf.clone(), pacf.clone()))
-            }
-            _ => a
-                .arma
-                .fits
-                .iter()
-                .find(|f| f.order() == order)
-                .and_then(|f| {
-                    let m = f.model();
-                    Some((
-                        label,
-                        crate::core::arma::model_acf(&m, lags)?,
-                        crate::core::arma::model_pacf(&m, lags)?,
-                    ))
-                }),
-        };
+        let v = self.view();
+        let resid = v.and_then(|v| v.residual_correlogram.as_ref());
+        let model = v.and_then(|v| match (&v.model_acf, &v.model_pacf) {
+            (Some(acf), Some(pacf)) => Some((
+                format!("ARMA({},{})", v.order.p, v.order.q),
+                acf.clone(),
+                pacf.clone(),
+            )),
+            _ => None,
+        });
         Some(correlogram_figures(&CorrelogramInput {
             name: self.name,
             acf: &a.acf,
@@ -290,10 +266,29 @@ impl FigureSource<'_> {
     /// The spectrum with the five-term fit's term PSDs.
     pub fn spectrum(&self) -> Option<Figure> {
         let psd = self.psd?;
-        Some(super::plots::psd_figure(
-            self.name,
+        Some(super::plots::psd_figure(&super::plots::PsdInput {
+            name: self.name,
             psd,
-            self.allan.noise.fit.as_ref(),
+            modelling: self.analysis.and_then(|a| a.psd_modelling.as_ref()),
+            fit: self.allan.noise.fit.as_ref(),
+            arma: self.view().and_then(|v| v.psd.as_ref()),
+        }))
+    }
+
+    /// The selected model's residual diagnostics, the residuals over time at `columns` pixel
+    /// columns.
+    pub fn diagnostics(&self, columns: usize) -> Option<Vec<Figure>> {
+        let a = self.analysis?;
+        let v = self.view()?;
+        Some(super::diagnostics::diagnostics_figures(
+            &super::diagnostics::DiagnosticsInput {
+                name: self.name,
+                diagnostics: &v.diagnostics,
+                standardised: &v.standardised,
+                qq: &v.qq,
+                rate_hz: a.modelling.rate_hz,
+            },
+            columns,
         ))
     }
 
@@ -317,6 +312,7 @@ impl FigureSource<'_> {
             out.extend(c);
         }
         out.extend(self.runtest());
+        out.extend(self.diagnostics(EXPORT_TRACE_COLUMNS).unwrap_or_default());
         out
     }
 }

@@ -63,6 +63,15 @@ fn frame(fig: &Figure, page: Page) -> Frame {
             }
         }
     }
+    if fig.equal_aspect {
+        // the same data units per pixel on both axes: widen the shorter side about its centre
+        let (pw, ph) = (page.width - ML - MR, page.height - MT - MB);
+        let per = ((view.0[1] - view.0[0]) / pw).max((view.1[1] - view.1[0]) / ph);
+        for (r, len) in [(&mut view.0, pw), (&mut view.1, ph)] {
+            let c = 0.5 * (r[0] + r[1]);
+            *r = [c - 0.5 * per * len, c + 0.5 * per * len];
+        }
+    }
     Frame {
         x: view.0,
         y: view.1,
@@ -408,6 +417,7 @@ mod tests {
                 ),
             ],
             legend_corner: Corner::RightTop,
+            equal_aspect: false,
         };
         let svg = figure_svg(&f, Page::default());
         assert_eq!(svg.matches(r#"<g class="item""#).count(), 2);

@@ -11,8 +11,12 @@ use super::settings::{Decimate, Settings};
 use crate::core::arma::{self, ArmaFit, ArmaGrid, Order};
 use crate::core::cancel::Cancel;
 use crate::core::correlation::{self, Correlogram};
+use crate::core::diagnostics::{self, Diagnostics};
+use crate::core::figure::plots::PSD_PER_DECADE;
 use crate::core::log::Series;
+use crate::core::noise_terms::TermSet;
 use crate::core::preprocess;
+use crate::core::spectrum::{self, Psd};
 use crate::core::stationarity::{self, RunTest};
 use crate::core::units::Term;
 use serde::{Deserialize, Serialize};
@@ -64,14 +68,12 @@ pub struct AnalyzeReport {
     pub psd: Option<crate::core::spectrum::Psd>,
     /// Welch's PSD of the modelling series (preprocessed, decimated)
     pub psd_modelling: Option<crate::core::spectrum::Psd>,
-    /// the selected ARMA model's theoretical ACF and PACF at the lags of `acf` (null: its AR
-    /// part is not stationary)
-    pub model_acf: Option<Vec<f64>>,
-    pub model_pacf: Option<Vec<f64>>,
-    /// the Allan deviation the selected ARMA model implies at the modelling rate (closed form
-    /// from its autocovariances, [`arma::model_avar`]), ten τ a decade up to a quarter of the
-    /// modelling series
-    pub model_allan: Vec<ModelAllanPoint>,
+    /// the selected ARMA model against the data: its theoretical ACF, PACF and Allan curve, its
+    /// residual diagnostics
+    #[serde(flatten)]
+    pub model: ModelView,
+    /// the five-term model's and the selected ARMA model's PSD, on the plotted frequencies
+    pub model_psd: ModelPsd,
     pub warnings: Vec<String>,
     /// the Kalman R the sliders scale (N² · fs/K, or the series' variance) and its source
     #[serde(skip)]
@@ -115,6 +117,119 @@ pub struct ModelAllanPoint {
     pub adev: f64,
 }
 
+/// One model's curves and diagnostics: what the workbench draws for the model selected in the
+/// AIC table.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct ModelView {
+    #[serde(skip)]
+    pub order: Order,
+    /// the model's theoretical ACF and PACF at the lags of `acf` (null: its AR part is not
+    /// stationary)
+    pub model_acf: Option<Vec<f64>>,
+    pub model_pacf: Option<Vec<f64>>,
+    /// the Allan deviation the model implies at the modelling rate (closed form from its
+    /// autocovariances, [`arma::model_avar`]), ten τ a decade up to a quarter of the modelling
+    /// series
+    pub model_allan: Vec<ModelAllanPoint>,
+    /// Ljung–Box by lag, Jarque–Bera, roots and cancelling pairs (see [`diagnostics`])
+    pub diagnostics: Diagnostics,
+    /// its one-sided PSD at the modelling rate, on the modelling series' plotted frequencies
+    #[serde(skip)]
+    pub psd: Option<PsdCurve>,
+    /// the residuals' ACF/PACF and the standardised residuals
+    #[serde(skip)]
+    pub residual_correlogram: Option<Correlogram>,
+    #[serde(skip)]
+    pub standardised: Vec<f64>,
+    /// their normal Q–Q points ([`diagnostics::qq_points`])
+    #[serde(skip)]
+    pub qq: Vec<[f64; 2]>,
+}
+
+/// A model's PSD on a frequency grid.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct PsdCurve {
+    /// which model: "five-term" or "ARMA(p,q)"
+    pub model: String,
+    /// the rate of the series it describes
+    pub rate_hz: f64,
+    pub freq_hz: Vec<f64>,
+    /// one-sided, unit²/Hz
+    pub psd: Vec<f64>,
+}
+
+/// `model_psd` of `analyze --json`.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct ModelPsd {
+    /// the five-term fit's PSD on the raw PSD's plotted frequencies (null: no fit)
+    pub five_term: Option<PsdCurve>,
+    /// the selected ARMA model's on the modelling PSD's plotted frequencies
+    pub arma: Option<PsdCurve>,
+}
+
+/// The plotted (log-averaged) frequencies of a PSD.
+pub fn plotted_frequencies(p: &Psd) -> Vec<f64> {
+    p.log_averaged(PSD_PER_DECADE)
+        .freq_hz
+        .into_iter()
+        .filter(|f| f.is_finite() && *f > 0.0)
+        .collect()
+}
+
+/// The five-term fit's PSD on `psd`'s plotted frequencies (None: no fit or no positive term).
+pub fn five_term_curve(fit: Option<&TermSet>, psd: Option<&Psd>) -> Option<PsdCurve> {
+    let (fit, psd) = (fit?, psd?);
+    let freq_hz = plotted_frequencies(psd);
+    let v = spectrum::five_term_psd(fit, &freq_hz, 1.0 / psd.rate_hz);
+    v.iter().any(|x| *x > 0.0).then(|| PsdCurve {
+        model: "five-term".into(),
+        rate_hz: psd.rate_hz,
+        freq_hz,
+        psd: v,
+    })
+}
+
+/// A model's curves and diagnostics: `lags` as the ACF, Ljung–Box at 1…`lb_lags`, the Allan
+/// curve up to a quarter of `fit`'s residuals at `fs`, the PSD on `modelling_psd`'s plotted
+/// frequencies below the modelling Nyquist.
+pub fn model_view(
+    fit: &arma::ArmaFit,
+    lags: usize,
+    lb_lags: usize,
+    fs: f64,
+    modelling_psd: Option<&Psd>,
+) -> ModelView {
+    let m = fit.model();
+    let label = format!("ARMA({},{})", fit.p, fit.q);
+    let standardised = diagnostics::standardised_residuals(fit);
+    let psd = modelling_psd.map(|p| {
+        let freq_hz: Vec<f64> = plotted_frequencies(p)
+            .into_iter()
+            .filter(|f| *f < fs / 2.0)
+            .collect();
+        PsdCurve {
+            model: label,
+            rate_hz: fs,
+            psd: freq_hz
+                .iter()
+                .map(|f| spectrum::arma_psd(&m, *f, fs))
+                .collect(),
+            freq_hz,
+        }
+    });
+    ModelView {
+        order: fit.order(),
+        model_acf: arma::model_acf(&m, lags),
+        model_pacf: arma::model_pacf(&m, lags),
+        model_allan: model_allan(&m, fit.residuals.len(), fs),
+        diagnostics: diagnostics::diagnose(fit, lb_lags),
+        psd,
+        residual_correlogram: correlation::correlogram(&fit.residuals, lags).ok(),
+        qq: diagnostics::qq_points(&standardised),
+        standardised,
+    }
+}
+
 /// The modelling-rate series behind an [`AnalyzeReport`].
 #[derive(Debug, Clone)]
 pub struct Traces {
@@ -122,7 +237,6 @@ pub struct Traces {
     pub lowpass: Vec<f64>,
     pub kalman: Vec<f64>,
     pub truth: Option<Truth>,
-    pub residual_correlogram: Option<Correlogram>,
     pub preprocessed: preprocess::Preprocessed,
 }
 
@@ -173,6 +287,18 @@ impl AnalyzeReport {
             lowpass_hz: k.lowpass.hz(self.modelling.rate_hz),
             lowpass_order: self.lowpass.order,
         })
+    }
+
+    /// Another model of the table's curves and diagnostics (None: not in the table).
+    pub fn model_view_of(&self, order: Order, lb_lags: usize) -> Option<ModelView> {
+        let fit = self.arma.fits.iter().find(|f| f.order() == order)?;
+        Some(model_view(
+            fit,
+            self.acf.len().saturating_sub(1),
+            lb_lags,
+            self.modelling.rate_hz,
+            self.psd_modelling.as_ref(),
+        ))
     }
 
     /// The filters of this analysis rerun with other knobs (on the modelling series it kept).
@@ -305,11 +431,6 @@ pub fn analyze(
             ),
         )
     })?;
-    let selected_model = Some(fit.model());
-    let model_allan = selected_model
-        .as_ref()
-        .map(|m| model_allan(m, z.len(), fs))
-        .unwrap_or_default();
     // R: the white-noise level of the Allan analysis at the modelling rate
     let n_fit = allan_report
         .noise
@@ -359,7 +480,19 @@ pub fn analyze(
                 },
             }
         })?;
-    let residual_correlogram = correlation::correlogram(&fit.residuals, ms.lags).ok();
+    let psd = spectrum::welch(
+        &series.samples,
+        series.rate_hz,
+        series.units,
+        &Default::default(),
+    )
+    .ok();
+    let psd_modelling = spectrum::welch(&z, fs, series.units, &Default::default()).ok();
+    let model = model_view(fit, ms.lags, ms.ljung_box_lags, fs, psd_modelling.as_ref());
+    let model_psd = ModelPsd {
+        five_term: five_term_curve(allan_report.noise.fit.as_ref(), psd.as_ref()),
+        arma: model.psd.clone(),
+    };
     Ok(AnalyzeReport {
         allan_report,
         preprocess: PreprocessSection {
@@ -389,21 +522,10 @@ pub fn analyze(
         lowpass: run.lowpass,
         filters: run.filters,
         filter_allan: run.filter_allan,
-        psd: crate::core::spectrum::welch(
-            &series.samples,
-            series.rate_hz,
-            series.units,
-            &Default::default(),
-        )
-        .ok(),
-        psd_modelling: crate::core::spectrum::welch(&z, fs, series.units, &Default::default()).ok(),
-        model_acf: selected_model
-            .as_ref()
-            .and_then(|m| arma::model_acf(m, corr.acf.len().saturating_sub(1))),
-        model_pacf: selected_model
-            .as_ref()
-            .and_then(|m| arma::model_pacf(m, corr.acf.len().saturating_sub(1))),
-        model_allan,
+        psd,
+        psd_modelling,
+        model,
+        model_psd,
         warnings,
         base_r,
         base_r_source,
@@ -412,7 +534,6 @@ pub fn analyze(
             lowpass: run.lowpass_out,
             kalman: run.kalman_out,
             truth: truth_z,
-            residual_correlogram,
             preprocessed: pre,
         }),
     })

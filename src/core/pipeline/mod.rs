@@ -26,7 +26,7 @@ pub use allan::{
     AllanReport, AllanSection, InputInfo, NoiseSection, ReportError, allan_report,
     allan_report_owned,
 };
-pub use analyze::{AnalyzeError, AnalyzeReport, Traces, analyze};
+pub use analyze::{AnalyzeError, AnalyzeReport, ModelPsd, ModelView, PsdCurve, Traces, analyze};
 pub use channels::{ChannelReport, MultiReport, axes_report, channels_report};
 pub use filters::{FilterKnobs, FilterRun, FilterSettings, FilterStats, Truth, run_filters};
 pub use settings::{AllanInput, AllanSettings, Cutoff, Decimate, ModelSettings, Settings};

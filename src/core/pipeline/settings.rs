@@ -186,6 +186,8 @@ pub struct ModelSettings {
     pub alpha: f64,
     pub threshold: Threshold,
     pub lags: usize,
+    /// Ljung–Box p-values by lag 1…ljung_box_lags in the residual diagnostics
+    pub ljung_box_lags: usize,
     /// Kalman R (units² per modelling sample); None: N² · fs/K from the Allan analysis
     pub kalman_r: Option<f64>,
     pub kalman_q_scale: f64,
@@ -202,6 +204,8 @@ pub const DEFAULT_SEGMENTS: usize = 20;
 pub const DEFAULT_ALPHA: f64 = 0.05;
 /// Lags of the ACF/PACF.
 pub const DEFAULT_LAGS: usize = 40;
+/// Lags of the residual diagnostics' Ljung–Box table (the AIC table's own column uses 10).
+pub const DEFAULT_LJUNG_BOX_LAGS: usize = 20;
 /// The factor on the ARMA model's σ² in the Kalman filter's Q.
 pub const DEFAULT_KALMAN_Q_SCALE: f64 = 1.0;
 /// The largest orders of the AIC table.
@@ -218,6 +222,7 @@ impl Default for ModelSettings {
             alpha: DEFAULT_ALPHA,
             threshold: Threshold::Midrange,
             lags: DEFAULT_LAGS,
+            ljung_box_lags: DEFAULT_LJUNG_BOX_LAGS,
             kalman_r: None,
             kalman_q_scale: DEFAULT_KALMAN_Q_SCALE,
             kalman_form: KalmanForm::Harvey,
