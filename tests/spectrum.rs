@@ -85,3 +85,151 @@ fn welch_equals_scipy_on_the_adis16405_10hz_series() {
     let r = reference();
     compare(&x, &r["series"][1]);
 }
+
+/// The five-term model's PSD built from the simulator's truth (`term_psd`, one-sided, IEEE 952
+/// annex C doubled) against Welch's PSD of simulated logs with each term alone and all five
+/// together: inside the Welch 95 % chi-square band at ≥ 90 % of the frequencies where that term
+/// dominates (the sum of the others under a tenth of it). B's Gauss–Markov bank is flat only
+/// between 10 τ₀ and a tenth of the duration, so B is compared at 1/(2π·T/10) ≤ f ≤ 1/(2π·10τ₀);
+/// K below fs/10 (see below). The simulator's R is the deterministic ramp R·t (σ²(τ) = R²τ²/2,
+/// the same Allan variance as a random f⁻³ process, whose PSD annex C gives): a ramp has no such
+/// spectrum — Welch's linear detrend removes it entirely, which is checked instead.
+#[test]
+fn the_five_term_psd_of_the_truth_lies_in_the_welch_band() {
+    use gyrolab::core::simulate::{SimSpec, simulate};
+    use gyrolab::core::spectrum::{WelchOptions, term_psd, welch};
+    use gyrolab::core::units::{Term, Unit};
+    use statrs::distribution::{ChiSquared, ContinuousCDF};
+    let (fs, duration) = (100.0, 4000.0);
+    let values = [
+        (Term::Q, 0.0005),
+        (Term::N, 0.005),
+        (Term::B, 0.002),
+        (Term::K, 3e-5),
+        (Term::R, 3e-6),
+    ];
+    let spec = |only: Option<Term>, seed: u64| {
+        let v = |t: Term| {
+            let x = values.iter().find(|(u, _)| *u == t).unwrap().1;
+            if only.is_none_or(|o| o == t) { x } else { 0.0 }
+        };
+        SimSpec {
+            rate_hz: fs,
+            duration_s: duration,
+            units: Unit::DegPerS,
+            q: v(Term::Q),
+            n: v(Term::N),
+            b: v(Term::B),
+            k: v(Term::K),
+            r: v(Term::R),
+            bias: 0.0,
+            arma: None,
+            outliers: 0.0,
+            seed,
+            motion: None,
+        }
+    };
+    let tau0 = 1.0 / fs;
+    let cases: Vec<(Option<Term>, u64)> = values
+        .iter()
+        .filter(|(t, _)| *t != Term::R)
+        .map(|(t, _)| Some(*t))
+        .zip(11..)
+        .collect();
+    for (only, seed) in cases {
+        let sp = spec(only, seed);
+        let x = simulate(&sp).unwrap().samples;
+        let p = welch(&x, fs, Unit::DegPerS, &WelchOptions::default()).unwrap();
+        let chi = ChiSquared::new(p.edf).unwrap();
+        let (lo, hi) = (
+            p.edf / chi.inverse_cdf(0.975),
+            p.edf / chi.inverse_cdf(0.025),
+        );
+        let present: Vec<(Term, f64)> = values
+            .iter()
+            .filter(|(t, _)| *t != Term::R && only.is_none_or(|o| o == *t))
+            .copied()
+            .collect();
+        for (term, v) in &present {
+            let (mut n, mut inside) = (0, 0);
+            for (i, &f) in p.freq_hz.iter().enumerate() {
+                // the first bins carry the detrend's and the window's leakage; Nyquist is one-sided
+                if i < 2 || i + 1 == p.freq_hz.len() {
+                    continue;
+                }
+                if *term == Term::B
+                    && !(f >= 1.0 / (2.0 * std::f64::consts::PI * duration / 10.0)
+                        && f <= 1.0 / (2.0 * std::f64::consts::PI * 10.0 * tau0))
+                {
+                    continue;
+                }
+                // K in annex C's continuous form: a sampled random walk's PSD exceeds
+                // 2K²/(2πf)² by (πfτ₀/sin πfτ₀)², 2.5× at Nyquist, so it is compared below
+                // fs/10 (3 %), where it dominates any real log
+                if *term == Term::K && f > 0.1 * fs {
+                    continue;
+                }
+                let own = term_psd(*term, *v, f, tau0);
+                let others: f64 = present
+                    .iter()
+                    .filter(|(t, _)| t != term)
+                    .map(|(t, w)| term_psd(*t, *w, f, tau0))
+                    .sum();
+                if others > 0.1 * own {
+                    continue;
+                }
+                n += 1;
+                let model = own + others;
+                if p.psd[i] * lo <= model && model <= p.psd[i] * hi {
+                    inside += 1;
+                }
+            }
+            let share = inside as f64 / n.max(1) as f64;
+            eprintln!("{only:?}: {term:?} dominates {n} bins, {share:.3} inside the 95 % band");
+            assert!(
+                n >= 10,
+                "{only:?} {term:?}: only {n} bins where it dominates"
+            );
+            assert!(
+                share >= 0.9,
+                "{only:?} {term:?}: {inside}/{n} inside the 95 % band"
+            );
+        }
+    }
+    // all five together, Welch with a linear detrend (which takes the ramp out): the sum of the
+    // four random terms' PSDs at every frequency where B's bank is modelled (above 1/(2π·T/10))
+    let lin = WelchOptions {
+        detrend: gyrolab::core::spectrum::Detrend::Linear,
+        ..Default::default()
+    };
+    let x = simulate(&spec(None, 21)).unwrap().samples;
+    let p = welch(&x, fs, Unit::DegPerS, &lin).unwrap();
+    let chi = ChiSquared::new(p.edf).unwrap();
+    let (lo, hi) = (
+        p.edf / chi.inverse_cdf(0.975),
+        p.edf / chi.inverse_cdf(0.025),
+    );
+    let (mut n, mut inside) = (0, 0);
+    for (i, &f) in p.freq_hz.iter().enumerate() {
+        if i < 2 || i + 1 == p.freq_hz.len() || f < 10.0 / (2.0 * std::f64::consts::PI * duration) {
+            continue;
+        }
+        let model: f64 = values[..4]
+            .iter()
+            .map(|(t, v)| term_psd(*t, *v, f, tau0))
+            .sum();
+        n += 1;
+        if p.psd[i] * lo <= model && model <= p.psd[i] * hi {
+            inside += 1;
+        }
+    }
+    let share = inside as f64 / n as f64;
+    eprintln!("all five: {n} bins, {share:.3} inside the 95 % band");
+    assert!(n > 1000 && share >= 0.9, "all five: {inside}/{n}");
+    // the ramp alone: nothing is left after a linear detrend of each segment
+    let x = simulate(&spec(Some(Term::R), 99)).unwrap().samples;
+    let p = welch(&x, fs, Unit::DegPerS, &lin).unwrap();
+    let ramp_power = (values[4].1 * duration).powi(2) / fs;
+    let top = p.psd.iter().fold(0.0f64, |m, v| m.max(*v));
+    assert!(top < 1e-12 * ramp_power, "{top} vs {ramp_power}");
+}
