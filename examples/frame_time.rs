@@ -1,6 +1,6 @@
 //! CPU time of one frame of the traces panel (egui pass plus tessellation) with a 10⁷-sample
 //! trace loaded, and the latency of a Kalman slider change on a 10⁶-sample log, headless:
-//! `cargo run --release --example frame_time`.
+//! `cargo run --release --example frame_time` (TAB=allan|acf|spectrum|residuals for another tab).
 #![allow(clippy::unwrap_used)]
 use gyrolab::core::log::Series;
 use gyrolab::core::pipeline::{self as report, AllanSettings, ModelSettings};
@@ -53,6 +53,8 @@ fn main() {
     let tab = match std::env::var("TAB").as_deref() {
         Ok("allan") => Tab::Allan,
         Ok("acf") => Tab::Correlation,
+        Ok("spectrum") => Tab::Spectrum,
+        Ok("residuals") => Tab::Diagnostics,
         _ => Tab::Traces,
     };
     let mut app = GyrolabApp::new(Settings {

@@ -788,6 +788,7 @@ fn analyze_cmd(a: &AnalyzeArgs, out: &mut dyn Write) -> Result<(), CliError> {
             ),
             axes_sensor: Sensor::Gyro,
             psd: rep.psd.as_ref(),
+            psd_plot: None,
             view: None,
         };
         let written = write_figures(&src.all(), dir, a.figure_format)?;
@@ -817,6 +818,7 @@ fn psd_cmd(a: &PsdArgs, out: &mut dyn Write) -> Result<(), CliError> {
         let fig = crate::core::figure::plots::psd_figure(&crate::core::figure::plots::PsdInput {
             name: &file_label(&a.load.path()),
             psd: &rep.psd,
+            psd_plot: None,
             modelling: None,
             fit,
             arma: None,

@@ -135,6 +135,7 @@ fn source<'a>(
         show_outliers: false,
         axes_sensor: gyrolab::core::units::Sensor::Gyro,
         psd: rep.psd.as_ref(),
+        psd_plot: None,
         view: None,
     }
 }

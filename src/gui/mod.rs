@@ -189,6 +189,13 @@ pub struct Session {
     pub sources: Vec<log::imu::ImuSource>,
     /// Welch's PSD of the raw series with core's defaults (None: too short to have one)
     pub psd: Option<crate::core::spectrum::Psd>,
+    /// it averaged in log frequency, as the Spectrum tab draws it
+    pub psd_plot: Option<crate::core::spectrum::Psd>,
+}
+
+/// A PSD averaged in log frequency for the Spectrum tab.
+fn plotted(p: Option<&crate::core::spectrum::Psd>) -> Option<crate::core::spectrum::Psd> {
+    p.map(|p| p.log_averaged(crate::core::figure::plots::PSD_PER_DECADE))
 }
 
 /// Welch's PSD of a series with core's defaults.
@@ -215,6 +222,7 @@ impl Session {
             filters: None,
             model_view: None,
             raw_pyramid: crate::core::trace::MinMaxPyramid::new(&series.samples),
+            psd_plot: plotted(raw_psd(&series).as_ref()),
             psd: raw_psd(&series),
             series,
             channels: None,
@@ -299,7 +307,12 @@ enum JobResult {
         allan: Box<AllanReport>,
         truth: Option<Vec<f64>>,
         pyramid: Box<crate::core::trace::MinMaxPyramid>,
-        psd: Option<Box<crate::core::spectrum::Psd>>,
+        psd: Option<
+            Box<(
+                crate::core::spectrum::Psd,
+                Option<crate::core::spectrum::Psd>,
+            )>,
+        >,
     },
     Analysed {
         generation: u64,
@@ -480,7 +493,10 @@ impl GyrolabApp {
                 }
             };
             let pyramid = Box::new(crate::core::trace::MinMaxPyramid::new(&series.samples));
-            let psd = raw_psd(&series).map(Box::new);
+            let psd = raw_psd(&series).map(|p| {
+                let plot = plotted(Some(&p));
+                Box::new((p, plot))
+            });
             JobResult::Loaded {
                 generation,
                 form,
@@ -621,6 +637,10 @@ impl GyrolabApp {
                     self.settings.recent.retain(|p| p != &path);
                     self.settings.recent.insert(0, path);
                     self.settings.recent.truncate(8);
+                    let (psd, psd_plot) = match psd.map(|b| *b) {
+                        Some((p, plot)) => (Some(p), plot),
+                        None => (None, None),
+                    };
                     self.session = Some(Session {
                         form,
                         series: *series,
@@ -632,7 +652,8 @@ impl GyrolabApp {
                         model_view: None,
                         selected: None,
                         raw_pyramid: *pyramid,
-                        psd: psd.map(|p| *p),
+                        psd_plot,
+                        psd,
                         channels: None,
                         sources: Vec::new(),
                     });

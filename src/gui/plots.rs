@@ -81,6 +81,7 @@ pub fn figure_source(app: &GyrolabApp) -> Option<FigureSource<'_>> {
             .unwrap_or_else(|| trace::outliers_shown_by_default(removed, s.series.samples.len())),
         axes_sensor: app.settings.axes_group,
         psd: s.psd.as_ref(),
+        psd_plot: s.psd_plot.as_ref(),
         view: s.model_view.as_ref(),
     })
 }

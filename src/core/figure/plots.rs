@@ -452,7 +452,11 @@ pub struct PsdInput<'a> {
     pub name: &'a str,
     /// Welch's PSD of the raw series
     pub psd: &'a crate::core::spectrum::Psd,
-    /// Welch's PSD of the modelling series (preprocessed, decimated), drawn over the raw one
+    /// `psd` averaged in log frequency ([`PSD_PER_DECADE`]), where the caller keeps one (else
+    /// it is made here: the chi-square band of each bin costs a few ms on a long log)
+    pub psd_plot: Option<&'a crate::core::spectrum::Psd>,
+    /// Welch's PSD of the modelling series (preprocessed, decimated), drawn over the raw one,
+    /// averaged in log frequency
     pub modelling: Option<&'a crate::core::spectrum::Psd>,
     /// the five-term fit
     pub fit: Option<&'a crate::core::noise_terms::TermSet>,
@@ -469,7 +473,14 @@ pub struct PsdInput<'a> {
 pub fn psd_figure(input: &PsdInput<'_>) -> Figure {
     let (name, psd, fit) = (input.name, input.psd, input.fit);
     use super::TERM_COLORS;
-    let p = psd.log_averaged(PSD_PER_DECADE);
+    let owned;
+    let p = match input.psd_plot {
+        Some(p) => p,
+        None => {
+            owned = psd.log_averaged(PSD_PER_DECADE);
+            &owned
+        }
+    };
     let ok = |v: f64| v.is_finite() && v > 0.0;
     let idx: Vec<usize> = (0..p.freq_hz.len())
         .filter(|&i| ok(p.freq_hz[i]) && ok(p.psd[i]))
@@ -592,8 +603,7 @@ pub fn psd_figure(input: &PsdInput<'_>) -> Figure {
             .collect()
     };
     if let Some(m) = input.modelling {
-        let pm = m.log_averaged(PSD_PER_DECADE);
-        let pts = logline(&pm.freq_hz, &pm.psd);
+        let pts = logline(&m.freq_hz, &m.psd);
         if pts.len() >= 2 {
             items.insert(
                 2,

@@ -135,6 +135,8 @@ pub struct FigureSource<'a> {
     pub axes_sensor: Sensor,
     /// Welch's PSD of the raw series
     pub psd: Option<&'a crate::core::spectrum::Psd>,
+    /// it averaged in log frequency for plotting (None: averaged when drawn)
+    pub psd_plot: Option<&'a crate::core::spectrum::Psd>,
     /// the curves and diagnostics of the model chosen in the AIC table (None: the analysis's own
     /// selection's)
     pub view: Option<&'a ModelView>,
@@ -269,7 +271,8 @@ impl FigureSource<'_> {
         Some(super::plots::psd_figure(&super::plots::PsdInput {
             name: self.name,
             psd,
-            modelling: self.analysis.and_then(|a| a.psd_modelling.as_ref()),
+            psd_plot: self.psd_plot,
+            modelling: self.analysis.and_then(|a| a.psd_modelling_plot.as_ref()),
             fit: self.allan.noise.fit.as_ref(),
             arma: self.view().and_then(|v| v.psd.as_ref()),
         }))

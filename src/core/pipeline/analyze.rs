@@ -68,6 +68,9 @@ pub struct AnalyzeReport {
     pub psd: Option<crate::core::spectrum::Psd>,
     /// Welch's PSD of the modelling series (preprocessed, decimated)
     pub psd_modelling: Option<crate::core::spectrum::Psd>,
+    /// it averaged in log frequency for plotting
+    #[serde(skip)]
+    pub psd_modelling_plot: Option<crate::core::spectrum::Psd>,
     /// the selected ARMA model against the data: its theoretical ACF, PACF and Allan curve, its
     /// residual diagnostics
     #[serde(flatten)]
@@ -523,6 +526,9 @@ pub fn analyze(
         filters: run.filters,
         filter_allan: run.filter_allan,
         psd,
+        psd_modelling_plot: psd_modelling
+            .as_ref()
+            .map(|p| p.log_averaged(PSD_PER_DECADE)),
         psd_modelling,
         model,
         model_psd,
