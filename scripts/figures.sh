@@ -9,7 +9,7 @@ cargo build --release --quiet
 tmp=$(mktemp -d)
 target/release/gyrolab analyze "$log" --figures "$tmp" > /dev/null
 mkdir -p assets/figures
-for f in allan psd acf pacf traces_raw traces_model; do
+for f in allan psd acf pacf traces_raw traces_model resid_hist qq ljung_box roots; do
   convert "$tmp/$f.png" -strip -colors 128 "PNG8:assets/figures/adis16405_$f.png"
 done
 echo "wrote assets/figures/adis16405_*.png"
