@@ -297,6 +297,40 @@ fn constant_short_and_huge_series() {
     ]);
     assert_eq!(code, Some(2), "{err}");
     assert!(err.contains("ARMA") && err.contains("too few"), "{err}");
+    // more Ljung–Box lags than the residuals allow: the analysis runs and says so
+    let f = write("lb_lags.txt", numbers(400).as_bytes());
+    let (code, out, err) = run(&[
+        "analyze",
+        f.to_str().unwrap(),
+        "--rate",
+        "1",
+        "--segments",
+        "5",
+        "--lags",
+        "5",
+        "--arma-max",
+        "1,1",
+        "--ljung-box-lags",
+        "100000",
+        "--json",
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    let j: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert!(j["diagnostics"]["ljung_box"].as_array().unwrap().is_empty());
+    let w = j["warnings"].to_string();
+    assert!(
+        w.contains("Ljung–Box: 100000 lags asked, 0 computed"),
+        "{w}"
+    );
+    let (code, _, err) = run(&[
+        "analyze",
+        f.to_str().unwrap(),
+        "--rate",
+        "1",
+        "--ljung-box-lags=-3",
+    ]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("ljung-box-lags"), "{err}");
 }
 
 #[test]

@@ -30,6 +30,7 @@ fuzz_target!(|data: &[u8]| {
         arma_max: Order { p: 1, q: 1 },
         segments: 4,
         lags: 5,
+        ljung_box_lags: 6,
         ..Default::default()
     };
     if let Ok(r) = report::analyze(&series, &report::Settings { model: ms.clone(), ..Default::default() }, None, None) {
@@ -46,9 +47,14 @@ fuzz_target!(|data: &[u8]| {
             show_outliers: true,
             axes_sensor: gyrolab::core::units::Sensor::Gyro,
             psd: r.psd.as_ref(),
-            selected: None,
+            psd_plot: None,
+            view: None,
         };
-        for f in src.all() {
+        // another model of the table, as a click in the window makes it
+        let other = r.arma.fits.iter().map(|f| f.order()).find(|o| *o != r.arma.selected);
+        let view = other.and_then(|o| r.model_view_of(o, 6));
+        let src2 = gyrolab::core::figure::FigureSource { view: view.as_ref(), ..src };
+        for f in src2.all() {
             let svg = gyrolab::core::figure::figure_svg(&f, Default::default());
             assert!(svg.ends_with("</svg>\n") && !svg.contains("NaN"));
         }

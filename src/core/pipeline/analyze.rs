@@ -492,6 +492,13 @@ pub fn analyze(
     .ok();
     let psd_modelling = spectrum::welch(&z, fs, series.units, &Default::default()).ok();
     let model = model_view(fit, ms.lags, ms.ljung_box_lags, fs, psd_modelling.as_ref());
+    if model.diagnostics.ljung_box.len() < ms.ljung_box_lags {
+        warnings.push(format!(
+            "Ljung–Box: {} lags asked, {} computed (the residuals' ACF needs fewer lags than residuals)",
+            ms.ljung_box_lags,
+            model.diagnostics.ljung_box.len()
+        ));
+    }
     let model_psd = ModelPsd {
         five_term: five_term_curve(allan_report.noise.fit.as_ref(), psd.as_ref()),
         arma: model.psd.clone(),
