@@ -7,10 +7,9 @@
 //!   allantools, read from ../shared/eval-data/stable32 when present): sigma to its 5 printed
 //!   digits, 68.3 % bounds within 0.1 % (the issue asks for 2 %; the match is at the printed digits).
 
+mod common;
 use gyrolab::core::allan::{self, AllanOptions, Estimator, TauGrid};
-use gyrolab::core::log::{self, LoadOptions, Quantity};
 use gyrolab::core::units::Unit;
-use std::path::PathBuf;
 
 /// n(0) = 1234567890, n(i+1) = 16807 n(i) mod 2147483647, x(i) = n(i)/2147483647.
 fn nbs1000() -> Vec<f64> {
@@ -45,22 +44,11 @@ fn nbs_1000_point_set() {
     }
 }
 
-fn shared() -> Option<PathBuf> {
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/eval-data/stable32/phasedat");
-    if p.is_dir() {
-        Some(p)
-    } else {
-        eprintln!("note: {} absent; Stable32 comparison skipped", p.display());
-        None
-    }
-}
-
 /// Rows of a Stable32 table: (AF, tau, terms, alpha, min, sigma, max).
 fn stable32_rows(text: &str) -> Vec<(usize, f64, usize, i32, f64, f64, f64)> {
-    text.lines()
-        .filter(|l| !l.trim_start().starts_with('#') && !l.trim().is_empty())
-        .map(|l| {
-            let c: Vec<&str> = l.split_whitespace().collect();
+    common::stable32_columns(text)
+        .iter()
+        .map(|c| {
             (
                 c[0].parse().unwrap(),
                 c[1].parse().unwrap(),
@@ -76,17 +64,11 @@ fn stable32_rows(text: &str) -> Vec<(usize, f64, usize, i32, f64, f64, f64)> {
 
 #[test]
 fn stable32_phase_dat_confidence_intervals() {
-    let Some(dir) = shared() else { return };
+    let Some(dir) = common::stable32_phasedat() else {
+        return;
+    };
     // PHASE.DAT is phase (angle) data at τ0 = 1 s: also tests --quantity angle.
-    let series = log::load(
-        &dir.join("PHASE.DAT"),
-        &LoadOptions {
-            rate_hz: Some(1.0),
-            quantity: Quantity::Angle,
-            ..Default::default()
-        },
-    )
-    .unwrap();
+    let series = common::phase_dat_rates(&dir);
     assert_eq!(series.samples.len(), 1000);
     for (file, est) in [
         ("phase_dat_oadev_octave.txt", Estimator::Overlapping),

@@ -29,3 +29,38 @@ pub fn series_of(spec: &gyrolab::core::simulate::SimSpec) -> gyrolab::core::log:
         warnings: vec![],
     }
 }
+
+/// Stable32's PHASE.DAT set in ../shared (None, with a printed note, where it is absent).
+pub fn stable32_phasedat() -> Option<std::path::PathBuf> {
+    let p = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared/eval-data/stable32/phasedat");
+    if p.join("PHASE.DAT").is_file() {
+        Some(p)
+    } else {
+        eprintln!("note: {} absent; Stable32 comparison skipped", p.display());
+        None
+    }
+}
+
+/// PHASE.DAT read as `--quantity angle --rate 1` reads it: 1000 rates at τ₀ = 1 s.
+#[allow(clippy::unwrap_used)]
+pub fn phase_dat_rates(dir: &std::path::Path) -> gyrolab::core::log::Series {
+    gyrolab::core::log::load(
+        &dir.join("PHASE.DAT"),
+        &gyrolab::core::log::LoadOptions {
+            rate_hz: Some(1.0),
+            quantity: gyrolab::core::log::Quantity::Angle,
+            ..Default::default()
+        },
+    )
+    .unwrap()
+}
+
+/// The printed rows of a Stable32 table, split into their whitespace-separated columns
+/// (`#` lines, and so the rows Stable32 commented out, skipped).
+pub fn stable32_columns(text: &str) -> Vec<Vec<String>> {
+    text.lines()
+        .filter(|l| !l.trim_start().starts_with('#') && !l.trim().is_empty())
+        .map(|l| l.split_whitespace().map(str::to_string).collect())
+        .collect()
+}

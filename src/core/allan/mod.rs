@@ -28,6 +28,7 @@
 //!   autocorrelation", 18th EFTF (2004).
 
 pub mod edf;
+pub mod family;
 
 use crate::core::units::Unit;
 use serde::{Deserialize, Serialize};

@@ -1,0 +1,331 @@
+//! The rest of the Allan family on rate data (part 1 of issue 13, the deviations themselves):
+//! modified Allan (MDEV), time (TDEV), Hadamard (HDEV, non-overlapping) and overlapping Hadamard
+//! (OHDEV) deviations, MTIE and TIE rms — each from the phase x (the cumulative sum of the rates,
+//! as the Allan code forms it), in O(N) per τ.
+//!
+//! With x_k the angle at sample k (rate·s), τ = mτ₀ and N phase points (n + 1 for n rates):
+//! * MDEV² = Σ_j (Σ_{i=j}^{j+m−1} (x_{i+2m} − 2x_{i+m} + x_i))² / (2m²τ²(N − 3m + 1)), the inner
+//!   sums from a prefix sum of x (Allan & Barnes 1981; NIST SP 1065, eq. 14);
+//! * TDEV = τ/√3 · MDEV, in angle units (NIST SP 1065, eq. 17);
+//! * OHDEV² = Σ_{i=0}^{N−3m−1} (x_{i+3m} − 3x_{i+2m} + 3x_{i+m} − x_i)² / (6τ²(N − 3m)); HDEV the same
+//!   over the phase decimated by m (every m-th point, K = ⌈N/m⌉ of them, K − 3 differences), as
+//!   Stable32 counts (NIST SP 1065, eqs. 18–19); Hadamard variances are blind to a linear rate
+//!   drift, so a rate ramp leaves them;
+//! * MTIE(τ) = max over windows of m + 1 phase points of (max x − min x), N − m windows;
+//! * TIE rms(τ) = √(Σ_{i} (x_{i+m} − x_i)² / (N − m)).
+//!
+//! MTIE and TIE rms see the mean rate (a bias is an angle ramp: that is what they measure), so they
+//! take the phase of the rates as read ([`raw_phase`]); the deviations take the mean-removed
+//! phase of [`super::phase`] (differences of order ≥ 2 do not see a constant rate). The EDFs and
+//! the intervals, the noise terms from each estimator, and the command-line and window parts are
+//! not built yet.
+
+use super::mean;
+
+/// One member of the family.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FamilyEstimator {
+    Mdev,
+    Tdev,
+    Hdev,
+    Ohdev,
+    Mtie,
+    Tierms,
+}
+
+impl FamilyEstimator {
+    pub fn name(self) -> &'static str {
+        match self {
+            FamilyEstimator::Mdev => "mdev",
+            FamilyEstimator::Tdev => "tdev",
+            FamilyEstimator::Hdev => "hdev",
+            FamilyEstimator::Ohdev => "ohdev",
+            FamilyEstimator::Mtie => "mtie",
+            FamilyEstimator::Tierms => "tierms",
+        }
+    }
+
+    /// Whether the value is an angle (rate·s) rather than a rate.
+    pub fn is_angle(self) -> bool {
+        matches!(
+            self,
+            FamilyEstimator::Tdev | FamilyEstimator::Mtie | FamilyEstimator::Tierms
+        )
+    }
+
+    /// The largest m it is defined at for `n_phase` phase points (0: none).
+    pub fn max_m(self, n_phase: usize) -> usize {
+        match self {
+            // N − 3m + 1 ≥ 1 inner sums; N − 3m ≥ 1 third differences (for HDEV, of the
+            // ⌈N/m⌉ ≥ 4 decimated points)
+            FamilyEstimator::Mdev | FamilyEstimator::Tdev => n_phase / 3,
+            FamilyEstimator::Ohdev | FamilyEstimator::Hdev => n_phase.saturating_sub(1) / 3,
+            FamilyEstimator::Mtie | FamilyEstimator::Tierms => n_phase.saturating_sub(1),
+        }
+    }
+}
+
+/// One τ of a family member's curve.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct FamilyPoint {
+    pub m: usize,
+    pub tau_s: f64,
+    /// the terms summed (Stable32's "#")
+    pub n: usize,
+    /// in the rate's units, or its angle units (rate·s) for TDEV, MTIE and TIE rms
+    pub value: f64,
+}
+
+/// The phase of `y` as read, in rate·s: x₀ = 0, x_{k+1} = x_k + y_k τ₀ (Neumaier-compensated).
+pub fn raw_phase(y: &[f64], tau0: f64) -> Vec<f64> {
+    let mut x = Vec::with_capacity(y.len() + 1);
+    let (mut s, mut c) = (0.0f64, 0.0f64);
+    x.push(0.0);
+    for v in y {
+        let t = s + v;
+        c += if s.abs() >= v.abs() {
+            (s - t) + v
+        } else {
+            (v - t) + s
+        };
+        s = t;
+        x.push((s + c) * tau0);
+    }
+    x
+}
+
+/// `est` of the rate series `y` (sampled every `tau0` s) at each m of `ms` (m beyond the
+/// estimator's reach are skipped).
+pub fn family_deviation(
+    y: &[f64],
+    tau0: f64,
+    est: FamilyEstimator,
+    ms: &[usize],
+) -> Vec<FamilyPoint> {
+    let x: Vec<f64> = match est {
+        FamilyEstimator::Mtie | FamilyEstimator::Tierms => raw_phase(y, tau0),
+        _ => {
+            // mean-removed, in rate·s
+            let mu = mean(y);
+            let centred: Vec<f64> = y.iter().map(|v| v - mu).collect();
+            raw_phase(&centred, tau0)
+        }
+    };
+    family_from_phase(&x, tau0, est, ms)
+}
+
+/// As [`family_deviation`], from the phase x (rate·s, N points).
+pub fn family_from_phase(
+    x: &[f64],
+    tau0: f64,
+    est: FamilyEstimator,
+    ms: &[usize],
+) -> Vec<FamilyPoint> {
+    let nn = x.len();
+    let top = est.max_m(nn);
+    // prefix sums of x for MDEV's inner sums (compensation is not needed at these sizes: the
+    // differences of prefix sums are of sums of m terms)
+    let prefix: Vec<f64> = if matches!(est, FamilyEstimator::Mdev | FamilyEstimator::Tdev) {
+        let mut p = Vec::with_capacity(nn + 1);
+        let mut s = 0.0;
+        p.push(0.0);
+        for v in x {
+            s += v;
+            p.push(s);
+        }
+        p
+    } else {
+        vec![]
+    };
+    ms.iter()
+        .copied()
+        .filter(|&m| m >= 1 && m <= top)
+        .filter_map(|m| {
+            let tau = m as f64 * tau0;
+            let (n, value) = match est {
+                FamilyEstimator::Mdev | FamilyEstimator::Tdev => {
+                    let terms = nn + 1 - 3 * m;
+                    let sum_x = |a: usize| prefix[a + m] - prefix[a];
+                    let s: f64 = (0..terms)
+                        .map(|j| {
+                            let d = sum_x(j + 2 * m) - 2.0 * sum_x(j + m) + sum_x(j);
+                            d * d
+                        })
+                        .sum();
+                    let mvar = s / (2.0 * (m * m) as f64 * tau * tau * terms as f64);
+                    let v = if est == FamilyEstimator::Tdev {
+                        tau * mvar.sqrt() / 3f64.sqrt()
+                    } else {
+                        mvar.sqrt()
+                    };
+                    (terms, v)
+                }
+                FamilyEstimator::Ohdev | FamilyEstimator::Hdev => {
+                    let stride = if est == FamilyEstimator::Hdev { m } else { 1 };
+                    let starts = nn - 3 * m;
+                    let terms = starts.div_ceil(stride);
+                    if terms == 0 {
+                        return None;
+                    }
+                    let s: f64 = (0..starts)
+                        .step_by(stride)
+                        .map(|i| {
+                            let d = x[i + 3 * m] - 3.0 * x[i + 2 * m] + 3.0 * x[i + m] - x[i];
+                            d * d
+                        })
+                        .sum();
+                    (terms, (s / (6.0 * tau * tau * terms as f64)).sqrt())
+                }
+                FamilyEstimator::Mtie => (nn - m, mtie(x, m)),
+                FamilyEstimator::Tierms => {
+                    let terms = nn - m;
+                    let s: f64 = (0..terms).map(|i| (x[i + m] - x[i]).powi(2)).sum();
+                    (terms, (s / terms as f64).sqrt())
+                }
+            };
+            Some(FamilyPoint {
+                m,
+                tau_s: tau,
+                n,
+                value,
+            })
+        })
+        .collect()
+}
+
+/// The largest range (max − min) of x over any window of m + 1 consecutive points, by sliding
+/// monotone deques: O(N) per m.
+fn mtie(x: &[f64], m: usize) -> f64 {
+    use std::collections::VecDeque;
+    let w = m + 1;
+    let (mut hi, mut lo): (VecDeque<usize>, VecDeque<usize>) = (VecDeque::new(), VecDeque::new());
+    let mut best = 0.0f64;
+    for (i, &v) in x.iter().enumerate() {
+        while hi.back().is_some_and(|&j| x[j] <= v) {
+            hi.pop_back();
+        }
+        hi.push_back(i);
+        while lo.back().is_some_and(|&j| x[j] >= v) {
+            lo.pop_back();
+        }
+        lo.push_back(i);
+        if hi.front().is_some_and(|&j| j + w <= i) {
+            hi.pop_front();
+        }
+        if lo.front().is_some_and(|&j| j + w <= i) {
+            lo.pop_front();
+        }
+        if i + 1 >= w
+            && let (Some(&a), Some(&b)) = (hi.front(), lo.front())
+        {
+            best = best.max(x[a] - x[b]);
+        }
+    }
+    best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The definitions, term by term, with no prefix sums or deques.
+    fn slow(x: &[f64], tau0: f64, est: FamilyEstimator, m: usize) -> f64 {
+        let n = x.len();
+        let tau = m as f64 * tau0;
+        match est {
+            FamilyEstimator::Mdev | FamilyEstimator::Tdev => {
+                let mut s = 0.0;
+                let terms = n - 3 * m + 1;
+                for j in 0..terms {
+                    let mut inner = 0.0;
+                    for i in j..j + m {
+                        inner += x[i + 2 * m] - 2.0 * x[i + m] + x[i];
+                    }
+                    s += inner * inner;
+                }
+                let md = (s / (2.0 * (m * m) as f64 * tau * tau * terms as f64)).sqrt();
+                if est == FamilyEstimator::Tdev {
+                    tau * md / 3f64.sqrt()
+                } else {
+                    md
+                }
+            }
+            FamilyEstimator::Ohdev | FamilyEstimator::Hdev => {
+                let d: Vec<f64> = if est == FamilyEstimator::Hdev {
+                    x.iter().step_by(m).copied().collect()
+                } else {
+                    x.to_vec()
+                };
+                let k = if est == FamilyEstimator::Hdev { 1 } else { m };
+                let mut s = 0.0;
+                let mut c = 0;
+                for i in 0..d.len().saturating_sub(3 * k) {
+                    s += (d[i + 3 * k] - 3.0 * d[i + 2 * k] + 3.0 * d[i + k] - d[i]).powi(2);
+                    c += 1;
+                }
+                (s / (6.0 * tau * tau * c as f64)).sqrt()
+            }
+            FamilyEstimator::Mtie => (0..n - m)
+                .map(|i| {
+                    let w = &x[i..=i + m];
+                    w.iter().cloned().fold(f64::MIN, f64::max)
+                        - w.iter().cloned().fold(f64::MAX, f64::min)
+                })
+                .fold(0.0, f64::max),
+            FamilyEstimator::Tierms => {
+                let s: f64 = (0..n - m).map(|i| (x[i + m] - x[i]).powi(2)).sum();
+                (s / (n - m) as f64).sqrt()
+            }
+        }
+    }
+
+    #[test]
+    fn each_estimator_equals_its_definition() {
+        let mut rng = crate::core::simulate::Rng::new(5);
+        for n in [10usize, 37, 500, 2000] {
+            // a random walk of phase plus white phase: the estimators see both
+            let mut acc = 0.0;
+            let x: Vec<f64> = (0..n)
+                .map(|_| {
+                    acc += rng.normal();
+                    acc + 3.0 * rng.normal()
+                })
+                .collect();
+            let tau0 = 0.25;
+            for est in [
+                FamilyEstimator::Mdev,
+                FamilyEstimator::Tdev,
+                FamilyEstimator::Hdev,
+                FamilyEstimator::Ohdev,
+                FamilyEstimator::Mtie,
+                FamilyEstimator::Tierms,
+            ] {
+                let ms: Vec<usize> = (1..=est.max_m(n)).collect();
+                let got = family_from_phase(&x, tau0, est, &ms);
+                assert_eq!(got.len(), ms.len(), "{est:?} n={n}");
+                for p in &got {
+                    let want = slow(&x, tau0, est, p.m);
+                    assert!(
+                        (p.value - want).abs() <= 1e-9 * want.abs().max(1e-300),
+                        "{est:?} n={n} m={}: {} vs {want}",
+                        p.m,
+                        p.value
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn too_short_series_give_empty_curves() {
+        for est in [
+            FamilyEstimator::Mdev,
+            FamilyEstimator::Hdev,
+            FamilyEstimator::Mtie,
+        ] {
+            assert!(family_deviation(&[], 1.0, est, &[1, 2]).is_empty());
+            assert!(family_deviation(&[1.0], 1.0, est, &[5]).is_empty());
+        }
+    }
+}

@@ -1,0 +1,121 @@
+#![allow(clippy::unwrap_used)]
+//! The Allan family's other members (MDEV, TDEV, HDEV, OHDEV, MTIE, TIE rms) against Stable32
+//! 1.60's printed values for PHASE.DAT (../shared/eval-data/stable32/phasedat, read with
+//! `--quantity angle`): every τ printed, to the printed five digits (a half unit in the last of
+//! them is 5e-5 relative; 6e-5 allowed), and the counts of terms Stable32 prints ("#").
+//! Rows Stable32 commented out are not compared (the parser skips `#` lines).
+
+mod common;
+use gyrolab::core::allan::family::{FamilyEstimator, family_deviation};
+
+/// (AF, terms, value) of each printed row: the value is the middle of (Min, Sigma, Max) for the
+/// deviations, the last column for MTIE and TIE rms.
+fn rows(text: &str, last: bool) -> Vec<(usize, usize, f64)> {
+    common::stable32_columns(text)
+        .iter()
+        .map(|c| {
+            let v = if last { &c[c.len() - 1] } else { &c[5] };
+            (
+                c[0].parse().unwrap(),
+                c[2].parse().unwrap(),
+                v.parse().unwrap(),
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn each_member_equals_stable32_on_phase_dat() {
+    let Some(dir) = common::stable32_phasedat() else {
+        return;
+    };
+    let series = common::phase_dat_rates(&dir);
+    let mut compared = 0;
+    for (file, est) in [
+        ("phase_dat_mdev.txt", FamilyEstimator::Mdev),
+        ("phase_dat_mdev_octave.txt", FamilyEstimator::Mdev),
+        ("phase_dat_tdev.txt", FamilyEstimator::Tdev),
+        ("phase_dat_tdev_octave.txt", FamilyEstimator::Tdev),
+        ("phase_dat_hdev.txt", FamilyEstimator::Hdev),
+        ("phase_dat_hdev_octave.txt", FamilyEstimator::Hdev),
+        ("phase_dat_ohdev.txt", FamilyEstimator::Ohdev),
+        ("phase_dat_ohdev_octave.txt", FamilyEstimator::Ohdev),
+        ("phase_dat_mtie.txt", FamilyEstimator::Mtie),
+        ("phase_dat_tierms.txt", FamilyEstimator::Tierms),
+    ] {
+        let text = std::fs::read_to_string(dir.join(file)).unwrap();
+        let r = rows(
+            &text,
+            matches!(est, FamilyEstimator::Mtie | FamilyEstimator::Tierms),
+        );
+        assert!(!r.is_empty(), "{file}");
+        let ms: Vec<usize> = r.iter().map(|x| x.0).collect();
+        let got = family_deviation(&series.samples, 1.0, est, &ms);
+        assert_eq!(got.len(), r.len(), "{file}: every printed τ computed");
+        for (p, (m, terms, want)) in got.iter().zip(&r) {
+            assert_eq!(p.m, *m);
+            assert_eq!(p.n, *terms, "{file} m={m}: terms");
+            assert!(
+                (p.value / want - 1.0).abs() < 6e-5,
+                "{file} m={m}: {} vs {want}",
+                p.value
+            );
+            compared += 1;
+        }
+    }
+    eprintln!("{compared} values compared with Stable32");
+    assert!(compared > 500);
+}
+
+/// The OCXO set (../shared/eval-data/stable32/ocxo, a 10 MHz OCXO against a maser, 19 982
+/// one-second frequency readings): MDEV, TDEV, HDEV and OHDEV at every τ of Stable32's
+/// `stable32_*_alltau.txt` (made from the fractional frequency, mean ≈ 2·10⁻¹³) to 6e-5.
+/// Stable32's `*_octave.txt` of the same set were made from the frequency normalised to 1.0
+/// (its header: average 1.000000e+00); their HDEV agrees with ours to the printed digits, their
+/// MDEV, TDEV and OHDEV differ by up to 5e-4 (7.6143e-11 against the alltau file's and our
+/// 7.6106e-11 at τ = 1 s) — the sums of phase built from values near 1 lose those digits — so
+/// they are not compared.
+#[test]
+fn each_member_equals_stable32_on_the_ocxo_set() {
+    let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared/eval-data/stable32/ocxo");
+    let Ok(t) = std::fs::read_to_string(dir.join("ocxo_frequency.txt")) else {
+        eprintln!(
+            "note: {} absent; Stable32 comparison skipped",
+            dir.display()
+        );
+        return;
+    };
+    let f: Vec<f64> = t
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+        .map(|l| l.trim().parse::<f64>().unwrap())
+        .collect();
+    assert_eq!(f.len(), 19_982);
+    let y: Vec<f64> = f.iter().map(|v| v / 1e7 - 1.0).collect();
+    let mut compared = 0;
+    for (name, est) in [
+        ("mdev", FamilyEstimator::Mdev),
+        ("tdev", FamilyEstimator::Tdev),
+        ("hdev", FamilyEstimator::Hdev),
+        ("ohdev", FamilyEstimator::Ohdev),
+    ] {
+        let text =
+            std::fs::read_to_string(dir.join(format!("stable32_{name}_alltau.txt"))).unwrap();
+        let r = rows(&text, false);
+        let ms: Vec<usize> = r.iter().map(|x| x.0).collect();
+        let got = family_deviation(&y, 1.0, est, &ms);
+        assert_eq!(got.len(), r.len(), "{name}: every printed τ computed");
+        for (p, (m, terms, want)) in got.iter().zip(&r) {
+            assert_eq!(p.n, *terms, "{name} m={m}: terms");
+            assert!(
+                (p.value / want - 1.0).abs() < 6e-5,
+                "{name} m={m}: {} vs {want}",
+                p.value
+            );
+            compared += 1;
+        }
+    }
+    eprintln!("{compared} OCXO values compared with Stable32");
+    assert!(compared > 100);
+}
