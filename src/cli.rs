@@ -1,7 +1,8 @@
 //! The headless commands: `allan`, `simulate`, `bench`. Errors about data or files are printed by
 //! `main` as one line on stderr, with exit code 2.
 
-use crate::core::allan::{AllanOptions, Estimator, TauGrid};
+use crate::core::allan::family::EstimatorList;
+use crate::core::allan::{AllanOptions, TauGrid};
 use crate::core::arma::Order;
 use crate::core::export::atomic_write;
 use crate::core::figure::allan::{AllanLayers, allan_figure};
@@ -297,9 +298,15 @@ impl std::str::FromStr for UnitsArg {
 pub struct AllanArgs {
     #[command(flatten)]
     pub load: LoadArgs,
-    /// overlapping or non-overlapping (the paper's eq. 1–2)
-    #[arg(long, default_value_t = AllanOptions::default().estimator)]
-    pub estimator: Estimator,
+    /// the Allan deviation (oadev = overlapping, adev = non-overlapping, the paper's eq. 1–2),
+    /// optionally with other members of the family to compute beside it, comma-separated:
+    /// mdev (modified Allan: tells white from flicker angle noise), tdev (time deviation: the
+    /// angle error of averaging over τ), hdev / ohdev (Hadamard: blind to a rate ramp and a slow
+    /// thermal drift, so K shows), mtie / tierms (the largest and the rms angle change over a
+    /// window of τ). The noise terms are fitted to the Allan deviation; the others go to
+    /// `deviations` in the JSON
+    #[arg(long, default_value_t = EstimatorList::default())]
+    pub estimator: EstimatorList,
     /// tau grid: octave, decade, all or log:N
     #[arg(long, default_value_t = AllanOptions::default().grid)]
     pub taus: TauGrid,
@@ -659,7 +666,7 @@ fn io(e: std::io::Error) -> CliError {
 fn allan_settings(a: &AllanArgs) -> AllanSettings {
     AllanSettings {
         allan: AllanOptions {
-            estimator: a.estimator,
+            estimator: a.estimator.allan,
             grid: a.taus,
             ..Default::default()
         },
@@ -674,6 +681,7 @@ fn allan_settings(a: &AllanArgs) -> AllanSettings {
             above: a.all_grid_cap,
             to: defaults::ALL_GRID_CAP.to,
         }),
+        deviations: a.estimator.others.clone(),
     }
 }
 
@@ -1135,6 +1143,32 @@ pub fn print_report(rep: &AllanReport, out: &mut dyn Write) -> std::io::Result<(
     }
     for w in &rep.allan.warnings {
         writeln!(out, "  ! {w}")?;
+    }
+    for d in &rep.deviations {
+        writeln!(
+            out,
+            "\n{} [{}] (no intervals yet):",
+            d.estimator.name(),
+            d.unit
+        )?;
+        writeln!(
+            out,
+            "  {:>11} {:>9} {:>11} {:>9}",
+            "tau [s]",
+            "m",
+            d.estimator.name(),
+            "terms"
+        )?;
+        for p in &d.points {
+            writeln!(
+                out,
+                "  {:>11.4e} {:>9} {:>11.4e} {:>9}",
+                p.tau_s, p.m, p.value, p.n
+            )?;
+        }
+        for w in &d.warnings {
+            writeln!(out, "  ! {w}")?;
+        }
     }
     writeln!(
         out,

@@ -611,3 +611,53 @@ fn psd_json_and_plot() {
         assert!(e.contains(expect), "{e}");
     }
 }
+
+#[test]
+fn other_estimators_go_to_deviations() {
+    let file = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("sample-data/static_100hz_2h.csv.gz");
+    let r = bin()
+        .arg("allan")
+        .arg(&file)
+        .args(["--estimator", "oadev,ohdev,mdev,mtie", "--json"])
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let j: serde_json::Value = serde_json::from_slice(&r.stdout).unwrap();
+    assert_eq!(j["allan"]["estimator"], "overlapping");
+    let d = j["deviations"].as_array().unwrap();
+    let names: Vec<&str> = d.iter().map(|x| x["estimator"].as_str().unwrap()).collect();
+    assert_eq!(names, ["ohdev", "mdev", "mtie"]);
+    let taus = j["allan"]["points"].as_array().unwrap().len();
+    for x in d {
+        assert_eq!(
+            x["points"].as_array().unwrap().len(),
+            taus,
+            "on the Allan curve's grid"
+        );
+    }
+    assert_eq!(d[0]["unit"], "deg/s");
+    assert_eq!(d[2]["unit"], "deg");
+    // without other estimators the key is absent (the JSON as it was)
+    let r = bin()
+        .arg("allan")
+        .arg(&file)
+        .arg("--json")
+        .output()
+        .unwrap();
+    let j: serde_json::Value = serde_json::from_slice(&r.stdout).unwrap();
+    assert!(j.get("deviations").is_none());
+    // one Allan deviation at a time; unknown names listed
+    for (arg, msg) in [
+        ("adev,oadev", "one Allan deviation at a time"),
+        ("oadev,theo9", "expected adev, oadev"),
+    ] {
+        let r = bin()
+            .arg("allan")
+            .arg(&file)
+            .args(["--estimator", arg])
+            .output()
+            .unwrap();
+        assert_eq!(r.status.code(), Some(2));
+        assert!(String::from_utf8_lossy(&r.stderr).contains(msg), "{arg}");
+    }
+}

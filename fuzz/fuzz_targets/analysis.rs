@@ -24,6 +24,17 @@ fuzz_target!(|data: &[u8]| {
         source_info: None,
         warnings: vec![],
     };
+    // the Allan report with every other member of the family beside it
+    let every = "oadev,mdev,tdev,hdev,ohdev,mtie,tierms"
+        .parse::<gyrolab::core::allan::family::EstimatorList>()
+        .unwrap();
+    let all = report::AllanSettings {
+        deviations: every.others,
+        ..Default::default()
+    };
+    if let Ok(r) = report::allan_report(&series, &all) {
+        assert_eq!(r.deviations.len(), 6);
+    }
     // the spectrum never panics either (it refuses non-finite samples and short series)
     let _ = gyrolab::core::spectrum::welch(&series.samples, 10.0, Unit::DegPerS, &Default::default());
     let ms = ModelSettings {

@@ -16,11 +16,12 @@
 //!
 //! MTIE and TIE rms see the mean rate (a bias is an angle ramp: that is what they measure), so they
 //! take the phase of the rates as read ([`raw_phase`]); the deviations take the mean-removed
-//! phase of [`super::phase`] (differences of order ≥ 2 do not see a constant rate). The EDFs and
-//! the intervals, the noise terms from each estimator, and the command-line and window parts are
-//! not built yet.
+//! phase (differences of order ≥ 2 do not see a constant rate). `--estimator oadev,mdev,…` puts
+//! them in the reports' `deviations`, on the Allan curve's τ grid. Not built yet: their EDFs and
+//! intervals, noise terms from each estimator, and the window's overlay.
 
-use super::mean;
+use super::{Estimator, mean};
+use crate::core::units::{Term, Unit};
 
 /// One member of the family.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -63,6 +64,118 @@ impl FamilyEstimator {
             FamilyEstimator::Ohdev | FamilyEstimator::Hdev => n_phase.saturating_sub(1) / 3,
             FamilyEstimator::Mtie | FamilyEstimator::Tierms => n_phase.saturating_sub(1),
         }
+    }
+}
+
+impl std::str::FromStr for FamilyEstimator {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        Ok(match s {
+            "mdev" => FamilyEstimator::Mdev,
+            "tdev" => FamilyEstimator::Tdev,
+            "hdev" => FamilyEstimator::Hdev,
+            "ohdev" => FamilyEstimator::Ohdev,
+            "mtie" => FamilyEstimator::Mtie,
+            "tierms" => FamilyEstimator::Tierms,
+            o => return Err(format!("unknown estimator '{o}': {ESTIMATOR_NAMES}")),
+        })
+    }
+}
+
+/// Every estimator name `--estimator` takes.
+pub const ESTIMATOR_NAMES: &str = "expected adev, oadev (aliases non-overlapping, overlapping), mdev, tdev, hdev, ohdev, mtie or tierms";
+
+/// What `--estimator a,b,…` asks for: the Allan deviation the report and its fit are of (adev or
+/// oadev, default oadev), and the other members to compute beside it, in the order given.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct EstimatorList {
+    pub allan: Estimator,
+    pub others: Vec<FamilyEstimator>,
+}
+
+impl std::str::FromStr for EstimatorList {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        let mut allan: Option<Estimator> = None;
+        let mut others = vec![];
+        for name in s.split(',').map(str::trim) {
+            if let Ok(e) = name.parse::<Estimator>() {
+                if allan.is_some_and(|a| a != e) {
+                    return Err(format!(
+                        "'{s}': one Allan deviation at a time (adev or oadev), it is the one the noise terms are fitted to"
+                    ));
+                }
+                allan = Some(e);
+            } else {
+                let f: FamilyEstimator = name.parse()?;
+                if !others.contains(&f) {
+                    others.push(f);
+                }
+            }
+        }
+        Ok(EstimatorList {
+            allan: allan.unwrap_or_default(),
+            others,
+        })
+    }
+}
+
+impl std::fmt::Display for EstimatorList {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.allan.name())?;
+        for o in &self.others {
+            write!(f, ",{}", o.name())?;
+        }
+        Ok(())
+    }
+}
+
+/// One family member's curve, as the reports hold it (`deviations` in the JSON).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Deviation {
+    pub estimator: FamilyEstimator,
+    /// the values' unit: the rate's, or its angle unit for TDEV, MTIE and TIE rms
+    pub unit: String,
+    pub points: Vec<FamilyPoint>,
+    pub warnings: Vec<String>,
+}
+
+/// `est` of `y` at `rate_hz` on the averaging factors `ms` (those beyond its reach dropped, and
+/// said so).
+pub fn deviation(
+    y: &[f64],
+    rate_hz: f64,
+    units: Unit,
+    est: FamilyEstimator,
+    ms: &[usize],
+) -> Deviation {
+    let points = family_deviation(y, 1.0 / rate_hz, est, ms);
+    let mut warnings = vec![];
+    if points.is_empty() {
+        warnings.push(format!(
+            "{}: the series ({} samples) is too short for any τ of the grid",
+            est.name(),
+            y.len()
+        ));
+    } else if points.len() < ms.len() {
+        warnings.push(format!(
+            "{}: {} of the grid's {} τ are beyond its reach (m ≤ {})",
+            est.name(),
+            ms.len() - points.len(),
+            ms.len(),
+            est.max_m(y.len() + 1)
+        ));
+    }
+    let unit = if est.is_angle() {
+        units.term_unit(Term::Q)
+    } else {
+        units.symbol().to_string()
+    };
+    Deviation {
+        estimator: est,
+        unit,
+        points,
+        warnings,
     }
 }
 

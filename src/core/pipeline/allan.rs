@@ -76,6 +76,10 @@ pub struct AllanReport {
     pub input: InputInfo,
     pub allan: AllanSection,
     pub noise: NoiseSection,
+    /// the other members of the Allan family asked for (`--estimator oadev,mdev,…`), on the
+    /// Allan curve's τ grid; absent when none was
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub deviations: Vec<crate::core::allan::family::Deviation>,
 }
 
 /// Errors of the Allan branch, naming the file.
@@ -163,6 +167,14 @@ fn run_allan(
         grid,
         ..settings.allan
     };
+    // the family's other members on the Allan curve's grid, before the Allan code may take the
+    // data's memory
+    let ms = allan::tau_grid(grid, data.len(), opts.estimator);
+    let deviations = settings
+        .deviations
+        .iter()
+        .map(|e| allan::family::deviation(&data, rate_hz, units, *e, &ms))
+        .collect();
     let curve = match data {
         Cow::Borrowed(y) => allan::allan_deviation(y, rate_hz, units, &opts),
         Cow::Owned(y) => allan::allan_deviation_owned(y, rate_hz, units, &opts),
@@ -202,5 +214,6 @@ fn run_allan(
             fit_interval,
             warnings: noise_warnings,
         },
+        deviations,
     })
 }

@@ -46,7 +46,7 @@ pub const ALL_GRID_CAP: AllGridCap = AllGridCap {
 };
 
 /// Settings of the Allan branch.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub struct AllanSettings {
     pub allan: AllanOptions,
     pub input: AllanInput,
@@ -54,6 +54,8 @@ pub struct AllanSettings {
     pub trend_order: usize,
     /// None: `all` means every m whatever the length
     pub all_grid_cap: Option<AllGridCap>,
+    /// the other members of the Allan family computed beside the Allan curve, on its τ grid
+    pub deviations: Vec<crate::core::allan::family::FamilyEstimator>,
 }
 
 impl Default for AllanSettings {
@@ -64,6 +66,7 @@ impl Default for AllanSettings {
             fit_weights: FitWeights::Edf,
             trend_order: DEFAULT_TREND_ORDER,
             all_grid_cap: Some(ALL_GRID_CAP),
+            deviations: vec![],
         }
     }
 }
