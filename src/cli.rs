@@ -1147,23 +1147,36 @@ pub fn print_report(rep: &AllanReport, out: &mut dyn Write) -> std::io::Result<(
     for d in &rep.deviations {
         writeln!(
             out,
-            "\n{} [{}] (no intervals yet):",
+            "\n{} [{}], 68.3 % intervals:",
             d.estimator.name(),
             d.unit
         )?;
         writeln!(
             out,
-            "  {:>11} {:>9} {:>11} {:>9}",
+            "  {:>11} {:>9} {:>11} {:>11} {:>11} {:>9} {:>10} {:>3}",
             "tau [s]",
             "m",
             d.estimator.name(),
-            "terms"
+            "lo",
+            "hi",
+            "terms",
+            "edf",
+            "α"
         )?;
         for p in &d.points {
             writeln!(
                 out,
-                "  {:>11.4e} {:>9} {:>11.4e} {:>9}",
-                p.tau_s, p.m, p.value, p.n
+                "  {:>11.4e} {:>9} {:>11.4e} {:>11} {:>11} {:>9} {:>10} {:>3}",
+                p.tau_s,
+                p.m,
+                p.value,
+                fmt_opt(p.lo),
+                fmt_opt(p.hi),
+                p.n,
+                p.edf
+                    .map(|e| format!("{e:.1}"))
+                    .unwrap_or_else(|| "—".into()),
+                p.alpha.map(|a| a.to_string()).unwrap_or_else(|| "—".into())
             )?;
         }
         for w in &d.warnings {

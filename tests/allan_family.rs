@@ -7,6 +7,7 @@
 
 mod common;
 use gyrolab::core::allan::family::{FamilyEstimator, family_deviation};
+use std::path::PathBuf;
 
 /// (AF, terms, value) of each printed row: the value is the middle of (Min, Sigma, Max) for the
 /// deviations, the last column for MTIE and TIE rms.
@@ -22,6 +23,93 @@ fn rows(text: &str, last: bool) -> Vec<(usize, usize, f64)> {
             )
         })
         .collect()
+}
+
+/// (AF, alpha, min/sigma, max/sigma) of each printed row with bounds.
+fn bounds(text: &str) -> Vec<(usize, i32, f64, f64)> {
+    common::stable32_columns(text)
+        .iter()
+        .map(|c| {
+            let v: Vec<f64> = c[4..7].iter().map(|x| x.parse().unwrap()).collect();
+            (
+                c[0].parse().unwrap(),
+                c[3].parse().unwrap(),
+                v[0] / v[1],
+                v[2] / v[1],
+            )
+        })
+        .filter(|b| b.2 > 0.0)
+        .collect()
+}
+
+/// Stable32's 68.3 % bounds of the octave tables (PHASE.DAT and the OCXO set), compared as
+/// ratios to the deviation (a function of the EDF alone, so the OCXO tables' precision loss in
+/// the values does not enter): the noise type printed equals ours, and each bound's ratio within
+/// 0.2 % of Stable32's (its five printed digits on both sides give up to 1e-4; the largest
+/// difference seen is 4e-4). Not compared: the τ with fewer than 30 clusters, where the noise
+/// type is not identified by the lag-1 autocorrelation.
+#[test]
+fn the_intervals_equal_stable32s_bounds() {
+    let base = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/eval-data/stable32");
+    let Some(dir) = common::stable32_phasedat() else {
+        return;
+    };
+    let phase = common::phase_dat_rates(&dir);
+    let ocxo_text = std::fs::read_to_string(base.join("ocxo/ocxo_frequency.txt")).ok();
+    let ocxo: Option<Vec<f64>> = ocxo_text.map(|t| {
+        t.lines()
+            .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+            .map(|l| l.trim().parse::<f64>().unwrap() / 1e7 - 1.0)
+            .collect()
+    });
+    let (mut compared, mut skipped) = (0, 0);
+    for (file, est) in [
+        ("phasedat/phase_dat_mdev_octave.txt", FamilyEstimator::Mdev),
+        ("phasedat/phase_dat_tdev_octave.txt", FamilyEstimator::Tdev),
+        ("phasedat/phase_dat_hdev_octave.txt", FamilyEstimator::Hdev),
+        (
+            "phasedat/phase_dat_ohdev_octave.txt",
+            FamilyEstimator::Ohdev,
+        ),
+        ("ocxo/mdev_octave.txt", FamilyEstimator::Mdev),
+        ("ocxo/tdev_octave.txt", FamilyEstimator::Tdev),
+        ("ocxo/hdev_octave.txt", FamilyEstimator::Hdev),
+        ("ocxo/ohdev_octave.txt", FamilyEstimator::Ohdev),
+    ] {
+        let y = if file.starts_with("ocxo") {
+            match &ocxo {
+                Some(y) => y,
+                None => continue,
+            }
+        } else {
+            &phase.samples
+        };
+        let text = std::fs::read_to_string(base.join(file)).unwrap();
+        let b = bounds(&text);
+        let ms: Vec<usize> = b.iter().map(|x| x.0).collect();
+        let got = family_deviation(y, 1.0, est, &ms);
+        assert_eq!(got.len(), b.len(), "{file}");
+        for (p, (m, alpha, lo, hi)) in got.iter().zip(&b) {
+            // with fewer than 30 cluster means, Stable32 identifies the noise by the B1 or R(n)
+            // ratio; gyrolab carries the last identified type over (as its Allan curve does)
+            if y.len() / m < 30 {
+                skipped += 1;
+                continue;
+            }
+            let (l, h) = (p.lo.unwrap() / p.value, p.hi.unwrap() / p.value);
+            assert_eq!(p.alpha, Some(*alpha), "{file} m={m}: noise type");
+            assert!(
+                (l / lo - 1.0).abs() < 2e-3 && (h / hi - 1.0).abs() < 2e-3,
+                "{file} m={m}: ({l:.5}, {h:.5}) vs ({lo:.5}, {hi:.5}), edf {:?}",
+                p.edf
+            );
+            compared += 1;
+        }
+    }
+    eprintln!(
+        "{compared} intervals compared with Stable32, {skipped} at τ with under 30 clusters not"
+    );
+    assert!(compared >= 30);
 }
 
 #[test]

@@ -17,8 +17,13 @@
 //! MTIE and TIE rms see the mean rate (a bias is an angle ramp: that is what they measure), so they
 //! take the phase of the rates as read ([`raw_phase`]); the deviations take the mean-removed
 //! phase (differences of order ≥ 2 do not see a constant rate). `--estimator oadev,mdev,…` puts
-//! them in the reports' `deviations`, on the Allan curve's τ grid. Not built yet: their EDFs and
-//! intervals, noise terms from each estimator, and the window's overlay.
+//! them in the reports' `deviations`, on the Allan curve's τ grid.
+//!
+//! Intervals: noise identification by the lag-1 autocorrelation at each τ (as the Allan curve;
+//! carried over from shorter τ under 30 clusters, where Stable32 uses the B1 or R(n) ratio), and
+//! Greenhall & Riley's EDF ([`super::edf::edf_greenhall_d`]: MDEV and TDEV d = 2, F = 1, S = m;
+//! HDEV d = 3, F = m, S = 1; OHDEV d = 3, F = m, S = m), 68.3 % chi-square intervals. Not built
+//! yet: noise terms from each estimator, and the window's overlay.
 
 use super::{Estimator, mean};
 use crate::core::units::{Term, Unit};
@@ -188,6 +193,14 @@ pub struct FamilyPoint {
     pub n: usize,
     /// in the rate's units, or its angle units (rate·s) for TDEV, MTIE and TIE rms
     pub value: f64,
+    /// noise type (rate PSD ∝ f^α) from the lag-1 autocorrelation at this m, carried over from
+    /// shorter τ where too few clusters remain; None for MTIE and TIE rms
+    pub alpha: Option<i32>,
+    /// Greenhall's EDF and the 68.3 % chi-square interval (None for MTIE and TIE rms, or where
+    /// the algorithm has no case)
+    pub edf: Option<f64>,
+    pub lo: Option<f64>,
+    pub hi: Option<f64>,
 }
 
 /// The phase of `y` as read, in rate·s: x₀ = 0, x_{k+1} = x_k + y_k τ₀ (Neumaier-compensated).
@@ -302,7 +315,33 @@ pub fn family_from_phase(
                 tau_s: tau,
                 n,
                 value,
+                alpha: None,
+                edf: None,
+                lo: None,
+                hi: None,
             })
+        })
+        .collect::<Vec<_>>()
+        .into_iter()
+        .scan(None::<i32>, |carried, mut p| {
+            // (d, modified, overlapping) of Greenhall & Riley's algorithm
+            let kind = match est {
+                FamilyEstimator::Mdev | FamilyEstimator::Tdev => Some((2, true, true)),
+                FamilyEstimator::Hdev => Some((3, false, false)),
+                FamilyEstimator::Ohdev => Some((3, false, true)),
+                FamilyEstimator::Mtie | FamilyEstimator::Tierms => None,
+            };
+            if let Some((d, modified, overlapping)) = kind {
+                let alpha = super::noise_id(x, p.m).or(*carried).unwrap_or(0);
+                *carried = Some(alpha);
+                p.alpha = Some(alpha);
+                p.edf = super::edf::edf_greenhall_d(alpha, d, p.m, nn, modified, overlapping);
+                if let Some(e) = p.edf {
+                    let (lo, hi) = super::edf::chi2_interval(p.value, e, super::edf::ONE_SIGMA);
+                    (p.lo, p.hi) = (Some(lo), Some(hi));
+                }
+            }
+            Some(p)
         })
         .collect()
 }
