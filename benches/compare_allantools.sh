@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Side-by-side whole-process timings of gyrolab against the Python reference tools, in one run.
-#   bash benches/compare_allantools.sh [SAMPLES]
+#   bash benches/compare_allantools.sh [SAMPLES]      (FAMILY=0 skips the MDEV/TDEV/HDEV/OHDEV part)
 # Needs: python3 with numpy, pandas, allantools (pip install allantools==2024.6 numpy pandas),
 # GNU time (/usr/bin/time), and ../shared/eval-data for the CSV comparison.
 set -euo pipefail
@@ -19,6 +19,12 @@ cat > "$work/at_npy.py" <<'PY'
 import sys, numpy as np, allantools
 x = np.load(sys.argv[1])
 r = allantools.oadev(x, rate=1.0, data_type='freq', taus='octave')
+print(len(r[0]), "taus")
+PY
+cat > "$work/at_family.py" <<'PY'
+import sys, numpy as np, allantools
+x = np.load(sys.argv[1])
+r = getattr(allantools, sys.argv[2])(x, rate=1.0, data_type='freq', taus='octave')
 print(len(r[0]), "taus")
 PY
 cat > "$work/at_csv.py" <<'PY'
@@ -45,6 +51,21 @@ a=$(measure allantools python3 "$work/at_npy.py" "$work/big.npy")
 echo "$g"; echo "$a"
 awk -v g="$g" -v a="$a" -v n="$N" 'BEGIN{split(g,G," ");split(a,A," ");
   printf "speed-up %.1fx; peak memory gyrolab %.2fx the array, allantools %.2fx\n", A[2]/G[2], G[3]*1024/(8*n), A[3]*1024/(8*n)}'
+
+if [ "${FAMILY:-1}" != 0 ]; then
+  # the family's other members: gyrolab computes the OADEV and its fit in the same run
+  # (and intervals for each); "estimator alone" subtracts its OADEV-only time
+  echo "== the same file, the Allan family's other members, octave taus, best of 3"
+  o=$(measure gyrolab-oadev-only "$bin" allan "$work/big.npy" --rate 1 --json)
+  echo "$o"
+  for est in mdev tdev ohdev hdev; do
+    g=$(measure "gyrolab-oadev+$est" "$bin" allan "$work/big.npy" --rate 1 --estimator "oadev,$est" --json)
+    a=$(measure "allantools-$est" python3 "$work/at_family.py" "$work/big.npy" "$est")
+    echo "$g"; echo "$a"
+    awk -v g="$g" -v a="$a" -v o="$o" 'BEGIN{split(g,G," ");split(a,A," ");split(o,O," ");
+      printf "speed-up %.1fx whole process, %.1fx on the estimator alone\n", A[2]/G[2], A[2]/(G[2]-O[2])}'
+  done
+fi
 
 csv=../shared/eval-data/real/adis16405_imu1.csv.gz
 if [ -f "$csv" ]; then

@@ -1047,7 +1047,7 @@ fn allan(a: &AllanArgs, out: &mut dyn Write) -> Result<(), CliError> {
             file_label(&a.load.path()),
             rep.allan.estimator.name()
         );
-        let fig = allan_figure(
+        let mut fig = allan_figure(
             &rep.allan.points,
             &rep.input.units,
             &rep.noise,
@@ -1055,6 +1055,7 @@ fn allan(a: &AllanArgs, out: &mut dyn Write) -> Result<(), CliError> {
             None,
         )
         .figure("allan", &title);
+        crate::core::figure::allan::overlay_deviations(&mut fig, &rep.deviations);
         write_figure(&fig, format, p).map_err(CliError::from)?;
     }
     if a.json {

@@ -671,3 +671,26 @@ fn open_sample_makes_the_bundled_log_in_memory() {
     let file = gyrolab::core::log::load(&p, &Default::default()).unwrap();
     assert_eq!(s.series.samples, file.samples);
 }
+
+#[test]
+fn the_family_overlay_draws_over_the_allan_curve() {
+    use gyrolab::core::allan::family::FamilyEstimator;
+    let mut app = app_with(Some(small_log()));
+    app.settings.tab = Tab::Allan;
+    app.settings.family_overlay = Some(FamilyEstimator::Ohdev);
+    // the overlay is part of the Allan branch: reload with it
+    app.apply(Command::Reload);
+    let mut h = harness(app);
+    h.run();
+    let s = h.state().session.as_ref().unwrap();
+    assert_eq!(s.allan.deviations.len(), 1);
+    assert_eq!(s.allan.deviations[0].estimator, FamilyEstimator::Ohdev);
+    let figs = gyrolab::gui::plots::current_figures(h.state());
+    let items: Vec<_> = figs[0]
+        .items
+        .iter()
+        .filter(|i| i.label.as_deref() == Some("OHDEV, 68 % band"))
+        .collect();
+    assert_eq!(items.len(), 2, "its band and its curve");
+    h.get_by_label_contains("overlay");
+}

@@ -70,6 +70,8 @@ pub struct Settings {
     pub show_outliers: Option<bool>,
     /// draw every axis of a multi-axis log on the Allan plot
     pub overlay_axes: bool,
+    /// a member of the Allan family drawn over the Allan curve (MDEV, HDEV or OHDEV)
+    pub family_overlay: Option<crate::core::allan::family::FamilyEstimator>,
     /// which axes: gyro or accelerometer (their units differ)
     pub axes_group: crate::core::units::Sensor,
     /// where the per-axis table and the Kalibr file take N and K from
@@ -97,6 +99,7 @@ impl Default for Settings {
             overlay_traces: false,
             show_outliers: None,
             overlay_axes: true,
+            family_overlay: None,
             axes_group: crate::core::units::Sensor::Gyro,
             kalibr_from: crate::core::kalibr::KalibrFrom::Slopes,
             show_legend: true,
@@ -540,6 +543,7 @@ impl GyrolabApp {
                 grid: self.settings.grid,
                 ..Default::default()
             },
+            deviations: self.settings.family_overlay.into_iter().collect(),
             ..Default::default()
         }
     }

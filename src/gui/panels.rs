@@ -52,7 +52,11 @@ pub(super) fn top_bar(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec<Co
             app.sim.open = !app.sim.open;
         }
         ui.separator();
-        let before = (app.settings.estimator, app.settings.grid);
+        let before = (
+            app.settings.estimator,
+            app.settings.grid,
+            app.settings.family_overlay,
+        );
         egui::ComboBox::from_label("estimator")
             .selected_text(app.settings.estimator.name())
             .show_ui(ui, |ui| {
@@ -67,6 +71,28 @@ pub(super) fn top_bar(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec<Co
                     "non-overlapping (paper)",
                 );
             });
+        {
+            use crate::core::allan::family::FamilyEstimator as F;
+            let name = |o: Option<F>| o.map(|e| e.name()).unwrap_or("none");
+            egui::ComboBox::from_label("overlay")
+                .selected_text(name(app.settings.family_overlay))
+                .show_ui(ui, |ui| {
+                    for (o, what) in [
+                        (None, "nothing"),
+                        (Some(F::Mdev), "modified Allan: white vs flicker angle noise"),
+                        (Some(F::Hdev), "Hadamard: blind to a rate ramp, so K shows"),
+                        (Some(F::Ohdev), "overlapping Hadamard"),
+                    ] {
+                        ui.selectable_value(
+                            &mut app.settings.family_overlay,
+                            o,
+                            format!("{} — {what}", name(o)),
+                        );
+                    }
+                })
+                .response
+                .on_hover_text("another member of the Allan family over the Allan curve, with its 68 % band (TDEV, MTIE and TIE rms are angles: gyrolab allan --estimator gives them)");
+        }
         egui::ComboBox::from_label("τ grid")
             .selected_text(app.settings.grid.to_string())
             .show_ui(ui, |ui| {
@@ -89,7 +115,13 @@ pub(super) fn top_bar(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec<Co
             app.settings.grid = TauGrid::Log(50);
             app.info = Some("τ grid 'all' is capped at log:50 above 20 000 samples".into());
         }
-        if before != (app.settings.estimator, app.settings.grid) {
+        if before
+            != (
+                app.settings.estimator,
+                app.settings.grid,
+                app.settings.family_overlay,
+            )
+        {
             cmds.push(Command::Reload);
         }
         egui::ComboBox::from_label("units")

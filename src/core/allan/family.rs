@@ -205,20 +205,7 @@ pub struct FamilyPoint {
 
 /// The phase of `y` as read, in rate·s: x₀ = 0, x_{k+1} = x_k + y_k τ₀ (Neumaier-compensated).
 pub fn raw_phase(y: &[f64], tau0: f64) -> Vec<f64> {
-    let mut x = Vec::with_capacity(y.len() + 1);
-    let (mut s, mut c) = (0.0f64, 0.0f64);
-    x.push(0.0);
-    for v in y {
-        let t = s + v;
-        c += if s.abs() >= v.abs() {
-            (s - t) + v
-        } else {
-            (v - t) + s
-        };
-        s = t;
-        x.push((s + c) * tau0);
-    }
-    x
+    centred_phase(y, tau0, 0.0)
 }
 
 /// `est` of the rate series `y` (sampled every `tau0` s) at each m of `ms` (m beyond the
@@ -231,14 +218,73 @@ pub fn family_deviation(
 ) -> Vec<FamilyPoint> {
     let x: Vec<f64> = match est {
         FamilyEstimator::Mtie | FamilyEstimator::Tierms => raw_phase(y, tau0),
-        _ => {
-            // mean-removed, in rate·s
-            let mu = mean(y);
-            let centred: Vec<f64> = y.iter().map(|v| v - mu).collect();
-            raw_phase(&centred, tau0)
-        }
+        // mean-removed, in rate·s (one array: the offset is taken out as the sum runs)
+        _ => centred_phase(y, tau0, mean(y)),
     };
     family_from_phase(&x, tau0, est, ms)
+}
+
+/// The phase of y − μ: x₀ = 0, x_{k+1} = x_k + (y_k − μ)τ₀, Neumaier-compensated.
+fn centred_phase(y: &[f64], tau0: f64, mu: f64) -> Vec<f64> {
+    let mut x = Vec::with_capacity(y.len() + 1);
+    let (mut s, mut c) = (0.0f64, 0.0f64);
+    x.push(0.0);
+    for v in y {
+        let v = v - mu;
+        let t = s + v;
+        c += if s.abs() >= v.abs() {
+            (s - t) + v
+        } else {
+            (v - t) + s
+        };
+        s = t;
+        x.push((s + c) * tau0);
+    }
+    x
+}
+
+/// Σ_i (v[i+3m] − 3v[i+2m] + 3v[i+m] − v[i])² over i = 0, stride, 2·stride, … < v.len() − 3m,
+/// and the number of terms. Stride 1 runs in eight independent partial sums (which the
+/// compiler vectorises), combined in a fixed order.
+fn sum_sq_third_differences(v: &[f64], m: usize, stride: usize) -> (f64, usize) {
+    let starts = v.len().saturating_sub(3 * m);
+    if starts == 0 {
+        return (0.0, 0);
+    }
+    if stride > 1 {
+        let s = (0..starts)
+            .step_by(stride)
+            .map(|i| (v[i + 3 * m] - 3.0 * v[i + 2 * m] + 3.0 * v[i + m] - v[i]).powi(2))
+            .sum();
+        return (s, starts.div_ceil(stride));
+    }
+    let (a, b, c, d) = (
+        &v[..starts],
+        &v[m..m + starts],
+        &v[2 * m..2 * m + starts],
+        &v[3 * m..3 * m + starts],
+    );
+    let mut acc = [0.0f64; 8];
+    let chunks = starts / 8;
+    for (((ca, cb), cc), cd) in a
+        .chunks_exact(8)
+        .zip(b.chunks_exact(8))
+        .zip(c.chunks_exact(8))
+        .zip(d.chunks_exact(8))
+    {
+        for l in 0..8 {
+            let t = cd[l] - 3.0 * cc[l] + 3.0 * cb[l] - ca[l];
+            acc[l] += t * t;
+        }
+    }
+    let mut tail = 0.0;
+    for i in 8 * chunks..starts {
+        let t = d[i] - 3.0 * c[i] + 3.0 * b[i] - a[i];
+        tail += t * t;
+    }
+    let s =
+        ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7])) + tail;
+    (s, starts)
 }
 
 /// As [`family_deviation`], from the phase x (rate·s, N points).
@@ -248,10 +294,13 @@ pub fn family_from_phase(
     est: FamilyEstimator,
     ms: &[usize],
 ) -> Vec<FamilyPoint> {
+    use rayon::prelude::*;
     let nn = x.len();
     let top = est.max_m(nn);
-    // prefix sums of x for MDEV's inner sums (compensation is not needed at these sizes: the
-    // differences of prefix sums are of sums of m terms)
+    // MDEV's inner sums Σ_{i=j}^{j+m−1} (x_{i+2m} − 2x_{i+m} + x_i) are the third differences
+    // P_{j+3m} − 3P_{j+2m} + 3P_{j+m} − P_j of the prefix sums P of x. P grows as N^1.5 σ; its
+    // rounding (ε|P|) is uncorrelated with the differences and adds ε²|P|² to each square,
+    // under 1e-8 of MDEV² at 5·10⁷ samples of white noise.
     let prefix: Vec<f64> = if matches!(est, FamilyEstimator::Mdev | FamilyEstimator::Tdev) {
         let mut p = Vec::with_capacity(nn + 1);
         let mut s = 0.0;
@@ -264,21 +313,15 @@ pub fn family_from_phase(
     } else {
         vec![]
     };
-    ms.iter()
+    let ms: Vec<usize> = ms.iter().copied().filter(|&m| m >= 1 && m <= top).collect();
+    // one τ per task: each is independent, so the result does not depend on the threads
+    ms.par_iter()
         .copied()
-        .filter(|&m| m >= 1 && m <= top)
         .filter_map(|m| {
             let tau = m as f64 * tau0;
             let (n, value) = match est {
                 FamilyEstimator::Mdev | FamilyEstimator::Tdev => {
-                    let terms = nn + 1 - 3 * m;
-                    let sum_x = |a: usize| prefix[a + m] - prefix[a];
-                    let s: f64 = (0..terms)
-                        .map(|j| {
-                            let d = sum_x(j + 2 * m) - 2.0 * sum_x(j + m) + sum_x(j);
-                            d * d
-                        })
-                        .sum();
+                    let (s, terms) = sum_sq_third_differences(&prefix, m, 1);
                     let mvar = s / (2.0 * (m * m) as f64 * tau * tau * terms as f64);
                     let v = if est == FamilyEstimator::Tdev {
                         tau * mvar.sqrt() / 3f64.sqrt()
@@ -289,24 +332,16 @@ pub fn family_from_phase(
                 }
                 FamilyEstimator::Ohdev | FamilyEstimator::Hdev => {
                     let stride = if est == FamilyEstimator::Hdev { m } else { 1 };
-                    let starts = nn - 3 * m;
-                    let terms = starts.div_ceil(stride);
+                    let (s, terms) = sum_sq_third_differences(x, m, stride);
                     if terms == 0 {
                         return None;
                     }
-                    let s: f64 = (0..starts)
-                        .step_by(stride)
-                        .map(|i| {
-                            let d = x[i + 3 * m] - 3.0 * x[i + 2 * m] + 3.0 * x[i + m] - x[i];
-                            d * d
-                        })
-                        .sum();
                     (terms, (s / (6.0 * tau * tau * terms as f64)).sqrt())
                 }
                 FamilyEstimator::Mtie => (nn - m, mtie(x, m)),
                 FamilyEstimator::Tierms => {
                     let terms = nn - m;
-                    let s: f64 = (0..terms).map(|i| (x[i + m] - x[i]).powi(2)).sum();
+                    let s: f64 = x[m..].iter().zip(x).map(|(b, a)| (b - a).powi(2)).sum();
                     (terms, (s / terms as f64).sqrt())
                 }
             };

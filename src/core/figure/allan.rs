@@ -125,6 +125,84 @@ impl Default for AllanLayers {
 
 /// The figure of one series' Allan deviation with its noise terms, and the Allan deviations of
 /// the filter outputs where given.
+/// Draws a member of the Allan family in the rate's units (MDEV, HDEV, OHDEV) over an Allan
+/// figure, in the `k`-th of [`super::FAMILY_COLORS`]: its 68 % band where it has one and its
+/// curve, one legend group, and widens the view to hold them. Returns whether anything was drawn.
+pub fn overlay_deviation(
+    fig: &mut Figure,
+    d: &crate::core::allan::family::Deviation,
+    k: usize,
+) -> bool {
+    let ok = |v: f64| v.is_finite() && v > 0.0;
+    let pts: Vec<&crate::core::allan::family::FamilyPoint> = d
+        .points
+        .iter()
+        .filter(|p| ok(p.value) && ok(p.tau_s))
+        .collect();
+    if pts.len() < 2 {
+        return false;
+    }
+    let color = super::FAMILY_COLORS[k % super::FAMILY_COLORS.len()];
+    let label = format!("{}, 68 % band", d.estimator.name().to_uppercase());
+    let x: Vec<f64> = pts.iter().map(|p| p.tau_s.log10()).collect();
+    let lo: Vec<f64> = pts
+        .iter()
+        .map(|p| p.lo.filter(|v| ok(*v)).unwrap_or(p.value).log10())
+        .collect();
+    let hi: Vec<f64> = pts
+        .iter()
+        .map(|p| p.hi.filter(|v| ok(*v)).unwrap_or(p.value).log10())
+        .collect();
+    let (y0, y1) = lo
+        .iter()
+        .chain(&hi)
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(*v), b.max(*v))
+        });
+    fig.view.1 = [fig.view.1[0].min(y0 - 0.1), fig.view.1[1].max(y1 + 0.1)];
+    // the curve first: the window's legend takes an entry's colour from its first item
+    fig.items.push(Item::new(
+        Some(&label),
+        color,
+        Shape::Line {
+            points: x
+                .iter()
+                .zip(&pts)
+                .map(|(a, p)| [*a, p.value.log10()])
+                .collect(),
+            width: 2.0,
+            dashed: false,
+        },
+    ));
+    fig.items.push(Item::new(
+        Some(&label),
+        color,
+        Shape::Band {
+            x: x.clone(),
+            lo,
+            hi,
+            opacity: 0.2,
+        },
+    ));
+    true
+}
+
+/// Every member of `deviations` in the rate's units drawn over the figure
+/// ([`overlay_deviation`]), the legend placed again if any was.
+pub fn overlay_deviations(fig: &mut Figure, deviations: &[crate::core::allan::family::Deviation]) {
+    let mut overlaid = false;
+    for (k, d) in deviations
+        .iter()
+        .filter(|d| !d.estimator.is_angle())
+        .enumerate()
+    {
+        overlaid |= overlay_deviation(fig, d, k);
+    }
+    if overlaid {
+        fig.place_legend();
+    }
+}
+
 pub fn allan_figure(
     points: &[AllanPoint],
     unit: &str,

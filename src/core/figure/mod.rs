@@ -57,6 +57,8 @@ pub const AXIS_COLORS: [Rgb; 6] = [
 
 /// The colour of a series' own data (preprocessed trace, correlogram stems, segment variances).
 pub const DATA_COLOR: Rgb = Rgb(31, 119, 180);
+/// The Allan family's other members overlaid on the Allan figure (MDEV, HDEV, OHDEV, in order).
+pub const FAMILY_COLORS: [Rgb; 3] = [Rgb(0, 150, 136), Rgb(233, 30, 99), Rgb(63, 81, 181)];
 /// The modelling series' PSD drawn over the raw one.
 pub const MODELLING_COLOR: Rgb = Rgb(140, 86, 75);
 /// The raw trace's colour.

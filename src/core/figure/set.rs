@@ -190,6 +190,7 @@ impl FigureSource<'_> {
                 fig.place_legend();
             }
         }
+        super::allan::overlay_deviations(&mut fig, &self.allan.deviations);
         fig
     }
 
