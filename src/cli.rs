@@ -1183,6 +1183,16 @@ pub fn print_report(rep: &AllanReport, out: &mut dyn Write) -> std::io::Result<(
         for w in &d.warnings {
             writeln!(out, "  ! {w}")?;
         }
+        if let Some(t) = &d.terms {
+            writeln!(
+                out,
+                " noise terms from the {} curve (its own coefficients; no R term):",
+                d.estimator.name()
+            )?;
+            for e in t {
+                print_term(out, e)?;
+            }
+        }
     }
     writeln!(
         out,

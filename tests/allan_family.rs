@@ -207,3 +207,71 @@ fn each_member_equals_stable32_on_the_ocxo_set() {
     eprintln!("{compared} OCXO values compared with Stable32");
     assert!(compared > 100);
 }
+
+/// The Hadamard variance on simulated logs with N + K + R (20 seeds, 10 Hz, 50 000 s; N = 0.005,
+/// K = 1e-4, R = 3e-5): the rate ramp dominates the Allan variance above 7 s and hides K; the
+/// OHDEV fit, which has no R term (a ramp's third differences are zero), recovers K with a median
+/// error under 10 % (3.7 % here), where the Allan five-term fit on the same logs does worse
+/// (10.8 %; on 20 000 s logs: 10.9 % against 25 %).
+#[test]
+fn hadamard_recovers_k_under_a_rate_ramp() {
+    use gyrolab::core::allan::family::deviation;
+    use gyrolab::core::allan::{AllanOptions, TauGrid, allan_deviation};
+    use gyrolab::core::noise_terms::{FitWeights, fit_terms};
+    use gyrolab::core::simulate::{SimSpec, simulate};
+    use gyrolab::core::units::{Term, Unit};
+    let (n, k, r) = (0.005, 1e-4, 3e-5);
+    let (mut had, mut al) = (vec![], vec![]);
+    for seed in 0..20 {
+        let spec = SimSpec {
+            rate_hz: 10.0,
+            duration_s: 50_000.0,
+            units: Unit::DegPerS,
+            n,
+            k,
+            r,
+            seed: 100 + seed,
+            ..Default::default()
+        };
+        let y = simulate(&spec).unwrap().samples;
+        let curve = allan_deviation(
+            &y,
+            10.0,
+            Unit::DegPerS,
+            &AllanOptions {
+                grid: TauGrid::Octave,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        let ms: Vec<usize> = curve.points.iter().map(|p| p.m).collect();
+        let d = deviation(&y, 10.0, Unit::DegPerS, FamilyEstimator::Ohdev, &ms);
+        let terms = d.terms.unwrap();
+        let kh = terms
+            .iter()
+            .find(|t| t.term == Term::K)
+            .unwrap()
+            .value
+            .unwrap();
+        assert!(
+            terms
+                .iter()
+                .find(|t| t.term == Term::R)
+                .unwrap()
+                .value
+                .is_none()
+        );
+        let fit = fit_terms(&curve, FitWeights::Edf).unwrap();
+        let ka = fit.terms[Term::K].value.unwrap_or(0.0);
+        had.push((kh / k - 1.0).abs());
+        al.push((ka / k - 1.0).abs());
+    }
+    let median = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        (v[9] + v[10]) / 2.0
+    };
+    let (mh, ma) = (median(&mut had), median(&mut al));
+    eprintln!("K median relative error: OHDEV fit {mh:.3}, Allan five-term fit {ma:.3}");
+    assert!(mh < 0.10, "OHDEV K median error {mh}");
+    assert!(mh < ma, "the Hadamard fit is not better: {mh} vs {ma}");
+}

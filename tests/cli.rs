@@ -637,6 +637,12 @@ fn other_estimators_go_to_deviations() {
     }
     assert_eq!(d[0]["unit"], "deg/s");
     assert_eq!(d[2]["unit"], "deg");
+    // the Hadamard curve carries its own noise terms, R absent with the reason
+    let t = d[0]["terms"].as_array().unwrap();
+    assert_eq!(t.len(), 5);
+    assert!(t[4]["value"].is_null() && t[4]["warnings"][0].as_str().unwrap().contains("rate ramp"));
+    assert!(t[1]["value"].as_f64().unwrap() > 0.0, "N");
+    assert!(d[1].get("terms").is_none(), "MDEV has none (yet)");
     // without other estimators the key is absent (the JSON as it was)
     let r = bin()
         .arg("allan")

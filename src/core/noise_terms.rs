@@ -77,7 +77,13 @@ pub struct TermEstimate {
 }
 
 impl TermEstimate {
-    fn new(term: Term, value: Option<f64>, lo: Option<f64>, hi: Option<f64>, u: Unit) -> Self {
+    pub(crate) fn new(
+        term: Term,
+        value: Option<f64>,
+        lo: Option<f64>,
+        hi: Option<f64>,
+        u: Unit,
+    ) -> Self {
         let fin = |v: Option<f64>| v.filter(|x| x.is_finite());
         let (value, lo, hi) = (fin(value), fin(lo), fin(hi));
         TermEstimate {

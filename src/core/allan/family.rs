@@ -142,6 +142,9 @@ pub struct Deviation {
     /// the values' unit: the rate's, or its angle unit for TDEV, MTIE and TIE rms
     pub unit: String,
     pub points: Vec<FamilyPoint>,
+    /// Q, N, B, K fitted to a Hadamard curve ([`hadamard_terms`]; R absent, with the reason)
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub terms: Option<Vec<crate::core::noise_terms::TermEstimate>>,
     pub warnings: Vec<String>,
 }
 
@@ -176,12 +179,126 @@ pub fn deviation(
     } else {
         units.symbol().to_string()
     };
-    Deviation {
+    let mut d = Deviation {
         estimator: est,
         unit,
         points,
+        terms: None,
         warnings,
+    };
+    d.terms = hadamard_terms(&d, units);
+    d
+}
+
+/// The Hadamard variance of each noise term, as σ²_H(τ) = Σ C_n τⁿ: from the transfer function
+/// |H(f)|² = (8/3) sin⁶(πfτ)/(πfτ)² of the third difference of τ-averages (NIST SP 1065, §5.2.8)
+/// against the power-law rate PSDs whose Allan variances define Q, N, B, K (IEEE 952 annex C):
+/// * Q: white angle noise of σ = Q: Var(third difference) = 20Q², so C₋₂ = (10/3)Q² (Allan: 3Q²);
+/// * N: white rate noise, C₋₁ = N² (the Allan and Hadamard variances agree);
+/// * B: flicker rate noise h₋₁ = B²/π: (8/3)h₋₁ ∫ sin⁶x/x³ dx = h₋₁ (4 ln 2 − (3/2) ln 3), so
+///   C₀ = (4 ln 2 − 1.5 ln 3)/π · B² = 0.3580 B² (Allan: 2 ln 2/π · B² = 0.4413 B²);
+/// * K: rate random walk h₋₂ = K²/(2π²): (8/3)h₋₂ πτ ∫ sin⁶x/x⁴ dx = K²τ/6 (Allan: K²τ/3);
+/// * R: a rate ramp has a zero third difference: the Hadamard variance has no R term.
+pub const HADAMARD_COEFFICIENTS: [f64; 4] = [
+    10.0 / 3.0,
+    1.0,
+    (4.0 * std::f64::consts::LN_2 - 1.5 * 1.098_612_288_668_109_8) / std::f64::consts::PI,
+    1.0 / 6.0,
+];
+
+/// Q, N, B and K from a Hadamard curve (HDEV or OHDEV): σ²_H(τ) = Σ_{n=−2..1} C_n τⁿ with
+/// C_n ≥ 0 fitted to the squared deviations by least squares on relative residuals weighted by
+/// each point's EDF (every active set tried, as the Allan fit), each coefficient's standard error
+/// from the weighted normal equations (scaled up by the reduced chi-square where it exceeds 1),
+/// the values by [`HADAMARD_COEFFICIENTS`]. R is absent, with the reason. None: not a Hadamard
+/// curve, or fewer than five points with an EDF.
+pub fn hadamard_terms(
+    d: &Deviation,
+    units: Unit,
+) -> Option<Vec<crate::core::noise_terms::TermEstimate>> {
+    use crate::core::noise_terms::TermEstimate;
+    use nalgebra::{DMatrix, DVector};
+    if !matches!(d.estimator, FamilyEstimator::Hdev | FamilyEstimator::Ohdev) {
+        return None;
     }
+    let pts: Vec<(f64, f64, f64)> = d
+        .points
+        .iter()
+        .filter_map(|p| {
+            let e = p.edf?;
+            (p.value.is_finite() && p.value > 0.0 && e > 0.0).then_some((
+                p.tau_s,
+                p.value * p.value,
+                e,
+            ))
+        })
+        .collect();
+    if pts.len() < 5 {
+        return None;
+    }
+    let powers = [-2, -1, 0, 1];
+    // rows scaled by √w / s² so that the residuals are relative and weighted
+    let row = |(t, s2, e): &(f64, f64, f64), k: usize| (e / 2.0).sqrt() * t.powi(powers[k]) / s2;
+    let rhs: Vec<f64> = pts.iter().map(|(_, _, e)| (e / 2.0).sqrt()).collect();
+    // (chi-square, active coefficients, their values, the inverse normal matrix)
+    type Candidate = (f64, Vec<usize>, DVector<f64>, DMatrix<f64>);
+    let mut best: Option<Candidate> = None;
+    for mask in 1u32..16 {
+        let act: Vec<usize> = (0..4).filter(|k| mask & (1 << k) != 0).collect();
+        let a = DMatrix::from_fn(pts.len(), act.len(), |i, j| row(&pts[i], act[j]));
+        let b = DVector::from_vec(rhs.clone());
+        let ata = a.transpose() * &a;
+        let Some(inv) = ata.clone().try_inverse() else {
+            continue;
+        };
+        let c = &inv * (a.transpose() * &b);
+        if c.iter().any(|v| *v < 0.0 || !v.is_finite()) {
+            continue;
+        }
+        let r = &a * &c - &b;
+        let chi2 = r.dot(&r);
+        if best.as_ref().is_none_or(|bst| chi2 < bst.0) {
+            best = Some((chi2, act, c, inv));
+        }
+    }
+    let (chi2, act, c, inv) = best?;
+    let dof = pts.len().saturating_sub(act.len()).max(1) as f64;
+    let scale = (chi2 / dof).max(1.0);
+    let terms = [Term::Q, Term::N, Term::B, Term::K];
+    let span = (pts[0].0, pts[pts.len() - 1].0);
+    let mut out: Vec<TermEstimate> = terms
+        .iter()
+        .enumerate()
+        .map(|(k, &t)| {
+            let (ck, sd) = match act.iter().position(|&a| a == k) {
+                Some(j) => (c[j], (inv[(j, j)] * scale).sqrt()),
+                None => (0.0, f64::NAN),
+            };
+            let value = |cc: f64| (cc.max(0.0) / HADAMARD_COEFFICIENTS[k]).sqrt();
+            let (lo, hi) = if sd.is_finite() {
+                (Some(value(ck - sd)), Some(value(ck + sd)))
+            } else {
+                (None, None)
+            };
+            let mut e = TermEstimate::new(t, Some(value(ck)), lo, hi, units);
+            if ck == 0.0 {
+                e.warnings.push(format!(
+                    "{} not found in τ = {:.3}…{:.3} s of the {} curve (fit coefficient 0)",
+                    t.long_name_for(units.sensor()),
+                    span.0,
+                    span.1,
+                    d.estimator.name()
+                ));
+            }
+            e
+        })
+        .collect();
+    let mut r = TermEstimate::new(Term::R, None, None, None, units);
+    r.warnings.push(
+        "the Hadamard variance of a rate ramp is zero (third differences remove it): R is not estimated from it, and does not bias K".into(),
+    );
+    out.push(r);
+    Some(out)
 }
 
 /// One τ of a family member's curve.
