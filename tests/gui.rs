@@ -693,4 +693,6 @@ fn the_family_overlay_draws_over_the_allan_curve() {
         .collect();
     assert_eq!(items.len(), 2, "its band and its curve");
     h.get_by_label_contains("overlay");
+    // and its own noise terms beside the Allan fit's
+    h.get_by_label_contains("fit to OHDEV");
 }

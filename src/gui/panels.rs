@@ -611,6 +611,20 @@ fn noise_section(s: &super::Session, sys: UnitSystem, ui: &mut egui::Ui) {
         "slopes",
         sl.terms.iter().collect(),
     );
+    // the overlaid Hadamard curve's own fit, beside the Allan one
+    for d in &s.allan.deviations {
+        if let Some(t) = &d.terms {
+            table(
+                ui,
+                &format!(
+                    "fit to {} (Hadamard: no R term, so a ramp cannot hide K)",
+                    d.estimator.name().to_uppercase()
+                ),
+                &format!("terms_{}", d.estimator.name()),
+                t.iter().collect(),
+            );
+        }
+    }
     for w in s.allan.noise.warnings.iter().chain(&s.allan.allan.warnings) {
         ui.colored_label(ui.visuals().warn_fg_color, format!("! {w}"));
     }
