@@ -266,13 +266,23 @@ pub fn hadamard_terms(
     let scale = (chi2 / dof).max(1.0);
     let terms = [Term::Q, Term::N, Term::B, Term::K];
     let span = (pts[0].0, pts[pts.len() - 1].0);
+    // a coefficient the best fit leaves at 0 gets the 1σ of the unconstrained four-term fit as
+    // its upper bound, as the Allan fit does
+    let full = {
+        let a = DMatrix::from_fn(pts.len(), 4, |i, j| row(&pts[i], j));
+        (a.transpose() * &a).try_inverse()
+    };
     let mut out: Vec<TermEstimate> = terms
         .iter()
         .enumerate()
         .map(|(k, &t)| {
             let (ck, sd) = match act.iter().position(|&a| a == k) {
                 Some(j) => (c[j], (inv[(j, j)] * scale).sqrt()),
-                None => (0.0, f64::NAN),
+                None => (
+                    0.0,
+                    full.as_ref()
+                        .map_or(f64::NAN, |f| (f[(k, k)] * scale).sqrt()),
+                ),
             };
             let value = |cc: f64| (cc.max(0.0) / HADAMARD_COEFFICIENTS[k]).sqrt();
             let (lo, hi) = if sd.is_finite() {
@@ -283,7 +293,7 @@ pub fn hadamard_terms(
             let mut e = TermEstimate::new(t, Some(value(ck)), lo, hi, units);
             if ck == 0.0 {
                 e.warnings.push(format!(
-                    "{} not found in τ = {:.3}…{:.3} s of the {} curve (fit coefficient 0)",
+                    "{} not found in τ = {:.3}…{:.3} s of the {} curve (fit coefficient 0); hi is a 1σ upper bound",
                     t.long_name_for(units.sensor()),
                     span.0,
                     span.1,
