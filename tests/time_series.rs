@@ -119,6 +119,21 @@ fn shared(rel: &str) -> Option<PathBuf> {
     }
 }
 
+/// A preprocessed 10 Hz series of ../shared (None, with a note, where absent).
+fn series_10hz(rel: &str) -> Option<gyrolab::core::log::Series> {
+    let path = shared(rel)?;
+    Some(
+        log::load(
+            &path,
+            &LoadOptions {
+                rate_hz: Some(10.0),
+                ..Default::default()
+            },
+        )
+        .unwrap(),
+    )
+}
+
 /// statsmodels 0.15.0 on the same preprocessed series (tests/data/statsmodels_*.json, made by
 /// tests/data/statsmodels_reference.py): ACF/PACF to 1e-6; every fit's AIC within 0.1 or lower;
 /// log-likelihood monotone over nested models.
@@ -132,17 +147,9 @@ fn against_statsmodels(reference: &str) {
         .unwrap(),
     )
     .unwrap();
-    let Some(path) = shared(refj["file"].as_str().unwrap()) else {
+    let Some(s) = series_10hz(refj["file"].as_str().unwrap()) else {
         return;
     };
-    let s = log::load(
-        &path,
-        &LoadOptions {
-            rate_hz: Some(10.0),
-            ..Default::default()
-        },
-    )
-    .unwrap();
     assert_eq!(s.samples.len() as u64, refj["n"].as_u64().unwrap());
     let c = correlation::correlogram(&s.samples, 40).unwrap();
     for k in 0..=40 {
@@ -433,19 +440,11 @@ fn diagnostics_equal_statsmodels_and_numpy_roots() {
             }
         }
     }
-    let Some(path) =
-        shared("eval-data/real/preprocessed/adis16405_imu1_gyroX_preprocessed_10hz.csv.gz")
+    let Some(s) =
+        series_10hz("eval-data/real/preprocessed/adis16405_imu1_gyroX_preprocessed_10hz.csv.gz")
     else {
         return;
     };
-    let s = log::load(
-        &path,
-        &LoadOptions {
-            rate_hz: Some(10.0),
-            ..Default::default()
-        },
-    )
-    .unwrap();
     assert_eq!(s.samples.len() as u64, r["n"].as_u64().unwrap());
     let mut checked_p = 0;
     for m in models {
@@ -488,7 +487,7 @@ fn diagnostics_equal_statsmodels_and_numpy_roots() {
                 std[k]
             );
         }
-        let d = diagnose(&fit, 20);
+        let d = diagnose(&fit, 20, &std);
         assert_eq!(d.ljung_box.len(), 20);
         for (k, lb) in d.ljung_box.iter().enumerate() {
             let wq = m["lb_q"][k].as_f64().unwrap();

@@ -239,8 +239,9 @@ pub fn cancelling_pairs(ar: &[Root], ma: &[Root]) -> Vec<CancellingPair> {
     out
 }
 
-/// The diagnostics of `fit` with Ljung–Box at lags 1…`lags`.
-pub fn diagnose(fit: &ArmaFit, lags: usize) -> Diagnostics {
+/// The diagnostics of `fit` with Ljung–Box at lags 1…`lags`; `standardised` are its
+/// [`standardised_residuals`] (made once by the caller, who also draws them).
+pub fn diagnose(fit: &ArmaFit, lags: usize, standardised: &[f64]) -> Diagnostics {
     let df = fit.p + fit.q;
     let ljung_box = ljung_box_by_lag(&fit.residuals, lags, df)
         .into_iter()
@@ -254,7 +255,7 @@ pub fn diagnose(fit: &ArmaFit, lags: usize) -> Diagnostics {
         q: fit.q,
         n: fit.residuals.len(),
         ljung_box,
-        jarque_bera: jarque_bera(&standardised_residuals(fit)),
+        jarque_bera: jarque_bera(standardised),
         stationary: outside(&ar_roots),
         invertible: outside(&ma_roots),
         cancelling_pairs: cancelling_pairs(&ar_roots, &ma_roots),

@@ -341,7 +341,14 @@ impl Psd {
             psd: vec![],
             lo: vec![],
             hi: vec![],
-            ..self.clone()
+            unit: self.unit.clone(),
+            segment: self.segment,
+            overlap: self.overlap,
+            averages: self.averages,
+            edf: self.edf,
+            window: self.window,
+            detrend: self.detrend,
+            rate_hz: self.rate_hz,
         };
         let mut i = 1;
         while i < self.freq_hz.len() {

@@ -198,7 +198,7 @@ pub struct Session {
 
 /// A PSD averaged in log frequency for the Spectrum tab.
 fn plotted(p: Option<&crate::core::spectrum::Psd>) -> Option<crate::core::spectrum::Psd> {
-    p.map(|p| p.log_averaged(crate::core::figure::plots::PSD_PER_DECADE))
+    p.map(pipeline::analyze::plotted)
 }
 
 /// Welch's PSD of a series with core's defaults.

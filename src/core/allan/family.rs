@@ -330,9 +330,16 @@ pub struct FamilyPoint {
     pub hi: Option<f64>,
 }
 
-/// The phase of `y` as read, in rate·s: x₀ = 0, x_{k+1} = x_k + y_k τ₀ (Neumaier-compensated).
+/// The phase of `y` as read, in rate·s: x₀ = 0, x_{k+1} = x_k + y_k τ₀ — the Allan code's
+/// compensated phase of the mean-removed series ([`super::phase`]) with the mean's ramp μkτ₀
+/// added back.
 pub fn raw_phase(y: &[f64], tau0: f64) -> Vec<f64> {
-    centred_phase(y, tau0, 0.0)
+    let mu = mean(y);
+    let mut x = super::phase(y);
+    for (k, v) in x.iter_mut().enumerate() {
+        *v = (*v + mu * k as f64) * tau0;
+    }
+    x
 }
 
 /// `est` of the rate series `y` (sampled every `tau0` s) at each m of `ms` (m beyond the
@@ -345,29 +352,14 @@ pub fn family_deviation(
 ) -> Vec<FamilyPoint> {
     let x: Vec<f64> = match est {
         FamilyEstimator::Mtie | FamilyEstimator::Tierms => raw_phase(y, tau0),
-        // mean-removed, in rate·s (one array: the offset is taken out as the sum runs)
-        _ => centred_phase(y, tau0, mean(y)),
+        // the Allan code's mean-removed phase, in rate·s
+        _ => {
+            let mut x = super::phase(y);
+            x.iter_mut().for_each(|v| *v *= tau0);
+            x
+        }
     };
     family_from_phase(&x, tau0, est, ms)
-}
-
-/// The phase of y − μ: x₀ = 0, x_{k+1} = x_k + (y_k − μ)τ₀, Neumaier-compensated.
-fn centred_phase(y: &[f64], tau0: f64, mu: f64) -> Vec<f64> {
-    let mut x = Vec::with_capacity(y.len() + 1);
-    let (mut s, mut c) = (0.0f64, 0.0f64);
-    x.push(0.0);
-    for v in y {
-        let v = v - mu;
-        let t = s + v;
-        c += if s.abs() >= v.abs() {
-            (s - t) + v
-        } else {
-            (v - t) + s
-        };
-        s = t;
-        x.push((s + c) * tau0);
-    }
-    x
 }
 
 /// Σ_i (v[i+3m] − 3v[i+2m] + 3v[i+m] − v[i])² over i = 0, stride, 2·stride, … < v.len() − 3m,

@@ -272,7 +272,10 @@ impl FigureSource<'_> {
         Some(super::plots::psd_figure(&super::plots::PsdInput {
             name: self.name,
             psd,
-            psd_plot: self.psd_plot,
+            // the one kept beside the PSD given, or the analysis's of the same raw series
+            psd_plot: self
+                .psd_plot
+                .or(self.analysis.and_then(|a| a.psd_plot.as_ref())),
             modelling: self.analysis.and_then(|a| a.psd_modelling_plot.as_ref()),
             fit: self.allan.noise.fit.as_ref(),
             arma: self.view().and_then(|v| v.psd.as_ref()),

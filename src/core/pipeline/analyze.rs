@@ -66,6 +66,9 @@ pub struct AnalyzeReport {
     pub filter_allan: FilterAllan,
     /// Welch's PSD of the raw series at its full rate, core's defaults (null: too short)
     pub psd: Option<crate::core::spectrum::Psd>,
+    /// it averaged in log frequency for plotting ([`plotted`])
+    #[serde(skip)]
+    pub psd_plot: Option<crate::core::spectrum::Psd>,
     /// Welch's PSD of the modelling series (preprocessed, decimated)
     pub psd_modelling: Option<crate::core::spectrum::Psd>,
     /// it averaged in log frequency for plotting
@@ -170,18 +173,24 @@ pub struct ModelPsd {
     pub arma: Option<PsdCurve>,
 }
 
-/// The plotted (log-averaged) frequencies of a PSD.
-pub fn plotted_frequencies(p: &Psd) -> Vec<f64> {
+/// A PSD averaged in log frequency as the figures plot it ([`PSD_PER_DECADE`]).
+pub fn plotted(p: &Psd) -> Psd {
     p.log_averaged(PSD_PER_DECADE)
-        .freq_hz
-        .into_iter()
+}
+
+/// The positive frequencies of a plotted PSD ([`plotted`]).
+fn plotted_frequencies(plot: &Psd) -> Vec<f64> {
+    plot.freq_hz
+        .iter()
+        .copied()
         .filter(|f| f.is_finite() && *f > 0.0)
         .collect()
 }
 
-/// The five-term fit's PSD on `psd`'s plotted frequencies (None: no fit or no positive term).
-pub fn five_term_curve(fit: Option<&TermSet>, psd: Option<&Psd>) -> Option<PsdCurve> {
-    let (fit, psd) = (fit?, psd?);
+/// The five-term fit's PSD on the frequencies of `psd_plot`, a plotted PSD (None: no fit or no
+/// positive term).
+pub fn five_term_curve(fit: Option<&TermSet>, psd_plot: Option<&Psd>) -> Option<PsdCurve> {
+    let (fit, psd) = (fit?, psd_plot?);
     let freq_hz = plotted_frequencies(psd);
     let v = spectrum::five_term_psd(fit, &freq_hz, 1.0 / psd.rate_hz);
     v.iter().any(|x| *x > 0.0).then(|| PsdCurve {
@@ -193,19 +202,19 @@ pub fn five_term_curve(fit: Option<&TermSet>, psd: Option<&Psd>) -> Option<PsdCu
 }
 
 /// A model's curves and diagnostics: `lags` as the ACF, Ljung–Box at 1…`lb_lags`, the Allan
-/// curve up to a quarter of `fit`'s residuals at `fs`, the PSD on `modelling_psd`'s plotted
-/// frequencies below the modelling Nyquist.
+/// curve up to a quarter of `fit`'s residuals at `fs`, the PSD on the frequencies of
+/// `modelling_plot` (the modelling series' plotted PSD) below the modelling Nyquist.
 pub fn model_view(
     fit: &arma::ArmaFit,
     lags: usize,
     lb_lags: usize,
     fs: f64,
-    modelling_psd: Option<&Psd>,
+    modelling_plot: Option<&Psd>,
 ) -> ModelView {
     let m = fit.model();
     let label = format!("ARMA({},{})", fit.p, fit.q);
     let standardised = diagnostics::standardised_residuals(fit);
-    let psd = modelling_psd.map(|p| {
+    let psd = modelling_plot.map(|p| {
         let freq_hz: Vec<f64> = plotted_frequencies(p)
             .into_iter()
             .filter(|f| *f < fs / 2.0)
@@ -225,7 +234,7 @@ pub fn model_view(
         model_acf: arma::model_acf(&m, lags),
         model_pacf: arma::model_pacf(&m, lags),
         model_allan: model_allan(&m, fit.residuals.len(), fs),
-        diagnostics: diagnostics::diagnose(fit, lb_lags),
+        diagnostics: diagnostics::diagnose(fit, lb_lags, &standardised),
         psd,
         residual_correlogram: correlation::correlogram(&fit.residuals, lags).ok(),
         qq: diagnostics::qq_points(&standardised),
@@ -300,7 +309,7 @@ impl AnalyzeReport {
             self.acf.len().saturating_sub(1),
             lb_lags,
             self.modelling.rate_hz,
-            self.psd_modelling.as_ref(),
+            self.psd_modelling_plot.as_ref(),
         ))
     }
 
@@ -491,7 +500,15 @@ pub fn analyze(
     )
     .ok();
     let psd_modelling = spectrum::welch(&z, fs, series.units, &Default::default()).ok();
-    let model = model_view(fit, ms.lags, ms.ljung_box_lags, fs, psd_modelling.as_ref());
+    let psd_plot = psd.as_ref().map(plotted);
+    let psd_modelling_plot = psd_modelling.as_ref().map(plotted);
+    let model = model_view(
+        fit,
+        ms.lags,
+        ms.ljung_box_lags,
+        fs,
+        psd_modelling_plot.as_ref(),
+    );
     if model.diagnostics.ljung_box.len() < ms.ljung_box_lags {
         warnings.push(format!(
             "Ljung–Box: {} lags asked, {} computed (the residuals' ACF needs fewer lags than residuals)",
@@ -500,7 +517,7 @@ pub fn analyze(
         ));
     }
     let model_psd = ModelPsd {
-        five_term: five_term_curve(allan_report.noise.fit.as_ref(), psd.as_ref()),
+        five_term: five_term_curve(allan_report.noise.fit.as_ref(), psd_plot.as_ref()),
         arma: model.psd.clone(),
     };
     Ok(AnalyzeReport {
@@ -533,10 +550,9 @@ pub fn analyze(
         filters: run.filters,
         filter_allan: run.filter_allan,
         psd,
-        psd_modelling_plot: psd_modelling
-            .as_ref()
-            .map(|p| p.log_averaged(PSD_PER_DECADE)),
+        psd_plot,
         psd_modelling,
+        psd_modelling_plot,
         model,
         model_psd,
         warnings,
