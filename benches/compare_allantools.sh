@@ -53,18 +53,18 @@ awk -v g="$g" -v a="$a" -v n="$N" 'BEGIN{split(g,G," ");split(a,A," ");
   printf "speed-up %.1fx; peak memory gyrolab %.2fx the array, allantools %.2fx\n", A[2]/G[2], G[3]*1024/(8*n), A[3]*1024/(8*n)}'
 
 if [ "${FAMILY:-1}" != 0 ]; then
-  # the family's other members: gyrolab computes the OADEV and its fit in the same run
-  # (and intervals for each); "estimator alone" subtracts its OADEV-only time
-  echo "== the same file, the Allan family's other members, octave taus, best of 3"
-  o=$(measure gyrolab-oadev-only "$bin" allan "$work/big.npy" --rate 1 --json)
-  echo "$o"
+  # the family's other members, each alone (`--estimator mdev`: no OADEV beside it, as
+  # allantools computes just the one), with its intervals and noise terms
+  echo "== the same file, the Allan family's other members alone, octave taus, best of 3"
   for est in mdev tdev ohdev hdev; do
-    g=$(measure "gyrolab-oadev+$est" "$bin" allan "$work/big.npy" --rate 1 --estimator "oadev,$est" --json)
+    g=$(measure "gyrolab-$est" "$bin" allan "$work/big.npy" --rate 1 --estimator "$est" --json)
     a=$(measure "allantools-$est" python3 "$work/at_family.py" "$work/big.npy" "$est")
     echo "$g"; echo "$a"
-    awk -v g="$g" -v a="$a" -v o="$o" 'BEGIN{split(g,G," ");split(a,A," ");split(o,O," ");
-      printf "speed-up %.1fx whole process, %.1fx on the estimator alone\n", A[2]/G[2], A[2]/(G[2]-O[2])}'
+    awk -v g="$g" -v a="$a" -v n="$N" 'BEGIN{split(g,G," ");split(a,A," ");
+      printf "speed-up %.1fx; peak memory gyrolab %.2fx the array, allantools %.2fx\n", A[2]/G[2], G[3]*1024/(8*n), A[3]*1024/(8*n)}'
   done
+  o=$(measure "gyrolab-oadev+ohdev" "$bin" allan "$work/big.npy" --rate 1 --estimator oadev,ohdev --json)
+  echo "$o (both in one run)"
 fi
 
 csv=../shared/eval-data/real/adis16405_imu1.csv.gz

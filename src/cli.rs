@@ -320,7 +320,9 @@ pub struct AllanArgs {
     /// angle error of averaging over τ), hdev / ohdev (Hadamard: blind to a rate ramp and a slow
     /// thermal drift, so K shows), mtie / tierms (the largest and the rms angle change over a
     /// window of τ). The noise terms are fitted to the Allan deviation; the others go to
-    /// `deviations` in the JSON
+    /// `deviations` in the JSON. A list without adev or oadev (`--estimator ohdev`) skips the
+    /// Allan curve (`allan` only; `allan.points` empty) and takes the noise terms from its first
+    /// mdev, hdev or ohdev
     #[arg(long, default_value_t = EstimatorList::default())]
     pub estimator: EstimatorList,
     /// the curve the noise terms come from (default: the Allan deviation of --estimator):
@@ -606,7 +608,9 @@ pub fn run(cli: Cli, out: &mut dyn Write) -> Result<(), CliError> {
 
 /// Loads the chosen channels and analyses each, as `allan --channels` does.
 pub fn channels_run(a: &AllanArgs, sel: &ChannelSel) -> Result<MultiReport, CliError> {
-    let settings = allan_settings(a)?;
+    let mut settings = allan_settings(a)?;
+    // the axes' figure and table are read against the Allan curves
+    settings.allan_curve = true;
     let series = a.load.load_channels(sel)?;
     pipeline::channels_report(series, &settings).map_err(CliError::from)
 }
@@ -1065,9 +1069,8 @@ fn allan_settings(a: &AllanArgs) -> Result<AllanSettings, CliError> {
         Some(t) => defaults::parse_terms_from(t, &a.estimator).map_err(CliError)?,
         None => None,
     };
-    Ok(AllanSettings {
+    let mut s = AllanSettings {
         allan: AllanOptions {
-            estimator: a.estimator.allan,
             grid: a.taus,
             ..Default::default()
         },
@@ -1082,9 +1085,10 @@ fn allan_settings(a: &AllanArgs) -> Result<AllanSettings, CliError> {
             above: a.all_grid_cap,
             to: defaults::ALL_GRID_CAP.to,
         }),
-        deviations: a.estimator.others.clone(),
-        terms_from,
-    })
+        ..Default::default()
+    };
+    s.set_estimators(&a.estimator, terms_from);
+    Ok(s)
 }
 
 /// Loads and analyses, as the `allan` command does.
@@ -1154,7 +1158,11 @@ fn plot_format(p: &std::path::Path) -> Result<FigureFormat, CliError> {
 pub fn analyze_settings(a: &AnalyzeArgs) -> Result<Settings, CliError> {
     let d = ModelSettings::default();
     Ok(Settings {
-        allan: allan_settings(&a.allan)?,
+        allan: AllanSettings {
+            // the method's report draws and tabulates the Allan curve
+            allan_curve: true,
+            ..allan_settings(&a.allan)?
+        },
         model: ModelSettings {
             preprocess: !a.no_preprocess,
             trend_order: a.trend_order,
@@ -1518,18 +1526,23 @@ pub fn print_report(rep: &AllanReport, out: &mut dyn Write) -> std::io::Result<(
     for w in &i.warnings {
         writeln!(out, "  ! {w}")?;
     }
-    writeln!(
-        out,
-        "\nAllan deviation ({}, {} series, taus {}), 68.3 % intervals:",
-        rep.allan.estimator.name(),
-        rep.allan.input.name(),
-        rep.allan.taus
-    )?;
-    writeln!(
-        out,
-        "  {:>11} {:>9} {:>11} {:>11} {:>11} {:>9} {:>10} {:>3}",
-        "tau [s]", "m", "adev", "lo", "hi", "terms", "edf", "α"
-    )?;
+    let no_curve = rep.allan.points.is_empty();
+    if no_curve {
+        writeln!(out, "\nAllan deviation: not computed")?;
+    } else {
+        writeln!(
+            out,
+            "\nAllan deviation ({}, {} series, taus {}), 68.3 % intervals:",
+            rep.allan.estimator.name(),
+            rep.allan.input.name(),
+            rep.allan.taus
+        )?;
+        writeln!(
+            out,
+            "  {:>11} {:>9} {:>11} {:>11} {:>11} {:>9} {:>10} {:>3}",
+            "tau [s]", "m", "adev", "lo", "hi", "terms", "edf", "α"
+        )?;
+    }
     for p in &rep.allan.points {
         writeln!(
             out,
@@ -1629,6 +1642,9 @@ pub fn print_report(rep: &AllanReport, out: &mut dyn Write) -> std::io::Result<(
         writeln!(out, "  ! {w}")?;
     }
     let s = &rep.noise.slopes;
+    if no_curve && rep.noise.terms_from.is_none() {
+        return Ok(());
+    }
     match rep.noise.terms_from {
         Some(e) => writeln!(
             out,

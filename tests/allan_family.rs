@@ -445,3 +445,85 @@ fn the_family_does_not_depend_on_the_thread_count() {
         assert_eq!(da, db, "{}", da.estimator.name());
     }
 }
+
+/// `--estimator ohdev` alone: no Allan curve (its points empty, and said so), the OHDEV curve
+/// equal to the one computed beside the Allan curve, and the noise terms taken from it; a list
+/// of members without noise terms (MTIE) says there are none.
+#[test]
+fn the_family_alone_skips_the_allan_curve() {
+    use gyrolab::core::pipeline::{AllanSettings, allan_report};
+    use gyrolab::core::simulate::SimSpec;
+    let spec = SimSpec {
+        rate_hz: 10.0,
+        duration_s: 2000.0,
+        n: 0.01,
+        k: 1e-4,
+        seed: 4,
+        ..Default::default()
+    };
+    let series = common::series_of(&spec);
+    let both: AllanSettings = {
+        let mut s = AllanSettings::default();
+        s.set_estimators(&"oadev,ohdev".parse().unwrap(), None);
+        s
+    };
+    let alone: AllanSettings = {
+        let mut s = AllanSettings::default();
+        s.set_estimators(&"ohdev".parse().unwrap(), None);
+        s
+    };
+    assert!(both.allan_curve && both.terms_from.is_none());
+    assert!(!alone.allan_curve && alone.terms_from == Some(FamilyEstimator::Ohdev));
+    let b = allan_report(&series, &both).unwrap();
+    let a = allan_report(&series, &alone).unwrap();
+    assert!(!b.allan.points.is_empty() && a.allan.points.is_empty());
+    assert!(
+        a.allan.warnings.iter().any(|w| w.contains("not asked for")),
+        "{:?}",
+        a.allan.warnings
+    );
+    assert_eq!(a.deviations, b.deviations);
+    let fit = a.noise.fit.as_ref().unwrap();
+    let want = gyrolab::core::noise_terms::TermSet::new(b.deviations[0].terms.clone().unwrap());
+    assert_eq!(fit, &want);
+    assert_eq!(a.noise.terms_from, Some(FamilyEstimator::Ohdev));
+
+    let mut tie = AllanSettings::default();
+    tie.set_estimators(&"mtie,tierms".parse().unwrap(), None);
+    let t = allan_report(&series, &tie).unwrap();
+    assert!(t.noise.fit.is_none() && t.deviations.len() == 2);
+    assert!(
+        t.noise
+            .warnings
+            .iter()
+            .any(|w| w.contains("no noise terms"))
+    );
+    // the command line: the JSON has the same shape
+    let dir = std::env::temp_dir().join("gyrolab_family_alone");
+    std::fs::create_dir_all(&dir).unwrap();
+    let f = dir.join("log.npy");
+    let mut bytes = vec![];
+    gyrolab::core::log::npy::write_f64(&mut bytes, &series.samples).unwrap();
+    std::fs::write(&f, bytes).unwrap();
+    let out = common::bin()
+        .args([
+            "allan",
+            f.to_str().unwrap(),
+            "--rate",
+            "10",
+            "--estimator",
+            "ohdev",
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(j["allan"]["points"].as_array().unwrap().len(), 0);
+    assert_eq!(j["noise"]["terms_from"], "ohdev");
+    assert_eq!(j["deviations"][0]["estimator"], "ohdev");
+}

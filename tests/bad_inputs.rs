@@ -371,6 +371,31 @@ fn every_estimator_on_too_short_series() {
     );
 }
 
+/// The family alone (`--estimator ohdev`, no Allan curve) refuses what the Allan curve refuses,
+/// with the same one-line errors, and on a series too short for its τ gives empty curves.
+#[test]
+fn the_family_alone_on_bad_series() {
+    let short = write("alone_short.txt", numbers(5).as_bytes());
+    fails(
+        &short,
+        &["--rate", "1", "--estimator", "ohdev"],
+        &["too few samples"],
+    );
+    let huge = write("alone_huge.txt", b"1\n2\n1e300\n4\n5\n6\n7\n8\n9\n10\n");
+    fails(
+        &huge,
+        &["--rate", "1", "--estimator", "mdev,mtie"],
+        &["1e300"],
+    );
+    let j = warns(
+        &write("alone_nine.txt", numbers(9).as_bytes()),
+        &["--rate", "1", "--estimator", "hdev,mdev"],
+        &["not asked for"],
+    );
+    assert!(j["allan"]["points"].as_array().unwrap().is_empty());
+    assert_eq!(j["deviations"].as_array().unwrap().len(), 2);
+}
+
 #[test]
 fn bad_rates_columns_and_paths() {
     let f = write("ok.txt", numbers(100).as_bytes());

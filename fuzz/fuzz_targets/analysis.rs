@@ -33,6 +33,8 @@ fuzz_target!(|data: &[u8]| {
         deviations: every.others,
         // the noise terms from each curve that has them, in turn
         terms_from: [None, Some(F::Mdev), Some(F::Hdev), Some(F::Ohdev)][data.len() % 4],
+        // and, one input in three, the others alone (`--estimator mdev,…`: no Allan curve)
+        allan_curve: data.len() % 3 != 0,
         ..Default::default()
     };
     if let Ok(r) = report::allan_report(&series, &all) {

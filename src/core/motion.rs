@@ -26,14 +26,25 @@ pub struct MotionCheck {
 
 /// std(y)/ADEV(τ₀) of a series (None: fewer than 3 finite samples, or no sample-to-sample noise).
 pub fn static_check(y: &[f64]) -> Option<MotionCheck> {
-    let v: Vec<f64> = y.iter().copied().filter(|x| x.is_finite()).collect();
-    if v.len() < 3 {
+    // the finite samples, in order, without copying them (a log can be 10⁸ samples)
+    let finite = || y.iter().copied().filter(|x| x.is_finite());
+    // one pass for the count, the sum and the squared first differences, one for the variance
+    let (mut count, mut sum, mut d2) = (0usize, 0.0f64, 0.0f64);
+    let mut prev: Option<f64> = None;
+    for x in finite() {
+        count += 1;
+        sum += x;
+        if let Some(p) = prev {
+            d2 += (x - p).powi(2);
+        }
+        prev = Some(x);
+    }
+    if count < 3 {
         return None;
     }
-    let n = v.len() as f64;
-    let mean = v.iter().sum::<f64>() / n;
-    let std = (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
-    let d2: f64 = v.windows(2).map(|w| (w[1] - w[0]).powi(2)).sum();
+    let n = count as f64;
+    let mean = sum / n;
+    let std = (finite().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
     let adev = (d2 / (2.0 * (n - 1.0))).sqrt();
     if !(adev > 0.0 && std.is_finite()) {
         return None;

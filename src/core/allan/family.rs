@@ -61,6 +61,12 @@ impl FamilyEstimator {
         )
     }
 
+    /// Whether it takes the phase as read (MTIE and TIE rms measure the angle a bias
+    /// accumulates) rather than the mean-removed one.
+    pub fn takes_raw_phase(self) -> bool {
+        matches!(self, FamilyEstimator::Mtie | FamilyEstimator::Tierms)
+    }
+
     /// The largest m it is defined at for `n_phase` phase points (0: none).
     pub fn max_m(self, n_phase: usize) -> usize {
         match self {
@@ -92,11 +98,37 @@ impl std::str::FromStr for FamilyEstimator {
 pub const ESTIMATOR_NAMES: &str = "expected adev, oadev (aliases non-overlapping, overlapping), mdev, tdev, hdev, ohdev, mtie or tierms";
 
 /// What `--estimator a,b,…` asks for: the Allan deviation the report and its fit are of (adev or
-/// oadev, default oadev), and the other members to compute beside it, in the order given.
-#[derive(Debug, Clone, PartialEq, Eq, Default)]
+/// oadev, default oadev), and the other members to compute beside it, in the order given. A list
+/// that names no Allan deviation (`--estimator ohdev`) asks for the others alone: `allan` then
+/// skips the Allan curve ([`EstimatorList::allan_asked`] false) and takes its noise terms from
+/// the first member that has them.
+#[derive(Debug, Clone, PartialEq, Eq)]
 pub struct EstimatorList {
     pub allan: Estimator,
     pub others: Vec<FamilyEstimator>,
+    /// whether the list names adev or oadev (or is empty): false for `--estimator mdev,ohdev`
+    pub allan_asked: bool,
+}
+
+impl Default for EstimatorList {
+    fn default() -> Self {
+        EstimatorList {
+            allan: Estimator::default(),
+            others: vec![],
+            allan_asked: true,
+        }
+    }
+}
+
+impl EstimatorList {
+    /// The member the noise terms come from when the list names no Allan deviation: the first
+    /// of MDEV, HDEV or OHDEV in it (None: the Allan curve's, or no terms at all).
+    pub fn default_terms_from(&self) -> Option<FamilyEstimator> {
+        if self.allan_asked {
+            return None;
+        }
+        self.others.iter().copied().find(|e| read_off(*e).is_some())
+    }
 }
 
 impl std::str::FromStr for EstimatorList {
@@ -120,6 +152,7 @@ impl std::str::FromStr for EstimatorList {
             }
         }
         Ok(EstimatorList {
+            allan_asked: allan.is_some() || others.is_empty(),
             allan: allan.unwrap_or_default(),
             others,
         })
@@ -128,11 +161,12 @@ impl std::str::FromStr for EstimatorList {
 
 impl std::fmt::Display for EstimatorList {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.allan.name())?;
-        for o in &self.others {
-            write!(f, ",{}", o.name())?;
+        let mut names: Vec<&str> = vec![];
+        if self.allan_asked {
+            names.push(self.allan.name());
         }
-        Ok(())
+        names.extend(self.others.iter().map(|o| o.name()));
+        f.write_str(&names.join(","))
     }
 }
 
@@ -163,12 +197,68 @@ pub fn deviation(
     ms: &[usize],
 ) -> Deviation {
     let points = family_deviation(y, 1.0 / rate_hz, est, ms);
+    deviation_of(points, y.len(), units, est, ms)
+}
+
+/// Several members of `y` at once, as [`deviation`] gives each: the mean-removed phase is formed
+/// once, in place when `y` is owned (a 5·10⁷-sample log then costs no second copy), and the
+/// phase as read ([`raw_phase`], for MTIE and TIE rms) only when one of them is asked for.
+pub fn deviations(
+    y: std::borrow::Cow<[f64]>,
+    rate_hz: f64,
+    units: Unit,
+    ests: &[FamilyEstimator],
+    ms: &[usize],
+) -> Vec<Deviation> {
+    if ests.is_empty() {
+        return vec![];
+    }
+    let n = y.len();
+    let tau0 = 1.0 / rate_hz;
+    let raw_wanted = ests.iter().any(|e| e.takes_raw_phase());
+    let mu = if raw_wanted { mean(&y) } else { 0.0 };
+    let mut x = match y {
+        std::borrow::Cow::Borrowed(b) => super::phase(b),
+        std::borrow::Cow::Owned(mut v) => {
+            super::phase_in_place(&mut v);
+            v
+        }
+    };
+    use rayon::prelude::*;
+    let raw: Option<Vec<f64>> = raw_wanted.then(|| {
+        x.par_iter()
+            .enumerate()
+            .map(|(k, v)| (v + mu * k as f64) * tau0)
+            .collect()
+    });
+    x.par_chunks_mut(1 << 16)
+        .for_each(|c| c.iter_mut().for_each(|v| *v *= tau0));
+    ests.iter()
+        .map(|&e| {
+            let phase = match (&raw, e.takes_raw_phase()) {
+                (Some(r), true) => r,
+                _ => &x,
+            };
+            let points = family_from_phase(phase, tau0, e, ms);
+            deviation_of(points, n, units, e, ms)
+        })
+        .collect()
+}
+
+/// A member's curve with its warnings, noise terms and read-off, from its points on `ms` of a
+/// series of `samples` rates.
+fn deviation_of(
+    points: Vec<FamilyPoint>,
+    samples: usize,
+    units: Unit,
+    est: FamilyEstimator,
+    ms: &[usize],
+) -> Deviation {
     let mut warnings = vec![];
     if points.is_empty() {
         warnings.push(format!(
-            "{}: the series ({} samples) is too short for any τ of the grid",
+            "{}: the series ({samples} samples) is too short for any τ of the grid",
             est.name(),
-            y.len()
         ));
     } else if points.len() < ms.len() {
         warnings.push(format!(
@@ -176,7 +266,7 @@ pub fn deviation(
             est.name(),
             ms.len() - points.len(),
             ms.len(),
-            est.max_m(y.len() + 1)
+            est.max_m(samples + 1)
         ));
     }
     let unit = if est.is_angle() {
@@ -459,7 +549,7 @@ pub fn family_deviation(
     ms: &[usize],
 ) -> Vec<FamilyPoint> {
     let x: Vec<f64> = match est {
-        FamilyEstimator::Mtie | FamilyEstimator::Tierms => raw_phase(y, tau0),
+        e if e.takes_raw_phase() => raw_phase(y, tau0),
         // the Allan code's mean-removed phase, in rate·s
         _ => {
             let mut x = super::phase(y);
@@ -468,6 +558,85 @@ pub fn family_deviation(
         }
     };
     family_from_phase(&x, tau0, est, ms)
+}
+
+/// Σ_i (d_i − 3c_i + 3b_i − a_i)² over equal-length slices: eight partial sums, which the
+/// compiler keeps in vector registers.
+#[inline(always)]
+fn third_kernel(a: &[f64], b: &[f64], c: &[f64], d: &[f64]) -> f64 {
+    let mut l = [0.0f64; 4];
+    let (a4, ar) = a.as_chunks::<4>();
+    let (b4, br) = b.as_chunks::<4>();
+    let (c4, cr) = c.as_chunks::<4>();
+    let (d4, dr) = d.as_chunks::<4>();
+    for (((ca, cb), cc), cd) in a4.iter().zip(b4).zip(c4).zip(d4) {
+        let t = [
+            cd[0] - 3.0 * cc[0] + 3.0 * cb[0] - ca[0],
+            cd[1] - 3.0 * cc[1] + 3.0 * cb[1] - ca[1],
+            cd[2] - 3.0 * cc[2] + 3.0 * cb[2] - ca[2],
+            cd[3] - 3.0 * cc[3] + 3.0 * cb[3] - ca[3],
+        ];
+        l = [
+            l[0] + t[0] * t[0],
+            l[1] + t[1] * t[1],
+            l[2] + t[2] * t[2],
+            l[3] + t[3] * t[3],
+        ];
+    }
+    let mut tail = 0.0;
+    for (((xa, xb), xc), xd) in ar.iter().zip(br).zip(cr).zip(dr) {
+        let t = xd - 3.0 * xc + 3.0 * xb - xa;
+        tail += t * t;
+    }
+    ((l[0] + l[2]) + (l[1] + l[3])) + tail
+}
+
+/// [`third_kernel`] in AVX2 registers: the same four lanes, the same operations in the same
+/// order (no FMA, which would round differently), so the sums are bit-identical to the plain
+/// kernel's on every x86-64 machine; written with intrinsics because LLVM's generic x86-64
+/// tuning keeps the plain kernel in 128-bit registers even where AVX2 is enabled.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn third_kernel_avx2(a: &[f64], b: &[f64], c: &[f64], d: &[f64]) -> f64 {
+    use std::arch::x86_64::*;
+    let load = |v: &[f64; 4]| _mm256_set_pd(v[3], v[2], v[1], v[0]);
+    let three = _mm256_set1_pd(3.0);
+    let mut l = _mm256_setzero_pd();
+    let (a4, ar) = a.as_chunks::<4>();
+    let (b4, br) = b.as_chunks::<4>();
+    let (c4, cr) = c.as_chunks::<4>();
+    let (d4, dr) = d.as_chunks::<4>();
+    for (((ca, cb), cc), cd) in a4.iter().zip(b4).zip(c4).zip(d4) {
+        let t = _mm256_sub_pd(load(cd), _mm256_mul_pd(three, load(cc)));
+        let t = _mm256_add_pd(t, _mm256_mul_pd(three, load(cb)));
+        let t = _mm256_sub_pd(t, load(ca));
+        l = _mm256_add_pd(l, _mm256_mul_pd(t, t));
+    }
+    let (lo, hi) = (_mm256_castpd256_pd128(l), _mm256_extractf128_pd::<1>(l));
+    let q = [
+        _mm_cvtsd_f64(lo),
+        _mm_cvtsd_f64(_mm_unpackhi_pd(lo, lo)),
+        _mm_cvtsd_f64(hi),
+        _mm_cvtsd_f64(_mm_unpackhi_pd(hi, hi)),
+    ];
+    let mut tail = 0.0;
+    for (((xa, xb), xc), xd) in ar.iter().zip(br).zip(cr).zip(dr) {
+        let t = xd - 3.0 * xc + 3.0 * xb - xa;
+        tail += t * t;
+    }
+    ((q[0] + q[2]) + (q[1] + q[3])) + tail
+}
+
+/// [`third_kernel`] on the widest vectors this processor has.
+fn sum_sq_third(a: &[f64], b: &[f64], c: &[f64], d: &[f64]) -> f64 {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the processor was just seen to support AVX2, the one feature the function
+        // is compiled for; it takes and returns plain values.
+        #[allow(unsafe_code)]
+        return unsafe { third_kernel_avx2(a, b, c, d) };
+    }
+    third_kernel(a, b, c, d)
 }
 
 /// Σ_i (v[i+3m] − 3v[i+2m] + 3v[i+m] − v[i])² over i = 0, stride, 2·stride, … < v.len() − 3m,
@@ -489,7 +658,7 @@ fn sum_sq_third_differences(v: &[f64], m: usize, stride: usize) -> (f64, usize) 
 /// halves at a point fixed by its length, summed on two threads where rayon has them and
 /// added in a fixed order, so the result does not depend on the threads.
 fn third_difference_sums(v: &[f64], ms: &[usize]) -> Vec<(f64, usize)> {
-    const BLOCK: usize = 65536;
+    const BLOCK: usize = 16384;
     let n = v.len();
     let starts = |m: usize| n.saturating_sub(3 * m);
     let sweep = |lo: usize, hi: usize| -> Vec<f64> {
@@ -506,23 +675,7 @@ fn third_difference_sums(v: &[f64], ms: &[usize]) -> Vec<(f64, usize)> {
                 let b = &v[k0 + m..end + m];
                 let c = &v[k0 + 2 * m..end + 2 * m];
                 let d = &v[k0 + 3 * m..end + 3 * m];
-                let mut l = [0.0f64; 8];
-                let (a8, ar) = a.as_chunks::<8>();
-                let (b8, br) = b.as_chunks::<8>();
-                let (c8, cr) = c.as_chunks::<8>();
-                let (d8, dr) = d.as_chunks::<8>();
-                for (((ca, cb), cc), cd) in a8.iter().zip(b8).zip(c8).zip(d8) {
-                    for i in 0..8 {
-                        let t = cd[i] - 3.0 * cc[i] + 3.0 * cb[i] - ca[i];
-                        l[i] += t * t;
-                    }
-                }
-                let mut tail = 0.0;
-                for (((xa, xb), xc), xd) in ar.iter().zip(br).zip(cr).zip(dr) {
-                    let t = xd - 3.0 * xc + 3.0 * xb - xa;
-                    tail += t * t;
-                }
-                acc[j] += ((l[0] + l[1]) + (l[2] + l[3])) + ((l[4] + l[5]) + (l[6] + l[7])) + tail;
+                acc[j] += sum_sq_third(a, b, c, d);
             }
             k0 = k1;
         }
@@ -549,6 +702,13 @@ pub fn family_from_phase(
     use rayon::prelude::*;
     let nn = x.len();
     let top = est.max_m(nn);
+    // (d, modified, overlapping) of Greenhall & Riley's algorithm; None: no intervals
+    let kind = match est {
+        FamilyEstimator::Mdev | FamilyEstimator::Tdev => Some((2, true, true)),
+        FamilyEstimator::Hdev => Some((3, false, false)),
+        FamilyEstimator::Ohdev => Some((3, false, true)),
+        FamilyEstimator::Mtie | FamilyEstimator::Tierms => None,
+    };
     // MDEV's inner sums Σ_{i=j}^{j+m−1} (x_{i+2m} − 2x_{i+m} + x_i) are the third differences
     // P_{j+3m} − 3P_{j+2m} + 3P_{j+m} − P_j of the prefix sums P of x. P grows as N^1.5 σ; its
     // rounding (ε|P|) is uncorrelated with the differences and adds ε²|P|² to each square,
@@ -615,7 +775,9 @@ pub fn family_from_phase(
                 tau_s: tau,
                 n,
                 value,
-                alpha: None,
+                // the noise identification of each τ on its own thread (None: carried over
+                // from shorter τ below)
+                alpha: kind.and_then(|_| super::noise_id(x, m)),
                 edf: None,
                 lo: None,
                 hi: None,
@@ -624,15 +786,8 @@ pub fn family_from_phase(
         .collect::<Vec<_>>()
         .into_iter()
         .scan(None::<i32>, |carried, mut p| {
-            // (d, modified, overlapping) of Greenhall & Riley's algorithm
-            let kind = match est {
-                FamilyEstimator::Mdev | FamilyEstimator::Tdev => Some((2, true, true)),
-                FamilyEstimator::Hdev => Some((3, false, false)),
-                FamilyEstimator::Ohdev => Some((3, false, true)),
-                FamilyEstimator::Mtie | FamilyEstimator::Tierms => None,
-            };
             if let Some((d, modified, overlapping)) = kind {
-                let alpha = super::noise_id(x, p.m).or(*carried).unwrap_or(0);
+                let alpha = p.alpha.or(*carried).unwrap_or(0);
                 *carried = Some(alpha);
                 p.alpha = Some(alpha);
                 p.edf = super::edf::edf_greenhall_d(alpha, d, p.m, nn, modified, overlapping);
@@ -767,6 +922,68 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// The AVX2 kernel is the plain one in wider registers: the same sums to the last bit (so a
+    /// result does not depend on the machine), on lengths that leave every tail.
+    #[test]
+    fn the_wide_kernel_is_bit_identical_to_the_plain_one() {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if !std::arch::is_x86_feature_detected!("avx2") {
+                eprintln!("note: no AVX2 on this machine; the wide kernel is not run");
+                return;
+            }
+            let mut rng = crate::core::simulate::Rng::new(9);
+            let mut acc = 0.0;
+            let x: Vec<f64> = (0..40_000)
+                .map(|_| {
+                    acc += rng.normal();
+                    acc * 1e3 + rng.normal()
+                })
+                .collect();
+            for (len, m) in [(0, 1), (3, 1), (4, 2), (7, 5), (1001, 64), (9000, 3000)] {
+                let sl = |k: usize| &x[k * m..k * m + len];
+                let plain = third_kernel(sl(0), sl(1), sl(2), sl(3));
+                // SAFETY: AVX2 was detected above
+                #[allow(unsafe_code)]
+                let wide = unsafe { third_kernel_avx2(sl(0), sl(1), sl(2), sl(3)) };
+                assert_eq!(plain.to_bits(), wide.to_bits(), "len {len} m {m}");
+                let direct: f64 = (0..len)
+                    .map(|i| (x[i + 3 * m] - 3.0 * x[i + 2 * m] + 3.0 * x[i + m] - x[i]).powi(2))
+                    .sum();
+                assert!(
+                    (plain - direct).abs() <= 1e-12 * direct.max(1e-300),
+                    "{plain} {direct}"
+                );
+            }
+        }
+    }
+
+    /// Several members at once from one phase, owned or borrowed, equal each member alone.
+    #[test]
+    fn several_members_at_once_equal_each_alone() {
+        let mut rng = crate::core::simulate::Rng::new(3);
+        let y: Vec<f64> = (0..3000).map(|_| 0.7 + rng.normal()).collect();
+        let ms = [1, 2, 4, 8, 16, 32, 64, 128, 256, 512];
+        let ests = [
+            FamilyEstimator::Mtie,
+            FamilyEstimator::Mdev,
+            FamilyEstimator::Ohdev,
+            FamilyEstimator::Tierms,
+            FamilyEstimator::Hdev,
+            FamilyEstimator::Tdev,
+        ];
+        let units = Unit::DegPerS;
+        let alone: Vec<Deviation> = ests
+            .iter()
+            .map(|&e| deviation(&y, 50.0, units, e, &ms))
+            .collect();
+        let borrowed = deviations(std::borrow::Cow::Borrowed(&y), 50.0, units, &ests, &ms);
+        let owned = deviations(std::borrow::Cow::Owned(y.clone()), 50.0, units, &ests, &ms);
+        assert_eq!(alone, borrowed);
+        assert_eq!(alone, owned);
+        assert!(deviations(std::borrow::Cow::Borrowed(&y), 50.0, units, &[], &ms).is_empty());
     }
 
     #[test]

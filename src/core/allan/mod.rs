@@ -220,14 +220,27 @@ fn check_samples(y: &[f64], rate_hz: f64) -> Result<(), AllanError> {
     if !(rate_hz.is_finite() && rate_hz > 0.0) {
         return Err(AllanError::BadRate(rate_hz));
     }
-    if let Some(i) = y.iter().position(|v| !v.is_finite()) {
-        return Err(AllanError::NotFinite(i));
+    // one pass: the first sample that is not finite or too large
+    match y.iter().position(|v| !v.is_finite() || v.abs() > 1e150) {
+        Some(i) if !y[i].is_finite() => Err(AllanError::NotFinite(i)),
+        Some(i) => match y[i..].iter().position(|v| !v.is_finite()) {
+            Some(j) => Err(AllanError::NotFinite(i + j)),
+            None => Err(AllanError::TooLarge {
+                index: i,
+                value: y[i],
+            }),
+        },
+        None => Ok(()),
     }
-    if let Some(i) = y.iter().position(|v| v.abs() > 1e150) {
-        return Err(AllanError::TooLarge {
-            index: i,
-            value: y[i],
-        });
+}
+
+/// The checks every Allan-family curve makes of its input: a positive finite rate, finite
+/// samples of sane size, at least 8 of them (what [`allan_deviation`] needs, and returns as its
+/// error).
+pub fn check_series(y: &[f64], rate_hz: f64) -> Result<(), AllanError> {
+    check_samples(y, rate_hz)?;
+    if y.len() < 8 {
+        return Err(AllanError::TooShort(y.len()));
     }
     Ok(())
 }

@@ -165,14 +165,14 @@ pub(crate) fn read_column(path: &Path, column: Option<&ColumnSel>) -> Result<Raw
     // the samples as f64, and the Allan analysis's one spare slot
     super::check_memory(path, (rows as u128 + 1) * 8)?;
     let mut values: Vec<f64> = Vec::new();
-    // one spare slot: the Allan analysis turns n rates into n + 1 phase points in place
-    values
-        .try_reserve_exact(rows + 1)
-        .map_err(|_| LoadError::format(path, format!("not enough memory for {rows} samples")))?;
-    advise_huge_pages(&mut values);
     if cols == 1 && h.dtype == DType::F8 {
-        // fast path: read the bytes straight into the samples
-        values.resize(rows, 0.0);
+        // fast path: read the bytes straight into the samples. A zeroed allocation is fresh
+        // pages the kernel has not mapped yet (no pass writing zeros), so the two reading
+        // threads take its page faults in parallel; one spare slot: the Allan analysis turns
+        // n rates into n + 1 phase points in place
+        values = vec![0.0; rows + 1];
+        values.truncate(rows);
+        advise_huge_pages(&mut values);
         read_f64_parallel(path, h.data_offset, &mut values)?;
         let native_big = cfg!(target_endian = "big");
         if h.big_endian != native_big {
@@ -181,6 +181,10 @@ pub(crate) fn read_column(path: &Path, column: Option<&ColumnSel>) -> Result<Raw
             }
         }
     } else {
+        values.try_reserve_exact(rows + 1).map_err(|_| {
+            LoadError::format(path, format!("not enough memory for {rows} samples"))
+        })?;
+        advise_huge_pages(&mut values);
         let row_bytes = cols * width;
         let rows_per_chunk = ((1 << 20) / row_bytes).max(1);
         let mut buf = vec![0u8; rows_per_chunk * row_bytes];
@@ -245,8 +249,9 @@ pub(crate) fn read_column(path: &Path, column: Option<&ColumnSel>) -> Result<Raw
 ///
 /// A 10⁸-sample array is 200 000 page faults of 4 KiB, which cost more than reading the file;
 /// with 2 MiB pages they are 400. This is advice only (`madvise(MADV_HUGEPAGE)` on the whole
-/// pages inside the vector's spare capacity): it changes no data and cannot fail in a way that
-/// matters, so its result is ignored. The only `unsafe` in gyrolab.
+/// pages of the vector's allocation, before they are touched): it changes no data and cannot fail in a way that
+/// matters, so its result is ignored. One of gyrolab's two `unsafe` blocks (the other calls the
+/// AVX2 kernel of the Hadamard and modified Allan sums, `allan::family`).
 #[allow(unsafe_code)]
 fn advise_huge_pages(v: &mut Vec<f64>) {
     #[cfg(target_os = "linux")]

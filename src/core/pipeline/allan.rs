@@ -183,25 +183,55 @@ fn run_allan(
     {
         wanted.push(e);
     }
-    let deviations: Vec<_> = wanted
-        .iter()
-        .map(|e| allan::family::deviation(&data, rate_hz, units, *e, &ms))
-        .collect();
-    let curve = match data {
-        Cow::Borrowed(y) => allan::allan_deviation(y, rate_hz, units, &opts),
-        Cow::Owned(y) => allan::allan_deviation_owned(y, rate_hz, units, &opts),
-    }
-    .map_err(|source| ReportError::Allan {
+    let allan_err = |source| ReportError::Allan {
         path: path.clone(),
         source,
-    })?;
+    };
+    let (deviations, curve) = if settings.allan_curve {
+        let deviations =
+            allan::family::deviations(Cow::Borrowed(&data), rate_hz, units, &wanted, &ms);
+        let curve = match data {
+            Cow::Borrowed(y) => allan::allan_deviation(y, rate_hz, units, &opts),
+            Cow::Owned(y) => allan::allan_deviation_owned(y, rate_hz, units, &opts),
+        }
+        .map_err(allan_err)?;
+        (deviations, curve)
+    } else {
+        allan::check_series(&data, rate_hz).map_err(allan_err)?;
+        let samples = data.len();
+        let names: Vec<&str> = wanted.iter().map(|e| e.name()).collect();
+        let curve = allan::AllanCurve {
+            estimator: opts.estimator,
+            grid,
+            units,
+            rate_hz,
+            samples,
+            points: vec![],
+            warnings: vec![format!(
+                "the Allan deviation was not asked for (--estimator {}): `allan.points` is empty; add oadev to the list to have it",
+                names.join(",")
+            )],
+        };
+        // the phase takes the series' own memory
+        let deviations = allan::family::deviations(data, rate_hz, units, &wanted, &ms);
+        (deviations, curve)
+    };
     warnings.extend(curve.warnings.iter().cloned());
     let mut noise_warnings = Vec::new();
-    let fit = match noise_terms::fit_terms(&curve, settings.fit_weights) {
-        Ok(f) => Some(f),
-        Err(e) => {
-            noise_warnings.push(e.to_string());
-            None
+    let fit = if !settings.allan_curve {
+        if settings.terms_from.is_none() {
+            noise_warnings.push(
+                "no noise terms: TDEV, MTIE and TIE rms have no noise-term relations; add oadev, mdev, hdev or ohdev to --estimator".into(),
+            );
+        }
+        None
+    } else {
+        match noise_terms::fit_terms(&curve, settings.fit_weights) {
+            Ok(f) => Some(f),
+            Err(e) => {
+                noise_warnings.push(e.to_string());
+                None
+            }
         }
     };
     let slopes = noise_terms::read_slopes(&curve);

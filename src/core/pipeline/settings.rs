@@ -60,6 +60,10 @@ pub struct AllanSettings {
     /// and IEEE 952's read-off); or MDEV, HDEV or OHDEV with its own relations
     /// ([`crate::core::allan::family::term_basis`]), computed even when not in `deviations`
     pub terms_from: Option<crate::core::allan::family::FamilyEstimator>,
+    /// whether the Allan curve itself is computed: false when `--estimator` names only other
+    /// members (`allan --estimator ohdev`), which then cost no OADEV; the report's
+    /// `allan.points` is empty and says why
+    pub allan_curve: bool,
 }
 
 /// Parses `--terms-from NAME` against the estimators asked for: an Allan name must be the
@@ -102,11 +106,26 @@ impl Default for AllanSettings {
             all_grid_cap: Some(ALL_GRID_CAP),
             deviations: vec![],
             terms_from: None,
+            allan_curve: true,
         }
     }
 }
 
 impl AllanSettings {
+    /// Takes what `--estimator` and `--terms-from` ask for: the Allan deviation and the others;
+    /// a list naming no Allan deviation skips the Allan curve and, unless `terms_from` says
+    /// otherwise, takes the noise terms from its first member that has them.
+    pub fn set_estimators(
+        &mut self,
+        list: &crate::core::allan::family::EstimatorList,
+        terms_from: Option<crate::core::allan::family::FamilyEstimator>,
+    ) {
+        self.allan.estimator = list.allan;
+        self.deviations = list.others.clone();
+        self.terms_from = terms_from.or(list.default_terms_from());
+        self.allan_curve = list.allan_asked;
+    }
+
     /// The τ grid used on `n` samples, with a warning where the cap changed it.
     pub fn grid_for(&self, n: usize) -> (TauGrid, Option<String>) {
         match (self.allan.grid, self.all_grid_cap) {
