@@ -52,6 +52,13 @@ pub enum Command {
     Psd(PsdArgs),
     /// Write a simulated gyro log with known noise terms (and FILE.truth.json)
     Simulate(SimulateArgs),
+    /// The theoretical Allan deviation of noise terms set by hand (closed forms): each term's
+    /// curve with its slope, their sum, and the τ ranges where each dominates
+    Theory(TheoryArgs),
+    /// The estimator's scatter: M simulated logs of the same terms, the 5–95 % and 16–84 %
+    /// bands of their Allan deviations at each τ, and how often their 68 % intervals cover the
+    /// truth
+    Envelope(EnvelopeArgs),
     /// Time the Allan analysis of a file (whole pipeline, as the `allan` command runs it)
     Bench(BenchArgs),
     /// Write Kalibr's IMU noise file (imu.yaml) from the Allan analysis of every IMU axis
@@ -485,6 +492,94 @@ pub struct SimulateArgs {
 }
 
 #[derive(Args, Debug)]
+pub struct EnvelopeArgs {
+    /// quantization noise Q (native units, e.g. deg)
+    #[arg(long, default_value_t = 0.0)]
+    pub q: f64,
+    /// angle random walk N (e.g. deg/√s)
+    #[arg(long, default_value_t = 0.0)]
+    pub n: f64,
+    /// bias instability B (e.g. deg/s; the simulator's bank of Gauss–Markov processes)
+    #[arg(long, default_value_t = 0.0)]
+    pub b: f64,
+    /// rate random walk K (e.g. deg/s/√s)
+    #[arg(long, default_value_t = 0.0)]
+    pub k: f64,
+    /// rate ramp R (e.g. deg/s²)
+    #[arg(long, default_value_t = 0.0)]
+    pub r: f64,
+    /// sample rate (Hz)
+    #[arg(long)]
+    pub rate: f64,
+    /// record length of each run (s)
+    #[arg(long)]
+    pub duration: f64,
+    /// number of simulated runs
+    #[arg(long, default_value_t = 200)]
+    pub runs: usize,
+    /// the first run's seed (the others follow it)
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// the Allan deviation: oadev (overlapping) or adev (non-overlapping)
+    #[arg(long, default_value = "oadev")]
+    pub estimator: crate::core::allan::Estimator,
+    #[arg(long, default_value = "deg/s")]
+    pub units: Unit,
+    /// JSON: {"taus", "theory", "ideal", "p05", "p16", "p50", "p84", "p95", "coverage68",
+    /// "clusters", "coverage68_pooled", "runs", "estimator"}
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct TheoryArgs {
+    /// quantization noise Q (native units, e.g. deg)
+    #[arg(long, default_value_t = 0.0)]
+    pub q: f64,
+    /// angle random walk N (e.g. deg/√s)
+    #[arg(long, default_value_t = 0.0)]
+    pub n: f64,
+    /// bias instability B (e.g. deg/s): flicker rate noise, band-limited at the Nyquist frequency
+    #[arg(long, default_value_t = 0.0)]
+    pub b: f64,
+    /// rate random walk K (e.g. deg/s/√s)
+    #[arg(long, default_value_t = 0.0)]
+    pub k: f64,
+    /// rate ramp R (e.g. deg/s²)
+    #[arg(long, default_value_t = 0.0)]
+    pub r: f64,
+    /// a first-order Gauss–Markov term: its standard deviation (rate units; needs --gm-tau)
+    #[arg(long, requires = "gm_tau")]
+    pub gm_sigma: Option<f64>,
+    /// the Gauss–Markov term's correlation time (s)
+    #[arg(long, requires = "gm_sigma")]
+    pub gm_tau: Option<f64>,
+    /// a sinusoidal disturbance: its amplitude (rate units; needs --sine-freq)
+    #[arg(long, requires = "sine_freq")]
+    pub sine_amp: Option<f64>,
+    /// the sinusoid's frequency (Hz, below Nyquist)
+    #[arg(long, requires = "sine_amp")]
+    pub sine_freq: Option<f64>,
+    /// sample rate (Hz): τ₀ and the flicker cut-off
+    #[arg(long)]
+    pub rate: f64,
+    /// record length (s): the curve runs to a quarter of it
+    #[arg(long)]
+    pub duration: f64,
+    #[arg(long, default_value = "deg/s")]
+    pub units: Unit,
+    /// points per decade of τ
+    #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u16).range(1..=1000))]
+    pub per_decade: u16,
+    /// also write the figure: each term dashed with its slope, the sum, the dominant terms named
+    #[arg(long, value_name = "FILE.png|FILE.svg")]
+    pub plot: Option<PathBuf>,
+    /// JSON: {"taus", "theory", "terms": [{"name", "slope", "adev"}], "regions", "unit"}
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Args, Debug)]
 pub struct CheckArgs {
     #[command(flatten)]
     pub load: LoadArgs,
@@ -591,6 +686,8 @@ pub fn run(cli: Cli, out: &mut dyn Write) -> Result<(), CliError> {
         Command::Analyze(a) => analyze_cmd(&a, out),
         Command::Psd(p) => psd_cmd(&p, out),
         Command::Simulate(s) => simulate_cmd(&s, out),
+        Command::Theory(t) => theory_cmd(&t, out),
+        Command::Envelope(e) => envelope_cmd(&e, out),
         Command::Bench(b) => bench(&b, out),
         Command::Kalibr(k) => kalibr_cmd(&k, out),
         Command::Completions { shell } => {
@@ -1692,6 +1789,140 @@ pub fn write_csv(
         }
     }
     Ok(())
+}
+
+fn envelope_cmd(e: &EnvelopeArgs, out: &mut dyn Write) -> Result<(), CliError> {
+    let spec = SimSpec {
+        rate_hz: e.rate,
+        duration_s: e.duration,
+        units: e.units,
+        q: e.q,
+        n: e.n,
+        b: e.b,
+        k: e.k,
+        r: e.r,
+        seed: e.seed,
+        ..Default::default()
+    };
+    let env = crate::core::envelope::envelope(&spec, e.runs, e.estimator, None, |_| {})
+        .map_err(|m| CliError(format!("envelope: {m}")))?;
+    if e.json {
+        serde_json::to_writer(&mut *out, &env).map_err(CliError::from)?;
+        return writeln!(out).map_err(io);
+    }
+    let print = |out: &mut dyn Write| -> std::io::Result<()> {
+        writeln!(
+            out,
+            "{} runs of {} s at {} Hz, {} Allan deviation [{}]; theory: the simulator's exact curve",
+            env.runs,
+            e.duration,
+            e.rate,
+            env.estimator.short_name(),
+            e.units.symbol()
+        )?;
+        writeln!(
+            out,
+            "  {:>11} {:>8} {:>11} {:>11} {:>11} {:>11} {:>11} {:>11} {:>8}",
+            "tau [s]", "clusters", "theory", "p05", "p16", "p50", "p84", "p95", "cover68"
+        )?;
+        for j in 0..env.taus.len() {
+            writeln!(
+                out,
+                "  {:>11.4e} {:>8} {:>11.4e} {:>11.4e} {:>11.4e} {:>11.4e} {:>11.4e} {:>11.4e} {:>8}",
+                env.taus[j],
+                env.clusters[j],
+                env.theory[j],
+                env.p05[j],
+                env.p16[j],
+                env.p50[j],
+                env.p84[j],
+                env.p95[j],
+                env.coverage68[j]
+                    .map(|c| format!("{:.1} %", 100.0 * c))
+                    .unwrap_or_else(|| "—".into())
+            )?;
+        }
+        if let Some(c) = env.coverage68_pooled {
+            writeln!(
+                out,
+                "68 % intervals covering the theory, pooled over τ with ≥ {} clusters: {:.1} %",
+                crate::core::envelope::POOLED_MIN_CLUSTERS,
+                100.0 * c
+            )?;
+        }
+        Ok(())
+    };
+    print(out).map_err(io)
+}
+
+fn theory_cmd(t: &TheoryArgs, out: &mut dyn Write) -> Result<(), CliError> {
+    use crate::core::theory;
+    let spec = theory::TheorySpec {
+        q: t.q,
+        n: t.n,
+        b: t.b,
+        k: t.k,
+        r: t.r,
+        gauss_markov: t
+            .gm_sigma
+            .zip(t.gm_tau)
+            .map(|(sigma, tau_c_s)| theory::GaussMarkov { sigma, tau_c_s }),
+        sine: t
+            .sine_amp
+            .zip(t.sine_freq)
+            .map(|(amplitude, freq_hz)| theory::Sine { amplitude, freq_hz }),
+        rate_hz: t.rate,
+        duration_s: t.duration,
+    };
+    spec.check().map_err(|e| CliError(format!("theory: {e}")))?;
+    let format = t.plot.as_deref().map(plot_format).transpose()?;
+    let curve = theory::theory_at(&spec, &spec.taus(t.per_decade as usize), t.units.symbol());
+    if let (Some(p), Some(format)) = (&t.plot, format) {
+        let fig = crate::core::figure::theory::theory_figure(&curve, None, None);
+        write_figure(&fig, format, p).map_err(CliError::from)?;
+    }
+    if t.json {
+        serde_json::to_writer(&mut *out, &curve).map_err(CliError::from)?;
+        return writeln!(out).map_err(io);
+    }
+    let print = |out: &mut dyn Write| -> std::io::Result<()> {
+        if curve.terms.is_empty() {
+            writeln!(
+                out,
+                "no terms set: every deviation is 0 (give --q, --n, --b, --k, --r, --gm-sigma or --sine-amp)"
+            )?;
+            return Ok(());
+        }
+        writeln!(out, "theoretical Allan deviation [{}]:", curve.unit)?;
+        write!(out, "  {:>11} {:>11}", "tau [s]", "total")?;
+        for c in &curve.terms {
+            let label = match c.slope {
+                Some(s) => format!("{} ({s:+})", c.name),
+                None => c.name.clone(),
+            };
+            write!(out, " {label:>11}")?;
+        }
+        writeln!(out)?;
+        for (i, tau) in curve.taus.iter().enumerate() {
+            write!(out, "  {tau:>11.4e} {:>11.4e}", curve.theory[i])?;
+            for c in &curve.terms {
+                write!(out, " {:>11.4e}", c.adev[i])?;
+            }
+            writeln!(out)?;
+        }
+        writeln!(out, "dominant term:")?;
+        for r in &curve.regions {
+            writeln!(
+                out,
+                "  {:<5} τ = {} … {} s",
+                r.name,
+                crate::core::units::sig(r.tau_from_s, 3),
+                crate::core::units::sig(r.tau_to_s, 3)
+            )?;
+        }
+        Ok(())
+    };
+    print(out).map_err(io)
 }
 
 fn simulate_cmd(s: &SimulateArgs, out: &mut dyn Write) -> Result<(), CliError> {

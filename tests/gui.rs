@@ -923,3 +923,39 @@ fn a_single_log_is_checked_against_a_loaded_spec() {
     assert!(h.state().session.as_ref().unwrap().check.is_none());
     h.get_by_label("no spec loaded");
 }
+
+/// The Teach view: opened from the start page with no log, it draws core's theory of the
+/// sliders' terms and follows a slider: raising N widens the τ range N dominates, and switching
+/// K off removes its line and its region.
+#[test]
+fn the_teach_view_follows_its_sliders() {
+    let mut h = harness(app_with(None));
+    h.run();
+    h.get_by_label("Teach: the Allan deviation of the noise terms")
+        .click();
+    h.run();
+    assert!(h.state().show_teach);
+    h.get_by_label("Where each term dominates");
+    h.get_by_label("Theoretical Allan deviation of the terms set");
+    let span = |c: &gyrolab::core::theory::TheoryCurve, name: &str| {
+        c.regions
+            .iter()
+            .find(|r| r.name == name)
+            .map(|r| (r.tau_to_s / r.tau_from_s).log10())
+            .unwrap_or(0.0)
+    };
+    h.snapshot("teach_view");
+    let before = h.state().teach.curve().unwrap();
+    h.state_mut().teach.terms[1].1 += 0.5;
+    h.run();
+    let after = h.state().teach.curve().unwrap();
+    assert!(
+        span(&after, "N") > span(&before, "N") + 0.5,
+        "{before:?} {after:?}"
+    );
+    h.state_mut().teach.terms[3].0 = false;
+    h.run();
+    let no_k = h.state().teach.curve().unwrap();
+    assert!(no_k.terms.iter().all(|c| c.name != "K"));
+    assert!(no_k.regions.iter().all(|r| r.name != "K"));
+}

@@ -10,6 +10,7 @@
 pub mod lot;
 mod panels;
 pub mod plots;
+pub mod teach;
 
 use crate::core::allan::{AllanOptions, Estimator, TauGrid, family};
 use crate::core::arma::Order;
@@ -394,6 +395,10 @@ pub struct GyrolabApp {
     pub spec: Option<lot::LoadedSpec>,
     /// the lot view is on display
     pub show_lot: bool,
+    /// the Teach view's sliders (kept while it is closed)
+    pub teach: teach::Teach,
+    /// the Teach view is on display (over a log or a lot)
+    pub show_teach: bool,
     /// files of the running lot job done, of how many
     lot_progress: (std::sync::Arc<std::sync::atomic::AtomicUsize>, usize),
 }
@@ -420,6 +425,8 @@ impl GyrolabApp {
             lot: None,
             spec: None,
             show_lot: false,
+            teach: teach::Teach::default(),
+            show_teach: false,
             lot_progress: Default::default(),
         }
     }
@@ -1293,8 +1300,16 @@ impl GyrolabApp {
                 });
             });
         }
-        let lot_view = self.show_lot && self.lot.is_some();
-        if lot_view {
+        let lot_view = self.show_lot && self.lot.is_some() && !self.show_teach;
+        if self.show_teach {
+            egui::Panel::left("teach_side")
+                .resizable(true)
+                .default_size(430.0)
+                .size_range(320.0..=520.0)
+                .show(ui, |ui| {
+                    egui::ScrollArea::vertical().show(ui, |ui| teach::side_panel(self, ui));
+                });
+        } else if lot_view {
             egui::Panel::left("lot_side")
                 .resizable(true)
                 .default_size(430.0)
@@ -1314,7 +1329,9 @@ impl GyrolabApp {
                 });
         }
         egui::CentralPanel::default().show(ui, |ui| {
-            if lot_view {
+            if self.show_teach {
+                teach::central(self, ui);
+            } else if lot_view {
                 lot::central(self, ui);
             } else if self.session.is_none() {
                 panels::start_page(self, ui, &mut cmds);

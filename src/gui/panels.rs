@@ -81,6 +81,8 @@ pub(super) fn top_bar(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec<Co
         if ui.button("Simulate…").clicked() {
             app.sim.open = !app.sim.open;
         }
+        ui.toggle_value(&mut app.show_teach, "Teach")
+            .on_hover_text("the theory of the noise terms, live: sliders for Q N B K R");
         ui.separator();
         let before = (
             app.settings.estimator,
@@ -301,6 +303,13 @@ pub(super) fn start_page(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec
         }
         if ui.button("Simulate a sensor…").clicked() {
             app.sim.open = true;
+        }
+        if ui
+            .button("Teach: the Allan deviation of the noise terms")
+            .on_hover_text("sliders for Q N B K R, a Gauss–Markov term and a sine; the theory redrawn as you drag")
+            .clicked()
+        {
+            app.show_teach = true;
         }
         if !app.settings.recent.is_empty() {
             ui.add_space(20.0);

@@ -18,6 +18,7 @@ pub mod plots;
 pub mod png;
 pub mod set;
 pub mod svg;
+pub mod theory;
 
 pub use model::Figure;
 pub use png::figure_png;

@@ -1,0 +1,211 @@
+//! The Teach view (issue 16, item 1, its first part): sliders for Q, N, B, K, R, a Gauss–Markov
+//! term and a sinusoid, the sample rate and the record length; the theoretical Allan deviation of
+//! each term and of their sum is rebuilt from core's closed forms ([`crate::core::theory`]) every
+//! frame, so it follows a slider while it is dragged, and the term that dominates each τ region
+//! is named over it. Nothing is simulated here.
+
+use super::GyrolabApp;
+use crate::core::theory::{GaussMarkov, Sine, TheoryCurve, TheorySpec, theory_at};
+use crate::core::units::{Term, Unit, sig};
+
+/// The sliders' state: each value as its log10 (the terms span decades), and whether it is on.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Teach {
+    /// (on, log10 of the value in deg/s-based native units) of Q, N, B, K, R
+    pub terms: [(bool, f64); 5],
+    /// (on, log10 σ [deg/s], log10 T [s])
+    pub gauss_markov: (bool, f64, f64),
+    /// (on, log10 amplitude [deg/s], log10 frequency [Hz])
+    pub sine: (bool, f64, f64),
+    pub log_rate_hz: f64,
+    pub log_duration_s: f64,
+}
+
+impl Default for Teach {
+    /// The bundled sample's terms (`core::simulate::sample_spec`): 2 h at 100 Hz.
+    fn default() -> Self {
+        let s = crate::core::simulate::sample_spec();
+        let l = |v: f64| v.log10();
+        Teach {
+            terms: [
+                (true, l(s.q)),
+                (true, l(s.n)),
+                (true, l(s.b)),
+                (true, l(s.k)),
+                (true, l(s.r)),
+            ],
+            gauss_markov: (false, -3.0, 1.5),
+            sine: (false, -2.5, -1.0),
+            log_rate_hz: l(s.rate_hz),
+            log_duration_s: l(s.duration_s),
+        }
+    }
+}
+
+/// The unit the Teach view works in.
+pub const TEACH_UNIT: Unit = Unit::DegPerS;
+
+/// Each slider's range of log10 values.
+const TERM_RANGES: [(f64, f64); 5] = [
+    (-6.0, -1.0),
+    (-5.0, 0.0),
+    (-6.0, -1.0),
+    (-8.0, -2.0),
+    (-10.0, -3.0),
+];
+
+impl Teach {
+    /// The theory the sliders describe.
+    pub fn spec(&self) -> TheorySpec {
+        let v = |i: usize| {
+            if self.terms[i].0 {
+                10f64.powf(self.terms[i].1)
+            } else {
+                0.0
+            }
+        };
+        let rate_hz = 10f64.powf(self.log_rate_hz);
+        TheorySpec {
+            q: v(0),
+            n: v(1),
+            b: v(2),
+            k: v(3),
+            r: v(4),
+            gauss_markov: self.gauss_markov.0.then(|| GaussMarkov {
+                sigma: 10f64.powf(self.gauss_markov.1),
+                tau_c_s: 10f64.powf(self.gauss_markov.2),
+            }),
+            sine: self.sine.0.then(|| Sine {
+                amplitude: 10f64.powf(self.sine.1),
+                // below Nyquist whatever the rate slider says
+                freq_hz: 10f64.powf(self.sine.2).min(0.45 * rate_hz),
+            }),
+            rate_hz,
+            duration_s: 10f64.powf(self.log_duration_s),
+        }
+    }
+
+    /// The curve drawn: 20 points a decade (None: a spec core refuses).
+    pub fn curve(&self) -> Option<TheoryCurve> {
+        let spec = self.spec();
+        spec.check().ok()?;
+        Some(theory_at(&spec, &spec.taus(20), TEACH_UNIT.symbol()))
+    }
+}
+
+fn log_slider(ui: &mut egui::Ui, v: &mut f64, range: (f64, f64), text: &str, unit: &str) {
+    ui.horizontal(|ui| {
+        ui.add(
+            egui::Slider::new(v, range.0..=range.1)
+                .show_value(false)
+                .text(text),
+        );
+        ui.label(format!("{} {unit}", sig(10f64.powf(*v), 3)));
+    });
+}
+
+pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui) {
+    let t = &mut app.teach;
+    ui.heading("Teach: the Allan deviation of the noise terms");
+    ui.label("Drag a slider: each term's line and their sum are redrawn from the closed forms (IEEE 952 annex C) as you drag. Nothing is simulated.");
+    ui.add_space(6.0);
+    let units = [
+        TEACH_UNIT.term_unit(Term::Q),
+        TEACH_UNIT.term_unit(Term::N),
+        TEACH_UNIT.term_unit(Term::B),
+        TEACH_UNIT.term_unit(Term::K),
+        TEACH_UNIT.term_unit(Term::R),
+    ];
+    for (i, term) in [Term::Q, Term::N, Term::B, Term::K, Term::R]
+        .into_iter()
+        .enumerate()
+    {
+        ui.horizontal(|ui| {
+            ui.checkbox(&mut t.terms[i].0, term.name());
+            ui.add_enabled_ui(t.terms[i].0, |ui| {
+                log_slider(
+                    ui,
+                    &mut t.terms[i].1,
+                    TERM_RANGES[i],
+                    term.long_name_for(TEACH_UNIT.sensor()),
+                    &units[i],
+                );
+            });
+        });
+    }
+    ui.separator();
+    ui.horizontal(|ui| {
+        ui.checkbox(&mut t.gauss_markov.0, "Gauss–Markov term");
+    });
+    ui.add_enabled_ui(t.gauss_markov.0, |ui| {
+        log_slider(
+            ui,
+            &mut t.gauss_markov.1,
+            (-5.0, 0.0),
+            "σ",
+            TEACH_UNIT.symbol(),
+        );
+        log_slider(
+            ui,
+            &mut t.gauss_markov.2,
+            (-1.0, 4.0),
+            "correlation time",
+            "s",
+        );
+    });
+    ui.horizontal(|ui| {
+        ui.checkbox(&mut t.sine.0, "sinusoid (a vibration, a thermal cycle)");
+    });
+    ui.add_enabled_ui(t.sine.0, |ui| {
+        log_slider(
+            ui,
+            &mut t.sine.1,
+            (-5.0, 0.0),
+            "amplitude",
+            TEACH_UNIT.symbol(),
+        );
+        let top = (0.45 * 10f64.powf(t.log_rate_hz)).log10();
+        t.sine.2 = t.sine.2.min(top);
+        log_slider(ui, &mut t.sine.2, (-4.0, top), "frequency", "Hz");
+    });
+    ui.separator();
+    log_slider(ui, &mut t.log_rate_hz, (0.0, 3.0), "sample rate", "Hz");
+    log_slider(ui, &mut t.log_duration_s, (2.0, 6.0), "record length", "s");
+    if ui.button("Reset to the bundled sample's terms").clicked() {
+        *t = Teach::default();
+    }
+    ui.add_space(8.0);
+    if let Some(c) = t.curve() {
+        ui.strong("Where each term dominates");
+        for r in &c.regions {
+            ui.label(format!(
+                "{}: τ = {} … {} s",
+                r.name,
+                sig(r.tau_from_s, 3),
+                sig(r.tau_to_s, 3)
+            ));
+        }
+    }
+}
+
+pub(super) fn central(app: &mut GyrolabApp, ui: &mut egui::Ui) {
+    let fg = ui.visuals().text_color();
+    match app.teach.curve() {
+        Some(c) => {
+            let fig = crate::core::figure::theory::theory_figure(&c, None, None);
+            ui.strong(&fig.title);
+            super::plots::draw_figure(
+                ui,
+                &fig,
+                fg,
+                super::plots::PlotOpts {
+                    legend: app.settings.show_legend,
+                    ..Default::default()
+                },
+            );
+        }
+        None => {
+            ui.label("no theory for these settings");
+        }
+    }
+}
