@@ -655,3 +655,141 @@ fn non_log_files_in_a_lot_folder_are_skipped_with_a_warning() {
         "{err}"
     );
 }
+
+/// `theory` and `envelope` refuse impossible terms, rates and lengths with one line on stderr
+/// and nothing on stdout; values no closed form breaks on (1e300, tiny records) give finite
+/// curves or a clean refusal, never a panic.
+#[test]
+fn theory_and_envelope_refuse_bad_numbers() {
+    let cases: &[(&[&str], &str)] = &[
+        (
+            &["theory", "--rate", "0", "--duration", "10"],
+            "sample rate",
+        ),
+        (
+            &["theory", "--rate", "NaN", "--duration", "10"],
+            "sample rate",
+        ),
+        (
+            &["theory", "--rate", "10", "--duration", "0.1"],
+            "at least two samples",
+        ),
+        (
+            &["theory", "--k=-1e-3", "--rate", "10", "--duration", "10"],
+            "--k must be ≥ 0",
+        ),
+        (
+            &["theory", "--b", "inf", "--rate", "10", "--duration", "10"],
+            "--b must be ≥ 0",
+        ),
+        (
+            &["theory", "--q", "1e300", "--rate", "10", "--duration", "10"],
+            "at most 1e100",
+        ),
+        (
+            &["theory", "--n", "1", "--rate", "1e300", "--duration", "10"],
+            "sample rate",
+        ),
+        (
+            &[
+                "theory",
+                "--sine-amp",
+                "1",
+                "--sine-freq",
+                "6",
+                "--rate",
+                "10",
+                "--duration",
+                "100",
+            ],
+            "below Nyquist",
+        ),
+        (
+            &[
+                "theory",
+                "--gm-sigma",
+                "1",
+                "--gm-tau",
+                "0",
+                "--rate",
+                "10",
+                "--duration",
+                "100",
+            ],
+            "correlation time",
+        ),
+        (
+            &[
+                "envelope",
+                "--n",
+                "0.01",
+                "--rate",
+                "10",
+                "--duration",
+                "100",
+                "--runs",
+                "1",
+            ],
+            "at least 2 runs",
+        ),
+        (
+            &[
+                "envelope",
+                "--n",
+                "0.01",
+                "--rate",
+                "10",
+                "--duration",
+                "0.5",
+            ],
+            "too few",
+        ),
+        (
+            &["envelope", "--n=-0.01", "--rate", "10", "--duration", "100"],
+            "envelope",
+        ),
+        (
+            &[
+                "envelope",
+                "--n",
+                "0.01",
+                "--rate",
+                "0",
+                "--duration",
+                "100",
+            ],
+            "envelope",
+        ),
+    ];
+    for (args, expect) in cases {
+        let (code, out, err) = run(args);
+        assert_eq!(code, Some(2), "{args:?}: {err}");
+        assert!(
+            out.is_empty() && !err.contains("panicked"),
+            "{args:?}: {err}"
+        );
+        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+        assert!(
+            err.contains(expect),
+            "{args:?}: expected '{expect}' in {err}"
+        );
+    }
+    let (code, out, err) = run(&[
+        "theory",
+        "--q",
+        "1e100",
+        "--r",
+        "1e100",
+        "--b",
+        "1e-300",
+        "--rate",
+        "1e6",
+        "--duration",
+        "1e12",
+        "--per-decade",
+        "2",
+        "--json",
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(!out.contains("NaN") && !out.contains("null,"), "{out}");
+}

@@ -15,7 +15,7 @@ fuzz_target!(|data: &[u8]| {
         .map(|c| f64::from_le_bytes([c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7]]))
         .collect();
     let series = Series {
-        samples,
+        samples: samples.clone(),
         rate_hz: 10.0,
         units: Unit::DegPerS,
         source: "fuzz".into(),
@@ -39,6 +39,25 @@ fuzz_target!(|data: &[u8]| {
     };
     if let Ok(r) = report::allan_report(&series, &all) {
         assert_eq!(r.deviations.len(), 6);
+    }
+    // the teaching theory of any terms, rate and length: refused by its check, or finite
+    if samples.len() >= 7 {
+        let a = |i: usize| samples[i].abs();
+        let spec = gyrolab::core::theory::TheorySpec {
+            q: a(0),
+            n: a(1),
+            b: a(2),
+            k: a(3),
+            r: a(4),
+            rate_hz: a(5),
+            duration_s: a(6),
+            sine: samples.get(7).map(|&f| gyrolab::core::theory::Sine { amplitude: 1.0, freq_hz: f }),
+            ..Default::default()
+        };
+        if spec.check().is_ok() && spec.duration_s * spec.rate_hz < 1e12 {
+            let c = gyrolab::core::theory::theory_at(&spec, &spec.taus(5), "deg/s");
+            assert!(c.theory.iter().all(|v| !v.is_nan()));
+        }
     }
     // the spectrum never panics either (it refuses non-finite samples and short series)
     let _ = gyrolab::core::spectrum::welch(&series.samples, 10.0, Unit::DegPerS, &Default::default());

@@ -107,20 +107,34 @@ impl Component {
     }
 }
 
+/// The largest term value, rate and record length the theory takes: their squares and the
+/// powers of τ in the closed forms stay far from overflow (a term of 1e100 at τ = 1e-9 s is a
+/// variance of 3e218).
+pub const MAX_TERM: f64 = 1e100;
+pub const MAX_RATE_HZ: f64 = 1e9;
+pub const MAX_DURATION_S: f64 = 1e12;
+
 impl TheorySpec {
     /// The sampling interval τ₀ (s).
     pub fn tau0(&self) -> f64 {
         1.0 / self.rate_hz
     }
 
-    /// Refuses what has no theory: a rate or length that is not positive and finite, a record
-    /// shorter than two samples, negative or non-finite term values, a Gauss–Markov term without
+    /// Refuses what has no theory: a rate or length that is not positive and finite (or beyond
+    /// [`MAX_RATE_HZ`], [`MAX_DURATION_S`]), a record shorter than two samples, negative,
+    /// non-finite or overflowing (above [`MAX_TERM`]) term values, a Gauss–Markov term without
     /// a positive correlation time, a sine at or above the Nyquist frequency.
     pub fn check(&self) -> Result<(), String> {
-        if !(self.rate_hz.is_finite() && self.rate_hz > 0.0) {
+        if !(self.rate_hz.is_finite() && self.rate_hz > 0.0 && self.rate_hz <= MAX_RATE_HZ) {
             return Err(format!(
-                "the sample rate must be positive and finite, got {} Hz",
+                "the sample rate must be positive and at most {MAX_RATE_HZ:e} Hz, got {} Hz",
                 self.rate_hz
+            ));
+        }
+        if self.duration_s > MAX_DURATION_S {
+            return Err(format!(
+                "the record must be at most {MAX_DURATION_S:e} s, got {} s",
+                self.duration_s
             ));
         }
         if !(self.duration_s.is_finite() && self.duration_s * self.rate_hz >= 2.0) {
@@ -136,12 +150,17 @@ impl TheorySpec {
             ("k", self.k),
             ("r", self.r),
         ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(format!("--{name} must be ≥ 0 and finite, got {v}"));
+            if !(v.is_finite() && (0.0..=MAX_TERM).contains(&v)) {
+                return Err(format!(
+                    "--{name} must be ≥ 0 and at most {MAX_TERM:e}, got {v}"
+                ));
             }
         }
         if let Some(g) = self.gauss_markov
-            && !(g.sigma.is_finite() && g.sigma >= 0.0 && g.tau_c_s.is_finite() && g.tau_c_s > 0.0)
+            && !(g.sigma.is_finite()
+                && (0.0..=MAX_TERM).contains(&g.sigma)
+                && g.tau_c_s.is_finite()
+                && g.tau_c_s > 0.0)
         {
             return Err(format!(
                 "the Gauss–Markov term needs σ ≥ 0 and a positive correlation time, got σ = {}, T = {} s",
@@ -150,7 +169,7 @@ impl TheorySpec {
         }
         if let Some(s) = self.sine
             && !(s.amplitude.is_finite()
-                && s.amplitude >= 0.0
+                && (0.0..=MAX_TERM).contains(&s.amplitude)
                 && s.freq_hz.is_finite()
                 && s.freq_hz > 0.0
                 && s.freq_hz < self.rate_hz / 2.0)
