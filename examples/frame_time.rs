@@ -1,6 +1,7 @@
 //! CPU time of one frame of the traces panel (egui pass plus tessellation) with a 10⁷-sample
 //! trace loaded, and the latency of a Kalman slider change on a 10⁶-sample log, headless:
-//! `cargo run --release --example frame_time` (TAB=allan|acf|spectrum|residuals for another tab).
+//! `cargo run --release --example frame_time` (TAB=allan|acf|spectrum|residuals for another tab;
+//! TAB=teach: the Teach view with one simulated log shown, the N slider moved every frame).
 #![allow(clippy::unwrap_used)]
 use gyrolab::core::log::Series;
 use gyrolab::core::pipeline::{self as report, AllanSettings, ModelSettings};
@@ -62,7 +63,11 @@ fn main() {
         ..Default::default()
     });
     app.blocking = true;
-    if std::env::var("EMPTY").is_err() {
+    let teach = std::env::var("TAB").as_deref() == Ok("teach");
+    if teach {
+        app.show_teach = true;
+        app.teach.show_draw = true;
+    } else if std::env::var("EMPTY").is_err() {
         app.session = Some(session(series(1e5, 100.0), 100));
     }
     let ctx = egui::Context::default();
@@ -79,6 +84,10 @@ fn main() {
         .and_then(|v| v.parse().ok())
         .unwrap_or(30);
     for i in 0..frames {
+        if teach {
+            // dragging N: a new value every frame (the draw is made in the first frame)
+            app.teach.terms[1].1 = -2.5 + 0.02 * (i % 40) as f64;
+        }
         let t = Instant::now();
         let out = ctx.run_ui(input(), |ui| app.ui_root(ui));
         let t_ui = t.elapsed().as_secs_f64() * 1e3;
@@ -97,11 +106,19 @@ fn main() {
     }
     times.sort_by(f64::total_cmp);
     println!(
-        "{tab:?} tab, 1e7-sample log: frame (UI + tessellation) median {:.2} ms, max {:.2} ms over {} frames",
+        "{}, frame (UI + tessellation) median {:.2} ms, max {:.2} ms over {} frames",
+        if teach {
+            "Teach view, N dragged, one 2 h 100 Hz simulated log shown".to_string()
+        } else {
+            format!("{tab:?} tab, 1e7-sample log")
+        },
         times[times.len() / 2],
         times[times.len() - 1],
         times.len()
     );
+    if teach {
+        return;
+    }
     // 2. a Kalman slider change on a 10⁶-sample log (modelling at the full 100 Hz)
     let mut app = GyrolabApp::new(Settings::default());
     app.blocking = true;

@@ -93,3 +93,52 @@ fn the_envelope_does_not_depend_on_the_thread_count() {
     assert!(envelope(&spec, 20, Estimator::Overlapping, Some(&c), |_| {}).is_err());
     assert!(envelope(&spec, 1, Estimator::Overlapping, None, |_| {}).is_err());
 }
+
+/// The draw's quadratic form is the Allan variance of the summed log: for amplitudes set after
+/// the draw, Σ aᵢaⱼCᵢⱼ equals the overlapping Allan deviation of Σ aᵢyᵢ computed from scratch,
+/// to 1e-9, at every τ; its intervals hold the estimate.
+#[test]
+fn the_draw_follows_the_amplitudes_without_simulating_again() {
+    use gyrolab::core::allan::{AllanOptions, TauGrid, allan_deviation};
+    use gyrolab::core::envelope::Draw;
+    let d = Draw::new(50.0, 2000.0, 3).unwrap();
+    let units = d.unit_series().unwrap();
+    for a in [
+        [5e-4, 5e-3, 2e-3, 3e-5, 3e-6],
+        [0.0, 1e-2, 0.0, 1e-4, 0.0],
+        [1e-3, 0.0, 5e-3, 0.0, 1e-5],
+    ] {
+        let y: Vec<f64> = (0..units[0].len())
+            .map(|k| (0..5).map(|i| a[i] * units[i][k]).sum())
+            .collect();
+        let c = allan_deviation(
+            &y,
+            50.0,
+            gyrolab::core::units::Unit::DegPerS,
+            &AllanOptions {
+                grid: TauGrid::Octave,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        let est = d.estimate(a);
+        assert_eq!(est.len(), c.points.len());
+        for (e, p) in est.iter().zip(&c.points) {
+            assert!((e.0 - p.tau).abs() < 1e-12);
+            assert!(
+                (e.1 / p.adev - 1.0).abs() < 1e-9,
+                "τ {}: {} vs {}",
+                p.tau,
+                e.1,
+                p.adev
+            );
+            if let (Some(lo), Some(hi)) = (e.2, e.3) {
+                assert!(lo < e.1 && e.1 < hi);
+            }
+        }
+    }
+    assert!(
+        Draw::new(1e4, 1e6, 0).is_err(),
+        "too many samples for a draw"
+    );
+}

@@ -958,4 +958,28 @@ fn the_teach_view_follows_its_sliders() {
     let no_k = h.state().teach.curve().unwrap();
     assert!(no_k.terms.iter().all(|c| c.name != "K"));
     assert!(no_k.regions.iter().all(|r| r.name != "K"));
+    // one simulated log: drawn once, then its estimate follows N without a new draw
+    h.state_mut().teach = gyrolab::gui::teach::Teach::default();
+    h.get_by_label("one simulated log of these terms").click();
+    h.run();
+    assert!(h.state().teach.show_draw);
+    h.get_by_label("New draw");
+    let draw = h.state().teach.draw.clone().unwrap().unwrap();
+    let e1 = draw.estimate(h.state().teach.amplitudes());
+    h.snapshot("teach_view_draw");
+    h.state_mut().teach.terms[1].1 += 0.3;
+    h.run();
+    assert_eq!(
+        h.state().teach.draw.clone().unwrap().unwrap(),
+        draw,
+        "no new simulation"
+    );
+    let e2 = draw.estimate(h.state().teach.amplitudes());
+    // at τ ≈ 1 s, where N dominates, the estimate doubles with N (10^0.3)
+    let j = e1.iter().position(|p| p.0 >= 1.0).unwrap();
+    assert!(e2[j].1 > 1.7 * e1[j].1, "{} {}", e1[j].1, e2[j].1);
+    h.get_by_label("New draw").click();
+    h.run();
+    assert_eq!(h.state().teach.draw_seed, 2);
+    assert_ne!(h.state().teach.draw.clone().unwrap().unwrap(), draw);
 }

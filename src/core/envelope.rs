@@ -176,3 +176,194 @@ pub fn quantile(sorted: &[f64], q: f64) -> f64 {
         }
     }
 }
+
+/// One seeded simulation of each of the five terms at unit amplitude, kept as the overlapping
+/// Allan sums of every pair (issue 16: the estimate follows the sliders without simulating
+/// again). The terms are independent and each amplitude scales one of them, so the log of
+/// amplitudes a is Σ aᵢyᵢ and its Allan variance at τ is exactly the quadratic form
+/// Σᵢⱼ aᵢaⱼCᵢⱼ(τ), Cᵢⱼ = Σₖ Dᵢ(k)Dⱼ(k) / (2τ²(N − 2m + 1)) with D the second differences of the
+/// phase at m: 15 sums per τ, made once per draw, then a few hundred operations a frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Draw {
+    pub rate_hz: f64,
+    pub duration_s: f64,
+    pub seed: u64,
+    pub taus: Vec<f64>,
+    ms: Vec<usize>,
+    n: usize,
+    /// per τ, the pairs' sums in Term order (Q N B K R)
+    c: Vec<[[f64; 5]; 5]>,
+}
+
+/// The most samples a draw holds (five unit series of them are simulated).
+pub const DRAW_MAX_SAMPLES: usize = 4_000_000;
+
+impl Draw {
+    /// Simulates each term at amplitude 1 (Q in U·s, N in U·√s, …; seeds `seed`·5 + i) over
+    /// `duration_s` at `rate_hz`, and sums every pair on the octave grid.
+    pub fn new(rate_hz: f64, duration_s: f64, seed: u64) -> Result<Draw, String> {
+        use rayon::prelude::*;
+        let terms = [Term::Q, Term::N, Term::B, Term::K, Term::R];
+        let base = SimSpec {
+            rate_hz,
+            duration_s,
+            ..Default::default()
+        };
+        base.validate().map_err(|e| e.to_string())?;
+        let n = base.samples();
+        if n < 8 {
+            return Err(format!("{n} samples: too few for an Allan deviation"));
+        }
+        if n > DRAW_MAX_SAMPLES {
+            return Err(format!(
+                "{n} samples: a draw holds at most {DRAW_MAX_SAMPLES} (shorten the record or lower the rate)"
+            ));
+        }
+        let tau0 = 1.0 / rate_hz;
+        let phases: Vec<Vec<f64>> = terms
+            .par_iter()
+            .enumerate()
+            .map(|(i, &t)| {
+                let mut s = SimSpec {
+                    seed: seed.wrapping_mul(5).wrapping_add(i as u64),
+                    ..base.clone()
+                };
+                match t {
+                    Term::Q => s.q = 1.0,
+                    Term::N => s.n = 1.0,
+                    Term::B => s.b = 1.0,
+                    Term::K => s.k = 1.0,
+                    Term::R => s.r = 1.0,
+                }
+                let y = simulate::simulate(&s).map_err(|e| e.to_string())?.samples;
+                let mut x = allan::phase(&y);
+                x.iter_mut().for_each(|v| *v *= tau0);
+                Ok(x)
+            })
+            .collect::<Result<_, String>>()?;
+        let ms = allan::tau_grid(TauGrid::Octave, n, Estimator::Overlapping);
+        let c: Vec<[[f64; 5]; 5]> = ms
+            .par_iter()
+            .map(|&m| {
+                let count = n + 1 - 2 * m;
+                let mut acc = [[0.0f64; 5]; 5];
+                for k in 0..count {
+                    let d: [f64; 5] = std::array::from_fn(|i| {
+                        phases[i][k + 2 * m] - 2.0 * phases[i][k + m] + phases[i][k]
+                    });
+                    for i in 0..5 {
+                        for j in i..5 {
+                            acc[i][j] += d[i] * d[j];
+                        }
+                    }
+                }
+                let tau = m as f64 * tau0;
+                let scale = 1.0 / (2.0 * tau * tau * count as f64);
+                for i in 0..5 {
+                    for j in i..5 {
+                        acc[i][j] *= scale;
+                        acc[j][i] = acc[i][j];
+                    }
+                }
+                acc
+            })
+            .collect();
+        Ok(Draw {
+            rate_hz,
+            duration_s,
+            seed,
+            taus: ms.iter().map(|&m| m as f64 * tau0).collect(),
+            ms,
+            n,
+            c,
+        })
+    }
+
+    /// The overlapping Allan deviation of the log with amplitudes `a` (Q N B K R) at each τ, with
+    /// its 68.3 % interval: EDF by Greenhall & Riley for the noise type of the term that
+    /// dominates `a`'s theory at that τ (Q: white angle, α = 2; N: 0; B: −1; K and R: −2).
+    pub fn estimate(&self, a: [f64; 5]) -> Vec<(f64, f64, Option<f64>, Option<f64>)> {
+        let spec = SimSpec {
+            rate_hz: self.rate_hz,
+            duration_s: self.duration_s,
+            q: a[0],
+            n: a[1],
+            b: a[2],
+            k: a[3],
+            r: a[4],
+            ..Default::default()
+        };
+        let alpha_of = [2, 0, -1, -2, -2];
+        self.taus
+            .iter()
+            .zip(&self.ms)
+            .zip(&self.c)
+            .map(|((&tau, &m), c)| {
+                let mut v = 0.0;
+                for i in 0..5 {
+                    for j in 0..5 {
+                        v += a[i] * a[j] * c[i][j];
+                    }
+                }
+                let dev = v.max(0.0).sqrt();
+                // the dominant term of the simulator's own curve at τ
+                let share: Vec<f64> = (0..5)
+                    .map(|k| {
+                        let mut one = SimSpec {
+                            q: 0.0,
+                            n: 0.0,
+                            b: 0.0,
+                            k: 0.0,
+                            r: 0.0,
+                            ..spec.clone()
+                        };
+                        match k {
+                            0 => one.q = a[0],
+                            1 => one.n = a[1],
+                            2 => one.b = a[2],
+                            3 => one.k = a[3],
+                            _ => one.r = a[4],
+                        }
+                        simulate::theoretical_avar(&one, tau)
+                    })
+                    .collect();
+                let top = (0..5)
+                    .max_by(|&i, &j| share[i].total_cmp(&share[j]))
+                    .unwrap_or(1);
+                let edf = allan::edf::edf_greenhall_d(alpha_of[top], 2, m, self.n + 1, false, true);
+                match edf {
+                    Some(e) if dev > 0.0 => {
+                        let (lo, hi) = allan::edf::chi2_interval(dev, e, allan::edf::ONE_SIGMA);
+                        (tau, dev, Some(lo), Some(hi))
+                    }
+                    _ => (tau, dev, None, None),
+                }
+            })
+            .collect()
+    }
+
+    /// The unit series of this draw (Q N B K R at amplitude 1), simulated again from its seeds:
+    /// what the tests sum to check the quadratic form.
+    pub fn unit_series(&self) -> Result<Vec<Vec<f64>>, String> {
+        (0..5)
+            .map(|i| {
+                let mut s = SimSpec {
+                    rate_hz: self.rate_hz,
+                    duration_s: self.duration_s,
+                    seed: self.seed.wrapping_mul(5).wrapping_add(i as u64),
+                    ..Default::default()
+                };
+                match i {
+                    0 => s.q = 1.0,
+                    1 => s.n = 1.0,
+                    2 => s.b = 1.0,
+                    3 => s.k = 1.0,
+                    _ => s.r = 1.0,
+                }
+                simulate::simulate(&s)
+                    .map(|r| r.samples)
+                    .map_err(|e| e.to_string())
+            })
+            .collect()
+    }
+}

@@ -19,6 +19,11 @@ pub struct Teach {
     pub sine: (bool, f64, f64),
     pub log_rate_hz: f64,
     pub log_duration_s: f64,
+    /// show one simulated log's estimate (its draw kept, the amplitudes applied each frame)
+    pub show_draw: bool,
+    /// the draw of the current rate and length (None: to be made), or why there is none
+    pub draw: Option<Result<crate::core::envelope::Draw, String>>,
+    pub draw_seed: u64,
 }
 
 impl Default for Teach {
@@ -38,6 +43,9 @@ impl Default for Teach {
             sine: (false, -2.5, -1.0),
             log_rate_hz: l(s.rate_hz),
             log_duration_s: l(s.duration_s),
+            show_draw: false,
+            draw: None,
+            draw_seed: 1,
         }
     }
 }
@@ -83,6 +91,37 @@ impl Teach {
             rate_hz,
             duration_s: 10f64.powf(self.log_duration_s),
         }
+    }
+
+    /// The five amplitudes the sliders set (0 where a term is off).
+    pub fn amplitudes(&self) -> [f64; 5] {
+        let s = self.spec();
+        [s.q, s.n, s.b, s.k, s.r]
+    }
+
+    /// The draw for the current rate and length, made when missing or stale (a rate or length
+    /// changed); None when the view does not show one.
+    pub fn current_draw(&mut self) -> Option<&Result<crate::core::envelope::Draw, String>> {
+        if !self.show_draw {
+            return None;
+        }
+        let spec = self.spec();
+        let stale = match &self.draw {
+            Some(Ok(d)) => {
+                d.rate_hz != spec.rate_hz
+                    || d.duration_s != spec.duration_s
+                    || d.seed != self.draw_seed
+            }
+            Some(Err(_)) | None => true,
+        };
+        if stale {
+            self.draw = Some(crate::core::envelope::Draw::new(
+                spec.rate_hz,
+                spec.duration_s,
+                self.draw_seed,
+            ));
+        }
+        self.draw.as_ref()
     }
 
     /// The curve drawn: 20 points a decade (None: a spec core refuses).
@@ -174,6 +213,21 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui) {
     if ui.button("Reset to the bundled sample's terms").clicked() {
         *t = Teach::default();
     }
+    ui.separator();
+    ui.checkbox(&mut t.show_draw, "one simulated log of these terms")
+        .on_hover_text("simulated once per draw; its Allan deviation then follows the sliders exactly, without simulating again (the sliders scale independent terms)");
+    if t.show_draw {
+        ui.horizontal(|ui| {
+            if ui.button("New draw").clicked() {
+                t.draw_seed += 1;
+            }
+            ui.label(format!("draw {}", t.draw_seed));
+        });
+        ui.label("The scatter of its points about the theory is the estimator's: widest at long τ, where few clusters remain; the Gauss–Markov term and the sine are not in it.");
+        if let Some(Err(e)) = t.current_draw() {
+            ui.colored_label(ui.visuals().warn_fg_color, format!("no draw: {e}"));
+        }
+    }
     ui.add_space(8.0);
     if let Some(c) = t.curve() {
         ui.strong("Where each term dominates");
@@ -190,9 +244,14 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui) {
 
 pub(super) fn central(app: &mut GyrolabApp, ui: &mut egui::Ui) {
     let fg = ui.visuals().text_color();
+    let amps = app.teach.amplitudes();
+    let run = match app.teach.current_draw() {
+        Some(Ok(d)) => Some(d.estimate(amps)),
+        _ => None,
+    };
     match app.teach.curve() {
         Some(c) => {
-            let fig = crate::core::figure::theory::theory_figure(&c, None, None);
+            let fig = crate::core::figure::theory::theory_figure(&c, None, run.as_deref());
             ui.strong(&fig.title);
             super::plots::draw_figure(
                 ui,

@@ -29,12 +29,16 @@ fn log_points(x: &[f64], y: &[f64]) -> Vec<[f64; 2]> {
         .collect()
 }
 
-/// The theory figure; `envelope` adds the simulated bands, `run` one run's estimate (τ, σ) over
-/// them. The view frames the sum (and the bands): components far below it are cut.
+/// One run's estimate at each τ: (τ, σ, lo, hi) of its 68 % interval.
+pub type RunPoint = (f64, f64, Option<f64>, Option<f64>);
+
+/// The theory figure; `envelope` adds the simulated bands, `run` one run's estimate with its 68 %
+/// intervals over them. The view frames the sum (and the bands): components far below it are
+/// cut.
 pub fn theory_figure(
     curve: &TheoryCurve,
     envelope: Option<&Envelope>,
-    run: Option<&[(f64, f64)]>,
+    run: Option<&[RunPoint]>,
 ) -> Figure {
     let mut items = vec![];
     let mut ys: Vec<f64> = vec![];
@@ -116,14 +120,32 @@ pub fn theory_figure(
         ));
     }
     if let Some(r) = run {
+        const RUN: &str = "one simulated log, 68 % intervals";
+        for &(t, _, lo, hi) in r {
+            if let (Some(lo), Some(hi)) = (lo, hi)
+                && t > 0.0
+                && lo > 0.0
+                && hi > lo
+            {
+                items.push(Item::new(
+                    Some(RUN),
+                    FOREGROUND,
+                    Shape::Line {
+                        points: vec![[t.log10(), lo.log10()], [t.log10(), hi.log10()]],
+                        width: 1.0,
+                        dashed: false,
+                    },
+                ));
+            }
+        }
         let pts: Vec<[f64; 2]> = r
             .iter()
-            .filter(|(t, v)| *t > 0.0 && *v > 0.0)
-            .map(|(t, v)| [t.log10(), v.log10()])
+            .filter(|(t, v, _, _)| *t > 0.0 && *v > 0.0)
+            .map(|(t, v, _, _)| [t.log10(), v.log10()])
             .collect();
         ys.extend(pts.iter().map(|p| p[1]));
         items.push(Item::new(
-            Some("one simulated log"),
+            Some(RUN),
             FOREGROUND,
             Shape::Markers {
                 points: pts,
