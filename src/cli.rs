@@ -448,16 +448,10 @@ pub struct AnalyzeArgs {
     pub truth: Option<PathBuf>,
 }
 
-#[derive(Args, Debug)]
-pub struct SimulateArgs {
-    /// output file: .csv, .csv.gz or .npy (the truth goes to OUT.truth.json)
-    #[arg(long)]
-    pub out: PathBuf,
-    #[arg(long, default_value_t = 100.0)]
-    pub rate: f64,
-    /// duration in seconds
-    #[arg(long, default_value_t = 3600.0)]
-    pub duration: f64,
+/// The five noise terms, in native units (the rate's unit U), as `simulate`, `theory` and
+/// `envelope` take them (0: absent).
+#[derive(Args, Debug, Clone, Copy)]
+pub struct TermArgs {
     /// quantization noise Q (native units, e.g. deg)
     #[arg(long, default_value_t = 0.0)]
     pub q: f64,
@@ -473,6 +467,20 @@ pub struct SimulateArgs {
     /// rate ramp R (e.g. deg/s²)
     #[arg(long, default_value_t = 0.0)]
     pub r: f64,
+}
+
+#[derive(Args, Debug)]
+pub struct SimulateArgs {
+    /// output file: .csv, .csv.gz or .npy (the truth goes to OUT.truth.json)
+    #[arg(long)]
+    pub out: PathBuf,
+    #[arg(long, default_value_t = 100.0)]
+    pub rate: f64,
+    /// duration in seconds
+    #[arg(long, default_value_t = 3600.0)]
+    pub duration: f64,
+    #[command(flatten)]
+    pub terms: TermArgs,
     /// constant bias (rate units)
     #[arg(long, default_value_t = 0.0)]
     pub bias: f64,
@@ -493,21 +501,8 @@ pub struct SimulateArgs {
 
 #[derive(Args, Debug)]
 pub struct EnvelopeArgs {
-    /// quantization noise Q (native units, e.g. deg)
-    #[arg(long, default_value_t = 0.0)]
-    pub q: f64,
-    /// angle random walk N (e.g. deg/√s)
-    #[arg(long, default_value_t = 0.0)]
-    pub n: f64,
-    /// bias instability B (e.g. deg/s; the simulator's bank of Gauss–Markov processes)
-    #[arg(long, default_value_t = 0.0)]
-    pub b: f64,
-    /// rate random walk K (e.g. deg/s/√s)
-    #[arg(long, default_value_t = 0.0)]
-    pub k: f64,
-    /// rate ramp R (e.g. deg/s²)
-    #[arg(long, default_value_t = 0.0)]
-    pub r: f64,
+    #[command(flatten)]
+    pub terms: TermArgs,
     /// sample rate (Hz)
     #[arg(long)]
     pub rate: f64,
@@ -533,21 +528,8 @@ pub struct EnvelopeArgs {
 
 #[derive(Args, Debug)]
 pub struct TheoryArgs {
-    /// quantization noise Q (native units, e.g. deg)
-    #[arg(long, default_value_t = 0.0)]
-    pub q: f64,
-    /// angle random walk N (e.g. deg/√s)
-    #[arg(long, default_value_t = 0.0)]
-    pub n: f64,
-    /// bias instability B (e.g. deg/s): flicker rate noise, band-limited at the Nyquist frequency
-    #[arg(long, default_value_t = 0.0)]
-    pub b: f64,
-    /// rate random walk K (e.g. deg/s/√s)
-    #[arg(long, default_value_t = 0.0)]
-    pub k: f64,
-    /// rate ramp R (e.g. deg/s²)
-    #[arg(long, default_value_t = 0.0)]
-    pub r: f64,
+    #[command(flatten)]
+    pub terms: TermArgs,
     /// a first-order Gauss–Markov term: its standard deviation (rate units; needs --gm-tau)
     #[arg(long, requires = "gm_tau")]
     pub gm_sigma: Option<f64>,
@@ -1796,11 +1778,11 @@ fn envelope_cmd(e: &EnvelopeArgs, out: &mut dyn Write) -> Result<(), CliError> {
         rate_hz: e.rate,
         duration_s: e.duration,
         units: e.units,
-        q: e.q,
-        n: e.n,
-        b: e.b,
-        k: e.k,
-        r: e.r,
+        q: e.terms.q,
+        n: e.terms.n,
+        b: e.terms.b,
+        k: e.terms.k,
+        r: e.terms.r,
         seed: e.seed,
         ..Default::default()
     };
@@ -1858,11 +1840,11 @@ fn envelope_cmd(e: &EnvelopeArgs, out: &mut dyn Write) -> Result<(), CliError> {
 fn theory_cmd(t: &TheoryArgs, out: &mut dyn Write) -> Result<(), CliError> {
     use crate::core::theory;
     let spec = theory::TheorySpec {
-        q: t.q,
-        n: t.n,
-        b: t.b,
-        k: t.k,
-        r: t.r,
+        q: t.terms.q,
+        n: t.terms.n,
+        b: t.terms.b,
+        k: t.terms.k,
+        r: t.terms.r,
         gauss_markov: t
             .gm_sigma
             .zip(t.gm_tau)
@@ -1930,11 +1912,11 @@ fn simulate_cmd(s: &SimulateArgs, out: &mut dyn Write) -> Result<(), CliError> {
         rate_hz: s.rate,
         duration_s: s.duration,
         units: s.units,
-        q: s.q,
-        n: s.n,
-        b: s.b,
-        k: s.k,
-        r: s.r,
+        q: s.terms.q,
+        n: s.terms.n,
+        b: s.terms.b,
+        k: s.terms.k,
+        r: s.terms.r,
         bias: s.bias,
         arma: s.arma.clone(),
         outliers: s.outliers,

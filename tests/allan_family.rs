@@ -505,24 +505,15 @@ fn the_family_alone_skips_the_allan_curve() {
     let mut bytes = vec![];
     gyrolab::core::log::npy::write_f64(&mut bytes, &series.samples).unwrap();
     std::fs::write(&f, bytes).unwrap();
-    let out = common::bin()
-        .args([
-            "allan",
-            f.to_str().unwrap(),
-            "--rate",
-            "10",
-            "--estimator",
-            "ohdev",
-            "--json",
-        ])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let j = common::json_of(&[
+        "allan",
+        f.to_str().unwrap(),
+        "--rate",
+        "10",
+        "--estimator",
+        "ohdev",
+        "--json",
+    ]);
     assert_eq!(j["allan"]["points"].as_array().unwrap().len(), 0);
     assert_eq!(j["noise"]["terms_from"], "ohdev");
     assert_eq!(j["deviations"][0]["estimator"], "ohdev");

@@ -315,27 +315,18 @@ fn the_curve_sums_and_names_its_regions() {
 /// line on stderr.
 #[test]
 fn the_theory_command() {
-    let out = common::bin()
-        .args([
-            "theory",
-            "--n",
-            "0.005",
-            "--k",
-            "1e-5",
-            "--rate",
-            "100",
-            "--duration",
-            "7200",
-            "--json",
-        ])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let j = common::json_of(&[
+        "theory",
+        "--n",
+        "0.005",
+        "--k",
+        "1e-5",
+        "--rate",
+        "100",
+        "--duration",
+        "7200",
+        "--json",
+    ]);
     let taus = j["taus"].as_array().unwrap();
     assert_eq!(taus.len(), j["theory"].as_array().unwrap().len());
     assert_eq!(j["terms"].as_array().unwrap().len(), 2);

@@ -82,3 +82,16 @@ pub fn shared(rel: &str) -> Option<std::path::PathBuf> {
 pub fn bin() -> std::process::Command {
     std::process::Command::new(env!("CARGO_BIN_EXE_gyrolab"))
 }
+
+/// Runs the gyrolab binary with `args`, checks that it succeeded (its stderr as the message), and
+/// parses its standard output as JSON.
+#[allow(dead_code)]
+pub fn json_of(args: &[&str]) -> serde_json::Value {
+    let out = bin().args(args).output().expect("the gyrolab binary runs");
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("its output is JSON")
+}
