@@ -983,3 +983,42 @@ fn the_teach_view_follows_its_sliders() {
     assert_eq!(h.state().teach.draw_seed, 2);
     assert_ne!(h.state().teach.draw.clone().unwrap().unwrap(), draw);
 }
+
+/// The envelope in the Teach view: core's envelope of the sliders' terms (200 runs, here of
+/// 1000 s at 10 Hz), its bands on the figure, its coverage in the side panel; moving a slider
+/// makes it another terms' envelope, no longer drawn.
+#[test]
+fn the_teach_view_shows_the_envelope_of_its_terms() {
+    let mut app = app_with(None);
+    app.show_teach = true;
+    app.teach.blocking = true;
+    app.teach.log_rate_hz = 1.0;
+    app.teach.log_duration_s = 3.0;
+    let mut h = harness(app);
+    h.run();
+    h.get_by_label("Envelope of 200 simulated logs").click();
+    h.run();
+    let e = h.state().teach.current_envelope().cloned().unwrap();
+    let direct = gyrolab::core::envelope::envelope(
+        &h.state().teach.sim_spec(),
+        200,
+        gyrolab::core::allan::Estimator::Overlapping,
+        None,
+        |_| {},
+    )
+    .unwrap();
+    assert_eq!(e, direct);
+    h.get_by_label_contains("of the runs' 68 % intervals hold the truth");
+    let c = h.state().teach.curve().unwrap();
+    let fig = gyrolab::core::figure::theory::theory_figure(&c, Some(&e), None);
+    assert!(
+        fig.items
+            .iter()
+            .any(|i| i.label.as_deref() == Some("16–84 % of runs"))
+    );
+    h.snapshot("teach_view_envelope");
+    h.state_mut().teach.terms[1].1 += 0.2;
+    h.run();
+    assert!(h.state().teach.current_envelope().is_none());
+    h.get_by_label("the envelope shown was of other terms: press again for these");
+}

@@ -248,7 +248,7 @@ pub fn truth_path(p: &std::path::Path) -> std::path::PathBuf {
 pub struct SimError(pub String);
 
 /// What to simulate. Term values are in native units of `units` (see [`crate::core::units`]).
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SimSpec {
     pub rate_hz: f64,
     pub duration_s: f64,

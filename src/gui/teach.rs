@@ -5,11 +5,31 @@
 //! is named over it. Nothing is simulated here.
 
 use super::GyrolabApp;
+use crate::core::cancel::Cancel;
+use crate::core::envelope::Envelope;
+use crate::core::simulate::SimSpec;
 use crate::core::theory::{GaussMarkov, Sine, TheoryCurve, TheorySpec, theory_at};
 use crate::core::units::{Term, Unit, sig};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::mpsc::Receiver;
+
+/// A Monte-Carlo envelope being computed on a worker thread.
+#[derive(Debug)]
+pub struct EnvelopeJob {
+    /// the terms, rate and length it is of
+    pub spec: SimSpec,
+    /// runs done so far, of [`ENVELOPE_RUNS`]
+    pub done: Arc<AtomicUsize>,
+    rx: Receiver<Result<Envelope, String>>,
+    cancel: Cancel,
+}
+
+/// Runs of the window's envelope.
+pub const ENVELOPE_RUNS: usize = 200;
 
 /// The sliders' state: each value as its log10 (the terms span decades), and whether it is on.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug)]
 pub struct Teach {
     /// (on, log10 of the value in deg/s-based native units) of Q, N, B, K, R
     pub terms: [(bool, f64); 5],
@@ -24,6 +44,13 @@ pub struct Teach {
     /// the draw of the current rate and length (None: to be made), or why there is none
     pub draw: Option<Result<crate::core::envelope::Draw, String>>,
     pub draw_seed: u64,
+    /// the last envelope finished, with the terms it is of (drawn only while they are the
+    /// sliders' terms)
+    pub envelope: Option<(SimSpec, Result<Envelope, String>)>,
+    /// the envelope being computed
+    pub envelope_job: Option<EnvelopeJob>,
+    /// compute envelopes on the calling thread (tests)
+    pub blocking: bool,
 }
 
 impl Default for Teach {
@@ -46,6 +73,9 @@ impl Default for Teach {
             show_draw: false,
             draw: None,
             draw_seed: 1,
+            envelope: None,
+            envelope_job: None,
+            blocking: false,
         }
     }
 }
@@ -122,6 +152,81 @@ impl Teach {
             ));
         }
         self.draw.as_ref()
+    }
+
+    /// The simulator's spec of the sliders' five terms (the envelope's; the Gauss–Markov term
+    /// and the sine are not simulated).
+    pub fn sim_spec(&self) -> SimSpec {
+        let a = self.amplitudes();
+        let t = self.spec();
+        SimSpec {
+            rate_hz: t.rate_hz,
+            duration_s: t.duration_s,
+            units: TEACH_UNIT,
+            q: a[0],
+            n: a[1],
+            b: a[2],
+            k: a[3],
+            r: a[4],
+            seed: 1000,
+            ..Default::default()
+        }
+    }
+
+    /// Starts the envelope of the sliders' terms ([`ENVELOPE_RUNS`] runs), cancelling one still
+    /// running; on the calling thread when `blocking`.
+    pub fn start_envelope(&mut self) {
+        if let Some(j) = self.envelope_job.take() {
+            j.cancel.cancel();
+        }
+        let spec = self.sim_spec();
+        let run = |spec: &SimSpec, cancel: &Cancel, done: &AtomicUsize| {
+            crate::core::envelope::envelope(
+                spec,
+                ENVELOPE_RUNS,
+                crate::core::allan::Estimator::Overlapping,
+                Some(cancel),
+                |k| done.store(k, Ordering::Relaxed),
+            )
+        };
+        let cancel = Cancel::new();
+        let done = Arc::new(AtomicUsize::new(0));
+        if self.blocking {
+            let r = run(&spec, &cancel, &done);
+            self.envelope = Some((spec, r));
+            return;
+        }
+        let (tx, rx) = std::sync::mpsc::channel();
+        let (s2, c2, d2) = (spec.clone(), cancel.clone(), done.clone());
+        std::thread::spawn(move || {
+            let _ = tx.send(run(&s2, &c2, &d2));
+        });
+        self.envelope_job = Some(EnvelopeJob {
+            spec,
+            done,
+            rx,
+            cancel,
+        });
+    }
+
+    /// Takes a finished envelope from its worker.
+    pub fn poll_envelope(&mut self) {
+        let Some(j) = &self.envelope_job else { return };
+        if let Ok(r) = j.rx.try_recv() {
+            let spec = j.spec.clone();
+            self.envelope_job = None;
+            if !matches!(&r, Err(e) if e == "cancelled") {
+                self.envelope = Some((spec, r));
+            }
+        }
+    }
+
+    /// The finished envelope when it is of the sliders' current terms.
+    pub fn current_envelope(&self) -> Option<&Envelope> {
+        match &self.envelope {
+            Some((spec, Ok(e))) if *spec == self.sim_spec() => Some(e),
+            _ => None,
+        }
     }
 
     /// The curve drawn: 20 points a decade (None: a spec core refuses).
@@ -228,6 +333,44 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui) {
             ui.colored_label(ui.visuals().warn_fg_color, format!("no draw: {e}"));
         }
     }
+    ui.separator();
+    t.poll_envelope();
+    ui.horizontal(|ui| {
+        if ui
+            .button(format!("Envelope of {ENVELOPE_RUNS} simulated logs"))
+            .on_hover_text("the 5–95 % and 16–84 % bands of their Allan deviations, and how often their 68 % intervals hold the truth")
+            .clicked()
+        {
+            t.start_envelope();
+        }
+        if let Some(j) = &t.envelope_job {
+            ui.spinner();
+            ui.label(format!(
+                "{}/{ENVELOPE_RUNS} runs",
+                j.done.load(Ordering::Relaxed)
+            ));
+            ui.ctx()
+                .request_repaint_after(std::time::Duration::from_millis(100));
+        }
+    });
+    match (&t.envelope, t.current_envelope()) {
+        (_, Some(e)) => {
+            if let Some(c) = e.coverage68_pooled {
+                ui.label(format!(
+                    "{:.0} % of the runs' 68 % intervals hold the truth (τ with ≥ {} clusters); the last octaves' bands are the widest",
+                    100.0 * c,
+                    crate::core::envelope::POOLED_MIN_CLUSTERS
+                ));
+            }
+        }
+        (Some((_, Err(e))), None) => {
+            ui.colored_label(ui.visuals().warn_fg_color, format!("no envelope: {e}"));
+        }
+        (Some((_, Ok(_))), None) => {
+            ui.label("the envelope shown was of other terms: press again for these");
+        }
+        (None, None) => {}
+    }
     ui.add_space(8.0);
     if let Some(c) = t.curve() {
         ui.strong("Where each term dominates");
@@ -251,7 +394,11 @@ pub(super) fn central(app: &mut GyrolabApp, ui: &mut egui::Ui) {
     };
     match app.teach.curve() {
         Some(c) => {
-            let fig = crate::core::figure::theory::theory_figure(&c, None, run.as_deref());
+            let fig = crate::core::figure::theory::theory_figure(
+                &c,
+                app.teach.current_envelope(),
+                run.as_deref(),
+            );
             ui.strong(&fig.title);
             super::plots::draw_figure(
                 ui,
