@@ -198,12 +198,22 @@ pub struct Draw {
 /// The most samples a draw holds (five unit series of them are simulated).
 pub const DRAW_MAX_SAMPLES: usize = 4_000_000;
 
+/// The five terms, in the order of a draw's amplitudes.
+const TERMS: [Term; 5] = [Term::Q, Term::N, Term::B, Term::K, Term::R];
+
+/// The spec of term `t`'s unit draw (amplitude 1, seed `seed`·5 + i) on `base`'s rate and length.
+fn unit_spec(base: &SimSpec, seed: u64, i: usize, t: Term) -> SimSpec {
+    SimSpec {
+        seed: seed.wrapping_mul(5).wrapping_add(i as u64),
+        ..base.with_term(t, 1.0)
+    }
+}
+
 impl Draw {
     /// Simulates each term at amplitude 1 (Q in U·s, N in U·√s, …; seeds `seed`·5 + i) over
     /// `duration_s` at `rate_hz`, and sums every pair on the octave grid.
     pub fn new(rate_hz: f64, duration_s: f64, seed: u64) -> Result<Draw, String> {
         use rayon::prelude::*;
-        let terms = [Term::Q, Term::N, Term::B, Term::K, Term::R];
         let base = SimSpec {
             rate_hz,
             duration_s,
@@ -220,21 +230,11 @@ impl Draw {
             ));
         }
         let tau0 = 1.0 / rate_hz;
-        let phases: Vec<Vec<f64>> = terms
+        let phases: Vec<Vec<f64>> = TERMS
             .par_iter()
             .enumerate()
             .map(|(i, &t)| {
-                let mut s = SimSpec {
-                    seed: seed.wrapping_mul(5).wrapping_add(i as u64),
-                    ..base.clone()
-                };
-                match t {
-                    Term::Q => s.q = 1.0,
-                    Term::N => s.n = 1.0,
-                    Term::B => s.b = 1.0,
-                    Term::K => s.k = 1.0,
-                    Term::R => s.r = 1.0,
-                }
+                let s = unit_spec(&base, seed, i, t);
                 let y = simulate::simulate(&s).map_err(|e| e.to_string())?.samples;
                 let mut x = allan::phase(&y);
                 x.iter_mut().for_each(|v| *v *= tau0);
@@ -283,14 +283,9 @@ impl Draw {
     /// its 68.3 % interval: EDF by Greenhall & Riley for the noise type of the term that
     /// dominates `a`'s theory at that τ (Q: white angle, α = 2; N: 0; B: −1; K and R: −2).
     pub fn estimate(&self, a: [f64; 5]) -> Vec<(f64, f64, Option<f64>, Option<f64>)> {
-        let spec = SimSpec {
+        let terms_off = SimSpec {
             rate_hz: self.rate_hz,
             duration_s: self.duration_s,
-            q: a[0],
-            n: a[1],
-            b: a[2],
-            k: a[3],
-            r: a[4],
             ..Default::default()
         };
         let alpha_of = [2, 0, -1, -2, -2];
@@ -309,21 +304,7 @@ impl Draw {
                 // the dominant term of the simulator's own curve at τ
                 let share: Vec<f64> = (0..5)
                     .map(|k| {
-                        let mut one = SimSpec {
-                            q: 0.0,
-                            n: 0.0,
-                            b: 0.0,
-                            k: 0.0,
-                            r: 0.0,
-                            ..spec.clone()
-                        };
-                        match k {
-                            0 => one.q = a[0],
-                            1 => one.n = a[1],
-                            2 => one.b = a[2],
-                            3 => one.k = a[3],
-                            _ => one.r = a[4],
-                        }
+                        let one = terms_off.with_term(TERMS[k], a[k]);
                         simulate::theoretical_avar(&one, tau)
                     })
                     .collect();
@@ -345,22 +326,16 @@ impl Draw {
     /// The unit series of this draw (Q N B K R at amplitude 1), simulated again from its seeds:
     /// what the tests sum to check the quadratic form.
     pub fn unit_series(&self) -> Result<Vec<Vec<f64>>, String> {
-        (0..5)
-            .map(|i| {
-                let mut s = SimSpec {
-                    rate_hz: self.rate_hz,
-                    duration_s: self.duration_s,
-                    seed: self.seed.wrapping_mul(5).wrapping_add(i as u64),
-                    ..Default::default()
-                };
-                match i {
-                    0 => s.q = 1.0,
-                    1 => s.n = 1.0,
-                    2 => s.b = 1.0,
-                    3 => s.k = 1.0,
-                    _ => s.r = 1.0,
-                }
-                simulate::simulate(&s)
+        let base = SimSpec {
+            rate_hz: self.rate_hz,
+            duration_s: self.duration_s,
+            ..Default::default()
+        };
+        TERMS
+            .iter()
+            .enumerate()
+            .map(|(i, &t)| {
+                simulate::simulate(&unit_spec(&base, self.seed, i, t))
                     .map(|r| r.samples)
                     .map_err(|e| e.to_string())
             })

@@ -323,6 +323,19 @@ impl SimSpec {
         }
     }
 
+    /// The same spec with one term set to `v` (the others kept).
+    pub fn with_term(&self, t: Term, v: f64) -> SimSpec {
+        let mut s = self.clone();
+        match t {
+            Term::Q => s.q = v,
+            Term::N => s.n = v,
+            Term::B => s.b = v,
+            Term::K => s.k = v,
+            Term::R => s.r = v,
+        }
+        s
+    }
+
     pub fn samples(&self) -> usize {
         (self.rate_hz * self.duration_s).round() as usize
     }
