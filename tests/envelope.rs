@@ -84,10 +84,21 @@ fn the_envelope_does_not_depend_on_the_thread_count() {
         .unwrap()
         .install(|| run(&spec, 20));
     assert_eq!(one, two);
-    // progress comes in chunks and cancellation stops it
+    // the envelope fills in chunk by chunk: each partial one is the envelope of the first runs
+    // alone (the same seeds), and the last is the result
     let mut seen = vec![];
-    envelope(&spec, 20, Estimator::Overlapping, None, |k| seen.push(k)).unwrap();
-    assert_eq!(seen.last(), Some(&20));
+    let whole = envelope(&spec, 20, Estimator::Overlapping, None, |e| {
+        seen.push(e.clone())
+    })
+    .unwrap();
+    assert_eq!(
+        seen.iter().map(|e| e.runs).collect::<Vec<_>>(),
+        vec![8, 16, 20]
+    );
+    assert_eq!(seen.last(), Some(&whole));
+    assert_eq!(seen[0], run(&spec, 8));
+    assert_eq!(seen[1], run(&spec, 16));
+    assert_ne!(seen[0].p50, whole.p50);
     let c = gyrolab::core::cancel::Cancel::new();
     c.cancel();
     assert!(envelope(&spec, 20, Estimator::Overlapping, Some(&c), |_| {}).is_err());

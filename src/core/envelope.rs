@@ -48,15 +48,16 @@ const CHUNK: usize = 8;
 /// One run's deviation and interval at each τ of the grid.
 type Run = Vec<(f64, Option<f64>, Option<f64>)>;
 
-/// The envelope of `runs` simulations of `spec` (its seed the first run's); `progress` is told
-/// how many runs are done after each chunk. Errors: a spec the simulator refuses, fewer than 2
-/// runs, a record too short for an Allan deviation, or cancellation.
+/// The envelope of `runs` simulations of `spec` (its seed the first run's). After each chunk of
+/// runs `progress` is handed the envelope of the runs done so far (its `runs` says how many), so
+/// a window can draw it filling in; the last call is the result. Errors: a spec the simulator
+/// refuses, fewer than 2 runs, a record too short for an Allan deviation, or cancellation.
 pub fn envelope(
     spec: &SimSpec,
     runs: usize,
     estimator: Estimator,
     cancel: Option<&Cancel>,
-    mut progress: impl FnMut(usize),
+    mut progress: impl FnMut(&Envelope),
 ) -> Result<Envelope, String> {
     use rayon::prelude::*;
     spec.validate().map_err(|e| e.to_string())?;
@@ -88,8 +89,10 @@ pub fn envelope(
             .map(|p| (p.adev, p.adev_lo, p.adev_hi))
             .collect())
     };
+    let truth = Truth::new(spec, &ms);
     let mut all: Vec<Run> = Vec::with_capacity(runs);
     let mut start = 0;
+    let mut last = None;
     while start < runs {
         if crate::core::cancel::cancelled(cancel) {
             return Err("cancelled".into());
@@ -98,29 +101,61 @@ pub fn envelope(
         let chunk: Result<Vec<Run>, String> = (start..end).into_par_iter().map(one).collect();
         all.extend(chunk?);
         start = end;
-        progress(start);
+        let e = summarise(&truth, &all, estimator);
+        progress(&e);
+        last = Some(e);
     }
-    let tau0 = 1.0 / spec.rate_hz;
-    let taus: Vec<f64> = ms.iter().map(|&m| m as f64 * tau0).collect();
-    let theory: Vec<f64> = taus
-        .iter()
-        .map(|&t| simulate::theoretical_avar(spec, t).sqrt())
-        .collect();
-    let ideal_spec = crate::core::theory::TheorySpec {
-        q: spec.term(Term::Q),
-        n: spec.term(Term::N),
-        b: spec.term(Term::B),
-        k: spec.term(Term::K),
-        r: spec.term(Term::R),
-        rate_hz: spec.rate_hz,
-        duration_s: spec.duration_s,
-        ..Default::default()
-    };
-    let ideal: Vec<f64> = taus.iter().map(|&t| ideal_spec.avar(t).sqrt()).collect();
+    last.ok_or_else(|| "no runs".into())
+}
+
+/// What the runs are judged against, at each τ of the grid.
+struct Truth {
+    taus: Vec<f64>,
+    theory: Vec<f64>,
+    ideal: Vec<f64>,
+    clusters: Vec<usize>,
+}
+
+impl Truth {
+    fn new(spec: &SimSpec, ms: &[usize]) -> Truth {
+        let n = spec.samples();
+        let tau0 = 1.0 / spec.rate_hz;
+        let taus: Vec<f64> = ms.iter().map(|&m| m as f64 * tau0).collect();
+        let theory: Vec<f64> = taus
+            .iter()
+            .map(|&t| simulate::theoretical_avar(spec, t).sqrt())
+            .collect();
+        let ideal_spec = crate::core::theory::TheorySpec {
+            q: spec.term(Term::Q),
+            n: spec.term(Term::N),
+            b: spec.term(Term::B),
+            k: spec.term(Term::K),
+            r: spec.term(Term::R),
+            rate_hz: spec.rate_hz,
+            duration_s: spec.duration_s,
+            ..Default::default()
+        };
+        let ideal: Vec<f64> = taus.iter().map(|&t| ideal_spec.avar(t).sqrt()).collect();
+        Truth {
+            taus,
+            theory,
+            ideal,
+            clusters: ms.iter().map(|&m| n / m).collect(),
+        }
+    }
+}
+
+/// The envelope of the runs so far.
+fn summarise(truth: &Truth, all: &[Run], estimator: Estimator) -> Envelope {
+    let Truth {
+        taus,
+        theory,
+        ideal,
+        clusters,
+    } = truth;
     let mut p = [vec![], vec![], vec![], vec![], vec![]];
     let mut coverage68 = vec![];
     let (mut pooled_hit, mut pooled_n) = (0usize, 0usize);
-    let clusters: Vec<usize> = ms.iter().map(|&m| n / m).collect();
     for j in 0..taus.len() {
         let mut v: Vec<f64> = all.iter().map(|r| r[j].0).collect();
         v.sort_by(f64::total_cmp);
@@ -128,7 +163,7 @@ pub fn envelope(
             p[k].push(quantile(&v, q));
         }
         let (mut hit, mut with) = (0usize, 0usize);
-        for r in &all {
+        for r in all {
             if let (Some(lo), Some(hi)) = (r[j].1, r[j].2) {
                 with += 1;
                 if lo <= theory[j] && theory[j] <= hi {
@@ -143,21 +178,21 @@ pub fn envelope(
         }
     }
     let [p05, p16, p50, p84, p95] = p;
-    Ok(Envelope {
-        taus,
-        theory,
-        ideal,
+    Envelope {
+        taus: taus.clone(),
+        theory: theory.clone(),
+        ideal: ideal.clone(),
         p05,
         p16,
         p50,
         p84,
         p95,
         coverage68,
-        clusters,
+        clusters: clusters.clone(),
         coverage68_pooled: (pooled_n > 0).then(|| pooled_hit as f64 / pooled_n as f64),
-        runs,
+        runs: all.len(),
         estimator,
-    })
+    }
 }
 
 /// The q-quantile of sorted values, linear between order statistics (numpy's default, type 7).

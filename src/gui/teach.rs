@@ -21,8 +21,17 @@ pub struct EnvelopeJob {
     pub spec: SimSpec,
     /// runs done so far, of [`ENVELOPE_RUNS`]
     pub done: Arc<AtomicUsize>,
-    rx: Receiver<Result<Envelope, String>>,
+    /// the envelope of the runs done so far (drawn as it fills in)
+    pub partial: Option<Envelope>,
+    rx: Receiver<EnvelopeMsg>,
     cancel: Cancel,
+}
+
+/// What the envelope's worker sends: the envelope so far after each chunk, then the result.
+#[derive(Debug)]
+enum EnvelopeMsg {
+    Partial(Envelope),
+    Done(Result<Envelope, String>),
 }
 
 /// Runs of the window's envelope.
@@ -180,43 +189,57 @@ impl Teach {
             j.cancel.cancel();
         }
         let spec = self.sim_spec();
-        let run = |spec: &SimSpec, cancel: &Cancel, done: &AtomicUsize| {
+        let run = |spec: &SimSpec, cancel: &Cancel, progress: &mut dyn FnMut(&Envelope)| {
             crate::core::envelope::envelope(
                 spec,
                 ENVELOPE_RUNS,
                 crate::core::allan::Estimator::Overlapping,
                 Some(cancel),
-                |k| done.store(k, Ordering::Relaxed),
+                progress,
             )
         };
         let cancel = Cancel::new();
         let done = Arc::new(AtomicUsize::new(0));
         if self.blocking {
-            let r = run(&spec, &cancel, &done);
+            let r = run(&spec, &cancel, &mut |_| {});
             self.envelope = Some((spec, r));
             return;
         }
         let (tx, rx) = std::sync::mpsc::channel();
         let (s2, c2, d2) = (spec.clone(), cancel.clone(), done.clone());
         std::thread::spawn(move || {
-            let _ = tx.send(run(&s2, &c2, &d2));
+            let tx2 = tx.clone();
+            let r = run(&s2, &c2, &mut |e: &Envelope| {
+                d2.store(e.runs, Ordering::Relaxed);
+                let _ = tx2.send(EnvelopeMsg::Partial(e.clone()));
+            });
+            let _ = tx.send(EnvelopeMsg::Done(r));
         });
         self.envelope_job = Some(EnvelopeJob {
             spec,
             done,
+            partial: None,
             rx,
             cancel,
         });
     }
 
-    /// Takes a finished envelope from its worker.
+    /// Takes the envelope so far, or the finished one, from its worker.
     pub fn poll_envelope(&mut self) {
-        let Some(j) = &self.envelope_job else { return };
-        if let Ok(r) = j.rx.try_recv() {
-            let spec = j.spec.clone();
-            self.envelope_job = None;
-            if !matches!(&r, Err(e) if e == "cancelled") {
-                self.envelope = Some((spec, r));
+        let Some(j) = &mut self.envelope_job else {
+            return;
+        };
+        while let Ok(msg) = j.rx.try_recv() {
+            match msg {
+                EnvelopeMsg::Partial(e) => j.partial = Some(e),
+                EnvelopeMsg::Done(r) => {
+                    let spec = j.spec.clone();
+                    self.envelope_job = None;
+                    if !matches!(&r, Err(e) if e == "cancelled") {
+                        self.envelope = Some((spec, r));
+                    }
+                    return;
+                }
             }
         }
     }
@@ -227,6 +250,16 @@ impl Teach {
             Some((spec, Ok(e))) if *spec == self.sim_spec() => Some(e),
             _ => None,
         }
+    }
+
+    /// The envelope to draw: the finished one of the sliders' terms, else the one filling in.
+    pub fn shown_envelope(&self) -> Option<&Envelope> {
+        self.current_envelope().or_else(|| {
+            self.envelope_job
+                .as_ref()
+                .filter(|j| j.spec == self.sim_spec())
+                .and_then(|j| j.partial.as_ref())
+        })
     }
 
     /// The curve drawn: 20 points a decade (None: a spec core refuses).
@@ -353,11 +386,16 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui) {
                 .request_repaint_after(std::time::Duration::from_millis(100));
         }
     });
-    match (&t.envelope, t.current_envelope()) {
+    match (&t.envelope, t.shown_envelope()) {
         (_, Some(e)) => {
             if let Some(c) = e.coverage68_pooled {
+                let so_far = if e.runs < ENVELOPE_RUNS {
+                    format!(" (so far, of {} runs)", e.runs)
+                } else {
+                    String::new()
+                };
                 ui.label(format!(
-                    "{:.0} % of the runs' 68 % intervals hold the truth (τ with ≥ {} clusters); the last octaves' bands are the widest",
+                    "{:.0} % of the runs' 68 % intervals hold the truth (τ with ≥ {} clusters){so_far}; the last octaves' bands are the widest",
                     100.0 * c,
                     crate::core::envelope::POOLED_MIN_CLUSTERS
                 ));
@@ -396,7 +434,7 @@ pub(super) fn central(app: &mut GyrolabApp, ui: &mut egui::Ui) {
         Some(c) => {
             let fig = crate::core::figure::theory::theory_figure(
                 &c,
-                app.teach.current_envelope(),
+                app.teach.shown_envelope(),
                 run.as_deref(),
             );
             ui.strong(&fig.title);
