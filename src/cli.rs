@@ -59,6 +59,9 @@ pub enum Command {
     /// bands of their Allan deviations at each τ, and how often their 68 % intervals cover the
     /// truth
     Envelope(EnvelopeArgs),
+    /// How long to record: for noise terms set by hand, how precisely a record pins each term
+    /// down, and the length a target (within ±x %, or resolved) needs
+    Plan(PlanArgs),
     /// Time the Allan analysis of a file (whole pipeline, as the `allan` command runs it)
     Bench(BenchArgs),
     /// Write Kalibr's IMU noise file (imu.yaml) from the Allan analysis of every IMU axis
@@ -469,6 +472,19 @@ pub struct TermArgs {
     pub r: f64,
 }
 
+impl TermArgs {
+    /// The value given for term `t`.
+    pub fn value(&self, t: Term) -> f64 {
+        match t {
+            Term::Q => self.q,
+            Term::N => self.n,
+            Term::B => self.b,
+            Term::K => self.k,
+            Term::R => self.r,
+        }
+    }
+}
+
 #[derive(Args, Debug)]
 pub struct SimulateArgs {
     /// output file: .csv, .csv.gz or .npy (the truth goes to OUT.truth.json)
@@ -559,6 +575,41 @@ pub struct TheoryArgs {
     /// JSON: {"taus", "theory", "terms": [{"name", "slope", "adev"}], "regions", "unit"}
     #[arg(long)]
     pub json: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct PlanArgs {
+    #[command(flatten)]
+    pub terms: TermArgs,
+    /// sample rate (Hz)
+    #[arg(long)]
+    pub rate: f64,
+    /// the record length to judge (s)
+    #[arg(long, default_value_t = 3600.0)]
+    pub duration: f64,
+    /// the term to plan for: Q, N, B, K or R (default: every term set)
+    #[arg(long, value_parser = parse_term)]
+    pub term: Option<Term>,
+    /// the target: the term's 68 % interval within ±PCT % of its value
+    #[arg(long, value_name = "PCT", conflicts_with = "resolved")]
+    pub within: Option<f64>,
+    /// the target: the term resolved (68 % interval excludes 0, half-width under 50 %); the
+    /// default
+    #[arg(long)]
+    pub resolved: bool,
+    #[arg(long, default_value = "deg/s")]
+    pub units: Unit,
+    /// JSON: {"sentence", "plans": [{"term", "target", "duration_s", "current", "proposed",
+    /// "curve"}]}
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn parse_term(s: &str) -> Result<Term, String> {
+    [Term::Q, Term::N, Term::B, Term::K, Term::R]
+        .into_iter()
+        .find(|t| t.name().eq_ignore_ascii_case(s.trim()))
+        .ok_or_else(|| format!("{s:?} is not a noise term (Q, N, B, K or R)"))
 }
 
 #[derive(Args, Debug)]
@@ -669,6 +720,7 @@ pub fn run(cli: Cli, out: &mut dyn Write) -> Result<(), CliError> {
         Command::Psd(p) => psd_cmd(&p, out),
         Command::Simulate(s) => simulate_cmd(&s, out),
         Command::Theory(t) => theory_cmd(&t, out),
+        Command::Plan(p) => plan_cmd(&p, out),
         Command::Envelope(e) => envelope_cmd(&e, out),
         Command::Bench(b) => bench(&b, out),
         Command::Kalibr(k) => kalibr_cmd(&k, out),
@@ -1833,6 +1885,100 @@ fn envelope_cmd(e: &EnvelopeArgs, out: &mut dyn Write) -> Result<(), CliError> {
             )?;
         }
         Ok(())
+    };
+    print(out).map_err(io)
+}
+
+fn plan_cmd(p: &PlanArgs, out: &mut dyn Write) -> Result<(), CliError> {
+    use crate::core::planner::{self, Target};
+    use crate::core::units::sig;
+    let spec = crate::core::theory::TheorySpec {
+        q: p.terms.q,
+        n: p.terms.n,
+        b: p.terms.b,
+        k: p.terms.k,
+        r: p.terms.r,
+        rate_hz: p.rate,
+        duration_s: p.duration,
+        ..Default::default()
+    };
+    spec.check().map_err(|e| CliError(format!("plan: {e}")))?;
+    let target = match p.within {
+        Some(pct) if !(pct.is_finite() && pct > 0.0 && pct < 100.0) => {
+            return Err(CliError(format!(
+                "plan: --within is a percentage in (0, 100), got {pct}"
+            )));
+        }
+        Some(pct) => Target::Within(pct / 100.0),
+        None => Target::Resolved,
+    };
+    let terms: Vec<Term> = match p.term {
+        Some(t) => vec![t],
+        None => [Term::Q, Term::N, Term::B, Term::K, Term::R]
+            .into_iter()
+            .filter(|&t| p.terms.value(t) > 0.0)
+            .collect(),
+    };
+    if terms.is_empty() {
+        return Err(CliError(
+            "plan: no terms set (give --q, --n, --b, --k or --r)".into(),
+        ));
+    }
+    let plans = terms
+        .iter()
+        .map(|&t| planner::plan(&spec, t, target))
+        .collect::<Result<Vec<_>, String>>()
+        .map_err(|e| CliError(format!("plan: {e}")))?;
+    let sentence = planner::log_sentence(&spec);
+    if p.json {
+        let v =
+            serde_json::json!({ "sentence": sentence, "unit": p.units.symbol(), "plans": plans });
+        serde_json::to_writer(&mut *out, &v).map_err(CliError::from)?;
+        return writeln!(out).map_err(io);
+    }
+    let print = |out: &mut dyn Write| -> std::io::Result<()> {
+        for pl in &plans {
+            let name = pl.term.name();
+            match (pl.duration_s, pl.proposed) {
+                (Some(d), Some(pr)) => writeln!(
+                    out,
+                    "{name} {}: record about {} ({} s), read at τ = {} s ({} clusters, EDF {:.1}): 68 % interval {:.3}…{:.3} × {name}",
+                    pl.target.describe(),
+                    planner::say_duration(d),
+                    sig(d, 3),
+                    sig(pr.tau_s, 3),
+                    pr.clusters,
+                    pr.edf,
+                    pr.rel_lo,
+                    pr.rel_hi
+                )?,
+                _ => writeln!(
+                    out,
+                    "{name} {}: not within {}",
+                    pl.target.describe(),
+                    planner::say_duration(planner::MAX_PLAN_S)
+                )?,
+            }
+            match pl.current {
+                Some(c) => writeln!(
+                    out,
+                    "  at {}: ±{} %{}",
+                    planner::say_duration(p.duration),
+                    sig(100.0 * c.half_width, 2),
+                    if c.at_end {
+                        " (the floor lies beyond the τ range: an upper bound)"
+                    } else {
+                        ""
+                    }
+                )?,
+                None => writeln!(
+                    out,
+                    "  at {}: cannot be read",
+                    planner::say_duration(p.duration)
+                )?,
+            }
+        }
+        writeln!(out, "{sentence}")
     };
     print(out).map_err(io)
 }

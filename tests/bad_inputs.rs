@@ -660,7 +660,7 @@ fn non_log_files_in_a_lot_folder_are_skipped_with_a_warning() {
 /// and nothing on stdout; values no closed form breaks on (1e300, tiny records) give finite
 /// curves or a clean refusal, never a panic.
 #[test]
-fn theory_and_envelope_refuse_bad_numbers() {
+fn theory_envelope_and_plan_refuse_bad_numbers() {
     let cases: &[(&[&str], &str)] = &[
         (
             &["theory", "--rate", "0", "--duration", "10"],
@@ -759,6 +759,29 @@ fn theory_and_envelope_refuse_bad_numbers() {
                 "100",
             ],
             "envelope",
+        ),
+        (&["plan", "--rate", "10"], "no terms set"),
+        (
+            &["plan", "--rate", "10", "--term", "B", "--n", "1"],
+            "B is 0",
+        ),
+        (&["plan", "--rate", "0", "--n", "1"], "sample rate"),
+        (
+            &["plan", "--rate", "10", "--n", "1", "--duration", "1e300"],
+            "at most",
+        ),
+        (&["plan", "--rate", "10", "--n", "NaN"], "--n must be ≥ 0"),
+        (
+            &["plan", "--rate", "10", "--b", "1", "--within", "0"],
+            "percentage",
+        ),
+        (
+            &["plan", "--rate", "10", "--b", "1", "--within", "100"],
+            "percentage",
+        ),
+        (
+            &["plan", "--rate", "10", "--b", "1", "--within", "NaN"],
+            "percentage",
         ),
     ];
     for (args, expect) in cases {

@@ -21,6 +21,7 @@ pub mod lowpass;
 pub mod motion;
 pub mod noise_terms;
 pub mod pipeline;
+pub mod planner;
 pub mod preprocess;
 pub mod simulate;
 pub mod spec;

@@ -1,0 +1,316 @@
+//! How long to record (issue 16, item 3): for noise terms set by hand or fitted to a log, how
+//! precisely a record of a given length pins each term down, and the length a target needs.
+//!
+//! The precision comes from the equivalent degrees of freedom of the overlapping Allan variance
+//! at the τ the term is read from (Greenhall & Riley's EDF, [`crate::core::allan::edf`], for the
+//! noise type that dominates the theory there), on the octave grid gyrolab's analysis uses:
+//! * **B** is read as σ/0.664 at the τ of the theory's minimum on the grid, so its interval is
+//!   the chi-square 68.3 % interval of σ there: B within ±10 % needs about 50 degrees of freedom
+//!   at that τ. A minimum at the last τ of the grid (the floor not yet reached) leaves B an upper
+//!   bound, never "resolved". Two other ways of reading B behave differently, measured on 200
+//!   simulated logs of N + B + K at the length proposed for ±10 % (`tests/planner.rs`): B read at
+//!   the planner's τ scatters ±9.6 %; IEEE 952's read-off at the *measured* curve's minimum
+//!   scatters ±16.6 % with its median 9 % low, because on a flat floor the lowest point wanders
+//!   into the last octaves, where few clusters remain (its τ's median was 4× the theory's); the
+//!   five-term fit, which pools the floor's octaves, scatters ±2.8 %. So the plan is what a
+//!   reading at the floor's τ gives, conservative for the fit, optimistic for the raw minimum.
+//! * **Q, N, K, R** are read from the τ where the term is best separated from the others: with
+//!   σ²(τ) = Σ σ²ᵢ(τ), the term's own σ²_T(τ) is σ̂²(τ) less the others, so its relative
+//!   standard error is r(τ) = (σ²(τ)/σ²_T(τ))·√(2/EDF(τ)), and the planner takes the τ of the
+//!   grid with the smallest r. The term's 68 % interval is then T·[√(1 − r), √(1 + r)]: it
+//!   excludes 0 while r < 1, and its half-width is under 50 % of T while r < √3/2 — the
+//!   "resolved" of the Allan-family issues (its 68 % interval excludes 0 and its half-width is
+//!   under 50 % of the value). This is one τ's information, not the five-term fit's pooled
+//!   information over all τ. For K (N + K, 200 simulated logs) the fit's 16–84 % spread of K
+//!   was ±43 % at the length proposed for "resolved" (planner ±50 %) and ±22 % at 4× it
+//!   (planner ±21 %); but the fit's own intervals resolved K in only 10 % of the logs at the
+//!   proposed length (it clamps K to 0 on most), 76 % at 4×: plan about four times the
+//!   proposed length for a fit to resolve K on most logs.
+//!
+//! Lengths are searched from 16 samples to [`MAX_PLAN_S`] on a grid of 20 per decade, then
+//! refined by bisection on log length.
+
+use crate::core::allan::{self, Estimator, TauGrid, edf};
+use crate::core::theory::{Component, TheorySpec};
+use crate::core::units::{Term, sig};
+
+/// The longest record the planner considers (s): about three years.
+pub const MAX_PLAN_S: f64 = 1e8;
+
+/// What a record should achieve for one term.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Target {
+    /// the term's 68 % interval within ±this fraction of its value (0.1: ±10 %)
+    Within(f64),
+    /// its 68 % interval excludes 0 and its half-width is under 50 % of the value
+    Resolved,
+}
+
+impl Target {
+    /// How the target reads in a sentence ("within ±10 %", "resolved").
+    pub fn describe(self) -> String {
+        match self {
+            Target::Within(f) => format!("within ±{} %", sig(100.0 * f, 2)),
+            Target::Resolved => "resolved".into(),
+        }
+    }
+}
+
+/// How precisely a record of `duration_s` pins one term down.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Precision {
+    pub term: Term,
+    pub duration_s: f64,
+    /// τ (s) the term is read from, its m and its clusters N/m
+    pub tau_s: f64,
+    pub m: usize,
+    pub clusters: usize,
+    /// the EDF of the Allan variance there and the noise type (α) it was computed for
+    pub edf: f64,
+    pub alpha: i32,
+    /// the term's share of the Allan variance there, σ²_T/σ²
+    pub share: f64,
+    /// the 68 % interval of the term relative to its value (lower 0: it does not exclude 0)
+    pub rel_lo: f64,
+    pub rel_hi: f64,
+    /// (rel_hi − rel_lo)/2
+    pub half_width: f64,
+    /// B only: the minimum is at the last τ of the grid (B an upper bound)
+    pub at_end: bool,
+}
+
+impl Precision {
+    /// Whether the record meets `target`.
+    pub fn meets(&self, target: Target) -> bool {
+        match target {
+            Target::Within(f) => !self.at_end && self.half_width <= f,
+            Target::Resolved => !self.at_end && self.rel_lo > 0.0 && self.half_width < 0.5,
+        }
+    }
+}
+
+/// A target's plan: the interval half-width against record length, and the shortest length
+/// that meets the target (None: not within [`MAX_PLAN_S`]).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Plan {
+    pub term: Term,
+    pub target: Target,
+    /// (record length s, half-width of the term's 68 % interval relative to its value; None
+    /// where the term cannot be read at that length)
+    pub curve: Vec<(f64, Option<f64>)>,
+    pub duration_s: Option<f64>,
+    /// the precision at the spec's own length
+    pub current: Option<Precision>,
+    /// the precision at the proposed length
+    pub proposed: Option<Precision>,
+}
+
+/// The power-law noise type α (frequency PSD ∝ f^α) a component stands for in the EDF: Q white phase 2, N white frequency 0, B flicker −1,
+/// K and R (clamped) −2; a Gauss–Markov term is K-like below its correlation time and white
+/// above; a sine is taken as white.
+fn alpha_of(spec: &TheorySpec, c: Component, tau: f64) -> i32 {
+    match c {
+        Component::Term(Term::Q) => 2,
+        Component::Term(Term::N) => 0,
+        Component::Term(Term::B) => -1,
+        Component::Term(_) => -2,
+        Component::GaussMarkov => match spec.gauss_markov {
+            Some(g) if tau < g.tau_c_s => -2,
+            _ => 0,
+        },
+        Component::Sine => 0,
+    }
+}
+
+fn term_value(spec: &TheorySpec, t: Term) -> f64 {
+    match t {
+        Term::Q => spec.q,
+        Term::N => spec.n,
+        Term::B => spec.b,
+        Term::K => spec.k,
+        Term::R => spec.r,
+    }
+}
+
+/// How precisely `duration_s` of `spec`'s terms (at its rate) pins `term` down; None when the
+/// term is absent, the spec has no theory, or the record is too short for an Allan deviation.
+pub fn precision(spec: &TheorySpec, term: Term, duration_s: f64) -> Option<Precision> {
+    let s = TheorySpec {
+        duration_s,
+        ..*spec
+    };
+    s.check().ok()?;
+    if term_value(&s, term) <= 0.0 {
+        return None;
+    }
+    let n = (duration_s * s.rate_hz).floor();
+    if !(8.0..=1e15).contains(&n) {
+        return None;
+    }
+    let n = n as usize;
+    let ms = allan::tau_grid(TauGrid::Octave, n, Estimator::Overlapping);
+    let comps = s.components();
+    let me = Component::Term(term);
+    // per τ: (τ, m, σ², σ²_T, α, EDF)
+    let rows: Vec<(f64, usize, f64, f64, i32, f64)> = ms
+        .iter()
+        .filter_map(|&m| {
+            let tau = m as f64 / s.rate_hz;
+            let parts: Vec<(Component, f64)> =
+                comps.iter().map(|&c| (c, s.avar_of(c, tau))).collect();
+            let total: f64 = parts.iter().map(|p| p.1).sum();
+            let top = parts.iter().max_by(|a, b| a.1.total_cmp(&b.1))?.0;
+            let alpha = alpha_of(&s, top, tau);
+            let e = edf::edf_greenhall_d(alpha, 2, m, n + 1, false, true)?;
+            (total > 0.0 && e.is_finite() && e > 0.0)
+                .then(|| (tau, m, total, s.avar_of(me, tau), alpha, e))
+        })
+        .collect();
+    if rows.is_empty() {
+        return None;
+    }
+    let (i, at_end, rel_lo, rel_hi) = if term == Term::B {
+        let i = (0..rows.len()).min_by(|&a, &b| rows[a].2.total_cmp(&rows[b].2))?;
+        let sd = rows[i].2.sqrt();
+        let (lo, hi) = edf::chi2_interval(sd, rows[i].5, edf::ONE_SIGMA);
+        (i, i + 1 == rows.len() && rows.len() > 1, lo / sd, hi / sd)
+    } else {
+        let r = |row: &(f64, usize, f64, f64, i32, f64)| (row.2 / row.3) * (2.0 / row.5).sqrt();
+        let i = (0..rows.len()).min_by(|&a, &b| r(&rows[a]).total_cmp(&r(&rows[b])))?;
+        let ri = r(&rows[i]);
+        (i, false, (1.0 - ri).max(0.0).sqrt(), (1.0 + ri).sqrt())
+    };
+    let (tau_s, m, total, own, alpha, e) = rows[i];
+    Some(Precision {
+        term,
+        duration_s,
+        tau_s,
+        m,
+        clusters: n / m,
+        edf: e,
+        alpha,
+        share: own / total,
+        rel_lo,
+        rel_hi,
+        half_width: (rel_hi - rel_lo) / 2.0,
+        at_end,
+    })
+}
+
+/// The plan for `term` to meet `target` with `spec`'s terms and rate; `spec.duration_s` is the
+/// length the answer is compared with. Errors: a spec with no theory, an absent term, a target
+/// fraction not in (0, 1).
+pub fn plan(spec: &TheorySpec, term: Term, target: Target) -> Result<Plan, String> {
+    spec.check()?;
+    if term_value(spec, term) <= 0.0 {
+        return Err(format!(
+            "{} is 0: there is nothing to plan for",
+            term.name()
+        ));
+    }
+    if let Target::Within(f) = target
+        && !(f.is_finite() && f > 0.0 && f < 1.0)
+    {
+        return Err(format!(
+            "a target must be a fraction in (0, 1), got {f} (±10 % is 0.1)"
+        ));
+    }
+    let lo = (16.0 / spec.rate_hz).log10();
+    let hi = MAX_PLAN_S.log10();
+    let steps = ((hi - lo) * 20.0).ceil().max(1.0) as usize;
+    let at = |k: usize| 10f64.powf(lo + (hi - lo) * k as f64 / steps as f64);
+    let mut curve = Vec::with_capacity(steps + 1);
+    let mut first: Option<usize> = None;
+    for k in 0..=steps {
+        let d = at(k);
+        let p = precision(spec, term, d);
+        curve.push((d, p.map(|p| p.half_width)));
+        if first.is_none() && p.is_some_and(|p| p.meets(target)) {
+            first = Some(k);
+        }
+    }
+    let duration_s = first.map(|k| {
+        if k == 0 {
+            return at(0);
+        }
+        let (mut a, mut b) = (at(k - 1).log10(), at(k).log10());
+        for _ in 0..40 {
+            let mid = 0.5 * (a + b);
+            if precision(spec, term, 10f64.powf(mid)).is_some_and(|p| p.meets(target)) {
+                b = mid;
+            } else {
+                a = mid;
+            }
+        }
+        10f64.powf(b)
+    });
+    Ok(Plan {
+        term,
+        target,
+        curve,
+        duration_s,
+        current: precision(spec, term, spec.duration_s),
+        proposed: duration_s.and_then(|d| precision(spec, term, d)),
+    })
+}
+
+/// A record length in the unit a person would say it in: s, min, h or days.
+pub fn say_duration(s: f64) -> String {
+    if s < 120.0 {
+        format!("{} s", sig(s, 2))
+    } else if s < 7200.0 {
+        format!("{} min", sig(s / 60.0, 2))
+    } else if s < 3.0 * 86400.0 {
+        format!("{} h", sig(s / 3600.0, 2))
+    } else {
+        format!("{} days", sig(s / 86400.0, 2))
+    }
+}
+
+/// What a log of `spec`'s length says about each of its terms, in one sentence: "this log
+/// resolves N to ±0.4 %, B to ±12 %, K not at all; K needs about 9 h" (the terms present, in
+/// slope order; a term not resolved gets the length it would need).
+pub fn log_sentence(spec: &TheorySpec) -> String {
+    let mut parts = vec![];
+    let mut needs = vec![];
+    for t in [Term::Q, Term::N, Term::B, Term::K, Term::R] {
+        if term_value(spec, t) <= 0.0 {
+            continue;
+        }
+        match precision(spec, t, spec.duration_s) {
+            Some(p) if p.meets(Target::Resolved) => parts.push(format!(
+                "{} to ±{} %",
+                t.name(),
+                sig(100.0 * p.half_width, 2)
+            )),
+            _ => {
+                parts.push(format!("{} not at all", t.name()));
+                match plan(spec, t, Target::Resolved)
+                    .ok()
+                    .and_then(|p| p.duration_s)
+                {
+                    Some(d) => needs.push(format!("{} needs about {}", t.name(), say_duration(d))),
+                    None => needs.push(format!(
+                        "{} is not resolved within {}",
+                        t.name(),
+                        say_duration(MAX_PLAN_S)
+                    )),
+                }
+            }
+        }
+    }
+    if parts.is_empty() {
+        return "no noise terms to judge".into();
+    }
+    let mut s = format!(
+        "this {} log resolves {}",
+        say_duration(spec.duration_s),
+        parts.join(", ")
+    );
+    if !needs.is_empty() {
+        s.push_str("; ");
+        s.push_str(&needs.join("; "));
+    }
+    s
+}
