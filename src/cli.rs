@@ -599,6 +599,10 @@ pub struct PlanArgs {
     pub resolved: bool,
     #[arg(long, default_value = "deg/s")]
     pub units: Unit,
+    /// also write the figure: each term's interval against record length, the target, this
+    /// record
+    #[arg(long, value_name = "FILE.png|FILE.svg")]
+    pub plot: Option<PathBuf>,
     /// JSON: {"sentence", "plans": [{"term", "target", "duration_s", "current", "proposed",
     /// "curve"}]}
     #[arg(long)]
@@ -1930,6 +1934,11 @@ fn plan_cmd(p: &PlanArgs, out: &mut dyn Write) -> Result<(), CliError> {
         .collect::<Result<Vec<_>, String>>()
         .map_err(|e| CliError(format!("plan: {e}")))?;
     let sentence = planner::log_sentence(&spec);
+    if let Some(path) = &p.plot {
+        let format = plot_format(path)?;
+        let fig = crate::core::figure::planner::plan_figure(&plans, p.duration);
+        write_figure(&fig, format, path).map_err(CliError::from)?;
+    }
     if p.json {
         let v =
             serde_json::json!({ "sentence": sentence, "unit": p.units.symbol(), "plans": plans });

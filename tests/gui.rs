@@ -1022,3 +1022,46 @@ fn the_teach_view_shows_the_envelope_of_its_terms() {
     assert!(h.state().teach.current_envelope().is_none());
     h.get_by_label("the envelope shown was of other terms: press again for these");
 }
+
+/// The record-length planner in the Teach view: its answers are core's plans of the sliders'
+/// terms, and they change with the target (a tighter one needs a longer record; "resolved"
+/// another sentence), without touching the theory.
+#[test]
+fn the_planner_answer_changes_with_the_target() {
+    use gyrolab::core::planner::{Target, plan};
+    use gyrolab::core::units::Term;
+    let mut app = app_with(None);
+    app.show_teach = true;
+    let mut h = harness(app);
+    h.run();
+    h.get_by_label("How long to record").click();
+    h.run();
+    assert!(h.state().teach.show_plan);
+    let spec = h.state().teach.spec();
+    let b10 = plan(&spec, Term::B, Target::Within(0.10)).unwrap();
+    let said = |d: f64| gyrolab::core::planner::say_duration(d);
+    h.get_by_label_contains(&format!(
+        "B within ±10 %: record about {}",
+        said(b10.duration_s.unwrap())
+    ));
+    h.get_by_label("How long to record: each term's 68 % interval against record length");
+    h.snapshot("teach_view_plan");
+    let theory = h.state().teach.curve();
+    h.state_mut().teach.plan_within_pct = 5.0;
+    h.run();
+    let b5 = plan(&spec, Term::B, Target::Within(0.05)).unwrap();
+    assert!(b5.duration_s.unwrap() > 3.0 * b10.duration_s.unwrap());
+    h.get_by_label_contains(&format!(
+        "B within ±5 %: record about {}",
+        said(b5.duration_s.unwrap())
+    ));
+    h.get_by_label("resolved").click();
+    h.run();
+    assert_eq!(h.state().teach.plan_target(), Target::Resolved);
+    let k = plan(&spec, Term::K, Target::Resolved).unwrap();
+    h.get_by_label_contains(&format!(
+        "K resolved: record about {}",
+        said(k.duration_s.unwrap())
+    ));
+    assert_eq!(h.state().teach.curve(), theory, "the theory is untouched");
+}

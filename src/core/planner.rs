@@ -51,7 +51,14 @@ impl Target {
     /// How the target reads in a sentence ("within ±10 %", "resolved").
     pub fn describe(self) -> String {
         match self {
-            Target::Within(f) => format!("within ±{} %", sig(100.0 * f, 2)),
+            Target::Within(f) => {
+                let pct = 100.0 * f;
+                if (pct - pct.round()).abs() < 1e-9 {
+                    format!("within ±{pct:.0} %")
+                } else {
+                    format!("within ±{} %", sig(pct, 2))
+                }
+            }
             Target::Resolved => "resolved".into(),
         }
     }
@@ -97,7 +104,7 @@ pub struct Plan {
     pub term: Term,
     pub target: Target,
     /// (record length s, half-width of the term's 68 % interval relative to its value; None
-    /// where the term cannot be read at that length)
+    /// where the term cannot be read at that length, or B's floor lies beyond its τ range)
     pub curve: Vec<(f64, Option<f64>)>,
     pub duration_s: Option<f64>,
     /// the precision at the spec's own length
@@ -225,7 +232,8 @@ pub fn plan(spec: &TheorySpec, term: Term, target: Target) -> Result<Plan, Strin
     for k in 0..=steps {
         let d = at(k);
         let p = precision(spec, term, d);
-        curve.push((d, p.map(|p| p.half_width)));
+        // B with its floor beyond the τ range is an upper bound, not a precision
+        curve.push((d, p.filter(|p| !p.at_end).map(|p| p.half_width)));
         if first.is_none() && p.is_some_and(|p| p.meets(target)) {
             first = Some(k);
         }

@@ -7,6 +7,7 @@
 use super::GyrolabApp;
 use crate::core::cancel::Cancel;
 use crate::core::envelope::Envelope;
+use crate::core::planner::{self, Plan, Target};
 use crate::core::simulate::SimSpec;
 use crate::core::theory::{GaussMarkov, Sine, TheoryCurve, TheorySpec, theory_at};
 use crate::core::units::{Term, Unit, sig};
@@ -60,6 +61,14 @@ pub struct Teach {
     pub envelope_job: Option<EnvelopeJob>,
     /// compute envelopes on the calling thread (tests)
     pub blocking: bool,
+    /// the record-length planner is shown (its answers in the side panel, its figure under the
+    /// theory)
+    pub show_plan: bool,
+    /// its target: resolved, or within ±`plan_within_pct` %
+    pub plan_resolved: bool,
+    pub plan_within_pct: f64,
+    /// the plans of the last terms and target asked about
+    plan_cache: Option<(TheorySpec, Target, Result<Vec<Plan>, String>)>,
 }
 
 impl Default for Teach {
@@ -85,6 +94,10 @@ impl Default for Teach {
             envelope: None,
             envelope_job: None,
             blocking: false,
+            show_plan: false,
+            plan_resolved: false,
+            plan_within_pct: 10.0,
+            plan_cache: None,
         }
     }
 }
@@ -262,6 +275,34 @@ impl Teach {
         })
     }
 
+    /// The planner's target.
+    pub fn plan_target(&self) -> Target {
+        if self.plan_resolved {
+            Target::Resolved
+        } else {
+            Target::Within(self.plan_within_pct / 100.0)
+        }
+    }
+
+    /// The plan of every term on for the target (recomputed only when the terms, the rate, the
+    /// length or the target change).
+    pub fn plans(&mut self) -> &Result<Vec<Plan>, String> {
+        let (spec, target) = (self.spec(), self.plan_target());
+        let fresh = matches!(&self.plan_cache, Some((s, t, _)) if *s == spec && *t == target);
+        if !fresh {
+            let r = spec.check().and_then(|()| {
+                [Term::Q, Term::N, Term::B, Term::K, Term::R]
+                    .into_iter()
+                    .zip(self.amplitudes())
+                    .filter(|(_, a)| *a > 0.0)
+                    .map(|(t, _)| planner::plan(&spec, t, target))
+                    .collect::<Result<Vec<_>, String>>()
+            });
+            self.plan_cache = Some((spec, target, r));
+        }
+        &self.plan_cache.as_ref().expect("just filled").2
+    }
+
     /// The curve drawn: 20 points a decade (None: a spec core refuses).
     pub fn curve(&self) -> Option<TheoryCurve> {
         let spec = self.spec();
@@ -409,6 +450,8 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui) {
         }
         (None, None) => {}
     }
+    ui.separator();
+    plan_section(t, ui);
     ui.add_space(8.0);
     if let Some(c) = t.curve() {
         ui.strong("Where each term dominates");
@@ -419,6 +462,62 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui) {
                 sig(r.tau_from_s, 3),
                 sig(r.tau_to_s, 3)
             ));
+        }
+    }
+}
+
+/// The record-length planner's controls and answers.
+fn plan_section(t: &mut Teach, ui: &mut egui::Ui) {
+    ui.checkbox(&mut t.show_plan, "How long to record")
+        .on_hover_text(
+            "from the EDF of the Allan variance at the τ each term is read from (core::planner)",
+        );
+    if !t.show_plan {
+        return;
+    }
+    ui.horizontal(|ui| {
+        ui.radio_value(&mut t.plan_resolved, false, "within");
+        let pct = format!("±{:.0} %", t.plan_within_pct);
+        ui.add_enabled(
+            !t.plan_resolved,
+            egui::Slider::new(&mut t.plan_within_pct, 1.0..=50.0)
+                .logarithmic(true)
+                .show_value(false)
+                .text(pct),
+        );
+        ui.radio_value(&mut t.plan_resolved, true, "resolved");
+    });
+    let duration_s = t.spec().duration_s;
+    let sentence = planner::log_sentence(&t.spec());
+    match t.plans() {
+        Ok(plans) => {
+            for p in plans {
+                let name = p.term.name();
+                let text = match (p.duration_s, p.proposed) {
+                    (Some(d), Some(pr)) => format!(
+                        "{name} {}: record about {} (read at τ = {} s, {} clusters)",
+                        p.target.describe(),
+                        planner::say_duration(d),
+                        sig(pr.tau_s, 3),
+                        pr.clusters
+                    ),
+                    _ => format!(
+                        "{name} {}: not within {}",
+                        p.target.describe(),
+                        planner::say_duration(planner::MAX_PLAN_S)
+                    ),
+                };
+                let ok = p.duration_s.is_some_and(|d| d <= duration_s);
+                if ok {
+                    ui.label(text);
+                } else {
+                    ui.colored_label(ui.visuals().warn_fg_color, text);
+                }
+            }
+            ui.label(format!("{sentence}."));
+        }
+        Err(e) => {
+            ui.colored_label(ui.visuals().warn_fg_color, format!("no plan: {e}"));
         }
     }
 }
@@ -438,15 +537,42 @@ pub(super) fn central(app: &mut GyrolabApp, ui: &mut egui::Ui) {
                 run.as_deref(),
             );
             ui.strong(&fig.title);
+            let plan_fig = if app.teach.show_plan {
+                let judged = app.teach.spec().duration_s;
+                match app.teach.plans() {
+                    Ok(p) if !p.is_empty() => {
+                        Some(crate::core::figure::planner::plan_figure(p, judged))
+                    }
+                    _ => None,
+                }
+            } else {
+                None
+            };
+            let height = plan_fig
+                .as_ref()
+                .map(|_| (ui.available_height() * 0.58).max(200.0));
             super::plots::draw_figure(
                 ui,
                 &fig,
                 fg,
                 super::plots::PlotOpts {
                     legend: app.settings.show_legend,
+                    height,
                     ..Default::default()
                 },
             );
+            if let Some(pf) = plan_fig {
+                ui.strong(&pf.title);
+                super::plots::draw_figure(
+                    ui,
+                    &pf,
+                    fg,
+                    super::plots::PlotOpts {
+                        legend: app.settings.show_legend,
+                        ..Default::default()
+                    },
+                );
+            }
         }
         None => {
             ui.label("no theory for these settings");

@@ -14,6 +14,7 @@ pub mod allan;
 pub mod diagnostics;
 pub mod lot;
 pub mod model;
+pub mod planner;
 pub mod plots;
 pub mod png;
 pub mod set;
