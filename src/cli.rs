@@ -2015,7 +2015,7 @@ fn theory_cmd(t: &TheoryArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let format = t.plot.as_deref().map(plot_format).transpose()?;
     let curve = theory::theory_at(&spec, &spec.taus(t.per_decade as usize), t.units.symbol());
     if let (Some(p), Some(format)) = (&t.plot, format) {
-        let fig = crate::core::figure::theory::theory_figure(&curve, None, None);
+        let fig = crate::core::figure::theory::theory_figure(&curve, None, None, None);
         write_figure(&fig, format, p).map_err(CliError::from)?;
     }
     if t.json {

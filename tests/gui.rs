@@ -1010,7 +1010,7 @@ fn the_teach_view_shows_the_envelope_of_its_terms() {
     assert_eq!(e, direct);
     h.get_by_label_contains("of the runs' 68 % intervals hold the truth");
     let c = h.state().teach.curve().unwrap();
-    let fig = gyrolab::core::figure::theory::theory_figure(&c, Some(&e), None);
+    let fig = gyrolab::core::figure::theory::theory_figure(&c, Some(&e), None, None);
     assert!(
         fig.items
             .iter()
@@ -1064,4 +1064,61 @@ fn the_planner_answer_changes_with_the_target() {
         said(k.duration_s.unwrap())
     ));
     assert_eq!(h.state().teach.curve(), theory, "the theory is untouched");
+}
+
+/// A real log in the Teach view: "Take the terms from …" sets the sliders to the log's own
+/// five-term fit, its rate and length, draws its Allan deviation over their theory, and says what
+/// the planner makes of its length; the envelope is then of logs simulated from that fit.
+#[test]
+fn the_teach_view_takes_the_terms_of_the_open_log() {
+    use gyrolab::core::units::Term;
+    let mut app = app_with(Some(small_log()));
+    app.show_teach = true;
+    app.teach.blocking = true;
+    let mut h = harness(app);
+    h.run();
+    h.get_by_label("Take the terms from small.csv").click();
+    h.run();
+    let (fit, points, rate, n) = {
+        let s = h.state().session.as_ref().unwrap();
+        (
+            s.allan.noise.fit.clone().unwrap(),
+            s.allan.allan.points.clone(),
+            s.series.rate_hz,
+            s.series.samples.len(),
+        )
+    };
+    let t = &h.state().teach;
+    let spec = t.spec();
+    for (i, term) in [Term::Q, Term::N, Term::B, Term::K, Term::R]
+        .into_iter()
+        .enumerate()
+    {
+        let v = fit.get(term).and_then(|e| e.value).unwrap_or(0.0);
+        let set = [spec.q, spec.n, spec.b, spec.k, spec.r][i];
+        assert!((set - v).abs() <= 1e-12 * v.abs(), "{term:?}: {set} vs {v}");
+    }
+    assert!((spec.rate_hz - rate).abs() < 1e-9 && (spec.duration_s - n as f64 / rate).abs() < 1e-6);
+    let o = t.overlay.clone().unwrap();
+    assert_eq!(o.points.len(), points.len());
+    assert!(
+        o.points
+            .iter()
+            .zip(&points)
+            .all(|(a, p)| a.0 == p.tau && a.1 == p.adev)
+    );
+    h.get_by_label_contains("draw small.csv over the theory");
+    h.snapshot("teach_view_log");
+    h.get_by_label_contains("Its fit's own 68 % intervals:");
+    h.get_by_label_contains(&format!(
+        "By the planner, {}",
+        gyrolab::core::planner::log_sentence(&spec)
+    ));
+    h.get_by_label("Envelope of 200 simulated logs").click();
+    h.run();
+    let e = h.state().teach.current_envelope().cloned().unwrap();
+    assert_eq!(e.runs, 200);
+    let sim = h.state().teach.sim_spec();
+    assert_eq!((sim.n, sim.b, sim.rate_hz), (spec.n, spec.b, rate));
+    h.snapshot("teach_view_log");
 }

@@ -7,6 +7,7 @@
 use super::GyrolabApp;
 use crate::core::cancel::Cancel;
 use crate::core::envelope::Envelope;
+use crate::core::figure::theory::RunPoint;
 use crate::core::planner::{self, Plan, Target};
 use crate::core::simulate::SimSpec;
 use crate::core::theory::{GaussMarkov, Sine, TheoryCurve, TheorySpec, theory_at};
@@ -69,6 +70,26 @@ pub struct Teach {
     pub plan_within_pct: f64,
     /// the plans of the last terms and target asked about
     plan_cache: Option<(TheorySpec, Target, Result<Vec<Plan>, String>)>,
+    /// the unit the terms are in ([`TEACH_UNIT`], or the open log's when its terms were taken)
+    pub unit: Unit,
+    /// the open log whose fitted terms the sliders were set to, drawn over the theory
+    pub overlay: Option<LogOverlay>,
+    /// draw the overlay's curve
+    pub show_overlay: bool,
+}
+
+/// A real log over the theory of its own fitted terms (issue 16, item 4).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LogOverlay {
+    /// its file name
+    pub name: String,
+    /// its overlapping Allan deviation: (τ, σ, 68 % interval)
+    pub points: Vec<RunPoint>,
+    /// the five-term fit the sliders were set to: (term, value, lo, hi) in the log's unit
+    pub fit: Vec<(Term, f64, Option<f64>, Option<f64>)>,
+    /// the theory the sliders held when the terms were taken (the overlay's note says when
+    /// they have moved since)
+    pub taken: TheorySpec,
 }
 
 impl Default for Teach {
@@ -98,6 +119,9 @@ impl Default for Teach {
             plan_resolved: false,
             plan_within_pct: 10.0,
             plan_cache: None,
+            unit: TEACH_UNIT,
+            overlay: None,
+            show_overlay: true,
         }
     }
 }
@@ -184,7 +208,7 @@ impl Teach {
         SimSpec {
             rate_hz: t.rate_hz,
             duration_s: t.duration_s,
-            units: TEACH_UNIT,
+            units: self.unit,
             q: a[0],
             n: a[1],
             b: a[2],
@@ -275,6 +299,55 @@ impl Teach {
         })
     }
 
+    /// Sets the sliders to a log's five-term fit (its unit, rate and length too; the Gauss–Markov
+    /// term and the sine off) and keeps its Allan deviation to draw over their theory. Errors:
+    /// the log has no fit.
+    pub fn take_from_log(
+        &mut self,
+        name: &str,
+        report: &crate::core::pipeline::AllanReport,
+        unit: Unit,
+        duration_s: f64,
+    ) -> Result<(), String> {
+        let fit = report.noise.fit.as_ref().ok_or_else(|| {
+            "the log has no five-term fit (too few points on its curve)".to_string()
+        })?;
+        if let Some(j) = self.envelope_job.take() {
+            j.cancel.cancel();
+        }
+        let mut taken = vec![];
+        for (i, t) in [Term::Q, Term::N, Term::B, Term::K, Term::R]
+            .into_iter()
+            .enumerate()
+        {
+            match fit.get(t).and_then(|e| e.value.map(|v| (v, e.lo, e.hi))) {
+                Some((v, lo, hi)) if v > 0.0 && v.is_finite() => {
+                    self.terms[i] = (true, v.log10());
+                    taken.push((t, v, lo, hi));
+                }
+                _ => self.terms[i].0 = false,
+            }
+        }
+        self.gauss_markov.0 = false;
+        self.sine.0 = false;
+        self.unit = unit;
+        self.log_rate_hz = report.input.rate_hz.log10();
+        self.log_duration_s = duration_s.log10();
+        self.overlay = Some(LogOverlay {
+            name: name.to_string(),
+            points: report
+                .allan
+                .points
+                .iter()
+                .map(|p| (p.tau, p.adev, p.adev_lo, p.adev_hi))
+                .collect(),
+            fit: taken,
+            taken: self.spec(),
+        });
+        self.show_overlay = true;
+        Ok(())
+    }
+
     /// The planner's target.
     pub fn plan_target(&self) -> Target {
         if self.plan_resolved {
@@ -307,7 +380,7 @@ impl Teach {
     pub fn curve(&self) -> Option<TheoryCurve> {
         let spec = self.spec();
         spec.check().ok()?;
-        Some(theory_at(&spec, &spec.taus(20), TEACH_UNIT.symbol()))
+        Some(theory_at(&spec, &spec.taus(20), self.unit.symbol()))
     }
 }
 
@@ -322,18 +395,84 @@ fn log_slider(ui: &mut egui::Ui, v: &mut f64, range: (f64, f64), text: &str, uni
     });
 }
 
+/// A slider's range widened to hold `v` with a decade to spare (a log's terms may lie outside
+/// the classroom ranges).
+fn widened(r: (f64, f64), v: Option<f64>) -> (f64, f64) {
+    match v {
+        Some(v) if v.is_finite() => (r.0.min(v - 1.0), r.1.max(v + 1.0)),
+        _ => r,
+    }
+}
+
+/// The open log's section: take its fitted terms, draw its curve over their theory.
+fn log_section(
+    t: &mut Teach,
+    session: Option<&super::Session>,
+    ui: &mut egui::Ui,
+    error: &mut Option<String>,
+) {
+    let Some(s) = session else {
+        return;
+    };
+    let name = s.series.source.file_name().map_or_else(
+        || "the open log".to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    );
+    if ui
+        .button(format!("Take the terms from {name}"))
+        .on_hover_text("set the sliders to the log's five-term fit, its rate and length, and draw its Allan deviation over their theory")
+        .clicked()
+    {
+        let duration = s.series.samples.len() as f64 / s.series.rate_hz;
+        if let Err(e) = t.take_from_log(&name, &s.allan, s.series.units, duration) {
+            *error = Some(e);
+        }
+    }
+    let Some(o) = &t.overlay else {
+        return;
+    };
+    ui.checkbox(
+        &mut t.show_overlay,
+        format!("draw {} over the theory", o.name),
+    );
+    let fit: Vec<String> = o
+        .fit
+        .iter()
+        .map(|&(term, v, lo, hi)| match (lo, hi) {
+            (Some(lo), Some(hi)) if v > 0.0 => {
+                format!("{} ±{} %", term.name(), sig(50.0 * (hi - lo) / v, 2))
+            }
+            _ => format!("{} (no interval)", term.name()),
+        })
+        .collect();
+    ui.label(format!(
+        "Its fit's own 68 % intervals: {}. The envelope below is then of logs simulated from that fit: where the log leaves it, the five-term model does not describe the log.",
+        fit.join(", ")
+    ));
+    ui.label(format!(
+        "By the planner, {}.",
+        crate::core::planner::log_sentence(&o.taken)
+    ));
+    if o.taken != t.spec() {
+        ui.label("(the sliders have moved since the terms were taken)");
+    }
+}
+
 pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui) {
     let t = &mut app.teach;
     ui.heading("Teach: the Allan deviation of the noise terms");
     ui.label("Drag a slider: each term's line and their sum are redrawn from the closed forms (IEEE 952 annex C) as you drag. Nothing is simulated.");
+    log_section(t, app.session.as_ref(), ui, &mut app.error);
     ui.add_space(6.0);
+    let unit = t.unit;
     let units = [
-        TEACH_UNIT.term_unit(Term::Q),
-        TEACH_UNIT.term_unit(Term::N),
-        TEACH_UNIT.term_unit(Term::B),
-        TEACH_UNIT.term_unit(Term::K),
-        TEACH_UNIT.term_unit(Term::R),
+        unit.term_unit(Term::Q),
+        unit.term_unit(Term::N),
+        unit.term_unit(Term::B),
+        unit.term_unit(Term::K),
+        unit.term_unit(Term::R),
     ];
+    let taken = t.overlay.as_ref().map(|o| o.taken);
     for (i, term) in [Term::Q, Term::N, Term::B, Term::K, Term::R]
         .into_iter()
         .enumerate()
@@ -341,11 +480,12 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui) {
         ui.horizontal(|ui| {
             ui.checkbox(&mut t.terms[i].0, term.name());
             ui.add_enabled_ui(t.terms[i].0, |ui| {
+                let v = taken.map(|s| [s.q, s.n, s.b, s.k, s.r][i].log10());
                 log_slider(
                     ui,
                     &mut t.terms[i].1,
-                    TERM_RANGES[i],
-                    term.long_name_for(TEACH_UNIT.sensor()),
+                    widened(TERM_RANGES[i], v),
+                    term.long_name_for(unit.sensor()),
                     &units[i],
                 );
             });
@@ -356,13 +496,7 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui) {
         ui.checkbox(&mut t.gauss_markov.0, "Gauss–Markov term");
     });
     ui.add_enabled_ui(t.gauss_markov.0, |ui| {
-        log_slider(
-            ui,
-            &mut t.gauss_markov.1,
-            (-5.0, 0.0),
-            "σ",
-            TEACH_UNIT.symbol(),
-        );
+        log_slider(ui, &mut t.gauss_markov.1, (-5.0, 0.0), "σ", unit.symbol());
         log_slider(
             ui,
             &mut t.gauss_markov.2,
@@ -375,20 +509,26 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui) {
         ui.checkbox(&mut t.sine.0, "sinusoid (a vibration, a thermal cycle)");
     });
     ui.add_enabled_ui(t.sine.0, |ui| {
-        log_slider(
-            ui,
-            &mut t.sine.1,
-            (-5.0, 0.0),
-            "amplitude",
-            TEACH_UNIT.symbol(),
-        );
+        log_slider(ui, &mut t.sine.1, (-5.0, 0.0), "amplitude", unit.symbol());
         let top = (0.45 * 10f64.powf(t.log_rate_hz)).log10();
         t.sine.2 = t.sine.2.min(top);
         log_slider(ui, &mut t.sine.2, (-4.0, top), "frequency", "Hz");
     });
     ui.separator();
-    log_slider(ui, &mut t.log_rate_hz, (0.0, 3.0), "sample rate", "Hz");
-    log_slider(ui, &mut t.log_duration_s, (2.0, 6.0), "record length", "s");
+    log_slider(
+        ui,
+        &mut t.log_rate_hz,
+        widened((0.0, 3.0), taken.map(|s| s.rate_hz.log10())),
+        "sample rate",
+        "Hz",
+    );
+    log_slider(
+        ui,
+        &mut t.log_duration_s,
+        widened((2.0, 6.0), taken.map(|s| s.duration_s.log10())),
+        "record length",
+        "s",
+    );
     if ui.button("Reset to the bundled sample's terms").clicked() {
         *t = Teach::default();
     }
@@ -531,10 +671,17 @@ pub(super) fn central(app: &mut GyrolabApp, ui: &mut egui::Ui) {
     };
     match app.teach.curve() {
         Some(c) => {
+            let log = app
+                .teach
+                .overlay
+                .as_ref()
+                .filter(|_| app.teach.show_overlay)
+                .map(|o| (o.name.as_str(), o.points.as_slice()));
             let fig = crate::core::figure::theory::theory_figure(
                 &c,
                 app.teach.shown_envelope(),
                 run.as_deref(),
+                log,
             );
             ui.strong(&fig.title);
             let plan_fig = if app.teach.show_plan {

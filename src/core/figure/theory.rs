@@ -32,13 +32,18 @@ fn log_points(x: &[f64], y: &[f64]) -> Vec<[f64; 2]> {
 /// One run's estimate at each τ: (τ, σ, lo, hi) of its 68 % interval.
 pub type RunPoint = (f64, f64, Option<f64>, Option<f64>);
 
+/// The colour of a real log drawn over the theory (tab:cyan, apart from the terms' colours).
+pub const LOG_COLOR: Rgb = Rgb(23, 190, 207);
+
 /// The theory figure; `envelope` adds the simulated bands, `run` one run's estimate with its 68 %
-/// intervals over them. The view frames the sum (and the bands): components far below it are
+/// intervals over them, `log` a real log's curve (its legend label, its points) with its
+/// intervals. The view frames the sum, the bands and the log: components far below them are
 /// cut.
 pub fn theory_figure(
     curve: &TheoryCurve,
     envelope: Option<&Envelope>,
     run: Option<&[RunPoint]>,
+    log: Option<(&str, &[RunPoint])>,
 ) -> Figure {
     let mut items = vec![];
     let mut ys: Vec<f64> = vec![];
@@ -119,8 +124,11 @@ pub fn theory_figure(
             },
         ));
     }
-    if let Some(r) = run {
-        const RUN: &str = "one simulated log, 68 % intervals";
+    let runs = run
+        .map(|r| ("one simulated log, 68 % intervals", r, FOREGROUND))
+        .into_iter()
+        .chain(log.map(|(name, r)| (name, r, LOG_COLOR)));
+    for (label, r, color) in runs {
         for &(t, _, lo, hi) in r {
             if let (Some(lo), Some(hi)) = (lo, hi)
                 && t > 0.0
@@ -128,8 +136,8 @@ pub fn theory_figure(
                 && hi > lo
             {
                 items.push(Item::new(
-                    Some(RUN),
-                    FOREGROUND,
+                    Some(label),
+                    color,
                     Shape::Line {
                         points: vec![[t.log10(), lo.log10()], [t.log10(), hi.log10()]],
                         width: 1.0,
@@ -145,8 +153,8 @@ pub fn theory_figure(
             .collect();
         ys.extend(pts.iter().map(|p| p[1]));
         items.push(Item::new(
-            Some(RUN),
-            FOREGROUND,
+            Some(label),
+            color,
             Shape::Markers {
                 points: pts,
                 marker: Marker::Circle,
@@ -248,7 +256,7 @@ mod tests {
             ..Default::default()
         };
         let c = theory(&spec, "deg/s").unwrap();
-        let f = theory_figure(&c, None, None);
+        let f = theory_figure(&c, None, None, None);
         let texts: Vec<(&[f64; 2], &String)> = f
             .items
             .iter()
