@@ -364,6 +364,11 @@ pub struct AllanArgs {
     /// log without gyros) to this .png or .svg file
     #[arg(long, value_name = "FILE.png|FILE.svg")]
     pub plot: Option<PathBuf>,
+    /// a guided reading after the tables: each slope region and what it means, how each term
+    /// was read, where few clusters remain (and on --plot's figure: the regions shaded and named,
+    /// the read-off points marked)
+    #[arg(long, conflicts_with_all = ["json", "channels"])]
+    pub explain: bool,
 }
 
 #[derive(Args, Debug)]
@@ -1603,6 +1608,12 @@ fn allan(a: &AllanArgs, out: &mut dyn Write) -> Result<(), CliError> {
         )
         .figure("allan", &title);
         crate::core::figure::allan::overlay_deviations(&mut fig, &rep.deviations);
+        if a.explain {
+            crate::core::figure::allan::overlay_reading(
+                &mut fig,
+                &crate::core::explain::reading(&rep),
+            );
+        }
         write_figure(&fig, format, p).map_err(CliError::from)?;
     }
     if a.json {
@@ -1610,6 +1621,10 @@ fn allan(a: &AllanArgs, out: &mut dyn Write) -> Result<(), CliError> {
         writeln!(out).map_err(io)?;
     } else {
         print_report(&rep, out).map_err(io)?;
+        if a.explain {
+            let r = crate::core::explain::reading(&rep);
+            write!(out, "\n{}", crate::core::explain::reading_text(&r)).map_err(io)?;
+        }
     }
     Ok(())
 }

@@ -1122,3 +1122,21 @@ fn the_teach_view_takes_the_terms_of_the_open_log() {
     assert_eq!((sim.n, sim.b, sim.rate_hz), (spec.n, spec.b, rate));
     h.snapshot("teach_view_log");
 }
+
+/// The guided reading on the Allan tab: the checkbox draws core's reading over the plot (the
+/// regions' bands and names, the read-off labels, the few-clusters mark).
+#[test]
+fn the_guided_reading_annotates_the_allan_plot() {
+    let mut h = harness(app_with(Some(small_log())));
+    h.run();
+    h.get_by_label("guided reading").click();
+    h.run();
+    assert!(h.state().settings.guided_reading);
+    let rep = h.state().session.as_ref().unwrap().allan.clone();
+    let r = gyrolab::core::explain::reading(&rep);
+    assert!(r.few_clusters.is_some() && !r.readoffs.is_empty());
+    h.snapshot("allan_guided_reading");
+    h.get_by_label("guided reading").click();
+    h.run();
+    assert!(!h.state().settings.guided_reading);
+}

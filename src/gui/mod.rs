@@ -85,6 +85,9 @@ pub struct Settings {
     pub show_legend: bool,
     /// the ARMA table coloured and ranked by BIC instead of AIC
     pub rank_by_bic: bool,
+    /// the guided reading on the Allan plot (regions named, read-offs explained, few clusters
+    /// marked; the explanation follows the cursor)
+    pub guided_reading: bool,
 }
 
 impl Default for Settings {
@@ -110,6 +113,7 @@ impl Default for Settings {
             kalibr_from: crate::core::kalibr::KalibrFrom::Slopes,
             show_legend: true,
             rank_by_bic: false,
+            guided_reading: false,
         }
     }
 }

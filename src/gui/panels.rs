@@ -10,26 +10,7 @@ use crate::core::noise_terms::TermEstimate;
 use crate::core::pipeline::settings::{Decimate, MAX_LOWPASS_FRACTION};
 use crate::core::units::{Sensor, Term, Unit, sig};
 
-/// Two sentences per term: what it is physically, why its slope, how it is read.
-pub fn explain(term: Term) -> &'static str {
-    match term {
-        Term::Q => {
-            "Quantization noise: the rounding of the sensor's digital output (or of integrated angle), white in angle. Its Allan deviation falls as 1/τ (slope −1) because the rounding errors of the two cluster ends do not average away; Q is the line read at τ = √3 s."
-        }
-        Term::N => {
-            "Angle random walk: white noise on the rate, which integrates to a random walk in angle. Averaging m independent samples divides the deviation by √m (slope −1/2); N is the −1/2 line read at τ = 1 s."
-        }
-        Term::B => {
-            "Bias instability: flicker (1/f) noise of the bias, the floor of the curve. Longer averaging no longer helps (slope 0); B is the floor divided by √(2 ln 2/π) = 0.664."
-        }
-        Term::K => {
-            "Rate random walk: the bias itself wanders as a random walk (white noise on the rate's derivative). Cluster means drift apart as √τ (slope +1/2); K is the +1/2 line read at τ = 3 s."
-        }
-        Term::R => {
-            "Rate ramp: a steady drift of the rate (temperature, ageing), deterministic over the record. The difference of cluster means grows with τ (slope +1); R is the line read at τ = √2 s."
-        }
-    }
-}
+use crate::core::explain::term_lesson as explain;
 
 const RUN_TEST_HELP: &str = "Run test: the series is cut into segments and each segment's variance is compared with a threshold; a stationary series gives a random-looking sequence of above/below signs. Too few runs (long stretches) or too many (alternation) reject stationarity at the chosen significance.";
 const AIC_HELP: &str = "AIC = −2 log L + 2k rewards likelihood and penalises parameters (k = p + q + 1); BIC penalises more for long series. Each cell shows Δ, its criterion minus the best model's, over the criterion itself, and is coloured by Δ. Click a cell to draw that model on every plot, see its residuals and filter with it. A marks the best by AIC, B the best by BIC; ≈ a model whose AR and MA roots nearly cancel (it is a smaller model with redundant parameters); (x) a fit whose optimiser did not converge.";

@@ -201,20 +201,23 @@ fn foreground(ui: &egui::Ui) -> Color32 {
 
 fn allan_plot(app: &mut GyrolabApp, ui: &mut egui::Ui) {
     let Some(s) = &app.session else { return };
-    if s.channels.is_some() {
-        use crate::core::units::Sensor;
-        ui.horizontal(|ui| {
+    let multi = s.channels.is_some();
+    ui.horizontal(|ui| {
+        ui.checkbox(&mut app.settings.guided_reading, "guided reading")
+            .on_hover_text("each slope region shaded and named, each read-off point explained, the last octaves with few clusters marked; hover the plot for what each τ says (on the one series of the load form)");
+        if multi && !app.settings.guided_reading {
+            use crate::core::units::Sensor;
             ui.checkbox(&mut app.settings.overlay_axes, "all axes")
                 .on_hover_text("every gyro (or accelerometer) axis of the log on one plot; off: the one series of the load form, with its fit");
             if app.settings.overlay_axes {
                 ui.radio_value(&mut app.settings.axes_group, Sensor::Gyro, "gyro");
                 ui.radio_value(&mut app.settings.axes_group, Sensor::Accel, "accelerometer");
             }
-        });
-        if app.settings.overlay_axes {
-            axes_plot(app, ui);
-            return;
         }
+    });
+    if multi && app.settings.overlay_axes && !app.settings.guided_reading {
+        axes_plot(app, ui);
+        return;
     }
     ui.horizontal_wrapped(|ui| {
         for (i, t) in Term::ALL.iter().enumerate() {
@@ -222,7 +225,7 @@ fn allan_plot(app: &mut GyrolabApp, ui: &mut egui::Ui) {
                 &mut app.settings.show_terms[i],
                 format!("{} (slope {:+})", t.name(), t.slope()),
             )
-            .on_hover_text(super::panels::explain(*t));
+            .on_hover_text(crate::core::explain::term_lesson(*t));
         }
         ui.checkbox(&mut app.settings.show_sum, "sum of fit");
     });
@@ -238,6 +241,24 @@ fn allan_plot(app: &mut GyrolabApp, ui: &mut egui::Ui) {
     let mut fig = src.allan();
     with_spec(app, &mut fig, Some(src.series.units));
     let fg = foreground(ui);
+    if app.settings.guided_reading {
+        let reading = crate::core::explain::reading(src.allan);
+        crate::core::figure::allan::overlay_reading(&mut fig, &reading);
+        let samples = src.allan.input.samples;
+        draw_figure(
+            ui,
+            &fig,
+            fg,
+            PlotOpts {
+                hover: Some(Box::new(move |x| {
+                    crate::core::explain::explain_at(&reading, &hover_pts, samples, 10f64.powf(x))
+                })),
+                legend: app.settings.show_legend,
+                ..Default::default()
+            },
+        );
+        return;
+    }
     draw_figure(
         ui,
         &fig,

@@ -704,3 +704,129 @@ pub fn overlay_spec(
     fig.place_legend();
     true
 }
+
+/// The guided reading on an Allan figure ([`crate::core::explain`]): each slope region shaded
+/// in its term's colour under the data and named along the top, each read-off point labelled
+/// with how it was read, and the last octaves with few clusters shaded grey and marked "few
+/// clusters: wide interval". None of it joins the legend.
+pub fn overlay_reading(fig: &mut Figure, r: &crate::core::explain::Reading) {
+    use super::REFERENCE_COLOR;
+    let ([x0, x1], [y0, y1]) = fig.view;
+    let mut under = vec![];
+    let mut over = vec![];
+    let band = |a: f64, b: f64, color: Rgb, opacity: f32| {
+        Item::new(
+            None,
+            color,
+            Shape::Band {
+                x: vec![a, b],
+                lo: vec![y0, y0],
+                hi: vec![y1, y1],
+                opacity,
+            },
+        )
+    };
+    // a label's width in data units, about 120 characters to the view's width (the drawers'
+    // text size on a plot about 1200 px wide), so labels near the right edge are pulled in
+    let char_w = (x1 - x0) / 120.0;
+    let inside = |at: [f64; 2], text: &str| -> [f64; 2] {
+        let w = text.chars().count() as f64 * char_w;
+        [
+            at[0].min(x1 - w - char_w).max(x0 + char_w),
+            at[1].clamp(y0 + 0.05, y1 - 0.12),
+        ]
+    };
+    // the curve's height at log τ x (its nearest point), to name a region just above it
+    let curve_at = |x: f64| -> Option<f64> {
+        fig.items
+            .iter()
+            .find_map(|i| match &i.shape {
+                Shape::Line { points, .. } if i.color == FOREGROUND && points.len() > 2 => {
+                    Some(points)
+                }
+                _ => None,
+            })
+            .and_then(|pts| {
+                pts.iter()
+                    .min_by(|a, b| (a[0] - x).abs().total_cmp(&(b[0] - x).abs()))
+                    .map(|p| p[1])
+            })
+    };
+    for reg in &r.regions {
+        let (a, b) = (reg.tau_from_s.log10().max(x0), reg.tau_to_s.log10().min(x1));
+        if b <= a {
+            continue;
+        }
+        let color = TERM_COLORS[reg.term as usize];
+        under.push(band(a, b, color, 0.12));
+        let text = format!("{} {}", reg.term.name(), slope_label(reg.term));
+        let mid = (a + b) / 2.0;
+        let y = curve_at(mid).map_or(y1 - 0.25, |v| v + 0.2);
+        over.push(Item::new(
+            None,
+            color,
+            Shape::Text {
+                at: inside([mid - 0.05, y], &text),
+                text,
+            },
+        ));
+    }
+    if let Some(f) = &r.few_clusters {
+        let a = f.tau_from_s.log10() - 0.15;
+        if a < x1 {
+            under.push(band(a.max(x0), x1, REFERENCE_COLOR, 0.18));
+            let text = "few clusters: wide interval".to_string();
+            over.push(Item::new(
+                None,
+                REFERENCE_COLOR,
+                Shape::Text {
+                    at: inside([x1, y0 + 0.12], &text),
+                    text,
+                },
+            ));
+        }
+    }
+    for p in &r.readoffs {
+        let at = [p.tau_s.log10(), p.adev.log10()];
+        over.push(Item::new(
+            None,
+            FOREGROUND,
+            Shape::Markers {
+                points: vec![at],
+                marker: Marker::Diamond,
+                radius: 6.0,
+            },
+        ));
+        let how = match p.term {
+            Term::B => "B: the minimum / 0.664".to_string(),
+            t => format!(
+                "{} read at τ = {} s",
+                t.name(),
+                crate::core::units::sig(p.tau_s, 2)
+            ),
+        };
+        let below = at[1] - 0.18;
+        let y = if below < y0 + 0.1 { at[1] + 0.1 } else { below };
+        over.push(Item::new(
+            None,
+            FOREGROUND,
+            Shape::Text {
+                at: inside([at[0] + 0.06, y], &how),
+                text: how,
+            },
+        ));
+    }
+    under.append(&mut fig.items);
+    under.append(&mut over);
+    fig.items = under;
+}
+
+fn slope_label(t: Term) -> &'static str {
+    match t {
+        Term::Q => "(−1)",
+        Term::N => "(−1/2)",
+        Term::B => "(0)",
+        Term::K => "(+1/2)",
+        Term::R => "(+1)",
+    }
+}
