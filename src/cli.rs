@@ -62,6 +62,10 @@ pub enum Command {
     /// How long to record: for noise terms set by hand, how precisely a record pins each term
     /// down, and the length a target (within ±x %, or resolved) needs
     Plan(PlanArgs),
+    /// An exercise for a course: a simulated static log without its truth (DIR/exercise.csv)
+    /// and a separate answer file (DIR/answer.json: the truth and gyrolab's own reading of the
+    /// log, with 68 % intervals)
+    Exercise(ExerciseArgs),
     /// Time the Allan analysis of a file (whole pipeline, as the `allan` command runs it)
     Bench(BenchArgs),
     /// Write Kalibr's IMU noise file (imu.yaml) from the Allan analysis of every IMU axis
@@ -583,6 +587,27 @@ pub struct TheoryArgs {
 }
 
 #[derive(Args, Debug)]
+pub struct ExerciseArgs {
+    /// the folder to write exercise.csv and answer.json into (made if missing)
+    #[arg(long)]
+    pub out: PathBuf,
+    #[command(flatten)]
+    pub terms: TermArgs,
+    #[arg(long, default_value_t = 100.0)]
+    pub rate: f64,
+    /// duration in seconds
+    #[arg(long, default_value_t = 3600.0)]
+    pub duration: f64,
+    #[arg(long, default_value = "deg/s")]
+    pub units: Unit,
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// replace an exercise already in the folder
+    #[arg(long)]
+    pub force: bool,
+}
+
+#[derive(Args, Debug)]
 pub struct PlanArgs {
     #[command(flatten)]
     pub terms: TermArgs,
@@ -730,6 +755,7 @@ pub fn run(cli: Cli, out: &mut dyn Write) -> Result<(), CliError> {
         Command::Simulate(s) => simulate_cmd(&s, out),
         Command::Theory(t) => theory_cmd(&t, out),
         Command::Plan(p) => plan_cmd(&p, out),
+        Command::Exercise(e) => exercise_cmd(&e, out),
         Command::Envelope(e) => envelope_cmd(&e, out),
         Command::Bench(b) => bench(&b, out),
         Command::Kalibr(k) => kalibr_cmd(&k, out),
@@ -1820,29 +1846,7 @@ pub fn print_report(rep: &AllanReport, out: &mut dyn Write) -> std::io::Result<(
     Ok(())
 }
 
-/// Writes a rate series as `t_s,rate` CSV, with a `true_rate` column where one is given.
-pub fn write_csv(
-    w: &mut dyn Write,
-    y: &[f64],
-    rate_hz: f64,
-    truth: Option<&[f64]>,
-) -> std::io::Result<()> {
-    match truth {
-        None => {
-            writeln!(w, "t_s,rate")?;
-            for (i, v) in y.iter().enumerate() {
-                writeln!(w, "{},{}", i as f64 / rate_hz, v)?;
-            }
-        }
-        Some(t) => {
-            writeln!(w, "t_s,rate,true_rate")?;
-            for (i, (v, tv)) in y.iter().zip(t).enumerate() {
-                writeln!(w, "{},{},{}", i as f64 / rate_hz, v, tv)?;
-            }
-        }
-    }
-    Ok(())
-}
+pub use crate::core::export::write_rate_csv as write_csv;
 
 fn envelope_cmd(e: &EnvelopeArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let spec = SimSpec {
@@ -1906,6 +1910,32 @@ fn envelope_cmd(e: &EnvelopeArgs, out: &mut dyn Write) -> Result<(), CliError> {
         Ok(())
     };
     print(out).map_err(io)
+}
+
+fn exercise_cmd(e: &ExerciseArgs, out: &mut dyn Write) -> Result<(), CliError> {
+    let spec = SimSpec {
+        rate_hz: e.rate,
+        duration_s: e.duration,
+        units: e.units,
+        q: e.terms.q,
+        n: e.terms.n,
+        b: e.terms.b,
+        k: e.terms.k,
+        r: e.terms.r,
+        seed: e.seed,
+        ..Default::default()
+    };
+    let w = crate::core::exercise::write_exercise(&e.out, &spec, e.force)
+        .map_err(|m| CliError(format!("exercise: {m}")))?;
+    writeln!(
+        out,
+        "wrote {} ({} samples at {} Hz) and {} (the truth and gyrolab's reading: keep it from the students)",
+        w.log.display(),
+        w.samples,
+        e.rate,
+        w.answer.display()
+    )
+    .map_err(io)
 }
 
 fn plan_cmd(p: &PlanArgs, out: &mut dyn Write) -> Result<(), CliError> {

@@ -660,7 +660,7 @@ fn non_log_files_in_a_lot_folder_are_skipped_with_a_warning() {
 /// and nothing on stdout; values no closed form breaks on (1e300, tiny records) give finite
 /// curves or a clean refusal, never a panic.
 #[test]
-fn theory_envelope_and_plan_refuse_bad_numbers() {
+fn theory_envelope_plan_and_exercise_refuse_bad_input() {
     let cases: &[(&[&str], &str)] = &[
         (
             &["theory", "--rate", "0", "--duration", "10"],
@@ -782,6 +782,49 @@ fn theory_envelope_and_plan_refuse_bad_numbers() {
         (
             &["plan", "--rate", "10", "--b", "1", "--within", "NaN"],
             "percentage",
+        ),
+        (
+            &["exercise", "--out", "/nonexistent-gyrolab/x"],
+            "every term is 0",
+        ),
+        (
+            &[
+                "exercise",
+                "--out",
+                "/nonexistent-gyrolab/x",
+                "--n",
+                "1",
+                "--rate",
+                "0",
+            ],
+            "rate",
+        ),
+        (
+            &["exercise", "--out", "/nonexistent-gyrolab/x", "--n", "NaN"],
+            "exercise",
+        ),
+        (
+            &[
+                "exercise",
+                "--out",
+                "/nonexistent-gyrolab/x",
+                "--n",
+                "1",
+                "--duration=-5",
+            ],
+            "exercise",
+        ),
+        (
+            &[
+                "exercise",
+                "--out",
+                "/proc/gyrolab-cannot",
+                "--n",
+                "1",
+                "--duration",
+                "10",
+            ],
+            "/proc/gyrolab-cannot",
         ),
     ];
     for (args, expect) in cases {

@@ -1140,3 +1140,37 @@ fn the_guided_reading_annotates_the_allan_plot() {
     h.run();
     assert!(!h.state().settings.guided_reading);
 }
+
+/// "Export exercise" in the Teach view writes core's exercise of the sliders' terms into the
+/// folder typed, and says so; a second press keeps the first exercise and says why.
+#[test]
+fn the_teach_view_exports_an_exercise() {
+    let dir = std::env::temp_dir().join(format!("gyrolab-gui-exercise-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let mut app = app_with(None);
+    app.show_teach = true;
+    app.teach.log_rate_hz = 1.0;
+    app.teach.log_duration_s = 3.0;
+    app.teach.exercise_dir = dir.display().to_string();
+    let mut h = harness(app);
+    h.run();
+    h.get_by_label("Export exercise").click();
+    h.run();
+    let log = dir.join(gyrolab::core::exercise::LOG_NAME);
+    let answer = dir.join(gyrolab::core::exercise::ANSWER_NAME);
+    assert!(log.exists() && answer.exists());
+    h.get_by_label_contains("hand out the log, keep the answers");
+    let a: gyrolab::core::exercise::Answer =
+        serde_json::from_str(&std::fs::read_to_string(&answer).unwrap()).unwrap();
+    let spec = h.state().teach.sim_spec();
+    assert_eq!(
+        (a.truth.spec.n, a.truth.spec.k, a.truth.spec.rate_hz),
+        (spec.n, spec.k, spec.rate_hz)
+    );
+    let before = std::fs::read(&log).unwrap();
+    h.get_by_label("Export exercise").click();
+    h.run();
+    h.get_by_label_contains("exists: choose another folder");
+    assert_eq!(std::fs::read(&log).unwrap(), before);
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -39,6 +39,22 @@ fuzz_target!(|data: &[u8]| {
     };
     if let Ok(r) = report::allan_report(&series, &all) {
         assert_eq!(r.deviations.len(), 6);
+        // the guided reading of any report, its text, its cursor and its marks on the figure
+        let rd = gyrolab::core::explain::reading(&r);
+        let _ = gyrolab::core::explain::reading_text(&rd);
+        for tau in [1e-300, 0.1, 1.0, 1e300, f64::NAN] {
+            let _ = gyrolab::core::explain::explain_at(&rd, &r.allan.points, r.input.samples, tau);
+        }
+        let mut fig = gyrolab::core::figure::allan::allan_figure(
+            &r.allan.points,
+            "deg/s",
+            &r.noise,
+            Default::default(),
+            None,
+        )
+        .figure("allan", "fuzz");
+        gyrolab::core::figure::allan::overlay_reading(&mut fig, &rd);
+        let _ = gyrolab::core::figure::figure_svg(&fig, Default::default());
     }
     // the teaching theory of any terms, rate and length: refused by its check, or finite
     if samples.len() >= 7 {
@@ -57,6 +73,20 @@ fuzz_target!(|data: &[u8]| {
         if spec.check().is_ok() && spec.duration_s * spec.rate_hz < 1e12 {
             let c = gyrolab::core::theory::theory_at(&spec, &spec.taus(5), "deg/s");
             assert!(c.theory.iter().all(|v| !v.is_nan()));
+            // the record-length planner of the same terms: a precision with a finite interval,
+            // or none; a plan or an error; its sentence and its figure
+            use gyrolab::core::planner;
+            for t in gyrolab::core::units::Term::ALL {
+                if let Some(p) = planner::precision(&spec, t, spec.duration_s) {
+                    assert!(p.rel_lo >= 0.0 && p.rel_hi.is_finite() && p.half_width >= 0.0);
+                }
+            }
+            let target = planner::Target::Within(samples[6].abs().fract().max(1e-3));
+            if let Ok(p) = planner::plan(&spec, gyrolab::core::units::Term::N, target) {
+                let f = gyrolab::core::figure::planner::plan_figure(&[p], spec.duration_s);
+                let _ = gyrolab::core::figure::figure_svg(&f, Default::default());
+            }
+            let _ = planner::log_sentence(&spec);
         }
     }
     // the spectrum never panics either (it refuses non-finite samples and short series)

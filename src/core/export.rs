@@ -73,3 +73,28 @@ mod tests {
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }
+
+/// A rate log as CSV: `t_s,rate` (and `true_rate` with the simulator's deterministic signal),
+/// the format `gyrolab simulate` and the exercises write and every reader reads.
+pub fn write_rate_csv(
+    w: &mut dyn Write,
+    y: &[f64],
+    rate_hz: f64,
+    truth: Option<&[f64]>,
+) -> std::io::Result<()> {
+    match truth {
+        None => {
+            writeln!(w, "t_s,rate")?;
+            for (i, v) in y.iter().enumerate() {
+                writeln!(w, "{},{}", i as f64 / rate_hz, v)?;
+            }
+        }
+        Some(t) => {
+            writeln!(w, "t_s,rate,true_rate")?;
+            for (i, (v, tv)) in y.iter().zip(t).enumerate() {
+                writeln!(w, "{},{},{}", i as f64 / rate_hz, v, tv)?;
+            }
+        }
+    }
+    Ok(())
+}

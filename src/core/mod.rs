@@ -12,6 +12,7 @@ pub mod cancel;
 pub mod correlation;
 pub mod diagnostics;
 pub mod envelope;
+pub mod exercise;
 pub mod explain;
 pub mod export;
 pub mod figure;

@@ -76,6 +76,9 @@ pub struct Teach {
     pub overlay: Option<LogOverlay>,
     /// draw the overlay's curve
     pub show_overlay: bool,
+    /// the folder "Export exercise" writes into, and what the last export said
+    pub exercise_dir: String,
+    pub exercise_msg: Option<Result<String, String>>,
 }
 
 /// A real log over the theory of its own fitted terms (issue 16, item 4).
@@ -122,6 +125,8 @@ impl Default for Teach {
             unit: TEACH_UNIT,
             overlay: None,
             show_overlay: true,
+            exercise_dir: "gyrolab-exercise".into(),
+            exercise_msg: None,
         }
     }
 }
@@ -346,6 +351,27 @@ impl Teach {
         });
         self.show_overlay = true;
         Ok(())
+    }
+
+    /// Writes an exercise of the sliders' five terms (seeded with the draw's seed) into
+    /// `exercise_dir`: core's log without its truth and its answer file; an exercise already
+    /// there is kept.
+    pub fn export_exercise(&mut self) {
+        let spec = SimSpec {
+            seed: self.draw_seed,
+            ..self.sim_spec()
+        };
+        let dir = std::path::PathBuf::from(self.exercise_dir.trim());
+        self.exercise_msg = Some(
+            crate::core::exercise::write_exercise(&dir, &spec, false).map(|w| {
+                format!(
+                    "wrote {} ({} samples) and {}: hand out the log, keep the answers",
+                    w.log.display(),
+                    w.samples,
+                    w.answer.display()
+                )
+            }),
+        );
     }
 
     /// The planner's target.
@@ -592,6 +618,28 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui) {
     }
     ui.separator();
     plan_section(t, ui);
+    ui.separator();
+    ui.horizontal(|ui| {
+        if ui
+            .button("Export exercise")
+            .on_hover_text("a simulated log of these five terms without its truth, and a separate answer file (the truth and gyrolab's own reading, with intervals)")
+            .clicked()
+        {
+            t.export_exercise();
+        }
+        ui.label("into");
+        ui.add(egui::TextEdit::singleline(&mut t.exercise_dir).desired_width(180.0))
+            .labelled_by(ui.label("folder").id);
+    });
+    match &t.exercise_msg {
+        Some(Ok(m)) => {
+            ui.label(m);
+        }
+        Some(Err(e)) => {
+            ui.colored_label(ui.visuals().warn_fg_color, format!("no exercise: {e}"));
+        }
+        None => {}
+    }
     ui.add_space(8.0);
     if let Some(c) = t.curve() {
         ui.strong("Where each term dominates");
