@@ -49,31 +49,6 @@ pub fn atomic_write(
     Ok(())
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn failure_half_way_keeps_the_old_file() {
-        let dir = std::env::temp_dir().join(format!("gyrolab-export-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let p = dir.join("out.txt");
-        std::fs::write(&p, "old contents").unwrap();
-        let r = atomic_write(&p, |w| {
-            w.write_all(b"new half")?;
-            Err(std::io::Error::other("disk full (simulated)"))
-        });
-        assert!(r.is_err());
-        assert_eq!(std::fs::read_to_string(&p).unwrap(), "old contents");
-        // no temporary left behind
-        let left: Vec<_> = std::fs::read_dir(&dir).unwrap().collect();
-        assert_eq!(left.len(), 1);
-        atomic_write(&p, |w| w.write_all(b"new")).unwrap();
-        assert_eq!(std::fs::read_to_string(&p).unwrap(), "new");
-        std::fs::remove_dir_all(&dir).unwrap();
-    }
-}
-
 /// A rate log as CSV: `t_s,rate` (and `true_rate` with the simulator's deterministic signal),
 /// the format `gyrolab simulate` and the exercises write and every reader reads.
 pub fn write_rate_csv(
@@ -97,4 +72,29 @@ pub fn write_rate_csv(
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn failure_half_way_keeps_the_old_file() {
+        let dir = std::env::temp_dir().join(format!("gyrolab-export-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("out.txt");
+        std::fs::write(&p, "old contents").unwrap();
+        let r = atomic_write(&p, |w| {
+            w.write_all(b"new half")?;
+            Err(std::io::Error::other("disk full (simulated)"))
+        });
+        assert!(r.is_err());
+        assert_eq!(std::fs::read_to_string(&p).unwrap(), "old contents");
+        // no temporary left behind
+        let left: Vec<_> = std::fs::read_dir(&dir).unwrap().collect();
+        assert_eq!(left.len(), 1);
+        atomic_write(&p, |w| w.write_all(b"new")).unwrap();
+        assert_eq!(std::fs::read_to_string(&p).unwrap(), "new");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }
