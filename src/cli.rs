@@ -2020,7 +2020,7 @@ fn plan_cmd(p: &PlanArgs, out: &mut dyn Write) -> Result<(), CliError> {
                     planner::say_duration(p.duration),
                     sig(100.0 * c.half_width, 2),
                     if c.at_end {
-                        " (the floor lies beyond the τ range: an upper bound)"
+                        " (the floor lies beyond the record: an upper bound)"
                     } else {
                         ""
                     }

@@ -238,3 +238,50 @@ fn the_cli_prints_core_plan() {
         .unwrap();
     assert!(b10 > 2.0 * b20, "{b10} {b20}");
 }
+
+/// With N + B alone the curve falls to B's plateau for ever: there is no floor to read B at, so
+/// the planner reads it where it is best separated from N, as the five-term fit does; the fit's
+/// spread of B over 100 simulated logs of the proposed length is the planner's within a factor
+/// 1.5. With a K the floor is there, and a record ending before it leaves B unresolved.
+#[test]
+fn without_a_floor_b_is_planned_as_the_fit_reads_it() {
+    let base = SimSpec {
+        rate_hz: 10.0,
+        duration_s: 600.0,
+        units: Unit::DegPerS,
+        n: 1e-2,
+        b: 1e-3,
+        ..Default::default()
+    };
+    let th = theory_of(&base);
+    let p = plan(&th, Term::B, Target::Within(0.2)).unwrap();
+    let d = p.duration_s.unwrap();
+    let pr = p.proposed.unwrap();
+    assert!(!pr.at_end);
+    let b: Vec<f64> = (0..100)
+        .into_par_iter()
+        .map(|i| {
+            let s = SimSpec {
+                duration_s: d,
+                seed: 900 + i as u64,
+                ..base.clone()
+            };
+            fit_terms(&curve(&s), FitWeights::default()).unwrap().terms[Term::B]
+                .value
+                .unwrap_or(0.0)
+        })
+        .collect();
+    let (p16, p50, p84) = spread(b);
+    let half = (p84 - p16) / 2.0 / base.b;
+    eprintln!(
+        "N + B, B ±20 %: {d:.0} s (read at τ = {} s, share {:.2}); fit's B over 100 logs: median {p50:.3e}, spread ±{:.0} %",
+        pr.tau_s,
+        pr.share,
+        100.0 * half
+    );
+    assert!(half < 0.3 && half > 0.2 / 1.5, "{half}");
+    // with a K, a record shorter than the floor's τ leaves B an upper bound
+    let with_k = TheorySpec { k: 1e-5, ..th };
+    let short = precision(&with_k, Term::B, 60.0).unwrap();
+    assert!(short.at_end && !short.meets(Target::Resolved) && !short.meets(Target::Within(0.9)));
+}

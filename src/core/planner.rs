@@ -6,8 +6,10 @@
 //! noise type that dominates the theory there), on the octave grid gyrolab's analysis uses:
 //! * **B** is read as σ/0.664 at the τ of the theory's minimum on the grid, so its interval is
 //!   the chi-square 68.3 % interval of σ there: B within ±10 % needs about 50 degrees of freedom
-//!   at that τ. A minimum at the last τ of the grid (the floor not yet reached) leaves B an upper
-//!   bound, never "resolved". Two other ways of reading B behave differently, measured on 200
+//!   at that τ. Where the theory's minimum is the last τ of the grid (the floor lies beyond the
+//!   record) the read-off there is an upper bound: not resolved. Where the theory has no floor
+//!   at any length (N + B alone, falling to B's plateau for ever), B is planned as the other
+//!   terms are, from the τ where it is best separated (the fit's way). Two other ways of reading B behave differently, measured on 200
 //!   simulated logs of N + B + K at the length proposed for ±10 % (`tests/planner.rs`): B read at
 //!   the planner's τ scatters ±9.6 %; IEEE 952's read-off at the *measured* curve's minimum
 //!   scatters ±16.6 % with its median 9 % low, because on a flat floor the lowest point wanders
@@ -83,7 +85,8 @@ pub struct Precision {
     pub rel_hi: f64,
     /// (rel_hi − rel_lo)/2
     pub half_width: f64,
-    /// B only: the minimum is at the last τ of the grid (B an upper bound)
+    /// B only: the theory's minimum is at the last τ of the grid (the floor lies beyond the
+    /// record: the read-off there is an upper bound, `rel_lo` 0, never resolved)
     pub at_end: bool,
 }
 
@@ -104,7 +107,7 @@ pub struct Plan {
     pub term: Term,
     pub target: Target,
     /// (record length s, half-width of the term's 68 % interval relative to its value; None
-    /// where the term cannot be read at that length, or B's floor lies beyond its τ range)
+    /// where the term cannot be read at that length, or B's floor lies beyond the record)
     pub curve: Vec<(f64, Option<f64>)>,
     pub duration_s: Option<f64>,
     /// the precision at the spec's own length
@@ -138,6 +141,20 @@ fn term_value(spec: &TheorySpec, t: Term) -> f64 {
         Term::K => spec.k,
         Term::R => spec.r,
     }
+}
+
+/// Whether the theory has a floor, a minimum before τ = [`MAX_PLAN_S`]/4 (on the octave grid):
+/// without one (N + B alone, the curve falling to B's plateau for ever) no record reads B at a
+/// minimum.
+fn has_floor(spec: &TheorySpec) -> bool {
+    let tau0 = spec.tau0();
+    let avars: Vec<f64> = (0..)
+        .map(|k| tau0 * 2f64.powi(k))
+        .take_while(|&t| t <= MAX_PLAN_S / 4.0)
+        .map(|t| spec.avar(t))
+        .collect();
+    let min = (0..avars.len()).min_by(|&a, &b| avars[a].total_cmp(&avars[b]));
+    matches!(min, Some(i) if i + 1 < avars.len())
 }
 
 /// How precisely `duration_s` of `spec`'s terms (at its rate) pins `term` down; None when the
@@ -177,16 +194,28 @@ pub fn precision(spec: &TheorySpec, term: Term, duration_s: f64) -> Option<Preci
     if rows.is_empty() {
         return None;
     }
-    let (i, at_end, rel_lo, rel_hi) = if term == Term::B {
-        let i = (0..rows.len()).min_by(|&a, &b| rows[a].2.total_cmp(&rows[b].2))?;
-        let sd = rows[i].2.sqrt();
-        let (lo, hi) = edf::chi2_interval(sd, rows[i].5, edf::ONE_SIGMA);
-        (i, i + 1 == rows.len() && rows.len() > 1, lo / sd, hi / sd)
-    } else {
+    let separated = || {
         let r = |row: &(f64, usize, f64, f64, i32, f64)| (row.2 / row.3) * (2.0 / row.5).sqrt();
         let i = (0..rows.len()).min_by(|&a, &b| r(&rows[a]).total_cmp(&r(&rows[b])))?;
         let ri = r(&rows[i]);
-        (i, false, (1.0 - ri).max(0.0).sqrt(), (1.0 + ri).sqrt())
+        Some((i, (1.0 - ri).max(0.0).sqrt(), (1.0 + ri).sqrt()))
+    };
+    let min = (0..rows.len()).min_by(|&a, &b| rows[a].2.total_cmp(&rows[b].2))?;
+    let floor = term == Term::B && has_floor(&s);
+    let at_end = floor && min + 1 == rows.len() && rows.len() > 1;
+    let (i, rel_lo, rel_hi) = if !floor {
+        // the other terms, and B with no floor at any length (N + B alone): read where the
+        // term is best separated
+        separated()?
+    } else {
+        // the read-off at the floor: a record that ends before it leaves B an upper bound
+        let sd = rows[min].2.sqrt();
+        let (lo, hi) = edf::chi2_interval(sd, rows[min].5, edf::ONE_SIGMA);
+        if at_end {
+            (min, 0.0, hi / sd)
+        } else {
+            (min, lo / sd, hi / sd)
+        }
     };
     let (tau_s, m, total, own, alpha, e) = rows[i];
     Some(Precision {
@@ -232,7 +261,7 @@ pub fn plan(spec: &TheorySpec, term: Term, target: Target) -> Result<Plan, Strin
     for k in 0..=steps {
         let d = at(k);
         let p = precision(spec, term, d);
-        // B with its floor beyond the τ range is an upper bound, not a precision
+        // B with its floor beyond the record is an upper bound, not a precision
         curve.push((d, p.filter(|p| !p.at_end).map(|p| p.half_width)));
         if first.is_none() && p.is_some_and(|p| p.meets(target)) {
             first = Some(k);
@@ -263,7 +292,7 @@ pub fn plan(spec: &TheorySpec, term: Term, target: Target) -> Result<Plan, Strin
     })
 }
 
-/// A record length in the unit a person would say it in: s, min, h or days.
+/// A record length in the unit a person would say it in: s, min, h, days or years.
 pub fn say_duration(s: f64) -> String {
     if s < 120.0 {
         format!("{} s", sig(s, 2))
@@ -271,8 +300,10 @@ pub fn say_duration(s: f64) -> String {
         format!("{} min", sig(s / 60.0, 2))
     } else if s < 3.0 * 86400.0 {
         format!("{} h", sig(s / 3600.0, 2))
-    } else {
+    } else if s < 365.25 * 86400.0 {
         format!("{} days", sig(s / 86400.0, 2))
+    } else {
+        format!("{} years", sig(s / (365.25 * 86400.0), 2))
     }
 }
 
