@@ -1,7 +1,10 @@
 //! CPU time of one frame of the traces panel (egui pass plus tessellation) with a 10⁷-sample
 //! trace loaded, and the latency of a Kalman slider change on a 10⁶-sample log, headless:
 //! `cargo run --release --example frame_time` (TAB=allan|acf|spectrum|residuals for another tab;
-//! TAB=teach: the Teach view with one simulated log shown, the N slider moved every frame).
+//! TAB=teach: the Teach view with one simulated log shown, the N slider moved every frame;
+//! TAB=teach ENVELOPE=1: the envelope of 200 simulated 1 h 100 Hz logs and the planner shown, the
+//! sine's amplitude dragged — a theory slider that leaves the envelope's terms, so it stays;
+//! NOPLAN=1: without the planner).
 #![allow(clippy::unwrap_used)]
 use gyrolab::core::log::Series;
 use gyrolab::core::pipeline::{self as report, AllanSettings, ModelSettings};
@@ -64,9 +67,23 @@ fn main() {
     });
     app.blocking = true;
     let teach = std::env::var("TAB").as_deref() == Ok("teach");
+    let with_envelope = teach && std::env::var("ENVELOPE").is_ok();
     if teach {
         app.show_teach = true;
         app.teach.show_draw = true;
+        if with_envelope {
+            app.teach.log_duration_s = 3600f64.log10();
+            app.teach.sine.0 = true;
+            app.teach.show_plan = std::env::var("NOPLAN").is_err();
+            app.teach.blocking = true;
+            let t = Instant::now();
+            app.teach.start_envelope();
+            assert!(app.teach.current_envelope().is_some());
+            println!(
+                "envelope of 200 runs made in {:.1} s (blocking, before the frames)",
+                t.elapsed().as_secs_f64()
+            );
+        }
     } else if std::env::var("EMPTY").is_err() {
         app.session = Some(session(series(1e5, 100.0), 100));
     }
@@ -84,7 +101,11 @@ fn main() {
         .and_then(|v| v.parse().ok())
         .unwrap_or(30);
     for i in 0..frames {
-        if teach {
+        if with_envelope {
+            // dragging the sine's amplitude: the envelope (of the five terms) stays drawn
+            app.teach.sine.1 = -3.0 + 0.02 * (i % 40) as f64;
+            assert!(app.teach.shown_envelope().is_some());
+        } else if teach {
             // dragging N: a new value every frame (the draw is made in the first frame)
             app.teach.terms[1].1 = -2.5 + 0.02 * (i % 40) as f64;
         }
@@ -107,7 +128,12 @@ fn main() {
     times.sort_by(f64::total_cmp);
     println!(
         "{}, frame (UI + tessellation) median {:.2} ms, max {:.2} ms over {} frames",
-        if teach {
+        if with_envelope {
+            format!(
+                "Teach view, sine amplitude dragged, envelope{} and one 1 h 100 Hz simulated log shown",
+                if app.teach.show_plan { ", planner" } else { "" }
+            )
+        } else if teach {
             "Teach view, N dragged, one 2 h 100 Hz simulated log shown".to_string()
         } else {
             format!("{tab:?} tab, 1e7-sample log")

@@ -29,8 +29,8 @@
 //!   proposed length (it clamps K to 0 on most), 76 % at 4×: plan about four times the
 //!   proposed length for a fit to resolve K on most logs.
 //!
-//! Lengths are searched from 16 samples to [`MAX_PLAN_S`] on a grid of 20 per decade, then
-//! refined by bisection on log length.
+//! Lengths are searched from 16 samples to [`MAX_PLAN_S`] on a grid of 10 per decade, then
+//! refined by bisection on log length (to 1e-8 relative).
 
 use crate::core::allan::{self, Estimator, TauGrid, edf};
 use crate::core::theory::{Component, TheorySpec};
@@ -143,52 +143,70 @@ fn term_value(spec: &TheorySpec, t: Term) -> f64 {
     }
 }
 
-/// Whether the theory has a floor, a minimum before τ = [`MAX_PLAN_S`]/4 (on the octave grid):
-/// without one (N + B alone, the curve falling to B's plateau for ever) no record reads B at a
-/// minimum.
-fn has_floor(spec: &TheorySpec) -> bool {
-    let tau0 = spec.tau0();
-    let avars: Vec<f64> = (0..)
-        .map(|k| tau0 * 2f64.powi(k))
-        .take_while(|&t| t <= MAX_PLAN_S / 4.0)
-        .map(|t| spec.avar(t))
-        .collect();
-    let min = (0..avars.len()).min_by(|&a, &b| avars[a].total_cmp(&avars[b]));
-    matches!(min, Some(i) if i + 1 < avars.len())
+/// The theory on the octave grid τ₀·2^k up to τ = [`MAX_PLAN_S`]/4, evaluated once per spec (the
+/// grid of any record length is a prefix of it; only the EDF depends on the length).
+struct Octaves {
+    /// per k: (τ, σ² of the sum, σ² of each of Q N B K R, α of the dominant component)
+    rows: Vec<(f64, f64, [f64; 5], i32)>,
+    /// the theory has a floor: its minimum is not the last octave (N + B alone falls to B's
+    /// plateau for ever, so no record reads B at a minimum)
+    floor: bool,
+}
+
+impl Octaves {
+    fn new(spec: &TheorySpec) -> Octaves {
+        let comps = spec.components();
+        let rows: Vec<(f64, f64, [f64; 5], i32)> = (0..60)
+            .map(|k| 2f64.powi(k) / spec.rate_hz)
+            .take_while(|&t| t <= MAX_PLAN_S / 4.0)
+            .map(|tau| {
+                let parts: Vec<(Component, f64)> =
+                    comps.iter().map(|&c| (c, spec.avar_of(c, tau))).collect();
+                let total: f64 = parts.iter().map(|p| p.1).sum();
+                let top = parts
+                    .iter()
+                    .max_by(|a, b| a.1.total_cmp(&b.1))
+                    .map_or(Component::Term(Term::N), |p| p.0);
+                let own = Term::ALL.map(|t| spec.avar_of(Component::Term(t), tau));
+                (tau, total, own, alpha_of(spec, top, tau))
+            })
+            .collect();
+        let min = (0..rows.len()).min_by(|&a, &b| rows[a].1.total_cmp(&rows[b].1));
+        let floor = matches!(min, Some(i) if i + 1 < rows.len());
+        Octaves { rows, floor }
+    }
 }
 
 /// How precisely `duration_s` of `spec`'s terms (at its rate) pins `term` down; None when the
 /// term is absent, the spec has no theory, or the record is too short for an Allan deviation.
 pub fn precision(spec: &TheorySpec, term: Term, duration_s: f64) -> Option<Precision> {
-    let s = TheorySpec {
-        duration_s,
-        ..*spec
-    };
-    s.check().ok()?;
-    if term_value(&s, term) <= 0.0 {
+    spec.check().ok()?;
+    precision_in(&Octaves::new(spec), spec, term, duration_s)
+}
+
+fn precision_in(
+    oct: &Octaves,
+    spec: &TheorySpec,
+    term: Term,
+    duration_s: f64,
+) -> Option<Precision> {
+    if term_value(spec, term) <= 0.0 || !(duration_s.is_finite() && duration_s > 0.0) {
         return None;
     }
-    let n = (duration_s * s.rate_hz).floor();
+    let n = (duration_s * spec.rate_hz).floor();
     if !(8.0..=1e15).contains(&n) {
         return None;
     }
     let n = n as usize;
     let ms = allan::tau_grid(TauGrid::Octave, n, Estimator::Overlapping);
-    let comps = s.components();
-    let me = Component::Term(term);
+    let ti = term as usize;
     // per τ: (τ, m, σ², σ²_T, α, EDF)
     let rows: Vec<(f64, usize, f64, f64, i32, f64)> = ms
         .iter()
         .filter_map(|&m| {
-            let tau = m as f64 / s.rate_hz;
-            let parts: Vec<(Component, f64)> =
-                comps.iter().map(|&c| (c, s.avar_of(c, tau))).collect();
-            let total: f64 = parts.iter().map(|p| p.1).sum();
-            let top = parts.iter().max_by(|a, b| a.1.total_cmp(&b.1))?.0;
-            let alpha = alpha_of(&s, top, tau);
+            let &(tau, total, own, alpha) = oct.rows.get(m.trailing_zeros() as usize)?;
             let e = edf::edf_greenhall_d(alpha, 2, m, n + 1, false, true)?;
-            (total > 0.0 && e.is_finite() && e > 0.0)
-                .then(|| (tau, m, total, s.avar_of(me, tau), alpha, e))
+            (total > 0.0 && e.is_finite() && e > 0.0).then_some((tau, m, total, own[ti], alpha, e))
         })
         .collect();
     if rows.is_empty() {
@@ -201,7 +219,7 @@ pub fn precision(spec: &TheorySpec, term: Term, duration_s: f64) -> Option<Preci
         Some((i, (1.0 - ri).max(0.0).sqrt(), (1.0 + ri).sqrt()))
     };
     let min = (0..rows.len()).min_by(|&a, &b| rows[a].2.total_cmp(&rows[b].2))?;
-    let floor = term == Term::B && has_floor(&s);
+    let floor = term == Term::B && oct.floor;
     let at_end = floor && min + 1 == rows.len() && rows.len() > 1;
     let (i, rel_lo, rel_hi) = if !floor {
         // the other terms, and B with no floor at any length (N + B alone): read where the
@@ -252,9 +270,11 @@ pub fn plan(spec: &TheorySpec, term: Term, target: Target) -> Result<Plan, Strin
             "a target must be a fraction in (0, 1), got {f} (±10 % is 0.1)"
         ));
     }
+    let oct = Octaves::new(spec);
+    let precision = |spec: &TheorySpec, term: Term, d: f64| precision_in(&oct, spec, term, d);
     let lo = (16.0 / spec.rate_hz).log10();
     let hi = MAX_PLAN_S.log10();
-    let steps = ((hi - lo) * 20.0).ceil().max(1.0) as usize;
+    let steps = ((hi - lo) * 10.0).ceil().max(1.0) as usize;
     let at = |k: usize| 10f64.powf(lo + (hi - lo) * k as f64 / steps as f64);
     let mut curve = Vec::with_capacity(steps + 1);
     let mut first: Option<usize> = None;
@@ -272,7 +292,8 @@ pub fn plan(spec: &TheorySpec, term: Term, target: Target) -> Result<Plan, Strin
             return at(0);
         }
         let (mut a, mut b) = (at(k - 1).log10(), at(k).log10());
-        for _ in 0..40 {
+        // a tenth of a decade halved 24 times: the length to 1e-8 relative
+        for _ in 0..24 {
             let mid = 0.5 * (a + b);
             if precision(spec, term, 10f64.powf(mid)).is_some_and(|p| p.meets(target)) {
                 b = mid;

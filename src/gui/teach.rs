@@ -68,8 +68,9 @@ pub struct Teach {
     /// its target: resolved, or within ±`plan_within_pct` %
     pub plan_resolved: bool,
     pub plan_within_pct: f64,
-    /// the plans of the last terms and target asked about
-    plan_cache: Option<(TheorySpec, Target, Result<Vec<Plan>, String>)>,
+    /// the plans of the last terms and target asked about, with the planner's sentence on the
+    /// record's length
+    plan_cache: Option<PlanCache>,
     /// the unit the terms are in ([`TEACH_UNIT`], or the open log's when its terms were taken)
     pub unit: Unit,
     /// the open log whose fitted terms the sliders were set to, drawn over the theory
@@ -80,6 +81,10 @@ pub struct Teach {
     pub exercise_dir: String,
     pub exercise_msg: Option<Result<String, String>>,
 }
+
+/// The plans of some terms and target, and the planner's sentence on their record.
+#[derive(Debug)]
+struct PlanCache(TheorySpec, Target, Result<Vec<Plan>, String>, String);
 
 /// A real log over the theory of its own fitted terms (issue 16, item 4).
 #[derive(Debug, Clone, PartialEq)]
@@ -387,7 +392,8 @@ impl Teach {
     /// length or the target change).
     pub fn plans(&mut self) -> &Result<Vec<Plan>, String> {
         let (spec, target) = (self.spec(), self.plan_target());
-        let fresh = matches!(&self.plan_cache, Some((s, t, _)) if *s == spec && *t == target);
+        let fresh =
+            matches!(&self.plan_cache, Some(PlanCache(s, t, _, _)) if *s == spec && *t == target);
         if !fresh {
             let r = spec.check().and_then(|()| {
                 [Term::Q, Term::N, Term::B, Term::K, Term::R]
@@ -397,9 +403,18 @@ impl Teach {
                     .map(|(t, _)| planner::plan(&spec, t, target))
                     .collect::<Result<Vec<_>, String>>()
             });
-            self.plan_cache = Some((spec, target, r));
+            let sentence = planner::log_sentence(&spec);
+            self.plan_cache = Some(PlanCache(spec, target, r, sentence));
         }
         &self.plan_cache.as_ref().expect("just filled").2
+    }
+
+    /// The planner's sentence on what the sliders' record resolves (cached with the plans).
+    pub fn plan_sentence(&mut self) -> String {
+        self.plans();
+        self.plan_cache
+            .as_ref()
+            .map_or_else(String::new, |c| c.3.clone())
     }
 
     /// The curve drawn: 20 points a decade (None: a spec core refuses).
@@ -676,7 +691,7 @@ fn plan_section(t: &mut Teach, ui: &mut egui::Ui) {
         ui.radio_value(&mut t.plan_resolved, true, "resolved");
     });
     let duration_s = t.spec().duration_s;
-    let sentence = planner::log_sentence(&t.spec());
+    let sentence = t.plan_sentence();
     match t.plans() {
         Ok(plans) => {
             for p in plans {
