@@ -1,7 +1,8 @@
 #![allow(clippy::unwrap_used)]
 //! The envelope's honesty (issue 16): on white rate noise and on N + K, the fraction of M = 200
 //! simulated runs whose 68.3 % interval covers the simulator's exact Allan deviation, pooled over
-//! the τ with at least 8 clusters, lies in 64–72 %; per τ it is printed. The bands are ordered and
+//! the τ with at least 8 clusters, lies in 64–72 %, and over the last pooled octaves (8–40
+//! clusters) above 63 %; per τ it is printed. The bands are ordered and
 //! hold the median, and the result does not depend on the thread count.
 
 use gyrolab::core::allan::Estimator;
@@ -60,6 +61,19 @@ fn the_intervals_cover_the_truth_two_times_in_three() {
         }
         // the median of the estimates sits on the truth where there are many clusters
         assert!((e.p50[0] / e.theory[0] - 1.0).abs() < 0.01);
+        // and the last pooled octaves (8–40 clusters) cover too: before the noise type was
+        // kept from turning more phase-like with τ, white noise covered 56.7 % there (one run
+        // in six read as flicker PM from 30–40 cluster means, its EDF three times too high)
+        let (mut hit, mut n) = (0.0, 0);
+        for j in 0..e.taus.len() {
+            if (8..40).contains(&e.clusters[j]) {
+                hit += e.coverage68[j].unwrap();
+                n += 1;
+            }
+        }
+        let last = hit / n as f64;
+        eprintln!("{name}: coverage at 8–40 clusters {last:.3} over {n} τ");
+        assert!(last > 0.63, "{name}: {last}");
     }
 }
 

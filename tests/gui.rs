@@ -1108,7 +1108,7 @@ fn the_teach_view_takes_the_terms_of_the_open_log() {
             .all(|(a, p)| a.0 == p.tau && a.1 == p.adev)
     );
     h.get_by_label_contains("draw small.csv over the theory");
-    h.snapshot("teach_view_log");
+    h.snapshot("teach_view_log_taken");
     h.get_by_label_contains("Its fit's own 68 % intervals:");
     h.get_by_label_contains(&format!(
         "By the planner, {}",

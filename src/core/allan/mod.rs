@@ -676,7 +676,11 @@ pub fn allan_from_phase(
     for (&m, groups) in ms.iter().zip(&avars) {
         let avar = groups.avar;
         let alpha = match noise_id(x, m) {
-            Some(a) => a,
+            // a sum of power-law noises is dominated by ever lower α as τ grows (the term of
+            // α has σ² ∝ τ^(−α−1)), so a type more phase-like than at a shorter τ is a
+            // misidentification from few cluster means (white FM read as flicker PM on one
+            // run in six at 30–80 clusters): keep the shorter τ's
+            Some(a) => last_alpha.map_or(a, |l| a.min(l)),
             None => {
                 carried += 1;
                 last_alpha.unwrap_or(0)
