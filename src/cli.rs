@@ -482,15 +482,39 @@ pub struct TermArgs {
 }
 
 impl TermArgs {
+    /// A static simulation of these terms.
+    pub fn sim_spec(&self, rate_hz: f64, duration_s: f64, units: Unit, seed: u64) -> SimSpec {
+        SimSpec {
+            rate_hz,
+            duration_s,
+            units,
+            q: self.q,
+            n: self.n,
+            b: self.b,
+            k: self.k,
+            r: self.r,
+            seed,
+            ..Default::default()
+        }
+    }
+
+    /// The theory of these terms (no Gauss–Markov term, no sine).
+    pub fn theory_spec(&self, rate_hz: f64, duration_s: f64) -> crate::core::theory::TheorySpec {
+        crate::core::theory::TheorySpec {
+            q: self.q,
+            n: self.n,
+            b: self.b,
+            k: self.k,
+            r: self.r,
+            rate_hz,
+            duration_s,
+            ..Default::default()
+        }
+    }
+
     /// The value given for term `t`.
     pub fn value(&self, t: Term) -> f64 {
-        match t {
-            Term::Q => self.q,
-            Term::N => self.n,
-            Term::B => self.b,
-            Term::K => self.k,
-            Term::R => self.r,
-        }
+        self.sim_spec(1.0, 1.0, Unit::DegPerS, 0).term(t)
     }
 }
 
@@ -1849,18 +1873,7 @@ pub fn print_report(rep: &AllanReport, out: &mut dyn Write) -> std::io::Result<(
 pub use crate::core::export::write_rate_csv as write_csv;
 
 fn envelope_cmd(e: &EnvelopeArgs, out: &mut dyn Write) -> Result<(), CliError> {
-    let spec = SimSpec {
-        rate_hz: e.rate,
-        duration_s: e.duration,
-        units: e.units,
-        q: e.terms.q,
-        n: e.terms.n,
-        b: e.terms.b,
-        k: e.terms.k,
-        r: e.terms.r,
-        seed: e.seed,
-        ..Default::default()
-    };
+    let spec = e.terms.sim_spec(e.rate, e.duration, e.units, e.seed);
     let env = crate::core::envelope::envelope(&spec, e.runs, e.estimator, None, |_| {})
         .map_err(|m| CliError(format!("envelope: {m}")))?;
     if e.json {
@@ -1913,18 +1926,7 @@ fn envelope_cmd(e: &EnvelopeArgs, out: &mut dyn Write) -> Result<(), CliError> {
 }
 
 fn exercise_cmd(e: &ExerciseArgs, out: &mut dyn Write) -> Result<(), CliError> {
-    let spec = SimSpec {
-        rate_hz: e.rate,
-        duration_s: e.duration,
-        units: e.units,
-        q: e.terms.q,
-        n: e.terms.n,
-        b: e.terms.b,
-        k: e.terms.k,
-        r: e.terms.r,
-        seed: e.seed,
-        ..Default::default()
-    };
+    let spec = e.terms.sim_spec(e.rate, e.duration, e.units, e.seed);
     let w = crate::core::exercise::write_exercise(&e.out, &spec, e.force)
         .map_err(|m| CliError(format!("exercise: {m}")))?;
     writeln!(
@@ -1941,16 +1943,7 @@ fn exercise_cmd(e: &ExerciseArgs, out: &mut dyn Write) -> Result<(), CliError> {
 fn plan_cmd(p: &PlanArgs, out: &mut dyn Write) -> Result<(), CliError> {
     use crate::core::planner::{self, Target};
     use crate::core::units::sig;
-    let spec = crate::core::theory::TheorySpec {
-        q: p.terms.q,
-        n: p.terms.n,
-        b: p.terms.b,
-        k: p.terms.k,
-        r: p.terms.r,
-        rate_hz: p.rate,
-        duration_s: p.duration,
-        ..Default::default()
-    };
+    let spec = p.terms.theory_spec(p.rate, p.duration);
     spec.check().map_err(|e| CliError(format!("plan: {e}")))?;
     let target = match p.within {
         Some(pct) if !(pct.is_finite() && pct > 0.0 && pct < 100.0) => {
@@ -2040,11 +2033,6 @@ fn plan_cmd(p: &PlanArgs, out: &mut dyn Write) -> Result<(), CliError> {
 fn theory_cmd(t: &TheoryArgs, out: &mut dyn Write) -> Result<(), CliError> {
     use crate::core::theory;
     let spec = theory::TheorySpec {
-        q: t.terms.q,
-        n: t.terms.n,
-        b: t.terms.b,
-        k: t.terms.k,
-        r: t.terms.r,
         gauss_markov: t
             .gm_sigma
             .zip(t.gm_tau)
@@ -2053,8 +2041,7 @@ fn theory_cmd(t: &TheoryArgs, out: &mut dyn Write) -> Result<(), CliError> {
             .sine_amp
             .zip(t.sine_freq)
             .map(|(amplitude, freq_hz)| theory::Sine { amplitude, freq_hz }),
-        rate_hz: t.rate,
-        duration_s: t.duration,
+        ..t.terms.theory_spec(t.rate, t.duration)
     };
     spec.check().map_err(|e| CliError(format!("theory: {e}")))?;
     let format = t.plot.as_deref().map(plot_format).transpose()?;

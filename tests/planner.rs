@@ -16,16 +16,7 @@ use rayon::prelude::*;
 mod common;
 
 fn theory_of(s: &SimSpec) -> TheorySpec {
-    TheorySpec {
-        q: s.q,
-        n: s.n,
-        b: s.b,
-        k: s.k,
-        r: s.r,
-        rate_hz: s.rate_hz,
-        duration_s: s.duration_s,
-        ..Default::default()
-    }
+    TheorySpec::of_sim(s)
 }
 
 fn curve(s: &SimSpec) -> allan::AllanCurve {

@@ -125,16 +125,7 @@ impl Truth {
             .iter()
             .map(|&t| simulate::theoretical_avar(spec, t).sqrt())
             .collect();
-        let ideal_spec = crate::core::theory::TheorySpec {
-            q: spec.term(Term::Q),
-            n: spec.term(Term::N),
-            b: spec.term(Term::B),
-            k: spec.term(Term::K),
-            r: spec.term(Term::R),
-            rate_hz: spec.rate_hz,
-            duration_s: spec.duration_s,
-            ..Default::default()
-        };
+        let ideal_spec = crate::core::theory::TheorySpec::of_sim(spec);
         let ideal: Vec<f64> = taus.iter().map(|&t| ideal_spec.avar(t).sqrt()).collect();
         Truth {
             taus,

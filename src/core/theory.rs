@@ -115,6 +115,21 @@ pub const MAX_RATE_HZ: f64 = 1e9;
 pub const MAX_DURATION_S: f64 = 1e12;
 
 impl TheorySpec {
+    /// The theory of a simulation's five terms, rate and length (its other parts — bias, ARMA,
+    /// outliers, motion — have none).
+    pub fn of_sim(s: &crate::core::simulate::SimSpec) -> TheorySpec {
+        TheorySpec {
+            q: s.q,
+            n: s.n,
+            b: s.b,
+            k: s.k,
+            r: s.r,
+            rate_hz: s.rate_hz,
+            duration_s: s.duration_s,
+            ..Default::default()
+        }
+    }
+
     /// The sampling interval τ₀ (s).
     pub fn tau0(&self) -> f64 {
         1.0 / self.rate_hz

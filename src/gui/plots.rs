@@ -241,43 +241,36 @@ fn allan_plot(app: &mut GyrolabApp, ui: &mut egui::Ui) {
     let mut fig = src.allan();
     with_spec(app, &mut fig, Some(src.series.units));
     let fg = foreground(ui);
-    if app.settings.guided_reading {
+    type Hover = Box<dyn Fn(f64) -> Option<String>>;
+    let hover: Hover = if app.settings.guided_reading {
         let reading = crate::core::explain::reading(src.allan);
         crate::core::figure::allan::overlay_reading(&mut fig, &reading);
         let samples = src.allan.input.samples;
-        draw_figure(
-            ui,
-            &fig,
-            fg,
-            PlotOpts {
-                hover: Some(Box::new(move |x| {
-                    crate::core::explain::explain_at(&reading, &hover_pts, samples, 10f64.powf(x))
-                })),
-                legend: app.settings.show_legend,
-                ..Default::default()
-            },
-        );
-        return;
-    }
+        Box::new(move |x| {
+            crate::core::explain::explain_at(&reading, &hover_pts, samples, 10f64.powf(x))
+        })
+    } else {
+        Box::new(move |x| {
+            let p = nearest(&hover_pts, x)?;
+            Some(format!(
+                "τ = {} s (m = {})\nσ = {} {}\n68 % interval [{}, {}]\nEDF {}, α = {}",
+                sig(p.tau, 4),
+                p.m,
+                sig(p.adev, 4),
+                unit,
+                p.adev_lo.map(|v| sig(v, 4)).unwrap_or("—".into()),
+                p.adev_hi.map(|v| sig(v, 4)).unwrap_or("—".into()),
+                p.edf.map(|v| sig(v, 4)).unwrap_or("—".into()),
+                p.alpha
+            ))
+        })
+    };
     draw_figure(
         ui,
         &fig,
         fg,
         PlotOpts {
-            hover: Some(Box::new(move |x| {
-                let p = nearest(&hover_pts, x)?;
-                Some(format!(
-                    "τ = {} s (m = {})\nσ = {} {}\n68 % interval [{}, {}]\nEDF {}, α = {}",
-                    sig(p.tau, 4),
-                    p.m,
-                    sig(p.adev, 4),
-                    unit,
-                    p.adev_lo.map(|v| sig(v, 4)).unwrap_or("—".into()),
-                    p.adev_hi.map(|v| sig(v, 4)).unwrap_or("—".into()),
-                    p.edf.map(|v| sig(v, 4)).unwrap_or("—".into()),
-                    p.alpha
-                ))
-            })),
+            hover: Some(hover),
             legend: app.settings.show_legend,
             ..Default::default()
         },

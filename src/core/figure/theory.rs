@@ -244,17 +244,7 @@ mod tests {
     /// slope in the legend.
     #[test]
     fn the_figure_frames_the_sum_and_names_its_regions() {
-        let s = crate::core::simulate::sample_spec();
-        let spec = TheorySpec {
-            q: s.q,
-            n: s.n,
-            b: s.b,
-            k: s.k,
-            r: s.r,
-            rate_hz: s.rate_hz,
-            duration_s: s.duration_s,
-            ..Default::default()
-        };
+        let spec = TheorySpec::of_sim(&crate::core::simulate::sample_spec());
         let c = theory(&spec, "deg/s").unwrap();
         let f = theory_figure(&c, None, None, None);
         let texts: Vec<(&[f64; 2], &String)> = f
