@@ -71,11 +71,12 @@ fn main() {
     if teach {
         app.show_teach = true;
         app.teach.show_draw = true;
+        // the draw made in the first frame, not on a worker
+        app.teach.blocking = true;
         if with_envelope {
             app.teach.log_duration_s = 3600f64.log10();
             app.teach.sine.0 = true;
             app.teach.show_plan = std::env::var("NOPLAN").is_err();
-            app.teach.blocking = true;
             let t = Instant::now();
             app.teach.start_envelope();
             assert!(app.teach.current_envelope().is_some());

@@ -958,11 +958,27 @@ fn the_teach_view_follows_its_sliders() {
     let no_k = h.state().teach.curve().unwrap();
     assert!(no_k.terms.iter().all(|c| c.name != "K"));
     assert!(no_k.regions.iter().all(|r| r.name != "K"));
-    // one simulated log: drawn once, then its estimate follows N without a new draw
+    // one simulated log: simulated on a worker, then its estimate follows N without a new draw
     h.state_mut().teach = gyrolab::gui::teach::Teach::default();
     h.get_by_label("one simulated log of these terms").click();
-    h.run();
+    h.step();
+    h.step();
     assert!(h.state().teach.show_draw);
+    let start = std::time::Instant::now();
+    while h.state().teach.draw.is_none() && start.elapsed().as_secs() < 120 {
+        assert!(h.state().teach.drawing(), "a draw is on its way");
+        std::thread::sleep(std::time::Duration::from_millis(50));
+        h.step();
+    }
+    h.run();
+    assert!(!h.state().teach.drawing());
+    let spec = h.state().teach.spec();
+    assert_eq!(
+        h.state().teach.draw.clone().unwrap().unwrap(),
+        gyrolab::core::envelope::Draw::new(spec.rate_hz, spec.duration_s, 1).unwrap(),
+        "the worker's draw is core's"
+    );
+    h.state_mut().teach.blocking = true;
     h.get_by_label("New draw");
     let draw = h.state().teach.draw.clone().unwrap().unwrap();
     let e1 = draw.estimate(h.state().teach.amplitudes());

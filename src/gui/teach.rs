@@ -16,6 +16,13 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc::Receiver;
 
+/// A draw being simulated on a worker thread: the (rate, length, seed) it is of, and where its
+/// result arrives.
+type DrawJob = (
+    (f64, f64, u64),
+    Receiver<Result<crate::core::envelope::Draw, String>>,
+);
+
 /// A Monte-Carlo envelope being computed on a worker thread.
 #[derive(Debug)]
 pub struct EnvelopeJob {
@@ -55,6 +62,8 @@ pub struct Teach {
     /// the draw of the current rate and length (None: to be made), or why there is none
     pub draw: Option<Result<crate::core::envelope::Draw, String>>,
     pub draw_seed: u64,
+    /// the draw being simulated on a worker thread: its (rate, length, seed) and its result
+    draw_job: Option<DrawJob>,
     /// the last envelope finished, with the terms it is of (drawn only while they are the
     /// sliders' terms)
     pub envelope: Option<(SimSpec, Result<Envelope, String>)>,
@@ -120,6 +129,7 @@ impl Default for Teach {
             show_draw: false,
             draw: None,
             draw_seed: 1,
+            draw_job: None,
             envelope: None,
             envelope_job: None,
             blocking: false,
@@ -192,22 +202,43 @@ impl Teach {
             return None;
         }
         let spec = self.spec();
+        let key = (spec.rate_hz, spec.duration_s, self.draw_seed);
         let stale = match &self.draw {
-            Some(Ok(d)) => {
-                d.rate_hz != spec.rate_hz
-                    || d.duration_s != spec.duration_s
-                    || d.seed != self.draw_seed
-            }
+            Some(Ok(d)) => (d.rate_hz, d.duration_s, d.seed) != key,
             Some(Err(_)) | None => true,
         };
-        if stale {
-            self.draw = Some(crate::core::envelope::Draw::new(
-                spec.rate_hz,
-                spec.duration_s,
-                self.draw_seed,
-            ));
+        if !stale {
+            self.draw_job = None;
+            return self.draw.as_ref();
         }
-        self.draw.as_ref()
+        // a finished job of these settings
+        if let Some((k, rx)) = &self.draw_job
+            && *k == key
+            && let Ok(r) = rx.try_recv()
+        {
+            self.draw = Some(r);
+            self.draw_job = None;
+            return self.draw.as_ref();
+        }
+        if self.blocking {
+            self.draw = Some(crate::core::envelope::Draw::new(key.0, key.1, key.2));
+            return self.draw.as_ref();
+        }
+        // five unit logs are simulated and summed off the UI thread (a 2 h 100 Hz draw takes
+        // about a second); an older job is dropped (its result goes nowhere)
+        if !matches!(&self.draw_job, Some((k, _)) if *k == key) {
+            let (tx, rx) = std::sync::mpsc::channel();
+            std::thread::spawn(move || {
+                let _ = tx.send(crate::core::envelope::Draw::new(key.0, key.1, key.2));
+            });
+            self.draw_job = Some((key, rx));
+        }
+        None
+    }
+
+    /// A draw is being simulated.
+    pub fn drawing(&self) -> bool {
+        self.draw_job.is_some()
     }
 
     /// The simulator's spec of the sliders' five terms (the envelope's; the Gauss–Markov term
@@ -586,6 +617,14 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui) {
         ui.label("The scatter of its points about the theory is the estimator's: widest at long τ, where few clusters remain; the Gauss–Markov term and the sine are not in it.");
         if let Some(Err(e)) = t.current_draw() {
             ui.colored_label(ui.visuals().warn_fg_color, format!("no draw: {e}"));
+        }
+        if t.drawing() {
+            ui.horizontal(|ui| {
+                ui.spinner();
+                ui.label("simulating the five unit logs of the draw…");
+            });
+            ui.ctx()
+                .request_repaint_after(std::time::Duration::from_millis(100));
         }
     }
     ui.separator();
