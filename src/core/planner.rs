@@ -24,7 +24,7 @@
 //!   "resolved" of the Allan-family issues (its 68 % interval excludes 0 and its half-width is
 //!   under 50 % of the value). This is one τ's information, not the five-term fit's pooled
 //!   information over all τ. For K (N + K, 200 simulated logs) the fit's 16–84 % spread of K
-//!   was ±43 % at the length proposed for "resolved" (planner ±50 %) and ±22 % at 4× it
+//!   was ±43 % at the length proposed for "resolved" (planner ±50 %) and ±21 % at 4× it
 //!   (planner ±21 %); but the fit's own intervals resolved K in only 10 % of the logs at the
 //!   proposed length (it clamps K to 0 on most), 76 % at 4×: plan about four times the
 //!   proposed length for a fit to resolve K on most logs.
