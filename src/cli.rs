@@ -511,11 +511,6 @@ impl TermArgs {
             ..Default::default()
         }
     }
-
-    /// The value given for term `t`.
-    pub fn value(&self, t: Term) -> f64 {
-        self.sim_spec(1.0, 1.0, Unit::DegPerS, 0).term(t)
-    }
 }
 
 #[derive(Args, Debug)]
@@ -1956,9 +1951,9 @@ fn plan_cmd(p: &PlanArgs, out: &mut dyn Write) -> Result<(), CliError> {
     };
     let terms: Vec<Term> = match p.term {
         Some(t) => vec![t],
-        None => [Term::Q, Term::N, Term::B, Term::K, Term::R]
+        None => Term::ALL
             .into_iter()
-            .filter(|&t| p.terms.value(t) > 0.0)
+            .filter(|&t| spec.term(t) > 0.0)
             .collect(),
     };
     if terms.is_empty() {

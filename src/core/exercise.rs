@@ -71,8 +71,12 @@ pub fn exercise(spec: &SimSpec) -> Result<(Vec<f64>, Answer), String> {
         );
     }
     let sim = simulate::simulate(&spec).map_err(|e| e.to_string())?;
+    let sensor = spec.units.sensor();
+    let mut truth = TruthFile::of(&spec, &sim);
+    truth.generator = "gyrolab exercise".into();
+    let samples = sim.samples.len();
     let series = Series {
-        samples: sim.samples.clone(),
+        samples: sim.samples,
         rate_hz: spec.rate_hz,
         units: spec.units,
         source: PathBuf::from(LOG_NAME),
@@ -98,9 +102,6 @@ pub fn exercise(spec: &SimSpec) -> Result<(Vec<f64>, Answer), String> {
                 .map(|w| format!("read-off {}: {w}", e.term.name())),
         );
     }
-    let sensor = spec.units.sensor();
-    let mut truth = TruthFile::of(&spec, &sim);
-    truth.generator = "gyrolab exercise".into();
     let answer = Answer {
         generator: format!("gyrolab {} exercise", env!("CARGO_PKG_VERSION")),
         log: LOG_NAME.into(),
@@ -110,7 +111,7 @@ pub fn exercise(spec: &SimSpec) -> Result<(Vec<f64>, Answer), String> {
                 Sensor::Gyro => "gyro",
                 Sensor::Accel => "accelerometer",
             },
-            sim.samples.len(),
+            samples,
             spec.rate_hz,
             spec.units.symbol(),
             Term::N.long_name_for(sensor),
@@ -122,7 +123,7 @@ pub fn exercise(spec: &SimSpec) -> Result<(Vec<f64>, Answer), String> {
         gyrolab_slopes: rep.noise.slopes.clone(),
         warnings,
     };
-    Ok((sim.samples, answer))
+    Ok((series.samples, answer))
 }
 
 /// Writes the exercise of `spec` into `dir` (made if missing): [`LOG_NAME`] and [`ANSWER_NAME`],

@@ -70,16 +70,6 @@ pub struct Reading {
     pub few_clusters: Option<FewClusters>,
 }
 
-fn slope_text(t: Term) -> &'static str {
-    match t {
-        Term::Q => "−1",
-        Term::N => "−1/2",
-        Term::B => "0",
-        Term::K => "+1/2",
-        Term::R => "+1",
-    }
-}
-
 /// The reading of `report` (its Allan curve, its five-term fit's regions, its slope read-off).
 pub fn reading(report: &AllanReport) -> Reading {
     let unit = report.input.units.clone();
@@ -99,7 +89,7 @@ pub fn reading(report: &AllanReport) -> Reading {
                 text: format!(
                     "{}, slope {}: {} dominates from τ = {} s to {} s",
                     e.term.name(),
-                    slope_text(e.term),
+                    e.term.slope_text(),
                     e.term.long_name(),
                     sig(a, 2),
                     sig(b, 2)
@@ -137,7 +127,7 @@ pub fn reading(report: &AllanReport) -> Reading {
                     t.adev_line(v, at),
                     format!(
                         "the {} line through the curve's point of nearest slope, read at τ = {} s",
-                        slope_text(t),
+                        t.slope_text(),
                         sig(at, 3)
                     ),
                 )

@@ -116,8 +116,8 @@ pub struct Plan {
     pub proposed: Option<Precision>,
 }
 
-/// The power-law noise type α (frequency PSD ∝ f^α) a component stands for in the EDF: Q white phase 2, N white frequency 0, B flicker −1,
-/// K and R (clamped) −2; a Gauss–Markov term is K-like below its correlation time and white
+/// The power-law noise type α (frequency PSD ∝ f^α) a component stands for in the EDF: Q white
+/// phase 2, N white frequency 0, B flicker −1, K and R (clamped) −2; a Gauss–Markov term is K-like below its correlation time and white
 /// above; a sine is taken as white.
 fn alpha_of(spec: &TheorySpec, c: Component, tau: f64) -> i32 {
     match c {
@@ -130,16 +130,6 @@ fn alpha_of(spec: &TheorySpec, c: Component, tau: f64) -> i32 {
             _ => 0,
         },
         Component::Sine => 0,
-    }
-}
-
-fn term_value(spec: &TheorySpec, t: Term) -> f64 {
-    match t {
-        Term::Q => spec.q,
-        Term::N => spec.n,
-        Term::B => spec.b,
-        Term::K => spec.k,
-        Term::R => spec.r,
     }
 }
 
@@ -190,7 +180,7 @@ fn precision_in(
     term: Term,
     duration_s: f64,
 ) -> Option<Precision> {
-    if term_value(spec, term) <= 0.0 || !(duration_s.is_finite() && duration_s > 0.0) {
+    if spec.term(term) <= 0.0 || !(duration_s.is_finite() && duration_s > 0.0) {
         return None;
     }
     let n = (duration_s * spec.rate_hz).floor();
@@ -257,7 +247,7 @@ fn precision_in(
 /// fraction not in (0, 1).
 pub fn plan(spec: &TheorySpec, term: Term, target: Target) -> Result<Plan, String> {
     spec.check()?;
-    if term_value(spec, term) <= 0.0 {
+    if spec.term(term) <= 0.0 {
         return Err(format!(
             "{} is 0: there is nothing to plan for",
             term.name()
@@ -271,7 +261,7 @@ pub fn plan(spec: &TheorySpec, term: Term, target: Target) -> Result<Plan, Strin
         ));
     }
     let oct = Octaves::new(spec);
-    let precision = |spec: &TheorySpec, term: Term, d: f64| precision_in(&oct, spec, term, d);
+    let precision = |d: f64| precision_in(&oct, spec, term, d);
     let lo = (16.0 / spec.rate_hz).log10();
     let hi = MAX_PLAN_S.log10();
     let steps = ((hi - lo) * 10.0).ceil().max(1.0) as usize;
@@ -280,7 +270,7 @@ pub fn plan(spec: &TheorySpec, term: Term, target: Target) -> Result<Plan, Strin
     let mut first: Option<usize> = None;
     for k in 0..=steps {
         let d = at(k);
-        let p = precision(spec, term, d);
+        let p = precision(d);
         // B with its floor beyond the record is an upper bound, not a precision
         curve.push((d, p.filter(|p| !p.at_end).map(|p| p.half_width)));
         if first.is_none() && p.is_some_and(|p| p.meets(target)) {
@@ -295,7 +285,7 @@ pub fn plan(spec: &TheorySpec, term: Term, target: Target) -> Result<Plan, Strin
         // a tenth of a decade halved 24 times: the length to 1e-8 relative
         for _ in 0..24 {
             let mid = 0.5 * (a + b);
-            if precision(spec, term, 10f64.powf(mid)).is_some_and(|p| p.meets(target)) {
+            if precision(10f64.powf(mid)).is_some_and(|p| p.meets(target)) {
                 b = mid;
             } else {
                 a = mid;
@@ -308,8 +298,8 @@ pub fn plan(spec: &TheorySpec, term: Term, target: Target) -> Result<Plan, Strin
         target,
         curve,
         duration_s,
-        current: precision(spec, term, spec.duration_s),
-        proposed: duration_s.and_then(|d| precision(spec, term, d)),
+        current: precision(spec.duration_s),
+        proposed: duration_s.and_then(precision),
     })
 }
 
@@ -334,8 +324,8 @@ pub fn say_duration(s: f64) -> String {
 pub fn log_sentence(spec: &TheorySpec) -> String {
     let mut parts = vec![];
     let mut needs = vec![];
-    for t in [Term::Q, Term::N, Term::B, Term::K, Term::R] {
-        if term_value(spec, t) <= 0.0 {
+    for t in Term::ALL {
+        if spec.term(t) <= 0.0 {
             continue;
         }
         match precision(spec, t, spec.duration_s) {

@@ -130,6 +130,17 @@ impl TheorySpec {
         }
     }
 
+    /// The value of term `t` (0: absent).
+    pub fn term(&self, t: Term) -> f64 {
+        match t {
+            Term::Q => self.q,
+            Term::N => self.n,
+            Term::B => self.b,
+            Term::K => self.k,
+            Term::R => self.r,
+        }
+    }
+
     /// The sampling interval τ₀ (s).
     pub fn tau0(&self) -> f64 {
         1.0 / self.rate_hz
@@ -225,15 +236,7 @@ impl TheorySpec {
     pub fn avar_of(&self, c: Component, tau: f64) -> f64 {
         match c {
             Component::Term(Term::B) => flicker_avar(self.b, self.rate_hz / 2.0, tau),
-            Component::Term(t) => {
-                let v = match t {
-                    Term::Q => self.q,
-                    Term::N => self.n,
-                    Term::K => self.k,
-                    _ => self.r,
-                };
-                t.adev_line(v, tau).powi(2)
-            }
+            Component::Term(t) => t.adev_line(self.term(t), tau).powi(2),
             Component::GaussMarkov => self.gauss_markov.map_or(0.0, |g| {
                 crate::core::simulate::gauss_markov_avar(g.sigma * g.sigma, g.tau_c_s, tau)
             }),

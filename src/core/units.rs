@@ -225,6 +225,17 @@ impl Term {
         self.tau_exponent() as f64 / 2.0
     }
 
+    /// The slope as a reader writes it: −1, −1/2, 0, +1/2, +1.
+    pub fn slope_text(self) -> &'static str {
+        match self {
+            Term::Q => "−1",
+            Term::N => "−1/2",
+            Term::B => "0",
+            Term::K => "+1/2",
+            Term::R => "+1",
+        }
+    }
+
     pub fn name(self) -> &'static str {
         match self {
             Term::Q => "Q",

@@ -423,21 +423,20 @@ impl Teach {
     /// length or the target change).
     pub fn plans(&mut self) -> &Result<Vec<Plan>, String> {
         let (spec, target) = (self.spec(), self.plan_target());
-        let fresh =
-            matches!(&self.plan_cache, Some(PlanCache(s, t, _, _)) if *s == spec && *t == target);
-        if !fresh {
+        if !matches!(&self.plan_cache, Some(PlanCache(s, t, _, _)) if *s == spec && *t == target) {
+            self.plan_cache = None;
+        }
+        let c = self.plan_cache.get_or_insert_with(|| {
             let r = spec.check().and_then(|()| {
-                [Term::Q, Term::N, Term::B, Term::K, Term::R]
+                Term::ALL
                     .into_iter()
-                    .zip(self.amplitudes())
-                    .filter(|(_, a)| *a > 0.0)
-                    .map(|(t, _)| planner::plan(&spec, t, target))
+                    .filter(|&t| spec.term(t) > 0.0)
+                    .map(|t| planner::plan(&spec, t, target))
                     .collect::<Result<Vec<_>, String>>()
             });
-            let sentence = planner::log_sentence(&spec);
-            self.plan_cache = Some(PlanCache(spec, target, r, sentence));
-        }
-        &self.plan_cache.as_ref().expect("just filled").2
+            PlanCache(spec, target, r, planner::log_sentence(&spec))
+        });
+        &c.2
     }
 
     /// The planner's sentence on what the sliders' record resolves (cached with the plans).
@@ -552,7 +551,7 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui) {
         ui.horizontal(|ui| {
             ui.checkbox(&mut t.terms[i].0, term.name());
             ui.add_enabled_ui(t.terms[i].0, |ui| {
-                let v = taken.map(|s| [s.q, s.n, s.b, s.k, s.r][i].log10());
+                let v = taken.map(|s| s.term(term).log10());
                 log_slider(
                     ui,
                     &mut t.terms[i].1,

@@ -19,8 +19,10 @@
 //! phase (differences of order ≥ 2 do not see a constant rate). `--estimator oadev,mdev,…` puts
 //! them in the reports' `deviations`, on the Allan curve's τ grid.
 //!
-//! Intervals: noise identification by the lag-1 autocorrelation at each τ (as the Allan curve;
-//! carried over from shorter τ under 30 clusters, where Stable32 uses the B1 or R(n) ratio), and
+//! Intervals: noise identification by the lag-1 autocorrelation at each τ (as the Allan curve,
+//! through [`super::noise_type_at`]: carried over from shorter τ under 30 clusters, where
+//! Stable32 uses the B1 or R(n) ratio, and not more phase-like than at a shorter τ where it rests
+//! on fewer than 100 means), and
 //! Greenhall & Riley's EDF ([`super::edf::edf_greenhall_d`]: MDEV and TDEV d = 2, F = 1, S = m;
 //! HDEV d = 3, F = m, S = 1; OHDEV d = 3, F = m, S = m), 68.3 % chi-square intervals. Not built
 //! yet: noise terms from each estimator, and the window's overlay.
@@ -787,7 +789,7 @@ pub fn family_from_phase(
         .into_iter()
         .scan(None::<i32>, |carried, mut p| {
             if let Some((d, modified, overlapping)) = kind {
-                let alpha = p.alpha.or(*carried).unwrap_or(0);
+                let alpha = super::noise_type_at(p.alpha, nn.saturating_sub(1) / p.m, *carried);
                 *carried = Some(alpha);
                 p.alpha = Some(alpha);
                 p.edf = super::edf::edf_greenhall_d(alpha, d, p.m, nn, modified, overlapping);

@@ -588,6 +588,27 @@ pub fn noise_id(x: &[f64], m: usize) -> Option<i32> {
     }
 }
 
+/// Below this many cluster means an identified noise type is not trusted to turn more
+/// phase-like than at a shorter τ (see [`noise_type_at`]).
+pub const NOISE_ID_TRUSTED: usize = 100;
+
+/// The noise type a τ's EDF is computed for, from the type identified there (None: too few
+/// cluster means), the number of cluster means it rests on, and the type used at the next
+/// shorter τ. A sum of power-law noises is dominated by ever lower α as τ grows (the term of α
+/// has σ² ∝ τ^(−α−1)), so a type more phase-like than at a shorter τ, read from fewer than
+/// [`NOISE_ID_TRUSTED`] means, is taken for a misidentification (white FM read as flicker PM on
+/// one run in six at 30–80 means, making the interval three times too narrow) and the shorter
+/// τ's is kept. With more means the identification stands, as in Stable32 (its OCXO MDEV reads
+/// α = 0 at m = 4 and 1 at m = 8, from 2500 means). Without an identification the shorter τ's
+/// is carried over (white FM, 0, at the first τ). Every member of the family uses it.
+pub fn noise_type_at(identified: Option<i32>, means: usize, shorter: Option<i32>) -> i32 {
+    match (identified, shorter) {
+        (Some(a), Some(l)) if means < NOISE_ID_TRUSTED => a.min(l),
+        (Some(a), _) => a,
+        (None, l) => l.unwrap_or(0),
+    }
+}
+
 const CONSTANT: &str = "the series is constant (zero variance): every Allan deviation is 0 and there are no noise terms";
 
 /// Options of [`allan_deviation`].
@@ -675,17 +696,9 @@ pub fn allan_from_phase(
     let mut points = Vec::with_capacity(ms.len());
     for (&m, groups) in ms.iter().zip(&avars) {
         let avar = groups.avar;
-        let alpha = match noise_id(x, m) {
-            // a sum of power-law noises is dominated by ever lower α as τ grows (the term of
-            // α has σ² ∝ τ^(−α−1)), so a type more phase-like than at a shorter τ is a
-            // misidentification from few cluster means (white FM read as flicker PM on one
-            // run in six at 30–80 clusters): keep the shorter τ's
-            Some(a) => last_alpha.map_or(a, |l| a.min(l)),
-            None => {
-                carried += 1;
-                last_alpha.unwrap_or(0)
-            }
-        };
+        let id = noise_id(x, m);
+        carried += usize::from(id.is_none());
+        let alpha = noise_type_at(id, n / m, last_alpha);
         last_alpha = Some(alpha);
         let overlapping = opts.estimator == Estimator::Overlapping;
         let terms = match opts.estimator {
@@ -776,6 +789,18 @@ mod tests {
         assert!(l.windows(2).all(|w| w[1] > w[0]));
         assert_eq!("log:7".parse::<TauGrid>(), Ok(TauGrid::Log(7)));
         assert!("log:0".parse::<TauGrid>().is_err());
+    }
+
+    #[test]
+    fn noise_type_turns_phase_like_only_on_many_means() {
+        // from few means a more phase-like type is not believed; from many it stands
+        assert_eq!(noise_type_at(Some(1), 39, Some(0)), 0);
+        assert_eq!(noise_type_at(Some(1), NOISE_ID_TRUSTED, Some(0)), 1);
+        // a less phase-like one always stands; none carries the shorter τ's over
+        assert_eq!(noise_type_at(Some(-2), 39, Some(0)), -2);
+        assert_eq!(noise_type_at(None, 10, Some(-1)), -1);
+        assert_eq!(noise_type_at(None, 10, None), 0);
+        assert_eq!(noise_type_at(Some(2), 39, None), 2);
     }
 
     #[test]

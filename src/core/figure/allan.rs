@@ -759,7 +759,7 @@ pub fn overlay_reading(fig: &mut Figure, r: &crate::core::explain::Reading) {
         }
         let color = TERM_COLORS[reg.term as usize];
         under.push(band(a, b, color, 0.12));
-        let text = format!("{} {}", reg.term.name(), slope_label(reg.term));
+        let text = format!("{} ({})", reg.term.name(), reg.term.slope_text());
         let mid = (a + b) / 2.0;
         let y = curve_at(mid).map_or(y1 - 0.25, |v| v + 0.2);
         over.push(Item::new(
@@ -819,14 +819,4 @@ pub fn overlay_reading(fig: &mut Figure, r: &crate::core::explain::Reading) {
     under.append(&mut fig.items);
     under.append(&mut over);
     fig.items = under;
-}
-
-fn slope_label(t: Term) -> &'static str {
-    match t {
-        Term::Q => "(−1)",
-        Term::N => "(−1/2)",
-        Term::B => "(0)",
-        Term::K => "(+1/2)",
-        Term::R => "(+1)",
-    }
 }

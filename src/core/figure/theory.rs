@@ -91,15 +91,9 @@ pub fn theory_figure(
         if points.len() < 2 {
             continue;
         }
-        let label = match c.slope {
-            Some(0.0) => format!("{} (slope 0)", c.name),
-            Some(s) => format!(
-                "{} (slope {}{})",
-                c.name,
-                if s > 0.0 { "+" } else { "−" },
-                slope_text(s.abs())
-            ),
-            None => c.name.clone(),
+        let label = match c.component {
+            Component::Term(t) => format!("{} (slope {})", c.name, t.slope_text()),
+            _ => c.name.clone(),
         };
         items.push(Item::new(
             Some(&label),
@@ -225,14 +219,6 @@ pub fn theory_figure(
     };
     fig.place_legend();
     fig
-}
-
-fn slope_text(s: f64) -> &'static str {
-    match (s * 2.0).round() as i32 {
-        1 => "1/2",
-        2 => "1",
-        _ => "?",
-    }
 }
 
 #[cfg(test)]
