@@ -11,7 +11,7 @@
 
 use crate::core::allan::{self, AllanOptions, Estimator, TauGrid};
 use crate::core::cancel::Cancel;
-use crate::core::simulate::{self, SimSpec};
+use crate::core::simulate::{self, Normals, SimSpec};
 use crate::core::units::Term;
 
 /// The envelope of M runs at each τ of the octave grid.
@@ -81,7 +81,11 @@ pub fn envelope(
             seed: spec.seed.wrapping_add(i as u64),
             ..spec.clone()
         };
-        let y = simulate::simulate(&s).map_err(|e| e.to_string())?.samples;
+        // the ziggurat's normals: the same noise as `simulate`, 5× cheaper (the B bank draws
+        // about 20 per sample)
+        let y = simulate::simulate_with(&s, Normals::Ziggurat)
+            .map_err(|e| e.to_string())?
+            .samples;
         let c = allan::allan_deviation_owned(y, spec.rate_hz, spec.units, &opts)
             .map_err(|e| e.to_string())?;
         Ok(c.points

@@ -20,7 +20,11 @@
 //!   recorded in the truth).
 //!
 //! The generator is xoshiro256** seeded through splitmix64, with Box–Muller normals: the same
-//! seed gives the same series on every machine.
+//! seed gives the same series on every machine, and a log written by `gyrolab simulate` is made
+//! again from the seed its truth file records. [`simulate_with`] offers the ziggurat
+//! ([`Normals::Ziggurat`]): normals of exactly the same distribution, 5× cheaper, in another
+//! stream. The Monte-Carlo envelope uses it, where only the distribution matters and the B
+//! bank's ~20 normals per sample dominated the time.
 
 use crate::core::units::{BIAS_INSTABILITY_FACTOR, Term, Unit};
 use serde::{Deserialize, Serialize};
@@ -30,6 +34,55 @@ use serde::{Deserialize, Serialize};
 pub struct Rng {
     s: [u64; 4],
     spare: Option<f64>,
+    normals: Normals,
+}
+
+/// How [`Rng::normal`] turns uniform bits into standard normals. Both are exact; they give
+/// different streams from the same seed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Normals {
+    /// Box–Muller: two normals from two uniforms, a logarithm, a square root, a sine and a
+    /// cosine. Every file `gyrolab simulate` writes is made with it.
+    #[default]
+    BoxMuller,
+    /// The ziggurat of Marsaglia & Tsang (2000), 256 layers, with the layer index and the value
+    /// taken from separate bits of one 64-bit word (Doornik 2005): one multiply and one compare
+    /// for 98.8 % of the normals.
+    Ziggurat,
+}
+
+/// The 256-layer ziggurat of the standard normal's unnormalised density f(x) = exp(−x²/2)
+/// (Marsaglia & Tsang 2000, J. Statistical Software 5(8)): the base strip's right edge R and
+/// the common area V of the 256 strips (the base includes the tail beyond R).
+const ZIG_R: f64 = 3.654_152_885_361_009;
+const ZIG_V: f64 = 4.928_673_233_99e-3;
+
+struct Ziggurat {
+    /// x[0] = V/f(R) (the base strip's width as a rectangle), x[1] = R, …, x[256] = 0
+    x: [f64; 257],
+    /// f[i] = f(x[i])
+    f: [f64; 257],
+}
+
+fn ziggurat_tables() -> &'static Ziggurat {
+    static TABLES: std::sync::OnceLock<Ziggurat> = std::sync::OnceLock::new();
+    TABLES.get_or_init(|| {
+        let pdf = |x: f64| (-0.5 * x * x).exp();
+        let mut x = [0.0; 257];
+        x[0] = ZIG_V / pdf(ZIG_R);
+        x[1] = ZIG_R;
+        // each strip's area x[i]·(f(x[i+1]) − f(x[i])) = V
+        for i in 1..255 {
+            let fx = ZIG_V / x[i] + pdf(x[i]);
+            x[i + 1] = (-2.0 * fx.min(1.0).ln()).sqrt();
+        }
+        x[256] = 0.0;
+        let mut f = [0.0; 257];
+        for i in 0..257 {
+            f[i] = pdf(x[i]);
+        }
+        Ziggurat { x, f }
+    })
 }
 
 impl Rng {
@@ -45,9 +98,19 @@ impl Rng {
         Rng {
             s: [next(), next(), next(), next()],
             spare: None,
+            normals: Normals::BoxMuller,
         }
     }
 
+    /// A generator whose [`Rng::normal`] uses `normals`.
+    pub fn with_normals(seed: u64, normals: Normals) -> Self {
+        Rng {
+            normals,
+            ..Rng::new(seed)
+        }
+    }
+
+    #[inline]
     pub fn next_u64(&mut self) -> u64 {
         let r = self.s[1].wrapping_mul(5).rotate_left(7).wrapping_mul(9);
         let t = self.s[1] << 17;
@@ -61,12 +124,56 @@ impl Rng {
     }
 
     /// Uniform in [0, 1).
+    #[inline]
     pub fn uniform(&mut self) -> f64 {
         (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
     }
 
-    /// Standard normal (Box–Muller).
+    /// Uniform in (0, 1).
+    fn open_uniform(&mut self) -> f64 {
+        ((self.next_u64() >> 12) as f64 + 0.5) * (1.0 / (1u64 << 52) as f64)
+    }
+
+    /// Standard normal, by the generator's [`Normals`].
+    #[inline]
     pub fn normal(&mut self) -> f64 {
+        match self.normals {
+            Normals::BoxMuller => self.box_muller(),
+            Normals::Ziggurat => self.ziggurat(),
+        }
+    }
+
+    #[inline]
+    fn ziggurat(&mut self) -> f64 {
+        let z = ziggurat_tables();
+        loop {
+            let bits = self.next_u64();
+            let i = (bits & 0xff) as usize;
+            // the upper 52 bits: u uniform in (−1, 1)
+            let u = ((bits >> 12) as f64 + 0.5) * (2.0 / (1u64 << 52) as f64) - 1.0;
+            let x = u * z.x[i];
+            if x.abs() < z.x[i + 1] {
+                return x;
+            }
+            if i == 0 {
+                // the tail beyond R (Marsaglia 1964): R − ln(u₁)/R, accepted when
+                // −2 ln u₂ ≥ (ln(u₁)/R)²
+                loop {
+                    let a = self.open_uniform().ln() / ZIG_R;
+                    let b = self.open_uniform().ln();
+                    if -2.0 * b >= a * a {
+                        return if u < 0.0 { a - ZIG_R } else { ZIG_R - a };
+                    }
+                }
+            }
+            // the wedge between f(x[i]) and f(x[i+1])
+            if z.f[i + 1] + (z.f[i] - z.f[i + 1]) * self.uniform() < (-0.5 * x * x).exp() {
+                return x;
+            }
+        }
+    }
+
+    fn box_muller(&mut self) -> f64 {
         if let Some(s) = self.spare.take() {
             return s;
         }
@@ -451,14 +558,20 @@ pub struct Simulated {
 
 /// Generates the series.
 pub fn simulate(spec: &SimSpec) -> Result<Simulated, SimError> {
-    generate(spec).map_err(SimError)
+    simulate_with(spec, Normals::BoxMuller)
 }
 
-fn generate(spec: &SimSpec) -> Result<Simulated, String> {
+/// Generates the series with the given normals: the same distribution as [`simulate`], and for
+/// [`Normals::BoxMuller`] the same series.
+pub fn simulate_with(spec: &SimSpec, normals: Normals) -> Result<Simulated, SimError> {
+    generate(spec, normals).map_err(SimError)
+}
+
+fn generate(spec: &SimSpec, normals: Normals) -> Result<Simulated, String> {
     spec.check()?;
     let n = spec.samples();
     let tau0 = 1.0 / spec.rate_hz;
-    let mut rng = Rng::new(spec.seed);
+    let mut rng = Rng::with_normals(spec.seed, normals);
     let mut y = base_signal(spec, n);
     // Q: difference of white angle noise
     if spec.q > 0.0 {
@@ -594,6 +707,83 @@ mod tests {
             let v = theoretical_avar(&spec, tau);
             assert!((v / level - 1.0).abs() < 0.04, "τ={tau}: {}", v / level);
         }
+    }
+
+    #[test]
+    fn the_ziggurat_strips_have_equal_areas() {
+        let z = ziggurat_tables();
+        // the base strip: the rectangle under f(R) up to R and the tail beyond it,
+        // ∫_R^∞ exp(−x²/2) dx = √(π/2)·erfc(R/√2)
+        let tail = (std::f64::consts::PI / 2.0).sqrt()
+            * statrs::function::erf::erfc(ZIG_R / std::f64::consts::SQRT_2);
+        let base = ZIG_R * z.f[1] + tail;
+        assert!((base / ZIG_V - 1.0).abs() < 1e-9, "base {base}");
+        for i in 1..256 {
+            let area = z.x[i] * (z.f[i + 1] - z.f[i]);
+            assert!((area / ZIG_V - 1.0).abs() < 1e-6, "strip {i}: {area}");
+        }
+        assert!(z.x[255] > 0.0 && z.x[255] < z.x[254]);
+    }
+
+    #[test]
+    fn the_ziggurat_draws_standard_normals() {
+        use statrs::distribution::{ContinuousCDF, Normal};
+        let phi = Normal::standard();
+        let n = 1_000_000;
+        let mut rng = Rng::with_normals(11, Normals::Ziggurat);
+        let mut v: Vec<f64> = (0..n).map(|_| rng.normal()).collect();
+        let mean = v.iter().sum::<f64>() / n as f64;
+        let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n as f64;
+        let kurt = v.iter().map(|x| (x - mean).powi(4)).sum::<f64>() / n as f64 / (var * var);
+        // standard errors at 10⁶: mean 0.001, variance 0.0014, kurtosis 0.005
+        assert!(mean.abs() < 0.005, "mean {mean}");
+        assert!((var - 1.0).abs() < 0.007, "variance {var}");
+        assert!((kurt - 3.0).abs() < 0.03, "kurtosis {kurt}");
+        // the tail the ziggurat draws apart: P(|x| > R) = 2(1 − Φ(R)) ≈ 2.6e−4, and beyond 4.5
+        for edge in [ZIG_R, 4.5] {
+            let want = 2.0 * (1.0 - phi.cdf(edge)) * n as f64;
+            let got = v.iter().filter(|x| x.abs() > edge).count() as f64;
+            assert!(
+                (got - want).abs() < 4.0 * want.sqrt() + 2.0,
+                "beyond {edge}: {got} vs {want}"
+            );
+        }
+        // Kolmogorov–Smirnov against Φ: the 1 % critical value is 1.63/√n
+        v.sort_by(f64::total_cmp);
+        let d = v
+            .iter()
+            .enumerate()
+            .map(|(i, &x)| {
+                let c = phi.cdf(x);
+                (c - i as f64 / n as f64)
+                    .abs()
+                    .max(((i + 1) as f64 / n as f64 - c).abs())
+            })
+            .fold(0.0, f64::max);
+        assert!(d < 1.63 / (n as f64).sqrt(), "KS distance {d}");
+    }
+
+    #[test]
+    fn the_ziggurat_simulates_the_same_noise() {
+        let spec = SimSpec {
+            n: 0.02,
+            b: 0.01,
+            rate_hz: 100.0,
+            duration_s: 2000.0,
+            ..Default::default()
+        };
+        let a = simulate(&spec).unwrap().samples;
+        let b = simulate_with(&spec, Normals::Ziggurat).unwrap().samples;
+        assert_eq!(a, simulate_with(&spec, Normals::BoxMuller).unwrap().samples);
+        assert_ne!(a, b);
+        let var = |y: &[f64]| y.iter().map(|v| v * v).sum::<f64>() / y.len() as f64;
+        // the variance is dominated by N: 2·10⁵ samples, ±0.3 % each
+        assert!(
+            (var(&b) / var(&a) - 1.0).abs() < 0.02,
+            "{} vs {}",
+            var(&b),
+            var(&a)
+        );
     }
 
     #[test]
