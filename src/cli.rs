@@ -172,8 +172,9 @@ pub struct KalibrArgs {
     /// channels of a text log: a list of names (default: the columns whose names say gyro/acc)
     #[arg(long, conflicts_with = "column")]
     pub channels: Option<String>,
-    /// the curve N and K come from: oadev (default), or mdev, hdev or ohdev with their own
-    /// relations (ohdev: K free of a rate ramp)
+    /// the curve N and K come from: oadev (default), or mdev, hdev, ohdev, totdev, htotdev,
+    /// theo1 or theoh with their own relations (ohdev: K free of a rate ramp; theoh: to 0.75
+    /// of the record)
     #[arg(long)]
     pub terms_from: Option<String>,
     /// write the file even when the log seems to move (its numbers then describe the motion)
@@ -333,14 +334,18 @@ pub struct AllanArgs {
     /// mdev (modified Allan: tells white from flicker angle noise), tdev (time deviation: the
     /// angle error of averaging over τ), hdev / ohdev (Hadamard: blind to a rate ramp and a slow
     /// thermal drift, so K shows), mtie / tierms (the largest and the rms angle change over a
-    /// window of τ). The noise terms are fitted to the Allan deviation; the others go to
+    /// window of τ), totdev / mtotdev / ttotdev / htotdev (total: the record extended by
+    /// reflection, more degrees of freedom at long τ), theo1 / theoh (Thêo1 at τ = 0.75·m·τ₀,
+    /// to 0.75 of the record, bias-corrected by noise type; ThêoH: OADEV, then Thêo1). The
+    /// noise terms are fitted to the Allan deviation; the others go to
     /// `deviations` in the JSON. A list without adev or oadev (`--estimator ohdev`) skips the
     /// Allan curve (`allan` only; `allan.points` empty) and takes the noise terms from its first
     /// mdev, hdev or ohdev
     #[arg(long, default_value_t = EstimatorList::default())]
     pub estimator: EstimatorList,
     /// the curve the noise terms come from (default: the Allan deviation of --estimator):
-    /// mdev, hdev or ohdev, fitted and read off with that estimator's own relations (the
+    /// mdev, hdev, ohdev, totdev, htotdev, theo1 or theoh, fitted and read off with that
+    /// estimator's own relations (the
     /// Hadamard ones have no R: a rate ramp does not bias their K); the per-axis table, the
     /// figure's lines and Kalibr's file then use them
     #[arg(long)]

@@ -346,13 +346,13 @@ fn every_estimator_on_too_short_series() {
                 "--rate",
                 "1",
                 "--estimator",
-                "oadev,mdev,tdev,hdev,ohdev,mtie,tierms",
+                "oadev,mdev,tdev,hdev,ohdev,mtie,tierms,totdev,mtotdev,ttotdev,htotdev,theo1,theoh",
                 "--terms-from",
                 "ohdev",
             ],
             &[],
         );
-        assert_eq!(j["deviations"].as_array().unwrap().len(), 6);
+        assert_eq!(j["deviations"].as_array().unwrap().len(), 12);
         assert!(j["noise"]["fit"].is_null());
         let w = j["noise"]["warnings"].to_string();
         assert!(
@@ -369,6 +369,27 @@ fn every_estimator_on_too_short_series() {
         err.contains("--terms-from tierms") && err.contains("no noise-term relations"),
         "{err}"
     );
+    // MTOTDEV is reported raw: no noise terms from it, and the reason
+    let (code, out, err) = run(&["allan", f.to_str().unwrap(), "--terms-from", "mtotdev"]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(out.is_empty() && err.contains("reported raw"), "{err}");
+    // ThêoH's terms on a series too short for Thêo1 (m ≥ 10): the Allan part alone, no panic
+    for n in [8usize, 15, 30] {
+        let f = write(&format!("short_theoh_{n}.txt"), numbers(n).as_bytes());
+        let (code, _, err) = run(&[
+            "allan",
+            f.to_str().unwrap(),
+            "--rate",
+            "1",
+            "--estimator",
+            "theoh,theo1,totdev",
+            "--terms-from",
+            "theoh",
+            "--json",
+        ]);
+        assert!(!err.contains("panicked"), "{err}");
+        assert!(code == Some(0) || code == Some(1), "n={n}: {code:?} {err}");
+    }
 }
 
 /// The family alone (`--estimator ohdev`, no Allan curve) refuses what the Allan curve refuses,

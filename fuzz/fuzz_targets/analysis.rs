@@ -25,20 +25,27 @@ fuzz_target!(|data: &[u8]| {
         warnings: vec![],
     };
     // the Allan report with every other member of the family beside it
-    let every = "oadev,mdev,tdev,hdev,ohdev,mtie,tierms"
+    let every = "oadev,mdev,tdev,hdev,ohdev,mtie,tierms,totdev,mtotdev,ttotdev,htotdev,theo1,theoh"
         .parse::<gyrolab::core::allan::family::EstimatorList>()
         .unwrap();
     use gyrolab::core::allan::family::FamilyEstimator as F;
     let all = report::AllanSettings {
         deviations: every.others,
         // the noise terms from each curve that has them, in turn
-        terms_from: [None, Some(F::Mdev), Some(F::Hdev), Some(F::Ohdev)][data.len() % 4],
+        terms_from: [
+            None,
+            Some(F::Mdev),
+            Some(F::Hdev),
+            Some(F::Ohdev),
+            Some(F::Totdev),
+            Some(F::Theoh),
+        ][data.len() % 6],
         // and, one input in three, the others alone (`--estimator mdev,…`: no Allan curve)
         allan_curve: data.len() % 3 != 0,
         ..Default::default()
     };
     if let Ok(r) = report::allan_report(&series, &all) {
-        assert_eq!(r.deviations.len(), 6);
+        assert_eq!(r.deviations.len(), 12);
         // the guided reading of any report, its text, its cursor and its marks on the figure
         let rd = gyrolab::core::explain::reading(&r);
         let _ = gyrolab::core::explain::reading_text(&rd);

@@ -96,6 +96,8 @@ pub(super) fn top_bar(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec<Co
                         (Some(F::Mdev), "modified Allan: white vs flicker angle noise"),
                         (Some(F::Hdev), "Hadamard: blind to a rate ramp, so K shows"),
                         (Some(F::Ohdev), "overlapping Hadamard"),
+                        (Some(F::Totdev), "total: more degrees of freedom at long τ"),
+                        (Some(F::Theoh), "ThêoH: Allan, then Thêo1 to 0.75 of the record"),
                     ] {
                         ui.selectable_value(
                             &mut app.settings.family_overlay,
@@ -696,6 +698,13 @@ fn noise_section(s: &super::Session, sys: UnitSystem, ui: &mut egui::Ui) {
         let what = match d.estimator {
             crate::core::allan::family::FamilyEstimator::Mdev => {
                 "modified Allan: quantization on its own τ⁻³ line"
+            }
+            crate::core::allan::family::FamilyEstimator::Totdev => {
+                "total: the record reflected at both ends"
+            }
+            crate::core::allan::family::FamilyEstimator::Theo1
+            | crate::core::allan::family::FamilyEstimator::Theoh => {
+                "Thêo: to 0.75 of the record, bias-corrected by noise type"
             }
             _ => "Hadamard: no R term, so a ramp cannot hide K",
         };

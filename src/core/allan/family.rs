@@ -41,6 +41,18 @@ pub enum FamilyEstimator {
     Ohdev,
     Mtie,
     Tierms,
+    /// the total deviation (reflected phase), bias-corrected by noise type
+    Totdev,
+    /// the modified total deviation (raw, as Stable32 prints it)
+    Mtotdev,
+    /// the time total deviation, τ/√3 · MTOTDEV (angle)
+    Ttotdev,
+    /// the Hadamard total deviation, bias-corrected by noise type
+    Htotdev,
+    /// Thêo1 at τ = 0.75·m·τ₀, bias-corrected by noise type (raw beside it)
+    Theo1,
+    /// ThêoH: OADEV up to a crossover τ, the bias-corrected Thêo1 beyond it
+    Theoh,
 }
 
 impl FamilyEstimator {
@@ -52,14 +64,32 @@ impl FamilyEstimator {
             FamilyEstimator::Ohdev => "ohdev",
             FamilyEstimator::Mtie => "mtie",
             FamilyEstimator::Tierms => "tierms",
+            FamilyEstimator::Totdev => "totdev",
+            FamilyEstimator::Mtotdev => "mtotdev",
+            FamilyEstimator::Ttotdev => "ttotdev",
+            FamilyEstimator::Htotdev => "htotdev",
+            FamilyEstimator::Theo1 => "theo1",
+            FamilyEstimator::Theoh => "theoh",
         }
+    }
+
+    /// Whether it is one of the total or Thêo estimators ([`super::total`]).
+    pub fn is_total(self) -> bool {
+        use FamilyEstimator as F;
+        matches!(
+            self,
+            F::Totdev | F::Mtotdev | F::Ttotdev | F::Htotdev | F::Theo1 | F::Theoh
+        )
     }
 
     /// Whether the value is an angle (rate·s) rather than a rate.
     pub fn is_angle(self) -> bool {
         matches!(
             self,
-            FamilyEstimator::Tdev | FamilyEstimator::Mtie | FamilyEstimator::Tierms
+            FamilyEstimator::Tdev
+                | FamilyEstimator::Mtie
+                | FamilyEstimator::Tierms
+                | FamilyEstimator::Ttotdev
         )
     }
 
@@ -77,6 +107,13 @@ impl FamilyEstimator {
             FamilyEstimator::Mdev | FamilyEstimator::Tdev => n_phase / 3,
             FamilyEstimator::Ohdev | FamilyEstimator::Hdev => n_phase.saturating_sub(1) / 3,
             FamilyEstimator::Mtie | FamilyEstimator::Tierms => n_phase.saturating_sub(1),
+            // Stable32's stop ratios: N/2 for TOTDEV, N/3 for the modified and Hadamard totals,
+            // N − 1 for Thêo1 (its τ is then 0.75 of the record)
+            FamilyEstimator::Totdev => n_phase / 2,
+            FamilyEstimator::Mtotdev | FamilyEstimator::Ttotdev | FamilyEstimator::Htotdev => {
+                n_phase / 3
+            }
+            FamilyEstimator::Theo1 | FamilyEstimator::Theoh => n_phase.saturating_sub(1),
         }
     }
 }
@@ -91,13 +128,19 @@ impl std::str::FromStr for FamilyEstimator {
             "ohdev" => FamilyEstimator::Ohdev,
             "mtie" => FamilyEstimator::Mtie,
             "tierms" => FamilyEstimator::Tierms,
+            "totdev" => FamilyEstimator::Totdev,
+            "mtotdev" => FamilyEstimator::Mtotdev,
+            "ttotdev" => FamilyEstimator::Ttotdev,
+            "htotdev" => FamilyEstimator::Htotdev,
+            "theo1" => FamilyEstimator::Theo1,
+            "theoh" => FamilyEstimator::Theoh,
             o => return Err(format!("unknown estimator '{o}': {ESTIMATOR_NAMES}")),
         })
     }
 }
 
 /// Every estimator name `--estimator` takes.
-pub const ESTIMATOR_NAMES: &str = "expected adev, oadev (aliases non-overlapping, overlapping), mdev, tdev, hdev, ohdev, mtie or tierms";
+pub const ESTIMATOR_NAMES: &str = "expected adev, oadev (aliases non-overlapping, overlapping), mdev, tdev, hdev, ohdev, mtie, tierms, totdev, mtotdev, ttotdev, htotdev, theo1 or theoh";
 
 /// What `--estimator a,b,…` asks for: the Allan deviation the report and its fit are of (adev or
 /// oadev, default oadev), and the other members to compute beside it, in the order given. A list
@@ -198,8 +241,23 @@ pub fn deviation(
     est: FamilyEstimator,
     ms: &[usize],
 ) -> Deviation {
-    let points = family_deviation(y, 1.0 / rate_hz, est, ms);
-    deviation_of(points, y.len(), units, est, ms)
+    let (points, notes) =
+        member_points(&member_phase(y, 1.0 / rate_hz, est), 1.0 / rate_hz, est, ms);
+    deviation_of(points, notes, y.len(), units, est, ms)
+}
+
+/// A member's points and the notes of its grid (the total and Thêo estimators' own).
+fn member_points(
+    x: &[f64],
+    tau0: f64,
+    est: FamilyEstimator,
+    ms: &[usize],
+) -> (Vec<FamilyPoint>, Vec<String>) {
+    if est.is_total() {
+        super::total::total_points(x, tau0, est, ms)
+    } else {
+        (family_from_phase(x, tau0, est, ms), vec![])
+    }
 }
 
 /// Several members of `y` at once, as [`deviation`] gives each: the mean-removed phase is formed
@@ -241,8 +299,8 @@ pub fn deviations(
                 (Some(r), true) => r,
                 _ => &x,
             };
-            let points = family_from_phase(phase, tau0, e, ms);
-            deviation_of(points, n, units, e, ms)
+            let (points, notes) = member_points(phase, tau0, e, ms);
+            deviation_of(points, notes, n, units, e, ms)
         })
         .collect()
 }
@@ -251,18 +309,19 @@ pub fn deviations(
 /// series of `samples` rates.
 fn deviation_of(
     points: Vec<FamilyPoint>,
+    notes: Vec<String>,
     samples: usize,
     units: Unit,
     est: FamilyEstimator,
     ms: &[usize],
 ) -> Deviation {
-    let mut warnings = vec![];
+    let mut warnings = notes;
     if points.is_empty() {
         warnings.push(format!(
             "{}: the series ({samples} samples) is too short for any τ of the grid",
             est.name(),
         ));
-    } else if points.len() < ms.len() {
+    } else if points.len() < ms.len() && !est.is_total() {
         warnings.push(format!(
             "{}: {} of the grid's {} τ are beyond its reach (m ≤ {})",
             est.name(),
@@ -331,7 +390,11 @@ const MODIFIED_B: f64 = (27.0 / 8.0 * LN_3 - 4.0 * std::f64::consts::LN_2) / std
 pub fn term_basis(est: FamilyEstimator, t: Term, tau: f64, m: usize) -> Option<f64> {
     let m = m.max(1) as f64;
     match est {
-        FamilyEstimator::Hdev | FamilyEstimator::Ohdev => {
+        // bias-corrected to the Allan variance: IEEE 952's Allan coefficients
+        FamilyEstimator::Totdev | FamilyEstimator::Theo1 | FamilyEstimator::Theoh => {
+            Some(t.adev_line(1.0, tau).powi(2))
+        }
+        FamilyEstimator::Hdev | FamilyEstimator::Ohdev | FamilyEstimator::Htotdev => {
             let c = &HADAMARD_COEFFICIENTS;
             match t {
                 Term::Q => Some(c[0] / (tau * tau)),
@@ -359,7 +422,12 @@ pub fn term_basis(est: FamilyEstimator, t: Term, tau: f64, m: usize) -> Option<f
 /// without noise terms.
 pub fn read_off(est: FamilyEstimator) -> Option<ReadOff> {
     let (n, b, k) = match est {
-        FamilyEstimator::Hdev | FamilyEstimator::Ohdev => (
+        FamilyEstimator::Totdev | FamilyEstimator::Theo1 | FamilyEstimator::Theoh => (
+            1.0,
+            2.0 * std::f64::consts::LN_2 / std::f64::consts::PI,
+            1.0 / 3.0,
+        ),
+        FamilyEstimator::Hdev | FamilyEstimator::Ohdev | FamilyEstimator::Htotdev => (
             HADAMARD_COEFFICIENTS[1],
             HADAMARD_COEFFICIENTS[2],
             HADAMARD_COEFFICIENTS[3],
@@ -419,55 +487,89 @@ pub fn family_terms(
     if terms.is_empty() {
         return None;
     }
-    // (τ, m, σ², EDF)
-    let pts: Vec<(f64, usize, f64, f64)> = d
+    // (τ, m, σ², EDF, Thêo1): a Thêo1 point is fitted raw, with Thêo1's own relations
+    let pts: Vec<(f64, usize, f64, f64, bool)> = d
         .points
         .iter()
         .filter_map(|p| {
             let e = p.edf?;
-            (p.value.is_finite() && p.value > 0.0 && e > 0.0).then_some((
-                p.tau_s,
-                p.m,
-                p.value * p.value,
-                e,
-            ))
+            let v = if p.theo1 {
+                p.raw.unwrap_or(p.value)
+            } else {
+                p.value
+            };
+            (v.is_finite() && v > 0.0 && e > 0.0).then_some((p.tau_s, p.m, v * v, e, p.theo1))
         })
         .collect();
     if pts.len() < 5 {
         return None;
     }
     let nt = terms.len();
-    // rows scaled by √w / s² so that the residuals are relative and weighted
-    let row = |&(t, m, s2, e): &(f64, usize, f64, f64), k: usize| {
-        (e / 2.0).sqrt() * term_basis(d.estimator, terms[k], t, m).unwrap_or(0.0) / s2
+    let basis = |&(t, m, _, _, theo): &(f64, usize, f64, f64, bool), k: usize| {
+        if theo {
+            super::total::theo1_term_basis(terms[k], t, m)
+        } else {
+            term_basis(d.estimator, terms[k], t, m).unwrap_or(0.0)
+        }
     };
-    let rhs: Vec<f64> = pts.iter().map(|p| (p.3 / 2.0).sqrt()).collect();
-    // (chi-square, active terms, their T², the inverse normal matrix)
+    // rows scaled by √(EDF/2) / den, den the point's σ² at first and then, for the total and
+    // Thêo estimators, the fitted model's (iteratively reweighted)
     type Candidate = (f64, Vec<usize>, DVector<f64>, DMatrix<f64>);
-    let mut best: Option<Candidate> = None;
-    for mask in 1u32..(1 << nt) {
-        let act: Vec<usize> = (0..nt).filter(|k| mask & (1 << k) != 0).collect();
-        let a = DMatrix::from_fn(pts.len(), act.len(), |i, j| row(&pts[i], act[j]));
-        let b = DVector::from_vec(rhs.clone());
-        let Some(inv) = (a.transpose() * &a).try_inverse() else {
-            continue;
-        };
-        let c = &inv * (a.transpose() * &b);
-        if c.iter().any(|v| *v < 0.0 || !v.is_finite()) {
-            continue;
+    let search = |den: &[f64]| -> Option<Candidate> {
+        let row = |i: usize, k: usize| (pts[i].3 / 2.0).sqrt() * basis(&pts[i], k) / den[i];
+        let rhs: Vec<f64> = (0..pts.len())
+            .map(|i| (pts[i].3 / 2.0).sqrt() * pts[i].2 / den[i])
+            .collect();
+        // (chi-square, active terms, their T², the inverse normal matrix)
+        let mut best: Option<Candidate> = None;
+        for mask in 1u32..(1 << nt) {
+            let act: Vec<usize> = (0..nt).filter(|k| mask & (1 << k) != 0).collect();
+            let a = DMatrix::from_fn(pts.len(), act.len(), |i, j| row(i, act[j]));
+            let b = DVector::from_vec(rhs.clone());
+            let Some(inv) = (a.transpose() * &a).try_inverse() else {
+                continue;
+            };
+            let c = &inv * (a.transpose() * &b);
+            if c.iter().any(|v| *v < 0.0 || !v.is_finite()) {
+                continue;
+            }
+            let r = &a * &c - &b;
+            let chi2 = r.dot(&r);
+            if best.as_ref().is_none_or(|bst| chi2 < bst.0) {
+                best = Some((chi2, act, c, inv));
+            }
         }
-        let r = &a * &c - &b;
-        let chi2 = r.dot(&r);
-        if best.as_ref().is_none_or(|bst| chi2 < bst.0) {
-            best = Some((chi2, act, c, inv));
+        best
+    };
+    let mut den: Vec<f64> = pts.iter().map(|p| p.2).collect();
+    let mut best = search(&den);
+    // the total and Thêo estimators: reweighted by the model four times. Measured on 20 N + K
+    // logs (tests/allan_total.rs): ThêoH's median K error 53.8 % → 34.5 % at K = 3e-5; the
+    // other members keep their one pass (their tested numbers rest on it)
+    let iterations = if d.estimator.is_total() { 4 } else { 0 };
+    for _ in 0..iterations {
+        let Some((_, act, c, _)) = &best else { break };
+        let model: Vec<f64> = (0..pts.len())
+            .map(|i| {
+                act.iter()
+                    .zip(c.iter())
+                    .map(|(&k, ck)| ck * basis(&pts[i], k))
+                    .sum()
+            })
+            .collect();
+        if model.iter().any(|v: &f64| v.is_nan() || *v <= 0.0) {
+            break;
         }
+        den = model;
+        best = search(&den);
     }
+    let row = |i: usize, k: usize| (pts[i].3 / 2.0).sqrt() * basis(&pts[i], k) / den[i];
     let (chi2, act, c, inv) = best?;
     let dof = pts.len().saturating_sub(act.len()).max(1) as f64;
     let scale = (chi2 / dof).max(1.0);
     let span = (pts[0].0, pts[pts.len() - 1].0);
     let full = {
-        let a = DMatrix::from_fn(pts.len(), nt, |i, j| row(&pts[i], j));
+        let a = DMatrix::from_fn(pts.len(), nt, row);
         (a.transpose() * &a).try_inverse()
     };
     let mut out: Vec<TermEstimate> = terms
@@ -528,6 +630,17 @@ pub struct FamilyPoint {
     pub edf: Option<f64>,
     pub lo: Option<f64>,
     pub hi: Option<f64>,
+    /// the value before its bias correction, where one was applied (TOTDEV, HTOTDEV, Thêo1,
+    /// ThêoH's Thêo1 part)
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub raw: Option<f64>,
+    /// the factor the raw variance was multiplied by (value² = bias · raw²)
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bias: Option<f64>,
+    /// a Thêo1 point (τ = 0.75·m·τ₀): its noise terms are fitted to `raw` with Thêo1's own
+    /// relations ([`super::total::theo1_term_basis`])
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub theo1: bool,
 }
 
 /// The phase of `y` as read, in rate·s: x₀ = 0, x_{k+1} = x_k + y_k τ₀ — the Allan code's
@@ -550,16 +663,20 @@ pub fn family_deviation(
     est: FamilyEstimator,
     ms: &[usize],
 ) -> Vec<FamilyPoint> {
-    let x: Vec<f64> = match est {
+    member_points(&member_phase(y, tau0, est), tau0, est, ms).0
+}
+
+/// The phase a member takes of the rates y: as read for MTIE and TIE rms, else the Allan code's
+/// mean-removed phase, in rate·s.
+fn member_phase(y: &[f64], tau0: f64, est: FamilyEstimator) -> Vec<f64> {
+    match est {
         e if e.takes_raw_phase() => raw_phase(y, tau0),
-        // the Allan code's mean-removed phase, in rate·s
         _ => {
             let mut x = super::phase(y);
             x.iter_mut().for_each(|v| *v *= tau0);
             x
         }
-    };
-    family_from_phase(&x, tau0, est, ms)
+    }
 }
 
 /// Σ_i (d_i − 3c_i + 3b_i − a_i)² over equal-length slices: eight partial sums, which the
@@ -702,6 +819,9 @@ pub fn family_from_phase(
     ms: &[usize],
 ) -> Vec<FamilyPoint> {
     use rayon::prelude::*;
+    if est.is_total() {
+        return member_points(x, tau0, est, ms).0;
+    }
     let nn = x.len();
     let top = est.max_m(nn);
     // (d, modified, overlapping) of Greenhall & Riley's algorithm; None: no intervals
@@ -709,7 +829,7 @@ pub fn family_from_phase(
         FamilyEstimator::Mdev | FamilyEstimator::Tdev => Some((2, true, true)),
         FamilyEstimator::Hdev => Some((3, false, false)),
         FamilyEstimator::Ohdev => Some((3, false, true)),
-        FamilyEstimator::Mtie | FamilyEstimator::Tierms => None,
+        _ => None,
     };
     // MDEV's inner sums Σ_{i=j}^{j+m−1} (x_{i+2m} − 2x_{i+m} + x_i) are the third differences
     // P_{j+3m} − 3P_{j+2m} + 3P_{j+m} − P_j of the prefix sums P of x. P grows as N^1.5 σ; its
@@ -771,6 +891,7 @@ pub fn family_from_phase(
                     let s: f64 = x[m..].iter().zip(x).map(|(b, a)| (b - a).powi(2)).sum();
                     (terms, (s / terms as f64).sqrt())
                 }
+                _ => return None,
             };
             Some(FamilyPoint {
                 m,
@@ -783,6 +904,9 @@ pub fn family_from_phase(
                 edf: None,
                 lo: None,
                 hi: None,
+                raw: None,
+                bias: None,
+                theo1: false,
             })
         })
         .collect::<Vec<_>>()
@@ -886,6 +1010,8 @@ mod tests {
                 let s: f64 = (0..n - m).map(|i| (x[i + m] - x[i]).powi(2)).sum();
                 (s / (n - m) as f64).sqrt()
             }
+            // tests/allan_total.rs has their oracles
+            _ => f64::NAN,
         }
     }
 

@@ -29,6 +29,7 @@
 
 pub mod edf;
 pub mod family;
+pub mod total;
 
 use crate::core::units::Unit;
 use serde::{Deserialize, Serialize};

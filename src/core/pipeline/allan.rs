@@ -221,7 +221,7 @@ fn run_allan(
     let fit = if !settings.allan_curve {
         if settings.terms_from.is_none() {
             noise_warnings.push(
-                "no noise terms: TDEV, MTIE and TIE rms have no noise-term relations; add oadev, mdev, hdev or ohdev to --estimator".into(),
+                "no noise terms: TDEV, MTIE and TIE rms have no noise-term relations; add oadev, mdev, hdev, ohdev, totdev or theoh to --estimator".into(),
             );
         }
         None

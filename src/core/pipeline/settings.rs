@@ -67,8 +67,8 @@ pub struct AllanSettings {
 }
 
 /// Parses `--terms-from NAME` against the estimators asked for: an Allan name must be the
-/// report's own Allan deviation (None); MDEV, HDEV and OHDEV have noise terms; TDEV, MTIE and
-/// TIE rms have none.
+/// report's own Allan deviation (None); MDEV, HDEV, OHDEV and the bias-corrected TOTDEV,
+/// HTOTDEV, Thêo1 and ThêoH have noise terms; TDEV, MTOTDEV, TTOTDEV, MTIE and TIE rms have none.
 pub fn parse_terms_from(
     name: &str,
     list: &crate::core::allan::family::EstimatorList,
@@ -77,19 +77,24 @@ pub fn parse_terms_from(
     if let Ok(e) = name.parse::<crate::core::allan::Estimator>() {
         if e != list.allan {
             return Err(format!(
-                "--terms-from {name}: the report's Allan deviation is {} (--estimator); take the terms from it or from mdev, hdev or ohdev",
+                "--terms-from {name}: the report's Allan deviation is {} (--estimator); take the terms from it or from mdev, hdev, ohdev, totdev, htotdev, theo1 or theoh",
                 list.allan.short_name()
             ));
         }
         return Ok(None);
     }
     match name.parse::<F>()? {
-        f @ (F::Mdev | F::Hdev | F::Ohdev) => Ok(Some(f)),
+        f @ (F::Mdev | F::Hdev | F::Ohdev | F::Totdev | F::Htotdev | F::Theo1 | F::Theoh) => {
+            Ok(Some(f))
+        }
         F::Tdev => Err(format!(
             "--terms-from {name}: TDEV is MDEV scaled by τ/√3 and has no noise terms of its own; take them from mdev"
         )),
+        F::Mtotdev | F::Ttotdev => Err(format!(
+            "--terms-from {name}: MTOTDEV is reported raw (its bias depends on the noise type), so its noise terms are not fitted; take them from mdev, totdev or theoh"
+        )),
         f => Err(format!(
-            "--terms-from {}: an angle-error statistic with no noise-term relations; take the terms from {}, mdev, hdev or ohdev",
+            "--terms-from {}: an angle-error statistic with no noise-term relations; take the terms from {}, mdev, hdev, ohdev, totdev or theoh",
             f.name(),
             list.allan.short_name()
         )),
