@@ -512,8 +512,11 @@ pub fn family_terms(
             term_basis(d.estimator, terms[k], t, m).unwrap_or(0.0)
         }
     };
-    // rows scaled by √(EDF/2) / den, den the point's σ² at first and then, for the total and
-    // Thêo estimators, the fitted model's (iteratively reweighted)
+    // rows scaled by √(EDF/2) / σ², so that the residuals are relative and weighted (den: σ²).
+    // Reweighting by the model instead (four passes) was tried for the total and Thêo
+    // estimators: ThêoH's median K error on 20 N + K logs fell from 53.8 % to 34.5 % at
+    // K = 3e-5, but on the real ADIS16405 its B rose from 0.015 to 0.027 deg/s (the short τ,
+    // bent by the sensor's filter, pull the model); one pass, as every member
     type Candidate = (f64, Vec<usize>, DVector<f64>, DMatrix<f64>);
     let search = |den: &[f64]| -> Option<Candidate> {
         let row = |i: usize, k: usize| (pts[i].3 / 2.0).sqrt() * basis(&pts[i], k) / den[i];
@@ -541,28 +544,8 @@ pub fn family_terms(
         }
         best
     };
-    let mut den: Vec<f64> = pts.iter().map(|p| p.2).collect();
-    let mut best = search(&den);
-    // the total and Thêo estimators: reweighted by the model four times. Measured on 20 N + K
-    // logs (tests/allan_total.rs): ThêoH's median K error 53.8 % → 34.5 % at K = 3e-5; the
-    // other members keep their one pass (their tested numbers rest on it)
-    let iterations = if d.estimator.is_total() { 4 } else { 0 };
-    for _ in 0..iterations {
-        let Some((_, act, c, _)) = &best else { break };
-        let model: Vec<f64> = (0..pts.len())
-            .map(|i| {
-                act.iter()
-                    .zip(c.iter())
-                    .map(|(&k, ck)| ck * basis(&pts[i], k))
-                    .sum()
-            })
-            .collect();
-        if model.iter().any(|v: &f64| v.is_nan() || *v <= 0.0) {
-            break;
-        }
-        den = model;
-        best = search(&den);
-    }
+    let den: Vec<f64> = pts.iter().map(|p| p.2).collect();
+    let best = search(&den);
     let row = |i: usize, k: usize| (pts[i].3 / 2.0).sqrt() * basis(&pts[i], k) / den[i];
     let (chi2, act, c, inv) = best?;
     let dof = pts.len().saturating_sub(act.len()).max(1) as f64;

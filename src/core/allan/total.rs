@@ -21,29 +21,38 @@
 //!   O(N log N) per τ (see there).
 //! * **ThêoH** (Howe, Taylor & Tasset 2006, "ThêoH bias-removal method"): the Allan deviation up to
 //!   a crossover τ, the bias-corrected Thêo1 beyond it. gyrolab takes the crossover at the last
-//!   τ of the Allan curve with at least [`THEOH_CROSSOVER_CLUSTERS`] cluster means, and corrects
-//!   Thêo1 by the noise type identified at each τ (Stable32's fixed factors, [`theo1_bias`]);
-//!   Howe's ThêoBR instead scales the whole Thêo1 curve by the mean of AVAR/Thêo1 over the τ where
-//!   both exist, which assumes one noise type over the run.
+//!   octave of the Allan curve with at least [`THEOH_CROSSOVER_CLUSTERS`] cluster means, and
+//!   corrects the drawn Thêo1 by the noise type identified at each τ ([`theo1_bias`]). Howe's
+//!   ThêoBR instead scales the whole Thêo1 curve by the mean of AVAR/Thêo1 over its τ (one noise
+//!   type for the run). Tried here (24 of its ratios, the corrected values fitted with the Allan
+//!   relations, one pass) on the 20 N + K logs of `tests/allan_total.rs`, it was mixed: K resolved
+//!   on 5/20 at K = 1e-5 (the fit below: 2/20), but median K errors of 52.9 % and 22.4 % at 3e-5
+//!   and 1e-4 (the fit below: 34.5 % and 14.7 %), for 24 more Thêo1 evaluations; not offered.
 //!
 //! **Bias corrections** by noise type α (rate PSD ∝ f^α), the variance multiplied by:
 //! * TOTVAR: 1/(1 − a·τ/T), T = (N − 1)τ₀, a = 0 (white FM), 1/(3 ln 2) (flicker FM), 3/4 (random
 //!   walk FM), none for PM noise (Howe, "Total variance explained", 1999, table 1);
-//! * MTOTVAR and TTOT: 1/b, b = 0.94, 0.83, 0.73, 0.70, 0.69 for α = 2 … −2 (Riley, "CI2", the
-//!   MTOT bias table) — Stable32 does **not** apply it to its printed MTOTDEV, nor does gyrolab:
-//!   the reported value is raw, the factor is in `bias`;
+//! * MTOTVAR and TTOT: Stable32 prints them raw, and so does gyrolab (the published factors,
+//!   0.94 … 0.69 for α = 2 … −2, Riley's CI2 note, are in [`mtotvar_bias`], not applied);
 //! * HTOTVAR: 1/(1 + a), a = −0.005, −0.149, −0.229, −0.283, −0.321 for α = 0 … −4 (Howe et al.
 //!   2000), as Stable32 prints by default (m > 1);
-//! * Thêo1: Stable32's nominal factors AVAR/Thêo1 = 0.4, 0.6, 1.0, 1.71, 2.24 for α = 2 … −2
-//!   (Howe & Peppler 2003, the "fixed" values Stable32 uses). Stable32's printed Thêo1 for α = 1 is
-//!   raw × 0.77640 (0.60279 in variance, constant over m); √0.6 = 0.77460: 0.23 % apart, which
-//!   `tests/allan_total.rs` measures and allows.
+//! * Thêo1: AVAR/Thêo1 = a + b/(0.75m)^c (Howe & Tasset 2004, table 1; [`theo1_bias`]). Stable32's
+//!   printed Thêo1 "Alpha = 1" is instead the raw value times one constant at every m, 0.77640 —
+//!   near Howe & Peppler's 2003 fixed factor √0.6 ([`theo1_bias_fixed`]) — so gyrolab's corrected
+//!   Thêo1 is not Stable32's; the raw values agree to the printed digits (`tests/allan_total.rs`).
+//!
+//! **Noise terms** from Thêo1 and ThêoH are fitted to the *raw* Thêo1 with its own relations
+//! ([`theo1_term_basis`]: exact for Q, N and R, the bias table for B and K), beside the Allan
+//! relations for ThêoH's Allan part: the fit needs no noise identification at the long τ, where
+//! the type carried from shorter τ is the least sure.
 //!
 //! **EDF**: TOTDEV b·N/m − c with (b, c) = (1.50, 0), (1.17, 0.22), (0.93, 0.36) for white,
 //! flicker, random-walk FM and Greenhall's OADEV EDF for PM noise (NIST SP 1065 table 7);
 //! MTOTDEV and TTOTDEV b·N/m − c with (1.90, 2.1), (1.20, 1.40), (1.10, 1.2), (0.85, 0.50),
-//! (0.75, 0.31) for α = 2 … −2 (table 8); HTOTDEV: the OHDEV EDF (Greenhall & Riley) — Stable32's
-//! own HTOT EDF table is not at hand, and `tests/allan_total.rs` says how far its bounds are;
+//! (0.75, 0.31) for α = 2 … −2 (table 8); HTOTDEV: the OHDEV EDF (Greenhall & Riley; Howe's HTOT
+//! EDF table was not at hand). Stable32's MTOT, TTOT and HTOT bounds follow neither (the EDF its
+//! MTOT bounds imply on PHASE.DAT: 789, 485, 243, 120, 81 at m = 1 … 16, table 8: 1100, 549, 274,
+//! 136, 68; `tests/allan_total.rs` pins it), so only TOTDEV's bounds are compared with Stable32;
 //! Thêo1 Howe & Peppler's five formulas in N and r = 0.75m (NIST SP 1065 eq. 31).
 
 use rayon::prelude::*;
@@ -198,9 +207,7 @@ fn autocorrelation(v: &[f64]) -> Vec<f64> {
             .collect();
     }
     let size = (2 * n).next_power_of_two();
-    let mut planner = realfft::RealFftPlanner::<f64>::new();
-    let fwd = planner.plan_fft_forward(size);
-    let inv = planner.plan_fft_inverse(size);
+    let (fwd, inv) = plans(size);
     let mut a = vec![0.0; size];
     a[..n].copy_from_slice(v);
     let mut spec = fwd.make_output_vec();
@@ -216,6 +223,28 @@ fn autocorrelation(v: &[f64]) -> Vec<f64> {
     a
 }
 
+type Plan = std::sync::Arc<dyn realfft::RealToComplex<f64>>;
+type InversePlan = std::sync::Arc<dyn realfft::ComplexToReal<f64>>;
+
+/// The forward and inverse real FFT plans of `size`, from a planner kept per thread for sizes up
+/// to 2²⁰ (the divide and conquer asks for the same few sizes thousands of times: 10⁷ samples in
+/// 32 s instead of 43 s, at a peak of 1.9 GB).
+fn plans(size: usize) -> (Plan, InversePlan) {
+    thread_local! {
+        static PLANNER: std::cell::RefCell<realfft::RealFftPlanner<f64>> =
+            std::cell::RefCell::new(realfft::RealFftPlanner::new());
+    }
+    if size > 1 << 20 {
+        // large plans are few and their tables big: made afresh and dropped
+        let mut p = realfft::RealFftPlanner::new();
+        return (p.plan_fft_forward(size), p.plan_fft_inverse(size));
+    }
+    PLANNER.with(|p| {
+        let mut p = p.borrow_mut();
+        (p.plan_fft_forward(size), p.plan_fft_inverse(size))
+    })
+}
+
 /// The linear convolution of a and b (length a + b − 1), directly when small, else by FFT.
 fn convolve(a: &[f64], b: &[f64]) -> Vec<f64> {
     let len = a.len() + b.len() - 1;
@@ -229,9 +258,7 @@ fn convolve(a: &[f64], b: &[f64]) -> Vec<f64> {
         return out;
     }
     let size = len.next_power_of_two();
-    let mut planner = realfft::RealFftPlanner::<f64>::new();
-    let fwd = planner.plan_fft_forward(size);
-    let inv = planner.plan_fft_inverse(size);
+    let (fwd, inv) = plans(size);
     let mut pa = vec![0.0; size];
     pa[..a.len()].copy_from_slice(a);
     let mut pb = vec![0.0; size];
