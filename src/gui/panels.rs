@@ -455,7 +455,7 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec
     if let Some(e) = overlay {
         ui.checkbox(
             &mut terms_from_overlay,
-            format!("noise terms from {}", e.name().to_uppercase()),
+            format!("noise terms from {}", e.display_name()),
         )
         .on_hover_text("take the noise terms — the plot's lines, the per-axis table and the Kalibr file — from the overlaid curve, fitted and read off with its own relations (gyrolab --terms-from)");
     }
@@ -673,7 +673,7 @@ fn noise_section(s: &super::Session, sys: UnitSystem, ui: &mut egui::Ui) {
     };
     let (fit_title, slope_title) = match s.allan.noise.terms_from {
         Some(e) => {
-            let e = e.name().to_uppercase();
+            let e = e.display_name();
             (
                 format!("fit to {e} (the report's noise terms)"),
                 format!("read off {e}"),
@@ -709,10 +709,11 @@ fn noise_section(s: &super::Session, sys: UnitSystem, ui: &mut egui::Ui) {
             _ => "Hadamard: no R term, so a ramp cannot hide K",
         };
         let e = d.estimator.name();
+        let shown = d.estimator.display_name();
         if let Some(t) = &d.terms {
             table(
                 ui,
-                &format!("fit to {} ({what})", e.to_uppercase()),
+                &format!("fit to {shown} ({what})"),
                 &format!("terms_{e}"),
                 t.iter().collect(),
             );
@@ -720,7 +721,7 @@ fn noise_section(s: &super::Session, sys: UnitSystem, ui: &mut egui::Ui) {
         if let Some(sl) = &d.slopes {
             table(
                 ui,
-                &format!("read off {}", e.to_uppercase()),
+                &format!("read off {shown}"),
                 &format!("slopes_{e}"),
                 sl.terms.iter().collect(),
             );

@@ -373,6 +373,14 @@ pub(super) fn draw_figure(
             *r = [c - 0.5 * per * len, c + 0.5 * per * len];
         }
     }
+    // egui_plot keeps a plot's bounds from frame to frame; when the figure's own default view
+    // changes (an overlay that reaches further, another log), show the new one
+    let view_id = egui::Id::unique(("gyrolab default view", fig.name.as_str()));
+    let last: Option<([f64; 2], [f64; 2])> = ui.data(|d| d.get_temp(view_id));
+    ui.data_mut(|d| d.insert_temp(view_id, view));
+    if last.is_some_and(|l| l != view) {
+        plot = plot.reset();
+    }
     let mut plot = plot
         .default_x_bounds(view.0[0], view.0[1])
         .default_y_bounds(view.1[0], view.1[1])

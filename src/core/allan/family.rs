@@ -73,6 +73,15 @@ impl FamilyEstimator {
         }
     }
 
+    /// The name in figures and tables: MDEV, TOTDEV, …, Thêo1, ThêoH.
+    pub fn display_name(self) -> String {
+        match self {
+            FamilyEstimator::Theo1 => "Thêo1".into(),
+            FamilyEstimator::Theoh => "ThêoH".into(),
+            e => e.name().to_uppercase(),
+        }
+    }
+
     /// Whether it is one of the total or Thêo estimators ([`super::total`]).
     pub fn is_total(self) -> bool {
         use FamilyEstimator as F;

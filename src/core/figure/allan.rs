@@ -143,7 +143,7 @@ pub fn overlay_deviation(
         return false;
     }
     let color = super::FAMILY_COLORS[k % super::FAMILY_COLORS.len()];
-    let label = format!("{}, 68 % band", d.estimator.name().to_uppercase());
+    let label = format!("{}, 68 % band", d.estimator.display_name());
     let x: Vec<f64> = pts.iter().map(|p| p.tau_s.log10()).collect();
     let lo: Vec<f64> = pts
         .iter()
@@ -160,6 +160,12 @@ pub fn overlay_deviation(
             (a.min(*v), b.max(*v))
         });
     fig.view.1 = [fig.view.1[0].min(y0 - 0.1), fig.view.1[1].max(y1 + 0.1)];
+    // the total and Thêo curves reach past the Allan curve's last τ: frame them too
+    let (x0, x1) = (x[0], x[x.len() - 1]);
+    fig.view.0 = [
+        fig.view.0[0].min(x0 - X_MARGIN_DECADES),
+        fig.view.0[1].max(x1 + X_MARGIN_DECADES),
+    ];
     // the curve first: the window's legend takes an entry's colour from its first item
     fig.items.push(Item::new(
         Some(&label),
@@ -321,7 +327,7 @@ pub fn allan_figure(
             .collect();
         // terms from another curve (--terms-from) are drawn as the Allan variance they imply
         let label = match noise.terms_from {
-            Some(e) => format!("{} terms' Allan curve", e.name().to_uppercase()),
+            Some(e) => format!("{} terms' Allan curve", e.display_name()),
             None => "five-term fit".to_string(),
         };
         legend.push(LegendEntry {
