@@ -718,6 +718,43 @@ fn the_family_overlay_draws_over_the_allan_curve() {
     h.get_by_label_contains("the report's noise terms");
 }
 
+/// The ThêoH overlay reaches past the Allan curve (to 0.75 of the record) and the figure's view
+/// frames it; its own noise terms are tabled under its name.
+#[test]
+fn the_theoh_overlay_reaches_past_the_allan_curve() {
+    use gyrolab::core::allan::family::FamilyEstimator;
+    let mut app = app_with(Some(small_log()));
+    app.settings.tab = Tab::Allan;
+    app.settings.family_overlay = Some(FamilyEstimator::Theoh);
+    app.apply(Command::Reload);
+    let mut h = harness(app);
+    h.run();
+    let s = h.state().session.as_ref().unwrap();
+    assert_eq!(s.allan.deviations[0].estimator, FamilyEstimator::Theoh);
+    let last_allan = s.allan.allan.points.last().unwrap().tau;
+    let last_theoh = s.allan.deviations[0].points.last().unwrap().tau_s;
+    assert!(
+        last_theoh > 2.0 * last_allan,
+        "{last_theoh} vs {last_allan}"
+    );
+    let figs = gyrolab::gui::plots::current_figures(h.state());
+    assert_eq!(
+        figs[0]
+            .items
+            .iter()
+            .filter(|i| i.label.as_deref() == Some("ThêoH, 68 % band"))
+            .count(),
+        2,
+        "its band and its curve"
+    );
+    assert!(
+        figs[0].view.0[1] > last_theoh.log10(),
+        "the view frames ThêoH's last τ"
+    );
+    h.get_by_label_contains("fit to ThêoH");
+    h.get_by_label("noise terms from ThêoH");
+}
+
 /// A lot of four simulated 20-minute logs in a directory of its own, unit 3 twice as noisy.
 fn lot_dir() -> PathBuf {
     let dir = std::env::temp_dir().join(format!("gyrolab-gui-lot-{}", std::process::id()));
