@@ -635,6 +635,25 @@ pub struct FamilyPoint {
     pub theo1: bool,
 }
 
+impl FamilyPoint {
+    /// A point before its EDF and interval (and any bias correction) are set.
+    pub fn unrated(m: usize, tau_s: f64, n: usize, value: f64, alpha: Option<i32>) -> Self {
+        FamilyPoint {
+            m,
+            tau_s,
+            n,
+            value,
+            alpha,
+            edf: None,
+            lo: None,
+            hi: None,
+            raw: None,
+            bias: None,
+            theo1: false,
+        }
+    }
+}
+
 /// The phase of `y` as read, in rate·s: x₀ = 0, x_{k+1} = x_k + y_k τ₀ — the Allan code's
 /// compensated phase of the mean-removed series ([`super::phase`]) with the mean's ramp μkτ₀
 /// added back.
@@ -885,21 +904,10 @@ pub fn family_from_phase(
                 }
                 _ => return None,
             };
-            Some(FamilyPoint {
-                m,
-                tau_s: tau,
-                n,
-                value,
-                // the noise identification of each τ on its own thread (None: carried over
-                // from shorter τ below)
-                alpha: kind.and_then(|_| super::noise_id(x, m)),
-                edf: None,
-                lo: None,
-                hi: None,
-                raw: None,
-                bias: None,
-                theo1: false,
-            })
+            // the noise identification of each τ on its own thread (None: carried over from
+            // shorter τ below)
+            let alpha = kind.and_then(|_| super::noise_id(x, m));
+            Some(FamilyPoint::unrated(m, tau, n, value, alpha))
         })
         .collect::<Vec<_>>()
         .into_iter()

@@ -676,19 +676,14 @@ pub fn total_points(
         for &m in ms.iter().filter(|&&m| m <= crossover_m) {
             if let Some(v) = oavar(x, m, tau0) {
                 let alpha = super::noise_id(x, m);
-                points.push(FamilyPoint {
+                let tau = m as f64 * tau0;
+                points.push(FamilyPoint::unrated(
                     m,
-                    tau_s: m as f64 * tau0,
-                    n: n - 2 * m,
-                    value: v.max(0.0).sqrt(),
+                    tau,
+                    n - 2 * m,
+                    v.max(0.0).sqrt(),
                     alpha,
-                    edf: None,
-                    lo: None,
-                    hi: None,
-                    raw: None,
-                    bias: None,
-                    theo1: false,
-                });
+                ));
             }
         }
         warnings.push(format!(
@@ -703,19 +698,8 @@ pub fn total_points(
             continue;
         }
         let id_m = if theo { (3 * r.m / 4).max(1) } else { r.m };
-        points.push(FamilyPoint {
-            m: r.m,
-            tau_s: r.tau,
-            n: r.terms,
-            value: r.var,
-            alpha: super::noise_id(x, id_m),
-            edf: None,
-            lo: None,
-            hi: None,
-            raw: None,
-            bias: None,
-            theo1: false,
-        });
+        let alpha = super::noise_id(x, id_m);
+        points.push(FamilyPoint::unrated(r.m, r.tau, r.terms, r.var, alpha));
     }
     // the noise types in τ order, carried and clamped as the Allan curve's
     let mut carried: Option<i32> = None;
