@@ -514,56 +514,46 @@ pub fn family_terms(
         return None;
     }
     let nt = terms.len();
-    let basis = |&(t, m, _, _, theo): &(f64, usize, f64, f64, bool), k: usize| {
-        if theo {
-            super::total::theo1_term_basis(terms[k], t, m)
-        } else {
-            term_basis(d.estimator, terms[k], t, m).unwrap_or(0.0)
-        }
-    };
-    // rows scaled by √(EDF/2) / σ², so that the residuals are relative and weighted (den: σ²).
-    // Reweighting by the model instead (four passes) was tried for the total and Thêo
+    // the design matrix once, rows scaled by √(EDF/2) / σ² so that the residuals are relative
+    // and weighted (a Thêo1 point's basis sums a harmonic series of m/2 terms: not per mask).
+    // Reweighting by the model instead of σ² (four passes) was tried for the total and Thêo
     // estimators: ThêoH's median K error on 20 N + K logs fell from 53.8 % to 34.5 % at
     // K = 3e-5, but on the real ADIS16405 its B rose from 0.015 to 0.027 deg/s (the short τ,
     // bent by the sensor's filter, pull the model); one pass, as every member
+    let design = DMatrix::from_fn(pts.len(), nt, |i, k| {
+        let (t, m, s2, e, theo) = pts[i];
+        let basis = if theo {
+            super::total::theo1_term_basis(terms[k], t, m)
+        } else {
+            term_basis(d.estimator, terms[k], t, m).unwrap_or(0.0)
+        };
+        (e / 2.0).sqrt() * basis / s2
+    });
+    let rhs = DVector::from_iterator(pts.len(), pts.iter().map(|p| (p.3 / 2.0).sqrt()));
+    // (chi-square, active terms, their T², the inverse normal matrix)
     type Candidate = (f64, Vec<usize>, DVector<f64>, DMatrix<f64>);
-    let search = |den: &[f64]| -> Option<Candidate> {
-        let row = |i: usize, k: usize| (pts[i].3 / 2.0).sqrt() * basis(&pts[i], k) / den[i];
-        let rhs: Vec<f64> = (0..pts.len())
-            .map(|i| (pts[i].3 / 2.0).sqrt() * pts[i].2 / den[i])
-            .collect();
-        // (chi-square, active terms, their T², the inverse normal matrix)
-        let mut best: Option<Candidate> = None;
-        for mask in 1u32..(1 << nt) {
-            let act: Vec<usize> = (0..nt).filter(|k| mask & (1 << k) != 0).collect();
-            let a = DMatrix::from_fn(pts.len(), act.len(), |i, j| row(i, act[j]));
-            let b = DVector::from_vec(rhs.clone());
-            let Some(inv) = (a.transpose() * &a).try_inverse() else {
-                continue;
-            };
-            let c = &inv * (a.transpose() * &b);
-            if c.iter().any(|v| *v < 0.0 || !v.is_finite()) {
-                continue;
-            }
-            let r = &a * &c - &b;
-            let chi2 = r.dot(&r);
-            if best.as_ref().is_none_or(|bst| chi2 < bst.0) {
-                best = Some((chi2, act, c, inv));
-            }
+    let mut best: Option<Candidate> = None;
+    for mask in 1u32..(1 << nt) {
+        let act: Vec<usize> = (0..nt).filter(|k| mask & (1 << k) != 0).collect();
+        let a = design.select_columns(&act);
+        let Some(inv) = (a.transpose() * &a).try_inverse() else {
+            continue;
+        };
+        let c = &inv * (a.transpose() * &rhs);
+        if c.iter().any(|v| *v < 0.0 || !v.is_finite()) {
+            continue;
         }
-        best
-    };
-    let den: Vec<f64> = pts.iter().map(|p| p.2).collect();
-    let best = search(&den);
-    let row = |i: usize, k: usize| (pts[i].3 / 2.0).sqrt() * basis(&pts[i], k) / den[i];
+        let r = &a * &c - &rhs;
+        let chi2 = r.dot(&r);
+        if best.as_ref().is_none_or(|bst| chi2 < bst.0) {
+            best = Some((chi2, act, c, inv));
+        }
+    }
     let (chi2, act, c, inv) = best?;
     let dof = pts.len().saturating_sub(act.len()).max(1) as f64;
     let scale = (chi2 / dof).max(1.0);
     let span = (pts[0].0, pts[pts.len() - 1].0);
-    let full = {
-        let a = DMatrix::from_fn(pts.len(), nt, row);
-        (a.transpose() * &a).try_inverse()
-    };
+    let full = (design.transpose() * &design).try_inverse();
     let mut out: Vec<TermEstimate> = terms
         .iter()
         .enumerate()
@@ -772,7 +762,7 @@ fn sum_sq_third(a: &[f64], b: &[f64], c: &[f64], d: &[f64]) -> f64 {
 /// Σ_i (v[i+3m] − 3v[i+2m] + 3v[i+m] − v[i])² over i = 0, stride, 2·stride, … < v.len() − 3m,
 /// and the number of terms (HDEV's decimated sums; the overlapping ones are
 /// [`third_difference_sums`]).
-fn sum_sq_third_differences(v: &[f64], m: usize, stride: usize) -> (f64, usize) {
+pub(super) fn sum_sq_third_differences(v: &[f64], m: usize, stride: usize) -> (f64, usize) {
     let starts = v.len().saturating_sub(3 * m);
     let s = (0..starts)
         .step_by(stride.max(1))

@@ -33,7 +33,7 @@
 //! * TOTVAR: 1/(1 − a·τ/T), T = (N − 1)τ₀, a = 0 (white FM), 1/(3 ln 2) (flicker FM), 3/4 (random
 //!   walk FM), none for PM noise (Howe, "Total variance explained", 1999, table 1);
 //! * MTOTVAR and TTOT: Stable32 prints them raw, and so does gyrolab (the published factors,
-//!   0.94 … 0.69 for α = 2 … −2, Riley's CI2 note, are in [`mtotvar_bias`], not applied);
+//!   0.94, 0.83, 0.73, 0.70, 0.69 for α = 2 … −2, Riley's CI2 note, are not applied);
 //! * HTOTVAR: 1/(1 + a), a = −0.005, −0.149, −0.229, −0.283, −0.321 for α = 0 … −4 (Howe et al.
 //!   2000), as Stable32 prints by default (m > 1);
 //! * Thêo1: AVAR/Thêo1 = a + b/(0.75m)^c (Howe & Tasset 2004, table 1; [`theo1_bias`]). Stable32's
@@ -93,7 +93,7 @@ pub fn totvar(x: &[f64], m: usize, tau0: f64) -> Option<f64> {
 /// One 3m-run of the total estimators, detrended by its half means and extended to 9m points by
 /// even reflection; returns the mean over the 6m windows of the squared second difference of
 /// three consecutive m-point means.
-fn run_term(xs: &[f64], m: usize) -> f64 {
+fn run_term(xs: &[f64], m: usize, x0: &mut Vec<f64>) -> f64 {
     let len = 3 * m;
     let (h1, h2) = (len / 2, len.div_ceil(2));
     let mean = |s: &[f64]| s.iter().sum::<f64>() / s.len() as f64;
@@ -105,11 +105,9 @@ fn run_term(xs: &[f64], m: usize) -> f64 {
         0.5 * len as f64
     };
     let slope = (b - a) / dist;
-    let x0: Vec<f64> = xs
-        .iter()
-        .enumerate()
-        .map(|(k, v)| v - slope * k as f64)
-        .collect();
+    x0.clear();
+    x0.extend(xs.iter().enumerate().map(|(k, v)| v - slope * k as f64));
+    let x0 = &*x0;
     let star = |k: usize| -> f64 {
         // [flip, x0, flip]
         if k < len {
@@ -147,8 +145,10 @@ fn runs_sum(v: &[f64], m: usize) -> Option<(f64, usize)> {
     let parts: Vec<f64> = (0..runs.div_ceil(CHUNK))
         .into_par_iter()
         .map(|c| {
+            // one detrended run's buffer for the chunk
+            let mut x0 = Vec::with_capacity(3 * m);
             (c * CHUNK..((c + 1) * CHUNK).min(runs))
-                .map(|i| run_term(&v[i..i + 3 * m], m))
+                .map(|i| run_term(&v[i..i + 3 * m], m, &mut x0))
                 .sum()
         })
         .collect();
@@ -502,17 +502,6 @@ pub fn mtotdev_edf(alpha: i32, m: usize, n_phase: usize) -> Option<f64> {
     (e > 0.0).then_some(e)
 }
 
-/// The MTOTVAR bias b (Riley, CI2): the raw variance is b times the MVAR it estimates.
-pub fn mtotvar_bias(alpha: i32) -> f64 {
-    match alpha.clamp(-2, 2) {
-        2 => 0.94,
-        1 => 0.83,
-        0 => 0.73,
-        -1 => 0.70,
-        _ => 0.69,
-    }
-}
-
 /// The HTOTVAR bias factor 1/(1 + a) (Howe et al. 2000) for m > 1; 1 at m = 1 and for PM noise.
 pub fn htotvar_bias(alpha: i32, m: usize) -> f64 {
     if m <= 1 {
@@ -561,34 +550,7 @@ pub fn extended_grid(ms: &[usize], top: usize, theo: bool) -> Vec<usize> {
     out
 }
 
-/// The overlapping Allan variance of the phase x at m, directly: Σ (x_{i+2m} − 2x_{i+m} + x_i)²
-/// / (2τ²(N − 2m)).
-fn oavar(x: &[f64], m: usize, tau0: f64) -> Option<f64> {
-    let n = x.len();
-    if m == 0 || n < 2 * m + 1 {
-        return None;
-    }
-    let s: f64 = (0..n - 2 * m)
-        .map(|i| (x[i + 2 * m] - 2.0 * x[i + m] + x[i]).powi(2))
-        .sum();
-    let tau = m as f64 * tau0;
-    Some(s / (2.0 * tau * tau * (n - 2 * m) as f64))
-}
-
-/// The overlapping Hadamard variance of the phase x at m (HTOTVAR's m = 1).
-fn ohvar(x: &[f64], m: usize, tau0: f64) -> Option<f64> {
-    let n = x.len();
-    if m == 0 || n < 3 * m + 1 {
-        return None;
-    }
-    let s: f64 = (0..n - 3 * m)
-        .map(|i| (x[i + 3 * m] - 3.0 * x[i + 2 * m] + 3.0 * x[i + m] - x[i]).powi(2))
-        .sum();
-    let tau = m as f64 * tau0;
-    Some(s / (6.0 * tau * tau * (n - 3 * m) as f64))
-}
-
-/// One estimate before its interval: (m, τ, terms, raw variance, the noise-type m).
+/// One estimate before its interval: m, τ, the terms summed, the raw variance.
 struct Raw {
     m: usize,
     tau: f64,
@@ -635,6 +597,28 @@ pub fn total_points(
     } else {
         vec![]
     };
+    // ThêoH: the Allan curve up to the crossover, Thêo1 only beyond it
+    let crossover_m = (0..)
+        .map(|k| 1usize << k)
+        .take_while(|&m| m <= n)
+        .filter(|&m| (n - 1) / m >= THEOH_CROSSOVER_CLUSTERS)
+        .last()
+        .unwrap_or(1);
+    let allan_ms: Vec<usize> = if est == F::Theoh {
+        ms.iter()
+            .copied()
+            .filter(|&m| m >= 1 && m <= crossover_m && n > 2 * m)
+            .collect()
+    } else {
+        vec![]
+    };
+    let grid: Vec<usize> = match allan_ms.last() {
+        Some(&last) => grid
+            .into_iter()
+            .filter(|&m| 0.75 * m as f64 > last as f64)
+            .collect(),
+        None => grid,
+    };
     let theo_sums = if theo { theo1_sums(x, &grid) } else { vec![] };
     let raws: Vec<Raw> = grid
         .par_iter()
@@ -649,7 +633,12 @@ pub fn total_points(
                 }
                 F::Htotdev => {
                     if m == 1 {
-                        (ohvar(x, 1, tau0)?, n.checked_sub(3)?, tau)
+                        // the overlapping Hadamard variance, as the family's OHDEV sums it
+                        let (s, terms) = super::family::sum_sq_third_differences(x, 1, 1);
+                        if terms == 0 {
+                            return None;
+                        }
+                        (s / (6.0 * tau * tau * terms as f64), terms, tau)
                     } else {
                         let (v, runs) = htotvar(&rates, m)?;
                         (v, runs, tau)
@@ -664,53 +653,35 @@ pub fn total_points(
             Some(Raw { m, tau, terms, var })
         })
         .collect();
-    // ThêoH: the Allan curve below the crossover
-    let crossover_m = (0..)
-        .map(|k| 1usize << k)
-        .take_while(|&m| m <= n)
-        .filter(|&m| (n - 1) / m >= THEOH_CROSSOVER_CLUSTERS)
-        .last()
-        .unwrap_or(1);
-    let mut points: Vec<FamilyPoint> = vec![];
+    // the noise type is read at m, and at round(0.75m) for a Thêo1 point (its τ)
+    let id_m = |m: usize| if theo { (3 * m / 4).max(1) } else { m };
+    // ThêoH's Allan part: the Allan code's own overlapping variance (of the phase in rate·s,
+    // hence /τ₀²)
+    let mut points: Vec<FamilyPoint> = super::overlapping_avar(x, &allan_ms)
+        .into_iter()
+        .zip(&allan_ms)
+        .map(|(v, &m)| {
+            let value = (v / (tau0 * tau0)).max(0.0).sqrt();
+            FamilyPoint::unrated(m, m as f64 * tau0, n - 2 * m, value, super::noise_id(x, m))
+        })
+        .collect();
     if est == F::Theoh {
-        for &m in ms.iter().filter(|&&m| m <= crossover_m) {
-            if let Some(v) = oavar(x, m, tau0) {
-                let alpha = super::noise_id(x, m);
-                let tau = m as f64 * tau0;
-                points.push(FamilyPoint::unrated(
-                    m,
-                    tau,
-                    n - 2 * m,
-                    v.max(0.0).sqrt(),
-                    alpha,
-                ));
-            }
-        }
         warnings.push(format!(
             "theoh: the overlapping Allan deviation up to τ = {:.4} s (the last octave with at least {THEOH_CROSSOVER_CLUSTERS} cluster means), the bias-corrected Thêo1 beyond it",
             crossover_m as f64 * tau0
         ));
     }
     let allan_count = points.len();
-    let last_allan_tau = points.last().map_or(0.0, |p| p.tau_s);
     for r in raws {
-        if est == F::Theoh && r.tau <= last_allan_tau {
-            continue;
-        }
-        let id_m = if theo { (3 * r.m / 4).max(1) } else { r.m };
-        let alpha = super::noise_id(x, id_m);
+        let alpha = super::noise_id(x, id_m(r.m));
         points.push(FamilyPoint::unrated(r.m, r.tau, r.terms, r.var, alpha));
     }
     // the noise types in τ order, carried and clamped as the Allan curve's
     let mut carried: Option<i32> = None;
     let n1 = n.saturating_sub(1);
     for (i, p) in points.iter_mut().enumerate() {
-        let id_m = if theo && i >= allan_count {
-            (3 * p.m / 4).max(1)
-        } else {
-            p.m
-        };
-        let alpha = super::noise_type_at(p.alpha, n1 / id_m.max(1), carried);
+        let at = if i < allan_count { p.m } else { id_m(p.m) };
+        let alpha = super::noise_type_at(p.alpha, n1 / at, carried);
         carried = Some(alpha);
         p.alpha = Some(alpha);
         if i < allan_count {
