@@ -429,6 +429,11 @@ fn theoh_and_oadev_resolve_k_of_n_plus_k_logs() {
     };
     let (mut ea, mut et) = (vec![], vec![]);
     let (mut ra, mut rt) = (0, 0);
+    // how often the 68 % interval holds the truth
+    let covers = |lo: Option<f64>, hi: Option<f64>| {
+        lo.zip(hi).is_some_and(|(l, h)| l <= k_sim && k_sim <= h)
+    };
+    let (mut ca, mut ct) = (0, 0);
     for seed in 0..20 {
         let spec = SimSpec {
             rate_hz: 10.0,
@@ -454,6 +459,7 @@ fn theoh_and_oadev_resolve_k_of_n_plus_k_logs() {
         let ka = &fit.terms[Term::K];
         let kav = ka.value.unwrap_or(0.0);
         ra += usize::from(resolved(kav, ka.lo, ka.hi));
+        ca += usize::from(covers(ka.lo, ka.hi));
         ea.push(kav / k_sim - 1.0);
         let ms: Vec<usize> = curve.points.iter().map(|p| p.m).collect();
         let d = deviation(&y, 10.0, Unit::DegPerS, F::Theoh, &ms);
@@ -461,6 +467,7 @@ fn theoh_and_oadev_resolve_k_of_n_plus_k_logs() {
         let kt = terms.iter().find(|t| t.term == Term::K).unwrap();
         let ktv = kt.value.unwrap_or(0.0);
         rt += usize::from(resolved(ktv, kt.lo, kt.hi));
+        ct += usize::from(covers(kt.lo, kt.hi));
         et.push(ktv / k_sim - 1.0);
     }
     let summary = |v: &mut Vec<f64>| {
@@ -472,13 +479,13 @@ fn theoh_and_oadev_resolve_k_of_n_plus_k_logs() {
     let (ma, a16, a84) = summary(&mut ea);
     let (mt, t16, t84) = summary(&mut et);
     eprintln!(
-        "K from OADEV: median |error| {:.1} %, 16–84 % of the error {:+.0} … {:+.0} %, resolved on {ra}/20",
+        "K from OADEV: median |error| {:.1} %, 16–84 % of the error {:+.0} … {:+.0} %, resolved on {ra}/20, interval holds K on {ca}/20",
         100.0 * ma,
         100.0 * a16,
         100.0 * a84
     );
     eprintln!(
-        "K from ThêoH: median |error| {:.1} %, 16–84 % of the error {:+.0} … {:+.0} %, resolved on {rt}/20",
+        "K from ThêoH: median |error| {:.1} %, 16–84 % of the error {:+.0} … {:+.0} %, resolved on {rt}/20, interval holds K on {ct}/20",
         100.0 * mt,
         100.0 * t16,
         100.0 * t84

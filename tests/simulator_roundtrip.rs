@@ -239,3 +239,37 @@ fn the_sample_spec_is_the_bundled_files_spec() {
         "the in-memory sample equals the file bit for bit"
     );
 }
+
+/// On N + K logs the fit keeps the terms the data hold and leaves the others out: without the
+/// term selection the non-negative fit gave R and B a share on most seeds and K² came out 23 %
+/// low on average over these 200 seeds (0.77 of the truth); with it, 0.87.
+#[test]
+fn terms_absent_from_the_data_take_no_share_of_k() {
+    let (n, k) = (0.005, 1e-4);
+    let seeds = 200;
+    let (mut k2, mut others) = (0.0, [0usize; 5]);
+    for seed in 0..seeds {
+        let spec = SimSpec {
+            rate_hz: 10.0,
+            duration_s: 7200.0,
+            units: Unit::DegPerS,
+            n,
+            k,
+            seed: 300 + seed,
+            ..Default::default()
+        };
+        let f = fit(&spec);
+        k2 += (f.terms[Term::K].value.unwrap() / k).powi(2);
+        for (j, c) in f.coefficients.iter().enumerate() {
+            others[j] += usize::from(*c > 0.0);
+        }
+    }
+    let k2 = k2 / seeds as f64;
+    eprintln!("mean K²/K²: {k2:.3}; terms kept on Q, N, B, K, R: {others:?} of {seeds}");
+    assert!((0.8..1.2).contains(&k2), "mean K²/K² = {k2:.3}");
+    // Q, B and R are absent from the simulated noise: each kept on at most a quarter of seeds
+    for j in [0, 2, 4] {
+        assert!(others[j] <= seeds as usize / 4, "{others:?}");
+    }
+    assert_eq!(others[1], seeds as usize);
+}

@@ -312,8 +312,10 @@ fn solve_subset(a: &DMatrix<f64>, b: &DVector<f64>, set: &[usize]) -> Option<(Ve
 /// Passes of iteratively reweighted least squares in [`fit_terms`].
 const IRLS_PASSES: usize = 4;
 
-/// Exact non-negative least squares for the five columns: every active set is tried.
-fn nnls5(a: &DMatrix<f64>, b: &DVector<f64>) -> (Vec<f64>, Vec<usize>) {
+/// Exact non-negative least squares for the five columns: every active set is tried, and the
+/// one with the least RSS + `penalty` × its size is kept (0: the plain NNLS; 2 on chi-square
+/// scaled rows: Akaike's criterion, [`FitProblem::selection_penalty`]).
+fn nnls5(a: &DMatrix<f64>, b: &DVector<f64>, penalty: f64) -> (Vec<f64>, Vec<usize>) {
     let mut best: Option<(Vec<f64>, f64, Vec<usize>)> = None;
     for mask in 1u32..32 {
         let set: Vec<usize> = (0..5).filter(|j| mask & (1 << j) != 0).collect();
@@ -322,9 +324,11 @@ fn nnls5(a: &DMatrix<f64>, b: &DVector<f64>) -> (Vec<f64>, Vec<usize>) {
         }
         if let Some((c, rss)) = solve_subset(a, b, &set)
             && c.iter().all(|v| *v >= 0.0)
-            && best.as_ref().is_none_or(|(_, r, _)| rss < *r)
         {
-            best = Some((c, rss, set));
+            let score = rss + penalty * set.len() as f64;
+            if best.as_ref().is_none_or(|(_, r, _)| score < *r) {
+                best = Some((c, score, set));
+            }
         }
     }
     best.map(|(c, _, s)| (c, s))
@@ -381,32 +385,72 @@ struct Solution {
     design: Design,
 }
 
+/// One point of a curve as the five-term fit sees it: τ, the deviation, its EDF, the variance of
+/// a unit coefficient of each term at this τ (`basis[j]` for C_{j−2}: τⁿ on the Allan curve, the
+/// estimator's own relation on a family member's), and the deviation with each jackknife group
+/// left out (empty where there are none).
+#[derive(Debug, Clone)]
+pub struct FitPoint<'a> {
+    pub tau: f64,
+    pub dev: f64,
+    pub edf: f64,
+    pub basis: [f64; 5],
+    pub jackknife: &'a [Option<f64>],
+}
+
+impl FitPoint<'_> {
+    /// The model's variance Σ_j c_j basis_j at this point.
+    fn model(&self, c: &[f64]) -> f64 {
+        c.iter().zip(&self.basis).map(|(c, b)| c * b).sum()
+    }
+}
+
 /// The usable points of a curve and the fit's weighting: the five-term fit as named steps
 /// ([`FitProblem::weight`], [`FitProblem::irls`], [`FitProblem::model_error_variance`],
 /// [`FitProblem::standard_errors`], [`FitProblem::dominance_ranges`], [`term_estimates`]).
 struct FitProblem<'a> {
-    pts: Vec<&'a crate::core::allan::AllanPoint>,
-    edfs: Vec<f64>,
+    pts: Vec<FitPoint<'a>>,
+    /// the terms the curve sees (a column of non-zero basis)
+    present: Vec<usize>,
     edf_weighted: bool,
 }
 
 impl<'a> FitProblem<'a> {
     fn new(curve: &'a AllanCurve, weights: FitWeights) -> Result<Self, NoiseTermError> {
-        let pts: Vec<_> = curve
+        let pts = curve
             .points
             .iter()
             .filter(|p| p.adev.is_finite() && p.adev > 0.0)
+            .map(|p| FitPoint {
+                tau: p.tau,
+                dev: p.adev,
+                edf: p.edf.unwrap_or(p.terms as f64).max(1.0),
+                basis: [-2, -1, 0, 1, 2].map(|n| p.tau.powi(n)),
+                jackknife: &p.jackknife,
+            })
+            .collect();
+        Self::of_points(pts, weights)
+    }
+
+    fn of_points(pts: Vec<FitPoint<'a>>, weights: FitWeights) -> Result<Self, NoiseTermError> {
+        let pts: Vec<FitPoint<'a>> = pts
+            .into_iter()
+            .filter(|p| {
+                p.dev.is_finite()
+                    && p.dev > 0.0
+                    && p.edf > 0.0
+                    && p.basis.iter().all(|b| b.is_finite())
+            })
             .collect();
         if pts.len() < 3 {
             return Err(NoiseTermError::TooFewPoints(pts.len()));
         }
-        let edfs = pts
-            .iter()
-            .map(|p| p.edf.unwrap_or(p.terms as f64).max(1.0))
+        let present = (0..5)
+            .filter(|&j| pts.iter().any(|p| p.basis[j] != 0.0))
             .collect();
         Ok(FitProblem {
             pts,
-            edfs,
+            present,
             edf_weighted: weights == FitWeights::Edf,
         })
     }
@@ -418,10 +462,32 @@ impl<'a> FitProblem<'a> {
     /// Step 1, the weights: w_i = 1/(2/EDF_i + δ²) with EDF weighting, else 1 (the paper's).
     fn weight(&self, i: usize, delta2: f64) -> f64 {
         if self.edf_weighted {
-            1.0 / (2.0 / self.edfs[i] + delta2)
+            1.0 / (2.0 / self.pts[i].edf + delta2)
         } else {
             1.0
         }
+    }
+
+    /// The penalty per fitted term of the term selection: Akaike's 2 on the chi-square scaled
+    /// residuals of EDF weighting, times the points per octave of τ (neighbouring τ of a dense
+    /// grid share their data, so its chi-square counts each octave's evidence that many times;
+    /// the octave grid's is 1). Without it a term the data do not hold still takes a share of
+    /// the curve wherever it lowers the residuals: on 200 simulated 2 h logs of N + K, the plain
+    /// non-negative fit kept R on 56 % and B on 62 % of them and K² came out 23 % low on average
+    /// (12 % low in the median K); with the penalty, R on 13 %, B on 22 %, K² 13 % low. Uniform
+    /// weights (the paper's) fit every term, as the paper does.
+    fn selection_penalty(&self) -> f64 {
+        if !self.edf_weighted {
+            return 0.0;
+        }
+        let (lo, hi) = self.tau_span();
+        let octaves = (hi / lo).log2();
+        let per_octave = if octaves > 0.0 {
+            (self.rows().saturating_sub(1) as f64 / octaves).max(1.0)
+        } else {
+            1.0
+        };
+        2.0 * per_octave
     }
 
     /// Row i: √w_i (Σ_n C_n τ_iⁿ − σ̂²_i) / d_i with d_i the reference variance.
@@ -437,11 +503,11 @@ impl<'a> FitProblem<'a> {
             let var = adev(i).powi(2);
             let wi = self.weight(i, delta2);
             let sw = wi.sqrt();
-            for (j, n) in (-2..=2).enumerate() {
-                d.a[(i, j)] = sw * p.tau.powi(n) / denom[i];
+            for (j, b) in p.basis.iter().enumerate() {
+                d.a[(i, j)] = sw * b / denom[i];
             }
             d.b[i] = sw * var / denom[i];
-            d.sigma[i] = (2.0 / self.edfs[i] + delta2) * (var / denom[i]).powi(2);
+            d.sigma[i] = (2.0 / p.edf + delta2) * (var / denom[i]).powi(2);
             d.w[i] = wi;
         }
         d
@@ -456,8 +522,8 @@ impl<'a> FitProblem<'a> {
         let mut out = None;
         for _ in 0..IRLS_PASSES {
             let design = self.design(adev, &denom, delta2);
-            let (c, active) = nnls5(&design.a, &design.b);
-            let next: Vec<f64> = self.pts.iter().map(|p| model_at(&c, p.tau)).collect();
+            let (c, active) = nnls5(&design.a, &design.b, self.selection_penalty());
+            let next: Vec<f64> = self.pts.iter().map(|p| p.model(&c)).collect();
             if next.iter().all(|v| v.is_finite() && *v > 0.0) {
                 denom = next;
             }
@@ -471,15 +537,14 @@ impl<'a> FitProblem<'a> {
         let dof = self.rows().saturating_sub(active).max(1) as f64;
         self.pts
             .iter()
-            .zip(&self.edfs)
-            .map(|(p, e)| {
-                let m = model_at(c, p.tau);
+            .map(|p| {
+                let m = p.model(c);
                 let r = if m > 0.0 {
-                    (m - p.adev * p.adev) / m
+                    (m - p.dev * p.dev) / m
                 } else {
                     1.0
                 };
-                r * r / (2.0 / e + delta2)
+                r * r / (2.0 / p.edf + delta2)
             })
             .sum::<f64>()
             / dof
@@ -495,7 +560,7 @@ impl<'a> FitProblem<'a> {
             return delta2;
         }
         for _ in 0..3 {
-            let Some(s) = self.irls(&|i| self.pts[i].adev, delta2) else {
+            let Some(s) = self.irls(&|i| self.pts[i].dev, delta2) else {
                 break;
             };
             let active = s.active.len();
@@ -547,9 +612,14 @@ impl<'a> FitProblem<'a> {
         let Design { a, sigma, w, .. } = &fit.design;
         // The sandwich over all five terms gives an upper bound for terms fitted at zero, whose
         // jackknife replicates are often all zero too.
-        let all: Vec<usize> = (0..5).collect();
-        let full_sd = if self.rows() >= 5 {
-            sandwich_sd(a, sigma, w, &all)
+        let full_sd = if self.rows() >= self.present.len() {
+            sandwich_sd(a, sigma, w, &self.present).map(|s| {
+                let mut full = [f64::NAN; 5];
+                for (&j, v) in self.present.iter().zip(s) {
+                    full[j] = v;
+                }
+                full
+            })
         } else {
             None
         };
@@ -567,7 +637,7 @@ impl<'a> FitProblem<'a> {
                 sd[col] = Some(s[j]);
             }
         }
-        for j in 0..5 {
+        for &j in &self.present {
             if fit.c[j] == 0.0 || sd[j].is_none() {
                 let f = full_sd.as_ref().map(|s| s[j]);
                 sd[j] = match (sd[j], f) {
@@ -594,9 +664,10 @@ impl<'a> FitProblem<'a> {
     fn dominance_ranges(&self, coefficients: &[f64; 5]) -> [Option<(f64, f64)>; 5] {
         let mut ranges: [Option<(f64, f64)>; 5] = [None; 5];
         for p in &self.pts {
-            let contrib: Vec<f64> = (-2..=2)
-                .enumerate()
-                .map(|(j, n)| coefficients[j] * p.tau.powi(n))
+            let contrib: Vec<f64> = coefficients
+                .iter()
+                .zip(&p.basis)
+                .map(|(c, b)| c * b)
                 .collect();
             let (jmax, vmax) = contrib
                 .iter()
@@ -673,9 +744,30 @@ fn term_estimates(
 /// The paper's five-term fit of the Allan variance, in the steps of [`FitProblem`]: usable
 /// points, weights, the model-error variance, IRLS, standard errors, dominance, term estimates.
 pub fn fit_terms(curve: &AllanCurve, weights: FitWeights) -> Result<TermFit, NoiseTermError> {
-    let problem = FitProblem::new(curve, weights)?;
+    solve(FitProblem::new(curve, weights)?, weights, curve.units)
+}
+
+/// The same five-term fit on any curve whose terms add in variance: each point carries its own
+/// basis (the variance of a unit coefficient C_n of each term at its τ; a zero column is a term
+/// the curve does not see), so a family member's curve (MDEV, HDEV, the total and Thêo
+/// estimators) is fitted with the Allan fit's weights, model error and IRLS. The coefficients are
+/// the Allan curve's C_n, so table 1 maps them to Q, N, B, K and R; a term the curve does not see
+/// is reported 0 with a "not found" warning, which the caller replaces.
+pub fn fit_points(
+    points: Vec<FitPoint<'_>>,
+    weights: FitWeights,
+    units: Unit,
+) -> Result<TermFit, NoiseTermError> {
+    solve(FitProblem::of_points(points, weights)?, weights, units)
+}
+
+fn solve(
+    problem: FitProblem<'_>,
+    weights: FitWeights,
+    units: Unit,
+) -> Result<TermFit, NoiseTermError> {
     let delta2 = problem.model_error_variance();
-    let Some(fit) = problem.irls(&|i| problem.pts[i].adev, delta2) else {
+    let Some(fit) = problem.irls(&|i| problem.pts[i].dev, delta2) else {
         return Err(NoiseTermError::TooFewPoints(problem.rows()));
     };
     let c = &fit.c;
@@ -687,7 +779,7 @@ pub fn fit_terms(curve: &AllanCurve, weights: FitWeights) -> Result<TermFit, Noi
         &coefficient_sd,
         &ranges,
         problem.tau_span(),
-        curve.units,
+        units,
     );
     Ok(TermFit {
         coefficients,

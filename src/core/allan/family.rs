@@ -474,124 +474,84 @@ pub fn family_slopes(d: &Deviation, units: Unit) -> Option<SlopeReadoff> {
     Some(s)
 }
 
-/// The noise terms from a family member's curve (MDEV, HDEV or OHDEV): σ²(τ) = Σ T²·g_T(τ, m)
-/// with the estimator's [`term_basis`] g_T and T² ≥ 0 fitted to the squared deviations by least
-/// squares on relative residuals weighted by each point's EDF (every active set tried, as the
-/// Allan fit), each coefficient's standard error from the weighted normal equations (scaled up
-/// by the reduced chi-square where it exceeds 1). A term the estimator does not see (R for the
-/// Hadamard variances) is reported absent, with the reason; a term the fit leaves at 0 gets the
-/// unconstrained fit's 1σ as its upper bound. None: no noise terms for this estimator, or fewer
-/// than five points with an EDF.
+/// The noise terms from a family member's curve (MDEV, HDEV, OHDEV, the total and Thêo
+/// estimators): σ²(τ) = Σ T²·g_T(τ, m) with the estimator's [`term_basis`] g_T, fitted by the
+/// Allan curve's own fit ([`crate::core::noise_terms::fit_points`]: relative residuals weighted
+/// by EDF, the model-error variance δ², four passes of reweighting by the model, every active set
+/// tried, sandwich standard errors). A term the estimator does not see (R for the Hadamard
+/// variances) is reported absent, with the reason; a term the fit leaves at 0 gets the all-terms
+/// sandwich's 1σ as its upper bound. None: no noise terms for this estimator, or fewer than five
+/// points with an EDF.
 pub fn family_terms(
     d: &Deviation,
     units: Unit,
 ) -> Option<Vec<crate::core::noise_terms::TermEstimate>> {
-    use crate::core::noise_terms::TermEstimate;
-    use nalgebra::{DMatrix, DVector};
-    let all = [Term::Q, Term::N, Term::B, Term::K, Term::R];
-    let terms: Vec<Term> = all
-        .into_iter()
-        .filter(|t| term_basis(d.estimator, *t, 1.0, 1).is_some())
-        .collect();
-    if terms.is_empty() {
+    use crate::core::noise_terms::{FitPoint, FitWeights, TermEstimate, fit_points};
+    if Term::ALL
+        .iter()
+        .all(|t| term_basis(d.estimator, *t, 1.0, 1).is_none())
+    {
         return None;
     }
-    // (τ, m, σ², EDF, Thêo1): a Thêo1 point is fitted raw, with Thêo1's own relations
-    let pts: Vec<(f64, usize, f64, f64, bool)> = d
+    // each point's basis in the Allan curve's coefficients C_n (σ²_Allan = C_n τⁿ of a term of
+    // value T is C_n = k T², so the estimator's σ² per unit T² is divided by k); a Thêo1 point is
+    // fitted raw, with Thêo1's own relations
+    let basis = |p: &FamilyPoint| {
+        Term::ALL.map(|t| {
+            let b = if p.theo1 {
+                Some(super::total::theo1_term_basis(t, p.tau_s, p.m))
+            } else {
+                term_basis(d.estimator, t, p.tau_s, p.m)
+            };
+            b.map_or(0.0, |b| b / t.coefficient_from_value(1.0))
+        })
+    };
+    let pts: Vec<FitPoint> = d
         .points
         .iter()
         .filter_map(|p| {
-            let e = p.edf?;
-            let v = if p.theo1 {
+            let dev = if p.theo1 {
                 p.raw.unwrap_or(p.value)
             } else {
                 p.value
             };
-            (v.is_finite() && v > 0.0 && e > 0.0).then_some((p.tau_s, p.m, v * v, e, p.theo1))
+            Some(FitPoint {
+                tau: p.tau_s,
+                dev,
+                edf: p.edf?,
+                basis: basis(p),
+                jackknife: &p.jackknife,
+            })
         })
         .collect();
-    if pts.len() < 5 {
+    if pts
+        .iter()
+        .filter(|p| p.dev.is_finite() && p.dev > 0.0)
+        .count()
+        < 5
+    {
         return None;
     }
-    let nt = terms.len();
-    // the design matrix once, rows scaled by √(EDF/2) / σ² so that the residuals are relative
-    // and weighted (a Thêo1 point's basis sums a harmonic series of m/2 terms: not per mask).
-    // Reweighting by the model instead of σ² (four passes) was tried for the total and Thêo
-    // estimators: ThêoH's median K error on 20 N + K logs fell from 53.8 % to 34.5 % at
-    // K = 3e-5, but on the real ADIS16405 its B rose from 0.015 to 0.027 deg/s (the short τ,
-    // bent by the sensor's filter, pull the model); one pass, as every member
-    let design = DMatrix::from_fn(pts.len(), nt, |i, k| {
-        let (t, m, s2, e, theo) = pts[i];
-        let basis = if theo {
-            super::total::theo1_term_basis(terms[k], t, m)
-        } else {
-            term_basis(d.estimator, terms[k], t, m).unwrap_or(0.0)
-        };
-        (e / 2.0).sqrt() * basis / s2
-    });
-    let rhs = DVector::from_iterator(pts.len(), pts.iter().map(|p| (p.3 / 2.0).sqrt()));
-    // (chi-square, active terms, their T², the inverse normal matrix)
-    type Candidate = (f64, Vec<usize>, DVector<f64>, DMatrix<f64>);
-    let mut best: Option<Candidate> = None;
-    for mask in 1u32..(1 << nt) {
-        let act: Vec<usize> = (0..nt).filter(|k| mask & (1 << k) != 0).collect();
-        let a = design.select_columns(&act);
-        let Some(inv) = (a.transpose() * &a).try_inverse() else {
-            continue;
-        };
-        let c = &inv * (a.transpose() * &rhs);
-        if c.iter().any(|v| *v < 0.0 || !v.is_finite()) {
-            continue;
-        }
-        let r = &a * &c - &rhs;
-        let chi2 = r.dot(&r);
-        if best.as_ref().is_none_or(|bst| chi2 < bst.0) {
-            best = Some((chi2, act, c, inv));
-        }
-    }
-    let (chi2, act, c, inv) = best?;
-    let dof = pts.len().saturating_sub(act.len()).max(1) as f64;
-    let scale = (chi2 / dof).max(1.0);
-    let span = (pts[0].0, pts[pts.len() - 1].0);
-    let full = (design.transpose() * &design).try_inverse();
-    let mut out: Vec<TermEstimate> = terms
+    let fit = fit_points(pts, FitWeights::Edf, units).ok()?;
+    let curve = d.estimator.name();
+    let out = fit
+        .terms
         .iter()
-        .enumerate()
-        .map(|(k, &t)| {
-            let (ck, sd) = match act.iter().position(|&a| a == k) {
-                Some(j) => (c[j], (inv[(j, j)] * scale).sqrt()),
-                None => (
-                    0.0,
-                    full.as_ref()
-                        .map_or(f64::NAN, |f| (f[(k, k)] * scale).sqrt()),
-                ),
-            };
-            let value = |cc: f64| cc.max(0.0).sqrt();
-            let (lo, hi) = if sd.is_finite() {
-                (Some(value(ck - sd)), Some(value(ck + sd)))
-            } else {
-                (None, None)
-            };
-            let mut e = TermEstimate::new(t, Some(value(ck)), lo, hi, units);
-            if ck == 0.0 {
-                e.warnings.push(format!(
-                    "{} not found in τ = {:.3}…{:.3} s of the {} curve (fit coefficient 0); hi is a 1σ upper bound",
-                    t.long_name_for(units.sensor()),
-                    span.0,
-                    span.1,
-                    d.estimator.name()
-                ));
+        .map(|e| {
+            if term_basis(d.estimator, e.term, 1.0, 1).is_none() {
+                let mut r = TermEstimate::new(e.term, None, None, None, units);
+                r.warnings.push(
+                    "the Hadamard variance of a rate ramp is zero (third differences remove it): R is not estimated from it, and does not bias K".into(),
+                );
+                return r;
+            }
+            let mut e = e.clone();
+            for w in &mut e.warnings {
+                *w = format!("{w} (the {curve} curve)");
             }
             e
         })
         .collect();
-    if !terms.contains(&Term::R) {
-        let mut r = TermEstimate::new(Term::R, None, None, None, units);
-        r.warnings.push(
-            "the Hadamard variance of a rate ramp is zero (third differences remove it): R is not estimated from it, and does not bias K".into(),
-        );
-        out.push(r);
-    }
     Some(out)
 }
 
@@ -623,6 +583,12 @@ pub struct FamilyPoint {
     /// relations ([`super::total::theo1_term_basis`])
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub theo1: bool,
+    /// the deviation fitted (`raw` for a Thêo1 point) with each of
+    /// [`super::JACKKNIFE_GROUPS`] contiguous groups of terms left out, for the fit's jackknife
+    /// interval: ThêoH and Thêo1 only (empty elsewhere: the fit takes the sandwich); not
+    /// serialised
+    #[serde(skip)]
+    pub jackknife: Vec<Option<f64>>,
 }
 
 impl FamilyPoint {
@@ -640,6 +606,7 @@ impl FamilyPoint {
             raw: None,
             bias: None,
             theo1: false,
+            jackknife: vec![],
         }
     }
 }

@@ -234,7 +234,7 @@ fn plans(size: usize) -> (Plan, InversePlan) {
         static PLANNER: std::cell::RefCell<realfft::RealFftPlanner<f64>> =
             std::cell::RefCell::new(realfft::RealFftPlanner::new());
     }
-    if size > 1 << 20 {
+    if size > 1 << 21 {
         // large plans are few and their tables big: made afresh and dropped
         let mut p = realfft::RealFftPlanner::new();
         return (p.plan_fft_forward(size), p.plan_fft_inverse(size));
@@ -340,6 +340,25 @@ fn shrinking_window_sum(x: &[f64], m: usize) -> f64 {
         return 0.0;
     }
     tri(x, m, 0, h)
+}
+
+/// Thêo1's double sum at m split by its starts i < N − m into [`super::JACKKNIFE_GROUPS`]
+/// contiguous groups: (the group's sum, its starts) for each. The starts lo ≤ i < hi reach the
+/// phase x_lo … x_{hi+m−1} and no other, so a group's sum is [`theo1_sums`] of that stretch.
+pub fn theo1_group_sums(x: &[f64], m: usize) -> Option<Vec<(f64, usize)>> {
+    let l = x.len().checked_sub(m)?;
+    let g = super::JACKKNIFE_GROUPS;
+    (0..g)
+        .into_par_iter()
+        .map(|c| {
+            let (lo, hi) = (l * c / g, l * (c + 1) / g);
+            if hi == lo {
+                return Some((0.0, 0));
+            }
+            let s = theo1_sums(&x[lo..hi + m], &[m])[0]?;
+            Some((s, hi - lo))
+        })
+        .collect()
 }
 
 /// Thêo1's double sum S(m) for each m of `ms` (even, 2 ≤ m < N; others give None), exactly, in
@@ -556,6 +575,8 @@ struct Raw {
     tau: f64,
     terms: usize,
     var: f64,
+    /// the raw deviation with each jackknife group left out (Thêo1 only)
+    jackknife: Vec<Option<f64>>,
 }
 
 /// A total or Thêo estimator of the phase x (rate·s) at each m of `ms` within its reach, with
@@ -625,6 +646,7 @@ pub fn total_points(
         .enumerate()
         .filter_map(|(k, &m)| {
             let tau = m as f64 * tau0;
+            let mut jackknife = vec![];
             let (var, terms, tau) = match est {
                 F::Totdev => (totvar(x, m, tau0)?, n.checked_sub(2)?, tau),
                 F::Mtotdev | F::Ttotdev => {
@@ -646,23 +668,54 @@ pub fn total_points(
                 }
                 F::Theo1 | F::Theoh => {
                     let s = theo_sums[k]?;
+                    // the fit's jackknife groups, for ThêoH (its Thêo1 part lies beyond the
+                    // crossover: a few τ); Thêo1 alone keeps the sandwich, since the groups
+                    // cost 3–4× its own sums (10⁶ samples: 4.8 s against 1.2 s)
+                    if est == F::Theoh
+                        && let Some(groups) = theo1_group_sums(x, m)
+                    {
+                        jackknife = groups
+                            .iter()
+                            .map(|&(sg, lg)| {
+                                (n - m > lg).then(|| {
+                                    theo1_from_sum(s - sg, n - lg, m, tau0).max(0.0).sqrt()
+                                })
+                            })
+                            .collect();
+                    }
                     (theo1_from_sum(s, n, m, tau0), (n - m) * m / 2, 0.75 * tau)
                 }
                 _ => return None,
             };
-            Some(Raw { m, tau, terms, var })
+            Some(Raw {
+                m,
+                tau,
+                terms,
+                var,
+                jackknife,
+            })
         })
         .collect();
     // the noise type is read at m, and at round(0.75m) for a Thêo1 point (its τ)
     let id_m = |m: usize| if theo { (3 * m / 4).max(1) } else { m };
     // ThêoH's Allan part: the Allan code's own overlapping variance (of the phase in rate·s,
-    // hence /τ₀²)
-    let mut points: Vec<FamilyPoint> = super::overlapping_avar(x, &allan_ms)
+    // hence /τ₀²), with its jackknife groups
+    let dev = |v: f64| (v / (tau0 * tau0)).max(0.0).sqrt();
+    let mut points: Vec<FamilyPoint> = super::overlapping_avar_groups(x, &allan_ms)
         .into_iter()
         .zip(&allan_ms)
-        .map(|(v, &m)| {
-            let value = (v / (tau0 * tau0)).max(0.0).sqrt();
-            FamilyPoint::unrated(m, m as f64 * tau0, n - 2 * m, value, super::noise_id(x, m))
+        .map(|(g, &m)| {
+            let mut p = FamilyPoint::unrated(
+                m,
+                m as f64 * tau0,
+                n - 2 * m,
+                dev(g.avar),
+                super::noise_id(x, m),
+            );
+            p.jackknife = (0..super::JACKKNIFE_GROUPS)
+                .map(|k| g.without_group(k).map(dev))
+                .collect();
+            p
         })
         .collect();
     if est == F::Theoh {
@@ -674,7 +727,9 @@ pub fn total_points(
     let allan_count = points.len();
     for r in raws {
         let alpha = super::noise_id(x, id_m(r.m));
-        points.push(FamilyPoint::unrated(r.m, r.tau, r.terms, r.var, alpha));
+        let mut p = FamilyPoint::unrated(r.m, r.tau, r.terms, r.var, alpha);
+        p.jackknife = r.jackknife;
+        points.push(p);
     }
     // the noise types in τ order, carried and clamped as the Allan curve's
     let mut carried: Option<i32> = None;
@@ -795,6 +850,39 @@ mod tests {
                     "n={n} m={m}: {got} vs {want} ({:e})",
                     (got / want - 1.0)
                 );
+            }
+        }
+    }
+
+    #[test]
+    fn each_jackknife_group_sums_its_own_starts() {
+        // the group sums against the definition summed over each group's starts, and their
+        // total against the whole double sum
+        for (n, seed) in [(257usize, 6u64), (3000, 7)] {
+            let x = series(n, seed);
+            for m in [2usize, 10, 64, 250, n - 1 - (n - 1) % 2] {
+                let groups = theo1_group_sums(&x, m).unwrap();
+                assert_eq!(groups.len(), crate::core::allan::JACKKNIFE_GROUPS);
+                let l = n - m;
+                let (h, g) = (m / 2, groups.len());
+                for (c, &(sum, terms)) in groups.iter().enumerate() {
+                    let (lo, hi) = (l * c / g, l * (c + 1) / g);
+                    assert_eq!(terms, hi - lo);
+                    let mut want = 0.0;
+                    for i in lo..hi {
+                        for j in 1..=h {
+                            let u = x[i] - x[i + j] + x[i + m] - x[i + m - j];
+                            want += u * u / j as f64;
+                        }
+                    }
+                    assert!(
+                        (sum - want).abs() <= 1e-9 * want.abs().max(1e-300),
+                        "n={n} m={m} group {c}: {sum} vs {want}"
+                    );
+                }
+                let total: f64 = groups.iter().map(|g| g.0).sum();
+                let whole = theo1_direct(&x, m).unwrap();
+                assert!((total - whole).abs() <= 1e-9 * whole, "n={n} m={m}");
             }
         }
     }
