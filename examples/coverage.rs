@@ -98,7 +98,7 @@ fn main() {
             let m = s / seeds as f64;
             println!(
                 "{t} weights={w:?}: mean ratio {m:.4} sd {:.4} cover {cover}/{seeds}",
-                (ss / seeds as f64 - m * m).sqrt()
+                (ss / seeds as f64 - m * m).max(0.0).sqrt()
             );
         }
     }

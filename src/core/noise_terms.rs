@@ -5,7 +5,7 @@
 //! *relative* residuals Σ w_i ((Σ_n C_n τ_iⁿ − σ̂²_i)/σ̂²_i)² — relative, because the curve spans
 //! decades and an absolute fit would see only its largest values.
 //!
-//! Two departures from the paper's plain least squares, both measured on simulated logs with
+//! Departures from the paper's plain least squares, each measured on simulated logs with
 //! known truth (README, "The method"):
 //! * **weights** w_i = EDF_i/2, the inverse variance of the relative residual (chi-square: Var σ̂²/σ²
 //!   = 2/EDF), by default; `FitWeights::Uniform` (w_i = 1) is the paper's. Uniform weights let the
@@ -21,15 +21,25 @@
 //!   δ² = 0 where the model holds, and the weights tend to uniform as δ² grows. On the ADIS16405
 //!   log, plain EDF weights gave B = 0.026 deg/s against σ_min/0.664 = 0.0078; with δ², 0.0095.
 //!
+//! * **term selection:** of the active sets, the one with the least chi-square + 2 per term
+//!   (Akaike's criterion, times the grid's points per octave: `FitProblem::selection_penalty`),
+//!   so that a term absent from the data takes no share of the others (on N + K logs R and B
+//!   had taken a quarter of K²). Uniform weights fit every term, as the paper does.
+//!
 //! With five unknowns the non-negative least squares is solved exactly by trying every active set
-//! (31 small SVD solves). Table 1 then gives Q = √(C₋₂/3), N = √C₋₁, B = √C₀/0.6643, K = √(3C₁),
-//! R = √(2C₂).
+//! (31 small SVD solves). Table 1 then gives Q = √(C₋₂/3), N = √C₋₁, B = √C₀/0.6643,
+//! K = √(3C₁), R = √(2C₂).
+//!
+//! The same fit takes any curve whose terms add in variance ([`fit_points`]): each point brings
+//! its own basis, so the Allan family's members (MDEV, HDEV, OHDEV, the total and Thêo
+//! estimators, [`crate::core::allan::family::family_terms`]) are fitted exactly as the Allan
+//! curve is.
 //!
 //! Interval: the 1σ standard error of each C_n by the delete-a-group jackknife over
 //! [`crate::core::allan::JACKKNIFE_GROUPS`] contiguous groups of Allan terms (each replicate refitted), mapped
 //! through the square root. Unlike a covariance that treats the τ points as independent, it sees
 //! that neighbouring overlapping estimates share data. Measured coverage of the nominal 68 % on
-//! 30 seeds per case: 53–70 % for each term alone, 50–57 % for N and K together — slightly short, since a
+//! 30 seeds per case: 57–70 % for each term alone, 50–53 % for N and K together — slightly short, since a
 //! group's data also reaches into the long-τ terms of its neighbours. Where replicates cannot be
 //! formed, the sandwich covariance (AᵀWA)⁻¹AᵀWΣWA(AᵀWA)⁻¹ with Σ = diag(2/EDF_i) is used.
 //!

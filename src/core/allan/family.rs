@@ -352,7 +352,15 @@ fn deviation_of(
         slopes: None,
         warnings,
     };
-    d.terms = family_terms(&d, units);
+    d.terms = family_terms(&d, units).map(|(terms, method)| {
+        if method == crate::core::noise_terms::IntervalMethod::Sandwich {
+            d.warnings.push(format!(
+                "{}: the noise terms' intervals are the sandwich covariance's, which treats the τ as independent: at long τ they are too narrow (ThêoH's K on simulated N + K logs: 38 % coverage of a nominal 68 %; ThêoH's jackknife gives 64 %)",
+                est.name()
+            ));
+        }
+        terms
+    });
     d.slopes = family_slopes(&d, units);
     d
 }
@@ -480,12 +488,16 @@ pub fn family_slopes(d: &Deviation, units: Unit) -> Option<SlopeReadoff> {
 /// by EDF, the model-error variance δ², four passes of reweighting by the model, every active set
 /// tried, sandwich standard errors). A term the estimator does not see (R for the Hadamard
 /// variances) is reported absent, with the reason; a term the fit leaves at 0 gets the all-terms
-/// sandwich's 1σ as its upper bound. None: no noise terms for this estimator, or fewer than five
-/// points with an EDF.
+/// sandwich's 1σ as its upper bound. With the terms, how their intervals were obtained (the
+/// jackknife where every point carries replicates: ThêoH). None: no noise terms for this
+/// estimator, or fewer than five points with an EDF.
 pub fn family_terms(
     d: &Deviation,
     units: Unit,
-) -> Option<Vec<crate::core::noise_terms::TermEstimate>> {
+) -> Option<(
+    Vec<crate::core::noise_terms::TermEstimate>,
+    crate::core::noise_terms::IntervalMethod,
+)> {
     use crate::core::noise_terms::{FitPoint, FitWeights, TermEstimate, fit_points};
     if Term::ALL
         .iter()
@@ -533,6 +545,7 @@ pub fn family_terms(
         return None;
     }
     let fit = fit_points(pts, FitWeights::Edf, units).ok()?;
+    let method = fit.interval_method;
     let curve = d.estimator.name();
     let out = fit
         .terms
@@ -552,7 +565,7 @@ pub fn family_terms(
             e
         })
         .collect();
-    Some(out)
+    Some((out, method))
 }
 
 /// One τ of a family member's curve.

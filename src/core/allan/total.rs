@@ -26,8 +26,8 @@
 //!   ThêoBR instead scales the whole Thêo1 curve by the mean of AVAR/Thêo1 over its τ (one noise
 //!   type for the run). Tried here (24 of its ratios, the corrected values fitted with the Allan
 //!   relations, one pass) on the 20 N + K logs of `tests/allan_total.rs`, it was mixed: K resolved
-//!   on 5/20 at K = 1e-5 (the fit below: 2/20), but median K errors of 52.9 % and 22.4 % at 3e-5
-//!   and 1e-4 (the fit below: 34.5 % and 14.7 %), for 24 more Thêo1 evaluations; not offered.
+//!   on 5/20 at K = 1e-5 (the fit of the time: 2/20), but median K errors of 52.9 % and 22.4 %
+//!   at 3e-5 and 1e-4 (the fit of the time: 34.5 % and 14.7 %), for 24 more Thêo1 evaluations; not offered.
 //!
 //! **Bias corrections** by noise type α (rate PSD ∝ f^α), the variance multiplied by:
 //! * TOTVAR: 1/(1 − a·τ/T), T = (N − 1)τ₀, a = 0 (white FM), 1/(3 ln 2) (flicker FM), 3/4 (random
@@ -44,7 +44,14 @@
 //! **Noise terms** from Thêo1 and ThêoH are fitted to the *raw* Thêo1 with its own relations
 //! ([`theo1_term_basis`]: exact for Q, N and R, the bias table for B and K), beside the Allan
 //! relations for ThêoH's Allan part: the fit needs no noise identification at the long τ, where
-//! the type carried from shorter τ is the least sure.
+//! the type carried from shorter τ is the least sure. The fit is the Allan curve's own
+//! ([`crate::core::noise_terms::fit_points`]). ThêoH's points carry jackknife replicates, so its
+//! intervals are the Allan fit's delete-a-group jackknife: the Allan part's groups of Allan
+//! terms, and for each Thêo1 τ the starts i < N − m cut into 10 groups ([`theo1_group_sums`]:
+//! a group's starts reach only x_lo … x_{hi+m−1}, so its sum is the fast sum of that stretch).
+//! On 100 simulated 2 h N + K logs (K = 10⁻⁴) its K interval holds the truth on 64 (the Allan
+//! fit's: 62; the sandwich, which treats the τ as independent, 38). Thêo1 alone keeps the
+//! sandwich: its groups cost 3–4× its own sums at every τ.
 //!
 //! **EDF**: TOTDEV b·N/m − c with (b, c) = (1.50, 0), (1.17, 0.22), (0.93, 0.36) for white,
 //! flicker, random-walk FM and Greenhall's OADEV EDF for PM noise (NIST SP 1065 table 7);
