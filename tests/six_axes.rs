@@ -283,6 +283,30 @@ fn command_line_channels_json_and_kalibr() {
         a != b && (a / b - 1.0).abs() < 0.1,
         "white noise agrees within 10 %: {a} vs {b}"
     );
+    // and from ThêoH, fitted (--from fit): the worst gyro's white noise is the simulated truth's
+    let out = bin()
+        .arg("kalibr")
+        .arg(&p)
+        .args([
+            "--units",
+            "gyro=deg/s,accel=g",
+            "--terms-from",
+            "theoh",
+            "--from",
+            "fit",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let th = String::from_utf8_lossy(&out.stdout);
+    assert!(th.contains("the theoh curve"), "{th}");
+    let want = N[2] * std::f64::consts::PI / 180.0;
+    let got = value(&th, "gyroscope_noise_density");
+    assert!((got / want - 1.0).abs() < 0.05, "ThêoH: {got} vs {want}");
     let bad = p.with_file_name("no-such-dir").join("imu.yaml");
     let out = bin()
         .arg("kalibr")
