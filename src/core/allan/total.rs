@@ -51,7 +51,7 @@
 //! a group's starts reach only x_lo … x_{hi+m−1}, so its sum is the fast sum of that stretch).
 //! On 100 simulated 2 h N + K logs (K = 10⁻⁴) its K interval holds the truth on 64 (the Allan
 //! fit's: 62; the sandwich, which treats the τ as independent, 38). Thêo1 alone keeps the
-//! sandwich: its groups cost 3–4× its own sums at every τ.
+//! sandwich: its groups cost about 5× its own sums (10⁶ samples: 4.8 s against 0.9 s).
 //!
 //! **EDF**: TOTDEV b·N/m − c with (b, c) = (1.50, 0), (1.17, 0.22), (0.93, 0.36) for white,
 //! flicker, random-walk FM and Greenhall's OADEV EDF for PM noise (NIST SP 1065 table 7);
@@ -677,7 +677,7 @@ pub fn total_points(
                     let s = theo_sums[k]?;
                     // the fit's jackknife groups, for ThêoH (its Thêo1 part lies beyond the
                     // crossover: a few τ); Thêo1 alone keeps the sandwich, since the groups
-                    // cost 3–4× its own sums (10⁶ samples: 4.8 s against 1.2 s)
+                    // cost about 5× its own sums (10⁶ samples: 4.8 s against 0.9 s)
                     if est == F::Theoh
                         && let Some(groups) = theo1_group_sums(x, m)
                     {
