@@ -427,10 +427,10 @@ struct FitProblem<'a> {
 
 impl<'a> FitProblem<'a> {
     fn new(curve: &'a AllanCurve, weights: FitWeights) -> Result<Self, NoiseTermError> {
+        // the unusable points are left out by `of_points`
         let pts = curve
             .points
             .iter()
-            .filter(|p| p.adev.is_finite() && p.adev > 0.0)
             .map(|p| FitPoint {
                 tau: p.tau,
                 dev: p.adev,

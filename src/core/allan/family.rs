@@ -598,8 +598,8 @@ pub struct FamilyPoint {
     pub theo1: bool,
     /// the deviation fitted (`raw` for a Thêo1 point) with each of
     /// [`super::JACKKNIFE_GROUPS`] contiguous groups of terms left out, for the fit's jackknife
-    /// interval: ThêoH and Thêo1 only (empty elsewhere: the fit takes the sandwich); not
-    /// serialised
+    /// interval: ThêoH only (empty elsewhere, Thêo1 alone included: the fit takes the
+    /// sandwich); not serialised
     #[serde(skip)]
     pub jackknife: Vec<Option<f64>>,
 }

@@ -27,7 +27,8 @@
 //!   type for the run). Tried here (24 of its ratios, the corrected values fitted with the Allan
 //!   relations, one pass) on the 20 N + K logs of `tests/allan_total.rs`, it was mixed: K resolved
 //!   on 5/20 at K = 1e-5 (the fit of the time: 2/20), but median K errors of 52.9 % and 22.4 %
-//!   at 3e-5 and 1e-4 (the fit of the time: 34.5 % and 14.7 %), for 24 more Thêo1 evaluations; not offered.
+//!   at 3e-5 and 1e-4 (the fit of the time: 34.5 % and 14.7 %), for 24 more Thêo1 evaluations;
+//!   not offered.
 //!
 //! **Bias corrections** by noise type α (rate PSD ∝ f^α), the variance multiplied by:
 //! * TOTVAR: 1/(1 − a·τ/T), T = (N − 1)τ₀, a = 0 (white FM), 1/(3 ln 2) (flicker FM), 3/4 (random
@@ -582,7 +583,7 @@ struct Raw {
     tau: f64,
     terms: usize,
     var: f64,
-    /// the raw deviation with each jackknife group left out (Thêo1 only)
+    /// the raw deviation with each jackknife group left out (ThêoH's Thêo1 points only)
     jackknife: Vec<Option<f64>>,
 }
 
