@@ -11,10 +11,13 @@ use crate::core::kalman::KalmanForm;
 use crate::core::log::{self, ChannelSel, ColumnSel, LoadOptions, Quantity};
 use crate::core::noise_terms::{FitWeights, TermEstimate};
 use crate::core::pipeline::settings::{self as defaults, AllGridCap, Cutoff, Decimate};
-use crate::core::pipeline::truth::{TruthFile, read_truth};
+use crate::core::pipeline::truth::TruthFile;
 use crate::core::pipeline::{
     self as pipeline, AllanInput, AllanReport, AllanSettings, AnalyzeReport, ModelSettings,
     MultiReport, Settings,
+};
+use crate::core::session::{
+    self, KalibrSettings, Session, SessionError, SessionSettings, Setting, Source, TruthSource,
 };
 use crate::core::simulate::{self, ArmaSpec, SimSpec};
 use crate::core::stationarity::Threshold;
@@ -22,6 +25,7 @@ use crate::core::units::{Sensor, Term, Unit};
 use clap::{Args, CommandFactory, Parser, Subcommand};
 use std::io::Write;
 use std::path::PathBuf;
+use std::sync::Arc;
 
 /// The version `--version` prints: the crate's, and the git commit when built from a checkout
 /// (build.rs).
@@ -232,6 +236,27 @@ impl LoadArgs {
         }
     }
 
+    /// The source named: the file, or the bundled sample.
+    pub fn source(&self) -> Source {
+        match &self.file {
+            Some(f) if !self.sample => Source::File(f.clone()),
+            _ => Source::Sample,
+        }
+    }
+
+    /// A session on the source with `settings` (its load options these flags').
+    pub fn session(&self, settings: SessionSettings) -> Result<Session, CliError> {
+        Session::open(
+            self.source(),
+            SessionSettings {
+                load: self.options(),
+                ..settings
+            },
+            None,
+        )
+        .map_err(CliError::from)
+    }
+
     /// Several channels of the file (the sample has one).
     pub fn load_channels(&self, sel: &ChannelSel) -> Result<Vec<log::Series>, CliError> {
         self.file_only()
@@ -262,21 +287,28 @@ impl LoadArgs {
     }
 }
 
-/// The bundled sample as `load` would return it, made by the simulator from
-/// [`simulate::sample_spec`].
+/// The bundled sample as `load` would return it ([`session::sample_series`]).
 pub fn sample_series() -> Result<log::Series, CliError> {
-    let spec = simulate::sample_spec();
-    let sim = simulate::simulate(&spec).map_err(CliError::from)?;
-    Ok(log::Series {
-        samples: sim.samples,
-        rate_hz: spec.rate_hz,
-        units: spec.units,
-        source: PathBuf::from(simulate::SAMPLE_NAME),
-        column: "rate".into(),
-        topic: None,
-        source_info: None,
-        warnings: vec![],
-    })
+    session::sample_series().map_err(CliError::from)
+}
+
+/// A session's error as one line: a refusal names the flag that lifts it.
+impl From<SessionError> for CliError {
+    fn from(e: SessionError) -> Self {
+        match e.setting() {
+            Some(s) => CliError(format!("{e} ({})", flag_of(s))),
+            None => CliError(e.to_string()),
+        }
+    }
+}
+
+/// The flag of a session setting, as an error names it.
+fn flag_of(s: Setting) -> &'static str {
+    match s {
+        Setting::AllowMotion => "--allow-motion writes it anyway",
+        Setting::Channels => "--channels",
+        Setting::Truth => "--truth",
+    }
 }
 
 /// `--units`: one unit, or "gyro=U,accel=U".
@@ -460,9 +492,13 @@ pub struct AnalyzeArgs {
     /// low-pass cut-off in Hz (default: a tenth of the modelling rate)
     #[arg(long)]
     pub lowpass_hz: Option<f64>,
-    /// a simulator truth file (FILE.truth.json): adds RMSE and delay against the true rate
-    #[arg(long)]
+    /// a simulator truth file: adds RMSE and delay against the true rate (default: the
+    /// FILE.truth.json beside the log, where `gyrolab simulate` wrote one, as the window reads it)
+    #[arg(long, conflicts_with = "no_truth")]
     pub truth: Option<PathBuf>,
+    /// ignore a truth file beside the log
+    #[arg(long)]
+    pub no_truth: bool,
 }
 
 /// The five noise terms, in native units (the rate's unit U), as `simulate`, `theory` and
@@ -523,10 +559,11 @@ pub struct SimulateArgs {
     /// output file: .csv, .csv.gz or .npy (the truth goes to OUT.truth.json)
     #[arg(long)]
     pub out: PathBuf,
-    #[arg(long, default_value_t = 100.0)]
+    /// sample rate (Hz; default: the bundled sample's)
+    #[arg(long, default_value_t = crate::core::session::defaults::rate_hz())]
     pub rate: f64,
-    /// duration in seconds
-    #[arg(long, default_value_t = 3600.0)]
+    /// duration in seconds (default: the bundled sample's)
+    #[arg(long, default_value_t = crate::core::session::defaults::duration_s())]
     pub duration: f64,
     #[command(flatten)]
     pub terms: TermArgs,
@@ -541,7 +578,7 @@ pub struct SimulateArgs {
     pub outliers: f64,
     #[arg(long, default_value = "deg/s")]
     pub units: Unit,
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = crate::core::session::defaults::SEED)]
     pub seed: u64,
     /// a motion profile: "sine:AMP,HZ" or "steps:DUR=RATE,DUR=RATE,…" (adds a true_rate column)
     #[arg(long)]
@@ -552,17 +589,17 @@ pub struct SimulateArgs {
 pub struct EnvelopeArgs {
     #[command(flatten)]
     pub terms: TermArgs,
-    /// sample rate (Hz)
-    #[arg(long)]
+    /// sample rate (Hz; default: the bundled sample's)
+    #[arg(long, default_value_t = crate::core::session::defaults::rate_hz())]
     pub rate: f64,
-    /// record length of each run (s)
-    #[arg(long)]
+    /// record length of each run (s; default: the bundled sample's)
+    #[arg(long, default_value_t = crate::core::session::defaults::duration_s())]
     pub duration: f64,
     /// number of simulated runs
-    #[arg(long, default_value_t = 200)]
+    #[arg(long, default_value_t = crate::core::session::defaults::ENVELOPE_RUNS)]
     pub runs: usize,
     /// the first run's seed (the others follow it)
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = crate::core::session::defaults::SEED)]
     pub seed: u64,
     /// the Allan deviation: oadev (overlapping) or adev (non-overlapping)
     #[arg(long, default_value = "oadev")]
@@ -591,16 +628,16 @@ pub struct TheoryArgs {
     /// the sinusoid's frequency (Hz, below Nyquist)
     #[arg(long, requires = "sine_amp")]
     pub sine_freq: Option<f64>,
-    /// sample rate (Hz): τ₀ and the flicker cut-off
-    #[arg(long)]
+    /// sample rate (Hz): τ₀ and the flicker cut-off (default: the bundled sample's)
+    #[arg(long, default_value_t = crate::core::session::defaults::rate_hz())]
     pub rate: f64,
-    /// record length (s): the curve runs to a quarter of it
-    #[arg(long)]
+    /// record length (s): the curve runs to a quarter of it (default: the bundled sample's)
+    #[arg(long, default_value_t = crate::core::session::defaults::duration_s())]
     pub duration: f64,
     #[arg(long, default_value = "deg/s")]
     pub units: Unit,
     /// points per decade of τ
-    #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u16).range(1..=1000))]
+    #[arg(long, default_value_t = crate::core::session::defaults::THEORY_PER_DECADE as u16, value_parser = clap::value_parser!(u16).range(1..=1000))]
     pub per_decade: u16,
     /// also write the figure: each term dashed with its slope, the sum, the dominant terms named
     #[arg(long, value_name = "FILE.png|FILE.svg")]
@@ -617,14 +654,15 @@ pub struct ExerciseArgs {
     pub out: PathBuf,
     #[command(flatten)]
     pub terms: TermArgs,
-    #[arg(long, default_value_t = 100.0)]
+    /// sample rate (Hz; default: the bundled sample's)
+    #[arg(long, default_value_t = crate::core::session::defaults::rate_hz())]
     pub rate: f64,
-    /// duration in seconds
-    #[arg(long, default_value_t = 3600.0)]
+    /// duration in seconds (default: the bundled sample's)
+    #[arg(long, default_value_t = crate::core::session::defaults::duration_s())]
     pub duration: f64,
     #[arg(long, default_value = "deg/s")]
     pub units: Unit,
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = crate::core::session::defaults::EXERCISE_SEED)]
     pub seed: u64,
     /// replace an exercise already in the folder
     #[arg(long)]
@@ -635,11 +673,11 @@ pub struct ExerciseArgs {
 pub struct PlanArgs {
     #[command(flatten)]
     pub terms: TermArgs,
-    /// sample rate (Hz)
-    #[arg(long)]
+    /// sample rate (Hz; default: the bundled sample's)
+    #[arg(long, default_value_t = crate::core::session::defaults::rate_hz())]
     pub rate: f64,
-    /// the record length to judge (s)
-    #[arg(long, default_value_t = 3600.0)]
+    /// the record length to judge (s; default: the bundled sample's)
+    #[arg(long, default_value_t = crate::core::session::defaults::duration_s())]
     pub duration: f64,
     /// the term to plan for: Q, N, B, K or R (default: every term set)
     #[arg(long, value_parser = parse_term)]
@@ -922,54 +960,41 @@ fn print_multi(rep: &MultiReport, out: &mut dyn Write) -> std::io::Result<()> {
 }
 
 fn kalibr_cmd(k: &KalibrArgs, out: &mut dyn Write) -> Result<(), CliError> {
-    let sel = match &k.channels {
-        Some(c) => c.parse::<ChannelSel>().map_err(CliError)?,
-        None => ChannelSel::All,
-    };
-    let settings = AllanSettings {
-        terms_from: match &k.terms_from {
-            Some(t) => {
-                defaults::parse_terms_from(t, &EstimatorList::default()).map_err(CliError)?
-            }
-            None => None,
+    k.load.file_only()?;
+    let settings = SessionSettings {
+        analysis: Settings {
+            allan: AllanSettings {
+                terms_from: match &k.terms_from {
+                    Some(t) => defaults::parse_terms_from(t, &EstimatorList::default())
+                        .map_err(CliError)?,
+                    None => None,
+                },
+                ..AllanSettings::default()
+            },
+            ..Settings::default()
         },
-        ..AllanSettings::default()
+        channels: Some(k.channels.clone().unwrap_or_else(|| "all".into())),
+        kalibr: KalibrSettings {
+            from: k.from,
+            axis: k.axis.clone(),
+            rostopic: k.rostopic.clone(),
+            allow_motion: k.allow_motion,
+        },
+        ..SessionSettings::default()
     };
-    let opts = k.load.options();
-    let series = log::load_channels(k.load.file_only()?, &opts, &sel).map_err(CliError::from)?;
-    let rep = pipeline::channels_report(series, &settings).map_err(CliError::from)?;
-    if let Some(m) = rep.motion()
-        && !k.allow_motion
-    {
-        return Err(CliError(format!(
-            "{}: {m}; Kalibr's noise parameters need a log at rest (--allow-motion writes it anyway)",
-            k.load.path().display()
-        )));
-    }
-    let imu =
-        crate::core::kalibr::kalibr_imu(&rep, k.rostopic.as_deref(), k.from, k.axis.as_deref())
-            .map_err(|e| CliError(format!("{}: {e}", k.load.path().display())))?;
-    let yaml = imu.to_yaml(&format!(
-        "{}{}",
-        k.load.path().display(),
-        rep.input
-            .topic
-            .as_ref()
-            .map(|t| format!(" [{t}]"))
-            .unwrap_or_default()
-    ));
+    let file = k.load.session(settings)?.kalibr(None, None)?;
     match &k.out {
         Some(p) => {
-            atomic_write(p, |w| w.write_all(yaml.as_bytes())).map_err(CliError::from)?;
+            atomic_write(p, |w| w.write_all(file.yaml.as_bytes())).map_err(CliError::from)?;
             writeln!(out, "wrote {}", p.display()).map_err(io)?;
         }
-        None => out.write_all(yaml.as_bytes()).map_err(io)?,
+        None => out.write_all(file.yaml.as_bytes()).map_err(io)?,
     }
     Ok(())
 }
 
 fn check_cmd(c: &CheckArgs, out: &mut dyn Write) -> Result<u8, CliError> {
-    use crate::core::spec::{self, Spec};
+    use crate::core::spec;
     if c.spec_template {
         out.write_all(spec::spec_template().as_bytes())
             .map_err(io)?;
@@ -978,41 +1003,16 @@ fn check_cmd(c: &CheckArgs, out: &mut dyn Write) -> Result<u8, CliError> {
     let Some(path) = &c.spec else {
         return Err(CliError("--spec SPEC.toml is needed".into()));
     };
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| CliError(format!("{}: cannot read the spec: {e}", path.display())))?;
-    let sp = Spec::parse(&text).map_err(|e| CliError(format!("{}: {e}", path.display())))?;
-    let sel = match &c.channels {
-        Some(s) => s.parse::<ChannelSel>().map_err(CliError)?,
-        None => ChannelSel::All,
+    let sp = session::read_spec(path)?;
+    let settings = SessionSettings {
+        channels: c.channels.clone(),
+        check_from: c.from,
+        ..SessionSettings::default()
     };
-    let opts = c.load.options();
-    let series = match c.load.file.as_ref() {
-        Some(f) => log::load_channels(f, &opts, &sel).map_err(CliError::from)?,
-        None => vec![c.load.load()?],
-    };
-    let rep =
-        pipeline::channels_report(series, &AllanSettings::default()).map_err(CliError::from)?;
-    let r =
-        spec::check(&rep, &sp, c.from).map_err(|e| CliError(format!("{}: {e}", path.display())))?;
+    let s = c.load.session(settings)?;
+    let r = s.check(&sp, None, None)?;
     // the figure: the axes' Allan curves with the datasheet's, for --plot and --report
-    let figure = {
-        let sensor = if rep.channels.iter().any(|c| c.sensor == Sensor::Gyro) {
-            Sensor::Gyro
-        } else {
-            Sensor::Accel
-        };
-        crate::core::figure::set::axes_figure_of(&rep, sensor, "check").map(|mut fig| {
-            if let Some(u) = rep
-                .channels
-                .iter()
-                .find(|c| c.sensor == sensor)
-                .and_then(|c| c.units.parse::<Unit>().ok())
-            {
-                crate::core::figure::allan::overlay_spec(&mut fig, &sp, u);
-            }
-            fig
-        })
-    };
+    let figure = s.check_figure(&sp, None)?;
     if let Some(p) = &c.plot {
         let format = plot_format(p)?;
         let fig = figure
@@ -1042,17 +1042,7 @@ fn batch_cmd(b: &BatchArgs, out: &mut dyn Write) -> Result<u8, CliError> {
     if b.threads == 0 {
         return Err(CliError("--threads must be at least 1".into()));
     }
-    let spec = match &b.spec {
-        Some(p) => {
-            let text = std::fs::read_to_string(p)
-                .map_err(|e| CliError(format!("{}: cannot read the spec: {e}", p.display())))?;
-            Some(
-                crate::core::spec::Spec::parse(&text)
-                    .map_err(|e| CliError(format!("{}: {e}", p.display())))?,
-            )
-        }
-        None => None,
-    };
+    let spec = b.spec.as_deref().map(session::read_spec).transpose()?;
     let sel = match &b.channels {
         Some(c) => c.parse::<ChannelSel>().map_err(CliError)?,
         None => ChannelSel::All,
@@ -1283,34 +1273,43 @@ fn allan_settings(a: &AllanArgs) -> Result<AllanSettings, CliError> {
 
 /// Loads and analyses, as the `allan` command does.
 pub fn allan_run(a: &AllanArgs) -> Result<AllanReport, CliError> {
-    let settings = allan_settings(a)?;
-    let series = a.load.load()?;
-    pipeline::allan_report_owned(series, &settings).map_err(CliError::from)
+    let settings = SessionSettings {
+        analysis: Settings {
+            allan: allan_settings(a)?,
+            ..Settings::default()
+        },
+        ..SessionSettings::default()
+    };
+    a.load
+        .session(settings)?
+        .into_allan()
+        .map_err(CliError::from)
 }
 
 /// Loads and runs the whole method, as the `analyze` command does.
 pub fn analyze_run(a: &AnalyzeArgs) -> Result<AnalyzeReport, CliError> {
-    analyze_load(a).map(|(_, r)| r)
+    let s = analyze_session(a)?;
+    let r = s.analysis(None)?;
+    Ok(Arc::try_unwrap(r).unwrap_or_else(|r| (*r).clone()))
 }
 
-/// As [`analyze_run`], keeping the series read (for the figures).
-fn analyze_load(a: &AnalyzeArgs) -> Result<(log::Series, AnalyzeReport), CliError> {
+/// The session of an `analyze` command line.
+fn analyze_session(a: &AnalyzeArgs) -> Result<Session, CliError> {
     if a.allan.channels.is_some() {
         return Err(CliError(
             "analyze models one series: choose it with --column (allan --channels analyses several)".into(),
         ));
     }
-    let settings = analyze_settings(a)?;
-    let series = a.allan.load.load()?;
-    let truth = match &a.truth {
-        Some(p) => {
-            Some(read_truth(p, series.samples.len(), series.rate_hz).map_err(CliError::from)?)
-        }
-        None => None,
+    let settings = SessionSettings {
+        analysis: analyze_settings(a)?,
+        truth: match &a.truth {
+            Some(p) => TruthSource::File(p.clone()),
+            None if a.no_truth => TruthSource::Off,
+            None => TruthSource::Beside,
+        },
+        ..SessionSettings::default()
     };
-    let rep =
-        pipeline::analyze(&series, &settings, truth.as_deref(), None).map_err(CliError::from)?;
-    Ok((series, rep))
+    a.allan.load.session(settings)
 }
 
 /// Writes `figs` into `dir` as NAME.EXT; returns the paths written.
@@ -1374,7 +1373,10 @@ pub fn analyze_settings(a: &AnalyzeArgs) -> Result<Settings, CliError> {
 }
 
 fn analyze_cmd(a: &AnalyzeArgs, out: &mut dyn Write) -> Result<(), CliError> {
-    let (series, rep) = analyze_load(a)?;
+    let session = analyze_session(a)?;
+    let rep = session.analysis(None)?;
+    let series = session.series();
+    let spectrum = session.spectrum();
     if a.allan.json {
         serde_json::to_writer(&mut *out, &rep).map_err(CliError::from)?;
         writeln!(out).map_err(io)?;
@@ -1386,7 +1388,7 @@ fn analyze_cmd(a: &AnalyzeArgs, out: &mut dyn Write) -> Result<(), CliError> {
         let name = file_label(&a.allan.load.path());
         let src = FigureSource {
             name: &name,
-            series: &series,
+            series,
             allan: &rep.allan_report,
             analysis: Some(&rep),
             filters: None,
@@ -1398,7 +1400,7 @@ fn analyze_cmd(a: &AnalyzeArgs, out: &mut dyn Write) -> Result<(), CliError> {
             ),
             axes_sensor: Sensor::Gyro,
             psd: rep.psd.as_ref(),
-            psd_plot: None,
+            psd_plot: spectrum.as_ref().as_ref().map(|s| &s.averaged),
             view: None,
         };
         let written = write_figures(&src.all(), dir, a.figure_format)?;
@@ -1412,23 +1414,29 @@ fn analyze_cmd(a: &AnalyzeArgs, out: &mut dyn Write) -> Result<(), CliError> {
 
 fn psd_cmd(a: &PsdArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let format = a.plot.as_deref().map(plot_format).transpose()?;
-    let series = a.load.load()?;
-    let opts = crate::core::spectrum::WelchOptions {
-        segment: a.segment,
-        overlap: a.overlap,
-        window: a.window,
-        detrend: a.detrend,
+    let settings = SessionSettings {
+        psd: crate::core::spectrum::WelchOptions {
+            segment: a.segment,
+            overlap: a.overlap,
+            window: a.window,
+            detrend: a.detrend,
+        },
+        ..SessionSettings::default()
     };
-    let rep = pipeline::psd_report(&series, &opts)
-        .map_err(|e| CliError(format!("{}: {e}", a.load.path().display())))?;
+    let s = a.load.session(settings)?;
+    let spectrum = s.spectrum_checked()?;
+    let rep = pipeline::PsdReport {
+        input: pipeline::InputInfo::of(s.series()),
+        psd: spectrum.raw.clone(),
+    };
     if let (Some(p), Some(format)) = (&a.plot, format) {
         // the five-term fit of the same series, drawn as term PSDs against the data
-        let allan = pipeline::allan_report(&series, &AllanSettings::default()).ok();
+        let allan = s.allan().ok();
         let fit = allan.as_ref().and_then(|r| r.noise.fit.as_ref());
         let fig = crate::core::figure::plots::psd_figure(&crate::core::figure::plots::PsdInput {
-            name: &file_label(&a.load.path()),
+            name: &s.file_label(),
             psd: &rep.psd,
-            psd_plot: None,
+            psd_plot: Some(&spectrum.averaged),
             modelling: None,
             fit,
             arma: None,
@@ -1444,7 +1452,11 @@ fn psd_cmd(a: &PsdArgs, out: &mut dyn Write) -> Result<(), CliError> {
     writeln!(
         out,
         "{}  [{}]  {} samples at {} Hz, units {}",
-        rep.input.path, rep.input.column, rep.input.samples, rep.input.rate_hz, rep.input.units
+        rep.input.path,
+        rep.input.column,
+        rep.input.samples,
+        crate::core::units::rate_text(rep.input.rate_hz),
+        rep.input.units
     )
     .map_err(io)?;
     writeln!(
@@ -1459,7 +1471,7 @@ fn psd_cmd(a: &PsdArgs, out: &mut dyn Write) -> Result<(), CliError> {
         "f [Hz]", "PSD", "lo 68%", "hi 68%"
     )
     .map_err(io)?;
-    let la = p.log_averaged(10);
+    let la = &spectrum.averaged;
     for i in 0..la.freq_hz.len() {
         writeln!(
             out,
@@ -1544,21 +1556,25 @@ pub fn print_analysis(r: &AnalyzeReport, out: &mut dyn Write) -> std::io::Result
     )?;
     writeln!(out, "     band ±{:.4}", r.band)?;
     writeln!(out, "\nARMA models (exact ML; AIC = −2 log L + 2(p+q+1)):")?;
+    let table = session::rules::arma_table(&r.arma, session::rules::Criterion::Aic);
     writeln!(
         out,
-        "  {:>2} {:>2} {:>14} {:>14} {:>14} {:>10} {:>5}  coefficients",
-        "p", "q", "log L", "AIC", "BIC", "LB p(10)", "conv"
+        "  {:>2} {:>2} {:>14} {:>14} {:>8} {:<27} {:>14} {:>10} {:>5}  coefficients",
+        "p", "q", "log L", "AIC", "ΔAIC", "support", "BIC", "LB p(10)", "conv"
     )?;
     for f in &r.arma.fits {
         let mark = |o: &Order| *o == f.order();
+        let cell = table.cell(f.order());
         writeln!(
             out,
-            "  {:>2} {:>2} {:>14.3} {:>14.3}{} {:>14.3}{} {:>10} {:>5}  φ {:?} θ {:?} σ² {}",
+            "  {:>2} {:>2} {:>14.3} {:>14.3}{} {:>8.2} {:<27} {:>14.3}{} {:>10} {:>5}  φ {:?} θ {:?} σ² {}",
             f.p,
             f.q,
             f.loglik,
             f.aic,
             if mark(&r.arma.best_aic) { "*" } else { " " },
+            cell.map_or(f64::NAN, |c| c.delta),
+            cell.map_or("", |c| c.support.text()),
             f.bic,
             if mark(&r.arma.best_bic) { "*" } else { " " },
             fmt_o(f.ljung_box_p),
@@ -1572,6 +1588,7 @@ pub fn print_analysis(r: &AnalyzeReport, out: &mut dyn Write) -> std::io::Result
             crate::core::units::sig(f.sigma2, 4)
         )?;
     }
+    writeln!(out, "  {}", session::rules::DELTA_HELP)?;
     let k = &r.kalman;
     writeln!(
         out,
@@ -1716,7 +1733,7 @@ pub fn print_report(rep: &AllanReport, out: &mut dyn Write) -> std::io::Result<(
         i.path,
         i.column,
         i.samples,
-        i.rate_hz,
+        crate::core::units::rate_text(i.rate_hz),
         i.samples as f64 / i.rate_hz,
         i.units
     )?;

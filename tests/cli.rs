@@ -742,3 +742,52 @@ fn terms_from_another_estimator() {
         assert!(!e.contains("nonexistent"), "refused before reading: {e}");
     }
 }
+
+/// Defaults once: `theory`, `plan`, `envelope` and `simulate` take the terms alone; rate and
+/// length are the bundled sample's (100 Hz, 2 h), as the window's forms start from.
+#[test]
+fn theory_and_plan_take_the_terms_alone() {
+    let sample = gyrolab::core::simulate::sample_spec();
+    let r = bin()
+        .args(["theory", "--n", "0.005", "--b", "0.002", "--json"])
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let j: serde_json::Value = serde_json::from_slice(&r.stdout).unwrap();
+    let taus = j["taus"].as_array().unwrap();
+    // τ₀ = 1/100 Hz, and the curve runs to a quarter of 2 h
+    assert_eq!(taus[0].as_f64().unwrap(), 1.0 / sample.rate_hz);
+    let last = taus.last().unwrap().as_f64().unwrap();
+    assert!(
+        last <= sample.duration_s / 4.0 && last > sample.duration_s / 4.0 / 1.2,
+        "{last}"
+    );
+    let r = bin()
+        .args(["plan", "--n", "0.005", "--k", "3e-5", "--json"])
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let j: serde_json::Value = serde_json::from_slice(&r.stdout).unwrap();
+    assert!(
+        j["sentence"]
+            .as_str()
+            .unwrap()
+            .starts_with("this 2.0 h log"),
+        "{}",
+        j["sentence"]
+    );
+    let r = bin()
+        .args([
+            "envelope",
+            "--n",
+            "0.005",
+            "--runs",
+            "3",
+            "--duration",
+            "60",
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+}

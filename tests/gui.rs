@@ -138,7 +138,7 @@ fn panels_are_present_after_loading() {
         h.state_mut().settings.tab = t;
         h.run();
     }
-    assert!(h.state().session.as_ref().unwrap().psd.is_some());
+    assert!(h.state().session.as_ref().unwrap().psd().is_some());
 }
 
 #[test]
@@ -284,7 +284,7 @@ fn moving_a_slider_changes_the_comparison() {
 #[test]
 fn a_bad_file_is_an_in_app_error_and_keeps_the_data() {
     let mut app = app_with(Some(small_log()));
-    let n = app.session.as_ref().unwrap().series.samples.len();
+    let n = app.session.as_ref().unwrap().series().samples.len();
     let bad = std::env::temp_dir().join(format!("gyrolab-gui-bad-{}.csv", std::process::id()));
     std::fs::write(&bad, "t,g\n").unwrap();
     app.open(bad);
@@ -295,7 +295,7 @@ fn a_bad_file_is_an_in_app_error_and_keeps_the_data() {
             .unwrap()
             .contains("header row but no data")
     );
-    assert_eq!(app.session.as_ref().unwrap().series.samples.len(), n);
+    assert_eq!(app.session.as_ref().unwrap().series().samples.len(), n);
     let mut h = harness(app);
     h.run();
     h.get_by_label_contains("Error:");
@@ -377,8 +377,8 @@ fn the_simulate_dialog_loads_a_log_with_its_truth() {
     app.poll();
     app.poll();
     let s = app.session.as_ref().expect("a simulated session");
-    assert_eq!(s.series.samples.len(), 30_000);
-    assert!(s.truth.is_some());
+    assert_eq!(s.series().samples.len(), 30_000);
+    assert!(s.truth().is_some());
     let f = s.filters.as_ref().unwrap();
     assert!(
         f.filters.kalman.rmse.is_some(),
@@ -449,7 +449,7 @@ fn a_multi_axis_log_overlays_its_axes_and_exports_kalibr() {
         .unwrap_or_else(|| panic!("{:?} {:?}", h.state().info, h.state().error));
     assert_eq!(ch.channels.len(), 6);
     assert_eq!(ch.input.topic.as_deref(), Some("/imu/data"));
-    assert_eq!(s.series.column, "gyro_x");
+    assert_eq!(s.series().column, "gyro_x");
     h.get_by_label("All axes");
     h.get_by_label("IMU source /imu/data");
     h.get_by_label("accel_z");
@@ -552,7 +552,7 @@ fn the_imu_source_of_a_px4_log_is_chosen_from_a_list() {
     let mut h = harness(app_with(Some(px4_log())));
     h.run();
     let s = h.state().session.as_ref().unwrap();
-    assert_eq!(s.series.topic.as_deref(), Some("sensor_combined"));
+    assert_eq!(s.series().topic.as_deref(), Some("sensor_combined"));
     let names: Vec<&str> = s.sources.iter().map(|s| s.name.as_str()).collect();
     assert_eq!(names, ["sensor_combined", "sensor_gyro/0"]);
     assert_eq!(s.channels.as_ref().unwrap().channels.len(), 6);
@@ -566,8 +566,8 @@ fn the_imu_source_of_a_px4_log_is_chosen_from_a_list() {
     h.state_mut().poll();
     h.run();
     let s = h.state().session.as_ref().unwrap();
-    assert_eq!(s.series.topic.as_deref(), Some("sensor_gyro/0"));
-    assert!((s.series.rate_hz - 25.0).abs() < 1e-9);
+    assert_eq!(s.series().topic.as_deref(), Some("sensor_gyro/0"));
+    assert!((s.series().rate_hz - 25.0).abs() < 1e-9);
     let ch = s.channels.as_ref().unwrap();
     assert_eq!(ch.channels.len(), 3);
     assert!(ch.channels.iter().all(|c| c.name.starts_with("gyro_")));
@@ -663,13 +663,13 @@ fn open_sample_makes_the_bundled_log_in_memory() {
     app.poll();
     app.poll();
     let s = app.session.as_ref().expect("the sample session");
-    assert_eq!(s.series.samples.len(), 720_000);
-    assert_eq!(s.series.rate_hz, 100.0);
-    assert!(s.truth.is_some(), "the sample opens with its truth");
+    assert_eq!(s.series().samples.len(), 720_000);
+    assert_eq!(s.series().rate_hz, 100.0);
+    assert!(s.truth().is_some(), "the sample opens with its truth");
     // the very samples of sample-data/static_100hz_2h.csv.gz
     let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("sample-data/static_100hz_2h.csv.gz");
     let file = gyrolab::core::log::load(&p, &Default::default()).unwrap();
-    assert_eq!(s.series.samples, file.samples);
+    assert_eq!(s.series().samples, file.samples);
 }
 
 #[test]
@@ -1137,8 +1137,8 @@ fn the_teach_view_takes_the_terms_of_the_open_log() {
         (
             s.allan.noise.fit.clone().unwrap(),
             s.allan.allan.points.clone(),
-            s.series.rate_hz,
-            s.series.samples.len(),
+            s.series().rate_hz,
+            s.series().samples.len(),
         )
     };
     let t = &h.state().teach;

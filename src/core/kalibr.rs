@@ -69,6 +69,17 @@ pub struct KalibrImu {
     pub notes: Vec<String>,
 }
 
+/// The term a per-axis table shows for `from`: the fit's where asked for and made, else the
+/// slope read-off's (the window's axes table; Kalibr's own choice, which also needs the SI
+/// value, is [`kalibr_imu`]'s).
+pub fn axis_term(c: &ChannelReport, term: Term, from: KalibrFrom) -> Option<&TermEstimate> {
+    let fitted = c.noise.fit.as_ref().and_then(|f| f.get(term));
+    match (from, fitted) {
+        (KalibrFrom::Fit, Some(e)) => Some(e),
+        _ => c.noise.slopes.terms.get(term),
+    }
+}
+
 fn estimate(c: &ChannelReport, term: Term, from: KalibrFrom) -> Option<(&TermEstimate, String)> {
     let slope = c.noise.slopes.terms.get(term)?;
     let fit = c.noise.fit.as_ref().and_then(|f| f.get(term));

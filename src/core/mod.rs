@@ -3,6 +3,7 @@
 //! This module never depends on a GUI toolkit, a file dialog or anything that opens a window;
 //! randomness is seeded, and parallel reductions are combined in a fixed order.
 //! The pipeline: [`log`] → [`preprocess`] → [`allan`] → [`noise_terms`] → [`pipeline`] (every default and report);
+//! [`session`] is one analysis of one source, which the CLI and the window both call;
 //! [`simulate`] makes series with known truth; [`units`] holds every unit conversion.
 
 pub mod allan;
@@ -25,6 +26,7 @@ pub mod noise_terms;
 pub mod pipeline;
 pub mod planner;
 pub mod preprocess;
+pub mod session;
 pub mod simulate;
 pub mod spec;
 pub mod spectrum;

@@ -343,10 +343,15 @@ pub fn theory_at(spec: &TheorySpec, taus: &[f64], unit: &str) -> TheoryCurve {
     }
 }
 
-/// The theory of `spec` on its own grid ([`TheorySpec::taus`], 20 points a decade).
+/// The theory of `spec` on its own grid ([`TheorySpec::taus`],
+/// [`THEORY_PER_DECADE`](crate::core::session::defaults::THEORY_PER_DECADE) points a decade).
 pub fn theory(spec: &TheorySpec, unit: &str) -> Result<TheoryCurve, String> {
     spec.check()?;
-    Ok(theory_at(spec, &spec.taus(20), unit))
+    Ok(theory_at(
+        spec,
+        &spec.taus(crate::core::session::defaults::THEORY_PER_DECADE),
+        unit,
+    ))
 }
 
 /// σ² of flicker rate noise B (two-sided PSD B²/(2πf) for f ≤ f₀) at τ: IEEE 952 eq. C.14.

@@ -395,6 +395,19 @@ impl fmt::Display for Term {
 
 /// Formats a number with `digits` significant digits, plainly for 10⁻³ ≤ |x| < 10⁵, else in
 /// exponent form (like C's `%g`).
+/// A measured rate (or another constant read off a log) for display: nine significant digits,
+/// trailing zeros dropped, so a ULog's 250.00000000002754 Hz reads 250 and 99.9937 stays (the
+/// JSON keeps full precision).
+pub fn rate_text(x: f64) -> String {
+    if !x.is_finite() {
+        return format!("{x}");
+    }
+    format!("{x:.8e}")
+        .parse::<f64>()
+        .map(|r| format!("{r}"))
+        .unwrap_or_else(|_| format!("{x}"))
+}
+
 pub fn sig(x: f64, digits: usize) -> String {
     if !x.is_finite() {
         return format!("{x}");
@@ -413,6 +426,14 @@ pub fn sig(x: f64, digits: usize) -> String {
 
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn rates_read_rounded() {
+        assert_eq!(super::rate_text(250.00000000002754), "250");
+        assert_eq!(super::rate_text(100.00000000009095), "100");
+        assert_eq!(super::rate_text(99.9937), "99.9937");
+        assert_eq!(super::rate_text(0.1), "0.1");
+    }
     use super::*;
 
     /// Eq. 5 of the paper, typed in as printed, for coefficients B_n² (our C_n) fitted with σ in

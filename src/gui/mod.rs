@@ -22,20 +22,16 @@ use crate::core::pipeline::{
     self, AllanReport, AllanSettings, AnalyzeReport, Cutoff, Decimate, FilterKnobs, FilterRun,
     ModelSettings,
 };
+use crate::core::session;
 use crate::core::simulate::{self, SimSpec};
 use crate::core::units::Unit;
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 use std::sync::mpsc::{Receiver, Sender, channel};
 
-/// Which unit system the coefficient table shows.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-pub enum UnitSystem {
-    #[default]
-    Native,
-    Paper,
-    Kalibr,
-}
+/// Which unit system the coefficient table shows (core's: the conversions of values and
+/// intervals are [`crate::core::session::rules::shown`]).
+pub use crate::core::session::rules::UnitSystem;
 
 /// The central tabs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -81,6 +77,10 @@ pub struct Settings {
     pub axes_group: crate::core::units::Sensor,
     /// where the per-axis table and the Kalibr file take N and K from
     pub kalibr_from: crate::core::kalibr::KalibrFrom,
+    /// where the datasheet check takes its values from (`gyrolab check --from`)
+    pub check_from: crate::core::spec::From,
+    /// Kalibr's file written even for a log that seems to move (`gyrolab kalibr --allow-motion`)
+    pub kalibr_allow_motion: bool,
     /// the plots' legends (off: collapsed, the data alone)
     pub show_legend: bool,
     /// the ARMA table coloured and ranked by BIC instead of AIC
@@ -110,7 +110,9 @@ impl Default for Settings {
             family_overlay: None,
             terms_from_overlay: false,
             axes_group: crate::core::units::Sensor::Gyro,
-            kalibr_from: crate::core::kalibr::KalibrFrom::Slopes,
+            kalibr_from: crate::core::kalibr::KalibrFrom::default(),
+            check_from: crate::core::spec::From::default(),
+            kalibr_allow_motion: false,
             show_legend: true,
             rank_by_bic: false,
             guided_reading: false,
@@ -177,17 +179,17 @@ impl LoadForm {
     }
 }
 
-/// A loaded log and what core made of it.
+/// A loaded log and what core made of it: core's [`session::Session`] and the products the
+/// window shows (each taken from it; none computed here).
 pub struct Session {
     pub form: LoadForm,
-    pub series: Series,
-    pub allan: AllanReport,
+    /// core's session: the series and every product, each made once
+    pub core: std::sync::Arc<session::Session>,
+    pub allan: std::sync::Arc<AllanReport>,
     /// the modelling branch (None while it runs or where it failed; see `model_error`); shared
     /// with the filter jobs the sliders start, so a slider never copies the series
     pub analysis: Option<std::sync::Arc<AnalyzeReport>>,
     pub model_error: Option<String>,
-    /// the deterministic signal of a simulated log (bias, ramp, motion)
-    pub truth: Option<Vec<f64>>,
     /// the filter run on display (updated by the sliders)
     pub filters: Option<FilterRun>,
     pub selected: Option<Order>,
@@ -200,50 +202,62 @@ pub struct Session {
     pub channels: Option<pipeline::MultiReport>,
     /// the IMU sources of a ROS or PX4 log
     pub sources: Vec<log::imu::ImuSource>,
-    /// Welch's PSD of the raw series with core's defaults (None: too short to have one)
-    pub psd: Option<crate::core::spectrum::Psd>,
-    /// it averaged in log frequency, as the Spectrum tab draws it
-    pub psd_plot: Option<crate::core::spectrum::Psd>,
     /// the log against the loaded spec (every axis of a multi-axis log, else the one series)
     pub check: Option<Result<crate::core::spec::CheckReport, String>>,
-}
-
-/// A PSD averaged in log frequency for the Spectrum tab.
-fn plotted(p: Option<&crate::core::spectrum::Psd>) -> Option<crate::core::spectrum::Psd> {
-    p.map(pipeline::analyze::plotted)
-}
-
-/// Welch's PSD of a series with core's defaults.
-fn raw_psd(series: &Series) -> Option<crate::core::spectrum::Psd> {
-    crate::core::spectrum::welch(
-        &series.samples,
-        series.rate_hz,
-        series.units,
-        &Default::default(),
-    )
-    .ok()
 }
 
 impl Session {
     /// A session from results computed elsewhere (benchmarks, tests).
     pub fn for_bench(series: Series, allan: AllanReport, analysis: AnalyzeReport) -> Self {
+        let source = session::Source::File(series.source.clone());
+        let core = session::Session::of_series(
+            source,
+            session::SessionSettings {
+                truth: session::TruthSource::Off,
+                ..Default::default()
+            },
+            series,
+        )
+        .unwrap_or_else(|_| unreachable!("no truth is read"));
         Session {
-            form: LoadForm::new(series.source.clone()),
+            form: LoadForm::new(core.series().source.clone()),
             selected: Some(analysis.arma.selected),
-            allan,
+            allan: std::sync::Arc::new(allan),
             analysis: Some(std::sync::Arc::new(analysis)),
             model_error: None,
-            truth: None,
             filters: None,
             model_view: None,
-            raw_pyramid: crate::core::trace::MinMaxPyramid::new(&series.samples),
-            psd_plot: plotted(raw_psd(&series).as_ref()),
-            psd: raw_psd(&series),
-            series,
+            raw_pyramid: crate::core::trace::MinMaxPyramid::new(&core.series().samples),
             channels: None,
             sources: Vec::new(),
             check: None,
+            core: std::sync::Arc::new(core),
         }
+    }
+
+    /// The series as read.
+    pub fn series(&self) -> &Series {
+        self.core.series()
+    }
+
+    /// The deterministic signal of a simulated log (bias, ramp, motion), where known.
+    pub fn truth(&self) -> Option<&[f64]> {
+        self.core.truth()
+    }
+
+    /// Welch's PSD of the raw series (None: too short to have one).
+    pub fn psd(&self) -> Option<&crate::core::spectrum::Psd> {
+        self.spectrum().map(|s| &s.raw)
+    }
+
+    /// It averaged in log frequency, as the Spectrum tab draws it and `gyrolab psd` prints it.
+    pub fn psd_plot(&self) -> Option<&crate::core::spectrum::Psd> {
+        self.spectrum().map(|s| &s.averaged)
+    }
+
+    fn spectrum(&self) -> Option<&session::Spectrum> {
+        // made on the load job's worker; here it is only read
+        self.core.spectrum_ready()
     }
 }
 
@@ -261,15 +275,18 @@ pub struct SimForm {
 }
 
 impl Default for SimForm {
+    /// Core's default spec ([`session::defaults::form_spec`]: the bundled sample's terms and
+    /// length), as `gyrolab simulate` has it.
     fn default() -> Self {
+        let d = session::defaults::form_spec();
         SimForm {
-            q: 5e-4,
-            n: 5e-3,
-            b: 2e-3,
-            k: 3e-5,
-            r: 3e-6,
-            bias: 0.1,
-            duration_s: 1800.0,
+            q: d.q,
+            n: d.n,
+            b: d.b,
+            k: d.k,
+            r: d.r,
+            bias: d.bias,
+            duration_s: d.duration_s,
             open: false,
         }
     }
@@ -289,6 +306,10 @@ pub enum Command {
     SetKnobs(panels::SliderKnobs),
     /// where the per-axis table and the Kalibr file take N and K from
     SetKalibrFrom(crate::core::kalibr::KalibrFrom),
+    /// Kalibr's file written even for a log that seems to move
+    SetKalibrAllowMotion(bool),
+    /// where the datasheet check takes its values from
+    SetCheckFrom(crate::core::spec::From),
     Simulate,
     ExportJson,
     ExportCsv,
@@ -332,20 +353,14 @@ enum JobResult {
     Loaded {
         generation: u64,
         form: LoadForm,
-        series: Box<Series>,
-        allan: Box<AllanReport>,
-        truth: Option<Vec<f64>>,
+        core: std::sync::Arc<session::Session>,
+        allan: std::sync::Arc<AllanReport>,
         pyramid: Box<crate::core::trace::MinMaxPyramid>,
-        psd: Option<
-            Box<(
-                crate::core::spectrum::Psd,
-                Option<crate::core::spectrum::Psd>,
-            )>,
-        >,
     },
     Analysed {
         generation: u64,
-        result: Box<Result<AnalyzeReport, String>>,
+        core: std::sync::Arc<session::Session>,
+        result: Box<Result<std::sync::Arc<AnalyzeReport>, String>>,
     },
     Filtered {
         generation: u64,
@@ -353,8 +368,7 @@ enum JobResult {
     },
     Channels {
         generation: u64,
-        sources: Vec<log::imu::ImuSource>,
-        result: Box<Result<Option<pipeline::MultiReport>, String>>,
+        result: Box<Result<std::sync::Arc<session::Axes>, String>>,
     },
     Failed {
         job: Job,
@@ -529,11 +543,7 @@ impl GyrolabApp {
 
     /// Reads and parses a spec; the lot is analysed again against it.
     fn load_spec(&mut self, path: PathBuf) {
-        let parsed = std::fs::read_to_string(&path)
-            .map_err(|e| format!("{}: cannot read the spec: {e}", path.display()))
-            .and_then(|t| {
-                crate::core::spec::Spec::parse(&t).map_err(|e| format!("{}: {e}", path.display()))
-            });
+        let parsed = session::read_spec(&path).map_err(|e| e.to_string());
         match parsed {
             Ok(spec) => {
                 self.spec = Some(lot::LoadedSpec { path, spec });
@@ -544,21 +554,16 @@ impl GyrolabApp {
         }
     }
 
-    /// The open log against the loaded spec (core's check, on the results already computed).
+    /// The open log against the loaded spec: core's check on the products already made (none
+    /// while the axes are still being analysed), with the check's `from`.
     fn recheck(&mut self) {
         let spec = self.spec.as_ref().map(|s| &s.spec);
+        let from = self.settings.check_from;
         let Some(s) = &mut self.session else { return };
-        s.check = spec.map(|sp| {
-            let one;
-            let rep = match &s.channels {
-                Some(c) => c,
-                None => {
-                    one = pipeline::MultiReport::of_one(&s.allan, s.series.units.sensor());
-                    &one
-                }
-            };
-            crate::core::spec::check(rep, sp, crate::core::spec::From::Slopes)
-                .map_err(|e| e.to_string())
+        s.check = spec.and_then(|sp| {
+            s.core
+                .check_ready(sp, Some(from))
+                .map(|r| r.map_err(|e| e.to_string()))
         });
     }
 
@@ -687,7 +692,7 @@ impl GyrolabApp {
         }
         let (generation, cancel) =
             self.begin(Job::Load, format!("loading {}", form.path.display()));
-        let settings = self.allan_settings();
+        let settings = self.session_settings(&form, truth_from);
         self.spawn(move || {
             let failed = |msg: String| JobResult::Failed {
                 job: Job::Load,
@@ -699,41 +704,30 @@ impl GyrolabApp {
             {
                 return failed(msg);
             }
-            let mut opts = match form.options() {
-                Ok(o) => o,
+            let settings = match settings {
+                Ok(s) => s,
                 Err(msg) => return failed(msg),
             };
-            opts.cancel = Some(cancel.clone());
-            let series = match log::load(&form.path, &opts) {
-                Ok(s) => s,
+            let source = session::Source::File(form.path.clone());
+            let core = match session::Session::open(source, settings, Some(&cancel)) {
+                Ok(c) => c,
                 Err(e) => return failed(e.to_string()),
             };
-            if cancel.is_cancelled() {
-                return failed("cancelled".into());
-            }
-            let allan = match pipeline::allan_report(&series, &settings) {
+            let allan = match core.allan() {
                 Ok(a) => a,
                 Err(e) => return failed(e.to_string()),
             };
-            let truth = match truth_from {
-                Some(spec) => Some(simulate::true_signal(&spec, series.samples.len())),
-                None => {
-                    pipeline::truth::truth_beside(&form.path, series.samples.len(), series.rate_hz)
-                }
-            };
-            let pyramid = Box::new(crate::core::trace::MinMaxPyramid::new(&series.samples));
-            let psd = raw_psd(&series).map(|p| {
-                let plot = plotted(Some(&p));
-                Box::new((p, plot))
-            });
+            // made here, off the UI thread, which then only reads it
+            let _ = core.spectrum();
+            let pyramid = Box::new(crate::core::trace::MinMaxPyramid::new(
+                &core.series().samples,
+            ));
             JobResult::Loaded {
                 generation,
                 form,
-                series: Box::new(series),
-                allan: Box::new(allan),
-                truth,
+                core: std::sync::Arc::new(core),
+                allan,
                 pyramid,
-                psd,
             }
         });
     }
@@ -741,25 +735,48 @@ impl GyrolabApp {
     /// Every axis of the log, on a worker, where it is a multi-axis log (the rule is core's).
     fn start_channels(&mut self) {
         let Some(s) = &self.session else { return };
-        let form = s.form.clone();
+        let core = std::sync::Arc::clone(&s.core);
         let (generation, cancel) = self.begin(Job::Axes, "analysing every axis".into());
-        let settings = self.allan_settings();
         self.spawn(move || {
-            let result = form.options().and_then(|mut opts| {
-                opts.cancel = Some(cancel);
-                pipeline::axes_report(&form.path, &opts, Some(&form.channels), &settings)
-                    .map_err(|e| e.to_string())
-            });
-            let (sources, result) = match result {
-                Ok((sources, r)) => (sources, Ok(r)),
-                Err(e) => (Vec::new(), Err(e)),
-            };
+            let result = core.axes(Some(&cancel)).map_err(|e| e.to_string());
+            // what the check and Kalibr's file read, made here too
+            if result.is_ok() {
+                let _ = core.multi(Some(&cancel));
+            }
             JobResult::Channels {
                 generation,
-                sources,
                 result: Box::new(result),
             }
         });
+    }
+
+    /// Core's session settings of the load form and the widgets.
+    fn session_settings(
+        &self,
+        form: &LoadForm,
+        truth_from: Option<SimSpec>,
+    ) -> Result<session::SessionSettings, String> {
+        Ok(session::SessionSettings {
+            load: form.options()?,
+            channels: Some(form.channels.trim().to_string()).filter(|c| !c.is_empty()),
+            analysis: self.pipeline_settings_of(form.decimate),
+            truth: match truth_from {
+                Some(spec) => session::TruthSource::Simulated(spec),
+                None => session::TruthSource::Beside,
+            },
+            check_from: self.settings.check_from,
+            kalibr: self.kalibr_settings(),
+            ..Default::default()
+        })
+    }
+
+    /// Kalibr's choices the widgets describe.
+    fn kalibr_settings(&self) -> session::KalibrSettings {
+        session::KalibrSettings {
+            from: self.settings.kalibr_from,
+            allow_motion: self.settings.kalibr_allow_motion,
+            ..Default::default()
+        }
     }
 
     fn allan_settings(&self) -> AllanSettings {
@@ -786,10 +803,14 @@ impl GyrolabApp {
             .as_ref()
             .map(|s| s.form.decimate)
             .unwrap_or_default();
+        self.pipeline_settings_of(form_decimate)
+    }
+
+    fn pipeline_settings_of(&self, decimate: Decimate) -> pipeline::Settings {
         pipeline::Settings {
             allan: self.allan_settings(),
             model: ModelSettings {
-                decimate: form_decimate,
+                decimate,
                 arma_max: self.settings.arma_max,
                 ..Default::default()
             },
@@ -806,18 +827,22 @@ impl GyrolabApp {
         }
     }
 
+    /// The modelling branch on a worker: core's session with the widgets' settings (the
+    /// series, its Allan report and spectrum kept from the loaded one).
     fn start_analysis(&mut self) {
         let Some(s) = &self.session else { return };
-        let series = s.series.clone();
-        let truth = s.truth.clone();
-        let mut settings = self.pipeline_settings();
-        settings.model.model = s.selected;
+        let mut settings = s.core.settings().clone();
+        settings.analysis = self.pipeline_settings();
+        settings.analysis.model.model = s.selected;
+        settings.check_from = self.settings.check_from;
+        settings.kalibr = self.kalibr_settings();
+        let core = std::sync::Arc::new(s.core.with_settings(settings));
         let (generation, cancel) = self.begin(Job::Analysis, "fitting the ARMA table".into());
         self.spawn(move || {
-            let r = pipeline::analyze(&series, &settings, truth.as_deref(), Some(&cancel))
-                .map_err(|e| e.to_string());
+            let r = core.analysis(Some(&cancel)).map_err(|e| e.to_string());
             JobResult::Analysed {
                 generation,
+                core,
                 result: Box::new(r),
             }
         });
@@ -828,7 +853,7 @@ impl GyrolabApp {
         let Some(a) = &s.analysis else { return };
         let Some(order) = s.selected else { return };
         let a = std::sync::Arc::clone(a);
-        let units = s.series.units;
+        let units = s.series().units;
         let knobs = self.knobs(order);
         let lb_lags = self.pipeline_settings().model.ljung_box_lags;
         let (generation, cancel) = self.begin(Job::Filters, "filtering".into());
@@ -859,11 +884,9 @@ impl GyrolabApp {
                 JobResult::Loaded {
                     generation,
                     form,
-                    series,
+                    core,
                     allan,
-                    truth,
                     pyramid,
-                    psd,
                 } if self.current(Job::Load, generation) => {
                     self.busy.remove(&Job::Load);
                     self.error = None;
@@ -871,23 +894,16 @@ impl GyrolabApp {
                     self.settings.recent.retain(|p| p != &path);
                     self.settings.recent.insert(0, path);
                     self.settings.recent.truncate(8);
-                    let (psd, psd_plot) = match psd.map(|b| *b) {
-                        Some((p, plot)) => (Some(p), plot),
-                        None => (None, None),
-                    };
                     self.session = Some(Session {
                         form,
-                        series: *series,
-                        allan: *allan,
+                        core,
+                        allan,
                         analysis: None,
                         model_error: None,
-                        truth,
                         filters: None,
                         model_view: None,
                         selected: None,
                         raw_pyramid: *pyramid,
-                        psd_plot,
-                        psd,
                         channels: None,
                         sources: Vec::new(),
                         check: None,
@@ -896,17 +912,18 @@ impl GyrolabApp {
                     self.start_channels();
                     self.start_analysis();
                 }
-                JobResult::Channels {
-                    generation,
-                    sources,
-                    result,
-                } if self.current(Job::Axes, generation) => {
+                JobResult::Channels { generation, result }
+                    if self.current(Job::Axes, generation) =>
+                {
                     self.busy.remove(&Job::Axes);
                     if let Some(s) = &mut self.session {
-                        s.sources = sources;
                         match *result {
-                            Ok(c) => s.channels = c,
+                            Ok(a) => {
+                                s.sources = a.sources.clone();
+                                s.channels = a.report.clone();
+                            }
                             Err(e) => {
+                                s.sources = Vec::new();
                                 s.channels = None;
                                 self.info = Some(format!("axes not analysed together: {e}"));
                             }
@@ -914,9 +931,11 @@ impl GyrolabApp {
                     }
                     self.recheck();
                 }
-                JobResult::Analysed { generation, result }
-                    if self.current(Job::Analysis, generation) =>
-                {
+                JobResult::Analysed {
+                    generation,
+                    core,
+                    result,
+                } if self.current(Job::Analysis, generation) => {
                     self.busy.remove(&Job::Analysis);
                     if let Some(s) = &mut self.session {
                         match *result {
@@ -925,7 +944,9 @@ impl GyrolabApp {
                                 s.filters = None;
                                 s.model_view = None;
                                 s.model_error = None;
-                                s.analysis = Some(std::sync::Arc::new(a));
+                                s.analysis = Some(a);
+                                // the session with the widgets' settings is the one on display
+                                s.core = core;
                             }
                             Err(e) => {
                                 s.model_error = Some(e.clone());
@@ -1038,6 +1059,11 @@ impl GyrolabApp {
                 self.start_filter();
             }
             Command::SetKalibrFrom(f) => self.settings.kalibr_from = f,
+            Command::SetKalibrAllowMotion(on) => self.settings.kalibr_allow_motion = on,
+            Command::SetCheckFrom(f) => {
+                self.settings.check_from = f;
+                self.recheck();
+            }
             Command::Simulate => self.simulate(),
             Command::ExportJson => self.export(false, false),
             Command::ExportCsv => self.export(true, false),
@@ -1122,7 +1148,6 @@ impl GyrolabApp {
     fn simulate(&mut self) {
         let f = &self.sim;
         let spec = SimSpec {
-            rate_hz: 100.0,
             duration_s: f.duration_s,
             q: f.q,
             n: f.n,
@@ -1130,8 +1155,7 @@ impl GyrolabApp {
             k: f.k,
             r: f.r,
             bias: f.bias,
-            seed: 1,
-            ..Default::default()
+            ..session::defaults::form_spec()
         };
         self.simulate_spec(spec, "simulated.npy");
     }
@@ -1188,30 +1212,37 @@ impl GyrolabApp {
         ));
     }
 
-    /// Kalibr's imu.yaml beside the input (FILE.kalibr.yaml), from every axis of the log.
+    /// Kalibr's imu.yaml beside the input (FILE.kalibr.yaml), from core's session: every axis
+    /// of the log, refused for a log that seems to move as `gyrolab kalibr` refuses it.
     fn export_kalibr(&mut self, overwrite: bool) {
-        let Some(s) = &self.session else { return };
-        let Some(ch) = &s.channels else {
+        if self.busy.contains_key(&Job::Axes) {
             self.error = Some(
-                "Kalibr's file needs the gyro and accelerometer axes of one log; this log has one channel"
-                    .into(),
+                "the axes are still being analysed: export Kalibr's file when they are done".into(),
             );
             return;
-        };
+        }
+        let k = self.kalibr_settings();
+        let Some(s) = &self.session else { return };
         let out = beside(&s.form.path, "kalibr.yaml");
+        let file = match s.core.kalibr(Some(&k), None) {
+            Ok(f) => f,
+            Err(e) => {
+                self.error = Some(match e.setting() {
+                    Some(session::Setting::AllowMotion) => {
+                        format!(
+                            "{e} (tick 'write a moving log' beside the export to write it anyway)"
+                        )
+                    }
+                    _ => e.to_string(),
+                });
+                return;
+            }
+        };
         if out.exists() && !overwrite {
             self.pending_overwrite = Some(out);
             return;
         }
-        let imu = match crate::core::kalibr::kalibr_imu(ch, None, self.settings.kalibr_from, None) {
-            Ok(i) => i,
-            Err(e) => {
-                self.error = Some(e.to_string());
-                return;
-            }
-        };
-        let text = imu.to_yaml(&s.form.path.display().to_string());
-        match crate::core::export::atomic_write(&out, |w| w.write_all(text.as_bytes())) {
+        match crate::core::export::atomic_write(&out, |w| w.write_all(file.yaml.as_bytes())) {
             Ok(()) => self.info = Some(format!("wrote {}", out.display())),
             Err(e) => self.error = Some(e.to_string()),
         }

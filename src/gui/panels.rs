@@ -8,13 +8,13 @@ use crate::core::figure::FigureFormat;
 use crate::core::log::Quantity;
 use crate::core::noise_terms::TermEstimate;
 use crate::core::pipeline::settings::{Decimate, MAX_LOWPASS_FRACTION};
-use crate::core::units::{Sensor, Term, Unit, sig};
+use crate::core::units::{Term, Unit, sig};
 
 use crate::core::explain::term_lesson as explain;
 
 const RUN_TEST_HELP: &str = "Run test: the series is cut into segments and each segment's variance is compared with a threshold; a stationary series gives a random-looking sequence of above/below signs. Too few runs (long stretches) or too many (alternation) reject stationarity at the chosen significance.";
 const AIC_HELP: &str = "AIC = −2 log L + 2k rewards likelihood and penalises parameters (k = p + q + 1); BIC penalises more for long series. Each cell shows Δ, its criterion minus the best model's, over the criterion itself, and is coloured by Δ. Click a cell to draw that model on every plot, see its residuals and filter with it. A marks the best by AIC, B the best by BIC; ≈ a model whose AR and MA roots nearly cancel (it is a smaller model with redundant parameters); (x) a fit whose optimiser did not converge.";
-const DELTA_HELP: &str = "Δ under 2: the data give no reason to prefer the best model over this one. Over 10: essentially no support for this one against the best (Burnham & Anderson).";
+use crate::core::session::rules::{self, DELTA_HELP};
 
 pub(super) fn top_bar(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec<Command>) {
     ui.horizontal_wrapped(|ui| {
@@ -121,16 +121,8 @@ pub(super) fn top_bar(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec<Co
                     ui.selectable_value(&mut app.settings.grid, g, g.to_string());
                 }
             });
-        // 'all' on a long log would freeze interaction: cap it
-        if app.settings.grid == TauGrid::All
-            && app
-                .session
-                .as_ref()
-                .is_some_and(|s| s.series.samples.len() > 20_000)
-        {
-            app.settings.grid = TauGrid::Log(50);
-            app.info = Some("τ grid 'all' is capped at log:50 above 20 000 samples".into());
-        }
+        // 'all' on a long log is capped by core's rule (AllanSettings::grid_for), which the
+        // report's warnings state; the setting itself is kept
         if before
             != (
                 app.settings.estimator,
@@ -311,30 +303,8 @@ fn term_value(
     sys: UnitSystem,
     u: Unit,
 ) -> (Option<f64>, Option<f64>, Option<f64>, String) {
-    match sys {
-        UnitSystem::Native => (e.value, e.lo, e.hi, e.unit.clone()),
-        UnitSystem::Paper => match u.sensor() {
-            Sensor::Gyro => {
-                let f = |v: Option<f64>| v.map(|x| e.term.to_paper(x, u));
-                let unit = e.paper.as_ref().map(|c| c.unit.clone()).unwrap_or_default();
-                (f(e.value), f(e.lo), f(e.hi), unit)
-            }
-            Sensor::Accel => match e.term.customary(1.0, u).first() {
-                Some(&(k, unit)) => {
-                    let f = |v: Option<f64>| v.map(|x| x * k);
-                    (f(e.value), f(e.lo), f(e.hi), unit.into())
-                }
-                None => (None, None, None, String::new()),
-            },
-        },
-        UnitSystem::Kalibr => match e.term.kalibr_for(u.sensor()) {
-            Some((_, unit)) => {
-                let f = |v: Option<f64>| v.and_then(|x| e.term.to_kalibr(x, u));
-                (f(e.value), f(e.lo), f(e.hi), unit.into())
-            }
-            None => (None, None, None, "— (not in Kalibr's model)".into()),
-        },
-    }
+    let v = crate::core::session::rules::shown(e, sys, u);
+    (v.value, v.lo, v.hi, v.unit)
 }
 
 /// Every axis of a multi-axis log: N, B, K of each (slope read-off or fit) in the unit system
@@ -343,6 +313,7 @@ fn axes_table(
     ch: &crate::core::pipeline::MultiReport,
     sys: UnitSystem,
     from: &mut crate::core::kalibr::KalibrFrom,
+    allow_motion: &bool,
     ui: &mut egui::Ui,
     cmds: &mut Vec<Command>,
 ) {
@@ -380,11 +351,7 @@ fn axes_table(
                     c.units
                 ));
                 for t in [Term::N, Term::B, Term::K] {
-                    let fitted = c.noise.fit.as_ref().and_then(|f| f.get(t));
-                    let Some(e) = (match (*from, fitted) {
-                        (KalibrFrom::Fit, Some(e)) => Some(e),
-                        _ => c.noise.slopes.terms.get(t),
-                    }) else {
+                    let Some(e) = crate::core::kalibr::axis_term(c, t, *from) else {
                         ui.label("—");
                         continue;
                     };
@@ -425,6 +392,14 @@ fn axes_table(
     {
         cmds.push(Command::ExportKalibr);
     }
+    let mut allow = *allow_motion;
+    if ui
+        .checkbox(&mut allow, "write a moving log")
+        .on_hover_text("Kalibr's file even where the log seems to move (its numbers then describe the motion, not the sensor's noise; gyrolab kalibr --allow-motion)")
+        .changed()
+    {
+        cmds.push(Command::SetKalibrAllowMotion(allow));
+    }
 }
 
 fn fmt(v: Option<f64>) -> String {
@@ -435,6 +410,8 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec
     let sys = app.settings.units_shown;
     let knobs = SliderKnobs::of(&app.settings);
     let mut kalibr_from = app.settings.kalibr_from;
+    let allow_motion = app.settings.kalibr_allow_motion;
+    let check_from = app.settings.check_from;
     let mut rank_by_bic = app.settings.rank_by_bic;
     let overlay = app
         .settings
@@ -447,10 +424,10 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec
     load_form(s, ui, cmds);
     ui.separator();
     if let Some(ch) = &s.channels {
-        axes_table(ch, sys, &mut kalibr_from, ui, cmds);
+        axes_table(ch, sys, &mut kalibr_from, &allow_motion, ui, cmds);
         ui.separator();
     }
-    check_section(spec.as_ref(), s, ui, cmds);
+    check_section(spec.as_ref(), check_from, s, ui, cmds);
     ui.separator();
     if let Some(e) = overlay {
         ui.checkbox(
@@ -517,14 +494,14 @@ fn log_section(s: &super::Session, ui: &mut egui::Ui) {
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_default(),
-        s.series.samples.len(),
-        sig(s.series.rate_hz, 6),
-        s.series.column
+        s.series().samples.len(),
+        sig(s.series().rate_hz, 6),
+        s.series().column
     ));
-    if let Some(src) = &s.series.source_info {
+    if let Some(src) = &s.series().source_info {
         ui.label(src);
     }
-    for w in &s.series.warnings {
+    for w in &s.series().warnings {
         ui.colored_label(ui.visuals().warn_fg_color, format!("! {w}"));
     }
 }
@@ -567,7 +544,7 @@ fn load_form(s: &mut super::Session, ui: &mut egui::Ui, cmds: &mut Vec<Command>)
                 let l_src = ui.label("IMU source").id;
                 if s.sources.len() > 1 {
                     let shown = if s.form.topic.is_empty() {
-                        s.series.topic.clone().unwrap_or_default()
+                        s.series().topic.clone().unwrap_or_default()
                     } else {
                         s.form.topic.clone()
                     };
@@ -639,7 +616,7 @@ fn load_form(s: &mut super::Session, ui: &mut egui::Ui, cmds: &mut Vec<Command>)
 /// The noise-term tables of the fit and the slope read-off, with their warnings.
 fn noise_section(s: &super::Session, sys: UnitSystem, ui: &mut egui::Ui) {
     ui.heading("Noise terms");
-    let u = s.series.units;
+    let u = s.series().units;
     let mut copy = String::new();
     let mut table = |ui: &mut egui::Ui, title: &str, id: &str, terms: Vec<&TermEstimate>| {
         ui.label(title);
@@ -768,27 +745,22 @@ fn arma_section(
         ui.selectable_value(rank_by_bic, false, "AIC");
         ui.selectable_value(rank_by_bic, true, "BIC");
     });
-    let crit = if *rank_by_bic { "BIC" } else { "AIC" };
+    let table = rules::arma_table(
+        &a.arma,
+        if *rank_by_bic {
+            rules::Criterion::Bic
+        } else {
+            rules::Criterion::Aic
+        },
+    );
+    let crit = table.criterion.name();
     ui.label(format!(
         "at {} Hz, {} samples; Δ{crit} to the best (hover: what Δ means)",
         sig(a.modelling.rate_hz, 4),
         a.modelling.samples
     ))
     .on_hover_text(DELTA_HELP);
-    let (pmax, qmax) = a
-        .arma
-        .fits
-        .iter()
-        .fold((0, 0), |m, f| (m.0.max(f.p), m.1.max(f.q)));
-    let by_bic = *rank_by_bic;
-    let value = |f: &crate::core::arma::ArmaFit| if by_bic { f.bic } else { f.aic };
-    let best = a
-        .arma
-        .fits
-        .iter()
-        .map(value)
-        .filter(|v| v.is_finite())
-        .fold(f64::INFINITY, f64::min);
+    let (pmax, qmax) = (table.p_max, table.q_max);
     let fg = ui.visuals().strong_text_color();
     egui::Grid::new("aic").spacing([4.0, 4.0]).show(ui, |ui| {
         ui.label("p \\ q");
@@ -800,19 +772,21 @@ fn arma_section(
             ui.label(format!("p={p}"));
             for q in 0..=qmax {
                 let o = Order::new(p, q);
-                let Some(f) = a.arma.fits.iter().find(|f| f.order() == o) else {
+                let (Some(f), Some(cell)) =
+                    (a.arma.fits.iter().find(|f| f.order() == o), table.cell(o))
+                else {
                     ui.label("");
                     continue;
                 };
-                let delta = value(f) - best;
+                let delta = cell.delta;
                 let marks = format!(
                     "{}{}{}{}",
-                    if a.arma.best_aic == o { " A" } else { "" },
-                    if a.arma.best_bic == o { " B" } else { "" },
+                    if cell.best_aic { " A" } else { "" },
+                    if cell.best_bic { " B" } else { "" },
                     if f.cancelling_pairs > 0 { " ≈" } else { "" },
                     if f.converged { "" } else { " (x)" }
                 );
-                let text = egui::RichText::new(format!("Δ {delta:.1}{marks}\n{:.1}", value(f)))
+                let text = egui::RichText::new(format!("Δ {delta:.1}{marks}\n{:.1}", cell.value))
                     .color(egui::Color32::BLACK);
                 let selected = selected == Some(o);
                 let fill = super::plots::color(crate::core::figure::delta_ic_color(delta));
@@ -820,13 +794,7 @@ fn arma_section(
                 if selected {
                     b = b.stroke(egui::Stroke::new(2.5, fg));
                 }
-                let support = if delta < 2.0 {
-                    "as good as the best"
-                } else if delta > 10.0 {
-                    "no support against the best"
-                } else {
-                    "less support than the best"
-                };
+                let support = cell.support.text();
                 let pairs = match f.cancelling_pairs {
                     0 => String::new(),
                     k => format!("; {k} AR/MA root pair(s) nearly cancel"),
@@ -939,6 +907,7 @@ fn kalman_section(
 /// interval, the limit and the coloured verdict (the rule on hover), as `gyrolab check` prints.
 fn check_section(
     spec: Option<&super::lot::LoadedSpec>,
+    check_from: crate::core::spec::From,
     s: &super::Session,
     ui: &mut egui::Ui,
     cmds: &mut Vec<Command>,
@@ -962,6 +931,19 @@ fn check_section(
     };
     ui.label(format!("{} ({})", sp.spec.part, sp.spec.source))
         .on_hover_text(sp.path.display().to_string());
+    ui.horizontal(|ui| {
+        use crate::core::spec::From;
+        let mut from = check_from;
+        let was = from;
+        ui.label("from");
+        ui.radio_value(&mut from, From::Slopes, "slope read-off")
+            .on_hover_text("IEEE 952's read-off: N at τ = 1 s, σ_min, K at τ = 3 s (gyrolab check --from slopes)");
+        ui.radio_value(&mut from, From::Fit, "five-term fit")
+            .on_hover_text("the five-term fit's N, B (σ_min as 0.6643 B), K (gyrolab check --from fit)");
+        if from != was {
+            cmds.push(Command::SetCheckFrom(from));
+        }
+    });
     match &s.check {
         None => {}
         Some(Err(e)) => {

@@ -66,7 +66,7 @@ pub fn figure_source(app: &GyrolabApp) -> Option<FigureSource<'_>> {
             .file_name()
             .and_then(|n| n.to_str())
             .unwrap_or("log"),
-        series: &s.series,
+        series: s.series(),
         allan: &s.allan,
         analysis: s.analysis.as_deref(),
         filters: s.filters.as_ref(),
@@ -78,10 +78,10 @@ pub fn figure_source(app: &GyrolabApp) -> Option<FigureSource<'_>> {
         show_outliers: app
             .settings
             .show_outliers
-            .unwrap_or_else(|| trace::outliers_shown_by_default(removed, s.series.samples.len())),
+            .unwrap_or_else(|| trace::outliers_shown_by_default(removed, s.series().samples.len())),
         axes_sensor: app.settings.axes_group,
-        psd: s.psd.as_ref(),
-        psd_plot: s.psd_plot.as_ref(),
+        psd: s.psd(),
+        psd_plot: s.psd_plot(),
         view: s.model_view.as_ref(),
     })
 }
@@ -498,7 +498,7 @@ fn traces(app: &mut GyrolabApp, ui: &mut egui::Ui) {
     let mut show_outliers = app
         .settings
         .show_outliers
-        .unwrap_or_else(|| trace::outliers_shown_by_default(removed, s.series.samples.len()));
+        .unwrap_or_else(|| trace::outliers_shown_by_default(removed, s.series().samples.len()));
     ui.horizontal(|ui| {
         ui.checkbox(&mut app.settings.overlay_traces, "overlay (else stacked)");
         if ui
@@ -677,11 +677,7 @@ pub fn diagnostics_summary(d: &crate::core::diagnostics::Diagnostics) -> String 
             l.lag,
             sig(l.q, 4),
             sig(p, 3),
-            if p < 0.05 {
-                "not white"
-            } else {
-                "white at 5 %"
-            }
+            crate::core::session::rules::whiteness_text(p)
         );
     }
     if let Some(jb) = &d.jarque_bera {

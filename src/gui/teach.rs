@@ -451,7 +451,11 @@ impl Teach {
     pub fn curve(&self) -> Option<TheoryCurve> {
         let spec = self.spec();
         spec.check().ok()?;
-        Some(theory_at(&spec, &spec.taus(20), self.unit.symbol()))
+        Some(theory_at(
+            &spec,
+            &spec.taus(crate::core::session::defaults::THEORY_PER_DECADE),
+            self.unit.symbol(),
+        ))
     }
 }
 
@@ -485,7 +489,7 @@ fn log_section(
     let Some(s) = session else {
         return;
     };
-    let name = s.series.source.file_name().map_or_else(
+    let name = s.series().source.file_name().map_or_else(
         || "the open log".to_string(),
         |n| n.to_string_lossy().into_owned(),
     );
@@ -494,8 +498,8 @@ fn log_section(
         .on_hover_text("set the sliders to the log's five-term fit, its rate and length, and draw its Allan deviation over their theory")
         .clicked()
     {
-        let duration = s.series.samples.len() as f64 / s.series.rate_hz;
-        if let Err(e) = t.take_from_log(&name, &s.allan, s.series.units, duration) {
+        let duration = s.series().samples.len() as f64 / s.series().rate_hz;
+        if let Err(e) = t.take_from_log(&name, &s.allan, s.series().units, duration) {
             *error = Some(e);
         }
     }

@@ -613,7 +613,7 @@ pub fn noise_type_at(identified: Option<i32>, means: usize, shorter: Option<i32>
 const CONSTANT: &str = "the series is constant (zero variance): every Allan deviation is 0 and there are no noise terms";
 
 /// Options of [`allan_deviation`].
-#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct AllanOptions {
     pub estimator: Estimator,
     pub grid: TauGrid,

@@ -370,6 +370,27 @@ pub fn analyze(
     truth: Option<&[f64]>,
     cancel: Option<&Cancel>,
 ) -> Result<AnalyzeReport, AnalyzeError> {
+    analyze_with(series, settings, truth, cancel, Precomputed::default())
+}
+
+/// Products of the same series and settings already made elsewhere (the session's), which
+/// [`analyze_with`] takes instead of computing them again.
+#[derive(Debug, Clone, Default)]
+pub struct Precomputed {
+    /// the Allan report of `series` with `settings.allan`
+    pub allan: Option<AllanReport>,
+    /// Welch's PSD of `series` with the default options (inner None: too short for one)
+    pub psd: Option<Option<Psd>>,
+}
+
+/// As [`analyze`], with the products in `pre` taken as made.
+pub fn analyze_with(
+    series: &Series,
+    settings: &Settings,
+    truth: Option<&[f64]>,
+    cancel: Option<&Cancel>,
+    pre_made: Precomputed,
+) -> Result<AnalyzeReport, AnalyzeError> {
     let ms = &settings.model;
     let path = series.source.display().to_string();
     let stage = |stage: &'static str, msg: String| AnalyzeError::Stage {
@@ -377,7 +398,10 @@ pub fn analyze(
         stage,
         msg,
     };
-    let allan_report = allan_report(series, &settings.allan)?;
+    let allan_report = match pre_made.allan {
+        Some(a) => a,
+        None => allan_report(series, &settings.allan)?,
+    };
     if crate::core::cancel::cancelled(cancel) {
         return Err(AnalyzeError::Cancelled);
     }
@@ -492,13 +516,16 @@ pub fn analyze(
                 },
             }
         })?;
-    let psd = spectrum::welch(
-        &series.samples,
-        series.rate_hz,
-        series.units,
-        &Default::default(),
-    )
-    .ok();
+    let psd = match pre_made.psd {
+        Some(p) => p,
+        None => spectrum::welch(
+            &series.samples,
+            series.rate_hz,
+            series.units,
+            &Default::default(),
+        )
+        .ok(),
+    };
     let psd_modelling = spectrum::welch(&z, fs, series.units, &Default::default()).ok();
     let psd_plot = psd.as_ref().map(plotted);
     let psd_modelling_plot = psd_modelling.as_ref().map(plotted);

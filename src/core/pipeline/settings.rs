@@ -46,7 +46,7 @@ pub const ALL_GRID_CAP: AllGridCap = AllGridCap {
 };
 
 /// Settings of the Allan branch.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct AllanSettings {
     pub allan: AllanOptions,
     pub input: AllanInput,
@@ -137,7 +137,7 @@ impl AllanSettings {
             (TauGrid::All, Some(cap)) if n > cap.above => (
                 TauGrid::Log(cap.to),
                 Some(format!(
-                    "τ grid 'all' is log:{} above {} samples (this log has {n}); --all-grid-cap 0 keeps every m",
+                    "τ grid 'all' is log:{} above {} samples (this log has {n}); the setting all_grid_cap = 0 keeps every m",
                     cap.to, cap.above
                 )),
             ),
