@@ -27,6 +27,7 @@ fn main() -> Result<(), String> {
         &LoadOptions::default(),
         &ChannelSel::All,
         spec.as_ref(),
+        gyrolab::core::spec::From::default(),
         2,
         |_| {},
     );

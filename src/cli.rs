@@ -80,6 +80,12 @@ pub enum Command {
     /// A lot of units in one run: every file (or every log in a directory) analysed by N
     /// workers, a row per file × axis, the lot's statistics and outliers, verdicts with --spec
     Batch(BatchArgs),
+    /// Print the JSON Schema of a command's --json output (allan, channels, analyze, psd, check,
+    /// batch, envelope, theory, plan); without a name, list them
+    Schema {
+        /// the output whose schema to print
+        name: Option<String>,
+    },
     /// Print a shell completion script (bash, zsh, fish, powershell, elvish) to stdout
     Completions { shell: clap_complete::Shell },
     /// Print the manual page (roff) to stdout: `gyrolab man | man -l -`
@@ -746,6 +752,9 @@ pub struct BatchArgs {
     /// a datasheet spec: each unit's verdicts, and the lot's
     #[arg(long)]
     pub spec: Option<PathBuf>,
+    /// what the rows and the check take: slopes (IEEE 952 read-off) or fit (the five-term fit)
+    #[arg(long, default_value_t = crate::core::spec::From::default())]
+    pub from: crate::core::spec::From,
     /// channels: gyro, accel, all, or a list of names (default: all the IMU axes)
     #[arg(long)]
     pub channels: Option<String>,
@@ -828,6 +837,7 @@ pub fn run(cli: Cli, out: &mut dyn Write) -> Result<(), CliError> {
             out.write_all(&buf).map_err(io)
         }
         Command::Man => out.write_all(&man_page().map_err(io)?).map_err(io),
+        Command::Schema { name } => schema_cmd(name.as_deref(), out),
         Command::Gui { .. } => Err(CliError(
             "the window is opened by the gyrolab binary, not by cli::run".into(),
         )),
@@ -846,9 +856,8 @@ pub fn channels_run(a: &AllanArgs, sel: &ChannelSel) -> Result<MultiReport, CliE
 fn list_cmd(a: &AllanArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let sources = log::list_sources(a.load.file_only()?).map_err(CliError::from)?;
     if a.json {
-        serde_json::to_writer(&mut *out, &serde_json::json!({ "sources": sources }))
+        crate::core::export::write_json(&mut *out, &serde_json::json!({ "sources": sources }))
             .map_err(CliError::from)?;
-        writeln!(out).map_err(io)?;
         return Ok(());
     }
     for s in &sources {
@@ -959,6 +968,31 @@ fn print_multi(rep: &MultiReport, out: &mut dyn Write) -> std::io::Result<()> {
     Ok(())
 }
 
+fn schema_cmd(name: Option<&str>, out: &mut dyn Write) -> Result<(), CliError> {
+    use crate::core::export::{SCHEMAS, schema};
+    let list = || {
+        SCHEMAS
+            .iter()
+            .map(|(n, _)| *n)
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let Some(name) = name else {
+        for (n, what) in SCHEMAS {
+            writeln!(out, "{n:<10} {what}").map_err(io)?;
+        }
+        return Ok(());
+    };
+    let s = schema(name).ok_or_else(|| {
+        CliError(format!(
+            "schema: no output called '{name}'; the outputs with a schema are {}",
+            list()
+        ))
+    })?;
+    let text = serde_json::to_string_pretty(&s).map_err(CliError::from)?;
+    writeln!(out, "{text}").map_err(io)
+}
+
 fn kalibr_cmd(k: &KalibrArgs, out: &mut dyn Write) -> Result<(), CliError> {
     k.load.file_only()?;
     let settings = SessionSettings {
@@ -1028,8 +1062,7 @@ fn check_cmd(c: &CheckArgs, out: &mut dyn Write) -> Result<u8, CliError> {
         atomic_write(p, |w| w.write_all(html.as_bytes())).map_err(CliError::from)?;
     }
     if c.json {
-        serde_json::to_writer(&mut *out, &r).map_err(CliError::from)?;
-        writeln!(out).map_err(io)?;
+        crate::core::export::write_json(&mut *out, &r).map_err(CliError::from)?;
     } else {
         print_check(&r, out).map_err(io)?;
     }
@@ -1061,13 +1094,14 @@ fn batch_cmd(b: &BatchArgs, out: &mut dyn Write) -> Result<u8, CliError> {
     let total = files.len();
     let mut done = 0usize;
     let mut write_err: Option<std::io::Error> = None;
-    let results = batch::run_batch(&files, &opts, &sel, spec.as_ref(), b.threads, |r| {
+    let results = batch::run_batch(&files, &opts, &sel, spec.as_ref(), b.from, b.threads, |r| {
         done += 1;
         if tty {
             eprint!("\r[{done}/{total}] {}", r.path);
         }
         if b.jsonl && write_err.is_none() {
-            let line = serde_json::to_string(r).unwrap_or_default();
+            let line =
+                serde_json::to_string(&crate::core::export::Versioned::of(r)).unwrap_or_default();
             if let Err(e) = writeln!(out, "{line}") {
                 write_err = Some(e);
             }
@@ -1079,40 +1113,33 @@ fn batch_cmd(b: &BatchArgs, out: &mut dyn Write) -> Result<u8, CliError> {
     if let Some(e) = write_err {
         return Err(io(e));
     }
-    let stats = batch::lot_stats(&results);
-    let verdict = batch::lot_verdict(&results);
-    let errors = results.iter().filter(|r| r.error.is_some()).count();
+    let summary = batch::summary(
+        total,
+        skipped.iter().map(|p| p.display().to_string()).collect(),
+        &results,
+    );
     if let Some(p) = &b.out {
         let csv = batch::summary_csv(&results);
         atomic_write(p, |w| w.write_all(csv.as_bytes())).map_err(CliError::from)?;
     }
     if let Some(p) = &b.report {
-        let html = batch::report_html(&results, &stats, spec.as_ref(), VERSION);
+        let html = batch::report_html(&results, &summary.stats, spec.as_ref(), VERSION);
         atomic_write(p, |w| w.write_all(html.as_bytes())).map_err(CliError::from)?;
     }
-    let summary = serde_json::json!({
-        "files": total,
-        "errors": errors,
-        "skipped": skipped.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
-        "stats": stats,
-        "verdict": verdict,
-    });
+    let code = summary.exit_code();
     if b.jsonl {
-        writeln!(out, "{}", serde_json::json!({ "summary": summary })).map_err(io)?;
+        let line = serde_json::json!({
+            "schema_version": crate::core::export::SCHEMA_VERSION,
+            "summary": summary,
+        });
+        writeln!(out, "{line}").map_err(io)?;
     } else if b.json {
-        let mut j = summary;
-        j["results"] = serde_json::to_value(&results).map_err(CliError::from)?;
-        serde_json::to_writer(&mut *out, &j).map_err(CliError::from)?;
-        writeln!(out).map_err(io)?;
+        let report = batch::BatchReport { summary, results };
+        crate::core::export::write_json(&mut *out, &report).map_err(CliError::from)?;
     } else {
-        print_batch(&results, &stats, verdict, out).map_err(io)?;
+        print_batch(&results, &summary.stats, summary.verdict, out).map_err(io)?;
     }
-    Ok(match verdict {
-        Some(crate::core::spec::Verdict::Fail) => 1,
-        _ if errors > 0 => 2,
-        Some(v) => v.exit_code() as u8,
-        None => 0,
-    })
+    Ok(code)
 }
 
 fn print_batch(
@@ -1378,8 +1405,7 @@ fn analyze_cmd(a: &AnalyzeArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let series = session.series();
     let spectrum = session.spectrum();
     if a.allan.json {
-        serde_json::to_writer(&mut *out, &rep).map_err(CliError::from)?;
-        writeln!(out).map_err(io)?;
+        crate::core::export::write_json(&mut *out, &rep).map_err(CliError::from)?;
     } else {
         print_report(&rep.allan_report, out).map_err(io)?;
         print_analysis(&rep, out).map_err(io)?;
@@ -1444,8 +1470,7 @@ fn psd_cmd(a: &PsdArgs, out: &mut dyn Write) -> Result<(), CliError> {
         write_figure(&fig, format, p).map_err(CliError::from)?;
     }
     if a.json {
-        serde_json::to_writer(&mut *out, &rep).map_err(CliError::from)?;
-        writeln!(out).map_err(io)?;
+        crate::core::export::write_json(&mut *out, &rep).map_err(CliError::from)?;
         return Ok(());
     }
     let p = &rep.psd;
@@ -1651,8 +1676,7 @@ fn allan(a: &AllanArgs, out: &mut dyn Write) -> Result<(), CliError> {
             write_figure(&fig, format, p).map_err(CliError::from)?;
         }
         if a.json {
-            serde_json::to_writer(&mut *out, &rep).map_err(CliError::from)?;
-            writeln!(out).map_err(io)?;
+            crate::core::export::write_json(&mut *out, &rep).map_err(CliError::from)?;
         } else {
             print_multi(&rep, out).map_err(io)?;
         }
@@ -1684,8 +1708,7 @@ fn allan(a: &AllanArgs, out: &mut dyn Write) -> Result<(), CliError> {
         write_figure(&fig, format, p).map_err(CliError::from)?;
     }
     if a.json {
-        serde_json::to_writer(&mut *out, &rep).map_err(CliError::from)?;
-        writeln!(out).map_err(io)?;
+        crate::core::export::write_json(&mut *out, &rep).map_err(CliError::from)?;
     } else {
         print_report(&rep, out).map_err(io)?;
         if a.explain {
@@ -1894,8 +1917,7 @@ fn envelope_cmd(e: &EnvelopeArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let env = crate::core::envelope::envelope(&spec, e.runs, e.estimator, None, |_| {})
         .map_err(|m| CliError(format!("envelope: {m}")))?;
     if e.json {
-        serde_json::to_writer(&mut *out, &env).map_err(CliError::from)?;
-        return writeln!(out).map_err(io);
+        return crate::core::export::write_json(&mut *out, &env).map_err(CliError::from);
     }
     let print = |out: &mut dyn Write| -> std::io::Result<()> {
         writeln!(
@@ -1971,37 +1993,23 @@ fn plan_cmd(p: &PlanArgs, out: &mut dyn Write) -> Result<(), CliError> {
         Some(pct) => Target::Within(pct / 100.0),
         None => Target::Resolved,
     };
-    let terms: Vec<Term> = match p.term {
-        Some(t) => vec![t],
-        None => Term::ALL
-            .into_iter()
-            .filter(|&t| spec.term(t) > 0.0)
-            .collect(),
-    };
-    if terms.is_empty() {
-        return Err(CliError(
-            "plan: no terms set (give --q, --n, --b, --k or --r)".into(),
-        ));
-    }
-    let plans = terms
-        .iter()
-        .map(|&t| planner::plan(&spec, t, target))
-        .collect::<Result<Vec<_>, String>>()
-        .map_err(|e| CliError(format!("plan: {e}")))?;
-    let sentence = planner::log_sentence(&spec);
+    let rep = planner::plan_report(&spec, p.term, target, p.units.symbol()).map_err(|e| {
+        CliError(format!(
+            "plan: {}",
+            e.replace("give Q, N, B, K or R", "give --q, --n, --b, --k or --r")
+        ))
+    })?;
     if let Some(path) = &p.plot {
         let format = plot_format(path)?;
-        let fig = crate::core::figure::planner::plan_figure(&plans, p.duration);
+        let fig = crate::core::figure::planner::plan_figure(&rep.plans, p.duration);
         write_figure(&fig, format, path).map_err(CliError::from)?;
     }
     if p.json {
-        let v =
-            serde_json::json!({ "sentence": sentence, "unit": p.units.symbol(), "plans": plans });
-        serde_json::to_writer(&mut *out, &v).map_err(CliError::from)?;
-        return writeln!(out).map_err(io);
+        return crate::core::export::write_json(&mut *out, &rep).map_err(CliError::from);
     }
+    let (plans, sentence) = (&rep.plans, &rep.sentence);
     let print = |out: &mut dyn Write| -> std::io::Result<()> {
-        for pl in &plans {
+        for pl in plans.iter() {
             let name = pl.term.name();
             match (pl.duration_s, pl.proposed) {
                 (Some(d), Some(pr)) => writeln!(
@@ -2068,8 +2076,7 @@ fn theory_cmd(t: &TheoryArgs, out: &mut dyn Write) -> Result<(), CliError> {
         write_figure(&fig, format, p).map_err(CliError::from)?;
     }
     if t.json {
-        serde_json::to_writer(&mut *out, &curve).map_err(CliError::from)?;
-        return writeln!(out).map_err(io);
+        return crate::core::export::write_json(&mut *out, &curve).map_err(CliError::from);
     }
     let print = |out: &mut dyn Write| -> std::io::Result<()> {
         if curve.terms.is_empty() {

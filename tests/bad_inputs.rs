@@ -356,7 +356,7 @@ fn every_estimator_on_too_short_series() {
         assert!(j["noise"]["fit"].is_null());
         let w = j["noise"]["warnings"].to_string();
         assert!(
-            w.contains("--terms-from ohdev: the ohdev curve has fewer than five points"),
+            w.contains("terms from ohdev: the ohdev curve has fewer than five points"),
             "{w}"
         );
     }

@@ -191,7 +191,15 @@ fn the_lot_figures_mark_the_failing_unit() {
     )
     .unwrap();
     let opts = LoadOptions::default();
-    let results = batch::run_batch(&files, &opts, &ChannelSel::All, Some(&spec), 2, |_| {});
+    let results = batch::run_batch(
+        &files,
+        &opts,
+        &ChannelSel::All,
+        Some(&spec),
+        Default::default(),
+        2,
+        |_| {},
+    );
     let stats = lot_stats(&results);
     let terms = lot_terms(&results, &stats);
     assert_eq!(terms.len(), 1, "one spec line (typ and max share it)");

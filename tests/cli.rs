@@ -66,12 +66,15 @@ fn simulate_then_allan_json() {
     assert_eq!(j["allan"]["input"], "raw");
     let pts = j["allan"]["points"].as_array().unwrap();
     assert_eq!(pts[0]["m"], 1);
+    assert_eq!(j["schema_version"], gyrolab::core::export::SCHEMA_VERSION);
     for p in pts {
-        for k in ["tau", "adev", "adev_lo", "adev_hi", "edf"] {
+        // the keys of every deviation point, whatever the estimator (schema 2)
+        for k in ["tau_s", "value", "lo", "hi", "edf"] {
             assert!(is_finite_or_null(&p[k]), "{k}: {}", p[k]);
         }
-        assert!(p["terms"].as_u64().unwrap() > 0);
-        assert!(p["adev_lo"].as_f64().unwrap() < p["adev"].as_f64().unwrap());
+        assert!(p["alpha"].is_i64(), "{p}");
+        assert!(p["n"].as_u64().unwrap() > 0);
+        assert!(p["lo"].as_f64().unwrap() < p["value"].as_f64().unwrap());
     }
     for t in ["Q", "N", "B", "K", "R"] {
         let e = &j["noise"]["fit"][t];
@@ -638,14 +641,27 @@ fn other_estimators_go_to_deviations() {
     assert_eq!(d[0]["unit"], "deg/s");
     assert_eq!(d[2]["unit"], "deg");
     // the Hadamard curve carries its own noise terms, R absent with the reason
-    let t = d[0]["terms"].as_array().unwrap();
+    let t = d[0]["terms"].as_object().unwrap();
     assert_eq!(t.len(), 5);
-    assert!(t[4]["value"].is_null() && t[4]["warnings"][0].as_str().unwrap().contains("rate ramp"));
-    assert!(t[1]["value"].as_f64().unwrap() > 0.0, "N");
+    assert!(
+        t["R"]["value"].is_null()
+            && t["R"]["warnings"][0]
+                .as_str()
+                .unwrap()
+                .contains("rate ramp")
+    );
+    assert!(t["N"]["value"].as_f64().unwrap() > 0.0, "N");
     // MDEV has all five, R included (a ramp's second differences are Rτ²), and its own read-off
-    let t = d[1]["terms"].as_array().unwrap();
+    let t = d[1]["terms"].as_object().unwrap();
     assert_eq!(t.len(), 5);
-    assert!(t[4]["value"].as_f64().is_some(), "MDEV's R");
+    assert!(t["R"]["value"].as_f64().is_some(), "MDEV's R");
+    // a family member's points have the Allan curve's keys
+    let keys = |p: &serde_json::Value| {
+        let mut k: Vec<String> = p.as_object().unwrap().keys().cloned().collect();
+        k.sort();
+        k
+    };
+    assert_eq!(keys(&d[1]["points"][0]), keys(&j["allan"]["points"][0]));
     assert!(d[1]["slopes"]["N"]["value"].as_f64().unwrap() > 0.0);
     assert_eq!(
         d[1]["slopes"]["N"]["read_tau_s"], 0.5,
@@ -695,8 +711,8 @@ fn terms_from_another_estimator() {
     // computed though not in --estimator, and the noise section is its terms
     let d = &j["deviations"][0];
     assert_eq!(d["estimator"], "ohdev");
-    for (i, t) in ["Q", "N", "B", "K"].iter().enumerate() {
-        assert_eq!(j["noise"]["fit"][t]["value"], d["terms"][i]["value"], "{t}");
+    for t in ["Q", "N", "B", "K"] {
+        assert_eq!(j["noise"]["fit"][t]["value"], d["terms"][t]["value"], "{t}");
     }
     assert!(j["noise"]["fit"]["R"]["value"].is_null());
     assert_eq!(

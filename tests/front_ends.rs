@@ -189,7 +189,12 @@ fn the_windows_datasheet_check_from_fit_equals_gyrolab_check_from_fit() {
         .unwrap()
         .unwrap();
     let window = serde_json::to_value(&window).unwrap();
-    let (fit, slopes) = (cli("fit"), cli("slopes"));
+    let (mut fit, mut slopes) = (cli("fit"), cli("slopes"));
+    // the CLI's output is versioned; the report is the same
+    for j in [&mut fit, &mut slopes] {
+        assert_eq!(j["schema_version"], gyrolab::core::export::SCHEMA_VERSION);
+        j.as_object_mut().unwrap().remove("schema_version");
+    }
     assert_eq!(window, fit, "the window's check is `check --from fit`'s");
     // and the test could fail: the two sources measure differently
     let m = |j: &serde_json::Value| j["channels"][0]["checks"][0]["measured"].as_f64().unwrap();
@@ -240,7 +245,7 @@ fn the_windows_tau_grid_is_the_clis_and_keeps_its_setting() {
         .as_array()
         .unwrap()
         .iter()
-        .map(|p| p["tau"].as_f64().unwrap())
+        .map(|p| p["tau_s"].as_f64().unwrap())
         .collect();
     assert_eq!(window, cli);
     // capped: far fewer than the 7 500 values of every m
@@ -366,4 +371,62 @@ fn the_windows_arma_selection_is_analyzes() {
             assert_eq!(cell.support, rules::Support::of(cell.delta), "{cell:?}");
         }
     }
+}
+
+#[test]
+fn the_windows_lot_with_fit_values_is_gyrolab_batch_from_fit() {
+    let a = simulated(
+        "lot_a.csv",
+        &[
+            "--duration",
+            "600",
+            "--n",
+            "0.005",
+            "--b",
+            "0.002",
+            "--seed",
+            "21",
+        ],
+    );
+    let b = simulated(
+        "lot_b.csv",
+        &[
+            "--duration",
+            "600",
+            "--n",
+            "0.006",
+            "--b",
+            "0.002",
+            "--seed",
+            "22",
+        ],
+    );
+    let batch = |from: &str| -> serde_json::Value {
+        let r = bin()
+            .arg("batch")
+            .arg(&a)
+            .arg(&b)
+            .args(["--from", from, "--json"])
+            .output()
+            .unwrap();
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+        serde_json::from_slice(&r.stdout).unwrap()
+    };
+    let mut app = GyrolabApp::new(Settings::default());
+    app.blocking = true;
+    app.apply(Command::SetCheckFrom(gyrolab::core::spec::From::Fit));
+    app.apply(Command::OpenLot(vec![a.clone(), b.clone()]));
+    app.poll();
+    let lot = app.lot.as_ref().expect("the lot ran");
+    let window = serde_json::to_value(&lot.results).unwrap();
+    let (fit, slopes) = (batch("fit"), batch("slopes"));
+    assert_eq!(
+        window, fit["results"],
+        "the window's lot is `batch --from fit`'s"
+    );
+    let n = |j: &serde_json::Value| j[0]["axes"][0]["n"]["value"].as_f64().unwrap();
+    assert!(
+        (n(&fit["results"]) / n(&slopes["results"]) - 1.0).abs() > 1e-6,
+        "the rows follow `from`"
+    );
 }

@@ -46,7 +46,7 @@ use serde::{Deserialize, Serialize};
 use statrs::distribution::{ChiSquared, ContinuousCDF};
 
 /// A fitted ARMA(p, q).
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, schemars::JsonSchema)]
 pub struct ArmaFit {
     pub p: usize,
     pub q: usize,
@@ -89,7 +89,7 @@ impl ArmaFit {
 }
 
 /// ARMA coefficients and innovation variance.
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, schemars::JsonSchema)]
 pub struct ArmaModel {
     pub ar: Vec<f64>,
     pub ma: Vec<f64>,
@@ -137,7 +137,7 @@ pub fn model_avar(m: &ArmaModel, ms: &[usize]) -> Option<Vec<f64>> {
 }
 
 /// The AIC/BIC table over p = 0..P, q = 0..Q.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct ArmaGrid {
     pub fits: Vec<ArmaFit>,
     pub best_aic: Order,
@@ -170,7 +170,9 @@ pub enum ArmaError {
 }
 
 /// An ARMA order (p AR coefficients, q MA coefficients).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, Hash)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, Hash, schemars::JsonSchema,
+)]
 pub struct Order {
     pub p: usize,
     pub q: usize,

@@ -13,7 +13,7 @@ use serde::Serialize;
 use std::path::{Path, PathBuf};
 
 /// A value with its 68 % interval (the axis's native units).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Estimate {
     pub value: Option<f64>,
     pub lo: Option<f64>,
@@ -21,7 +21,7 @@ pub struct Estimate {
 }
 
 /// One axis of one file.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct AxisRow {
     pub axis: String,
     pub units: String,
@@ -39,7 +39,7 @@ pub struct AxisRow {
 }
 
 /// One file of the lot: its axes, or why it could not be analysed.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct FileResult {
     pub path: String,
     pub axes: Vec<AxisRow>,
@@ -123,6 +123,7 @@ pub fn analyse_file(
     opts: &LoadOptions,
     sel: &ChannelSel,
     spec: Option<&Spec>,
+    from: spec::From,
 ) -> FileResult {
     let name = path.display().to_string();
     let fail = |e: String| FileResult {
@@ -140,7 +141,7 @@ pub fn analyse_file(
         Err(e) => return fail(e.to_string()),
     };
     let checks = match spec {
-        Some(s) => match spec::check(&rep, s, spec::From::Slopes) {
+        Some(s) => match spec::check(&rep, s, from) {
             Ok(c) => Some(c),
             Err(e) => return fail(e.to_string()),
         },
@@ -155,7 +156,12 @@ pub fn analyse_file(
         .channels
         .iter()
         .map(|c| {
-            let s = &c.noise.slopes.terms;
+            // the row's values are the check's: the slope read-off, or the five-term fit
+            let kal = match from {
+                spec::From::Slopes => crate::core::kalibr::KalibrFrom::Slopes,
+                spec::From::Fit => crate::core::kalibr::KalibrFrom::Fit,
+            };
+            let s = TermsOf(c, kal);
             AxisRow {
                 axis: c.name.clone(),
                 units: c.units.clone(),
@@ -179,6 +185,18 @@ pub fn analyse_file(
     }
 }
 
+/// A channel's terms as a lot row takes them: [`crate::core::kalibr::axis_term`].
+struct TermsOf<'a>(
+    &'a crate::core::pipeline::ChannelReport,
+    crate::core::kalibr::KalibrFrom,
+);
+
+impl<'a> TermsOf<'a> {
+    fn get(&self, t: Term) -> Option<&'a crate::core::noise_terms::TermEstimate> {
+        crate::core::kalibr::axis_term(self.0, t, self.1)
+    }
+}
+
 /// Runs the lot on `threads` workers; `each` sees every file's result as it finishes (for
 /// `--jsonl` and the progress bar). The results come back in the order of `files`.
 pub fn run_batch(
@@ -186,6 +204,7 @@ pub fn run_batch(
     opts: &LoadOptions,
     sel: &ChannelSel,
     spec: Option<&Spec>,
+    from: spec::From,
     threads: usize,
     mut each: impl FnMut(&FileResult),
 ) -> Vec<FileResult> {
@@ -204,8 +223,8 @@ pub fn run_batch(
                     let i = next.fetch_add(1, Ordering::Relaxed);
                     let Some(f) = files.get(i) else { break };
                     let r = match &pool {
-                        Some(p) => p.install(|| analyse_file(f, opts, sel, spec)),
-                        None => analyse_file(f, opts, sel, spec),
+                        Some(p) => p.install(|| analyse_file(f, opts, sel, spec, from)),
+                        None => analyse_file(f, opts, sel, spec, from),
                     };
                     if tx.send((i, r)).is_err() {
                         break;
@@ -233,7 +252,7 @@ pub fn run_batch(
 }
 
 /// The lot's statistics of one term on one axis.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct LotStat {
     pub axis: String,
     pub term: &'static str,
@@ -681,4 +700,50 @@ pub fn order_by(
     });
     ok.extend(errors);
     ok
+}
+
+/// The lot's summary: what `gyrolab batch` prints last (`--jsonl`'s last line) and the window's
+/// lot view heads with.
+#[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
+pub struct BatchSummary {
+    pub files: usize,
+    /// files whose analysis failed
+    pub errors: usize,
+    /// listed files that are not logs by their extension
+    pub skipped: Vec<String>,
+    pub stats: Vec<LotStat>,
+    /// the lot's verdict against the spec (None: no spec)
+    pub verdict: Option<Verdict>,
+}
+
+/// `gyrolab batch --json`: the summary and every file's result.
+#[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
+pub struct BatchReport {
+    #[serde(flatten)]
+    pub summary: BatchSummary,
+    pub results: Vec<FileResult>,
+}
+
+/// The summary of a lot of `files` listed files (`skipped` of them not logs).
+pub fn summary(files: usize, skipped: Vec<String>, results: &[FileResult]) -> BatchSummary {
+    BatchSummary {
+        files,
+        errors: results.iter().filter(|r| r.error.is_some()).count(),
+        skipped,
+        stats: lot_stats(results),
+        verdict: lot_verdict(results),
+    }
+}
+
+impl BatchSummary {
+    /// The exit code of `gyrolab batch`: 1 where any unit fails, else 2 where a file could not
+    /// be analysed, else the verdict's (0 pass, 3 marginal or unresolved), 0 without a spec.
+    pub fn exit_code(&self) -> u8 {
+        match self.verdict {
+            Some(Verdict::Fail) => 1,
+            _ if self.errors > 0 => 2,
+            Some(v) => v.exit_code() as u8,
+            None => 0,
+        }
+    }
 }

@@ -13,7 +13,7 @@
 use serde::{Deserialize, Serialize};
 
 /// ACF, PACF and their bands up to a lag count.
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, schemars::JsonSchema)]
 pub struct Correlogram {
     pub acf: Vec<f64>,
     pub pacf: Vec<f64>,

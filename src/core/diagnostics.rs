@@ -34,7 +34,7 @@ pub const QQ_TAIL: usize = 25;
 pub const CANCEL_DISTANCE: f64 = 0.1;
 
 /// One lag of the Ljung–Box table.
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, schemars::JsonSchema)]
 pub struct LjungBoxLag {
     pub lag: usize,
     pub q: f64,
@@ -43,7 +43,7 @@ pub struct LjungBoxLag {
 }
 
 /// The Jarque–Bera test of the standardised residuals.
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, schemars::JsonSchema)]
 pub struct JarqueBera {
     pub stat: f64,
     pub p: f64,
@@ -53,7 +53,7 @@ pub struct JarqueBera {
 }
 
 /// A root z of a lag polynomial.
-#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, schemars::JsonSchema)]
 pub struct Root {
     pub re: f64,
     pub im: f64,
@@ -75,7 +75,7 @@ impl Root {
 }
 
 /// An AR and an MA root whose factors nearly cancel.
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, schemars::JsonSchema)]
 pub struct CancellingPair {
     pub ar: Root,
     pub ma: Root,
@@ -84,7 +84,7 @@ pub struct CancellingPair {
 }
 
 /// Every diagnostic of one fitted model.
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, schemars::JsonSchema)]
 pub struct Diagnostics {
     pub p: usize,
     pub q: usize,

@@ -15,7 +15,7 @@ use crate::core::simulate::{self, Normals, SimSpec};
 use crate::core::units::Term;
 
 /// The envelope of M runs at each τ of the octave grid.
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct Envelope {
     pub taus: Vec<f64>,
     /// the simulator's exact Allan deviation of the terms (what coverage is judged against)

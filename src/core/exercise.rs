@@ -19,7 +19,7 @@ pub const LOG_NAME: &str = "exercise.csv";
 pub const ANSWER_NAME: &str = "answer.json";
 
 /// What the answer file holds.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Answer {
     pub generator: String,
     /// the log it answers (a file name in the same folder)

@@ -33,7 +33,7 @@ pub fn term_lesson(term: Term) -> &'static str {
 }
 
 /// A τ range where one term dominates the fitted model.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, schemars::JsonSchema)]
 pub struct RegionNote {
     pub term: Term,
     pub tau_from_s: f64,
@@ -43,7 +43,7 @@ pub struct RegionNote {
 }
 
 /// A read-off point: where on the plot a term's value was read, and how.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, schemars::JsonSchema)]
 pub struct ReadNote {
     pub term: Term,
     pub tau_s: f64,
@@ -53,7 +53,7 @@ pub struct ReadNote {
 }
 
 /// The last octaves, where few clusters remain.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, schemars::JsonSchema)]
 pub struct FewClusters {
     /// the first τ with fewer than [`FEW_CLUSTERS`] clusters, and the last τ of the curve
     pub tau_from_s: f64,
@@ -62,7 +62,7 @@ pub struct FewClusters {
 }
 
 /// The guided reading of one Allan report.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, schemars::JsonSchema)]
 pub struct Reading {
     pub unit: String,
     pub regions: Vec<RegionNote>,

@@ -98,3 +98,87 @@ mod tests {
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }
+
+/// The version of gyrolab's JSON schema, the top-level `schema_version` of every `--json`
+/// output and JSON export. 2: every deviation point has the keys `tau_s, m, value, lo, hi,
+/// edf, alpha, n`; noise terms are objects keyed by the term (`deviations[].terms` too);
+/// `gyrolab schema COMMAND` prints each command's JSON Schema. (1: the outputs before the
+/// version was written.) CHANGELOG.md says what changed for existing users.
+pub const SCHEMA_VERSION: u32 = 2;
+
+/// A report with the schema's version in front (`{"schema_version": 2, …}`).
+#[derive(serde::Serialize, schemars::JsonSchema)]
+pub struct Versioned<'a, T: serde::Serialize> {
+    pub schema_version: u32,
+    #[serde(flatten)]
+    pub body: &'a T,
+}
+
+impl<'a, T: serde::Serialize> Versioned<'a, T> {
+    pub fn of(body: &'a T) -> Self {
+        Versioned {
+            schema_version: SCHEMA_VERSION,
+            body,
+        }
+    }
+}
+
+/// One line of JSON (the report versioned) and a newline.
+pub fn write_json<T: serde::Serialize>(
+    out: &mut dyn Write,
+    body: &T,
+) -> Result<(), serde_json::Error> {
+    serde_json::to_writer(&mut *out, &Versioned::of(body))?;
+    writeln!(out).map_err(serde_json::Error::io)
+}
+
+/// The outputs that have a JSON Schema: the name `gyrolab schema NAME` takes and what prints it.
+pub const SCHEMAS: &[(&str, &str)] = &[
+    ("allan", "gyrolab allan --json"),
+    ("channels", "gyrolab allan --channels … --json"),
+    (
+        "analyze",
+        "gyrolab analyze --json, and the window's JSON export",
+    ),
+    ("psd", "gyrolab psd --json"),
+    ("check", "gyrolab check --json"),
+    ("batch", "gyrolab batch --json"),
+    ("envelope", "gyrolab envelope --json"),
+    ("theory", "gyrolab theory --json"),
+    ("plan", "gyrolab plan --json"),
+];
+
+/// The JSON Schema (draft 2020-12) of what `name` prints ([`SCHEMAS`]), with its top-level
+/// `schema_version`; None for a name not in the list.
+pub fn schema(name: &str) -> Option<serde_json::Value> {
+    use crate::core::pipeline;
+    let mut s = match name {
+        "allan" => schemars::schema_for!(pipeline::AllanReport),
+        "channels" => schemars::schema_for!(pipeline::MultiReport),
+        "analyze" => schemars::schema_for!(pipeline::AnalyzeReport),
+        "psd" => schemars::schema_for!(pipeline::PsdReport),
+        "check" => schemars::schema_for!(crate::core::spec::CheckReport),
+        "batch" => schemars::schema_for!(crate::core::batch::BatchReport),
+        "envelope" => schemars::schema_for!(crate::core::envelope::Envelope),
+        "theory" => schemars::schema_for!(crate::core::theory::TheoryCurve),
+        "plan" => schemars::schema_for!(crate::core::planner::PlanReport),
+        _ => return None,
+    }
+    .to_value();
+    let what = SCHEMAS.iter().find(|(n, _)| *n == name).map(|(_, w)| *w);
+    s["$comment"] = format!(
+        "gyrolab JSON schema version {SCHEMA_VERSION}: {}",
+        what.unwrap_or(name)
+    )
+    .into();
+    s["properties"]["schema_version"] = serde_json::json!({
+        "description": "the version of gyrolab's JSON schema",
+        "type": "integer",
+        "const": SCHEMA_VERSION,
+    });
+    match s["required"].as_array_mut() {
+        Some(r) => r.insert(0, "schema_version".into()),
+        None => s["required"] = serde_json::json!(["schema_version"]),
+    }
+    Some(s)
+}

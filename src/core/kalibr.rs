@@ -14,7 +14,9 @@ use crate::core::units::{Sensor, Term, sig};
 use serde::{Deserialize, Serialize};
 
 /// Where the values come from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum KalibrFrom {
     /// IEEE 952 slope read-off: N at τ = 1 s on the −1/2 line, K at τ = 3 s on the +1/2 line
@@ -50,7 +52,7 @@ impl std::str::FromStr for KalibrFrom {
 pub struct KalibrError(pub String);
 
 /// One value of the file and how it was obtained.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct KalibrValue {
     pub key: &'static str,
     /// SI value
@@ -61,7 +63,7 @@ pub struct KalibrValue {
 }
 
 /// The file's contents.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct KalibrImu {
     pub rostopic: String,
     pub update_rate: f64,

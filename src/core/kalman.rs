@@ -23,7 +23,9 @@ use crate::core::arma::{self, ArmaModel};
 use serde::{Deserialize, Serialize};
 
 /// Which state space.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, schemars::JsonSchema,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum KalmanForm {
     #[default]
@@ -54,7 +56,9 @@ impl std::str::FromStr for KalmanForm {
 }
 
 /// Initial state.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, schemars::JsonSchema,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum KalmanInit {
     /// X̂(0) = 0, P(0) = I, as the paper
@@ -65,7 +69,7 @@ pub enum KalmanInit {
 }
 
 /// The filter's knobs (what the GUI's sliders move).
-#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct KalmanSettings {
     pub form: KalmanForm,
     /// measurement-noise variance R (units² per modelling sample)
@@ -76,7 +80,7 @@ pub struct KalmanSettings {
 }
 
 /// The filter's output.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct KalmanOutput {
     #[serde(skip)]
     pub filtered: Vec<f64>,

@@ -12,7 +12,7 @@
 use serde::{Deserialize, Serialize};
 
 /// One second-order (or, with b2 = a2 = 0, first-order) section.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Section {
     pub b: [f64; 3],
     /// a1, a2 (a0 = 1)

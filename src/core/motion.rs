@@ -14,7 +14,7 @@ use serde::Serialize;
 /// (sample.ulg) 9.9–23.6 on its gyros; a 5 deg/s sine at 0.2 Hz 60, turntable steps 45.
 pub const MOTION_RATIO: f64 = 5.0;
 
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct MotionCheck {
     /// the sample standard deviation of the rate
     pub std: f64,

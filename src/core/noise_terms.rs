@@ -55,14 +55,14 @@ use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
 /// A value in some unit.
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, schemars::JsonSchema)]
 pub struct Converted {
     pub value: Option<f64>,
     pub unit: String,
 }
 
 /// One noise term as reported: native value with its interval and conversions.
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, schemars::JsonSchema)]
 pub struct TermEstimate {
     pub term: Term,
     /// value in native units (None where it cannot be computed; see warnings)
@@ -207,6 +207,28 @@ impl Serialize for TermSet {
     }
 }
 
+impl schemars::JsonSchema for TermSet {
+    fn schema_name() -> std::borrow::Cow<'static, str> {
+        "TermSet".into()
+    }
+
+    fn json_schema(g: &mut schemars::SchemaGenerator) -> schemars::Schema {
+        let e = g.subschema_for::<TermEstimate>();
+        schemars::json_schema!({
+            "type": "object",
+            "description": "noise terms keyed by the term's name (Q, N, B, K, R); an unresolved term has value null and its reason in warnings",
+            "properties": {
+                "Q": e.clone(),
+                "N": e.clone(),
+                "B": e.clone(),
+                "K": e.clone(),
+                "R": e
+            },
+            "additionalProperties": false
+        })
+    }
+}
+
 impl<'de> Deserialize<'de> for TermSet {
     fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         let m = std::collections::BTreeMap::<Term, TermEstimate>::deserialize(d)?;
@@ -214,8 +236,42 @@ impl<'de> Deserialize<'de> for TermSet {
     }
 }
 
+/// A list of noise-term estimates in JSON as [`TermSet`] has it: an object keyed by the term's
+/// name (schema 2; the array of schema 1 is still read).
+pub mod term_map {
+    use super::{TermEstimate, TermSet};
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    pub fn serialize<S: Serializer>(
+        v: &Option<Vec<TermEstimate>>,
+        s: S,
+    ) -> Result<S::Ok, S::Error> {
+        match v {
+            Some(v) => TermSet::new(v.iter().cloned()).serialize(s),
+            None => s.serialize_none(),
+        }
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(
+        d: D,
+    ) -> Result<Option<Vec<TermEstimate>>, D::Error> {
+        #[derive(Deserialize)]
+        #[serde(untagged)]
+        enum Either {
+            Map(TermSet),
+            List(Vec<TermEstimate>),
+        }
+        Ok(Option::<Either>::deserialize(d)?.map(|e| match e {
+            Either::Map(m) => m.iter().cloned().collect(),
+            Either::List(l) => l,
+        }))
+    }
+}
+
 /// Weights of the five-term fit's relative residuals.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, schemars::JsonSchema,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum FitWeights {
     /// w_i = EDF_i / 2, the inverse variance of the relative residual (default)
@@ -248,7 +304,7 @@ impl std::str::FromStr for FitWeights {
 }
 
 /// The five-term least-squares fit.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct TermFit {
     /// C_{−2..2} in native units² · s^n
     pub coefficients: [f64; 5],
@@ -264,7 +320,7 @@ pub struct TermFit {
 }
 
 /// How the five-term fit's intervals were obtained.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum IntervalMethod {
     /// leave-one-group-out jackknife over the Allan sums' groups
@@ -803,7 +859,7 @@ fn solve(
 }
 
 /// The slope read-off of N, K and B.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct SlopeReadoff {
     /// N, B and K
     #[serde(flatten)]

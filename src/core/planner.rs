@@ -40,7 +40,9 @@ use crate::core::units::{Term, sig};
 pub const MAX_PLAN_S: f64 = 1e8;
 
 /// What a record should achieve for one term.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum Target {
     /// the term's 68 % interval within ±this fraction of its value (0.1: ±10 %)
@@ -67,7 +69,9 @@ impl Target {
 }
 
 /// How precisely a record of `duration_s` pins one term down.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize, schemars::JsonSchema,
+)]
 pub struct Precision {
     pub term: Term,
     pub duration_s: f64,
@@ -102,7 +106,7 @@ impl Precision {
 
 /// A target's plan: the interval half-width against record length, and the shortest length
 /// that meets the target (None: not within [`MAX_PLAN_S`]).
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct Plan {
     pub term: Term,
     pub target: Target,
@@ -363,4 +367,41 @@ pub fn log_sentence(spec: &TheorySpec) -> String {
         s.push_str(&needs.join("; "));
     }
     s
+}
+
+/// What `gyrolab plan --json` prints: the record judged in a sentence and each term's plan.
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize, schemars::JsonSchema)]
+pub struct PlanReport {
+    pub sentence: String,
+    /// the rate unit the terms are in
+    pub unit: String,
+    pub plans: Vec<Plan>,
+}
+
+/// The plans for `term`, or for every term the spec sets (None), against `target`.
+pub fn plan_report(
+    spec: &TheorySpec,
+    term: Option<Term>,
+    target: Target,
+    unit: &str,
+) -> Result<PlanReport, String> {
+    let terms: Vec<Term> = match term {
+        Some(t) => vec![t],
+        None => Term::ALL
+            .into_iter()
+            .filter(|&t| spec.term(t) > 0.0)
+            .collect(),
+    };
+    if terms.is_empty() {
+        return Err("no terms set (give Q, N, B, K or R)".into());
+    }
+    let plans = terms
+        .iter()
+        .map(|&t| plan(spec, t, target))
+        .collect::<Result<Vec<_>, String>>()?;
+    Ok(PlanReport {
+        sentence: log_sentence(spec),
+        unit: unit.to_string(),
+        plans,
+    })
 }

@@ -187,7 +187,7 @@ impl Rng {
 }
 
 /// An ARMA component: x_t = Σ φ_i x_{t−i} + ε_t + Σ θ_j ε_{t−j}, Var ε = sigma2.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default, schemars::JsonSchema)]
 pub struct ArmaSpec {
     pub ar: Vec<f64>,
     pub ma: Vec<f64>,
@@ -235,7 +235,7 @@ impl std::str::FromStr for ArmaSpec {
 }
 
 /// A motion profile: the true angular rate the gyro is turned at (native rate units).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum Motion {
     /// amp · sin(2π hz t)
@@ -355,7 +355,7 @@ pub fn truth_path(p: &std::path::Path) -> std::path::PathBuf {
 pub struct SimError(pub String);
 
 /// What to simulate. Term values are in native units of `units` (see [`crate::core::units`]).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct SimSpec {
     pub rate_hz: f64,
     pub duration_s: f64,

@@ -30,7 +30,7 @@ use serde::{Deserialize, Serialize};
 
 /// How a density is quoted: over 0…∞ (one-sided, the datasheets' usual X/√Hz) or −∞…∞
 /// (two-sided, IEEE 952's N and Kalibr's `noise_density`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum Sided {
     One,
@@ -38,7 +38,9 @@ pub enum Sided {
 }
 
 /// What a bias stability figure is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, schemars::JsonSchema,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum Convention {
     /// the minimum of the Allan deviation (how datasheets quote in-run bias stability)
@@ -49,7 +51,7 @@ pub enum Convention {
 }
 
 /// One datasheet line: a value in a unit, typical and/or maximum.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Limit {
     pub unit: String,
@@ -66,7 +68,7 @@ pub struct Limit {
 }
 
 /// The lines of one sensor (gyro or accelerometer).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SensorSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -84,7 +86,7 @@ pub struct SensorSpec {
 }
 
 /// A datasheet.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Spec {
     pub part: String,
@@ -139,7 +141,7 @@ pub enum SpecError {
 }
 
 /// Which datasheet quantity a line is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum Quantity {
     AngleRandomWalk,
@@ -309,7 +311,7 @@ fn normalise_unit(u: &str) -> String {
 }
 
 /// One line of a spec, checked and in SI.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Line {
     pub sensor: Sensor,
     pub quantity: Quantity,
@@ -470,7 +472,9 @@ impl Spec {
 }
 
 /// Where the compared values come from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, schemars::JsonSchema,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum From {
     /// IEEE 952's read-off: N at τ = 1 s, σ_min, K at τ = 3 s
@@ -478,6 +482,16 @@ pub enum From {
     Slopes,
     /// the five-term fit's N, B (σ_min as 0.6643 B), K
     Fit,
+}
+
+impl From {
+    /// What the compared values are, for a report or a table's caption.
+    pub fn describe(self) -> &'static str {
+        match self {
+            From::Slopes => "IEEE 952 read-off (N at τ = 1 s, σ_min, K at τ = 3 s)",
+            From::Fit => "the five-term fit (N, σ_min as 0.6643 B, K)",
+        }
+    }
 }
 
 impl std::str::FromStr for From {
@@ -501,7 +515,9 @@ impl std::fmt::Display for From {
 }
 
 /// A check's outcome.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum Verdict {
     /// against a typical value: a ratio, no verdict
@@ -535,7 +551,7 @@ impl Verdict {
 }
 
 /// One term of one axis against one limit.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Check {
     /// the spec's line (`angle_random_walk`, …)
     pub term: Quantity,
@@ -554,7 +570,7 @@ pub struct Check {
     pub rule: String,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum LimitKind {
     Max,
@@ -755,7 +771,7 @@ typ = 20
 "#;
 
 /// One axis's checks.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct ChannelChecks {
     pub name: String,
     pub units: String,
@@ -764,7 +780,7 @@ pub struct ChannelChecks {
 }
 
 /// What `gyrolab check --json` prints.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
 pub struct CheckReport {
     pub input: crate::core::pipeline::MultiInput,
     pub spec: Spec,
@@ -876,10 +892,7 @@ pub fn report_html(r: &CheckReport, figure_svg: Option<&str>, version: &str) -> 
         "<p>Spec: {} — {}. Compared: {}. Against a max: pass when the 68 % interval's upper end is below the limit, fail when its lower end is above, marginal when it straddles; against a typ: the ratio, no verdict; unresolved: the log cannot resolve the term.</p>\n",
         e(&r.spec.part),
         e(&r.spec.source),
-        match r.from {
-            From::Slopes => "IEEE 952 read-off (N at τ = 1 s, σ_min, K at τ = 3 s)",
-            From::Fit => "the five-term fit",
-        }
+        r.from.describe()
     ));
     for w in r.warnings.iter().chain(&r.input.warnings) {
         s.push_str(&format!("<p style=\"color:#c62828\">! {}</p>\n", e(w)));

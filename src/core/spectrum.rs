@@ -22,7 +22,9 @@ use serde::{Deserialize, Serialize};
 use statrs::distribution::{ChiSquared, ContinuousCDF};
 
 /// The taper of each segment (periodic, as scipy's `get_window` makes it).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, schemars::JsonSchema,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum Window {
     #[default]
@@ -75,7 +77,9 @@ impl std::fmt::Display for Window {
 }
 
 /// What is removed from each segment before the window.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, schemars::JsonSchema,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum Detrend {
     None,
@@ -149,7 +153,7 @@ pub fn default_segment(n: usize) -> usize {
 }
 
 /// A one-sided PSD with its 68 % band.
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, schemars::JsonSchema)]
 pub struct Psd {
     pub freq_hz: Vec<f64>,
     pub psd: Vec<f64>,

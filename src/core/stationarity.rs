@@ -21,7 +21,9 @@
 use serde::{Deserialize, Serialize};
 
 /// How the threshold between + and − is chosen.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, schemars::JsonSchema,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum Threshold {
     /// (max + min)/2, as the paper
@@ -53,7 +55,7 @@ impl std::fmt::Display for Threshold {
 }
 
 /// The run test's result.
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, schemars::JsonSchema)]
 pub struct RunTest {
     pub segments: usize,
     pub segment_len: usize,

@@ -29,7 +29,9 @@
 use crate::core::units::Term;
 
 /// A first-order Gauss–Markov rate term.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize, schemars::JsonSchema,
+)]
 pub struct GaussMarkov {
     /// standard deviation of the process (U)
     pub sigma: f64,
@@ -38,7 +40,9 @@ pub struct GaussMarkov {
 }
 
 /// A sinusoidal rate disturbance (a vibration, a thermal cycle).
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize, schemars::JsonSchema,
+)]
 pub struct Sine {
     /// amplitude (U)
     pub amplitude: f64,
@@ -48,7 +52,9 @@ pub struct Sine {
 
 /// What the theory is of: the five terms (0: absent), the optional extras, and the log's
 /// sample rate and length (which fix τ₀, the flicker cut-off and the τ range).
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize, schemars::JsonSchema,
+)]
 pub struct TheorySpec {
     pub q: f64,
     pub n: f64,
@@ -80,7 +86,9 @@ impl Default for TheorySpec {
 }
 
 /// One additive component of the theory.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum Component {
     Term(Term),
@@ -272,7 +280,7 @@ impl TheorySpec {
 
 /// A theory drawn at its τ: the total deviation, each component's, and the regions where each
 /// dominates.
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct TheoryCurve {
     pub taus: Vec<f64>,
     /// the Allan deviation of the sum (U)
@@ -284,7 +292,7 @@ pub struct TheoryCurve {
 }
 
 /// One component's Allan deviation at the curve's τ.
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct ComponentCurve {
     pub name: String,
     pub component: Component,
@@ -294,7 +302,7 @@ pub struct ComponentCurve {
 }
 
 /// A τ range over which one component holds the largest share of σ².
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct Region {
     pub name: String,
     pub tau_from_s: f64,

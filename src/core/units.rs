@@ -21,7 +21,9 @@ use std::fmt;
 use std::str::FromStr;
 
 /// What a series measures: angular rate (a gyro axis) or specific force (an accelerometer axis).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, Hash)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, Hash, schemars::JsonSchema,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum Sensor {
     #[default]
@@ -42,7 +44,9 @@ impl Sensor {
 pub const STANDARD_GRAVITY: f64 = 9.806_65;
 
 /// The unit of a series: an angular rate (gyro) or an acceleration (accelerometer).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, Hash)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, Hash, schemars::JsonSchema,
+)]
 pub enum Unit {
     /// degrees per second (the default: most MEMS datasheets and loggers)
     #[default]
@@ -189,7 +193,19 @@ impl FromStr for Unit {
 }
 
 /// The five noise terms of the Allan model, in the order of the τ exponent −2..2.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, PartialOrd, Ord, Hash)]
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    Serialize,
+    Deserialize,
+    PartialOrd,
+    Ord,
+    Hash,
+    schemars::JsonSchema,
+)]
 pub enum Term {
     /// quantization noise, σ²(τ) = 3Q²/τ², slope −1
     Q,

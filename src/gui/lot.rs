@@ -106,6 +106,7 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec
         .spec
         .as_ref()
         .map(|s| (s.spec.part.clone(), s.path.clone()));
+    let check_from = app.settings.check_from;
     let Some(lot) = app.lot.as_mut() else { return };
     ui.heading("Lot");
     let errors = lot.results.iter().filter(|r| r.error.is_some()).count();
@@ -138,6 +139,22 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec
             .clicked()
         {
             cmds.push(Command::SpecDialog);
+        }
+    });
+    ui.horizontal(|ui| {
+        use crate::core::spec::From;
+        let mut from = check_from;
+        ui.label("values from");
+        ui.radio_value(&mut from, From::Slopes, "slope read-off")
+            .on_hover_text(
+                "the rows and the verdicts from IEEE 952's read-off (gyrolab batch --from slopes)",
+            );
+        ui.radio_value(&mut from, From::Fit, "five-term fit")
+            .on_hover_text(
+                "the rows and the verdicts from the five-term fit (gyrolab batch --from fit)",
+            );
+        if from != check_from {
+            cmds.push(Command::SetCheckFrom(from));
         }
     });
     ui.horizontal(|ui| {
@@ -175,7 +192,8 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec
         .next()
         .unwrap_or_default();
     ui.label(format!(
-        "N at τ = 1 s, σ_min, K at τ = 3 s [{units}]; * a robust outlier. Click a unit to open it."
+        "{} [{units}]; * a robust outlier. Click a unit to open it.",
+        check_from.describe()
     ));
     let order = batch::order_by(&lot.results, &lot.axis, lot.sort.0, lot.sort.1);
     let outlier = |path: &str, term: &str| {

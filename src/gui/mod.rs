@@ -519,6 +519,7 @@ impl GyrolabApp {
         let done = std::sync::Arc::new(std::sync::atomic::AtomicUsize::new(0));
         self.lot_progress = (done.clone(), files.len());
         let spec = self.spec.as_ref().map(|s| s.spec.clone());
+        let from = self.settings.check_from;
         let threads = std::thread::available_parallelism()
             .map(|n| n.get())
             .unwrap_or(1);
@@ -528,6 +529,7 @@ impl GyrolabApp {
                 &LoadOptions::default(),
                 &log::ChannelSel::All,
                 spec.as_ref(),
+                from,
                 threads,
                 |_| {
                     done.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
@@ -1063,6 +1065,8 @@ impl GyrolabApp {
             Command::SetCheckFrom(f) => {
                 self.settings.check_from = f;
                 self.recheck();
+                // a lot's rows and verdicts follow it
+                self.rerun_lot();
             }
             Command::Simulate => self.simulate(),
             Command::ExportJson => self.export(false, false),

@@ -44,7 +44,7 @@ enum EnvelopeMsg {
 }
 
 /// Runs of the window's envelope.
-pub const ENVELOPE_RUNS: usize = 200;
+pub const ENVELOPE_RUNS: usize = crate::core::session::defaults::ENVELOPE_RUNS;
 
 /// The sliders' state: each value as its log10 (the terms span decades), and whether it is on.
 #[derive(Debug)]

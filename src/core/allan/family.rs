@@ -32,7 +32,9 @@ use crate::core::noise_terms::{CurvePoint, ReadOff, SlopeReadoff, read_slopes_of
 use crate::core::units::{Term, Unit};
 
 /// One member of the family.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum FamilyEstimator {
     Mdev,
@@ -225,7 +227,7 @@ impl std::fmt::Display for EstimatorList {
 }
 
 /// One family member's curve, as the reports hold it (`deviations` in the JSON).
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct Deviation {
     pub estimator: FamilyEstimator,
     /// the values' unit: the rate's, or its angle unit for TDEV, MTIE and TIE rms
@@ -233,7 +235,12 @@ pub struct Deviation {
     pub points: Vec<FamilyPoint>,
     /// the noise terms fitted to an MDEV, HDEV or OHDEV curve ([`family_terms`]; R absent from
     /// the Hadamard ones, with the reason)
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        with = "crate::core::noise_terms::term_map"
+    )]
+    #[schemars(with = "Option<crate::core::noise_terms::TermSet>")]
     pub terms: Option<Vec<crate::core::noise_terms::TermEstimate>>,
     /// N, B, K read off the curve's own lines ([`family_slopes`])
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -569,7 +576,7 @@ pub fn family_terms(
 }
 
 /// One τ of a family member's curve.
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct FamilyPoint {
     pub m: usize,
     pub tau_s: f64,

@@ -35,7 +35,9 @@ use crate::core::units::Unit;
 use serde::{Deserialize, Serialize};
 
 /// Which Allan variance estimator.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, schemars::JsonSchema,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum Estimator {
     #[default]
@@ -81,7 +83,9 @@ impl Estimator {
 }
 
 /// The set of cluster sizes m.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, schemars::JsonSchema,
+)]
 pub enum TauGrid {
     #[default]
     Octave,
@@ -170,15 +174,24 @@ pub fn tau_grid(grid: TauGrid, n: usize, est: Estimator) -> Vec<usize> {
 }
 
 /// One point of an Allan deviation curve. Deviations are in the series' rate unit, τ in s.
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, schemars::JsonSchema)]
+///
+/// Its JSON has the keys of every deviation point of gyrolab, whatever the estimator
+/// (`tau_s, m, value, lo, hi, edf, alpha, n`, as [`family::FamilyPoint`]); the keys of schema 1
+/// (`tau, adev, adev_lo, adev_hi, terms`) are still read.
 pub struct AllanPoint {
+    #[serde(rename = "tau_s", alias = "tau")]
     pub tau: f64,
     pub m: usize,
+    #[serde(rename = "value", alias = "adev")]
     pub adev: f64,
     /// lower end of the 68.3 % confidence interval (None where no EDF could be computed)
+    #[serde(rename = "lo", alias = "adev_lo")]
     pub adev_lo: Option<f64>,
+    #[serde(rename = "hi", alias = "adev_hi")]
     pub adev_hi: Option<f64>,
     /// number of squared differences averaged
+    #[serde(rename = "n", alias = "terms")]
     pub terms: usize,
     pub edf: Option<f64>,
     /// power-law noise type α (S_y ∝ f^α) used for the EDF
@@ -190,7 +203,7 @@ pub struct AllanPoint {
 }
 
 /// A whole Allan deviation curve.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct AllanCurve {
     pub estimator: Estimator,
     pub grid: TauGrid,
@@ -613,7 +626,7 @@ pub fn noise_type_at(identified: Option<i32>, means: usize, shorter: Option<i32>
 const CONSTANT: &str = "the series is constant (zero variance): every Allan deviation is 0 and there are no noise terms";
 
 /// Options of [`allan_deviation`].
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct AllanOptions {
     pub estimator: Estimator,
     pub grid: TauGrid,

@@ -15,7 +15,7 @@ pub const CHANNELS: [&str; 6] = [
 ];
 
 /// One IMU topic (ROS) or topic instance (PX4) found in a file.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct ImuSource {
     /// the name to select it by (`--topic`): a ROS topic, or `sensor_gyro/1` for PX4 instances
     pub name: String,
@@ -192,7 +192,7 @@ pub fn choose(
     let mut s = streams.swap_remove(idx);
     if topic.is_none() && n > 1 {
         s.data.warnings.push(format!(
-            "{n} IMU sources in the file; using {} (the most messages; choose another with --topic, list them with --channels list)",
+            "{n} IMU sources in the file; using {} (the most messages; choose another by its topic (gyrolab --topic, the window's IMU source list); list them with gyrolab --channels list)",
             s.source.name
         ));
     }

@@ -23,7 +23,9 @@ use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 /// What the numbers in the file measure.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, schemars::JsonSchema,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum Quantity {
     /// angular rate, in the declared rate unit
@@ -133,7 +135,7 @@ impl LoadOptions {
 }
 
 /// A loaded gyro series, always angular rate.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Series {
     /// Angular rate samples in `units`.
     pub samples: Vec<f64>,
@@ -646,7 +648,7 @@ pub(crate) fn finish(path: &Path, raw: RawColumn, opts: &LoadOptions) -> Result<
         (Some(r), Some(rt)) => {
             if ((r - rt) / r).abs() > 0.01 {
                 warnings.push(format!(
-                    "--rate {r} Hz differs from the time column's median rate {rt:.6} Hz; using --rate"
+                    "the rate given ({r} Hz) differs from the time column's median rate {rt:.6} Hz; using the rate given"
                 ));
             }
             r

@@ -10,7 +10,7 @@ use crate::core::units::Unit;
 use serde::{Deserialize, Serialize};
 use std::borrow::Cow;
 
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, schemars::JsonSchema)]
 pub struct InputInfo {
     pub path: String,
     pub column: String,
@@ -37,7 +37,7 @@ impl InputInfo {
     }
 }
 
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct AllanSection {
     pub estimator: Estimator,
     pub input: AllanInput,
@@ -47,7 +47,7 @@ pub struct AllanSection {
     pub warnings: Vec<String>,
 }
 
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct NoiseSection {
     /// Q, N, B, K, R of the five-term fit; None where the curve has too few points (see
     /// `warnings`)
@@ -76,7 +76,7 @@ impl NoiseSection {
 }
 
 /// What `gyrolab allan --json` prints.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct AllanReport {
     pub input: InputInfo,
     pub allan: AllanSection,
@@ -252,7 +252,7 @@ fn run_allan(
                 e.name()
             ),
             None => format!(
-                "--terms-from {}: the {} curve has fewer than five points with an EDF, so no fit; the slope read-off is its own",
+                "terms from {}: the {} curve has fewer than five points with an EDF, so no fit; the slope read-off is its own",
                 e.name(),
                 e.name()
             ),

@@ -21,7 +21,7 @@ use crate::core::stationarity::{self, RunTest};
 use crate::core::units::Term;
 use serde::{Deserialize, Serialize};
 
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct PreprocessSection {
     pub applied: bool,
     pub outliers_removed: usize,
@@ -29,7 +29,7 @@ pub struct PreprocessSection {
     pub trend_coefficients: Vec<f64>,
 }
 
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct ModellingSection {
     /// the block length used
     pub decimate: usize,
@@ -39,7 +39,7 @@ pub struct ModellingSection {
     pub samples: usize,
 }
 
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct ArmaSection {
     pub fits: Vec<ArmaFit>,
     pub best_aic: Order,
@@ -48,7 +48,7 @@ pub struct ArmaSection {
 }
 
 /// What `gyrolab analyze --json` prints: the Allan report plus the modelling branch.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct AnalyzeReport {
     #[serde(flatten)]
     pub allan_report: AllanReport,
@@ -116,7 +116,7 @@ pub fn model_allan(m: &arma::ArmaModel, samples: usize, fs: f64) -> Vec<ModelAll
 }
 
 /// One τ of [`AnalyzeReport::model_allan`].
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, schemars::JsonSchema)]
 pub struct ModelAllanPoint {
     pub tau_s: f64,
     /// in the series' rate units
@@ -125,7 +125,7 @@ pub struct ModelAllanPoint {
 
 /// One model's curves and diagnostics: what the workbench draws for the model selected in the
 /// AIC table.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct ModelView {
     #[serde(skip)]
     pub order: Order,
@@ -153,7 +153,7 @@ pub struct ModelView {
 }
 
 /// A model's PSD on a frequency grid.
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, schemars::JsonSchema)]
 pub struct PsdCurve {
     /// which model: "five-term" or "ARMA(p,q)"
     pub model: String,
@@ -165,7 +165,7 @@ pub struct PsdCurve {
 }
 
 /// `model_psd` of `analyze --json`.
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, schemars::JsonSchema)]
 pub struct ModelPsd {
     /// the five-term fit's PSD on the raw PSD's plotted frequencies (null: no fit)
     pub five_term: Option<PsdCurve>,
@@ -493,7 +493,7 @@ pub fn analyze_with(
         }
     };
     let (r, r_source) = match ms.kalman_r {
-        Some(r) => (r, "--kalman-r".to_string()),
+        Some(r) => (r, "the kalman_r setting".to_string()),
         None => (base_r, base_r_source.clone()),
     };
     let fset = FilterSettings {

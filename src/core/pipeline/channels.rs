@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 /// The file several channels came from.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct MultiInput {
     pub path: String,
     /// the IMU source of a ROS or PX4 log
@@ -22,7 +22,7 @@ pub struct MultiInput {
 }
 
 /// One channel's Allan branch, as in the single-series report.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct ChannelReport {
     pub name: String,
     pub samples: usize,
@@ -36,7 +36,7 @@ pub struct ChannelReport {
 }
 
 /// What `gyrolab allan --channels … --json` prints.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct MultiReport {
     pub input: MultiInput,
     pub channels: Vec<ChannelReport>,

@@ -10,7 +10,7 @@ use crate::core::noise_terms::TermEstimate;
 use serde::Serialize;
 
 /// The settings an export was made with (the `settings` key of the exported JSON).
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
 pub struct SettingsRecord {
     pub estimator: crate::core::allan::Estimator,
     pub taus: String,
@@ -64,6 +64,7 @@ pub fn report_json(
         },
     };
     v["settings"] = serde_json::to_value(record)?;
+    v["schema_version"] = crate::core::export::SCHEMA_VERSION.into();
     Ok(v.to_string())
 }
 

@@ -13,7 +13,7 @@ use crate::core::units::Unit;
 use serde::{Deserialize, Serialize};
 
 /// Mean, standard deviation and (with a truth) RMSE and delay of one filter's output.
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, schemars::JsonSchema)]
 pub struct FilterStats {
     pub mean: f64,
     pub std: f64,
@@ -26,7 +26,7 @@ pub struct FilterStats {
     pub innovations_ljung_box_p: Option<f64>,
 }
 
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Filters {
     pub raw: FilterStats,
     pub lowpass: FilterStats,
@@ -36,7 +36,7 @@ pub struct Filters {
     pub moving_average: FilterStats,
 }
 
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct KalmanSection {
     pub form: KalmanForm,
     pub model: Order,
@@ -48,14 +48,14 @@ pub struct KalmanSection {
     pub converged_at: Option<usize>,
 }
 
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct LowpassSection {
     pub cutoff_hz: f64,
     pub order: usize,
 }
 
 /// Allan deviations of the three outputs at the modelling rate.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct FilterAllan {
     pub raw: Vec<AllanPoint>,
     pub lowpass: Vec<AllanPoint>,

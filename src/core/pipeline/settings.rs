@@ -11,7 +11,9 @@ use crate::core::stationarity::Threshold;
 use serde::{Deserialize, Serialize};
 
 /// Which series the Allan branch analysed.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, schemars::JsonSchema,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum AllanInput {
     #[default]
@@ -33,7 +35,7 @@ impl AllanInput {
 /// The cap on the `all` τ grid: above `above` samples it becomes `log:to`. Every m of a long
 /// log costs O(n) each (10⁶ samples: 2.5·10⁵ τ values, 10¹¹ operations); `log:50` already
 /// resolves every slope change.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct AllGridCap {
     pub above: usize,
     pub to: u32,
@@ -158,7 +160,9 @@ pub const DEFAULT_LOWPASS_FRACTION: f64 = 0.1;
 pub const MAX_LOWPASS_FRACTION: f64 = 0.49;
 
 /// The decimation before modelling: block means of k samples.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, schemars::JsonSchema,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum Decimate {
     /// block means down to about [`AUTO_MODELLING_RATE_HZ`] (k = round(fs/10), at least 1)
@@ -210,7 +214,7 @@ impl std::str::FromStr for Decimate {
 }
 
 /// The low-pass cut-off.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum Cutoff {
     /// a fraction of the modelling rate

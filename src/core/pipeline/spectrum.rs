@@ -6,7 +6,7 @@ use crate::core::spectrum::{Psd, SpectrumError, WelchOptions, welch};
 use serde::{Deserialize, Serialize};
 
 /// `gyrolab psd --json`: the input and its Welch PSD.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct PsdReport {
     pub input: InputInfo,
     pub psd: Psd,

@@ -19,7 +19,9 @@ pub const DELTA_NO_SUPPORT: f64 = 10.0;
 pub const DELTA_HELP: &str = "Δ under 2: the data give no reason to prefer the best model over this one. Over 10: essentially no support for this one against the best (Burnham & Anderson).";
 
 /// The criterion the ARMA table is ranked by.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum Criterion {
     /// the paper's (section 4.1)
@@ -45,7 +47,7 @@ impl Criterion {
 }
 
 /// How much support a model has against the best, by its ΔIC.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum Support {
     /// Δ < 2
@@ -169,7 +171,9 @@ pub fn whiteness_text(p: f64) -> &'static str {
 }
 
 /// Which unit system a table shows noise terms in.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, schemars::JsonSchema,
+)]
 pub enum UnitSystem {
     /// the log's own units (IEEE 952's coefficients)
     #[default]
