@@ -6,9 +6,9 @@
 //! log is the CLI's capped grid and the window keeps its setting; the PSD is `gyrolab psd`'s,
 //! raw bins and the table's averaging; the ARMA selection and its ΔIC support are `analyze`'s.
 
+mod common;
 use gyrolab::core::arma::Order;
 use gyrolab::core::session::rules::{self, Criterion};
-use gyrolab::core::simulate::{Motion, SimSpec, simulate};
 use gyrolab::gui::{Command, GyrolabApp, Settings};
 use std::path::{Path, PathBuf};
 
@@ -18,9 +18,7 @@ fn dir() -> PathBuf {
     d
 }
 
-fn bin() -> std::process::Command {
-    std::process::Command::new(env!("CARGO_BIN_EXE_gyrolab"))
-}
+use common::gyrolab as bin;
 
 fn app_with(path: &Path, settings: Settings) -> GyrolabApp {
     let mut app = GyrolabApp::new(settings);
@@ -33,60 +31,25 @@ fn app_with(path: &Path, settings: Settings) -> GyrolabApp {
     app
 }
 
-/// Six axes at 100 Hz for `duration_s`, as a CSV with a time column; gyro x turns (a 5 deg/s
-/// sine at 0.2 Hz) when `moving`. Written whole, then renamed (the tests run in parallel).
 fn six_axis_csv(name: &str, duration_s: f64, moving: bool) -> PathBuf {
-    let p = dir().join(name);
-    if p.exists() {
-        return p;
-    }
-    let axes: Vec<Vec<f64>> = (0..6)
-        .map(|k| {
-            simulate(&SimSpec {
-                rate_hz: 100.0,
-                duration_s,
-                n: if k < 3 { 5e-3 } else { 2e-3 },
-                b: 5e-4,
-                bias: if k == 5 { 9.8 } else { 0.0 },
-                motion: (moving && k == 0).then_some(Motion::Sine { amp: 5.0, hz: 0.2 }),
-                seed: 70 + k as u64,
-                ..Default::default()
-            })
-            .unwrap()
-            .samples
-        })
-        .collect();
-    let mut text = String::from("t,gyro_x,gyro_y,gyro_z,accel_x,accel_y,accel_z\n");
-    for i in 0..axes[0].len() {
-        text += &format!("{}", i as f64 / 100.0);
-        for a in &axes {
-            text += &format!(",{:.9e}", a[i]);
-        }
-        text.push('\n');
-    }
-    let part = dir().join(format!("{name}.{:?}", std::thread::current().id()));
-    std::fs::write(&part, text).unwrap();
-    std::fs::rename(&part, &p).unwrap();
-    p
+    common::six_axis_csv(&dir().join(name), duration_s, moving)
 }
 
-/// A 20-minute single-axis log written by `gyrolab simulate` (its truth beside it).
 fn simulated(name: &str, args: &[&str]) -> PathBuf {
-    let p = dir().join(name);
-    if !p.exists() {
-        let part = dir().join(format!("part-{:?}-{name}", std::thread::current().id()));
-        let st = bin()
-            .args(["simulate", "--out"])
-            .arg(&part)
-            .args(args)
-            .status()
-            .unwrap();
-        assert!(st.success());
-        let truth = |p: &Path| PathBuf::from(format!("{}.truth.json", p.display()));
-        std::fs::rename(truth(&part), truth(&p)).unwrap();
-        std::fs::rename(&part, &p).unwrap();
-    }
-    p
+    common::simulated_log(&dir(), name, args)
+}
+
+/// The window's check of the open log against the loaded spec.
+fn check_of(app: &GyrolabApp) -> serde_json::Value {
+    let c = app
+        .session
+        .as_ref()
+        .unwrap()
+        .check
+        .clone()
+        .unwrap()
+        .unwrap();
+    serde_json::to_value(&c).unwrap()
 }
 
 #[test]
@@ -180,15 +143,7 @@ fn the_windows_datasheet_check_from_fit_equals_gyrolab_check_from_fit() {
     app.apply(Command::LoadSpec(spec.clone()));
     assert!(app.error.is_none(), "{:?}", app.error);
     app.apply(Command::SetCheckFrom(gyrolab::core::spec::From::Fit));
-    let window = app
-        .session
-        .as_ref()
-        .unwrap()
-        .check
-        .clone()
-        .unwrap()
-        .unwrap();
-    let window = serde_json::to_value(&window).unwrap();
+    let window = check_of(&app);
     let (mut fit, mut slopes) = (cli("fit"), cli("slopes"));
     // the CLI's output is versioned; the report is the same
     for j in [&mut fit, &mut slopes] {
@@ -205,15 +160,7 @@ fn the_windows_datasheet_check_from_fit_equals_gyrolab_check_from_fit() {
         m(&slopes)
     );
     app.apply(Command::SetCheckFrom(gyrolab::core::spec::From::Slopes));
-    let back = app
-        .session
-        .as_ref()
-        .unwrap()
-        .check
-        .clone()
-        .unwrap()
-        .unwrap();
-    assert_eq!(serde_json::to_value(&back).unwrap(), slopes);
+    assert_eq!(check_of(&app), slopes);
 }
 
 #[test]

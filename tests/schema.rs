@@ -3,12 +3,10 @@
 //! (the `jsonschema` crate, draft 2020-12, no network), carries `schema_version`, and uses the
 //! one set of keys for deviation points; a mutated output fails, so the check can fail.
 
+mod common;
 use std::path::PathBuf;
-use std::process::Command;
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_gyrolab"))
-}
+use common::gyrolab as bin;
 
 fn dir() -> PathBuf {
     let d = std::env::temp_dir().join(format!("gyrolab-schema-{}", std::process::id()));
@@ -43,17 +41,7 @@ fn assert_valid(name: &str, v: &serde_json::Value) {
 }
 
 fn simulated(name: &str, args: &[&str]) -> PathBuf {
-    let p = dir().join(name);
-    if !p.exists() {
-        let st = bin()
-            .args(["simulate", "--out"])
-            .arg(&p)
-            .args(args)
-            .status()
-            .unwrap();
-        assert!(st.success());
-    }
-    p
+    common::simulated_log(&dir(), name, args)
 }
 
 #[test]
@@ -170,28 +158,7 @@ fn the_other_commands_validate_against_their_schemas() {
         &json_of(&["plan", "--n", "0.005", "--k", "3e-5", "--json"]),
     );
     // several channels: a six-column CSV
-    let six = dir().join("six.csv");
-    let mut text = String::from("t,gyro_x,gyro_y,gyro_z,accel_x,accel_y,accel_z\n");
-    let axes: Vec<Vec<f64>> = (0..6)
-        .map(|k| {
-            gyrolab::core::simulate::simulate(&gyrolab::core::simulate::SimSpec {
-                duration_s: 120.0,
-                n: 0.002 * (1 + k) as f64,
-                seed: 90 + k as u64,
-                ..Default::default()
-            })
-            .unwrap()
-            .samples
-        })
-        .collect();
-    for i in 0..axes[0].len() {
-        text += &format!("{}", i as f64 / 100.0);
-        for a in &axes {
-            text += &format!(",{:.9e}", a[i]);
-        }
-        text.push('\n');
-    }
-    std::fs::write(&six, text).unwrap();
+    let six = common::six_axis_csv(&dir().join("six.csv"), 120.0, false);
     assert_valid(
         "channels",
         &json_of(&[

@@ -114,3 +114,18 @@ fn kalibr_needs_both_sensors_and_says_so() {
     assert!(e.setting().is_none(), "not a refusal a setting lifts: {e}");
     assert!(e.to_string().contains("needs accel channels"), "{e}");
 }
+
+/// The window's analysis session is made while the axes are still being analysed on another
+/// worker: what the first session makes afterwards, the second one has (its check and Kalibr's
+/// file read it without computing again).
+#[test]
+fn a_session_with_new_settings_sees_what_the_first_makes_later() {
+    let s = session();
+    let mut other = settings();
+    other.analysis.model.arma_max = Order::new(2, 1);
+    let t = s.with_settings(other);
+    assert!(t.multi_ready().is_none());
+    let m = s.multi(None).unwrap();
+    assert!(Arc::ptr_eq(&m, &t.multi_ready().unwrap()));
+    assert!(Arc::ptr_eq(&s.allan().unwrap(), &t.allan_ready().unwrap()));
+}

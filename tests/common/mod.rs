@@ -95,3 +95,68 @@ pub fn json_of(args: &[&str]) -> serde_json::Value {
     );
     serde_json::from_slice(&out.stdout).expect("its output is JSON")
 }
+
+/// The gyrolab binary of this build.
+pub fn gyrolab() -> std::process::Command {
+    std::process::Command::new(env!("CARGO_BIN_EXE_gyrolab"))
+}
+
+/// A log written by `gyrolab simulate ARGS` as `dir/name` (its truth beside it), made once:
+/// written under a per-thread name, then renamed, since the tests run in parallel.
+#[allow(clippy::unwrap_used)]
+pub fn simulated_log(dir: &std::path::Path, name: &str, args: &[&str]) -> std::path::PathBuf {
+    use std::path::{Path, PathBuf};
+    let p = dir.join(name);
+    if !p.exists() {
+        let part = dir.join(format!("part-{:?}-{name}", std::thread::current().id()));
+        let st = gyrolab()
+            .args(["simulate", "--out"])
+            .arg(&part)
+            .args(args)
+            .status()
+            .unwrap();
+        assert!(st.success());
+        let truth = |p: &Path| PathBuf::from(format!("{}.truth.json", p.display()));
+        std::fs::rename(truth(&part), truth(&p)).unwrap();
+        std::fs::rename(&part, &p).unwrap();
+    }
+    p
+}
+
+/// Six axes at 100 Hz for `duration_s` as a CSV with a time column (`t,gyro_x,…,accel_z`),
+/// made once at `path`; gyro x turns (a 5 deg/s sine at 0.2 Hz) when `moving`.
+#[allow(clippy::unwrap_used)]
+pub fn six_axis_csv(path: &std::path::Path, duration_s: f64, moving: bool) -> std::path::PathBuf {
+    use gyrolab::core::simulate::{Motion, SimSpec, simulate};
+    if path.exists() {
+        return path.to_path_buf();
+    }
+    let axes: Vec<Vec<f64>> = (0..6)
+        .map(|k| {
+            simulate(&SimSpec {
+                rate_hz: 100.0,
+                duration_s,
+                n: if k < 3 { 5e-3 } else { 2e-3 },
+                b: 5e-4,
+                bias: if k == 5 { 9.8 } else { 0.0 },
+                motion: (moving && k == 0).then_some(Motion::Sine { amp: 5.0, hz: 0.2 }),
+                seed: 70 + k as u64,
+                ..Default::default()
+            })
+            .unwrap()
+            .samples
+        })
+        .collect();
+    let mut text = String::from("t,gyro_x,gyro_y,gyro_z,accel_x,accel_y,accel_z\n");
+    for i in 0..axes[0].len() {
+        text += &format!("{}", i as f64 / 100.0);
+        for a in &axes {
+            text += &format!(",{:.9e}", a[i]);
+        }
+        text.push('\n');
+    }
+    let part = path.with_extension(format!("part-{:?}", std::thread::current().id()));
+    std::fs::write(&part, text).unwrap();
+    std::fs::rename(&part, path).unwrap();
+    path.to_path_buf()
+}

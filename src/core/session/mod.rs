@@ -235,13 +235,14 @@ impl<T> Slot<T> {
         self.value.get().cloned()
     }
 
-    /// A slot holding what `from` holds, if `yes`.
-    fn kept(from: &Slot<T>, yes: bool) -> Slot<T> {
-        let slot = Slot::default();
-        if yes && let Some(v) = from.ready() {
-            let _ = slot.value.set(v);
+    /// The same slot where `same` (its inputs are unchanged: what one session makes, the other
+    /// reads), else an empty one.
+    fn shared(from: &Arc<Slot<T>>, same: bool) -> Arc<Slot<T>> {
+        if same {
+            Arc::clone(from)
+        } else {
+            Arc::default()
         }
-        slot
     }
 }
 
@@ -274,11 +275,13 @@ pub struct Session {
     settings: SessionSettings,
     series: Arc<Series>,
     truth: Option<Arc<Vec<f64>>>,
-    allan: Slot<AllanReport>,
-    axes: Slot<Axes>,
-    multi: Slot<MultiReport>,
-    spectrum: Slot<Option<Spectrum>>,
-    analysis: Slot<AnalyzeReport>,
+    // each product's slot; shared with a session made by `with_settings` where its inputs are
+    // the same
+    allan: Arc<Slot<AllanReport>>,
+    axes: Arc<Slot<Axes>>,
+    multi: Arc<Slot<MultiReport>>,
+    spectrum: Arc<Slot<Option<Spectrum>>>,
+    analysis: Arc<Slot<AnalyzeReport>>,
 }
 
 impl std::fmt::Debug for Session {
@@ -360,18 +363,19 @@ impl Session {
             settings,
             series: Arc::new(series),
             truth: truth.map(Arc::new),
-            allan: Slot::default(),
-            axes: Slot::default(),
-            multi: Slot::default(),
-            spectrum: Slot::default(),
-            analysis: Slot::default(),
+            allan: Arc::default(),
+            axes: Arc::default(),
+            multi: Arc::default(),
+            spectrum: Arc::default(),
+            analysis: Arc::default(),
         })
     }
 
     /// The same source, series and truth with other settings (their load options are not read
     /// again: the series is kept). The products that the changed settings do not touch are
-    /// kept: the spectrum where the Welch options are the same, the Allan report and the axes
-    /// where the Allan settings and the channels are; the analysis is made anew.
+    /// shared, made or still to be made (what either session makes, both have): the spectrum
+    /// where the Welch options are the same, the Allan report and the axes where the Allan
+    /// settings and the channels are; the analysis is made anew.
     pub fn with_settings(&self, settings: SessionSettings) -> Session {
         let same_psd = settings.psd == self.settings.psd;
         let same_allan = settings.analysis.allan == self.settings.analysis.allan
@@ -380,11 +384,11 @@ impl Session {
             source: self.source.clone(),
             series: Arc::clone(&self.series),
             truth: self.truth.clone(),
-            allan: Slot::kept(&self.allan, same_allan),
-            axes: Slot::kept(&self.axes, same_allan),
-            multi: Slot::kept(&self.multi, same_allan),
-            spectrum: Slot::kept(&self.spectrum, same_psd),
-            analysis: Slot::default(),
+            allan: Slot::shared(&self.allan, same_allan),
+            axes: Slot::shared(&self.axes, same_allan),
+            multi: Slot::shared(&self.multi, same_allan),
+            spectrum: Slot::shared(&self.spectrum, same_psd),
+            analysis: Arc::default(),
             settings,
         }
     }
@@ -510,7 +514,10 @@ impl Session {
             return Some(m);
         }
         let axes = self.axes_ready()?;
-        if axes.report.is_none() && self.settings.channels.is_some() {
+        // what is left is quick (a copy, or the one series' report) and needs nothing unmade
+        if axes.report.is_none()
+            && (self.settings.channels.is_some() || self.allan_ready().is_none())
+        {
             return None;
         }
         self.multi(None).ok()
