@@ -5,7 +5,7 @@ use crate::core::allan::family::{self, EstimatorList};
 use crate::core::allan::{AllanOptions, TauGrid};
 use crate::core::arma::Order;
 use crate::core::export::atomic_write;
-use crate::core::figure::allan::{AllanLayers, allan_figure};
+use crate::core::figure::allan::AllanLayers;
 use crate::core::figure::{Figure, FigureFormat, FigureSource, write_figure};
 use crate::core::kalman::KalmanForm;
 use crate::core::log::{self, ChannelSel, ColumnSel, LoadOptions, Quantity};
@@ -1669,9 +1669,7 @@ fn allan(a: &AllanArgs, out: &mut dyn Write) -> Result<(), CliError> {
         let rep = channels_run(a, &sel)?;
         if let (Some(p), Some(format)) = (&a.plot, format) {
             let name = file_label(&a.load.path());
-            let of = |s| crate::core::figure::set::axes_figure_of(&rep, s, &name);
-            let fig = of(Sensor::Gyro)
-                .or_else(|| of(Sensor::Accel))
+            let fig = crate::core::figure::set::axes_plot(&rep, &name)
                 .ok_or_else(|| CliError(format!("{name}: --plot: the log has no axes to draw")))?;
             write_figure(&fig, format, p).map_err(CliError::from)?;
         }
@@ -1685,26 +1683,8 @@ fn allan(a: &AllanArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let format = a.plot.as_deref().map(plot_format).transpose()?;
     let rep = allan_run(a)?;
     if let (Some(p), Some(format)) = (&a.plot, format) {
-        let title = format!(
-            "{}: Allan deviation ({})",
-            file_label(&a.load.path()),
-            rep.allan.estimator.name()
-        );
-        let mut fig = allan_figure(
-            &rep.allan.points,
-            &rep.input.units,
-            &rep.noise,
-            AllanLayers::default(),
-            None,
-        )
-        .figure("allan", &title);
-        crate::core::figure::allan::overlay_deviations(&mut fig, &rep.deviations);
-        if a.explain {
-            crate::core::figure::allan::overlay_reading(
-                &mut fig,
-                &crate::core::explain::reading(&rep),
-            );
-        }
+        let fig =
+            crate::core::figure::set::allan_plot(&rep, &file_label(&a.load.path()), a.explain);
         write_figure(&fig, format, p).map_err(CliError::from)?;
     }
     if a.json {

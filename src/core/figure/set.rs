@@ -99,6 +99,45 @@ pub fn write_figure(fig: &Figure, format: FigureFormat, path: &Path) -> Result<(
 
 /// The Allan figure of every `sensor` axis of a multi-axis report (None: it has none), titled
 /// with the log's `name`.
+/// The Allan figure of a report: its curve with the fit's layers (and the filter outputs'
+/// curves, where given), titled "NAME: Allan deviation (ESTIMATOR)". The window's Allan tab and
+/// `allan --plot` start from it.
+pub fn report_figure(
+    rep: &AllanReport,
+    name: &str,
+    layers: AllanLayers,
+    filter_allan: Option<&crate::core::pipeline::filters::FilterAllan>,
+) -> Figure {
+    allan_figure(
+        &rep.allan.points,
+        &rep.input.units,
+        &rep.noise,
+        layers,
+        filter_allan,
+    )
+    .figure(
+        "allan",
+        &format!("{name}: Allan deviation ({})", rep.allan.estimator.name()),
+    )
+}
+
+/// What `gyrolab allan --plot` draws: [`report_figure`] with the other family members over it
+/// and, with `explain`, the guided reading's marks.
+pub fn allan_plot(rep: &AllanReport, name: &str, explain: bool) -> Figure {
+    let mut fig = report_figure(rep, name, AllanLayers::default(), None);
+    super::allan::overlay_deviations(&mut fig, &rep.deviations);
+    if explain {
+        super::allan::overlay_reading(&mut fig, &crate::core::explain::reading(rep));
+    }
+    fig
+}
+
+/// The axes figure a multi-axis report draws alone (`allan --channels --plot`): the gyro axes
+/// where it has any, else the accelerometer's.
+pub fn axes_plot(ch: &MultiReport, name: &str) -> Option<Figure> {
+    axes_figure_of(ch, crate::core::session::checked_sensor(ch), name)
+}
+
 pub fn axes_figure_of(ch: &MultiReport, sensor: Sensor, name: &str) -> Option<Figure> {
     let axes: Vec<AxisCurve<'_>> = ch
         .channels
@@ -154,21 +193,7 @@ impl FigureSource<'_> {
             .filters
             .map(|f| &f.filter_allan)
             .or(self.analysis.map(|a| &a.filter_allan));
-        let mut fig = allan_figure(
-            &self.allan.allan.points,
-            self.series.units.symbol(),
-            &self.allan.noise,
-            self.layers,
-            filter_allan,
-        )
-        .figure(
-            "allan",
-            &format!(
-                "{}: Allan deviation ({})",
-                self.name,
-                self.allan.allan.estimator.name()
-            ),
-        );
+        let mut fig = report_figure(self.allan, self.name, self.layers, filter_allan);
         // the Allan deviation the chosen ARMA model implies at the modelling rate (closed form)
         if let Some(v) = self.view() {
             let order = v.order;
