@@ -1,0 +1,175 @@
+//! `gyrolab batch`: a lot of units (core's batch), its summary and exit policy, and its printer.
+
+use super::*;
+
+#[derive(Args, Debug)]
+pub struct BatchArgs {
+    /// the logs, or directories of logs
+    #[arg(required = true)]
+    pub files: Vec<PathBuf>,
+    /// a datasheet spec: each unit's verdicts, and the lot's
+    #[arg(long)]
+    pub spec: Option<PathBuf>,
+    /// what the rows and the check take: slopes (IEEE 952 read-off) or fit (the five-term fit)
+    #[arg(long, default_value_t = crate::core::spec::From::default())]
+    pub from: crate::core::spec::From,
+    /// channels: gyro, accel, all, or a list of names (default: all the IMU axes)
+    #[arg(long)]
+    pub channels: Option<String>,
+    /// sample rate (Hz) of logs without timestamps
+    #[arg(long)]
+    pub rate: Option<f64>,
+    /// units: one for all, or gyro=U,accel=U
+    #[arg(long)]
+    pub units: Option<UnitsArg>,
+    /// workers (each file is analysed on one of them)
+    #[arg(long, default_value_t = 1)]
+    pub threads: usize,
+    /// write the per-file × axis table here as CSV (atomically)
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// one JSON object: files, lot statistics, verdict
+    #[arg(long, conflicts_with = "jsonl")]
+    pub json: bool,
+    /// one JSON object per file as it finishes, then one summary object
+    #[arg(long)]
+    pub jsonl: bool,
+    /// write the lot's one-page self-contained HTML report here, atomically
+    #[arg(long)]
+    pub report: Option<PathBuf>,
+}
+
+pub(crate) fn batch_cmd(b: &BatchArgs, out: &mut dyn Write) -> Result<u8, CliError> {
+    use crate::core::batch;
+    use std::io::IsTerminal;
+    if b.threads == 0 {
+        return Err(CliError("--threads must be at least 1".into()));
+    }
+    let spec = b.spec.as_deref().map(session::read_spec).transpose()?;
+    let sel = match &b.channels {
+        Some(c) => c.parse::<ChannelSel>().map_err(CliError)?,
+        None => ChannelSel::All,
+    };
+    let (files, skipped) = batch::expand_listed(&b.files).map_err(CliError)?;
+    if !skipped.is_empty() {
+        eprintln!("gyrolab: warning: {}", batch::skipped_warning(&skipped));
+    }
+    let opts = LoadOptions {
+        rate_hz: b.rate,
+        units: b.units.and_then(|u| u.gyro.or(u.single)),
+        accel_units: b.units.and_then(|u| u.accel.or(u.single)),
+        ..Default::default()
+    };
+    let tty = std::io::stderr().is_terminal();
+    let total = files.len();
+    let mut done = 0usize;
+    let mut write_err: Option<std::io::Error> = None;
+    let results = batch::run_batch(&files, &opts, &sel, spec.as_ref(), b.from, b.threads, |r| {
+        done += 1;
+        if tty {
+            eprint!("\r[{done}/{total}] {}", r.path);
+        }
+        if b.jsonl && write_err.is_none() {
+            let line =
+                serde_json::to_string(&crate::core::export::Versioned::of(r)).unwrap_or_default();
+            if let Err(e) = writeln!(out, "{line}") {
+                write_err = Some(e);
+            }
+        }
+    });
+    if tty {
+        eprintln!();
+    }
+    if let Some(e) = write_err {
+        return Err(io(e));
+    }
+    let summary = batch::summary(
+        total,
+        skipped.iter().map(|p| p.display().to_string()).collect(),
+        &results,
+    );
+    if let Some(p) = &b.out {
+        let csv = batch::summary_csv(&results);
+        atomic_write(p, |w| w.write_all(csv.as_bytes())).map_err(CliError::from)?;
+    }
+    if let Some(p) = &b.report {
+        let html = batch::report_html(&results, &summary.stats, spec.as_ref(), VERSION);
+        atomic_write(p, |w| w.write_all(html.as_bytes())).map_err(CliError::from)?;
+    }
+    let code = summary.exit_code();
+    if b.jsonl {
+        let line = serde_json::json!({
+            "schema_version": crate::core::export::SCHEMA_VERSION,
+            "summary": summary,
+        });
+        writeln!(out, "{line}").map_err(io)?;
+    } else if b.json {
+        let report = batch::BatchReport { summary, results };
+        crate::core::export::write_json(&mut *out, &report).map_err(CliError::from)?;
+    } else {
+        print_batch(&results, &summary.stats, summary.verdict, out).map_err(io)?;
+    }
+    Ok(code)
+}
+
+pub(crate) fn print_batch(
+    results: &[crate::core::batch::FileResult],
+    stats: &[crate::core::batch::LotStat],
+    verdict: Option<crate::core::spec::Verdict>,
+    out: &mut dyn Write,
+) -> std::io::Result<()> {
+    let f = |v: Option<f64>| {
+        v.map(|v| crate::core::units::sig(v, 3))
+            .unwrap_or_else(|| "—".into())
+    };
+    writeln!(
+        out,
+        "{:<40} {:<12} {:>10} {:>10} {:>10} {:<10}",
+        "file", "axis", "N", "σ_min", "K", "verdict"
+    )?;
+    for r in results {
+        if let Some(e) = &r.error {
+            writeln!(out, "{:<40} ERROR: {e}", r.path)?;
+            continue;
+        }
+        for a in &r.axes {
+            writeln!(
+                out,
+                "{:<40} {:<12} {:>10} {:>10} {:>10} {:<10}",
+                r.path,
+                a.axis,
+                f(a.n.value),
+                f(a.sigma_min.value),
+                f(a.k.value),
+                a.check.as_ref().map(|c| c.verdict.name()).unwrap_or("")
+            )?;
+        }
+    }
+    writeln!(
+        out,
+        "\nlot statistics (outliers: outside median ± 3 × 1.4826·MAD):"
+    )?;
+    for s in stats {
+        writeln!(
+            out,
+            "  {:<12} {:<9} n={:<3} mean {} sd {} min {} max {} (worst {}){}",
+            s.axis,
+            s.term,
+            s.count,
+            f(Some(s.mean)),
+            f(Some(s.sd)),
+            f(Some(s.min)),
+            f(Some(s.max)),
+            s.worst,
+            if s.outliers.is_empty() {
+                String::new()
+            } else {
+                format!("; OUTLIERS: {}", s.outliers.join(", "))
+            }
+        )?;
+    }
+    if let Some(v) = verdict {
+        writeln!(out, "\nlot verdict: {}", v.name().to_uppercase())?;
+    }
+    Ok(())
+}
