@@ -127,7 +127,7 @@ pub(crate) fn analyze_cmd(a: &AnalyzeArgs, out: &mut dyn Write) -> Result<(), Cl
     let series = session.series();
     let spectrum = session.spectrum();
     if a.allan.json {
-        crate::core::export::write_json(&mut *out, &rep).map_err(CliError::from)?;
+        crate::core::export::write_json(&mut *out, &*rep).map_err(CliError::from)?;
     } else {
         print_report(&rep.allan_report, out).map_err(io)?;
         print_analysis(&rep, out).map_err(io)?;
