@@ -205,7 +205,8 @@ pub(super) fn top_bar(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec<Co
         }
     });
     if let Some(e) = app.error.clone() {
-        ui.horizontal(|ui| {
+        // wrapped: a refusal's remedy comes at the end of a long line
+        ui.horizontal_wrapped(|ui| {
             ui.colored_label(ui.visuals().error_fg_color, format!("Error: {e}"));
             if ui.small_button("dismiss").clicked() {
                 app.error = None;
@@ -213,7 +214,7 @@ pub(super) fn top_bar(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec<Co
         });
     }
     if let Some(i) = app.info.clone() {
-        ui.horizontal(|ui| {
+        ui.horizontal_wrapped(|ui| {
             ui.label(i);
             if ui.small_button("ok").clicked() {
                 app.info = None;
