@@ -210,15 +210,7 @@ impl Session {
     /// A session from results computed elsewhere (benchmarks, tests).
     pub fn for_bench(series: Series, allan: AllanReport, analysis: AnalyzeReport) -> Self {
         let source = session::Source::File(series.source.clone());
-        let core = session::Session::of_series(
-            source,
-            session::SessionSettings {
-                truth: session::TruthSource::Off,
-                ..Default::default()
-            },
-            series,
-        )
-        .unwrap_or_else(|_| unreachable!("no truth is read"));
+        let core = session::Session::with_truth(source, Default::default(), series, None);
         Session {
             form: LoadForm::new(core.series().source.clone()),
             selected: Some(analysis.arma.selected),

@@ -358,7 +358,17 @@ impl Session {
             }
             (TruthSource::Beside, s) => s.sim_spec().map(|sp| simulate::true_signal(&sp, n)),
         };
-        Ok(Session {
+        Ok(Session::with_truth(source, settings, series, truth))
+    }
+
+    /// A session on a series already read, with its truth given (none read).
+    pub fn with_truth(
+        source: Source,
+        settings: SessionSettings,
+        series: Series,
+        truth: Option<Vec<f64>>,
+    ) -> Session {
+        Session {
             source,
             settings,
             series: Arc::new(series),
@@ -368,7 +378,7 @@ impl Session {
             multi: Arc::default(),
             spectrum: Arc::default(),
             analysis: Arc::default(),
-        })
+        }
     }
 
     /// The same source, series and truth with other settings (their load options are not read
@@ -526,18 +536,18 @@ impl Session {
     /// Welch's PSD of the series as read, and its averaging for tables and figures (None: the
     /// series is too short for one segment).
     pub fn spectrum(&self) -> Arc<Option<Spectrum>> {
-        let s = self.spectrum.get_or_try(|| {
-            let s = &self.series;
-            Ok(
-                crate::core::spectrum::welch(&s.samples, s.rate_hz, s.units, &self.settings.psd)
-                    .ok()
-                    .map(|raw| Spectrum {
-                        averaged: pipeline::analyze::plotted(&raw),
-                        raw,
-                    }),
-            )
-        });
+        let s = self.spectrum.get_or_try(|| Ok(self.welch().ok()));
         s.unwrap_or_else(|_| Arc::new(None))
+    }
+
+    /// Welch's PSD of the series with the session's options, and its averaging.
+    fn welch(&self) -> Result<Spectrum, crate::core::spectrum::SpectrumError> {
+        let s = &self.series;
+        let raw = crate::core::spectrum::welch(&s.samples, s.rate_hz, s.units, &self.settings.psd)?;
+        Ok(Spectrum {
+            averaged: pipeline::analyze::plotted(&raw),
+            raw,
+        })
     }
 
     /// The spectrum if it is made (never waits).
@@ -547,16 +557,12 @@ impl Session {
 
     /// The spectrum with its errors (`gyrolab psd`: a series too short says why).
     pub fn spectrum_checked(&self) -> Result<Spectrum, SessionError> {
-        if let Some(s) = self.spectrum().as_ref() {
-            return Ok(s.clone());
-        }
-        let s = &self.series;
-        match crate::core::spectrum::welch(&s.samples, s.rate_hz, s.units, &self.settings.psd) {
-            Ok(raw) => Ok(Spectrum {
-                averaged: pipeline::analyze::plotted(&raw),
-                raw,
-            }),
-            Err(e) => Err(SessionError::Input(format!("{}: {e}", self.label()))),
+        match self.spectrum().as_ref() {
+            Some(s) => Ok(s.clone()),
+            // not kept: asked again, only for the reason
+            None => self
+                .welch()
+                .map_err(|e| SessionError::Input(format!("{}: {e}", self.label()))),
         }
     }
 
