@@ -1,7 +1,7 @@
 //! Criterion benches of the Allan engine: `cargo bench --bench allan`.
 use criterion::{Criterion, criterion_group, criterion_main};
 use gyrolab::core::allan::{self, AllanOptions};
-use gyrolab::core::noise_terms::{self, FitWeights};
+use gyrolab::core::noise::fit::{self, FitWeights};
 use gyrolab::core::simulate::{SimSpec, simulate};
 use gyrolab::core::units::Unit;
 use std::hint::black_box;
@@ -31,7 +31,7 @@ fn bench(c: &mut Criterion) {
     let curve = allan::allan_deviation(&y, 100.0, Unit::DegPerS, &AllanOptions::default());
     if let Ok(curve) = curve {
         g.bench_function("five-term fit with jackknife", |b| {
-            b.iter(|| noise_terms::fit_terms(black_box(&curve), FitWeights::Edf))
+            b.iter(|| fit::fit_terms(black_box(&curve), FitWeights::Edf))
         });
     }
     g.finish();

@@ -1,8 +1,8 @@
 //! Criterion benches of the modelling branch: `cargo bench --bench modelling`.
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use gyrolab::core::arma::{self, ArmaModel};
-use gyrolab::core::kalman::{self, KalmanForm, KalmanInit, KalmanSettings};
+use gyrolab::core::filter::kalman::{self, KalmanForm, KalmanInit, KalmanSettings};
 use gyrolab::core::simulate::Rng;
+use gyrolab::core::timeseries::arma::{self, ArmaModel};
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {

@@ -2,7 +2,8 @@
 //! `cargo run --release --example arma_grid FILE [RATE] [PMIN] [PMAX] [QMAX]`
 //! (used by benches/compare_statsmodels.sh).
 #![allow(clippy::unwrap_used)]
-use gyrolab::core::{arma, log};
+use gyrolab::core::log;
+use gyrolab::core::timeseries::arma;
 use std::time::Instant;
 fn main() {
     let args: Vec<String> = std::env::args().collect();

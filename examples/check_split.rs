@@ -2,9 +2,10 @@
 //! datasheet limit, against the log's length (20 seeds each; white noise at 100 Hz):
 //! `cargo run --release --example check_split`.
 use gyrolab::core::log::Series;
-use gyrolab::core::pipeline::{AllanSettings, channels_report};
+use gyrolab::core::noise::AllanSettings;
+use gyrolab::core::noise::channels_report;
+use gyrolab::core::noise::spec::{self, Spec};
 use gyrolab::core::simulate::{SimSpec, simulate};
-use gyrolab::core::spec::{self, Spec};
 use gyrolab::core::units::Unit;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {

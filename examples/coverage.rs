@@ -2,7 +2,7 @@
 //! scatter, and how often the 68 % interval covers the truth. `cargo run --release --example coverage`
 #![allow(clippy::unwrap_used)]
 use gyrolab::core::allan::{self, AllanOptions};
-use gyrolab::core::noise_terms;
+use gyrolab::core::noise::fit;
 use gyrolab::core::simulate::{self, SimSpec};
 use gyrolab::core::units::Term;
 fn main() {
@@ -73,10 +73,7 @@ fn main() {
         ),
     ];
     for (t, spec) in cases {
-        for w in [
-            noise_terms::FitWeights::Uniform,
-            noise_terms::FitWeights::Edf,
-        ] {
+        for w in [fit::FitWeights::Uniform, fit::FitWeights::Edf] {
             let (mut s, mut cover, mut ss) = (0.0, 0, 0.0);
             let seeds = 30;
             for seed in 0..seeds {
@@ -88,7 +85,7 @@ fn main() {
                 let c =
                     allan::allan_deviation(&y, spec.rate_hz, spec.units, &AllanOptions::default())
                         .unwrap();
-                let f = noise_terms::fit_terms(&c, w).unwrap();
+                let f = fit::fit_terms(&c, w).unwrap();
                 let e = f.get(t);
                 let r = e.value.unwrap() / spec.term(t);
                 s += r;

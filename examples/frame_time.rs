@@ -7,7 +7,8 @@
 //! NOPLAN=1: without the planner).
 #![allow(clippy::unwrap_used)]
 use gyrolab::core::log::Series;
-use gyrolab::core::pipeline::{self as report, AllanSettings, ModelSettings};
+use gyrolab::core::noise::AllanSettings;
+use gyrolab::core::session::ModelSettings;
 use gyrolab::core::simulate::{SimSpec, simulate};
 use gyrolab::gui::{Command, GyrolabApp, Settings, Tab};
 use std::time::Instant;
@@ -33,15 +34,15 @@ fn series(duration_s: f64, rate: f64) -> Series {
 }
 
 fn session(s: Series, decimate: usize) -> gyrolab::gui::Session {
-    let allan = report::allan_report(&s, &AllanSettings::default()).unwrap();
+    let allan = gyrolab::core::noise::allan_report(&s, &AllanSettings::default()).unwrap();
     let ms = ModelSettings {
-        decimate: report::Decimate::By(decimate),
-        arma_max: gyrolab::core::arma::Order { p: 2, q: 1 },
+        decimate: gyrolab::core::session::Decimate::By(decimate),
+        arma_max: gyrolab::core::timeseries::arma::Order { p: 2, q: 1 },
         ..Default::default()
     };
-    let a = report::analyze(
+    let a = gyrolab::core::session::analyze(
         &s,
-        &report::Settings {
+        &gyrolab::core::session::Settings {
             model: ms.clone(),
             ..Default::default()
         },

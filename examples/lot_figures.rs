@@ -1,9 +1,9 @@
 //! The lot's figures as PNG, to look at them: `cargo run --release --example lot_figures --
 //! DIR OUT_DIR [SPEC.toml]` analyses every log in DIR as `gyrolab batch` does and writes each
 //! figure of `core::figure::lot::lot_figures` to OUT_DIR/NAME.png.
-use gyrolab::core::batch;
 use gyrolab::core::figure::{FigureFormat, lot::lot_figures, write_figure};
 use gyrolab::core::log::{ChannelSel, LoadOptions};
+use gyrolab::core::session::lot as batch;
 use std::path::PathBuf;
 
 fn main() -> Result<(), String> {
@@ -14,20 +14,20 @@ fn main() -> Result<(), String> {
     };
     let spec = match args.get(2) {
         Some(p) => Some(
-            gyrolab::core::spec::Spec::parse(
+            gyrolab::core::noise::spec::Spec::parse(
                 &std::fs::read_to_string(p).map_err(|e| e.to_string())?,
             )
             .map_err(|e| e.to_string())?,
         ),
         None => None,
     };
-    let files = batch::expand(&[dir])?;
+    let files = batch::expand(&[dir]).map_err(|e| e.to_string())?;
     let results = batch::run_batch(
         &files,
         &LoadOptions::default(),
         &ChannelSel::All,
         spec.as_ref(),
-        gyrolab::core::spec::From::default(),
+        gyrolab::core::noise::spec::From::default(),
         2,
         |_| {},
     );

@@ -10,7 +10,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             &ChannelSel::All,
         )?;
         for s in series {
-            let m = gyrolab::core::motion::static_check(&s.samples);
+            let m = gyrolab::core::preprocess::motion::static_check(&s.samples);
             println!("{f} {}: {m:?}", s.column);
         }
     }

@@ -4,7 +4,7 @@
 //! is kept. `cargo run --release --example selection_grids`
 #![allow(clippy::unwrap_used)]
 use gyrolab::core::allan::{AllanOptions, TauGrid, allan_deviation};
-use gyrolab::core::noise_terms::{FitWeights, fit_terms};
+use gyrolab::core::noise::fit::{FitWeights, fit_terms};
 use gyrolab::core::simulate::{SimSpec, simulate};
 use gyrolab::core::units::{Term, Unit};
 fn main() {

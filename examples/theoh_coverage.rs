@@ -3,9 +3,10 @@
 //! ThêoH's again with its jackknife replicates removed (the sandwich interval).
 //! `cargo run --release --example theoh_coverage -- [K] [seeds]` (defaults 1e-4 and 100).
 #![allow(clippy::unwrap_used)]
-use gyrolab::core::allan::family::{FamilyEstimator, deviation, family_terms};
+use gyrolab::core::allan::family::FamilyEstimator;
 use gyrolab::core::allan::{AllanOptions, TauGrid, allan_deviation};
-use gyrolab::core::noise_terms::{FitWeights, TermEstimate, fit_terms};
+use gyrolab::core::noise::family::{deviation, family_terms};
+use gyrolab::core::noise::fit::{FitWeights, TermEstimate, fit_terms};
 use gyrolab::core::simulate::{SimSpec, simulate};
 use gyrolab::core::units::{Term, Unit};
 

@@ -215,9 +215,9 @@ fn each_member_equals_stable32_on_the_ocxo_set() {
 /// (10.8 %; on 20 000 s logs: 10.9 % against 25 %).
 #[test]
 fn hadamard_recovers_k_under_a_rate_ramp() {
-    use gyrolab::core::allan::family::deviation;
     use gyrolab::core::allan::{AllanOptions, TauGrid, allan_deviation};
-    use gyrolab::core::noise_terms::{FitWeights, fit_terms};
+    use gyrolab::core::noise::family::deviation;
+    use gyrolab::core::noise::fit::{FitWeights, fit_terms};
     use gyrolab::core::simulate::{SimSpec, simulate};
     use gyrolab::core::units::{Term, Unit};
     let (n, k, r) = (0.005, 1e-4, 3e-5);
@@ -301,7 +301,7 @@ fn sin6_integral(p: i32) -> f64 {
 /// (IEEE 952 annex C: 2 ln 2·h₋₁ = 0.4413 B² … (2π²/3)h₋₂τ = K²τ/3).
 #[test]
 fn the_term_coefficients_equal_their_transfer_function_integrals() {
-    use gyrolab::core::allan::family::{HADAMARD_COEFFICIENTS, MODIFIED_COEFFICIENTS};
+    use gyrolab::core::noise::family::{HADAMARD_COEFFICIENTS, MODIFIED_COEFFICIENTS};
     use std::f64::consts::PI;
     // Hadamard |H|² = (8/3) sin⁶x/x² with x = πfτ: flicker (8/3)h₋₁∫sin⁶/x³, RRW (8/3)h₋₂πτ∫sin⁶/x⁴
     let hb = 8.0 / 3.0 * sin6_integral(3) / PI;
@@ -329,7 +329,7 @@ fn the_term_coefficients_equal_their_transfer_function_integrals() {
 /// for rates and E[S²]/(2m²τ²) for angles.
 #[test]
 fn mdev_white_noise_relations_are_exact_at_every_m() {
-    use gyrolab::core::allan::family::term_basis;
+    use gyrolab::core::noise::family::term_basis;
     use gyrolab::core::units::Term;
     let tau0 = 0.01;
     for m in 1..=12usize {
@@ -359,8 +359,8 @@ fn mdev_white_noise_relations_are_exact_at_every_m() {
 /// τ⁻³ quantization line and its own N, K and R coefficients.
 #[test]
 fn mdev_terms_recover_simulated_truth() {
-    use gyrolab::core::allan::family::deviation;
     use gyrolab::core::allan::{Estimator, TauGrid, tau_grid};
+    use gyrolab::core::noise::family::deviation;
     use gyrolab::core::simulate::{SimSpec, simulate};
     use gyrolab::core::units::{Term, Unit};
     let (q, n, k, r) = (2e-4, 0.005, 1e-4, 3e-5);
@@ -408,8 +408,8 @@ fn mdev_terms_recover_simulated_truth() {
 /// (each τ is its own task; the phase is made once, the same way, whatever the pool).
 #[test]
 fn the_family_does_not_depend_on_the_thread_count() {
-    use gyrolab::core::allan::family::deviation;
     use gyrolab::core::allan::{Estimator, TauGrid, tau_grid};
+    use gyrolab::core::noise::family::deviation;
     use gyrolab::core::simulate::{SimSpec, simulate};
     use gyrolab::core::units::Unit;
     let spec = SimSpec {
@@ -451,7 +451,8 @@ fn the_family_does_not_depend_on_the_thread_count() {
 /// of members without noise terms (MTIE) says there are none.
 #[test]
 fn the_family_alone_skips_the_allan_curve() {
-    use gyrolab::core::pipeline::{AllanSettings, allan_report};
+    use gyrolab::core::noise::AllanSettings;
+    use gyrolab::core::noise::allan_report;
     use gyrolab::core::simulate::SimSpec;
     let spec = SimSpec {
         rate_hz: 10.0,
@@ -484,7 +485,7 @@ fn the_family_alone_skips_the_allan_curve() {
     );
     assert_eq!(a.deviations, b.deviations);
     let fit = a.noise.fit.as_ref().unwrap();
-    let want = gyrolab::core::noise_terms::TermSet::new(b.deviations[0].terms.clone().unwrap());
+    let want = gyrolab::core::noise::fit::TermSet::new(b.deviations[0].terms.clone().unwrap());
     assert_eq!(fit, &want);
     assert_eq!(a.noise.terms_from, Some(FamilyEstimator::Ohdev));
 

@@ -376,7 +376,7 @@ fn too_short_series_give_empty_curves() {
             F::Theo1,
             F::Theoh,
         ] {
-            let d = gyrolab::core::allan::family::deviation(
+            let d = gyrolab::core::noise::family::deviation(
                 &y,
                 1.0,
                 gyrolab::core::units::Unit::DegPerS,
@@ -414,9 +414,9 @@ fn too_short_series_give_empty_curves() {
 /// shows here.
 #[test]
 fn theoh_and_oadev_resolve_k_of_n_plus_k_logs() {
-    use gyrolab::core::allan::family::deviation;
     use gyrolab::core::allan::{AllanOptions, TauGrid, allan_deviation};
-    use gyrolab::core::noise_terms::{FitWeights, fit_terms};
+    use gyrolab::core::noise::family::deviation;
+    use gyrolab::core::noise::fit::{FitWeights, fit_terms};
     use gyrolab::core::simulate::{SimSpec, simulate};
     use gyrolab::core::units::{Term, Unit};
     let k_sim: f64 = std::env::var("K_SIM")

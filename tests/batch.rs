@@ -180,13 +180,13 @@ fn a_lot_with_an_outlier_and_a_broken_file() {
 /// figure draws the failing unit in red on top.
 #[test]
 fn the_lot_figures_mark_the_failing_unit() {
-    use gyrolab::core::batch::{self, lot_stats, lot_terms};
     use gyrolab::core::figure::lot::{lot_curves, lot_strip};
     use gyrolab::core::figure::model::Shape;
     use gyrolab::core::log::{ChannelSel, LoadOptions};
+    use gyrolab::core::session::lot::{self as batch, lot_stats, lot_terms};
     let dir = lot();
     let files = batch::expand(&[dir]).unwrap();
-    let spec = gyrolab::core::spec::Spec::parse(
+    let spec = gyrolab::core::noise::spec::Spec::parse(
         "part = \"lot\"\nsource = \"test\"\n[gyro.angle_random_walk]\nunit = \"deg/sqrt(h)\"\nmax = 0.36\ntyp = 0.3\n",
     )
     .unwrap();

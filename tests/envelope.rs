@@ -6,8 +6,8 @@
 //! hold the median, and the result does not depend on the thread count.
 
 use gyrolab::core::allan::Estimator;
-use gyrolab::core::envelope::{Envelope, envelope};
 use gyrolab::core::simulate::SimSpec;
+use gyrolab::core::simulate::envelope::{Envelope, envelope};
 
 fn run(spec: &SimSpec, runs: usize) -> Envelope {
     envelope(spec, runs, Estimator::Overlapping, None, |_| {}).unwrap()
@@ -125,7 +125,7 @@ fn the_envelope_does_not_depend_on_the_thread_count() {
 #[test]
 fn the_draw_follows_the_amplitudes_without_simulating_again() {
     use gyrolab::core::allan::{AllanOptions, TauGrid, allan_deviation};
-    use gyrolab::core::envelope::Draw;
+    use gyrolab::core::simulate::envelope::Draw;
     let d = Draw::new(50.0, 2000.0, 3).unwrap();
     let units = d.unit_series().unwrap();
     for a in [

@@ -3,9 +3,10 @@
 //! file whose reading is what gyrolab reads from that very file, whose truth is the simulator's
 //! spec, and it never replaces an earlier exercise unless told to.
 
-use gyrolab::core::exercise::{ANSWER_NAME, Answer, LOG_NAME};
 use gyrolab::core::log::{LoadOptions, load};
-use gyrolab::core::pipeline::{AllanSettings, allan_report};
+use gyrolab::core::noise::AllanSettings;
+use gyrolab::core::noise::allan_report;
+use gyrolab::core::simulate::exercise::{ANSWER_NAME, Answer, LOG_NAME};
 use gyrolab::core::units::Term;
 
 mod common;

@@ -6,9 +6,10 @@
 //! text, and the figure's marks stay inside the view. On the real ADIS16405 log: the floor at the
 //! end of the range is called an upper bound, and its last octave is marked.
 
-use gyrolab::core::explain::{FEW_CLUSTERS, explain_at, reading, reading_text};
 use gyrolab::core::figure::model::Shape;
-use gyrolab::core::pipeline::{AllanSettings, allan_report};
+use gyrolab::core::noise::AllanSettings;
+use gyrolab::core::noise::allan_report;
+use gyrolab::core::noise::explain::{FEW_CLUSTERS, explain_at, reading, reading_text};
 use gyrolab::core::simulate::SimSpec;
 use gyrolab::core::units::{Term, Unit};
 

@@ -7,17 +7,17 @@ use gyrolab::core::figure::{
     self,
     allan::{AllanFigure, AllanLayers, allan_figure},
 };
-use gyrolab::core::pipeline::{self, AllanSettings};
+use gyrolab::core::noise::AllanSettings;
 use std::path::PathBuf;
 
-fn sample_report() -> pipeline::AllanReport {
+fn sample_report() -> gyrolab::core::noise::AllanReport {
     let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("sample-data/static_100hz_2h.csv.gz");
     let s = gyrolab::core::log::load(&p, &Default::default()).unwrap();
-    pipeline::allan_report_owned(s, &AllanSettings::default()).unwrap()
+    gyrolab::core::noise::allan_report_owned(s, &AllanSettings::default()).unwrap()
 }
 
 /// The bundled sample's report and its Allan figure with every layer.
-fn sample_figure() -> (pipeline::AllanReport, AllanFigure) {
+fn sample_figure() -> (gyrolab::core::noise::AllanReport, AllanFigure) {
     let r = sample_report();
     let f = allan_figure(
         &r.allan.points,
@@ -113,16 +113,25 @@ fn the_correlogram_range_excludes_lag_zero_and_frames_the_values() {
 }
 
 /// The bundled sample analysed with the defaults, and every figure of it.
-fn sample_figures() -> (gyrolab::core::log::Series, pipeline::AnalyzeReport) {
+fn sample_figures() -> (
+    gyrolab::core::log::Series,
+    gyrolab::core::session::AnalyzeReport,
+) {
     let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("sample-data/static_100hz_2h.csv.gz");
     let s = gyrolab::core::log::load(&p, &Default::default()).unwrap();
-    let rep = pipeline::analyze(&s, &pipeline::Settings::default(), None, None).unwrap();
+    let rep = gyrolab::core::session::analyze(
+        &s,
+        &gyrolab::core::session::Settings::default(),
+        None,
+        None,
+    )
+    .unwrap();
     (s, rep)
 }
 
 fn source<'a>(
     s: &'a gyrolab::core::log::Series,
-    rep: &'a pipeline::AnalyzeReport,
+    rep: &'a gyrolab::core::session::AnalyzeReport,
 ) -> figure::FigureSource<'a> {
     figure::FigureSource {
         name: "sample",

@@ -7,8 +7,8 @@
 //! raw bins and the table's averaging; the ARMA selection and its ΔIC support are `analyze`'s.
 
 mod common;
-use gyrolab::core::arma::Order;
 use gyrolab::core::session::rules::{self, Criterion};
+use gyrolab::core::timeseries::arma::Order;
 use gyrolab::gui::{Command, GyrolabApp, Settings};
 use std::path::{Path, PathBuf};
 
@@ -142,7 +142,7 @@ fn the_windows_datasheet_check_from_fit_equals_gyrolab_check_from_fit() {
     let mut app = app_with(&log, Settings::default());
     app.apply(Command::LoadSpec(spec.clone()));
     assert!(app.error.is_none(), "{:?}", app.error);
-    app.apply(Command::SetCheckFrom(gyrolab::core::spec::From::Fit));
+    app.apply(Command::SetCheckFrom(gyrolab::core::noise::spec::From::Fit));
     let window = check_of(&app);
     let (mut fit, mut slopes) = (cli("fit"), cli("slopes"));
     // the CLI's output is versioned; the report is the same
@@ -159,7 +159,9 @@ fn the_windows_datasheet_check_from_fit_equals_gyrolab_check_from_fit() {
         m(&fit),
         m(&slopes)
     );
-    app.apply(Command::SetCheckFrom(gyrolab::core::spec::From::Slopes));
+    app.apply(Command::SetCheckFrom(
+        gyrolab::core::noise::spec::From::Slopes,
+    ));
     assert_eq!(check_of(&app), slopes);
 }
 
@@ -295,7 +297,7 @@ fn the_windows_arma_selection_is_analyzes() {
         .output()
         .unwrap();
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
-    let cli: gyrolab::core::pipeline::AnalyzeReport = serde_json::from_slice(&r.stdout).unwrap();
+    let cli: gyrolab::core::session::AnalyzeReport = serde_json::from_slice(&r.stdout).unwrap();
     assert_eq!(a.arma.selected, cli.arma.selected);
     assert_eq!(a.arma.best_aic, cli.arma.best_aic);
     assert_eq!(a.arma.best_bic, cli.arma.best_bic);
@@ -361,7 +363,7 @@ fn the_windows_lot_with_fit_values_is_gyrolab_batch_from_fit() {
     };
     let mut app = GyrolabApp::new(Settings::default());
     app.blocking = true;
-    app.apply(Command::SetCheckFrom(gyrolab::core::spec::From::Fit));
+    app.apply(Command::SetCheckFrom(gyrolab::core::noise::spec::From::Fit));
     app.apply(Command::OpenLot(vec![a.clone(), b.clone()]));
     app.poll();
     let lot = app.lot.as_ref().expect("the lot ran");

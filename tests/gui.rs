@@ -5,8 +5,8 @@
 
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
-use gyrolab::core::arma::Order;
 use gyrolab::core::figure::FigureFormat;
+use gyrolab::core::timeseries::arma::Order;
 use gyrolab::gui::{Command, GyrolabApp, Settings, Tab};
 use std::path::PathBuf;
 
@@ -832,8 +832,8 @@ fn a_folder_opens_as_a_lot_checked_against_a_spec() {
     h.get_by_label("N (asc)").click();
     h.run();
     let l = h.state().lot.as_ref().unwrap();
-    assert_eq!(l.sort, (gyrolab::core::batch::LotColumn::N, true));
-    let order = gyrolab::core::batch::order_by(&l.results, &l.axis, l.sort.0, l.sort.1);
+    assert_eq!(l.sort, (gyrolab::core::session::lot::LotColumn::N, true));
+    let order = gyrolab::core::session::lot::order_by(&l.results, &l.axis, l.sort.0, l.sort.1);
     assert_eq!(order[0], 2);
     h.snapshot("lot_view");
     // the exports: the lot table and the report beside the files
@@ -974,7 +974,7 @@ fn the_teach_view_follows_its_sliders() {
     assert!(h.state().show_teach);
     h.get_by_label("Where each term dominates");
     h.get_by_label("Theoretical Allan deviation of the terms set");
-    let span = |c: &gyrolab::core::theory::TheoryCurve, name: &str| {
+    let span = |c: &gyrolab::core::noise::theory::TheoryCurve, name: &str| {
         c.regions
             .iter()
             .find(|r| r.name == name)
@@ -1012,7 +1012,7 @@ fn the_teach_view_follows_its_sliders() {
     let spec = h.state().teach.spec();
     assert_eq!(
         h.state().teach.draw.clone().unwrap().unwrap(),
-        gyrolab::core::envelope::Draw::new(spec.rate_hz, spec.duration_s, 1).unwrap(),
+        gyrolab::core::simulate::envelope::Draw::new(spec.rate_hz, spec.duration_s, 1).unwrap(),
         "the worker's draw is core's"
     );
     h.state_mut().teach.blocking = true;
@@ -1052,7 +1052,7 @@ fn the_teach_view_shows_the_envelope_of_its_terms() {
     h.get_by_label("Envelope of 200 simulated logs").click();
     h.run();
     let e = h.state().teach.current_envelope().cloned().unwrap();
-    let direct = gyrolab::core::envelope::envelope(
+    let direct = gyrolab::core::simulate::envelope::envelope(
         &h.state().teach.sim_spec(),
         200,
         gyrolab::core::allan::Estimator::Overlapping,
@@ -1081,7 +1081,7 @@ fn the_teach_view_shows_the_envelope_of_its_terms() {
 /// another sentence), without touching the theory.
 #[test]
 fn the_planner_answer_changes_with_the_target() {
-    use gyrolab::core::planner::{Target, plan};
+    use gyrolab::core::noise::planner::{Target, plan};
     use gyrolab::core::units::Term;
     let mut app = app_with(None);
     app.show_teach = true;
@@ -1092,7 +1092,7 @@ fn the_planner_answer_changes_with_the_target() {
     assert!(h.state().teach.show_plan);
     let spec = h.state().teach.spec();
     let b10 = plan(&spec, Term::B, Target::Within(0.10)).unwrap();
-    let said = |d: f64| gyrolab::core::planner::say_duration(d);
+    let said = |d: f64| gyrolab::core::noise::planner::say_duration(d);
     h.get_by_label_contains(&format!(
         "B within ±10 %: record about {}",
         said(b10.duration_s.unwrap())
@@ -1165,7 +1165,7 @@ fn the_teach_view_takes_the_terms_of_the_open_log() {
     h.get_by_label_contains("Its fit's own 68 % intervals:");
     h.get_by_label_contains(&format!(
         "By the planner, {}",
-        gyrolab::core::planner::log_sentence(&spec)
+        gyrolab::core::noise::planner::log_sentence(&spec)
     ));
     h.get_by_label("Envelope of 200 simulated logs").click();
     h.run();
@@ -1186,7 +1186,7 @@ fn the_guided_reading_annotates_the_allan_plot() {
     h.run();
     assert!(h.state().settings.guided_reading);
     let rep = h.state().session.as_ref().unwrap().allan.clone();
-    let r = gyrolab::core::explain::reading(&rep);
+    let r = gyrolab::core::noise::explain::reading(&rep);
     assert!(r.few_clusters.is_some() && !r.readoffs.is_empty());
     h.snapshot("allan_guided_reading");
     h.get_by_label("guided reading").click();
@@ -1209,11 +1209,11 @@ fn the_teach_view_exports_an_exercise() {
     h.run();
     h.get_by_label("Export exercise").click();
     h.run();
-    let log = dir.join(gyrolab::core::exercise::LOG_NAME);
-    let answer = dir.join(gyrolab::core::exercise::ANSWER_NAME);
+    let log = dir.join(gyrolab::core::simulate::exercise::LOG_NAME);
+    let answer = dir.join(gyrolab::core::simulate::exercise::ANSWER_NAME);
     assert!(log.exists() && answer.exists());
     h.get_by_label_contains("hand out the log, keep the answers");
-    let a: gyrolab::core::exercise::Answer =
+    let a: gyrolab::core::simulate::exercise::Answer =
         serde_json::from_str(&std::fs::read_to_string(&answer).unwrap()).unwrap();
     let spec = h.state().teach.sim_spec();
     assert_eq!(

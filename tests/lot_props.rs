@@ -4,11 +4,11 @@
 //! dot framed, the table's order a permutation with error rows last, the report closed.
 
 use gyrolab::core::allan::AllanPoint;
-use gyrolab::core::batch::{
-    AxisRow, Estimate, FileResult, LotColumn, lot_stats, lot_terms, order_by, report_html,
-};
 use gyrolab::core::figure::lot::{lot_curves, lot_figures, lot_strip};
 use gyrolab::core::figure::{Page, figure_svg};
+use gyrolab::core::session::lot::{
+    AxisRow, Estimate, FileResult, LotColumn, lot_stats, lot_terms, order_by,
+};
 use proptest::prelude::*;
 
 fn value() -> impl Strategy<Value = Option<f64>> {
@@ -122,7 +122,7 @@ proptest! {
             }
         }
         let _ = lot_figures(&lot, &stats, None);
-        let page = report_html(&lot, &stats, None, "test");
+        let page = gyrolab::core::export::html::lot_report(&lot, &stats, None, "test");
         prop_assert!(page.ends_with("</html>\n"));
         prop_assert!(!page.contains("<file>"), "escaped");
     }

@@ -5,7 +5,7 @@
 #![allow(clippy::unwrap_used)]
 mod common;
 use gyrolab::core::log::{ChannelSel, load_channels};
-use gyrolab::core::motion::{MOTION_RATIO, static_check};
+use gyrolab::core::preprocess::motion::{MOTION_RATIO, static_check};
 use gyrolab::core::simulate::{Motion, SimSpec, simulate};
 use gyrolab::core::units::Unit;
 

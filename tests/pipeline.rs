@@ -4,10 +4,13 @@
 
 mod common;
 use common::series_of;
-use gyrolab::core::arma::Order;
 use gyrolab::core::cancel::Cancel;
-use gyrolab::core::pipeline::{self, AnalyzeError, Decimate, ModelSettings, Settings};
+use gyrolab::core::session::AnalyzeError;
+use gyrolab::core::session::Decimate;
+use gyrolab::core::session::ModelSettings;
+use gyrolab::core::session::Settings;
 use gyrolab::core::simulate::{self, Motion, SimSpec};
+use gyrolab::core::timeseries::arma::Order;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
@@ -22,16 +25,16 @@ fn quick() -> Settings {
 }
 
 /// Analyses a simulated log against its own truth (the deterministic signal).
-fn against_truth(spec: &SimSpec) -> pipeline::AnalyzeReport {
+fn against_truth(spec: &SimSpec) -> gyrolab::core::session::AnalyzeReport {
     let truth = simulate::true_signal(spec, spec.samples());
-    pipeline::analyze(&series_of(spec), &quick(), Some(&truth), None).unwrap()
+    gyrolab::core::session::analyze(&series_of(spec), &quick(), Some(&truth), None).unwrap()
 }
 
 /// On a log with no motion, what is left of the truth after preprocessing is the error of the
 /// trend fit: there is nothing to lag behind, so no delay (with the reason), and the raw
 /// series' RMSE against the truth is its noise: its standard deviation, to within the trend
 /// fit's error.
-fn assert_static(name: &str, r: &pipeline::AnalyzeReport) {
+fn assert_static(name: &str, r: &gyrolab::core::session::AnalyzeReport) {
     let f = &r.filters;
     for (filter, s) in [
         ("raw", &f.raw),
@@ -151,13 +154,13 @@ fn a_moving_log_has_a_delay_the_zero_phase_low_pass_does_not_show() {
 fn the_bundled_sample_against_its_truth_has_no_delay() {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("sample-data/static_100hz_2h.csv.gz");
     let series = gyrolab::core::log::load(&path, &Default::default()).unwrap();
-    let truth = pipeline::truth::read_truth(
+    let truth = gyrolab::core::simulate::truth::read_truth(
         &simulate::truth_path(&path),
         series.samples.len(),
         series.rate_hz,
     )
     .unwrap();
-    let r = pipeline::analyze(&series, &quick(), Some(&truth), None).unwrap();
+    let r = gyrolab::core::session::analyze(&series, &quick(), Some(&truth), None).unwrap();
     assert_static("sample", &r);
 }
 
@@ -178,7 +181,7 @@ fn decimate_auto_models_at_about_ten_hertz() {
         seed: 15,
         ..Default::default()
     };
-    let r = pipeline::analyze(&series_of(&spec), &quick(), None, None).unwrap();
+    let r = gyrolab::core::session::analyze(&series_of(&spec), &quick(), None, None).unwrap();
     assert_eq!(r.modelling.decimate, 10);
     assert_eq!(r.modelling.rate_hz, 10.0);
     // 6000 blocks of 10, less the blocks the deleted 3σ outliers (0.27 %) take
@@ -211,7 +214,7 @@ fn a_cancelled_analysis_stops_within_a_second() {
     let c2 = cancel.clone();
     let t0 = Instant::now();
     let h = std::thread::spawn(move || {
-        let r = pipeline::analyze(&series, &settings, None, Some(&c2));
+        let r = gyrolab::core::session::analyze(&series, &settings, None, Some(&c2));
         (r, Instant::now())
     });
     std::thread::sleep(Duration::from_millis(500));
@@ -238,8 +241,8 @@ fn a_token_never_cancelled_changes_nothing() {
         ..Default::default()
     };
     let s = series_of(&spec);
-    let a = pipeline::analyze(&s, &quick(), None, None).unwrap();
-    let b = pipeline::analyze(&s, &quick(), None, Some(&Cancel::new())).unwrap();
+    let a = gyrolab::core::session::analyze(&s, &quick(), None, None).unwrap();
+    let b = gyrolab::core::session::analyze(&s, &quick(), None, Some(&Cancel::new())).unwrap();
     assert_eq!(
         serde_json::to_string(&a).unwrap(),
         serde_json::to_string(&b).unwrap()

@@ -5,11 +5,11 @@
 //! planner said. The planner's answer moves with the target as the EDF says it must.
 
 use gyrolab::core::allan::{self, AllanOptions, Estimator, TauGrid};
-use gyrolab::core::envelope::quantile;
-use gyrolab::core::noise_terms::{FitWeights, fit_terms, read_slopes};
-use gyrolab::core::planner::{Target, plan, precision};
+use gyrolab::core::noise::fit::{FitWeights, fit_terms, read_slopes};
+use gyrolab::core::noise::planner::{Target, plan, precision};
+use gyrolab::core::noise::theory::TheorySpec;
+use gyrolab::core::simulate::envelope::quantile;
 use gyrolab::core::simulate::{self, SimSpec};
-use gyrolab::core::theory::TheorySpec;
 use gyrolab::core::units::{BIAS_INSTABILITY_FACTOR, Term, Unit};
 use rayon::prelude::*;
 

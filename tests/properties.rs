@@ -2,10 +2,10 @@
 //! Property tests of core invariants against independent computations.
 
 use gyrolab::core::allan::{self, Estimator};
-use gyrolab::core::arma::ArmaModel;
-use gyrolab::core::correlation;
-use gyrolab::core::kalman::{self, KalmanForm, KalmanInit, KalmanSettings};
-use gyrolab::core::stationarity;
+use gyrolab::core::filter::kalman::{self, KalmanForm, KalmanInit, KalmanSettings};
+use gyrolab::core::timeseries::arma::ArmaModel;
+use gyrolab::core::timeseries::correlation;
+use gyrolab::core::timeseries::stationarity;
 use proptest::prelude::*;
 
 fn series() -> impl Strategy<Value = Vec<f64>> {

@@ -5,7 +5,7 @@
 //! deviation).
 
 use gyrolab::core::log::{self, ColumnSel, LoadOptions};
-use gyrolab::core::pipeline::{self as report, AllanSettings};
+use gyrolab::core::noise::AllanSettings;
 use gyrolab::core::units::Term;
 use std::path::PathBuf;
 
@@ -34,7 +34,7 @@ fn adis16405_gyro_x_against_its_datasheet() {
     assert_eq!(s.samples.len(), 1_000_000);
     assert!((s.rate_hz - 100.0).abs() < 1e-6, "{}", s.rate_hz);
     assert!(s.warnings.is_empty(), "{:?}", s.warnings);
-    let r = report::allan_report_owned(s, &AllanSettings::default()).unwrap();
+    let r = gyrolab::core::noise::allan_report_owned(s, &AllanSettings::default()).unwrap();
     let fit = r.noise.fit.as_ref().unwrap();
     let n_paper = fit[Term::N].paper.as_ref().unwrap().value.unwrap();
     let n_slope = r.noise.slopes.terms[Term::N]

@@ -1,13 +1,13 @@
 #![allow(clippy::unwrap_used)]
 //! Core's analysis session, headless: each product made once and shared, a cancelled request
 //! caching nothing, new settings keeping the products they do not touch, and the session's
-//! analysis (which reuses its Allan report and PSD) equal to `pipeline::analyze` run from scratch.
+//! analysis (which reuses its Allan report and PSD) equal to `gyrolab::core::session::analyze` run from scratch.
 
-use gyrolab::core::arma::Order;
 use gyrolab::core::cancel::Cancel;
-use gyrolab::core::pipeline::{self, Settings};
+use gyrolab::core::session::Settings;
 use gyrolab::core::session::{Session, SessionError, SessionSettings, Source};
 use gyrolab::core::simulate::SimSpec;
+use gyrolab::core::timeseries::arma::Order;
 use std::sync::Arc;
 
 fn spec() -> SimSpec {
@@ -24,7 +24,7 @@ fn spec() -> SimSpec {
 fn settings() -> SessionSettings {
     SessionSettings {
         analysis: Settings {
-            model: pipeline::ModelSettings {
+            model: gyrolab::core::session::ModelSettings {
                 arma_max: Order::new(1, 1),
                 ..Default::default()
             },
@@ -100,7 +100,9 @@ fn the_sessions_analysis_is_analyze_from_scratch() {
         Some(&truth[..]),
         "a simulation's truth comes with it"
     );
-    let direct = pipeline::analyze(s.series(), &settings().analysis, Some(&truth), None).unwrap();
+    let direct =
+        gyrolab::core::session::analyze(s.series(), &settings().analysis, Some(&truth), None)
+            .unwrap();
     let via = s.analysis(None).unwrap();
     assert_eq!(
         serde_json::to_value(&*via).unwrap(),

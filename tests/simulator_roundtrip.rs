@@ -4,7 +4,7 @@
 //! fit agrees with the plot.
 
 use gyrolab::core::allan::{self, AllanCurve, AllanOptions, Estimator, TauGrid, edf};
-use gyrolab::core::noise_terms::{self, FitWeights, TermEstimate, TermFit};
+use gyrolab::core::noise::fit::{self, FitWeights, TermEstimate, TermFit};
 use gyrolab::core::simulate::{self, SimSpec};
 use gyrolab::core::units::{Term, Unit};
 
@@ -24,7 +24,7 @@ fn curve(spec: &SimSpec) -> AllanCurve {
 }
 
 fn fit(spec: &SimSpec) -> TermFit {
-    noise_terms::fit_terms(&curve(spec), FitWeights::Edf).unwrap()
+    fit::fit_terms(&curve(spec), FitWeights::Edf).unwrap()
 }
 
 fn rel(a: f64, b: f64) -> f64 {
@@ -101,7 +101,7 @@ fn each_term_alone_is_recovered_by_the_fit() {
         let got = f.get(term).value.unwrap();
         let want = spec.term(term);
         assert!(rel(got, want) < tol, "{term}: fitted {got}, truth {want}");
-        assert_eq!(f.interval_method, noise_terms::IntervalMethod::Jackknife);
+        assert_eq!(f.interval_method, fit::IntervalMethod::Jackknife);
     }
 }
 
@@ -131,7 +131,7 @@ fn slope_readoff_recovers_n_and_k() {
             seed,
             ..Default::default()
         };
-        let s = noise_terms::read_slopes(&curve(&spec));
+        let s = fit::read_slopes(&curve(&spec));
         assert!(
             rel(s.terms[Term::N].value.unwrap(), 0.01) < 0.02,
             "{:?}",
@@ -151,7 +151,7 @@ fn slope_readoff_recovers_n_and_k() {
         duration_s: 20_000.0,
         ..Default::default()
     };
-    let s = noise_terms::read_slopes(&curve(&spec));
+    let s = fit::read_slopes(&curve(&spec));
     assert!(
         rel(s.terms[Term::K].value.unwrap(), 1e-4) < 0.05,
         "{:?}",
@@ -178,7 +178,7 @@ fn the_fit_agrees_with_the_plot() {
             ..Default::default()
         };
         let c = curve(&spec);
-        let f = noise_terms::fit_terms(&c, FitWeights::Edf).unwrap();
+        let f = fit::fit_terms(&c, FitWeights::Edf).unwrap();
         // each term's line, read where the term is read, is the reported value
         for t in Term::ALL {
             let e = f.get(t);
@@ -214,13 +214,13 @@ fn slope_readoff_warns_when_extrapolating() {
         duration_s: 5000.0,
         ..Default::default()
     };
-    let s = noise_terms::read_slopes(&curve(&spec));
+    let s = fit::read_slopes(&curve(&spec));
     assert!(!s.terms[Term::N].warnings.is_empty());
 }
 
 #[test]
 fn the_sample_spec_is_the_bundled_files_spec() {
-    use gyrolab::core::pipeline::truth::TruthFile;
+    use gyrolab::core::simulate::truth::TruthFile;
     let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("sample-data");
     let t: TruthFile = serde_json::from_str(
         &std::fs::read_to_string(dir.join("static_100hz_2h.csv.gz.truth.json")).unwrap(),

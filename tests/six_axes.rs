@@ -4,9 +4,10 @@
 //! not depend on the thread count; Kalibr's file from them; and the six axes of the real ADIS16405
 //! log against its datasheet (skipped where ../shared is absent).
 
-use gyrolab::core::kalibr::{self, KalibrFrom};
 use gyrolab::core::log::{self, ChannelSel, LoadOptions};
-use gyrolab::core::pipeline::{self as report, AllanSettings, MultiReport};
+use gyrolab::core::noise::AllanSettings;
+use gyrolab::core::noise::MultiReport;
+use gyrolab::core::noise::kalibr::{self, KalibrFrom};
 use gyrolab::core::simulate::{SimSpec, simulate};
 use gyrolab::core::units::Term;
 use gyrolab::core::units::{Sensor, Unit};
@@ -82,7 +83,7 @@ fn analyse(threads: usize) -> MultiReport {
         .unwrap();
     pool.install(|| {
         let s = log::load_channels(&p, &opts(), &ChannelSel::All).unwrap();
-        report::channels_report(s, &AllanSettings::default()).unwrap()
+        gyrolab::core::noise::channels_report(s, &AllanSettings::default()).unwrap()
     })
 }
 
@@ -333,11 +334,11 @@ fn adis16405_six_axes_against_the_datasheet() {
         return;
     }
     let s = log::load_channels(&p, &opts(), &ChannelSel::All).unwrap();
-    let r = report::channels_report(s, &AllanSettings::default()).unwrap();
+    let r = gyrolab::core::noise::channels_report(s, &AllanSettings::default()).unwrap();
     assert_eq!(r.channels.len(), 6);
     for c in &r.channels {
         let sl = &c.noise.slopes;
-        let alt = |e: &gyrolab::core::noise_terms::TermEstimate| e.alt().unwrap().value.unwrap();
+        let alt = |e: &gyrolab::core::noise::fit::TermEstimate| e.alt().unwrap().value.unwrap();
         match c.sensor {
             Sensor::Gyro => {
                 // datasheet: ARW 2 °/√h, in-run bias stability 0.007 °/s (the Allan minimum)

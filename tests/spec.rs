@@ -3,9 +3,10 @@
 //! datasheet, and the command's exit codes and refusals.
 mod common;
 use gyrolab::core::log::Series;
-use gyrolab::core::pipeline::{AllanSettings, channels_report};
+use gyrolab::core::noise::AllanSettings;
+use gyrolab::core::noise::channels_report;
+use gyrolab::core::noise::spec::{self, LimitKind, Quantity, Spec, Verdict};
 use gyrolab::core::simulate::{SimSpec, simulate};
-use gyrolab::core::spec::{self, LimitKind, Quantity, Spec, Verdict};
 use gyrolab::core::units::Unit;
 use std::path::PathBuf;
 
@@ -184,7 +185,7 @@ fn bad_specs_are_refused_with_the_reason() {
 }
 
 #[allow(clippy::unwrap_used)]
-fn unit_report(n: f64, hours: f64, seed: u64) -> gyrolab::core::pipeline::MultiReport {
+fn unit_report(n: f64, hours: f64, seed: u64) -> gyrolab::core::noise::MultiReport {
     let spec = SimSpec {
         rate_hz: 100.0,
         duration_s: hours * 3600.0,

@@ -6,8 +6,8 @@
 
 mod common;
 use gyrolab::core::allan::{AllanOptions, TauGrid, allan_deviation};
+use gyrolab::core::noise::theory::{self, Component, GaussMarkov, Sine, TheorySpec};
 use gyrolab::core::simulate::Rng;
-use gyrolab::core::theory::{self, Component, GaussMarkov, Sine, TheorySpec};
 use gyrolab::core::units::{Term, Unit};
 use std::f64::consts::PI;
 

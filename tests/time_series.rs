@@ -4,12 +4,12 @@
 
 mod common;
 use common::series_of;
-use gyrolab::core::arma::Order;
-use gyrolab::core::arma::{self, ArmaModel};
-use gyrolab::core::correlation;
 use gyrolab::core::log::{self, LoadOptions};
-use gyrolab::core::pipeline::{self as report, ModelSettings};
+use gyrolab::core::session::ModelSettings;
 use gyrolab::core::simulate::{self, ArmaSpec, Motion, SimSpec};
+use gyrolab::core::timeseries::arma::Order;
+use gyrolab::core::timeseries::arma::{self, ArmaModel};
+use gyrolab::core::timeseries::correlation;
 use std::path::PathBuf;
 
 fn arma_series(ar: &[f64], ma: &[f64], sigma2: f64, n: usize, seed: u64) -> Vec<f64> {
@@ -223,12 +223,12 @@ fn filters_on_a_static_log() {
         ..Default::default()
     };
     let ms = ModelSettings {
-        decimate: report::Decimate::By(10),
+        decimate: gyrolab::core::session::Decimate::By(10),
         ..Default::default()
     };
-    let r = report::analyze(
+    let r = gyrolab::core::session::analyze(
         &series_of(&spec),
-        &report::Settings {
+        &gyrolab::core::session::Settings {
             model: ms.clone(),
             ..Default::default()
         },
@@ -260,12 +260,12 @@ fn filters_against_the_truth_of_a_moving_log() {
     };
     let truth = simulate::true_signal(&spec, spec.samples());
     let ms = ModelSettings {
-        decimate: report::Decimate::By(10),
+        decimate: gyrolab::core::session::Decimate::By(10),
         ..Default::default()
     };
-    let r = report::analyze(
+    let r = gyrolab::core::session::analyze(
         &series_of(&spec),
-        &report::Settings {
+        &gyrolab::core::session::Settings {
             model: ms.clone(),
             ..Default::default()
         },
@@ -298,7 +298,7 @@ fn filters_against_the_truth_of_a_moving_log() {
 
 #[test]
 fn model_acf_and_pacf_equal_statsmodels_arma_process() {
-    use gyrolab::core::arma::{ArmaModel, model_acf, model_pacf};
+    use gyrolab::core::timeseries::arma::{ArmaModel, model_acf, model_pacf};
     let p = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("tests/data/arma_acf_reference.json");
     let r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap();
@@ -338,8 +338,8 @@ fn model_acf_and_pacf_equal_statsmodels_arma_process() {
 #[test]
 fn the_arma_implied_allan_variance_is_exact_and_matches_a_simulation() {
     use gyrolab::core::allan::{AllanOptions, allan_deviation};
-    use gyrolab::core::arma::{ArmaModel, autocovariances, model_avar};
     use gyrolab::core::simulate::{ArmaSpec, SimSpec, simulate};
+    use gyrolab::core::timeseries::arma::{ArmaModel, autocovariances, model_avar};
     use statrs::distribution::{ChiSquared, ContinuousCDF};
     let m = ArmaModel {
         ar: vec![1.2, -0.3],
@@ -410,8 +410,8 @@ fn the_arma_implied_allan_variance_is_exact_and_matches_a_simulation() {
 /// lag ≤ p + q) to 1e-6, Jarque–Bera, and the AR/MA roots to 1e-9.
 #[test]
 fn diagnostics_equal_statsmodels_and_numpy_roots() {
-    use gyrolab::core::arma::{ArmaFit, loglik};
-    use gyrolab::core::diagnostics::{diagnose, standardised_residuals};
+    use gyrolab::core::timeseries::arma::{ArmaFit, loglik};
+    use gyrolab::core::timeseries::diagnostics::{diagnose, standardised_residuals};
     let r: serde_json::Value = serde_json::from_str(
         &std::fs::read_to_string(
             PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/diagnostics_reference.json"),
@@ -424,7 +424,7 @@ fn diagnostics_equal_statsmodels_and_numpy_roots() {
     for m in models {
         let ar: Vec<f64> = serde_json::from_value(m["ar"].clone()).unwrap();
         let ma: Vec<f64> = serde_json::from_value(m["ma"].clone()).unwrap();
-        let (zar, zma) = gyrolab::core::diagnostics::roots(&ar, &ma);
+        let (zar, zma) = gyrolab::core::timeseries::diagnostics::roots(&ar, &ma);
         for (got, want) in [(&zar, &m["ar_roots"]), (&zma, &m["ma_roots"])] {
             let want = want.as_array().unwrap();
             assert_eq!(got.len(), want.len(), "ARMA({},{})", m["p"], m["q"]);

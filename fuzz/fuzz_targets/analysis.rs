@@ -3,8 +3,8 @@
 //! is built and written as SVG (the PNG writer rasterises that same SVG).
 #![no_main]
 use gyrolab::core::log::Series;
-use gyrolab::core::arma::Order;
-use gyrolab::core::pipeline::{self as report, ModelSettings};
+use gyrolab::core::timeseries::arma::Order;
+use gyrolab::core::session::ModelSettings;
 use gyrolab::core::units::Unit;
 use libfuzzer_sys::fuzz_target;
 
@@ -29,7 +29,7 @@ fuzz_target!(|data: &[u8]| {
         .parse::<gyrolab::core::allan::family::EstimatorList>()
         .unwrap();
     use gyrolab::core::allan::family::FamilyEstimator as F;
-    let all = report::AllanSettings {
+    let all = gyrolab::core::noise::AllanSettings {
         deviations: every.others,
         // the noise terms from each curve that has them, in turn
         terms_from: [
@@ -44,13 +44,13 @@ fuzz_target!(|data: &[u8]| {
         allan_curve: data.len() % 3 != 0,
         ..Default::default()
     };
-    if let Ok(r) = report::allan_report(&series, &all) {
+    if let Ok(r) = gyrolab::core::noise::allan_report(&series, &all) {
         assert_eq!(r.deviations.len(), 12);
         // the guided reading of any report, its text, its cursor and its marks on the figure
-        let rd = gyrolab::core::explain::reading(&r);
-        let _ = gyrolab::core::explain::reading_text(&rd);
+        let rd = gyrolab::core::noise::explain::reading(&r);
+        let _ = gyrolab::core::noise::explain::reading_text(&rd);
         for tau in [1e-300, 0.1, 1.0, 1e300, f64::NAN] {
-            let _ = gyrolab::core::explain::explain_at(&rd, &r.allan.points, r.input.samples, tau);
+            let _ = gyrolab::core::noise::explain::explain_at(&rd, &r.allan.points, r.input.samples, tau);
         }
         let mut fig = gyrolab::core::figure::allan::allan_figure(
             &r.allan.points,
@@ -66,7 +66,7 @@ fuzz_target!(|data: &[u8]| {
     // the teaching theory of any terms, rate and length: refused by its check, or finite
     if samples.len() >= 7 {
         let a = |i: usize| samples[i].abs();
-        let spec = gyrolab::core::theory::TheorySpec {
+        let spec = gyrolab::core::noise::theory::TheorySpec {
             q: a(0),
             n: a(1),
             b: a(2),
@@ -74,15 +74,15 @@ fuzz_target!(|data: &[u8]| {
             r: a(4),
             rate_hz: a(5),
             duration_s: a(6),
-            sine: samples.get(7).map(|&f| gyrolab::core::theory::Sine { amplitude: 1.0, freq_hz: f }),
+            sine: samples.get(7).map(|&f| gyrolab::core::noise::theory::Sine { amplitude: 1.0, freq_hz: f }),
             ..Default::default()
         };
         if spec.check().is_ok() && spec.duration_s * spec.rate_hz < 1e12 {
-            let c = gyrolab::core::theory::theory_at(&spec, &spec.taus(5), "deg/s");
+            let c = gyrolab::core::noise::theory::theory_at(&spec, &spec.taus(5), "deg/s");
             assert!(c.theory.iter().all(|v| !v.is_nan()));
             // the record-length planner of the same terms: a precision with a finite interval,
             // or none; a plan or an error; its sentence and its figure
-            use gyrolab::core::planner;
+            use gyrolab::core::noise::planner;
             for t in gyrolab::core::units::Term::ALL {
                 if let Some(p) = planner::precision(&spec, t, spec.duration_s) {
                     assert!(p.rel_lo >= 0.0 && p.rel_hi.is_finite() && p.half_width >= 0.0);
@@ -105,7 +105,7 @@ fuzz_target!(|data: &[u8]| {
         ljung_box_lags: 6,
         ..Default::default()
     };
-    if let Ok(r) = report::analyze(&series, &report::Settings { model: ms.clone(), ..Default::default() }, None, None) {
+    if let Ok(r) = gyrolab::core::session::analyze(&series, &gyrolab::core::session::Settings { model: ms.clone(), ..Default::default() }, None, None) {
         let json = serde_json::to_string(&r).unwrap_or_default();
         assert!(!json.contains("NaN") && !json.contains("inf"));
         let src = gyrolab::core::figure::FigureSource {

@@ -2,7 +2,7 @@
 //! that parses converts every line to a finite positive SI value and gives the implied Allan
 //! curve finite values.
 #![no_main]
-use gyrolab::core::spec::Spec;
+use gyrolab::core::noise::spec::Spec;
 use gyrolab::core::units::Unit;
 use libfuzzer_sys::fuzz_target;
 

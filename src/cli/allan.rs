@@ -63,7 +63,7 @@ pub fn channels_run(a: &AllanArgs, sel: &ChannelSel) -> Result<MultiReport, CliE
     // the axes' figure and table are read against the Allan curves
     settings.allan_curve = true;
     let series = a.load.load_channels(sel)?;
-    pipeline::channels_report(series, &settings).map_err(CliError::from)
+    crate::core::noise::channels_report(series, &settings).map_err(CliError::from)
 }
 
 pub(crate) fn list_cmd(a: &AllanArgs, out: &mut dyn Write) -> Result<(), CliError> {
@@ -183,7 +183,7 @@ pub(crate) fn print_multi(rep: &MultiReport, out: &mut dyn Write) -> std::io::Re
 
 pub(crate) fn allan_settings(a: &AllanArgs) -> Result<AllanSettings, CliError> {
     let terms_from = match &a.terms_from {
-        Some(t) => defaults::parse_terms_from(t, &a.estimator).map_err(CliError)?,
+        Some(t) => defaults::parse_terms_from(t, &a.estimator).map_err(CliError::from)?,
         None => None,
     };
     let mut s = AllanSettings {
@@ -256,8 +256,8 @@ pub(crate) fn allan(a: &AllanArgs, out: &mut dyn Write) -> Result<(), CliError> 
     } else {
         print_report(&rep, out).map_err(io)?;
         if a.explain {
-            let r = crate::core::explain::reading(&rep);
-            write!(out, "\n{}", crate::core::explain::reading_text(&r)).map_err(io)?;
+            let r = crate::core::noise::explain::reading(&rep);
+            write!(out, "\n{}", crate::core::noise::explain::reading_text(&r)).map_err(io)?;
         }
     }
     Ok(())
@@ -390,7 +390,8 @@ pub fn print_report(rep: &AllanReport, out: &mut dyn Write) -> std::io::Result<(
                 print_term(out, e)?;
             }
         }
-        if let (Some(s), Some(how)) = (&d.slopes, family::read_off(d.estimator)) {
+        if let (Some(s), Some(how)) = (&d.slopes, crate::core::noise::family::read_off(d.estimator))
+        {
             writeln!(
                 out,
                 " read off the {} curve (N at τ={} s, K at τ={} s, B = σmin/{}):",

@@ -142,7 +142,7 @@ pub(crate) fn analyze_cmd(a: &AnalyzeArgs, out: &mut dyn Write) -> Result<(), Cl
             filters: None,
             channels: None,
             layers: AllanLayers::default(),
-            show_outliers: crate::core::trace::outliers_shown_by_default(
+            show_outliers: crate::core::figure::trace::outliers_shown_by_default(
                 rep.preprocess.outliers_removed,
                 series.samples.len(),
             ),

@@ -11,8 +11,8 @@ pub struct BatchArgs {
     #[arg(long)]
     pub spec: Option<PathBuf>,
     /// what the rows and the check take: slopes (IEEE 952 read-off) or fit (the five-term fit)
-    #[arg(long, default_value_t = crate::core::spec::From::default())]
-    pub from: crate::core::spec::From,
+    #[arg(long, default_value_t = crate::core::noise::spec::From::default())]
+    pub from: crate::core::noise::spec::From,
     /// channels: gyro, accel, all, or a list of names (default: all the IMU axes)
     #[arg(long)]
     pub channels: Option<String>,
@@ -40,7 +40,7 @@ pub struct BatchArgs {
 }
 
 pub(crate) fn batch_cmd(b: &BatchArgs, out: &mut dyn Write) -> Result<u8, CliError> {
-    use crate::core::batch;
+    use crate::core::session::lot;
     use std::io::IsTerminal;
     if b.threads == 0 {
         return Err(CliError("--threads must be at least 1".into()));
@@ -50,9 +50,9 @@ pub(crate) fn batch_cmd(b: &BatchArgs, out: &mut dyn Write) -> Result<u8, CliErr
         Some(c) => c.parse::<ChannelSel>().map_err(CliError)?,
         None => ChannelSel::All,
     };
-    let (files, skipped) = batch::expand_listed(&b.files).map_err(CliError)?;
+    let (files, skipped) = lot::expand_listed(&b.files).map_err(CliError::from)?;
     if !skipped.is_empty() {
-        eprintln!("gyrolab: warning: {}", batch::skipped_warning(&skipped));
+        eprintln!("gyrolab: warning: {}", lot::skipped_warning(&skipped));
     }
     let opts = LoadOptions {
         rate_hz: b.rate,
@@ -64,7 +64,7 @@ pub(crate) fn batch_cmd(b: &BatchArgs, out: &mut dyn Write) -> Result<u8, CliErr
     let total = files.len();
     let mut done = 0usize;
     let mut write_err: Option<std::io::Error> = None;
-    let results = batch::run_batch(&files, &opts, &sel, spec.as_ref(), b.from, b.threads, |r| {
+    let results = lot::run_batch(&files, &opts, &sel, spec.as_ref(), b.from, b.threads, |r| {
         done += 1;
         if tty {
             eprint!("\r[{done}/{total}] {}", r.path);
@@ -83,17 +83,18 @@ pub(crate) fn batch_cmd(b: &BatchArgs, out: &mut dyn Write) -> Result<u8, CliErr
     if let Some(e) = write_err {
         return Err(io(e));
     }
-    let summary = batch::summary(
+    let summary = lot::summary(
         total,
         skipped.iter().map(|p| p.display().to_string()).collect(),
         &results,
     );
     if let Some(p) = &b.out {
-        let csv = batch::summary_csv(&results);
+        let csv = lot::summary_csv(&results);
         atomic_write(p, |w| w.write_all(csv.as_bytes())).map_err(CliError::from)?;
     }
     if let Some(p) = &b.report {
-        let html = batch::report_html(&results, &summary.stats, spec.as_ref(), VERSION);
+        let html =
+            crate::core::export::html::lot_report(&results, &summary.stats, spec.as_ref(), VERSION);
         atomic_write(p, |w| w.write_all(html.as_bytes())).map_err(CliError::from)?;
     }
     let code = summary.exit_code();
@@ -104,7 +105,7 @@ pub(crate) fn batch_cmd(b: &BatchArgs, out: &mut dyn Write) -> Result<u8, CliErr
         });
         writeln!(out, "{line}").map_err(io)?;
     } else if b.json {
-        let report = batch::BatchReport { summary, results };
+        let report = lot::BatchReport { summary, results };
         crate::core::export::write_json(&mut *out, &report).map_err(CliError::from)?;
     } else {
         print_batch(&results, &summary.stats, summary.verdict, out).map_err(io)?;
@@ -113,9 +114,9 @@ pub(crate) fn batch_cmd(b: &BatchArgs, out: &mut dyn Write) -> Result<u8, CliErr
 }
 
 pub(crate) fn print_batch(
-    results: &[crate::core::batch::FileResult],
-    stats: &[crate::core::batch::LotStat],
-    verdict: Option<crate::core::spec::Verdict>,
+    results: &[crate::core::session::lot::FileResult],
+    stats: &[crate::core::session::lot::LotStat],
+    verdict: Option<crate::core::noise::spec::Verdict>,
     out: &mut dyn Write,
 ) -> std::io::Result<()> {
     let f = |v: Option<f64>| {

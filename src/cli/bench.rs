@@ -23,7 +23,7 @@ pub(crate) fn bench(b: &BenchArgs, out: &mut dyn Write) -> Result<(), CliError> 
             let t0 = std::time::Instant::now();
             let series = b.load.load_channels(&sel)?;
             let t1 = t0.elapsed().as_secs_f64();
-            let rep = pipeline::channels_report(series, &AllanSettings::default())
+            let rep = crate::core::noise::channels_report(series, &AllanSettings::default())
                 .map_err(CliError::from)?;
             let t = t0.elapsed().as_secs_f64() - t1;
             n = (
@@ -52,8 +52,8 @@ pub(crate) fn bench(b: &BenchArgs, out: &mut dyn Write) -> Result<(), CliError> 
         let t0 = std::time::Instant::now();
         let series = b.load.load()?;
         let t1 = t0.elapsed().as_secs_f64();
-        let rep =
-            pipeline::allan_report(&series, &AllanSettings::default()).map_err(CliError::from)?;
+        let rep = crate::core::noise::allan_report(&series, &AllanSettings::default())
+            .map_err(CliError::from)?;
         let t = t0.elapsed().as_secs_f64();
         n = rep.input.samples;
         best = best.min(t);

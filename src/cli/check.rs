@@ -17,8 +17,8 @@ pub struct CheckArgs {
     #[arg(long, conflicts_with = "column")]
     pub channels: Option<String>,
     /// what is compared: slopes (IEEE 952 read-off: N at τ = 1 s, σ_min, K at τ = 3 s) or fit
-    #[arg(long, default_value_t = crate::core::spec::From::default())]
-    pub from: crate::core::spec::From,
+    #[arg(long, default_value_t = crate::core::noise::spec::From::default())]
+    pub from: crate::core::noise::spec::From,
     /// write the Allan figure of the gyro axes (or the accelerometer's, for a log without
     /// gyros) with the curve the datasheet implies, dashed, to this .png or .svg file
     #[arg(long)]
@@ -33,7 +33,7 @@ pub struct CheckArgs {
 }
 
 pub(crate) fn check_cmd(c: &CheckArgs, out: &mut dyn Write) -> Result<u8, CliError> {
-    use crate::core::spec;
+    use crate::core::noise::spec;
     if c.spec_template {
         out.write_all(spec::spec_template().as_bytes())
             .map_err(io)?;
@@ -51,7 +51,7 @@ pub(crate) fn check_cmd(c: &CheckArgs, out: &mut dyn Write) -> Result<u8, CliErr
     let s = c.load.session(settings)?;
     let r = s.check(&sp, None, None)?;
     // the figure: the axes' Allan curves with the datasheet's, for --plot and --report
-    let figure = s.check_figure(&sp, None)?;
+    let figure = crate::core::figure::set::check_figure(s.multi(None)?.as_ref(), &sp);
     if let Some(p) = &c.plot {
         let format = plot_format(p)?;
         let fig = figure
@@ -63,7 +63,7 @@ pub(crate) fn check_cmd(c: &CheckArgs, out: &mut dyn Write) -> Result<u8, CliErr
         let svg = figure
             .as_ref()
             .map(|f| crate::core::figure::figure_svg(f, crate::core::figure::Page::default()));
-        let html = spec::report_html(&r, svg.as_deref(), VERSION);
+        let html = crate::core::export::html::check_report(&r, svg.as_deref(), VERSION);
         atomic_write(p, |w| w.write_all(html.as_bytes())).map_err(CliError::from)?;
     }
     if c.json {
@@ -75,10 +75,10 @@ pub(crate) fn check_cmd(c: &CheckArgs, out: &mut dyn Write) -> Result<u8, CliErr
 }
 
 pub(crate) fn print_check(
-    r: &crate::core::spec::CheckReport,
+    r: &crate::core::noise::spec::CheckReport,
     out: &mut dyn Write,
 ) -> std::io::Result<()> {
-    use crate::core::spec::LimitKind;
+    use crate::core::noise::spec::LimitKind;
     let f = |v: Option<f64>| {
         v.map(|v| crate::core::units::sig(v, 3))
             .unwrap_or_else(|| "—".into())
@@ -90,9 +90,9 @@ pub(crate) fn print_check(
         r.spec.part,
         r.spec.source,
         match r.from {
-            crate::core::spec::From::Slopes =>
+            crate::core::noise::spec::From::Slopes =>
                 "IEEE 952 read-off (N at τ = 1 s, σ_min, K at τ = 3 s)",
-            crate::core::spec::From::Fit => "the five-term fit",
+            crate::core::noise::spec::From::Fit => "the five-term fit",
         }
     )?;
     for c in &r.channels {

@@ -29,11 +29,11 @@ pub struct EnvelopeArgs {
     pub json: bool,
 }
 
-pub use crate::core::export::write_rate_csv as write_csv;
+pub use crate::core::files::write_rate_csv as write_csv;
 
 pub(crate) fn envelope_cmd(e: &EnvelopeArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let spec = e.terms.sim_spec(e.rate, e.duration, e.units, e.seed);
-    let env = crate::core::envelope::envelope(&spec, e.runs, e.estimator, None, |_| {})
+    let env = crate::core::simulate::envelope::envelope(&spec, e.runs, e.estimator, None, |_| {})
         .map_err(|m| CliError(format!("envelope: {m}")))?;
     if e.json {
         return crate::core::export::write_json(&mut *out, &env).map_err(CliError::from);
@@ -74,7 +74,7 @@ pub(crate) fn envelope_cmd(e: &EnvelopeArgs, out: &mut dyn Write) -> Result<(), 
             writeln!(
                 out,
                 "68 % intervals covering the theory, pooled over τ with ≥ {} clusters: {:.1} %",
-                crate::core::envelope::POOLED_MIN_CLUSTERS,
+                crate::core::simulate::envelope::POOLED_MIN_CLUSTERS,
                 100.0 * c
             )?;
         }

@@ -26,7 +26,7 @@ pub struct ExerciseArgs {
 
 pub(crate) fn exercise_cmd(e: &ExerciseArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let spec = e.terms.sim_spec(e.rate, e.duration, e.units, e.seed);
-    let w = crate::core::exercise::write_exercise(&e.out, &spec, e.force)
+    let w = crate::core::simulate::exercise::write_exercise(&e.out, &spec, e.force)
         .map_err(|m| CliError(format!("exercise: {m}")))?;
     writeln!(
         out,

@@ -10,8 +10,8 @@ pub struct KalibrArgs {
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// where N and K come from: slopes (IEEE 952 read-off, as allan_variance_ros) or fit
-    #[arg(long, default_value_t = crate::core::kalibr::KalibrFrom::default())]
-    pub from: crate::core::kalibr::KalibrFrom,
+    #[arg(long, default_value_t = crate::core::noise::kalibr::KalibrFrom::default())]
+    pub from: crate::core::noise::kalibr::KalibrFrom,
     /// the axis to take (x, y, z or a channel name); default: the largest value over the axes
     #[arg(long)]
     pub axis: Option<String>,
@@ -38,7 +38,7 @@ pub(crate) fn kalibr_cmd(k: &KalibrArgs, out: &mut dyn Write) -> Result<(), CliE
             allan: AllanSettings {
                 terms_from: match &k.terms_from {
                     Some(t) => defaults::parse_terms_from(t, &EstimatorList::default())
-                        .map_err(CliError)?,
+                        .map_err(CliError::from)?,
                     None => None,
                 },
                 ..AllanSettings::default()

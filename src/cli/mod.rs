@@ -3,26 +3,29 @@
 //! flags onto core's settings, asks core (the analysis session for a log) and prints; no
 //! default, threshold or format is decided here. Errors about data or files are printed by
 //! `main` as one line on stderr, with exit code 2.
-use crate::core::allan::family::{self, EstimatorList};
+use crate::core::allan::family::EstimatorList;
 use crate::core::allan::{AllanOptions, TauGrid};
-use crate::core::arma::Order;
-use crate::core::export::atomic_write;
 use crate::core::figure::allan::AllanLayers;
 use crate::core::figure::{Figure, FigureFormat, FigureSource, write_figure};
-use crate::core::kalman::KalmanForm;
+use crate::core::files::atomic_write;
+use crate::core::filter::kalman::KalmanForm;
 use crate::core::log::{self, ChannelSel, ColumnSel, LoadOptions, Quantity};
-use crate::core::noise_terms::{FitWeights, TermEstimate};
-use crate::core::pipeline::settings::{self as defaults, AllGridCap, Cutoff, Decimate};
-use crate::core::pipeline::truth::TruthFile;
-use crate::core::pipeline::{
-    self as pipeline, AllanInput, AllanReport, AllanSettings, AnalyzeReport, ModelSettings,
-    MultiReport, Settings,
-};
+use crate::core::noise::AllanInput;
+use crate::core::noise::AllanReport;
+use crate::core::noise::AllanSettings;
+use crate::core::noise::MultiReport;
+use crate::core::noise::fit::{FitWeights, TermEstimate};
+use crate::core::session::AnalyzeReport;
+use crate::core::session::ModelSettings;
+use crate::core::session::Settings;
+use crate::core::session::settings::{self as defaults, AllGridCap, Cutoff, Decimate};
 use crate::core::session::{
     self, KalibrSettings, Session, SessionError, SessionSettings, Setting, Source, TruthSource,
 };
+use crate::core::simulate::truth::TruthFile;
 use crate::core::simulate::{self as sim, ArmaSpec, SimSpec};
-use crate::core::stationarity::Threshold;
+use crate::core::timeseries::arma::Order;
+use crate::core::timeseries::stationarity::Threshold;
 use crate::core::units::{Sensor, Term, Unit};
 use clap::{Args, CommandFactory, Parser, Subcommand};
 use std::io::Write;

@@ -35,7 +35,7 @@ pub struct PlanArgs {
 }
 
 pub(crate) fn plan_cmd(p: &PlanArgs, out: &mut dyn Write) -> Result<(), CliError> {
-    use crate::core::planner::{self, Target};
+    use crate::core::noise::planner::{self, Target};
     use crate::core::units::sig;
     let spec = p.terms.theory_spec(p.rate, p.duration);
     spec.check().map_err(|e| CliError(format!("plan: {e}")))?;
@@ -49,10 +49,12 @@ pub(crate) fn plan_cmd(p: &PlanArgs, out: &mut dyn Write) -> Result<(), CliError
         None => Target::Resolved,
     };
     let rep = planner::plan_report(&spec, p.term, target, p.units.symbol()).map_err(|e| {
-        CliError(format!(
-            "plan: {}",
-            e.replace("give Q, N, B, K or R", "give --q, --n, --b, --k or --r")
-        ))
+        CliError(match e {
+            planner::PlanError::NoTerms => {
+                "plan: no terms set (give --q, --n, --b, --k or --r)".into()
+            }
+            e => format!("plan: {e}"),
+        })
     })?;
     if let Some(path) = &p.plot {
         let format = plot_format(path)?;

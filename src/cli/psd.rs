@@ -40,8 +40,8 @@ pub(crate) fn psd_cmd(a: &PsdArgs, out: &mut dyn Write) -> Result<(), CliError> 
     };
     let s = a.load.session(settings)?;
     let spectrum = s.spectrum_checked()?;
-    let rep = pipeline::PsdReport {
-        input: pipeline::InputInfo::of(s.series()),
+    let rep = crate::core::spectrum::PsdReport {
+        input: crate::core::noise::InputInfo::of(s.series()),
         psd: spectrum.raw.clone(),
     };
     if let (Some(p), Some(format)) = (&a.plot, format) {

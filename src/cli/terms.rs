@@ -41,8 +41,12 @@ impl TermArgs {
     }
 
     /// The theory of these terms (no Gauss–Markov term, no sine).
-    pub fn theory_spec(&self, rate_hz: f64, duration_s: f64) -> crate::core::theory::TheorySpec {
-        crate::core::theory::TheorySpec {
+    pub fn theory_spec(
+        &self,
+        rate_hz: f64,
+        duration_s: f64,
+    ) -> crate::core::noise::theory::TheorySpec {
+        crate::core::noise::theory::TheorySpec {
             q: self.q,
             n: self.n,
             b: self.b,

@@ -38,7 +38,7 @@ pub struct TheoryArgs {
 }
 
 pub(crate) fn theory_cmd(t: &TheoryArgs, out: &mut dyn Write) -> Result<(), CliError> {
-    use crate::core::theory;
+    use crate::core::noise::theory;
     let spec = theory::TheorySpec {
         gauss_markov: t
             .gm_sigma

@@ -1,14 +1,14 @@
 //! The lot view: several logs at once (multi-select, several dropped files, "Open folder…", or
-//! `gyrolab DIR`), analysed by core's batch ([`crate::core::batch`]) on worker threads. The side
+//! `gyrolab DIR`), analysed by core's batch ([`crate::core::session::lot`]) on worker threads. The side
 //! panel holds the lot's summary, the spec, the axis and the sortable lot table (click a unit to
 //! open it alone); the central area the axis's Allan curves, one colour per unit, and each
 //! term's strip plot ([`crate::core::figure::lot`]). Failing units are red when a spec is
 //! loaded.
 
 use super::{Command, GyrolabApp};
-use crate::core::batch::{self, FileResult, LotColumn, LotStat};
 use crate::core::figure::{Figure, FigureFormat, lot as lotfig};
-use crate::core::spec::{Spec, Verdict};
+use crate::core::noise::spec::{Spec, Verdict};
+use crate::core::session::lot::{self, FileResult, LotColumn, LotStat};
 use crate::core::units::sig;
 use std::path::PathBuf;
 
@@ -24,7 +24,7 @@ pub struct Lot {
 
 impl Lot {
     pub fn new(files: Vec<PathBuf>, results: Vec<FileResult>) -> Self {
-        let stats = batch::lot_stats(&results);
+        let stats = lot::lot_stats(&results);
         let axis = results
             .iter()
             .flat_map(|r| r.axes.first())
@@ -56,7 +56,7 @@ impl Lot {
     /// The figures on display: the axis's curves, then the strips of the terms it has.
     pub fn figures(&self, spec: Option<&Spec>) -> (Option<Figure>, Vec<Figure>) {
         let curves = lotfig::lot_curves(&self.results, &self.axis, spec);
-        let strips = batch::lot_terms(&self.results, &self.stats)
+        let strips = lot::lot_terms(&self.results, &self.stats)
             .iter()
             .filter(|t| t.axes.contains(&self.axis))
             .map(lotfig::lot_strip)
@@ -82,13 +82,7 @@ pub struct LoadedSpec {
 }
 
 fn verdict_color(v: Verdict) -> egui::Color32 {
-    match v {
-        Verdict::Pass => egui::Color32::from_rgb(46, 125, 50),
-        Verdict::Fail => egui::Color32::from_rgb(198, 40, 40),
-        Verdict::Marginal => egui::Color32::from_rgb(239, 108, 0),
-        Verdict::Unresolved => egui::Color32::from_rgb(117, 117, 117),
-        Verdict::Info => egui::Color32::from_rgb(21, 101, 192),
-    }
+    super::plots::color(crate::core::figure::verdict_color(v))
 }
 
 /// A verdict as a coloured label.
@@ -121,7 +115,7 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec
             Some((part, path)) => {
                 ui.label(format!("spec: {part}"))
                     .on_hover_text(path.display().to_string());
-                if let Some(v) = batch::lot_verdict(&lot.results) {
+                if let Some(v) = lot::lot_verdict(&lot.results) {
                     ui.label("lot:");
                     verdict_label(ui, v);
                 }
@@ -142,7 +136,7 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec
         }
     });
     ui.horizontal(|ui| {
-        use crate::core::spec::From;
+        use crate::core::noise::spec::From;
         let mut from = check_from;
         ui.label("values from");
         ui.radio_value(&mut from, From::Slopes, "slope read-off")
@@ -195,7 +189,7 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec
         "{} [{units}]; * a robust outlier. Click a unit to open it.",
         check_from.describe()
     ));
-    let order = batch::order_by(&lot.results, &lot.axis, lot.sort.0, lot.sort.1);
+    let order = lot::order_by(&lot.results, &lot.axis, lot.sort.0, lot.sort.1);
     let outlier = |path: &str, term: &str| {
         lot.stats
             .iter()

@@ -12,18 +12,22 @@ mod panels;
 pub mod plots;
 pub mod teach;
 
-use crate::core::allan::{AllanOptions, Estimator, TauGrid, family};
-use crate::core::arma::Order;
+use crate::core::allan::{AllanOptions, Estimator, TauGrid};
 use crate::core::cancel::Cancel;
 use crate::core::figure::FigureFormat;
+use crate::core::filter::Cutoff;
+use crate::core::filter::FilterKnobs;
+use crate::core::filter::FilterRun;
 use crate::core::log::{self, ColumnSel, LoadOptions, Quantity, Series};
-use crate::core::pipeline::settings::{DEFAULT_ARMA_MAX, DEFAULT_LOWPASS_FRACTION};
-use crate::core::pipeline::{
-    self, AllanReport, AllanSettings, AnalyzeReport, Cutoff, Decimate, FilterKnobs, FilterRun,
-    ModelSettings,
-};
+use crate::core::noise::AllanReport;
+use crate::core::noise::AllanSettings;
 use crate::core::session;
+use crate::core::session::AnalyzeReport;
+use crate::core::session::Decimate;
+use crate::core::session::ModelSettings;
+use crate::core::session::settings::{DEFAULT_ARMA_MAX, DEFAULT_LOWPASS_FRACTION};
 use crate::core::simulate::{self, SimSpec};
+use crate::core::timeseries::arma::Order;
 use crate::core::units::Unit;
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -76,9 +80,9 @@ pub struct Settings {
     /// which axes: gyro or accelerometer (their units differ)
     pub axes_group: crate::core::units::Sensor,
     /// where the per-axis table and the Kalibr file take N and K from
-    pub kalibr_from: crate::core::kalibr::KalibrFrom,
+    pub kalibr_from: crate::core::noise::kalibr::KalibrFrom,
     /// where the datasheet check takes its values from (`gyrolab check --from`)
-    pub check_from: crate::core::spec::From,
+    pub check_from: crate::core::noise::spec::From,
     /// Kalibr's file written even for a log that seems to move (`gyrolab kalibr --allow-motion`)
     pub kalibr_allow_motion: bool,
     /// the plots' legends (off: collapsed, the data alone)
@@ -110,8 +114,8 @@ impl Default for Settings {
             family_overlay: None,
             terms_from_overlay: false,
             axes_group: crate::core::units::Sensor::Gyro,
-            kalibr_from: crate::core::kalibr::KalibrFrom::default(),
-            check_from: crate::core::spec::From::default(),
+            kalibr_from: crate::core::noise::kalibr::KalibrFrom::default(),
+            check_from: crate::core::noise::spec::From::default(),
             kalibr_allow_motion: false,
             show_legend: true,
             rank_by_bic: false,
@@ -195,15 +199,15 @@ pub struct Session {
     pub selected: Option<Order>,
     /// the selected model's curves and diagnostics, made by the filter job (None: the
     /// analysis's own selection's)
-    pub model_view: Option<pipeline::ModelView>,
+    pub model_view: Option<crate::core::session::ModelView>,
     /// min/max pyramid of the raw trace, for drawing
-    pub raw_pyramid: crate::core::trace::MinMaxPyramid,
+    pub raw_pyramid: crate::core::figure::trace::MinMaxPyramid,
     /// every axis of a multi-axis log (ROS/PX4 IMU source, or a CSV with gyro/acc columns)
-    pub channels: Option<pipeline::MultiReport>,
+    pub channels: Option<crate::core::noise::MultiReport>,
     /// the IMU sources of a ROS or PX4 log
     pub sources: Vec<log::imu::ImuSource>,
     /// the log against the loaded spec (every axis of a multi-axis log, else the one series)
-    pub check: Option<Result<crate::core::spec::CheckReport, String>>,
+    pub check: Option<Result<crate::core::noise::spec::CheckReport, String>>,
 }
 
 impl Session {
@@ -219,7 +223,7 @@ impl Session {
             model_error: None,
             filters: None,
             model_view: None,
-            raw_pyramid: crate::core::trace::MinMaxPyramid::new(&core.series().samples),
+            raw_pyramid: crate::core::figure::trace::MinMaxPyramid::new(&core.series().samples),
             channels: None,
             sources: Vec::new(),
             check: None,
@@ -297,11 +301,11 @@ pub enum Command {
     /// the Kalman and low-pass sliders moved: store them and rerun the filters
     SetKnobs(panels::SliderKnobs),
     /// where the per-axis table and the Kalibr file take N and K from
-    SetKalibrFrom(crate::core::kalibr::KalibrFrom),
+    SetKalibrFrom(crate::core::noise::kalibr::KalibrFrom),
     /// Kalibr's file written even for a log that seems to move
     SetKalibrAllowMotion(bool),
     /// where the datasheet check takes its values from
-    SetCheckFrom(crate::core::spec::From),
+    SetCheckFrom(crate::core::noise::spec::From),
     Simulate,
     ExportJson,
     ExportCsv,
@@ -347,7 +351,7 @@ enum JobResult {
         form: LoadForm,
         core: std::sync::Arc<session::Session>,
         allan: std::sync::Arc<AllanReport>,
-        pyramid: Box<crate::core::trace::MinMaxPyramid>,
+        pyramid: Box<crate::core::figure::trace::MinMaxPyramid>,
     },
     Analysed {
         generation: u64,
@@ -356,7 +360,7 @@ enum JobResult {
     },
     Filtered {
         generation: u64,
-        result: Box<Result<(FilterRun, Option<pipeline::ModelView>), String>>,
+        result: Box<Result<(FilterRun, Option<crate::core::session::ModelView>), String>>,
     },
     Channels {
         generation: u64,
@@ -373,7 +377,7 @@ enum JobResult {
     Lot {
         generation: u64,
         files: Vec<PathBuf>,
-        results: Vec<crate::core::batch::FileResult>,
+        results: Vec<crate::core::session::lot::FileResult>,
     },
 }
 
@@ -492,15 +496,15 @@ impl GyrolabApp {
     /// Analyses a lot on workers (core's batch: each file single-threaded, as many files at once
     /// as there are cores), against the loaded spec if any. Directories give their logs.
     fn start_lot(&mut self, paths: Vec<PathBuf>) {
-        let files = match crate::core::batch::expand_listed(&paths) {
+        let files = match crate::core::session::lot::expand_listed(&paths) {
             Ok((f, skipped)) => {
                 if !skipped.is_empty() {
-                    self.info = Some(crate::core::batch::skipped_warning(&skipped));
+                    self.info = Some(crate::core::session::lot::skipped_warning(&skipped));
                 }
                 f
             }
             Err(e) => {
-                self.error = Some(e);
+                self.error = Some(e.to_string());
                 return;
             }
         };
@@ -516,7 +520,7 @@ impl GyrolabApp {
             .map(|n| n.get())
             .unwrap_or(1);
         self.spawn(move || {
-            let results = crate::core::batch::run_batch(
+            let results = crate::core::session::lot::run_batch(
                 &files,
                 &LoadOptions::default(),
                 &log::ChannelSel::All,
@@ -579,11 +583,11 @@ impl GyrolabApp {
         match what {
             lot::LotExport::Csv => outs.push((
                 dir.join("gyrolab-lot.csv"),
-                crate::core::batch::summary_csv(&l.results),
+                crate::core::session::lot::summary_csv(&l.results),
             )),
             lot::LotExport::Report => outs.push((
                 dir.join("gyrolab-lot.html"),
-                crate::core::batch::report_html(
+                crate::core::export::html::lot_report(
                     &l.results,
                     &l.stats,
                     spec,
@@ -611,7 +615,7 @@ impl GyrolabApp {
                     crate::core::figure::write_figure(&figs[i], format, p)
                         .map_err(|e| e.to_string())
                 }
-                _ => crate::core::export::atomic_write(p, |w| w.write_all(text.as_bytes()))
+                _ => crate::core::files::atomic_write(p, |w| w.write_all(text.as_bytes()))
                     .map_err(|e| e.to_string()),
             };
             if let Err(e) = r {
@@ -713,7 +717,7 @@ impl GyrolabApp {
             };
             // made here, off the UI thread, which then only reads it
             let _ = core.spectrum();
-            let pyramid = Box::new(crate::core::trace::MinMaxPyramid::new(
+            let pyramid = Box::new(crate::core::figure::trace::MinMaxPyramid::new(
                 &core.series().samples,
             ));
             JobResult::Loaded {
@@ -781,17 +785,17 @@ impl GyrolabApp {
                 ..Default::default()
             },
             deviations: self.settings.family_overlay.into_iter().collect(),
-            terms_from: self
-                .settings
-                .family_overlay
-                .filter(|e| self.settings.terms_from_overlay && family::read_off(*e).is_some()),
+            terms_from: self.settings.family_overlay.filter(|e| {
+                self.settings.terms_from_overlay
+                    && crate::core::noise::family::read_off(*e).is_some()
+            }),
             ..Default::default()
         }
     }
 
     /// The pipeline settings the window's widgets describe (everything else: core's defaults,
     /// as `gyrolab analyze` has them).
-    pub fn pipeline_settings(&self) -> pipeline::Settings {
+    pub fn pipeline_settings(&self) -> crate::core::session::Settings {
         let form_decimate = self
             .session
             .as_ref()
@@ -800,8 +804,8 @@ impl GyrolabApp {
         self.pipeline_settings_of(form_decimate)
     }
 
-    fn pipeline_settings_of(&self, decimate: Decimate) -> pipeline::Settings {
-        pipeline::Settings {
+    fn pipeline_settings_of(&self, decimate: Decimate) -> crate::core::session::Settings {
+        crate::core::session::Settings {
             allan: self.allan_settings(),
             model: ModelSettings {
                 decimate,
@@ -1165,7 +1169,7 @@ impl GyrolabApp {
         let prepare = Box::new(move || -> Result<(), String> {
             let sim = simulate::simulate(&spec2).map_err(|e| format!("simulate: {e}"))?;
             std::fs::create_dir_all(&dir).map_err(|e| format!("simulate: {e}"))?;
-            crate::core::export::atomic_write(&p2, |w| log::npy::write_f64(w, &sim.samples))
+            crate::core::files::atomic_write(&p2, |w| log::npy::write_f64(w, &sim.samples))
                 .map_err(|e| e.to_string())
         });
         let mut form = LoadForm::new(path);
@@ -1238,7 +1242,7 @@ impl GyrolabApp {
             self.pending_overwrite = Some(out);
             return;
         }
-        match crate::core::export::atomic_write(&out, |w| w.write_all(file.yaml.as_bytes())) {
+        match crate::core::files::atomic_write(&out, |w| w.write_all(file.yaml.as_bytes())) {
             Ok(()) => self.info = Some(format!("wrote {}", out.display())),
             Err(e) => self.error = Some(e.to_string()),
         }
@@ -1259,10 +1263,10 @@ impl GyrolabApp {
             return;
         }
         let text = if csv {
-            pipeline::export::coefficients_csv(&s.allan)
+            crate::core::export::report::coefficients_csv(&s.allan)
         } else {
             let knobs = s.selected.map(|o| self.knobs(o));
-            match pipeline::export::report_json(
+            match crate::core::export::report::report_json(
                 &s.allan,
                 s.analysis.as_deref(),
                 &self.pipeline_settings(),
@@ -1276,7 +1280,7 @@ impl GyrolabApp {
                 }
             }
         };
-        let result = crate::core::export::atomic_write(&out, |w| w.write_all(text.as_bytes()));
+        let result = crate::core::files::atomic_write(&out, |w| w.write_all(text.as_bytes()));
         match result {
             Ok(()) => self.info = Some(format!("wrote {}", out.display())),
             Err(e) => self.error = Some(e.to_string()),

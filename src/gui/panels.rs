@@ -3,14 +3,14 @@
 
 use super::{Command, GyrolabApp, UnitSystem};
 use crate::core::allan::{Estimator, TauGrid};
-use crate::core::arma::Order;
 use crate::core::figure::FigureFormat;
 use crate::core::log::Quantity;
-use crate::core::noise_terms::TermEstimate;
-use crate::core::pipeline::settings::{Decimate, MAX_LOWPASS_FRACTION};
+use crate::core::noise::fit::TermEstimate;
+use crate::core::session::settings::{Decimate, MAX_LOWPASS_FRACTION};
+use crate::core::timeseries::arma::Order;
 use crate::core::units::{Term, Unit, sig};
 
-use crate::core::explain::term_lesson as explain;
+use crate::core::noise::explain::term_lesson as explain;
 
 const RUN_TEST_HELP: &str = "Run test: the series is cut into segments and each segment's variance is compared with a threshold; a stationary series gives a random-looking sequence of above/below signs. Too few runs (long stretches) or too many (alternation) reject stationarity at the chosen significance.";
 const AIC_HELP: &str = "AIC = −2 log L + 2k rewards likelihood and penalises parameters (k = p + q + 1); BIC penalises more for long series. Each cell shows Δ, its criterion minus the best model's, over the criterion itself, and is coloured by Δ. Click a cell to draw that model on every plot, see its residuals and filter with it. A marks the best by AIC, B the best by BIC; ≈ a model whose AR and MA roots nearly cancel (it is a smaller model with redundant parameters); (x) a fit whose optimiser did not converge.";
@@ -311,14 +311,14 @@ fn term_value(
 /// Every axis of a multi-axis log: N, B, K of each (slope read-off or fit) in the unit system
 /// shown, and the Kalibr export.
 fn axes_table(
-    ch: &crate::core::pipeline::MultiReport,
+    ch: &crate::core::noise::MultiReport,
     sys: UnitSystem,
-    from: &mut crate::core::kalibr::KalibrFrom,
+    from: &mut crate::core::noise::kalibr::KalibrFrom,
     allow_motion: &bool,
     ui: &mut egui::Ui,
     cmds: &mut Vec<Command>,
 ) {
-    use crate::core::kalibr::KalibrFrom;
+    use crate::core::noise::kalibr::KalibrFrom;
     ui.heading("All axes").on_hover_text(
         "each gyro and accelerometer axis of the log analysed on its own (in parallel); N, B, K in the unit system chosen above",
     );
@@ -352,7 +352,7 @@ fn axes_table(
                     c.units
                 ));
                 for t in [Term::N, Term::B, Term::K] {
-                    let Some(e) = crate::core::kalibr::axis_term(c, t, *from) else {
+                    let Some(e) = crate::core::noise::kalibr::axis_term(c, t, *from) else {
                         ui.label("—");
                         continue;
                     };
@@ -417,7 +417,7 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec
     let overlay = app
         .settings
         .family_overlay
-        .filter(|e| crate::core::allan::family::read_off(*e).is_some());
+        .filter(|e| crate::core::noise::family::read_off(*e).is_some());
     let mut terms_from_overlay = app.settings.terms_from_overlay;
     let spec = app.spec.clone();
     let Some(s) = &mut app.session else { return };
@@ -714,7 +714,7 @@ fn noise_section(s: &super::Session, sys: UnitSystem, ui: &mut egui::Ui) {
 }
 
 /// The run test's counts, bounds and verdict.
-fn run_test_section(a: &crate::core::pipeline::AnalyzeReport, ui: &mut egui::Ui) {
+fn run_test_section(a: &crate::core::session::AnalyzeReport, ui: &mut egui::Ui) {
     ui.heading("Run test").on_hover_text(RUN_TEST_HELP);
     let st = &a.stationarity;
     ui.label(format!(
@@ -735,7 +735,7 @@ fn run_test_section(a: &crate::core::pipeline::AnalyzeReport, ui: &mut egui::Ui)
 
 /// The ARMA grid's AIC/BIC table; a click selects the Kalman filter's model.
 fn arma_section(
-    a: &crate::core::pipeline::AnalyzeReport,
+    a: &crate::core::session::AnalyzeReport,
     selected: Option<Order>,
     rank_by_bic: &mut bool,
     ui: &mut egui::Ui,
@@ -834,7 +834,7 @@ fn arma_section(
 /// The Kalman and low-pass sliders and the comparison table of the paper's tables 3–4.
 fn kalman_section(
     s: &super::Session,
-    a: &crate::core::pipeline::AnalyzeReport,
+    a: &crate::core::session::AnalyzeReport,
     knobs: SliderKnobs,
     ui: &mut egui::Ui,
     cmds: &mut Vec<Command>,
@@ -908,7 +908,7 @@ fn kalman_section(
 /// interval, the limit and the coloured verdict (the rule on hover), as `gyrolab check` prints.
 fn check_section(
     spec: Option<&super::lot::LoadedSpec>,
-    check_from: crate::core::spec::From,
+    check_from: crate::core::noise::spec::From,
     s: &super::Session,
     ui: &mut egui::Ui,
     cmds: &mut Vec<Command>,
@@ -933,7 +933,7 @@ fn check_section(
     ui.label(format!("{} ({})", sp.spec.part, sp.spec.source))
         .on_hover_text(sp.path.display().to_string());
     ui.horizontal(|ui| {
-        use crate::core::spec::From;
+        use crate::core::noise::spec::From;
         let mut from = check_from;
         let was = from;
         ui.label("from");
@@ -988,16 +988,16 @@ fn check_section(
                                         k.unit
                                     ));
                                 let kind = match k.kind {
-                                    crate::core::spec::LimitKind::Max => "max",
-                                    crate::core::spec::LimitKind::Typ => "typ",
+                                    crate::core::noise::spec::LimitKind::Max => "max",
+                                    crate::core::noise::spec::LimitKind::Typ => "typ",
                                 };
                                 ui.label(format!("{kind} {}", sig(k.limit, 3)))
                                     .on_hover_text(&k.unit);
                                 let margin = match (k.kind, k.margin_pct) {
-                                    (crate::core::spec::LimitKind::Max, Some(m)) => {
+                                    (crate::core::noise::spec::LimitKind::Max, Some(m)) => {
                                         format!(" {m:+.0} %")
                                     }
-                                    (crate::core::spec::LimitKind::Typ, Some(m)) => {
+                                    (crate::core::noise::spec::LimitKind::Typ, Some(m)) => {
                                         format!(" {m:.0} %")
                                     }
                                     _ => String::new(),

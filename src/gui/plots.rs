@@ -6,8 +6,8 @@
 use super::{GyrolabApp, Tab};
 use crate::core::allan::AllanPoint;
 use crate::core::figure::model::{Figure, Marker, Scale, Shape, linear_ticks, tick_label};
+use crate::core::figure::trace;
 use crate::core::figure::{FOREGROUND, FigureSource, Rgb};
-use crate::core::trace;
 use crate::core::units::{Term, sig};
 use egui::Color32;
 use egui_plot::{FilledArea, GridMark, Legend, Line, MarkerShape, Plot, PlotPoints, Points};
@@ -225,7 +225,7 @@ fn allan_plot(app: &mut GyrolabApp, ui: &mut egui::Ui) {
                 &mut app.settings.show_terms[i],
                 format!("{} (slope {:+})", t.name(), t.slope()),
             )
-            .on_hover_text(crate::core::explain::term_lesson(*t));
+            .on_hover_text(crate::core::noise::explain::term_lesson(*t));
         }
         ui.checkbox(&mut app.settings.show_sum, "sum of fit");
     });
@@ -243,11 +243,11 @@ fn allan_plot(app: &mut GyrolabApp, ui: &mut egui::Ui) {
     let fg = foreground(ui);
     type Hover = Box<dyn Fn(f64) -> Option<String>>;
     let hover: Hover = if app.settings.guided_reading {
-        let reading = crate::core::explain::reading(src.allan);
+        let reading = crate::core::noise::explain::reading(src.allan);
         crate::core::figure::allan::overlay_reading(&mut fig, &reading);
         let samples = src.allan.input.samples;
         Box::new(move |x| {
-            crate::core::explain::explain_at(&reading, &hover_pts, samples, 10f64.powf(x))
+            crate::core::noise::explain::explain_at(&reading, &hover_pts, samples, 10f64.powf(x))
         })
     } else {
         Box::new(move |x| {
@@ -668,7 +668,7 @@ fn diagnostics(app: &mut GyrolabApp, ui: &mut egui::Ui) {
 }
 
 /// One line: whiteness, normality and redundancy of the selected model, in words.
-pub fn diagnostics_summary(d: &crate::core::diagnostics::Diagnostics) -> String {
+pub fn diagnostics_summary(d: &crate::core::timeseries::diagnostics::Diagnostics) -> String {
     let mut s = format!("ARMA({},{}) on {} residuals. ", d.p, d.q, d.n);
     if let Some(l) = d.ljung_box.iter().rev().find(|l| l.p.is_some()) {
         let p = l.p.unwrap_or(f64::NAN);

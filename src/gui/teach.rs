@@ -1,16 +1,16 @@
-//! The Teach view (issue 16, item 1, its first part): sliders for Q, N, B, K, R, a Gauss–Markov
+//! The Teach view: sliders for Q, N, B, K, R, a Gauss–Markov
 //! term and a sinusoid, the sample rate and the record length; the theoretical Allan deviation of
-//! each term and of their sum is rebuilt from core's closed forms ([`crate::core::theory`]) every
+//! each term and of their sum is rebuilt from core's closed forms ([`crate::core::noise::theory`]) every
 //! frame, so it follows a slider while it is dragged, and the term that dominates each τ region
 //! is named over it. Nothing is simulated here.
 
 use super::GyrolabApp;
 use crate::core::cancel::Cancel;
-use crate::core::envelope::Envelope;
 use crate::core::figure::theory::RunPoint;
-use crate::core::planner::{self, Plan, Target};
+use crate::core::noise::planner::{self, Plan, Target};
+use crate::core::noise::theory::{GaussMarkov, Sine, TheoryCurve, TheorySpec, theory_at};
 use crate::core::simulate::SimSpec;
-use crate::core::theory::{GaussMarkov, Sine, TheoryCurve, TheorySpec, theory_at};
+use crate::core::simulate::envelope::Envelope;
 use crate::core::units::{Term, Unit, sig};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -20,7 +20,7 @@ use std::sync::mpsc::Receiver;
 /// result arrives.
 type DrawJob = (
     (f64, f64, u64),
-    Receiver<Result<crate::core::envelope::Draw, String>>,
+    Receiver<Result<crate::core::simulate::envelope::Draw, String>>,
 );
 
 /// A Monte-Carlo envelope being computed on a worker thread.
@@ -60,7 +60,7 @@ pub struct Teach {
     /// show one simulated log's estimate (its draw kept, the amplitudes applied each frame)
     pub show_draw: bool,
     /// the draw of the current rate and length (None: to be made), or why there is none
-    pub draw: Option<Result<crate::core::envelope::Draw, String>>,
+    pub draw: Option<Result<crate::core::simulate::envelope::Draw, String>>,
     pub draw_seed: u64,
     /// the draw being simulated on a worker thread: its (rate, length, seed) and its result
     draw_job: Option<DrawJob>,
@@ -93,9 +93,14 @@ pub struct Teach {
 
 /// The plans of some terms and target, and the planner's sentence on their record.
 #[derive(Debug)]
-struct PlanCache(TheorySpec, Target, Result<Vec<Plan>, String>, String);
+struct PlanCache(
+    TheorySpec,
+    Target,
+    Result<Vec<Plan>, planner::PlanError>,
+    String,
+);
 
-/// A real log over the theory of its own fitted terms (issue 16, item 4).
+/// A real log over the theory of its own fitted terms.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LogOverlay {
     /// its file name
@@ -197,7 +202,9 @@ impl Teach {
 
     /// The draw for the current rate and length, made when missing or stale (a rate or length
     /// changed); None when the view does not show one.
-    pub fn current_draw(&mut self) -> Option<&Result<crate::core::envelope::Draw, String>> {
+    pub fn current_draw(
+        &mut self,
+    ) -> Option<&Result<crate::core::simulate::envelope::Draw, String>> {
         if !self.show_draw {
             return None;
         }
@@ -221,7 +228,10 @@ impl Teach {
             return self.draw.as_ref();
         }
         if self.blocking {
-            self.draw = Some(crate::core::envelope::Draw::new(key.0, key.1, key.2));
+            self.draw = Some(
+                crate::core::simulate::envelope::Draw::new(key.0, key.1, key.2)
+                    .map_err(|e| e.to_string()),
+            );
             return self.draw.as_ref();
         }
         // five unit logs are simulated and summed off the UI thread (a 2 h 100 Hz draw takes
@@ -229,7 +239,10 @@ impl Teach {
         if !matches!(&self.draw_job, Some((k, _)) if *k == key) {
             let (tx, rx) = std::sync::mpsc::channel();
             std::thread::spawn(move || {
-                let _ = tx.send(crate::core::envelope::Draw::new(key.0, key.1, key.2));
+                let _ = tx.send(
+                    crate::core::simulate::envelope::Draw::new(key.0, key.1, key.2)
+                        .map_err(|e| e.to_string()),
+                );
             });
             self.draw_job = Some((key, rx));
         }
@@ -268,13 +281,14 @@ impl Teach {
         }
         let spec = self.sim_spec();
         let run = |spec: &SimSpec, cancel: &Cancel, progress: &mut dyn FnMut(&Envelope)| {
-            crate::core::envelope::envelope(
+            crate::core::simulate::envelope::envelope(
                 spec,
                 ENVELOPE_RUNS,
                 crate::core::allan::Estimator::Overlapping,
                 Some(cancel),
                 progress,
             )
+            .map_err(|e| e.to_string())
         };
         let cancel = Cancel::new();
         let done = Arc::new(AtomicUsize::new(0));
@@ -346,7 +360,7 @@ impl Teach {
     pub fn take_from_log(
         &mut self,
         name: &str,
-        report: &crate::core::pipeline::AllanReport,
+        report: &crate::core::noise::AllanReport,
         unit: Unit,
         duration_s: f64,
     ) -> Result<(), String> {
@@ -399,14 +413,16 @@ impl Teach {
         };
         let dir = std::path::PathBuf::from(self.exercise_dir.trim());
         self.exercise_msg = Some(
-            crate::core::exercise::write_exercise(&dir, &spec, false).map(|w| {
-                format!(
-                    "wrote {} ({} samples) and {}: hand out the log, keep the answers",
-                    w.log.display(),
-                    w.samples,
-                    w.answer.display()
-                )
-            }),
+            crate::core::simulate::exercise::write_exercise(&dir, &spec, false)
+                .map_err(|e| e.to_string())
+                .map(|w| {
+                    format!(
+                        "wrote {} ({} samples) and {}: hand out the log, keep the answers",
+                        w.log.display(),
+                        w.samples,
+                        w.answer.display()
+                    )
+                }),
         );
     }
 
@@ -421,19 +437,22 @@ impl Teach {
 
     /// The plan of every term on for the target (recomputed only when the terms, the rate, the
     /// length or the target change).
-    pub fn plans(&mut self) -> &Result<Vec<Plan>, String> {
+    pub fn plans(&mut self) -> &Result<Vec<Plan>, planner::PlanError> {
         let (spec, target) = (self.spec(), self.plan_target());
         if !matches!(&self.plan_cache, Some(PlanCache(s, t, _, _)) if *s == spec && *t == target) {
             self.plan_cache = None;
         }
         let c = self.plan_cache.get_or_insert_with(|| {
-            let r = spec.check().and_then(|()| {
-                Term::ALL
-                    .into_iter()
-                    .filter(|&t| spec.term(t) > 0.0)
-                    .map(|t| planner::plan(&spec, t, target))
-                    .collect::<Result<Vec<_>, String>>()
-            });
+            let r = spec
+                .check()
+                .map_err(planner::PlanError::from)
+                .and_then(|()| {
+                    Term::ALL
+                        .into_iter()
+                        .filter(|&t| spec.term(t) > 0.0)
+                        .map(|t| planner::plan(&spec, t, target))
+                        .collect::<Result<Vec<_>, planner::PlanError>>()
+                });
             PlanCache(spec, target, r, planner::log_sentence(&spec))
         });
         &c.2
@@ -526,7 +545,7 @@ fn log_section(
     ));
     ui.label(format!(
         "By the planner, {}.",
-        crate::core::planner::log_sentence(&o.taken)
+        crate::core::noise::planner::log_sentence(&o.taken)
     ));
     if o.taken != t.spec() {
         ui.label("(the sliders have moved since the terms were taken)");
@@ -661,7 +680,7 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui) {
                 ui.label(format!(
                     "{:.0} % of the runs' 68 % intervals hold the truth (τ with ≥ {} clusters){so_far}; the last octaves' bands are the widest",
                     100.0 * c,
-                    crate::core::envelope::POOLED_MIN_CLUSTERS
+                    crate::core::simulate::envelope::POOLED_MIN_CLUSTERS
                 ));
             }
         }

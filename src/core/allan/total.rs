@@ -1,4 +1,4 @@
-//! The total and Thêo estimators (issue 14): TOTDEV, MTOTDEV, TTOTDEV, HTOTDEV, Thêo1 and
+//! The total and Thêo estimators: TOTDEV, MTOTDEV, TTOTDEV, HTOTDEV, Thêo1 and
 //! ThêoH, from the phase x (rate·s, N points) or, for HTOTDEV, the rates. They reach further in
 //! τ than the Allan deviation and gain degrees of freedom there, by extending the series (the
 //! total variances) or by weighting every span inside the record (Thêo1).
@@ -46,7 +46,7 @@
 //! ([`theo1_term_basis`]: exact for Q, N and R, the bias table for B and K), beside the Allan
 //! relations for ThêoH's Allan part: the fit needs no noise identification at the long τ, where
 //! the type carried from shorter τ is the least sure. The fit is the Allan curve's own
-//! ([`crate::core::noise_terms::fit_points`]). ThêoH's points carry jackknife replicates, so its
+//! ([`crate::core::noise::fit::fit_points`]). ThêoH's points carry jackknife replicates, so its
 //! intervals are the Allan fit's delete-a-group jackknife: the Allan part's groups of Allan
 //! terms, and for each Thêo1 τ the starts i < N − m cut into 10 groups ([`theo1_group_sums`]:
 //! a group's starts reach only x_lo … x_{hi+m−1}, so its sum is the fast sum of that stretch).

@@ -12,8 +12,8 @@
 use super::model::{Axis, Figure, Item, Marker, Scale, Shape};
 use super::{AXIS_COLORS, Corner, FILTER_COLORS, FOREGROUND, Rgb, TERM_COLORS, emptiest_corner};
 use crate::core::allan::AllanPoint;
-use crate::core::pipeline::NoiseSection;
-use crate::core::pipeline::filters::FilterAllan;
+use crate::core::filter::compare::FilterAllan;
+use crate::core::noise::NoiseSection;
 use crate::core::units::Term;
 
 /// Legend groups, in the legend's order.
@@ -130,7 +130,7 @@ impl Default for AllanLayers {
 /// curve, one legend group, and widens the view to hold them. Returns whether anything was drawn.
 pub fn overlay_deviation(
     fig: &mut Figure,
-    d: &crate::core::allan::family::Deviation,
+    d: &crate::core::noise::family::Deviation,
     k: usize,
 ) -> bool {
     let ok = |v: f64| v.is_finite() && v > 0.0;
@@ -195,7 +195,7 @@ pub fn overlay_deviation(
 
 /// Every member of `deviations` in the rate's units drawn over the figure
 /// ([`overlay_deviation`]), the legend placed again if any was.
-pub fn overlay_deviations(fig: &mut Figure, deviations: &[crate::core::allan::family::Deviation]) {
+pub fn overlay_deviations(fig: &mut Figure, deviations: &[crate::core::noise::family::Deviation]) {
     let mut overlaid = false;
     for (k, d) in deviations
         .iter()
@@ -675,12 +675,12 @@ pub fn axes_figure(axes: &[AxisCurve<'_>], title: &str) -> Figure {
     fig
 }
 
-/// The Allan deviation a datasheet implies ([`crate::core::spec::Spec::implied_adev`], its
+/// The Allan deviation a datasheet implies ([`crate::core::noise::spec::Spec::implied_adev`], its
 /// typical values where given, else its maxima) over the figure's τ range, as a dashed line in
 /// the figure's units; false where the spec has no N line for the sensor of `unit`.
 pub fn overlay_spec(
     fig: &mut Figure,
-    spec: &crate::core::spec::Spec,
+    spec: &crate::core::noise::spec::Spec,
     unit: crate::core::units::Unit,
 ) -> bool {
     let Some(f) = spec.implied_adev(unit) else {
@@ -711,11 +711,11 @@ pub fn overlay_spec(
     true
 }
 
-/// The guided reading on an Allan figure ([`crate::core::explain`]): each slope region shaded
+/// The guided reading on an Allan figure ([`crate::core::noise::explain`]): each slope region shaded
 /// in its term's colour under the data and named along the top, each read-off point labelled
 /// with how it was read, and the last octaves with few clusters shaded grey and marked "few
 /// clusters: wide interval". None of it joins the legend.
-pub fn overlay_reading(fig: &mut Figure, r: &crate::core::explain::Reading) {
+pub fn overlay_reading(fig: &mut Figure, r: &crate::core::noise::explain::Reading) {
     use super::REFERENCE_COLOR;
     let ([x0, x1], [y0, y1]) = fig.view;
     let mut under = vec![];

@@ -1,11 +1,11 @@
 //! Figure models of the selected ARMA model's residual diagnostics (see
-//! [`crate::core::diagnostics`]):
+//! [`crate::core::timeseries::diagnostics`]):
 //!
 //! - `resid`: the standardised residuals over time, min/max-decimated to the pixel columns, with
 //!   the ±1.96 lines a N(0, 1) series crosses 5 % of the time;
 //! - `resid_hist`: their histogram as a density, with the N(0, 1) density;
 //! - `qq`: the normal Q–Q plot (sorted residuals against normal quantiles at Hazen's positions
-//!   (i − ½)/n, thinned: [`crate::core::diagnostics::qq_points`]), with the line y = x;
+//!   (i − ½)/n, thinned: [`crate::core::timeseries::diagnostics::qq_points`]), with the line y = x;
 //! - `ljung_box`: the Ljung–Box p-value at each lag on a log axis (stems hang from p = 1), the
 //!   0.05 line, lags under it in the alert colour;
 //! - `roots`: the inverse AR and MA roots in the complex plane with the unit circle (inside:
@@ -14,7 +14,7 @@
 use super::model::{Axis, Figure, Item, Marker, Scale, Shape, linear_range};
 use super::plots::MODEL_COLOR;
 use super::{ALERT_COLOR, Corner, DATA_COLOR, REFERENCE_COLOR};
-use crate::core::diagnostics::{CANCEL_DISTANCE, Diagnostics};
+use crate::core::timeseries::diagnostics::{CANCEL_DISTANCE, Diagnostics};
 
 /// Smallest p-value drawn (smaller ones at this floor).
 pub const P_FLOOR: f64 = 1e-16;
@@ -28,7 +28,7 @@ pub struct DiagnosticsInput<'a> {
     pub diagnostics: &'a Diagnostics,
     /// standardised residuals, at the modelling rate
     pub standardised: &'a [f64],
-    /// their Q–Q points ([`crate::core::diagnostics::qq_points`])
+    /// their Q–Q points ([`crate::core::timeseries::diagnostics::qq_points`])
     pub qq: &'a [[f64; 2]],
     pub rate_hz: f64,
 }
@@ -74,7 +74,7 @@ pub fn diagnostics_figures(input: &DiagnosticsInput<'_>, columns: usize) -> Vec<
 fn residuals_figure(input: &DiagnosticsInput<'_>, model: &str, columns: usize) -> Figure {
     let e = input.standardised;
     let fs = input.rate_hz;
-    let pts = crate::core::trace::minmax(e, fs, 0, e.len(), columns);
+    let pts = crate::core::figure::trace::minmax(e, fs, 0, e.len(), columns);
     let t1 = e.len() as f64 / fs;
     let top = e
         .iter()
@@ -255,7 +255,7 @@ fn roots_figure(name: &str, d: &Diagnostics, model: &str) -> Figure {
             [a.cos(), a.sin()]
         })
         .collect();
-    let inv = |r: &[crate::core::diagnostics::Root]| -> Vec<[f64; 2]> {
+    let inv = |r: &[crate::core::timeseries::diagnostics::Root]| -> Vec<[f64; 2]> {
         r.iter()
             .map(|z| {
                 let l = z.inverse();

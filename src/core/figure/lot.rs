@@ -1,12 +1,12 @@
-//! A lot of units ([`crate::core::batch`]) as figure models: each axis's Allan curves overlaid,
+//! A lot of units ([`crate::core::session::lot`]) as figure models: each axis's Allan curves overlaid,
 //! one colour per unit (failing units red, on top), with the curve the datasheet implies
 //! dashed; and each term's strip plot, a dot per unit and axis with its 68 % interval, failing
 //! units and robust outliers ringed, the datasheet's maximum as a dashed line.
 
 use super::model::{Axis, Figure, Item, Marker, Scale, Shape, linear_range};
 use super::{ALERT_COLOR, Corner, Rgb};
-use crate::core::batch::{FileResult, LotStat, LotTerm, lot_terms};
-use crate::core::spec::{Spec, Verdict};
+use crate::core::noise::spec::{Spec, Verdict};
+use crate::core::session::lot::{FileResult, LotStat, LotTerm, lot_terms};
 
 /// The units' colours: Tableau's ten without its red, kept for failing units.
 pub const UNIT_COLORS: [Rgb; 9] = [

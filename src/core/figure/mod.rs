@@ -10,6 +10,8 @@
 //! - [`correlogram_range`]: the ACF/PACF y range from the values and the bands.
 //! - [`svg`]: the SVG writer.
 
+pub mod trace;
+
 pub mod allan;
 pub mod diagnostics;
 pub mod lot;
@@ -33,6 +35,19 @@ pub struct Rgb(pub u8, pub u8, pub u8);
 impl Rgb {
     pub fn hex(self) -> String {
         format!("#{:02x}{:02x}{:02x}", self.0, self.1, self.2)
+    }
+}
+
+/// The colour of each verdict of a datasheet check: the window's labels, the HTML reports and
+/// the figures alike.
+pub fn verdict_color(v: crate::core::noise::spec::Verdict) -> Rgb {
+    use crate::core::noise::spec::Verdict;
+    match v {
+        Verdict::Pass => Rgb(46, 125, 50),
+        Verdict::Fail => Rgb(198, 40, 40),
+        Verdict::Marginal => Rgb(239, 108, 0),
+        Verdict::Unresolved => Rgb(117, 117, 117),
+        Verdict::Info => Rgb(21, 101, 192),
     }
 }
 

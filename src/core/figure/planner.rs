@@ -1,11 +1,11 @@
-//! The record-length figure ([`crate::core::planner`]): the half-width of each term's 68 %
+//! The record-length figure ([`crate::core::noise::planner`]): the half-width of each term's 68 %
 //! interval (% of its value) against record length, log-log, each term in its colour; the
 //! target as a horizontal line, the length each term needs as a marker on it, and the record
 //! judged as a vertical line.
 
 use super::model::{Axis, Figure, Item, Marker, Scale, Shape, linear_range};
 use super::{Corner, FOREGROUND, REFERENCE_COLOR, TERM_COLORS};
-use crate::core::planner::{Plan, Target, say_duration};
+use crate::core::noise::planner::{Plan, Target, say_duration};
 
 /// The widest half-width drawn (%): beyond it the term says nothing.
 const TOP_PERCENT: f64 = 1000.0;
@@ -124,8 +124,8 @@ pub fn plan_figure(plans: &[Plan], judged_s: f64) -> Figure {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::core::planner::plan;
-    use crate::core::theory::TheorySpec;
+    use crate::core::noise::planner::plan;
+    use crate::core::noise::theory::TheorySpec;
     use crate::core::units::Term;
 
     /// Each term's curve falls with length, and its marker sits on the target line.

@@ -15,9 +15,9 @@ use super::model::{Axis, Figure, Item, Marker, Scale, Shape, linear_range};
 use super::{
     ALERT_COLOR, Corner, DATA_COLOR, FILTER_COLORS, RAW_COLOR, REFERENCE_COLOR, correlogram_range,
 };
-use crate::core::pipeline::Traces;
-use crate::core::stationarity::RunTest;
-use crate::core::trace::{self, MinMaxPyramid};
+use crate::core::figure::trace::{self, MinMaxPyramid};
+use crate::core::session::Traces;
+use crate::core::timeseries::stationarity::RunTest;
 
 /// The modelling branch's traces for [`traces_figures`].
 pub struct ModelTraces<'a> {
@@ -444,9 +444,6 @@ pub fn runtest_figure(name: &str, st: &RunTest, unit: &str) -> Figure {
     f
 }
 
-/// Points per decade of the plotted PSD (bins averaged in log frequency above that density).
-pub const PSD_PER_DECADE: usize = 40;
-
 /// What the spectrum figure draws.
 pub struct PsdInput<'a> {
     pub name: &'a str,
@@ -459,9 +456,9 @@ pub struct PsdInput<'a> {
     /// averaged in log frequency
     pub modelling: Option<&'a crate::core::spectrum::Psd>,
     /// the five-term fit
-    pub fit: Option<&'a crate::core::noise_terms::TermSet>,
+    pub fit: Option<&'a crate::core::noise::fit::TermSet>,
     /// the selected ARMA model's PSD at the modelling rate
-    pub arma: Option<&'a crate::core::pipeline::PsdCurve>,
+    pub arma: Option<&'a crate::core::session::PsdCurve>,
 }
 
 /// The spectrum figure (`psd`): Welch's PSD of the raw series averaged in log frequency with its
@@ -477,7 +474,7 @@ pub fn psd_figure(input: &PsdInput<'_>) -> Figure {
     let p = match input.psd_plot {
         Some(p) => p,
         None => {
-            owned = psd.log_averaged(PSD_PER_DECADE);
+            owned = psd.log_averaged(crate::core::spectrum::PSD_PER_DECADE);
             &owned
         }
     };

@@ -7,8 +7,12 @@ use super::plots::{
     CorrelogramInput, ModelTraces, TraceInput, correlogram_figures, runtest_figure, traces_figures,
 };
 use super::svg::{Page, figure_svg};
+use crate::core::filter::FilterRun;
 use crate::core::log::Series;
-use crate::core::pipeline::{AllanReport, AnalyzeReport, FilterRun, ModelView, MultiReport};
+use crate::core::noise::AllanReport;
+use crate::core::noise::MultiReport;
+use crate::core::session::AnalyzeReport;
+use crate::core::session::ModelView;
 use crate::core::units::Sensor;
 use std::path::{Path, PathBuf};
 
@@ -81,7 +85,7 @@ pub enum FigureError {
     #[error(transparent)]
     Png(#[from] super::png::PngError),
     #[error(transparent)]
-    Write(#[from] crate::core::export::WriteError),
+    Write(#[from] crate::core::files::WriteError),
     #[error("{0}: not a figure file name (use .png or .svg)")]
     Extension(PathBuf),
 }
@@ -93,7 +97,7 @@ pub fn write_figure(fig: &Figure, format: FigureFormat, path: &Path) -> Result<(
         FigureFormat::Svg => svg.into_bytes(),
         FigureFormat::Png => super::png::svg_to_png(&svg, 2.0)?,
     };
-    crate::core::export::atomic_write(path, |w| w.write_all(&bytes))?;
+    crate::core::files::atomic_write(path, |w| w.write_all(&bytes))?;
     Ok(())
 }
 
@@ -106,7 +110,7 @@ pub fn report_figure(
     rep: &AllanReport,
     name: &str,
     layers: AllanLayers,
-    filter_allan: Option<&crate::core::pipeline::filters::FilterAllan>,
+    filter_allan: Option<&crate::core::filter::compare::FilterAllan>,
 ) -> Figure {
     allan_figure(
         &rep.allan.points,
@@ -127,7 +131,7 @@ pub fn allan_plot(rep: &AllanReport, name: &str, explain: bool) -> Figure {
     let mut fig = report_figure(rep, name, AllanLayers::default(), None);
     super::allan::overlay_deviations(&mut fig, &rep.deviations);
     if explain {
-        super::allan::overlay_reading(&mut fig, &crate::core::explain::reading(rep));
+        super::allan::overlay_reading(&mut fig, &crate::core::noise::explain::reading(rep));
     }
     fig
 }
@@ -232,7 +236,7 @@ impl FigureSource<'_> {
     /// As [`Self::traces`], with the raw series' pyramid for long logs.
     pub fn traces_with(
         &self,
-        pyramid: Option<&crate::core::trace::MinMaxPyramid>,
+        pyramid: Option<&crate::core::figure::trace::MinMaxPyramid>,
         overlay: bool,
         t: (f64, f64),
         columns: usize,
@@ -347,4 +351,20 @@ impl FigureSource<'_> {
         out.extend(self.diagnostics(EXPORT_TRACE_COLUMNS).unwrap_or_default());
         out
     }
+}
+
+/// The check's figure of a multi-axis report (the lot view's units too).
+pub fn check_figure(rep: &MultiReport, sp: &crate::core::noise::spec::Spec) -> Option<Figure> {
+    let sensor = crate::core::session::checked_sensor(rep);
+    axes_figure_of(rep, sensor, "check").map(|mut fig| {
+        if let Some(u) = rep
+            .channels
+            .iter()
+            .find(|c| c.sensor == sensor)
+            .and_then(|c| c.units.parse::<crate::core::units::Unit>().ok())
+        {
+            super::allan::overlay_spec(&mut fig, sp, u);
+        }
+        fig
+    })
 }

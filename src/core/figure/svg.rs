@@ -87,7 +87,9 @@ pub fn page_point(fig: &Figure, page: Page, p: [f64; 2]) -> [f64; 2] {
     [fr.px(p[0]), fr.py(p[1])]
 }
 
-fn esc(t: &str) -> String {
+/// Text made safe inside XML or HTML elements and double-quoted attributes (the SVG writer's and
+/// the HTML pages' one escape).
+pub fn escape(t: &str) -> String {
     t.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")
@@ -138,20 +140,20 @@ pub fn figure_svg(fig: &Figure, page: Page) -> String {
         s,
         r#"<text x="{}" y="24" text-anchor="middle" font-size="15">{}</text>"#,
         w / 2.0,
-        esc(&fig.title)
+        escape(&fig.title)
     );
     let _ = writeln!(
         s,
         r#"<text x="{}" y="{}" text-anchor="middle">{}</text>"#,
         ML + pw / 2.0,
         h - 12.0,
-        esc(&fig.x.label)
+        escape(&fig.x.label)
     );
     let yl = MT + ph / 2.0;
     let _ = writeln!(
         s,
         r#"<text x="18" y="{yl}" text-anchor="middle" transform="rotate(-90 18 {yl})">{}</text>"#,
-        esc(&fig.y.label)
+        escape(&fig.y.label)
     );
     legend(&mut s, &fr, fig);
     s.push_str("</svg>\n");
@@ -195,9 +197,9 @@ fn grid(s: &mut String, fr: &Frame, fig: &Figure) {
             let text = match axis.scale {
                 Scale::Log10 => format!(
                     r#"10<tspan dy="-6" font-size="10">{}</tspan>"#,
-                    esc(&l.replace('-', "−"))
+                    escape(&l.replace('-', "−"))
                 ),
-                Scale::Linear => esc(&l.replace('-', "−")),
+                Scale::Linear => escape(&l.replace('-', "−")),
             };
             let _ = if horizontal {
                 let y = fr.py(*v);
@@ -270,7 +272,7 @@ fn item(s: &mut String, fr: &Frame, it: &Item) {
         s,
         r#"<g class="item" data-kind="{}" data-label="{}">"#,
         kind(&it.shape),
-        esc(it.label.as_deref().unwrap_or(""))
+        escape(it.label.as_deref().unwrap_or(""))
     );
     match &it.shape {
         Shape::Line {
@@ -338,7 +340,7 @@ fn item(s: &mut String, fr: &Frame, it: &Item) {
                 r#"<text x="{:.2}" y="{:.2}" fill="{c}" font-weight="bold">{}</text>"#,
                 fr.px(at[0]) + 3.0,
                 fr.py(at[1]) - 3.0,
-                esc(text)
+                escape(text)
             );
         }
     }
@@ -382,7 +384,7 @@ fn legend(s: &mut String, fr: &Frame, fig: &Figure) {
             x + 20.0,
             x + 24.0,
             yy + 4.5,
-            esc(&e.label)
+            escape(&e.label)
         );
     }
     s.push_str("</g>\n");

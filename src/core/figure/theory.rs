@@ -1,4 +1,4 @@
-//! The teaching figure ([`crate::core::theory`], [`crate::core::envelope`]): the theoretical
+//! The teaching figure ([`crate::core::noise::theory`], [`crate::core::simulate::envelope`]): the theoretical
 //! Allan deviation of the terms a teacher sets — each term dashed in its colour with its slope in
 //! the legend, their sum solid — the name of the term that dominates each τ region along the top,
 //! and, when given, the Monte-Carlo envelope of simulated logs (5–95 % and 16–84 % bands, the
@@ -6,8 +6,8 @@
 
 use super::model::{Axis, Figure, Item, Marker, Scale, Shape, linear_range};
 use super::{Corner, FOREGROUND, REFERENCE_COLOR, Rgb, TERM_COLORS};
-use crate::core::envelope::Envelope;
-use crate::core::theory::{Component, TheoryCurve};
+use crate::core::noise::theory::{Component, TheoryCurve};
+use crate::core::simulate::envelope::Envelope;
 
 /// The Gauss–Markov term's and the sine's colours (the five terms have [`TERM_COLORS`]).
 pub const EXTRA_COLORS: [Rgb; 2] = [Rgb(140, 86, 75), Rgb(227, 119, 194)];
@@ -224,7 +224,7 @@ pub fn theory_figure(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::core::theory::{TheorySpec, theory};
+    use crate::core::noise::theory::{TheorySpec, theory};
 
     /// The figure frames the sum, names each wide region inside the view, and gives each term its
     /// slope in the legend.

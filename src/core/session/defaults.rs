@@ -28,8 +28,7 @@ pub const SEED: u64 = 0;
 pub const EXERCISE_SEED: u64 = 1;
 /// Simulated runs of `gyrolab envelope` and the Teach view's envelope.
 pub const ENVELOPE_RUNS: usize = 200;
-/// Points a decade of τ on which a theory is drawn and printed.
-pub const THEORY_PER_DECADE: usize = 20;
+pub use crate::core::noise::theory::THEORY_PER_DECADE;
 
 /// A spec with no noise at the default rate, length, units and seed: the terms are set on it.
 pub fn spec() -> SimSpec {

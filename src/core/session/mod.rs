@@ -8,7 +8,7 @@
 //! - [`Session::allan`]: the Allan branch (`allan`), [`Session::axes`] every axis of a
 //!   multi-axis log (core's rule for what is one), [`Session::multi`] the axes or the one series;
 //! - [`Session::spectrum`]: Welch's PSD and its one averaging in log frequency, the same for the
-//!   `psd` table and every figure ([`PSD_PER_DECADE`](crate::core::pipeline::analyze::PSD_PER_DECADE));
+//!   `psd` table and every figure ([`PSD_PER_DECADE`](crate::core::spectrum::PSD_PER_DECADE));
 //! - [`Session::analysis`]: the whole method (`analyze`), reusing the Allan report and the PSD
 //!   already made;
 //! - [`Session::check`]: the datasheet check, with its `from`, and its figure;
@@ -27,21 +27,27 @@
 //! A command line becomes flags → [`SessionSettings`] → session → print; a window job becomes
 //! widgets → settings → session → draw.
 
+pub mod analyze;
+pub mod lot;
+pub mod settings;
+
+pub use analyze::{AnalyzeError, AnalyzeReport, ModelPsd, ModelView, PsdCurve, Traces, analyze};
+pub use settings::{Decimate, ModelSettings, Settings};
+
 pub mod defaults;
 pub mod rules;
 
 use crate::core::cancel::{self, Cancel};
-use crate::core::figure::Figure;
-use crate::core::kalibr::{self, KalibrFrom, KalibrImu};
 use crate::core::log::{self, ChannelSel, LoadError, LoadOptions, Series, imu::ImuSource};
-use crate::core::pipeline::{
-    self, AllanReport, AnalyzeReport, MultiReport, ReportError, analyze::AnalyzeError,
-    channels::AxesError,
-};
+use crate::core::noise::AllanReport;
+use crate::core::noise::MultiReport;
+use crate::core::noise::ReportError;
+use crate::core::noise::channels::AxesError;
+use crate::core::noise::kalibr::{self, KalibrFrom, KalibrImu};
+use crate::core::noise::spec::{self, CheckReport, Spec};
 use crate::core::simulate::{self, SimSpec};
-use crate::core::spec::{self, CheckReport, Spec};
 use crate::core::spectrum::{Psd, WelchOptions};
-use crate::core::units::{Sensor, Unit};
+use crate::core::units::Sensor;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex, OnceLock};
 
@@ -108,10 +114,10 @@ pub struct SessionSettings {
     /// how to read the file (its `cancel` is ignored: each request takes its own)
     pub load: LoadOptions,
     /// the channels analysed together (a list, `gyro`, `accel`, `all`); None: core's
-    /// multi-axis rule ([`pipeline::axes_report`])
+    /// multi-axis rule ([`crate::core::noise::axes_report`])
     pub channels: Option<String>,
     /// the Allan and modelling settings
-    pub analysis: pipeline::Settings,
+    pub analysis: crate::core::session::Settings,
     /// Welch's options of the spectrum
     pub psd: WelchOptions,
     pub truth: TruthSource,
@@ -345,7 +351,7 @@ impl Session {
         let truth = match (&settings.truth, &source) {
             (TruthSource::Off, _) => None,
             (TruthSource::File(p), _) => Some(
-                pipeline::truth::read_truth(p, n, series.rate_hz).map_err(|e| {
+                crate::core::simulate::truth::read_truth(p, n, series.rate_hz).map_err(|e| {
                     SessionError::Truth {
                         path: p.display().to_string(),
                         reason: e.to_string(),
@@ -354,7 +360,7 @@ impl Session {
             ),
             (TruthSource::Simulated(sp), _) => Some(simulate::true_signal(sp, n)),
             (TruthSource::Beside, Source::File(p)) => {
-                pipeline::truth::truth_beside(p, n, series.rate_hz)
+                crate::core::simulate::truth::truth_beside(p, n, series.rate_hz)
             }
             (TruthSource::Beside, s) => s.sim_spec().map(|sp| simulate::true_signal(&sp, n)),
         };
@@ -436,7 +442,7 @@ impl Session {
     /// The Allan branch of the series (`gyrolab allan`).
     pub fn allan(&self) -> Result<Arc<AllanReport>, SessionError> {
         self.allan.get_or_try(|| {
-            Ok(pipeline::allan_report(
+            Ok(crate::core::noise::allan_report(
                 &self.series,
                 &self.settings.analysis.allan,
             )?)
@@ -452,7 +458,7 @@ impl Session {
         }
         let settings = self.settings.analysis.allan;
         let series = Arc::try_unwrap(self.series).unwrap_or_else(|s| (*s).clone());
-        Ok(pipeline::allan_report_owned(series, &settings)?)
+        Ok(crate::core::noise::allan_report_owned(series, &settings)?)
     }
 
     /// The Allan report if it is made.
@@ -460,7 +466,7 @@ impl Session {
         self.allan.ready()
     }
 
-    /// Every axis of a multi-axis log, by core's rule ([`pipeline::axes_report`]); a sample or a
+    /// Every axis of a multi-axis log, by core's rule ([`crate::core::noise::axes_report`]); a sample or a
     /// simulation has one axis.
     pub fn axes(&self, cancel: Option<&Cancel>) -> Result<Arc<Axes>, SessionError> {
         self.axes.get_or_try(|| {
@@ -469,7 +475,7 @@ impl Session {
             };
             let mut opts = self.settings.load.clone();
             opts.cancel = cancel.cloned();
-            let (sources, report) = pipeline::axes_report(
+            let (sources, report) = crate::core::noise::axes_report(
                 path,
                 &opts,
                 self.settings.channels.as_deref(),
@@ -489,8 +495,8 @@ impl Session {
 
     /// The Allan settings of the per-axis analysis: the session's, with the Allan curve drawn
     /// (the axes' figure and table are read against it).
-    fn axes_settings(&self) -> pipeline::AllanSettings {
-        pipeline::AllanSettings {
+    fn axes_settings(&self) -> crate::core::noise::AllanSettings {
+        crate::core::noise::AllanSettings {
             allan_curve: true,
             ..self.settings.analysis.allan.clone()
         }
@@ -511,7 +517,10 @@ impl Session {
                 let mut opts = self.settings.load.clone();
                 opts.cancel = cancel.cloned();
                 let series = log::load_channels(path, &opts, &sel)?;
-                return Ok(pipeline::channels_report(series, &self.axes_settings())?);
+                return Ok(crate::core::noise::channels_report(
+                    series,
+                    &self.axes_settings(),
+                )?);
             }
             let a = self.allan()?;
             Ok(MultiReport::of_one(&a, self.series.units.sensor()))
@@ -545,7 +554,7 @@ impl Session {
         let s = &self.series;
         let raw = crate::core::spectrum::welch(&s.samples, s.rate_hz, s.units, &self.settings.psd)?;
         Ok(Spectrum {
-            averaged: pipeline::analyze::plotted(&raw),
+            averaged: crate::core::session::analyze::plotted(&raw),
             raw,
         })
     }
@@ -574,20 +583,26 @@ impl Session {
             // the analysis's raw PSD has Welch's default options
             let psd = (self.settings.psd == WelchOptions::default())
                 .then(|| spectrum.as_ref().as_ref().map(|s| s.raw.clone()));
-            let pre = pipeline::analyze::Precomputed {
+            let pre = crate::core::session::analyze::Precomputed {
                 allan: Some((*allan).clone()),
                 psd,
             };
             let settings = &self.settings.analysis;
-            pipeline::analyze::analyze_with(&self.series, settings, self.truth(), cancel, pre)
-                .map_err(|e| {
-                    let e = SessionError::from(e);
-                    if e.is_cancelled() {
-                        SessionError::Cancelled
-                    } else {
-                        e
-                    }
-                })
+            crate::core::session::analyze::analyze_with(
+                &self.series,
+                settings,
+                self.truth(),
+                cancel,
+                pre,
+            )
+            .map_err(|e| {
+                let e = SessionError::from(e);
+                if e.is_cancelled() {
+                    SessionError::Cancelled
+                } else {
+                    e
+                }
+            })
         })
     }
 
@@ -630,17 +645,6 @@ impl Session {
                 reason: e.to_string(),
             }
         })
-    }
-
-    /// The check's figure: the axes' Allan curves of the sensor checked (gyro where the log
-    /// has one, else accelerometer) with the datasheet's curve.
-    pub fn check_figure(
-        &self,
-        sp: &Spec,
-        cancel: Option<&Cancel>,
-    ) -> Result<Option<Figure>, SessionError> {
-        let rep = self.multi(cancel)?;
-        Ok(check_figure_of(&rep, sp))
     }
 
     /// Kalibr's file from [`Session::multi`], refused for a log that seems to move unless
@@ -687,22 +691,6 @@ pub fn checked_sensor(rep: &MultiReport) -> Sensor {
     } else {
         Sensor::Accel
     }
-}
-
-/// The check's figure of a multi-axis report (the lot view's units too).
-pub fn check_figure_of(rep: &MultiReport, sp: &Spec) -> Option<Figure> {
-    let sensor = checked_sensor(rep);
-    crate::core::figure::set::axes_figure_of(rep, sensor, "check").map(|mut fig| {
-        if let Some(u) = rep
-            .channels
-            .iter()
-            .find(|c| c.sensor == sensor)
-            .and_then(|c| c.units.parse::<Unit>().ok())
-        {
-            crate::core::figure::allan::overlay_spec(&mut fig, sp, u);
-        }
-        fig
-    })
 }
 
 /// Reads and parses a datasheet spec; the error names the file.

@@ -3,9 +3,9 @@
 //! noise term and its interval read in each unit system. The CLI prints them and the window
 //! draws them; neither has a threshold of its own.
 
-use crate::core::arma::{ArmaFit, Order};
-use crate::core::noise_terms::TermEstimate;
-use crate::core::pipeline::analyze::ArmaSection;
+use crate::core::noise::fit::TermEstimate;
+use crate::core::session::analyze::ArmaSection;
+use crate::core::timeseries::arma::{ArmaFit, Order};
 use crate::core::units::{Sensor, Unit};
 use serde::{Deserialize, Serialize};
 

@@ -1,16 +1,17 @@
-//! The estimator's scatter (issue 16, item 2): M simulated logs of the same terms, each with its
+//! The estimator's scatter: M simulated logs of the same terms, each with its
 //! Allan deviation and 68.3 % intervals, and at each τ the 5–95 % and 16–84 % bands of the
 //! estimate, its median, and the fraction of runs whose interval covers the truth.
 //!
 //! The truth is the simulator's own exact Allan variance ([`simulate::theoretical_avar`]): its B
 //! is a bank of Gauss–Markov processes, flat only from about 10τ₀ to a tenth of the record, so the
-//! ideal flicker curve ([`crate::core::theory`]) is reported beside it (`ideal`) but not judged
+//! ideal flicker curve ([`crate::core::noise::theory`]) is reported beside it (`ideal`) but not judged
 //! against. Runs are seeded `seed`, `seed + 1`, …, computed on rayon's threads in chunks (so a
 //! caller can show the envelope filling in and cancel it), and combined in run order: the result
 //! does not depend on the thread count.
 
 use crate::core::allan::{self, AllanOptions, Estimator, TauGrid};
 use crate::core::cancel::Cancel;
+use crate::core::simulate::SimError;
 use crate::core::simulate::{self, Normals, SimSpec};
 use crate::core::units::Term;
 
@@ -20,7 +21,7 @@ pub struct Envelope {
     pub taus: Vec<f64>,
     /// the simulator's exact Allan deviation of the terms (what coverage is judged against)
     pub theory: Vec<f64>,
-    /// the closed-form deviation of the same terms with ideal flicker ([`crate::core::theory`])
+    /// the closed-form deviation of the same terms with ideal flicker ([`crate::core::noise::theory`])
     pub ideal: Vec<f64>,
     pub p05: Vec<f64>,
     pub p16: Vec<f64>,
@@ -48,6 +49,23 @@ const CHUNK: usize = 8;
 /// One run's deviation and interval at each τ of the grid.
 type Run = Vec<(f64, Option<f64>, Option<f64>)>;
 
+/// Why there is no envelope or draw.
+#[derive(Debug, PartialEq, thiserror::Error)]
+pub enum EnvelopeError {
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    #[error(transparent)]
+    Allan(#[from] crate::core::allan::AllanError),
+    #[error("an envelope needs at least 2 runs, got {0}")]
+    Runs(usize),
+    #[error("{0} samples: too few for an Allan deviation (need at least 8)")]
+    TooShort(usize),
+    #[error("{0} samples: a draw holds at most {max} (shorten the record or lower the rate)", max = DRAW_MAX_SAMPLES)]
+    TooLong(usize),
+    #[error("cancelled")]
+    Cancelled,
+}
+
 /// The envelope of `runs` simulations of `spec` (its seed the first run's). After each chunk of
 /// runs `progress` is handed the envelope of the runs done so far (its `runs` says how many), so
 /// a window can draw it filling in; the last call is the result. Errors: a spec the simulator
@@ -58,17 +76,15 @@ pub fn envelope(
     estimator: Estimator,
     cancel: Option<&Cancel>,
     mut progress: impl FnMut(&Envelope),
-) -> Result<Envelope, String> {
+) -> Result<Envelope, EnvelopeError> {
     use rayon::prelude::*;
-    spec.validate().map_err(|e| e.to_string())?;
+    spec.validate()?;
     if runs < 2 {
-        return Err(format!("an envelope needs at least 2 runs, got {runs}"));
+        return Err(EnvelopeError::Runs(runs));
     }
     let n = spec.samples();
     if n < 8 {
-        return Err(format!(
-            "{n} samples: too few for an Allan deviation (need at least 8)"
-        ));
+        return Err(EnvelopeError::TooShort(n));
     }
     let opts = AllanOptions {
         estimator,
@@ -76,18 +92,15 @@ pub fn envelope(
         ..Default::default()
     };
     let ms = allan::tau_grid(TauGrid::Octave, n, estimator);
-    let one = |i: usize| -> Result<Run, String> {
+    let one = |i: usize| -> Result<Run, EnvelopeError> {
         let s = SimSpec {
             seed: spec.seed.wrapping_add(i as u64),
             ..spec.clone()
         };
         // the ziggurat's normals: the same noise as `simulate`, 5× cheaper (the B bank draws
         // about 20 per sample)
-        let y = simulate::simulate_with(&s, Normals::Ziggurat)
-            .map_err(|e| e.to_string())?
-            .samples;
-        let c = allan::allan_deviation_owned(y, spec.rate_hz, spec.units, &opts)
-            .map_err(|e| e.to_string())?;
+        let y = simulate::simulate_with(&s, Normals::Ziggurat)?.samples;
+        let c = allan::allan_deviation_owned(y, spec.rate_hz, spec.units, &opts)?;
         Ok(c.points
             .iter()
             .map(|p| (p.adev, p.adev_lo, p.adev_hi))
@@ -99,17 +112,18 @@ pub fn envelope(
     let mut last = None;
     while start < runs {
         if crate::core::cancel::cancelled(cancel) {
-            return Err("cancelled".into());
+            return Err(EnvelopeError::Cancelled);
         }
         let end = (start + CHUNK).min(runs);
-        let chunk: Result<Vec<Run>, String> = (start..end).into_par_iter().map(one).collect();
+        let chunk: Result<Vec<Run>, EnvelopeError> =
+            (start..end).into_par_iter().map(one).collect();
         all.extend(chunk?);
         start = end;
         let e = summarise(&truth, &all, estimator);
         progress(&e);
         last = Some(e);
     }
-    last.ok_or_else(|| "no runs".into())
+    last.ok_or(EnvelopeError::Runs(runs))
 }
 
 /// What the runs are judged against, at each τ of the grid.
@@ -129,7 +143,7 @@ impl Truth {
             .iter()
             .map(|&t| simulate::theoretical_avar(spec, t).sqrt())
             .collect();
-        let ideal_spec = crate::core::theory::TheorySpec::of_sim(spec);
+        let ideal_spec = crate::core::noise::theory::TheorySpec::of_sim(spec);
         let ideal: Vec<f64> = taus.iter().map(|&t| ideal_spec.avar(t).sqrt()).collect();
         Truth {
             taus,
@@ -208,7 +222,7 @@ pub fn quantile(sorted: &[f64], q: f64) -> f64 {
 }
 
 /// One seeded simulation of each of the five terms at unit amplitude, kept as the overlapping
-/// Allan sums of every pair (issue 16: the estimate follows the sliders without simulating
+/// Allan sums of every pair (the estimate follows the sliders without simulating
 /// again). The terms are independent and each amplitude scales one of them, so the log of
 /// amplitudes a is Σ aᵢyᵢ and its Allan variance at τ is exactly the quadratic form
 /// Σᵢⱼ aᵢaⱼCᵢⱼ(τ), Cᵢⱼ = Σₖ Dᵢ(k)Dⱼ(k) / (2τ²(N − 2m + 1)) with D the second differences of the
@@ -242,22 +256,20 @@ fn unit_spec(base: &SimSpec, seed: u64, i: usize, t: Term) -> SimSpec {
 impl Draw {
     /// Simulates each term at amplitude 1 (Q in U·s, N in U·√s, …; seeds `seed`·5 + i) over
     /// `duration_s` at `rate_hz`, and sums every pair on the octave grid.
-    pub fn new(rate_hz: f64, duration_s: f64, seed: u64) -> Result<Draw, String> {
+    pub fn new(rate_hz: f64, duration_s: f64, seed: u64) -> Result<Draw, EnvelopeError> {
         use rayon::prelude::*;
         let base = SimSpec {
             rate_hz,
             duration_s,
             ..Default::default()
         };
-        base.validate().map_err(|e| e.to_string())?;
+        base.validate()?;
         let n = base.samples();
         if n < 8 {
-            return Err(format!("{n} samples: too few for an Allan deviation"));
+            return Err(EnvelopeError::TooShort(n));
         }
         if n > DRAW_MAX_SAMPLES {
-            return Err(format!(
-                "{n} samples: a draw holds at most {DRAW_MAX_SAMPLES} (shorten the record or lower the rate)"
-            ));
+            return Err(EnvelopeError::TooLong(n));
         }
         let tau0 = 1.0 / rate_hz;
         let phases: Vec<Vec<f64>> = TERMS
@@ -265,12 +277,12 @@ impl Draw {
             .enumerate()
             .map(|(i, &t)| {
                 let s = unit_spec(&base, seed, i, t);
-                let y = simulate::simulate(&s).map_err(|e| e.to_string())?.samples;
+                let y = simulate::simulate(&s)?.samples;
                 let mut x = allan::phase(&y);
                 x.iter_mut().for_each(|v| *v *= tau0);
                 Ok(x)
             })
-            .collect::<Result<_, String>>()?;
+            .collect::<Result<_, EnvelopeError>>()?;
         let ms = allan::tau_grid(TauGrid::Octave, n, Estimator::Overlapping);
         let c: Vec<[[f64; 5]; 5]> = ms
             .par_iter()
@@ -355,7 +367,7 @@ impl Draw {
 
     /// The unit series of this draw (Q N B K R at amplitude 1), simulated again from its seeds:
     /// what the tests sum to check the quadratic form.
-    pub fn unit_series(&self) -> Result<Vec<Vec<f64>>, String> {
+    pub fn unit_series(&self) -> Result<Vec<Vec<f64>>, SimError> {
         let base = SimSpec {
             rate_hz: self.rate_hz,
             duration_s: self.duration_s,
@@ -365,9 +377,7 @@ impl Draw {
             .iter()
             .enumerate()
             .map(|(i, &t)| {
-                simulate::simulate(&unit_spec(&base, self.seed, i, t))
-                    .map(|r| r.samples)
-                    .map_err(|e| e.to_string())
+                simulate::simulate(&unit_spec(&base, self.seed, i, t)).map(|r| r.samples)
             })
             .collect()
     }

@@ -16,6 +16,8 @@
 //! why gyrolab's Allan analysis runs on the raw series by default and uses this only for the
 //! time-series modelling branch, or when asked (`--remove-outliers` removes outliers alone).
 
+pub mod motion;
+
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 

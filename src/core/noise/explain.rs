@@ -1,10 +1,10 @@
-//! The guided reading of an Allan plot (issue 16, item 5): for any log's Allan report, each
+//! The guided reading of an Allan plot: for any log's Allan report, each
 //! slope region named with what it means, each read-off point with one sentence on how it was
 //! read, the last octaves marked where few clusters remain, and an explanation of any τ under
 //! the cursor. All the text is here, so the window and `gyrolab allan --explain` say the same.
 
 use crate::core::allan::AllanPoint;
-use crate::core::pipeline::AllanReport;
+use crate::core::noise::AllanReport;
 use crate::core::units::{Term, sig};
 
 /// Below this many cluster averages (samples / m) a point is "few clusters: wide interval": its

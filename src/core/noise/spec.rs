@@ -23,8 +23,8 @@
 //! term the log cannot resolve — a read-off extrapolated off its slope region, a minimum at the
 //! end of the τ range, a fit coefficient at 0 — is `unresolved` with the reason, never a pass.
 
-use crate::core::noise_terms::TermEstimate;
-use crate::core::pipeline::ChannelReport;
+use crate::core::noise::ChannelReport;
+use crate::core::noise::fit::TermEstimate;
 use crate::core::units::{BIAS_INSTABILITY_FACTOR, Sensor, Term, Unit};
 use serde::{Deserialize, Serialize};
 
@@ -782,7 +782,7 @@ pub struct ChannelChecks {
 /// What `gyrolab check --json` prints.
 #[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
 pub struct CheckReport {
-    pub input: crate::core::pipeline::MultiInput,
+    pub input: crate::core::noise::MultiInput,
     pub spec: Spec,
     pub from: From,
     pub channels: Vec<ChannelChecks>,
@@ -793,7 +793,7 @@ pub struct CheckReport {
 /// Every axis of `rep` against the lines of its sensor; axes of a sensor the spec has no lines
 /// for are left out, and said so.
 pub fn check(
-    rep: &crate::core::pipeline::MultiReport,
+    rep: &crate::core::noise::MultiReport,
     spec: &Spec,
     from: From,
 ) -> Result<CheckReport, SpecError> {
@@ -847,100 +847,4 @@ pub fn check(
         channels,
         warnings,
     })
-}
-
-fn html_escape(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
-}
-
-/// The one-page report an engineer attaches to a ticket (`check … --report out.html`):
-/// self-contained HTML — the verdict, the spec, every axis's checks with their rules, the
-/// inline SVG figure (from the figure model), the settings and gyrolab's version.
-pub fn report_html(r: &CheckReport, figure_svg: Option<&str>, version: &str) -> String {
-    let e = html_escape;
-    let f = |v: Option<f64>| {
-        v.map(|v| crate::core::units::sig(v, 3))
-            .unwrap_or_else(|| "—".into())
-    };
-    let colour = |v: Verdict| match v {
-        Verdict::Pass => "#2e7d32",
-        Verdict::Fail => "#c62828",
-        Verdict::Marginal => "#ef6c00",
-        Verdict::Unresolved => "#6d4c41",
-        Verdict::Info => "#455a64",
-    };
-    let mut s = String::new();
-    s.push_str("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n");
-    s.push_str(&format!(
-        "<title>{} against {}</title>\n",
-        e(&r.input.path),
-        e(&r.spec.part)
-    ));
-    s.push_str("<style>body{font-family:sans-serif;margin:2em;max-width:70em}table{border-collapse:collapse;margin:0.5em 0 1.5em}td,th{border:1px solid #ccc;padding:0.25em 0.6em;text-align:left}td.v{color:white;font-weight:bold}small{color:#555}</style>\n</head><body>\n");
-    s.push_str(&format!(
-        "<h1>{} against {}</h1>\n<p style=\"font-size:1.4em\">verdict: <b style=\"color:{}\">{}</b> (exit code {})</p>\n",
-        e(&r.input.path),
-        e(&r.spec.part),
-        colour(r.verdict),
-        r.verdict.name().to_uppercase(),
-        r.verdict.exit_code()
-    ));
-    s.push_str(&format!(
-        "<p>Spec: {} — {}. Compared: {}. Against a max: pass when the 68 % interval's upper end is below the limit, fail when its lower end is above, marginal when it straddles; against a typ: the ratio, no verdict; unresolved: the log cannot resolve the term.</p>\n",
-        e(&r.spec.part),
-        e(&r.spec.source),
-        r.from.describe()
-    ));
-    for w in r.warnings.iter().chain(&r.input.warnings) {
-        s.push_str(&format!("<p style=\"color:#c62828\">! {}</p>\n", e(w)));
-    }
-    for c in &r.channels {
-        s.push_str(&format!(
-            "<h2>{} [{}]: <span style=\"color:{}\">{}</span></h2>\n<table><tr><th>line</th><th>measured</th><th>68 % interval</th><th>unit</th><th>limit</th><th>verdict</th><th>margin / ratio</th><th>rule</th></tr>\n",
-            e(&c.name),
-            e(&c.units),
-            colour(c.verdict),
-            c.verdict.name()
-        ));
-        for k in &c.checks {
-            s.push_str(&format!(
-                "<tr><td>{}</td><td>{}</td><td>[{}, {}]</td><td>{}</td><td>{} {}</td><td class=\"v\" style=\"background:{}\">{}</td><td>{}</td><td><small>{}</small></td></tr>\n",
-                k.term.key(),
-                f(k.measured),
-                f(k.lo),
-                f(k.hi),
-                e(&k.unit),
-                match k.kind {
-                    LimitKind::Max => "max",
-                    LimitKind::Typ => "typ",
-                },
-                crate::core::units::sig(k.limit, 3),
-                colour(k.verdict),
-                k.verdict.name(),
-                k.margin_pct
-                    .map(|m| match k.kind {
-                        LimitKind::Max => format!("{m:+.0} %"),
-                        LimitKind::Typ => format!("{m:.0} % of typical"),
-                    })
-                    .unwrap_or_default(),
-                e(&k.rule)
-            ));
-        }
-        s.push_str("</table>\n");
-    }
-    if let Some(svg) = figure_svg {
-        s.push_str("<h2>Allan deviation, with the curve the datasheet implies (dashed)</h2>\n");
-        s.push_str(svg);
-        s.push('\n');
-    }
-    s.push_str(&format!(
-        "<p><small>gyrolab {} · spec source: {} · IMU source: {}</small></p>\n</body></html>\n",
-        e(version),
-        e(&r.spec.source),
-        e(r.input.imu_source.as_deref().unwrap_or("text columns"))
-    ));
-    s
 }

@@ -4,7 +4,7 @@
 use super::settings::{AllanInput, AllanSettings};
 use crate::core::allan::{self, AllanOptions, AllanPoint, Estimator};
 use crate::core::log::Series;
-use crate::core::noise_terms::{self, IntervalMethod, SlopeReadoff, TermSet};
+use crate::core::noise::fit::{IntervalMethod, SlopeReadoff, TermSet};
 use crate::core::preprocess;
 use crate::core::units::Unit;
 use serde::{Deserialize, Serialize};
@@ -57,7 +57,7 @@ pub struct NoiseSection {
     /// N, B, K read off the slopes, and the curve's minimum
     pub slopes: SlopeReadoff,
     /// weights of the fit and how its intervals were obtained
-    pub fit_weights: noise_terms::FitWeights,
+    pub fit_weights: crate::core::noise::fit::FitWeights,
     pub fit_interval: Option<IntervalMethod>,
     /// the curve `fit` and `slopes` come from when not the Allan curve (`--terms-from`): its
     /// terms are then drawn and exported as their Allan lines, and `coefficients` are the
@@ -71,7 +71,7 @@ impl NoiseSection {
     /// The fitted model's Allan deviation at τ: √(Σ C_n τⁿ), where there is a fit.
     pub fn model_adev(&self, tau_s: f64) -> Option<f64> {
         self.coefficients
-            .map(|c| noise_terms::model_at(&c, tau_s).sqrt())
+            .map(|c| crate::core::noise::fit::model_at(&c, tau_s).sqrt())
     }
 }
 
@@ -84,7 +84,7 @@ pub struct AllanReport {
     /// the other members of the Allan family asked for (`--estimator oadev,mdev,…`), on the
     /// Allan curve's τ grid; absent when none was
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub deviations: Vec<crate::core::allan::family::Deviation>,
+    pub deviations: Vec<crate::core::noise::family::Deviation>,
 }
 
 /// Errors of the Allan branch, naming the file.
@@ -169,7 +169,7 @@ fn run_allan(
     let (grid, capped) = settings.grid_for(data.len());
     warnings.extend(capped);
     // every number below describes a sensor at rest: say so when this one moves
-    warnings.extend(crate::core::motion::motion_warning(&data));
+    warnings.extend(crate::core::preprocess::motion::motion_warning(&data));
     let opts = AllanOptions {
         grid,
         ..settings.allan
@@ -188,8 +188,13 @@ fn run_allan(
         source,
     };
     let (deviations, curve) = if settings.allan_curve {
-        let deviations =
-            allan::family::deviations(Cow::Borrowed(&data), rate_hz, units, &wanted, &ms);
+        let deviations = crate::core::noise::family::deviations(
+            Cow::Borrowed(&data),
+            rate_hz,
+            units,
+            &wanted,
+            &ms,
+        );
         let curve = match data {
             Cow::Borrowed(y) => allan::allan_deviation(y, rate_hz, units, &opts),
             Cow::Owned(y) => allan::allan_deviation_owned(y, rate_hz, units, &opts),
@@ -213,7 +218,7 @@ fn run_allan(
             )],
         };
         // the phase takes the series' own memory
-        let deviations = allan::family::deviations(data, rate_hz, units, &wanted, &ms);
+        let deviations = crate::core::noise::family::deviations(data, rate_hz, units, &wanted, &ms);
         (deviations, curve)
     };
     warnings.extend(curve.warnings.iter().cloned());
@@ -226,7 +231,7 @@ fn run_allan(
         }
         None
     } else {
-        match noise_terms::fit_terms(&curve, settings.fit_weights) {
+        match crate::core::noise::fit::fit_terms(&curve, settings.fit_weights) {
             Ok(f) => Some(f),
             Err(e) => {
                 noise_warnings.push(e.to_string());
@@ -234,7 +239,7 @@ fn run_allan(
             }
         }
     };
-    let slopes = noise_terms::read_slopes(&curve);
+    let slopes = crate::core::noise::fit::read_slopes(&curve);
     let (mut coefficients, mut fit_interval) = match &fit {
         Some(f) => (Some(f.coefficients), Some(f.interval_method)),
         None => (None, None),

@@ -1,7 +1,7 @@
 //! The spectrum report: what `gyrolab psd --json` prints.
 
-use super::allan::InputInfo;
 use crate::core::log::Series;
+use crate::core::noise::report::InputInfo;
 use crate::core::spectrum::{Psd, SpectrumError, WelchOptions, welch};
 use serde::{Deserialize, Serialize};
 

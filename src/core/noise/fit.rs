@@ -32,7 +32,7 @@
 //!
 //! The same fit takes any curve whose terms add in variance ([`fit_points`]): each point brings
 //! its own basis, so the Allan family's members (MDEV, HDEV, OHDEV, the total and Thêo
-//! estimators, [`crate::core::allan::family::family_terms`]) are fitted exactly as the Allan
+//! estimators, [`crate::core::noise::family::family_terms`]) are fitted exactly as the Allan
 //! curve is.
 //!
 //! Interval: the 1σ standard error of each C_n by the delete-a-group jackknife over

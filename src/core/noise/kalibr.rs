@@ -8,8 +8,9 @@
 //! takes them from the five-term fit. One value per sensor: the worst (largest) axis unless an
 //! axis is named.
 
-use crate::core::noise_terms::TermEstimate;
-use crate::core::pipeline::{ChannelReport, MultiReport};
+use crate::core::noise::ChannelReport;
+use crate::core::noise::MultiReport;
+use crate::core::noise::fit::TermEstimate;
 use crate::core::units::{Sensor, Term, sig};
 use serde::{Deserialize, Serialize};
 

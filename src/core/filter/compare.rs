@@ -3,14 +3,44 @@
 //! deviation and (against a truth) RMSE and delay, and the Allan deviation of each output. This
 //! is the part of `analyze` that the GUI reruns when a slider moves.
 
-use super::settings::Cutoff;
 use crate::core::allan::{self, AllanOptions, AllanPoint};
-use crate::core::arma::{self, ArmaModel, Order};
 use crate::core::cancel::{Cancel, cancelled};
-use crate::core::kalman::{self, KalmanForm, KalmanInit, KalmanSettings};
-use crate::core::lowpass;
+use crate::core::filter::kalman::{self, KalmanForm, KalmanInit, KalmanSettings};
+use crate::core::filter::lowpass;
+use crate::core::timeseries::arma::{self, ArmaModel, Order};
 use crate::core::units::Unit;
 use serde::{Deserialize, Serialize};
+
+/// The low-pass cut-off as a fraction of the modelling rate.
+pub const DEFAULT_LOWPASS_FRACTION: f64 = 0.1;
+/// The largest cut-off, as a fraction of the modelling rate (below Nyquist's 0.5).
+pub const MAX_LOWPASS_FRACTION: f64 = 0.49;
+
+/// The low-pass cut-off.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(rename_all = "lowercase")]
+pub enum Cutoff {
+    /// a fraction of the modelling rate
+    Fraction(f64),
+    /// Hz
+    Hz(f64),
+}
+
+impl Default for Cutoff {
+    fn default() -> Self {
+        Cutoff::Fraction(DEFAULT_LOWPASS_FRACTION)
+    }
+}
+
+impl Cutoff {
+    /// The cut-off in Hz at modelling rate `fs` (a fraction is kept below Nyquist).
+    pub fn hz(self, fs: f64) -> f64 {
+        match self {
+            Cutoff::Fraction(f) => f.min(MAX_LOWPASS_FRACTION) * fs,
+            Cutoff::Hz(h) => h,
+        }
+    }
+}
 
 /// Mean, standard deviation and (with a truth) RMSE and delay of one filter's output.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq, schemars::JsonSchema)]

@@ -1,12 +1,12 @@
 //! What the exports write: the JSON report (the same object `gyrolab analyze --json` prints, plus
 //! the settings in use) and the coefficients as CSV. Files are written by
-//! [`crate::core::export::atomic_write`].
+//! [`crate::core::files::atomic_write`].
 
-use super::allan::AllanReport;
-use super::analyze::AnalyzeReport;
-use super::filters::{FilterKnobs, FilterRun};
-use super::settings::Settings;
-use crate::core::noise_terms::TermEstimate;
+use crate::core::filter::compare::{FilterKnobs, FilterRun};
+use crate::core::noise::fit::TermEstimate;
+use crate::core::noise::report::AllanReport;
+use crate::core::session::analyze::AnalyzeReport;
+use crate::core::session::settings::Settings;
 use serde::Serialize;
 
 /// The settings an export was made with (the `settings` key of the exported JSON).
@@ -15,8 +15,8 @@ pub struct SettingsRecord {
     pub estimator: crate::core::allan::Estimator,
     pub taus: String,
     pub decimate: String,
-    pub arma_max: crate::core::arma::Order,
-    pub selected: Option<crate::core::arma::Order>,
+    pub arma_max: crate::core::timeseries::arma::Order,
+    pub selected: Option<crate::core::timeseries::arma::Order>,
     pub kalman_r: Option<f64>,
     pub kalman_q_scale: f64,
     pub lowpass_hz: Option<f64>,

@@ -38,7 +38,7 @@
 //!   order", Biometrika 69 (1982).
 
 use crate::core::cancel::{Cancel, cancelled};
-use crate::core::correlation;
+use crate::core::timeseries::correlation;
 use argmin::core::{CostFunction, Executor, State, TerminationReason, TerminationStatus};
 use argmin::solver::neldermead::NelderMead;
 use nalgebra::{DMatrix, DVector};
@@ -64,7 +64,7 @@ pub struct ArmaFit {
     pub evaluations: u64,
     pub ljung_box_q: Option<f64>,
     pub ljung_box_p: Option<f64>,
-    /// AR/MA root pairs that nearly cancel ([`crate::core::diagnostics::cancelling_pairs`])
+    /// AR/MA root pairs that nearly cancel ([`crate::core::timeseries::diagnostics::cancelling_pairs`])
     #[serde(default)]
     pub cancelling_pairs: usize,
     /// one-step innovations v_t (units), for the residual ACF
@@ -107,7 +107,7 @@ pub fn model_acf(m: &ArmaModel, lags: usize) -> Option<Vec<f64>> {
 /// The model's theoretical partial autocorrelations (index 0 = 1): Durbin–Levinson on
 /// [`model_acf`].
 pub fn model_pacf(m: &ArmaModel, lags: usize) -> Option<Vec<f64>> {
-    model_acf(m, lags).map(|r| crate::core::correlation::durbin_levinson(&r))
+    model_acf(m, lags).map(|r| crate::core::timeseries::correlation::durbin_levinson(&r))
 }
 
 /// The Allan variance the model implies for averages of m samples, each m in `ms`, in closed
@@ -670,8 +670,8 @@ pub fn fit_arma_cancellable(
     let bic = -2.0 * l.loglik + kk * nf.ln();
     let aicc = aic + 2.0 * kk * (kk + 1.0) / (nf - kk - 1.0);
     let (lbq, lbp) = ljung_box(&l.innovations, 10, k);
-    let (zar, zma) = crate::core::diagnostics::roots(&ar, &ma);
-    let cancelling_pairs = crate::core::diagnostics::cancelling_pairs(&zar, &zma).len();
+    let (zar, zma) = crate::core::timeseries::diagnostics::roots(&ar, &ma);
+    let cancelling_pairs = crate::core::timeseries::diagnostics::cancelling_pairs(&zar, &zma).len();
     Ok(ArmaFit {
         p,
         q,

@@ -16,10 +16,18 @@
 //! (Percival & Walden, *Spectral Analysis for Physical Applications*, 1993, eq. 292b); half of it
 //! at 0 and Nyquist, where the periodogram has one degree of freedom a segment.
 
+pub mod report;
+
+pub use report::{PsdReport, psd_report};
+
 use crate::core::units::Unit;
 use realfft::RealFftPlanner;
 use serde::{Deserialize, Serialize};
 use statrs::distribution::{ChiSquared, ContinuousCDF};
+
+/// Points per decade of a printed or plotted PSD (bins averaged in log frequency above that
+/// density): the `psd` table, the analysis's spectrum and every figure.
+pub const PSD_PER_DECADE: usize = 40;
 
 /// The taper of each segment (periodic, as scipy's `get_window` makes it).
 #[derive(
@@ -398,7 +406,7 @@ pub fn term_psd(term: crate::core::units::Term, v: f64, f: f64, tau0: f64) -> f6
 /// series' units²/Hz: S(f) = (2σ²/fs) |θ(e^{−iω})|² / |φ(e^{−iω})|², ω = 2πf/fs, φ(z) = 1 − Σ φ_k z^k,
 /// θ(z) = 1 + Σ θ_j z^j — the spectral density of a linear process (Brockwell & Davis, *Time
 /// series: theory and methods*, §4.4), one-sided in Hz. Its integral over 0…fs/2 is γ₀.
-pub fn arma_psd(m: &crate::core::arma::ArmaModel, f: f64, fs: f64) -> f64 {
+pub fn arma_psd(m: &crate::core::timeseries::arma::ArmaModel, f: f64, fs: f64) -> f64 {
     let w = 2.0 * std::f64::consts::PI * f / fs;
     let poly = |c: &[f64], sign: f64| {
         let (mut re, mut im) = (1.0, 0.0);
@@ -414,7 +422,7 @@ pub fn arma_psd(m: &crate::core::arma::ArmaModel, f: f64, fs: f64) -> f64 {
 
 /// The five-term model's one-sided rate PSD at each frequency: the sum of [`term_psd`] over the
 /// fit's terms with a positive value, for a series sampled every `tau0` s (zero where none is).
-pub fn five_term_psd(fit: &crate::core::noise_terms::TermSet, f: &[f64], tau0: f64) -> Vec<f64> {
+pub fn five_term_psd(fit: &crate::core::noise::fit::TermSet, f: &[f64], tau0: f64) -> Vec<f64> {
     f.iter()
         .map(|&fr| {
             fit.into_iter()
@@ -458,7 +466,7 @@ mod tests {
 
     #[test]
     fn the_arma_spectrum_integrates_to_the_variance() {
-        use crate::core::arma::{ArmaModel, autocovariances};
+        use crate::core::timeseries::arma::{ArmaModel, autocovariances};
         let fs = 10.0;
         for m in [
             ArmaModel {

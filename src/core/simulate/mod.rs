@@ -26,6 +26,10 @@
 //! stream. The Monte-Carlo envelope uses it, where only the distribution matters and the B
 //! bank's ~20 normals per sample dominated the time.
 
+pub mod envelope;
+pub mod exercise;
+pub mod truth;
+
 use crate::core::units::{BIAS_INSTABILITY_FACTOR, Term, Unit};
 use serde::{Deserialize, Serialize};
 
@@ -522,16 +526,7 @@ pub fn bias_instability_bank(spec: &SimSpec) -> (Vec<f64>, f64) {
     (times, if mean > 0.0 { target / mean } else { 0.0 })
 }
 
-/// Allan variance of a first-order Gauss–Markov process with variance `var` and correlation
-/// time `t` at τ (IEEE Std 952 annex C): (2 var T/τ)(1 − (T/2τ)(3 − 4e^{−τ/T} + e^{−2τ/T})).
-pub fn gauss_markov_avar(var: f64, t: f64, tau: f64) -> f64 {
-    let u = tau / t;
-    if u < 1e-3 {
-        // series expansion: 2 var τ / (3T) (1 − 3u/8 …)
-        return 2.0 * var * u / 3.0 * (1.0 - 0.375 * u);
-    }
-    2.0 * var / u * (1.0 - (3.0 - 4.0 * (-u).exp() + (-2.0 * u).exp()) / (2.0 * u))
-}
+pub use crate::core::noise::theory::gauss_markov_avar;
 
 /// The exact Allan variance (U²) of the simulated noise terms at τ (outliers and ARMA excluded).
 pub fn theoretical_avar(spec: &SimSpec, tau: f64) -> f64 {
@@ -657,6 +652,23 @@ fn generate(spec: &SimSpec, normals: Normals) -> Result<Simulated, String> {
         samples: y,
         outlier_indices,
     })
+}
+
+impl crate::core::noise::theory::TheorySpec {
+    /// The theory of a simulation's five terms, rate and length (its other parts — bias, ARMA,
+    /// outliers, motion — have none).
+    pub fn of_sim(s: &SimSpec) -> Self {
+        crate::core::noise::theory::TheorySpec {
+            q: s.q,
+            n: s.n,
+            b: s.b,
+            k: s.k,
+            r: s.r,
+            rate_hz: s.rate_hz,
+            duration_s: s.duration_s,
+            ..Default::default()
+        }
+    }
 }
 
 #[cfg(test)]

@@ -1,23 +1,23 @@
-//! The whole method: `gyrolab analyze`. The Allan branch (see [`super::allan`]) and the modelling
+//! The whole method: `gyrolab analyze`. The Allan branch (see [`crate::core::noise::report`]) and the modelling
 //! branch of the paper's sections 3.1–5: preprocessing, decimation, the run test, ACF/PACF, the
 //! ARMA table by AIC, the Kalman and low-pass filters and their comparison.
 
-use super::allan::{AllanReport, ReportError, allan_report};
-use super::filters::{
+use super::settings::{Decimate, Settings};
+use crate::core::cancel::Cancel;
+use crate::core::filter::compare::{
     FilterAllan, FilterError, FilterKnobs, FilterRun, FilterSettings, Filters, KalmanSection,
     LowpassSection, Truth, run_filters,
 };
-use super::settings::{Decimate, Settings};
-use crate::core::arma::{self, ArmaFit, ArmaGrid, Order};
-use crate::core::cancel::Cancel;
-use crate::core::correlation::{self, Correlogram};
-use crate::core::diagnostics::{self, Diagnostics};
-use crate::core::figure::plots::PSD_PER_DECADE;
 use crate::core::log::Series;
-use crate::core::noise_terms::TermSet;
+use crate::core::noise::fit::TermSet;
+use crate::core::noise::report::{AllanReport, ReportError, allan_report};
 use crate::core::preprocess;
+use crate::core::spectrum::PSD_PER_DECADE;
 use crate::core::spectrum::{self, Psd};
-use crate::core::stationarity::{self, RunTest};
+use crate::core::timeseries::arma::{self, ArmaFit, ArmaGrid, Order};
+use crate::core::timeseries::correlation::{self, Correlogram};
+use crate::core::timeseries::diagnostics::{self, Diagnostics};
+use crate::core::timeseries::stationarity::{self, RunTest};
 use crate::core::units::Term;
 use serde::{Deserialize, Serialize};
 

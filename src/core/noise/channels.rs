@@ -1,7 +1,7 @@
 //! Several channels at once: `gyrolab allan --channels`, the GUI's all-axes view and Kalibr's
 //! file. Also the rule for what counts as a multi-axis log.
 
-use super::allan::{AllanReport, AllanSection, NoiseSection, ReportError, allan_report_owned};
+use super::report::{AllanReport, AllanSection, NoiseSection, ReportError, allan_report_owned};
 use super::settings::AllanSettings;
 use crate::core::log::{self, ChannelSel, LoadError, LoadOptions, Series, imu::ImuSource};
 use crate::core::units::Sensor;
@@ -44,7 +44,7 @@ pub struct MultiReport {
 
 impl MultiReport {
     /// A one-channel report of a single series' Allan report (the window's single log), for
-    /// [`crate::core::spec::check`]; nothing is computed again.
+    /// [`crate::core::noise::spec::check`]; nothing is computed again.
     pub fn of_one(r: &super::AllanReport, sensor: Sensor) -> Self {
         MultiReport {
             input: MultiInput {
@@ -66,14 +66,14 @@ impl MultiReport {
         }
     }
 
-    /// Whether the log moved ([`crate::core::motion`]): the first axis whose statistic says so,
+    /// Whether the log moved ([`crate::core::preprocess::motion`]): the first axis whose statistic says so,
     /// as "AXIS: warning" (one moving axis means the whole IMU moved).
     pub fn motion(&self) -> Option<String> {
         self.channels.iter().find_map(|c| {
             c.allan
                 .warnings
                 .iter()
-                .find(|w| w.starts_with(crate::core::motion::MOTION_PREFIX))
+                .find(|w| w.starts_with(crate::core::preprocess::motion::MOTION_PREFIX))
                 .map(|w| format!("{}: {w}", c.name))
         })
     }

@@ -1,6 +1,6 @@
 //! The discrete Kalman filter built on an ARMA model — the paper's section 4.2, eq. 15–19.
 //!
-//! The gyro's random drift x_t follows the ARMA model (see [`crate::core::arma`] for the sign
+//! The gyro's random drift x_t follows the ARMA model (see [`crate::core::timeseries::arma`] for the sign
 //! convention); the measurement is y_t = x_t + w_t with Var w = R. Two state spaces:
 //!
 //! * **Harvey** (default, correct for any p, q): α_t of size r = max(p, q + 1),
@@ -19,7 +19,7 @@
 //! the stationary covariance). Once the gain has converged (relative change below 1e-12) the
 //! filter continues with the steady-state gain, which changes nothing but the time.
 
-use crate::core::arma::{self, ArmaModel};
+use crate::core::timeseries::arma::{self, ArmaModel};
 use serde::{Deserialize, Serialize};
 
 /// Which state space.

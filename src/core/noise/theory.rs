@@ -1,4 +1,4 @@
-//! The theoretical Allan variance of the noise terms a teacher sets (issue 16's live theory):
+//! The theoretical Allan variance of the noise terms a teacher sets:
 //! closed forms, cheap enough to redraw every frame while a slider is dragged.
 //!
 //! With τ = mτ₀ and each term's value in native units (the rate's unit U: Q in U·s, N in
@@ -27,6 +27,9 @@
 //! where it dominates ([`TheoryCurve::regions`]).
 
 use crate::core::units::Term;
+
+/// Points a decade of τ on which a theory is drawn and printed.
+pub const THEORY_PER_DECADE: usize = 20;
 
 /// A first-order Gauss–Markov rate term.
 #[derive(
@@ -122,22 +125,32 @@ pub const MAX_TERM: f64 = 1e100;
 pub const MAX_RATE_HZ: f64 = 1e9;
 pub const MAX_DURATION_S: f64 = 1e12;
 
-impl TheorySpec {
-    /// The theory of a simulation's five terms, rate and length (its other parts — bias, ARMA,
-    /// outliers, motion — have none).
-    pub fn of_sim(s: &crate::core::simulate::SimSpec) -> TheorySpec {
-        TheorySpec {
-            q: s.q,
-            n: s.n,
-            b: s.b,
-            k: s.k,
-            r: s.r,
-            rate_hz: s.rate_hz,
-            duration_s: s.duration_s,
-            ..Default::default()
-        }
-    }
+/// What has no theory ([`TheorySpec::check`]).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum TheoryError {
+    #[error("the sample rate must be positive and at most {max:e} Hz, got {0} Hz", max = MAX_RATE_HZ)]
+    Rate(f64),
+    #[error("the record must be at most {max:e} s, got {0} s", max = MAX_DURATION_S)]
+    TooLong(f64),
+    #[error("the record must hold at least two samples: {duration_s} s at {rate_hz} Hz")]
+    TooShort { duration_s: f64, rate_hz: f64 },
+    #[error("--{} must be ≥ 0 and at most {max:e}, got {value}", term.name().to_lowercase(), max = MAX_TERM)]
+    Term { term: Term, value: f64 },
+    #[error(
+        "the Gauss–Markov term needs σ ≥ 0 and a positive correlation time, got σ = {sigma}, T = {tau_c_s} s"
+    )]
+    GaussMarkov { sigma: f64, tau_c_s: f64 },
+    #[error(
+        "the sine needs an amplitude ≥ 0 and a frequency in (0, {nyquist_hz} Hz) (below Nyquist), got {amplitude} at {freq_hz} Hz"
+    )]
+    Sine {
+        amplitude: f64,
+        freq_hz: f64,
+        nyquist_hz: f64,
+    },
+}
 
+impl TheorySpec {
     /// The value of term `t` (0: absent).
     pub fn term(&self, t: Term) -> f64 {
         match t {
@@ -158,36 +171,23 @@ impl TheorySpec {
     /// [`MAX_RATE_HZ`], [`MAX_DURATION_S`]), a record shorter than two samples, negative,
     /// non-finite or overflowing (above [`MAX_TERM`]) term values, a Gauss–Markov term without
     /// a positive correlation time, a sine at or above the Nyquist frequency.
-    pub fn check(&self) -> Result<(), String> {
+    pub fn check(&self) -> Result<(), TheoryError> {
         if !(self.rate_hz.is_finite() && self.rate_hz > 0.0 && self.rate_hz <= MAX_RATE_HZ) {
-            return Err(format!(
-                "the sample rate must be positive and at most {MAX_RATE_HZ:e} Hz, got {} Hz",
-                self.rate_hz
-            ));
+            return Err(TheoryError::Rate(self.rate_hz));
         }
         if self.duration_s > MAX_DURATION_S {
-            return Err(format!(
-                "the record must be at most {MAX_DURATION_S:e} s, got {} s",
-                self.duration_s
-            ));
+            return Err(TheoryError::TooLong(self.duration_s));
         }
         if !(self.duration_s.is_finite() && self.duration_s * self.rate_hz >= 2.0) {
-            return Err(format!(
-                "the record must hold at least two samples: {} s at {} Hz",
-                self.duration_s, self.rate_hz
-            ));
+            return Err(TheoryError::TooShort {
+                duration_s: self.duration_s,
+                rate_hz: self.rate_hz,
+            });
         }
-        for (name, v) in [
-            ("q", self.q),
-            ("n", self.n),
-            ("b", self.b),
-            ("k", self.k),
-            ("r", self.r),
-        ] {
-            if !(v.is_finite() && (0.0..=MAX_TERM).contains(&v)) {
-                return Err(format!(
-                    "--{name} must be ≥ 0 and at most {MAX_TERM:e}, got {v}"
-                ));
+        for term in Term::ALL {
+            let value = self.term(term);
+            if !(value.is_finite() && (0.0..=MAX_TERM).contains(&value)) {
+                return Err(TheoryError::Term { term, value });
             }
         }
         if let Some(g) = self.gauss_markov
@@ -196,10 +196,10 @@ impl TheorySpec {
                 && g.tau_c_s.is_finite()
                 && g.tau_c_s > 0.0)
         {
-            return Err(format!(
-                "the Gauss–Markov term needs σ ≥ 0 and a positive correlation time, got σ = {}, T = {} s",
-                g.sigma, g.tau_c_s
-            ));
+            return Err(TheoryError::GaussMarkov {
+                sigma: g.sigma,
+                tau_c_s: g.tau_c_s,
+            });
         }
         if let Some(s) = self.sine
             && !(s.amplitude.is_finite()
@@ -208,12 +208,11 @@ impl TheorySpec {
                 && s.freq_hz > 0.0
                 && s.freq_hz < self.rate_hz / 2.0)
         {
-            return Err(format!(
-                "the sine needs an amplitude ≥ 0 and a frequency in (0, {} Hz) (below Nyquist), got {} at {} Hz",
-                self.rate_hz / 2.0,
-                s.amplitude,
-                s.freq_hz
-            ));
+            return Err(TheoryError::Sine {
+                amplitude: s.amplitude,
+                freq_hz: s.freq_hz,
+                nyquist_hz: self.rate_hz / 2.0,
+            });
         }
         Ok(())
     }
@@ -246,7 +245,7 @@ impl TheorySpec {
             Component::Term(Term::B) => flicker_avar(self.b, self.rate_hz / 2.0, tau),
             Component::Term(t) => t.adev_line(self.term(t), tau).powi(2),
             Component::GaussMarkov => self.gauss_markov.map_or(0.0, |g| {
-                crate::core::simulate::gauss_markov_avar(g.sigma * g.sigma, g.tau_c_s, tau)
+                gauss_markov_avar(g.sigma * g.sigma, g.tau_c_s, tau)
             }),
             Component::Sine => self
                 .sine
@@ -352,14 +351,10 @@ pub fn theory_at(spec: &TheorySpec, taus: &[f64], unit: &str) -> TheoryCurve {
 }
 
 /// The theory of `spec` on its own grid ([`TheorySpec::taus`],
-/// [`THEORY_PER_DECADE`](crate::core::session::defaults::THEORY_PER_DECADE) points a decade).
-pub fn theory(spec: &TheorySpec, unit: &str) -> Result<TheoryCurve, String> {
+/// [`THEORY_PER_DECADE`](THEORY_PER_DECADE) points a decade).
+pub fn theory(spec: &TheorySpec, unit: &str) -> Result<TheoryCurve, TheoryError> {
     spec.check()?;
-    Ok(theory_at(
-        spec,
-        &spec.taus(crate::core::session::defaults::THEORY_PER_DECADE),
-        unit,
-    ))
+    Ok(theory_at(spec, &spec.taus(THEORY_PER_DECADE), unit))
 }
 
 /// σ² of flicker rate noise B (two-sided PSD B²/(2πf) for f ≤ f₀) at τ: IEEE 952 eq. C.14.
@@ -471,4 +466,14 @@ pub fn sine_avar(a: f64, f: f64, tau: f64, tau0: f64) -> f64 {
     let num = (std::f64::consts::PI * f * tau).sin().powi(4);
     let den = (m * (std::f64::consts::PI * f * tau0).sin()).powi(2);
     if den > 0.0 { a * a * num / den } else { 0.0 }
+}
+/// Allan variance of a first-order Gauss–Markov process with variance `var` and correlation
+/// time `t` at τ (IEEE Std 952 annex C): (2 var T/τ)(1 − (T/2τ)(3 − 4e^{−τ/T} + e^{−2τ/T})).
+pub fn gauss_markov_avar(var: f64, t: f64, tau: f64) -> f64 {
+    let u = tau / t;
+    if u < 1e-3 {
+        // series expansion: 2 var τ / (3T) (1 − 3u/8 …)
+        return 2.0 * var * u / 3.0 * (1.0 - 0.375 * u);
+    }
+    2.0 * var / u * (1.0 - (3.0 - 4.0 * (-u).exp() + (-2.0 * u).exp()) / (2.0 * u))
 }

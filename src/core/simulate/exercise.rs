@@ -1,13 +1,14 @@
-//! Exercises for a course (issue 16, item 6): a simulated log without its truth, and a separate
+//! Exercises for a course: a simulated log without its truth, and a separate
 //! answer file with the truth and gyrolab's own reading of that log (the five-term fit and the
 //! slope read-off, each with its 68 % interval), so a teacher can hand out the one and mark with
 //! the other. The log is static: the five terms only, no motion, bias or outliers.
 
-use crate::core::export::{atomic_write, write_rate_csv};
+use crate::core::files::{atomic_write, write_rate_csv};
 use crate::core::log::Series;
-use crate::core::noise_terms::{SlopeReadoff, TermSet};
-use crate::core::pipeline::truth::TruthFile;
-use crate::core::pipeline::{AllanSettings, allan_report};
+use crate::core::noise::AllanSettings;
+use crate::core::noise::allan_report;
+use crate::core::noise::fit::{SlopeReadoff, TermSet};
+use crate::core::simulate::truth::TruthFile;
 use crate::core::simulate::{self, SimSpec};
 use crate::core::units::{Sensor, Term};
 use serde::{Deserialize, Serialize};
@@ -60,17 +61,37 @@ pub fn exercise_spec(spec: &SimSpec) -> SimSpec {
     }
 }
 
+/// Why no exercise was made or written.
+#[derive(Debug, thiserror::Error)]
+pub enum ExerciseError {
+    #[error("every term is 0: the log would be all zeros (set at least one of Q, N, B, K, R)")]
+    NoTerms,
+    #[error(transparent)]
+    Sim(#[from] crate::core::simulate::SimError),
+    #[error(transparent)]
+    Report(#[from] crate::core::noise::ReportError),
+    #[error("{} exists: choose another folder or replace it (--force)", .0.display())]
+    Exists(PathBuf),
+    #[error("{}: {source}", path.display())]
+    Folder {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("the answer as JSON: {0}")]
+    Json(#[source] serde_json::Error),
+    #[error(transparent)]
+    Write(#[from] crate::core::files::WriteError),
+}
+
 /// Simulates the exercise of `spec` (see [`exercise_spec`]) and reads it as gyrolab reads any
 /// log. Returns the samples and the answer.
-pub fn exercise(spec: &SimSpec) -> Result<(Vec<f64>, Answer), String> {
+pub fn exercise(spec: &SimSpec) -> Result<(Vec<f64>, Answer), ExerciseError> {
     let spec = exercise_spec(spec);
     if Term::ALL.iter().all(|&t| spec.term(t) == 0.0) {
-        return Err(
-            "every term is 0: the log would be all zeros (set at least one of Q, N, B, K, R)"
-                .into(),
-        );
+        return Err(ExerciseError::NoTerms);
     }
-    let sim = simulate::simulate(&spec).map_err(|e| e.to_string())?;
+    let sim = simulate::simulate(&spec)?;
     let sensor = spec.units.sensor();
     let mut truth = TruthFile::of(&spec, &sim);
     truth.generator = "gyrolab exercise".into();
@@ -85,7 +106,7 @@ pub fn exercise(spec: &SimSpec) -> Result<(Vec<f64>, Answer), String> {
         source_info: None,
         warnings: vec![],
     };
-    let rep = allan_report(&series, &AllanSettings::default()).map_err(|e| e.to_string())?;
+    let rep = allan_report(&series, &AllanSettings::default())?;
     let mut warnings: Vec<String> = rep.allan.warnings.clone();
     warnings.extend(rep.noise.warnings.iter().cloned());
     for e in rep.noise.fit.iter().flat_map(|f| f.iter()) {
@@ -129,24 +150,24 @@ pub fn exercise(spec: &SimSpec) -> Result<(Vec<f64>, Answer), String> {
 /// Writes the exercise of `spec` into `dir` (made if missing): [`LOG_NAME`] and [`ANSWER_NAME`],
 /// each atomically. Refuses to replace either file unless `force`, so an earlier exercise (and
 /// its answers) is not lost.
-pub fn write_exercise(dir: &Path, spec: &SimSpec, force: bool) -> Result<Written, String> {
+pub fn write_exercise(dir: &Path, spec: &SimSpec, force: bool) -> Result<Written, ExerciseError> {
     let log = dir.join(LOG_NAME);
     let answer_path = dir.join(ANSWER_NAME);
     if !force {
         for p in [&log, &answer_path] {
             if p.exists() {
-                return Err(format!(
-                    "{} exists: choose another folder or replace it (--force)",
-                    p.display()
-                ));
+                return Err(ExerciseError::Exists(p.clone()));
             }
         }
     }
     let (y, answer) = exercise(spec)?;
-    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    let json = serde_json::to_string_pretty(&answer).map_err(|e| e.to_string())?;
-    atomic_write(&log, |w| write_rate_csv(w, &y, spec.rate_hz, None)).map_err(|e| e.to_string())?;
-    atomic_write(&answer_path, |w| w.write_all(json.as_bytes())).map_err(|e| e.to_string())?;
+    std::fs::create_dir_all(dir).map_err(|source| ExerciseError::Folder {
+        path: dir.to_path_buf(),
+        source,
+    })?;
+    let json = serde_json::to_string_pretty(&answer).map_err(ExerciseError::Json)?;
+    atomic_write(&log, |w| write_rate_csv(w, &y, spec.rate_hz, None))?;
+    atomic_write(&answer_path, |w| w.write_all(json.as_bytes()))?;
     Ok(Written {
         log,
         answer: answer_path,

@@ -20,7 +20,7 @@
 //!   two extra, poorly determined parameters. The paper's ARMA(2, 1) of eq. 14 (φ = 0.0424, 0.0664;
 //!   θ = 0.2441) has λ = −0.237 against μ = −0.244: such a pair.
 
-use crate::core::arma::{ArmaFit, ljung_box_by_lag};
+use crate::core::timeseries::arma::{ArmaFit, ljung_box_by_lag};
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 use statrs::distribution::{ChiSquared, ContinuousCDF, Normal};

@@ -6,8 +6,9 @@
 //! lot's statistics with robust outliers (outside median ± 3 × 1.4826 · MAD).
 
 use crate::core::log::{self, ChannelSel, LoadOptions};
-use crate::core::pipeline::{AllanSettings, channels_report};
-use crate::core::spec::{self, ChannelChecks, Spec, Verdict};
+use crate::core::noise::AllanSettings;
+use crate::core::noise::channels_report;
+use crate::core::noise::spec::{self, ChannelChecks, Spec, Verdict};
 use crate::core::units::Term;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -50,22 +51,39 @@ pub struct FileResult {
     pub verdict: Option<Verdict>,
 }
 
+/// Why a command line names no files to analyse.
+#[derive(Debug, thiserror::Error)]
+pub enum ExpandError {
+    #[error("{}: {source}", path.display())]
+    Folder {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// with the warning about the files skipped, if any
+    #[error("no log files to analyse{}", .0.as_ref().map(|w| format!(" ({w})")).unwrap_or_default())]
+    NoLogs(Option<String>),
+}
+
 /// The files of a command line: each path, and the supported logs directly inside a directory
 /// (sorted by name).
-pub fn expand(paths: &[PathBuf]) -> Result<Vec<PathBuf>, String> {
+pub fn expand(paths: &[PathBuf]) -> Result<Vec<PathBuf>, ExpandError> {
     expand_listed(paths).map(|(files, _)| files)
 }
 
 /// [`expand`], with the files inside the directories that were skipped as not logs (by their
 /// extension: `.csv[.gz]`, `.txt[.gz]`, `.dat`, `.npy`, `.bag`, `.mcap`, `.ulg`), for a warning
 /// (a simulated log's `.truth.json` sidecar is skipped silently).
-pub fn expand_listed(paths: &[PathBuf]) -> Result<(Vec<PathBuf>, Vec<PathBuf>), String> {
+pub fn expand_listed(paths: &[PathBuf]) -> Result<(Vec<PathBuf>, Vec<PathBuf>), ExpandError> {
     let mut out = vec![];
     let mut skipped = vec![];
     for p in paths {
         if p.is_dir() {
             let (mut v, mut not): (Vec<PathBuf>, Vec<PathBuf>) = std::fs::read_dir(p)
-                .map_err(|e| format!("{}: {e}", p.display()))?
+                .map_err(|source| ExpandError::Folder {
+                    path: p.clone(),
+                    source,
+                })?
                 .filter_map(|e| e.ok().map(|e| e.path()))
                 .filter(|f| f.is_file())
                 .partition(|f| is_log(f));
@@ -80,11 +98,9 @@ pub fn expand_listed(paths: &[PathBuf]) -> Result<(Vec<PathBuf>, Vec<PathBuf>), 
         }
     }
     if out.is_empty() {
-        return Err(if skipped.is_empty() {
-            "no log files to analyse".into()
-        } else {
-            format!("no log files to analyse ({})", skipped_warning(&skipped))
-        });
+        return Err(ExpandError::NoLogs(
+            (!skipped.is_empty()).then(|| skipped_warning(&skipped)),
+        ));
     }
     Ok((out, skipped))
 }
@@ -147,7 +163,7 @@ pub fn analyse_file(
         },
         None => None,
     };
-    let est = |e: Option<&crate::core::noise_terms::TermEstimate>, f: f64| Estimate {
+    let est = |e: Option<&crate::core::noise::fit::TermEstimate>, f: f64| Estimate {
         value: e.and_then(|e| e.value).map(|v| v * f),
         lo: e.and_then(|e| e.lo).map(|v| v * f),
         hi: e.and_then(|e| e.hi).map(|v| v * f),
@@ -158,8 +174,8 @@ pub fn analyse_file(
         .map(|c| {
             // the row's values are the check's: the slope read-off, or the five-term fit
             let kal = match from {
-                spec::From::Slopes => crate::core::kalibr::KalibrFrom::Slopes,
-                spec::From::Fit => crate::core::kalibr::KalibrFrom::Fit,
+                spec::From::Slopes => crate::core::noise::kalibr::KalibrFrom::Slopes,
+                spec::From::Fit => crate::core::noise::kalibr::KalibrFrom::Fit,
             };
             let s = TermsOf(c, kal);
             AxisRow {
@@ -185,15 +201,15 @@ pub fn analyse_file(
     }
 }
 
-/// A channel's terms as a lot row takes them: [`crate::core::kalibr::axis_term`].
+/// A channel's terms as a lot row takes them: [`crate::core::noise::kalibr::axis_term`].
 struct TermsOf<'a>(
-    &'a crate::core::pipeline::ChannelReport,
-    crate::core::kalibr::KalibrFrom,
+    &'a crate::core::noise::ChannelReport,
+    crate::core::noise::kalibr::KalibrFrom,
 );
 
 impl<'a> TermsOf<'a> {
-    fn get(&self, t: Term) -> Option<&'a crate::core::noise_terms::TermEstimate> {
-        crate::core::kalibr::axis_term(self.0, t, self.1)
+    fn get(&self, t: Term) -> Option<&'a crate::core::noise::fit::TermEstimate> {
+        crate::core::noise::kalibr::axis_term(self.0, t, self.1)
     }
 }
 
@@ -409,114 +425,6 @@ fn csv_field(s: &str) -> String {
 /// The lot's overall verdict against the spec (the worst file's); None without a spec.
 pub fn lot_verdict(results: &[FileResult]) -> Option<Verdict> {
     results.iter().filter_map(|r| r.verdict).max()
-}
-
-fn html_escape(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
-}
-
-/// The lot's one-page report (`batch … --report out.html`): self-contained HTML with the lot's
-/// verdict, the statistics and outliers per axis and term, and a row per file × axis (error rows
-/// included), the lot's figures ([`crate::core::figure::lot::lot_figures`]) as inline SVG, the
-/// spec and gyrolab's version.
-pub fn report_html(
-    results: &[FileResult],
-    stats: &[LotStat],
-    spec: Option<&Spec>,
-    version: &str,
-) -> String {
-    let figures = crate::core::figure::lot::lot_figures(results, stats, spec);
-    let e = html_escape;
-    let f = |v: Option<f64>| {
-        v.map(|v| crate::core::units::sig(v, 3))
-            .unwrap_or_else(|| "—".into())
-    };
-    let verdict = lot_verdict(results);
-    let errors = results.iter().filter(|r| r.error.is_some()).count();
-    let mut s = String::from(
-        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>gyrolab lot report</title>\n<style>body{font-family:sans-serif;margin:2em}table{border-collapse:collapse;margin:0.5em 0 1.5em}td,th{border:1px solid #ccc;padding:0.2em 0.5em;text-align:left}.bad{background:#ffebee}</style>\n</head><body>\n",
-    );
-    s.push_str(&format!(
-        "<h1>Lot of {} files</h1>\n<p>{} analysed, {} error row(s){}</p>\n",
-        results.len(),
-        results.len() - errors,
-        errors,
-        match (verdict, spec) {
-            (Some(v), Some(sp)) => format!(
-                "; against {} ({}): <b>{}</b>",
-                e(&sp.part),
-                e(&sp.source),
-                v.name().to_uppercase()
-            ),
-            _ => String::new(),
-        }
-    ));
-    s.push_str("<h2>Lot statistics</h2>\n<p>Outliers: outside median ± 3 × 1.4826·MAD.</p>\n<table><tr><th>axis</th><th>term</th><th>units</th><th>n</th><th>mean</th><th>sd</th><th>median</th><th>min</th><th>max</th><th>worst</th><th>outliers</th></tr>\n");
-    for st in stats {
-        s.push_str(&format!(
-            "<tr{}><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
-            if st.outliers.is_empty() { "" } else { " class=\"bad\"" },
-            e(&st.axis),
-            st.term,
-            e(&st.units),
-            st.count,
-            f(Some(st.mean)),
-            f(Some(st.sd)),
-            f(Some(st.median)),
-            f(Some(st.min)),
-            f(Some(st.max)),
-            e(&st.worst),
-            e(&st.outliers.join(", "))
-        ));
-    }
-    s.push_str("</table>\n<h2>Units</h2>\n<table><tr><th>file</th><th>axis</th><th>N</th><th>σ_min</th><th>K</th><th>verdict</th></tr>\n");
-    for r in results {
-        if let Some(err) = &r.error {
-            s.push_str(&format!(
-                "<tr class=\"bad\"><td>{}</td><td colspan=\"5\">error: {}</td></tr>\n",
-                e(&r.path),
-                e(err)
-            ));
-            continue;
-        }
-        for a in &r.axes {
-            let v = a.check.as_ref().map(|c| c.verdict);
-            s.push_str(&format!(
-                "<tr{}><td>{}</td><td>{} [{}]</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
-                if v == Some(Verdict::Fail) { " class=\"bad\"" } else { "" },
-                e(&r.path),
-                e(&a.axis),
-                e(&a.units),
-                f(a.n.value),
-                f(a.sigma_min.value),
-                f(a.k.value),
-                v.map(|v| v.name()).unwrap_or("")
-            ));
-        }
-    }
-    s.push_str("</table>\n");
-    if !figures.is_empty() {
-        s.push_str("<h2>Figures</h2>\n");
-        let page = crate::core::figure::Page {
-            width: 900.0,
-            height: 480.0,
-        };
-        for (i, f) in figures.iter().enumerate() {
-            s.push_str(&format!(
-                "<h3>{}</h3>\n{}\n",
-                e(&f.title),
-                crate::core::figure::svg::inline_svg(f, page, i)
-            ));
-        }
-    }
-    s.push_str(&format!(
-        "<p><small>gyrolab {} · N read off at τ = 1 s, σ_min the Allan minimum, K read off at τ = 3 s (native units of each axis)</small></p>\n</body></html>\n",
-        e(version)
-    ));
-    s
 }
 
 /// One unit's value of a term on one axis, for the lot's strip plots.

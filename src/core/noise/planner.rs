@@ -1,4 +1,4 @@
-//! How long to record (issue 16, item 3): for noise terms set by hand or fitted to a log, how
+//! How long to record: for noise terms set by hand or fitted to a log, how
 //! precisely a record of a given length pins each term down, and the length a target needs.
 //!
 //! The precision comes from the equivalent degrees of freedom of the overlapping Allan variance
@@ -33,7 +33,7 @@
 //! refined by bisection on log length (to 1e-8 relative).
 
 use crate::core::allan::{self, Estimator, TauGrid, edf};
-use crate::core::theory::{Component, TheorySpec};
+use crate::core::noise::theory::{Component, TheorySpec};
 use crate::core::units::{Term, sig};
 
 /// The longest record the planner considers (s): about three years.
@@ -246,23 +246,31 @@ fn precision_in(
     })
 }
 
+/// Why there is no plan.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PlanError {
+    #[error(transparent)]
+    Theory(#[from] super::theory::TheoryError),
+    #[error("{} is 0: there is nothing to plan for", .0.name())]
+    Absent(Term),
+    #[error("a target must be a fraction in (0, 1), got {0} (±10 % is 0.1)")]
+    Target(f64),
+    #[error("no terms set (give Q, N, B, K or R)")]
+    NoTerms,
+}
+
 /// The plan for `term` to meet `target` with `spec`'s terms and rate; `spec.duration_s` is the
 /// length the answer is compared with. Errors: a spec with no theory, an absent term, a target
 /// fraction not in (0, 1).
-pub fn plan(spec: &TheorySpec, term: Term, target: Target) -> Result<Plan, String> {
+pub fn plan(spec: &TheorySpec, term: Term, target: Target) -> Result<Plan, PlanError> {
     spec.check()?;
     if spec.term(term) <= 0.0 {
-        return Err(format!(
-            "{} is 0: there is nothing to plan for",
-            term.name()
-        ));
+        return Err(PlanError::Absent(term));
     }
     if let Target::Within(f) = target
         && !(f.is_finite() && f > 0.0 && f < 1.0)
     {
-        return Err(format!(
-            "a target must be a fraction in (0, 1), got {f} (±10 % is 0.1)"
-        ));
+        return Err(PlanError::Target(f));
     }
     let oct = Octaves::new(spec);
     let precision = |d: f64| precision_in(&oct, spec, term, d);
@@ -384,7 +392,7 @@ pub fn plan_report(
     term: Option<Term>,
     target: Target,
     unit: &str,
-) -> Result<PlanReport, String> {
+) -> Result<PlanReport, PlanError> {
     let terms: Vec<Term> = match term {
         Some(t) => vec![t],
         None => Term::ALL
@@ -393,12 +401,12 @@ pub fn plan_report(
             .collect(),
     };
     if terms.is_empty() {
-        return Err("no terms set (give Q, N, B, K or R)".into());
+        return Err(PlanError::NoTerms);
     }
     let plans = terms
         .iter()
         .map(|&t| plan(spec, t, target))
-        .collect::<Result<Vec<_>, String>>()?;
+        .collect::<Result<Vec<_>, PlanError>>()?;
     Ok(PlanReport {
         sentence: log_sentence(spec),
         unit: unit.to_string(),

@@ -1,7 +1,7 @@
 //! The simulator's truth file (FILE.truth.json), typed: what `gyrolab simulate` writes beside a
 //! log and what `analyze --truth` and the GUI read back to compare the filters with the truth.
 
-use crate::core::noise_terms::{TermEstimate, TermSet};
+use crate::core::noise::fit::{TermEstimate, TermSet};
 use crate::core::simulate::{self, SimSpec, Simulated};
 use crate::core::units::Term;
 use serde::{Deserialize, Serialize};

@@ -1,0 +1,190 @@
+//! The self-contained HTML pages: the datasheet check's report an engineer attaches to a ticket
+//! (`check … --report`) and the lot's (`batch … --report`), each with its figures as inline SVG.
+
+use crate::core::figure::svg::escape as html_escape;
+use crate::core::noise::spec::*;
+use crate::core::session::lot::*;
+
+/// The one-page report an engineer attaches to a ticket (`check … --report out.html`):
+/// self-contained HTML — the verdict, the spec, every axis's checks with their rules, the
+/// inline SVG figure (from the figure model), the settings and gyrolab's version.
+pub fn check_report(r: &CheckReport, figure_svg: Option<&str>, version: &str) -> String {
+    let e = html_escape;
+    let f = |v: Option<f64>| {
+        v.map(|v| crate::core::units::sig(v, 3))
+            .unwrap_or_else(|| "—".into())
+    };
+    let colour = |v: Verdict| crate::core::figure::verdict_color(v).hex();
+    let mut s = String::new();
+    s.push_str("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n");
+    s.push_str(&format!(
+        "<title>{} against {}</title>\n",
+        e(&r.input.path),
+        e(&r.spec.part)
+    ));
+    s.push_str("<style>body{font-family:sans-serif;margin:2em;max-width:70em}table{border-collapse:collapse;margin:0.5em 0 1.5em}td,th{border:1px solid #ccc;padding:0.25em 0.6em;text-align:left}td.v{color:white;font-weight:bold}small{color:#555}</style>\n</head><body>\n");
+    s.push_str(&format!(
+        "<h1>{} against {}</h1>\n<p style=\"font-size:1.4em\">verdict: <b style=\"color:{}\">{}</b> (exit code {})</p>\n",
+        e(&r.input.path),
+        e(&r.spec.part),
+        colour(r.verdict),
+        r.verdict.name().to_uppercase(),
+        r.verdict.exit_code()
+    ));
+    s.push_str(&format!(
+        "<p>Spec: {} — {}. Compared: {}. Against a max: pass when the 68 % interval's upper end is below the limit, fail when its lower end is above, marginal when it straddles; against a typ: the ratio, no verdict; unresolved: the log cannot resolve the term.</p>\n",
+        e(&r.spec.part),
+        e(&r.spec.source),
+        r.from.describe()
+    ));
+    for w in r.warnings.iter().chain(&r.input.warnings) {
+        s.push_str(&format!("<p style=\"color:#c62828\">! {}</p>\n", e(w)));
+    }
+    for c in &r.channels {
+        s.push_str(&format!(
+            "<h2>{} [{}]: <span style=\"color:{}\">{}</span></h2>\n<table><tr><th>line</th><th>measured</th><th>68 % interval</th><th>unit</th><th>limit</th><th>verdict</th><th>margin / ratio</th><th>rule</th></tr>\n",
+            e(&c.name),
+            e(&c.units),
+            colour(c.verdict),
+            c.verdict.name()
+        ));
+        for k in &c.checks {
+            s.push_str(&format!(
+                "<tr><td>{}</td><td>{}</td><td>[{}, {}]</td><td>{}</td><td>{} {}</td><td class=\"v\" style=\"background:{}\">{}</td><td>{}</td><td><small>{}</small></td></tr>\n",
+                k.term.key(),
+                f(k.measured),
+                f(k.lo),
+                f(k.hi),
+                e(&k.unit),
+                match k.kind {
+                    LimitKind::Max => "max",
+                    LimitKind::Typ => "typ",
+                },
+                crate::core::units::sig(k.limit, 3),
+                colour(k.verdict),
+                k.verdict.name(),
+                k.margin_pct
+                    .map(|m| match k.kind {
+                        LimitKind::Max => format!("{m:+.0} %"),
+                        LimitKind::Typ => format!("{m:.0} % of typical"),
+                    })
+                    .unwrap_or_default(),
+                e(&k.rule)
+            ));
+        }
+        s.push_str("</table>\n");
+    }
+    if let Some(svg) = figure_svg {
+        s.push_str("<h2>Allan deviation, with the curve the datasheet implies (dashed)</h2>\n");
+        s.push_str(svg);
+        s.push('\n');
+    }
+    s.push_str(&format!(
+        "<p><small>gyrolab {} · spec source: {} · IMU source: {}</small></p>\n</body></html>\n",
+        e(version),
+        e(&r.spec.source),
+        e(r.input.imu_source.as_deref().unwrap_or("text columns"))
+    ));
+    s
+}
+
+/// The lot's one-page report (`batch … --report out.html`): self-contained HTML with the lot's
+/// verdict, the statistics and outliers per axis and term, and a row per file × axis (error rows
+/// included), the lot's figures ([`crate::core::figure::lot::lot_figures`]) as inline SVG, the
+/// spec and gyrolab's version.
+pub fn lot_report(
+    results: &[FileResult],
+    stats: &[LotStat],
+    spec: Option<&Spec>,
+    version: &str,
+) -> String {
+    let figures = crate::core::figure::lot::lot_figures(results, stats, spec);
+    let e = html_escape;
+    let f = |v: Option<f64>| {
+        v.map(|v| crate::core::units::sig(v, 3))
+            .unwrap_or_else(|| "—".into())
+    };
+    let verdict = lot_verdict(results);
+    let errors = results.iter().filter(|r| r.error.is_some()).count();
+    let mut s = String::from(
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>gyrolab lot report</title>\n<style>body{font-family:sans-serif;margin:2em}table{border-collapse:collapse;margin:0.5em 0 1.5em}td,th{border:1px solid #ccc;padding:0.2em 0.5em;text-align:left}.bad{background:#ffebee}</style>\n</head><body>\n",
+    );
+    s.push_str(&format!(
+        "<h1>Lot of {} files</h1>\n<p>{} analysed, {} error row(s){}</p>\n",
+        results.len(),
+        results.len() - errors,
+        errors,
+        match (verdict, spec) {
+            (Some(v), Some(sp)) => format!(
+                "; against {} ({}): <b>{}</b>",
+                e(&sp.part),
+                e(&sp.source),
+                v.name().to_uppercase()
+            ),
+            _ => String::new(),
+        }
+    ));
+    s.push_str("<h2>Lot statistics</h2>\n<p>Outliers: outside median ± 3 × 1.4826·MAD.</p>\n<table><tr><th>axis</th><th>term</th><th>units</th><th>n</th><th>mean</th><th>sd</th><th>median</th><th>min</th><th>max</th><th>worst</th><th>outliers</th></tr>\n");
+    for st in stats {
+        s.push_str(&format!(
+            "<tr{}><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
+            if st.outliers.is_empty() { "" } else { " class=\"bad\"" },
+            e(&st.axis),
+            st.term,
+            e(&st.units),
+            st.count,
+            f(Some(st.mean)),
+            f(Some(st.sd)),
+            f(Some(st.median)),
+            f(Some(st.min)),
+            f(Some(st.max)),
+            e(&st.worst),
+            e(&st.outliers.join(", "))
+        ));
+    }
+    s.push_str("</table>\n<h2>Units</h2>\n<table><tr><th>file</th><th>axis</th><th>N</th><th>σ_min</th><th>K</th><th>verdict</th></tr>\n");
+    for r in results {
+        if let Some(err) = &r.error {
+            s.push_str(&format!(
+                "<tr class=\"bad\"><td>{}</td><td colspan=\"5\">error: {}</td></tr>\n",
+                e(&r.path),
+                e(err)
+            ));
+            continue;
+        }
+        for a in &r.axes {
+            let v = a.check.as_ref().map(|c| c.verdict);
+            s.push_str(&format!(
+                "<tr{}><td>{}</td><td>{} [{}]</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
+                if v == Some(Verdict::Fail) { " class=\"bad\"" } else { "" },
+                e(&r.path),
+                e(&a.axis),
+                e(&a.units),
+                f(a.n.value),
+                f(a.sigma_min.value),
+                f(a.k.value),
+                v.map(|v| v.name()).unwrap_or("")
+            ));
+        }
+    }
+    s.push_str("</table>\n");
+    if !figures.is_empty() {
+        s.push_str("<h2>Figures</h2>\n");
+        let page = crate::core::figure::Page {
+            width: 900.0,
+            height: 480.0,
+        };
+        for (i, f) in figures.iter().enumerate() {
+            s.push_str(&format!(
+                "<h3>{}</h3>\n{}\n",
+                e(&f.title),
+                crate::core::figure::svg::inline_svg(f, page, i)
+            ));
+        }
+    }
+    s.push_str(&format!(
+        "<p><small>gyrolab {} · N read off at τ = 1 s, σ_min the Allan minimum, K read off at τ = 3 s (native units of each axis)</small></p>\n</body></html>\n",
+        e(version)
+    ));
+    s
+}
