@@ -257,3 +257,71 @@ fn the_lot_figures_mark_the_failing_unit() {
     let entries = curves.legend();
     assert!(entries.len() <= 4, "{entries:?}");
 }
+
+/// The window's Cancel reaches a lot: with the token set before it starts, no file is
+/// analysed and each comes back as "cancelled"; a token never set changes nothing.
+#[test]
+fn a_cancelled_lot_analyses_no_file() {
+    use gyrolab::core::cancel::Cancel;
+    use gyrolab::core::log::{ChannelSel, LoadOptions};
+    use gyrolab::core::session::lot::run_batch;
+    let dir = std::env::temp_dir().join(format!("gyrolab-lot-cancel-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut files = vec![];
+    for u in 0..3u64 {
+        let y = simulate(&SimSpec {
+            rate_hz: RATE,
+            duration_s: 600.0,
+            units: Unit::DegPerS,
+            n: N,
+            seed: 40 + u,
+            ..Default::default()
+        })
+        .unwrap()
+        .samples;
+        let mut text = String::from("t_s,gyro_x_dps\n");
+        for (i, v) in y.iter().enumerate() {
+            text.push_str(&format!("{},{v}\n", i as f64 / RATE));
+        }
+        let p = dir.join(format!("unit_{u}.csv"));
+        std::fs::write(&p, text).unwrap();
+        files.push(p);
+    }
+    let run = |cancel: Option<Cancel>| {
+        let opts = LoadOptions {
+            cancel,
+            ..LoadOptions::default()
+        };
+        let mut seen = 0;
+        let r = run_batch(
+            &files,
+            &opts,
+            &ChannelSel::All,
+            None,
+            Default::default(),
+            2,
+            |_| seen += 1,
+        );
+        (r, seen)
+    };
+    let (plain, seen) = run(None);
+    assert_eq!(seen, 3);
+    assert!(
+        plain
+            .iter()
+            .all(|r| r.error.is_none() && !r.axes.is_empty())
+    );
+    let (live, _) = run(Some(Cancel::new()));
+    assert_eq!(live, plain, "a token never set changes no result");
+    let stop = Cancel::new();
+    stop.cancel();
+    let (stopped, seen) = run(Some(stop));
+    assert_eq!(seen, 0, "no file analysed after the token is set");
+    assert_eq!(stopped.len(), 3);
+    for (r, f) in stopped.iter().zip(&files) {
+        assert_eq!(r.path, f.display().to_string());
+        assert_eq!(r.error.as_deref(), Some("cancelled"));
+        assert!(r.axes.is_empty());
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -326,6 +326,39 @@ pub enum Command {
     LoadSpec(PathBuf),
     ClearSpec,
     ExportLot(lot::LotExport),
+    /// the Allan plot's estimator, τ grid and overlay: stored, and the log read again
+    SetAllanView(AllanView),
+    /// the unit system the tables show
+    SetUnits(UnitSystem),
+    /// the noise terms taken from the overlaid curve (or the Allan curve)
+    SetTermsFromOverlay(bool),
+    /// the ARMA table ranked by BIC (or AIC)
+    SetRankByBic(bool),
+    /// the simulate form under the top bar shown or hidden
+    ShowSimulate(bool),
+    /// the Teach view shown or hidden
+    ShowTeach(bool),
+    DismissError,
+    DismissInfo,
+}
+
+/// What the top bar chooses for the Allan plot: the estimator, the τ grid and the overlaid
+/// member of the family.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AllanView {
+    pub estimator: Estimator,
+    pub grid: TauGrid,
+    pub family_overlay: Option<crate::core::allan::family::FamilyEstimator>,
+}
+
+impl AllanView {
+    pub fn of(st: &Settings) -> Self {
+        AllanView {
+            estimator: st.estimator,
+            grid: st.grid,
+            family_overlay: st.family_overlay,
+        }
+    }
 }
 
 /// The kinds of job, each with its own generation and cancel token.
@@ -508,7 +541,7 @@ impl GyrolabApp {
                 return;
             }
         };
-        let (generation, _cancel) = self.begin(
+        let (generation, cancel) = self.begin(
             Job::Lot,
             format!("analysing a lot of {} files", files.len()),
         );
@@ -520,9 +553,13 @@ impl GyrolabApp {
             .map(|n| n.get())
             .unwrap_or(1);
         self.spawn(move || {
+            let opts = LoadOptions {
+                cancel: Some(cancel),
+                ..LoadOptions::default()
+            };
             let results = crate::core::session::lot::run_batch(
                 &files,
-                &LoadOptions::default(),
+                &opts,
                 &log::ChannelSel::All,
                 spec.as_ref(),
                 from,
@@ -1020,10 +1057,7 @@ impl GyrolabApp {
                 let ctx = self.ctx.clone();
                 std::thread::spawn(move || {
                     let p = rfd::FileDialog::new()
-                        .add_filter(
-                            "gyro and IMU logs",
-                            &["csv", "gz", "txt", "dat", "npy", "bag", "mcap", "ulg"],
-                        )
+                        .add_filter("gyro and IMU logs", &crate::core::log::EXTENSIONS)
                         .pick_file();
                     let _ = tx.send(JobResult::Picked(p));
                     if let Some(c) = ctx {
@@ -1108,10 +1142,7 @@ impl GyrolabApp {
                         ),
                         _ => JobResult::PickedMany(
                             rfd::FileDialog::new()
-                                .add_filter(
-                                    "gyro and IMU logs",
-                                    &["csv", "gz", "txt", "dat", "npy", "bag", "mcap", "ulg"],
-                                )
+                                .add_filter("gyro and IMU logs", &crate::core::log::EXTENSIONS)
                                 .pick_files()
                                 .unwrap_or_default(),
                         ),
@@ -1134,6 +1165,22 @@ impl GyrolabApp {
                 self.rerun_lot();
             }
             Command::ExportLot(what) => self.export_lot(what, false),
+            Command::SetAllanView(v) => {
+                self.settings.estimator = v.estimator;
+                self.settings.grid = v.grid;
+                self.settings.family_overlay = v.family_overlay;
+                self.apply(Command::Reload);
+            }
+            Command::SetUnits(u) => self.settings.units_shown = u,
+            Command::SetTermsFromOverlay(on) => {
+                self.settings.terms_from_overlay = on;
+                self.apply(Command::Reload);
+            }
+            Command::SetRankByBic(on) => self.settings.rank_by_bic = on,
+            Command::ShowSimulate(on) => self.sim.open = on,
+            Command::ShowTeach(on) => self.show_teach = on,
+            Command::DismissError => self.error = None,
+            Command::DismissInfo => self.info = None,
             Command::CancelJob => {
                 // every running job stops at its next check; whatever it would still send is
                 // dropped, and the previous results stay shown

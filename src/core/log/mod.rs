@@ -288,6 +288,10 @@ pub fn load(path: &Path, opts: &LoadOptions) -> Result<Series, LoadError> {
     finish(path, raw, opts)
 }
 
+/// The file name extensions of the logs gyrolab reads (the window's file dialogs offer these):
+/// delimited text, plain or gzip; NumPy arrays; ROS 1 bags; MCAP; PX4 ULog.
+pub const EXTENSIONS: [&str; 8] = ["csv", "gz", "txt", "dat", "npy", "bag", "mcap", "ulg"];
+
 /// The robot and drone log formats.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Container {

@@ -215,6 +215,8 @@ impl<'a> TermsOf<'a> {
 
 /// Runs the lot on `threads` workers; `each` sees every file's result as it finishes (for
 /// `--jsonl` and the progress bar). The results come back in the order of `files`.
+/// `opts.cancel` stops it: each worker checks the token before it takes a file (and the text
+/// reader inside one); a file not analysed comes back with the error "cancelled".
 pub fn run_batch(
     files: &[PathBuf],
     opts: &LoadOptions,
@@ -236,6 +238,9 @@ pub fn run_batch(
                 // each file single-threaded: the lot's parallelism is the workers'
                 let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().ok();
                 loop {
+                    if crate::core::cancel::cancelled(opts.cancel.as_ref()) {
+                        break;
+                    }
                     let i = next.fetch_add(1, Ordering::Relaxed);
                     let Some(f) = files.get(i) else { break };
                     let r = match &pool {
@@ -254,13 +259,18 @@ pub fn run_batch(
             out[i] = Some(r);
         }
     });
+    let why = if crate::core::cancel::cancelled(opts.cancel.as_ref()) {
+        "cancelled"
+    } else {
+        "not analysed (its worker stopped)"
+    };
     out.into_iter()
         .zip(files)
         .map(|(r, f)| {
             r.unwrap_or_else(|| FileResult {
                 path: f.display().to_string(),
                 axes: vec![],
-                error: Some("not analysed (its worker stopped)".into()),
+                error: Some(why.into()),
                 verdict: None,
             })
         })

@@ -1,0 +1,136 @@
+//! The opened log's summary and "How the file is read", the load form.
+
+use crate::core::log::Quantity;
+use crate::core::session::settings::Decimate;
+use crate::core::units::Unit;
+use crate::core::units::sig;
+use crate::gui::Command;
+
+/// The opened log: name, size, rate, column, source and the loader's warnings.
+pub(super) fn log_section(s: &crate::gui::Session, ui: &mut egui::Ui) {
+    ui.heading("Log");
+    ui.label(format!(
+        "{} — {} samples at {} Hz ({})",
+        s.form
+            .path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default(),
+        s.series().samples.len(),
+        sig(s.series().rate_hz, 6),
+        s.series().column
+    ));
+    if let Some(src) = &s.series().source_info {
+        ui.label(src);
+    }
+    for w in &s.series().warnings {
+        ui.colored_label(ui.visuals().warn_fg_color, format!("! {w}"));
+    }
+}
+
+/// "How the file is read": the load form (edited in place; Apply or a new source reloads).
+pub(super) fn load_form(s: &mut crate::gui::Session, ui: &mut egui::Ui, cmds: &mut Vec<Command>) {
+    egui::CollapsingHeader::new("How the file is read")
+        .default_open(false)
+        .show(ui, |ui| {
+            egui::Grid::new("form").num_columns(2).show(ui, |ui| {
+                let l_col = ui.label("column").id;
+                ui.text_edit_singleline(&mut s.form.column)
+                    .labelled_by(l_col)
+                    .on_hover_text("name or 0-based index; empty: first numeric non-time column");
+                ui.end_row();
+                let l_time = ui.label("time column").id;
+                ui.text_edit_singleline(&mut s.form.time_column)
+                    .labelled_by(l_time);
+                ui.end_row();
+                let l_rate = ui.label("rate Hz").id;
+                ui.text_edit_singleline(&mut s.form.rate)
+                    .labelled_by(l_rate)
+                    .on_hover_text("empty: from the time column");
+                ui.end_row();
+                let l_units = ui.label("units").id;
+                egui::ComboBox::from_id_salt("units_in")
+                    .selected_text(s.form.units.map(|u| u.symbol()).unwrap_or("auto"))
+                    .show_ui(ui, |ui| {
+                        ui.selectable_value(&mut s.form.units, None, "auto")
+                            .on_hover_text(
+                                "deg/s or m/s² for text logs; rad/s and m/s² for ROS and PX4 logs",
+                            );
+                        for u in Unit::GYRO.into_iter().chain(Unit::ACCEL) {
+                            ui.selectable_value(&mut s.form.units, Some(u), u.symbol());
+                        }
+                    })
+                    .response
+                    .labelled_by(l_units);
+                ui.end_row();
+                let l_src = ui.label("IMU source").id;
+                if s.sources.len() > 1 {
+                    let shown = if s.form.topic.is_empty() {
+                        s.series().topic.clone().unwrap_or_default()
+                    } else {
+                        s.form.topic.clone()
+                    };
+                    egui::ComboBox::from_id_salt("imu_source")
+                        .selected_text(shown)
+                        .show_ui(ui, |ui| {
+                            for src in &s.sources {
+                                let label = format!(
+                                    "{} ({} msgs, {} Hz)",
+                                    src.name,
+                                    src.messages,
+                                    src.rate_hz.map(|r| sig(r, 4)).unwrap_or("?".into())
+                                );
+                                if ui
+                                    .selectable_label(s.form.topic == src.name, label)
+                                    .on_hover_text(&src.clock)
+                                    .clicked()
+                                {
+                                    s.form.topic = src.name.clone();
+                                    s.form.column.clear();
+                                    cmds.push(Command::Reload);
+                                }
+                            }
+                        })
+                        .response
+                        .labelled_by(l_src);
+                } else {
+                    ui.text_edit_singleline(&mut s.form.topic).labelled_by(l_src).on_hover_text(
+                        "ROS topic or PX4 topic/instance; empty: the one with the most messages",
+                    );
+                }
+                ui.end_row();
+                let l_ch = ui.label("all-axes channels").id;
+                ui.text_edit_singleline(&mut s.form.channels).labelled_by(l_ch).on_hover_text(
+                    "analysed together: gyro, accel, all, or column names / 0-based indices separated by commas; empty: every column whose name says gyro or acc",
+                );
+                ui.end_row();
+                let l_q = ui.label("quantity").id;
+                egui::ComboBox::from_id_salt("quantity")
+                    .selected_text(format!("{:?}", s.form.quantity))
+                    .show_ui(ui, |ui| {
+                        for q in [Quantity::Rate, Quantity::Angle, Quantity::Increment] {
+                            ui.selectable_value(&mut s.form.quantity, q, format!("{q:?}"));
+                        }
+                    })
+                    .response
+                    .labelled_by(l_q);
+                ui.end_row();
+                let l_dec = ui.label("decimate").id;
+                let mut k = match s.form.decimate {
+                    Decimate::Auto => 0,
+                    Decimate::By(k) => k,
+                };
+                let r = ui
+                    .add(egui::DragValue::new(&mut k).range(0..=10_000))
+                    .labelled_by(l_dec)
+                    .on_hover_text("block means before modelling; 0: auto, to about 10 Hz (as `gyrolab analyze`)");
+                if r.changed() {
+                    s.form.decimate = if k == 0 { Decimate::Auto } else { Decimate::By(k) };
+                }
+                ui.end_row();
+            });
+            if ui.button("Apply").clicked() {
+                cmds.push(Command::Reload);
+            }
+        });
+}
