@@ -140,11 +140,9 @@ fn the_five_term_psd_of_the_truth_lies_in_the_welch_band() {
         let sp = spec(only, seed);
         let x = simulate(&sp).unwrap().samples;
         let p = welch(&x, fs, Unit::DegPerS, &WelchOptions::default()).unwrap();
-        let chi = ChiSquared::new(p.edf).unwrap();
-        let (lo, hi) = (
-            p.edf / chi.inverse_cdf(0.975),
-            p.edf / chi.inverse_cdf(0.025),
-        );
+        let nu = p.edf.expect("a Welch PSD has its EDF");
+        let chi = ChiSquared::new(nu).unwrap();
+        let (lo, hi) = (nu / chi.inverse_cdf(0.975), nu / chi.inverse_cdf(0.025));
         let present: Vec<(Term, f64)> = values
             .iter()
             .filter(|(t, _)| *t != Term::R && only.is_none_or(|o| o == *t))
@@ -204,11 +202,9 @@ fn the_five_term_psd_of_the_truth_lies_in_the_welch_band() {
     };
     let x = simulate(&spec(None, 21)).unwrap().samples;
     let p = welch(&x, fs, Unit::DegPerS, &lin).unwrap();
-    let chi = ChiSquared::new(p.edf).unwrap();
-    let (lo, hi) = (
-        p.edf / chi.inverse_cdf(0.975),
-        p.edf / chi.inverse_cdf(0.025),
-    );
+    let nu = p.edf.expect("a Welch PSD has its EDF");
+    let chi = ChiSquared::new(nu).unwrap();
+    let (lo, hi) = (nu / chi.inverse_cdf(0.975), nu / chi.inverse_cdf(0.025));
     let (mut n, mut inside) = (0, 0);
     for (i, &f) in p.freq_hz.iter().enumerate() {
         if i < 2 || i + 1 == p.freq_hz.len() || f < 10.0 / (2.0 * std::f64::consts::PI * duration) {

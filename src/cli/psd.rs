@@ -75,8 +75,14 @@ pub(crate) fn psd_cmd(a: &PsdArgs, out: &mut dyn Write) -> Result<(), CliError> 
     .map_err(io)?;
     writeln!(
         out,
-        "Welch PSD: {} window, segments of {} samples overlapping by {}, detrend {}, {} averages (EDF {:.1}); one-sided, {}",
-        p.window, p.segment, p.overlap, p.detrend, p.averages, p.edf, p.unit
+        "Welch PSD: {} window, segments of {} samples overlapping by {}, detrend {}, {} averages (EDF {}); one-sided, {}",
+        p.window,
+        p.segment,
+        p.overlap,
+        p.detrend,
+        p.averages,
+        p.edf.map_or("per bin".to_string(), |e| format!("{e:.1}")),
+        p.unit
     )
     .map_err(io)?;
     writeln!(

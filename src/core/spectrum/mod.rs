@@ -173,8 +173,9 @@ pub struct Psd {
     pub overlap: usize,
     /// segments averaged
     pub averages: usize,
-    /// equivalent degrees of freedom at the inner frequencies
-    pub edf: f64,
+    /// equivalent degrees of freedom at the inner frequencies; `None` once the bins are
+    /// log-averaged ([`Psd::log_averaged`]), where each bin has its own
+    pub edf: Option<f64>,
     pub window: Window,
     pub detrend: Detrend,
     pub rate_hz: f64,
@@ -241,11 +242,11 @@ pub fn welch_edf(w: &[f64], step: usize, k: usize) -> f64 {
 }
 
 /// The 68.3 % chi-square interval factors (lo, hi) for `nu` degrees of freedom: the true PSD
-/// lies in [P·lo, P·hi].
+/// lies in [P·lo, P·hi]. The level is the Allan curve's, [`crate::core::allan::edf::ONE_SIGMA`].
 pub fn band_factors(nu: f64) -> (f64, f64) {
     match ChiSquared::new(nu) {
         Ok(c) => {
-            let a = (1.0 - 0.6827) / 2.0;
+            let a = (1.0 - crate::core::allan::edf::ONE_SIGMA) / 2.0;
             (nu / c.inverse_cdf(1.0 - a), nu / c.inverse_cdf(a))
         }
         Err(_) => (f64::NAN, f64::NAN),
@@ -336,7 +337,7 @@ pub fn welch(x: &[f64], fs: f64, units: Unit, opts: &WelchOptions) -> Result<Psd
         segment: seg,
         overlap: nover,
         averages: k,
-        edf,
+        edf: Some(edf),
         window: opts.window,
         detrend: opts.detrend,
         rate_hz: fs,
@@ -372,14 +373,23 @@ impl Psd {
             let m = (j - i) as f64;
             let f = self.freq_hz[i..j].iter().map(|v| v.ln()).sum::<f64>() / m;
             let p = self.psd[i..j].iter().sum::<f64>() / m;
-            let (lo, hi) = band_factors(self.edf * m);
             out.freq_hz.push(f.exp());
             out.psd.push(p);
-            out.lo.push(p * lo);
-            out.hi.push(p * hi);
+            match self.edf {
+                Some(nu) => {
+                    let (lo, hi) = band_factors(nu * m);
+                    out.lo.push(p * lo);
+                    out.hi.push(p * hi);
+                }
+                // already averaged: the bins' own bands, averaged
+                None => {
+                    out.lo.push(self.lo[i..j].iter().sum::<f64>() / m);
+                    out.hi.push(self.hi[i..j].iter().sum::<f64>() / m);
+                }
+            }
             i = j;
         }
-        out.edf = f64::NAN;
+        out.edf = None;
         out
     }
 }
@@ -460,7 +470,7 @@ mod tests {
         let mean = p.psd[inner.clone()].iter().sum::<f64>() / inner.len() as f64;
         assert!((mean / level - 1.0).abs() < 0.01, "{mean} vs {level}");
         // Welch's EDF for 50 % Hann: about 1.89 K (Percival & Walden table 292)
-        let ratio = p.edf / p.averages as f64;
+        let ratio = p.edf.expect("a Welch PSD has its EDF") / p.averages as f64;
         assert!((1.85..1.92).contains(&ratio), "{ratio}");
     }
 
