@@ -109,7 +109,7 @@ fn main() {
             assert!(app.teach.shown_envelope().is_some());
         } else if teach {
             // dragging N: a new value every frame (the draw is made in the first frame)
-            app.teach.terms[1].1 = -2.5 + 0.02 * (i % 40) as f64;
+            app.teach.terms[gyrolab::core::units::Term::N].1 = -2.5 + 0.02 * (i % 40) as f64;
         }
         let t = Instant::now();
         let out = ctx.run_ui(input(), |ui| app.ui_root(ui));

@@ -146,7 +146,7 @@ fn the_draw_follows_the_amplitudes_without_simulating_again() {
             },
         )
         .unwrap();
-        let est = d.estimate(a);
+        let est = d.estimate(&gyrolab::core::units::Terms(a));
         assert_eq!(est.len(), c.points.len());
         for (e, p) in est.iter().zip(&c.points) {
             assert!((e.0 - p.tau).abs() < 1e-12);

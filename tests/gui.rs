@@ -372,7 +372,7 @@ fn main_window_snapshot() {
 fn the_simulate_dialog_loads_a_log_with_its_truth() {
     let mut app = app_with(None);
     app.sim.duration_s = 300.0;
-    app.sim.k = 1e-4;
+    app.sim.terms[gyrolab::core::units::Term::K] = 1e-4;
     app.apply(Command::Simulate);
     app.poll();
     app.poll();
@@ -983,14 +983,14 @@ fn the_teach_view_follows_its_sliders() {
     };
     h.snapshot("teach_view");
     let before = h.state().teach.curve().unwrap();
-    h.state_mut().teach.terms[1].1 += 0.5;
+    h.state_mut().teach.terms[gyrolab::core::units::Term::N].1 += 0.5;
     h.run();
     let after = h.state().teach.curve().unwrap();
     assert!(
         span(&after, "N") > span(&before, "N") + 0.5,
         "{before:?} {after:?}"
     );
-    h.state_mut().teach.terms[3].0 = false;
+    h.state_mut().teach.terms[gyrolab::core::units::Term::K].0 = false;
     h.run();
     let no_k = h.state().teach.curve().unwrap();
     assert!(no_k.terms.iter().all(|c| c.name != "K"));
@@ -1018,16 +1018,16 @@ fn the_teach_view_follows_its_sliders() {
     h.state_mut().teach.blocking = true;
     h.get_by_label("New draw");
     let draw = h.state().teach.draw.clone().unwrap().unwrap();
-    let e1 = draw.estimate(h.state().teach.amplitudes());
+    let e1 = draw.estimate(&h.state().teach.amplitudes());
     h.snapshot("teach_view_draw");
-    h.state_mut().teach.terms[1].1 += 0.3;
+    h.state_mut().teach.terms[gyrolab::core::units::Term::N].1 += 0.3;
     h.run();
     assert_eq!(
         h.state().teach.draw.clone().unwrap().unwrap(),
         draw,
         "no new simulation"
     );
-    let e2 = draw.estimate(h.state().teach.amplitudes());
+    let e2 = draw.estimate(&h.state().teach.amplitudes());
     // at τ ≈ 1 s, where N dominates, the estimate doubles with N (10^0.3)
     let j = e1.iter().position(|p| p.0 >= 1.0).unwrap();
     assert!(e2[j].1 > 1.7 * e1[j].1, "{} {}", e1[j].1, e2[j].1);
@@ -1070,7 +1070,7 @@ fn the_teach_view_shows_the_envelope_of_its_terms() {
             .any(|i| i.label.as_deref() == Some("16–84 % of runs"))
     );
     h.snapshot("teach_view_envelope");
-    h.state_mut().teach.terms[1].1 += 0.2;
+    h.state_mut().teach.terms[gyrolab::core::units::Term::N].1 += 0.2;
     h.run();
     assert!(h.state().teach.current_envelope().is_none());
     h.get_by_label("the envelope shown was of other terms: press again for these");
@@ -1226,4 +1226,37 @@ fn the_teach_view_exports_an_exercise() {
     h.get_by_label_contains("exists: choose another folder");
     assert_eq!(std::fs::read(&log).unwrap(), before);
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The top bar changes the window's settings only through `Command`s, applied after the frame:
+/// choosing the decade grid reloads the log on it, the unit system follows its combo box, and
+/// the Teach toggle opens the Teach view.
+#[test]
+fn the_top_bar_changes_settings_through_commands() {
+    use gyrolab::core::allan::TauGrid;
+    use gyrolab::core::session::rules::UnitSystem;
+    let mut h = harness(app_with(Some(small_log())));
+    h.run();
+    let octave = h.state().session.as_ref().unwrap().allan.allan.points.len();
+    assert_eq!(h.state().settings.grid, TauGrid::Octave);
+    h.get_by_label("τ grid").click();
+    h.run();
+    h.get_by_label("decade").click();
+    h.run();
+    assert_eq!(h.state().settings.grid, TauGrid::Decade);
+    let s = h.state().session.as_ref().unwrap();
+    assert_eq!(
+        s.allan.allan.taus, "decade",
+        "the log is read again on the new grid"
+    );
+    assert!(s.allan.allan.points.len() < octave);
+    h.get_by_label("units").click();
+    h.run();
+    h.get_by_label("Paper").click();
+    h.run();
+    assert_eq!(h.state().settings.units_shown, UnitSystem::Paper);
+    assert!(!h.state().show_teach);
+    h.get_by_label("Teach").click();
+    h.run();
+    assert!(h.state().show_teach);
 }

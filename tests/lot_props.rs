@@ -60,7 +60,11 @@ fn file() -> impl Strategy<Value = FileResult> {
                 axes.into_iter()
                     .map(|(a, n, s, k, curve)| AxisRow {
                         axis: ["gyro_x", "gyro_y", "acc_x"][a].into(),
-                        units: if a == 2 { "m/s^2" } else { "deg/s" }.into(),
+                        units: if a == 2 {
+                            gyrolab::core::units::Unit::MPerS2
+                        } else {
+                            gyrolab::core::units::Unit::DegPerS
+                        },
                         samples: 10,
                         n,
                         sigma_min: s,

@@ -95,7 +95,7 @@ fn every_axis_recovers_its_own_noise() {
         assert_eq!(c.name, NAMES[k]);
         assert_eq!(c.samples, (RATE * DURATION) as usize);
         assert_eq!(c.sensor, if k < 3 { Sensor::Gyro } else { Sensor::Accel });
-        assert_eq!(c.units, if k < 3 { "deg/s" } else { "g" });
+        assert_eq!(c.units.symbol(), if k < 3 { "deg/s" } else { "g" });
         let n = c.noise.slopes.terms[Term::N].value.unwrap();
         assert!(
             (n / N[k] - 1.0).abs() < 0.05,

@@ -298,7 +298,8 @@ fn the_adis16405_against_its_datasheet() {
     assert!(
         r.channels
             .iter()
-            .all(|c| c.units != "g" || c.checks.iter().all(|k| k.term != Quantity::RateRandomWalk))
+            .all(|c| c.units != gyrolab::core::units::Unit::G
+                || c.checks.iter().all(|k| k.term != Quantity::RateRandomWalk))
     );
 }
 

@@ -74,7 +74,7 @@ pub(crate) fn list_cmd(a: &AllanArgs, out: &mut dyn Write) -> Result<(), CliErro
         return Ok(());
     }
     for s in &sources {
-        if s.format == "columns" {
+        if s.format == crate::core::log::imu::SourceFormat::Columns {
             writeln!(out, "{}: columns {}", s.name, s.channels.join(", ")).map_err(io)?;
             continue;
         }

@@ -124,7 +124,7 @@ pub(crate) fn print_check(
                 limit,
                 k.verdict.name()
             )?;
-            if k.rule.contains("unresolved") {
+            if k.unresolved.is_some() {
                 writeln!(out, "      {}", k.rule)?;
             }
         }

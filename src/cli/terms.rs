@@ -24,20 +24,21 @@ pub struct TermArgs {
 }
 
 impl TermArgs {
+    /// The five flags' values.
+    pub fn terms(&self) -> crate::core::units::Terms<f64> {
+        crate::core::units::Terms([self.q, self.n, self.b, self.k, self.r])
+    }
+
     /// A static simulation of these terms.
     pub fn sim_spec(&self, rate_hz: f64, duration_s: f64, units: Unit, seed: u64) -> SimSpec {
         SimSpec {
             rate_hz,
             duration_s,
             units,
-            q: self.q,
-            n: self.n,
-            b: self.b,
-            k: self.k,
-            r: self.r,
             seed,
             ..Default::default()
         }
+        .with_terms(self.terms())
     }
 
     /// The theory of these terms (no Gauss–Markov term, no sine).
@@ -47,20 +48,16 @@ impl TermArgs {
         duration_s: f64,
     ) -> crate::core::noise::theory::TheorySpec {
         crate::core::noise::theory::TheorySpec {
-            q: self.q,
-            n: self.n,
-            b: self.b,
-            k: self.k,
-            r: self.r,
             rate_hz,
             duration_s,
             ..Default::default()
         }
+        .with_terms(self.terms())
     }
 }
 
 pub(crate) fn parse_term(s: &str) -> Result<Term, String> {
-    [Term::Q, Term::N, Term::B, Term::K, Term::R]
+    Term::ALL
         .into_iter()
         .find(|t| t.name().eq_ignore_ascii_case(s.trim()))
         .ok_or_else(|| format!("{s:?} is not a noise term (Q, N, B, K or R)"))

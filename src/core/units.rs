@@ -167,8 +167,9 @@ impl Unit {
 }
 
 impl fmt::Display for Unit {
+    /// The symbol, padded to a width if one is asked for (`{:<8}`)
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.symbol())
+        f.pad(self.symbol())
     }
 }
 
@@ -219,11 +220,78 @@ pub enum Term {
     R,
 }
 
+/// One value per noise term, indexed by the term (`terms[Term::N]`): what five fields named
+/// q, n, b, k, r held in the simulator's spec, the theory's, the CLI's flags and the window's
+/// sliders. Iterates in [`Term::ALL`]'s order. Written (serde) as an object with the keys
+/// q, n, b, k, r, so a struct with a `#[serde(flatten)]` `Terms` reads and writes as one with
+/// the five fields.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Terms<T>(pub [T; 5]);
+
+impl<T> Terms<T> {
+    /// Each term's value from `f`.
+    pub fn from_fn(mut f: impl FnMut(Term) -> T) -> Self {
+        Terms(Term::ALL.map(&mut f))
+    }
+
+    /// (term, value) in [`Term::ALL`]'s order.
+    pub fn iter(&self) -> impl Iterator<Item = (Term, &T)> {
+        Term::ALL.into_iter().zip(self.0.iter())
+    }
+
+    /// Each value mapped with its term.
+    pub fn map<U>(self, mut f: impl FnMut(Term, T) -> U) -> Terms<U> {
+        let mut terms = Term::ALL.into_iter();
+        Terms(self.0.map(|v| f(terms.next().unwrap_or(Term::R), v)))
+    }
+}
+
+impl<T> std::ops::Index<Term> for Terms<T> {
+    type Output = T;
+    fn index(&self, t: Term) -> &T {
+        &self.0[t.index()]
+    }
+}
+
+impl<T> std::ops::IndexMut<Term> for Terms<T> {
+    fn index_mut(&mut self, t: Term) -> &mut T {
+        &mut self.0[t.index()]
+    }
+}
+
+#[derive(Serialize, Deserialize)]
+struct NamedTerms<T> {
+    q: T,
+    n: T,
+    b: T,
+    k: T,
+    r: T,
+}
+
+impl<T: Serialize> Serialize for Terms<T> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let [q, n, b, k, r] = &self.0;
+        NamedTerms { q, n, b, k, r }.serialize(s)
+    }
+}
+
+impl<'de, T: Deserialize<'de>> Deserialize<'de> for Terms<T> {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let NamedTerms { q, n, b, k, r } = NamedTerms::deserialize(d)?;
+        Ok(Terms([q, n, b, k, r]))
+    }
+}
+
 /// √(2 ln 2 / π) = 0.6643: the Allan deviation of bias instability in units of B.
 pub const BIAS_INSTABILITY_FACTOR: f64 = 0.664_282_947_358_7;
 
 impl Term {
     pub const ALL: [Term; 5] = [Term::Q, Term::N, Term::B, Term::K, Term::R];
+
+    /// The term's place in [`Term::ALL`] (and in a [`Terms`]).
+    pub const fn index(self) -> usize {
+        self as usize
+    }
 
     /// The exponent n of τ in the term's Allan variance C_n τⁿ.
     pub fn tau_exponent(self) -> i32 {
@@ -443,6 +511,56 @@ pub fn sig(x: f64, digits: usize) -> String {
 #[cfg(test)]
 mod tests {
 
+    /// `Terms` is indexed by the term, iterates in Term::ALL's order, and is written as the
+    /// five fields q … r it replaces (flattened into a struct, the struct's JSON is unchanged).
+    #[test]
+    fn terms_index_by_term_and_write_as_five_fields() {
+        let t = Terms::from_fn(|t| t.index() as f64 + 1.0);
+        assert_eq!(t[Term::Q], 1.0);
+        assert_eq!(t[Term::R], 5.0);
+        let names: Vec<&str> = t.iter().map(|(t, _)| t.name()).collect();
+        assert_eq!(names, ["Q", "N", "B", "K", "R"]);
+        let mut m = t.map(|term, v| if term == Term::B { 0.0 } else { 2.0 * v });
+        assert_eq!(m.0, [2.0, 4.0, 0.0, 8.0, 10.0]);
+        m[Term::B] = 7.0;
+        assert_eq!(m[Term::B], 7.0);
+        #[derive(Serialize, Deserialize, PartialEq, Debug)]
+        struct Old {
+            rate_hz: f64,
+            q: f64,
+            n: f64,
+            b: f64,
+            k: f64,
+            r: f64,
+            seed: u64,
+        }
+        #[derive(Serialize, Deserialize, PartialEq, Debug)]
+        struct New {
+            rate_hz: f64,
+            #[serde(flatten)]
+            terms: Terms<f64>,
+            seed: u64,
+        }
+        let old = Old {
+            rate_hz: 100.0,
+            q: 1.0,
+            n: 2.0,
+            b: 3.0,
+            k: 4.0,
+            r: 5.0,
+            seed: 7,
+        };
+        let new = New {
+            rate_hz: 100.0,
+            terms: t,
+            seed: 7,
+        };
+        let json = serde_json::to_string(&old).unwrap();
+        assert_eq!(serde_json::to_string(&new).unwrap(), json);
+        assert_eq!(serde_json::from_str::<New>(&json).unwrap(), new);
+        assert!(serde_json::from_str::<New>(r#"{"rate_hz":1,"q":1,"n":2,"seed":1}"#).is_err());
+    }
+
     #[test]
     fn rates_read_rounded() {
         assert_eq!(super::rate_text(250.00000000002754), "250");
@@ -527,6 +645,11 @@ mod tests {
         assert_eq!("g".parse::<Unit>(), Ok(Unit::G));
         assert_eq!("mg".parse::<Unit>(), Ok(Unit::MilliG));
         assert!("furlong/fortnight".parse::<Unit>().is_err());
+        // a table's column width applies to a unit as to the string it replaced
+        assert_eq!(
+            format!("{:<7}|{:>6}", Unit::G, Unit::DegPerS),
+            "g      | deg/s"
+        );
         for u in Unit::GYRO.into_iter().chain(Unit::ACCEL) {
             assert_eq!(u.symbol().parse::<Unit>(), Ok(u));
         }

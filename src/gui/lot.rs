@@ -182,7 +182,7 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec
         .results
         .iter()
         .flat_map(|r| r.axes.iter().find(|a| a.axis == lot.axis))
-        .map(|a| a.units.clone())
+        .map(|a| a.units)
         .next()
         .unwrap_or_default();
     ui.label(format!(
@@ -190,7 +190,7 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec
         check_from.describe()
     ));
     let order = lot::order_by(&lot.results, &lot.axis, lot.sort.0, lot.sort.1);
-    let outlier = |path: &str, term: &str| {
+    let outlier = |path: &str, term: lot::LotQuantity| {
         lot.stats
             .iter()
             .find(|s| s.axis == lot.axis && s.term == term)
@@ -257,13 +257,9 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec
                     ui.end_row();
                     continue;
                 };
-                for (v, term) in [
-                    (a.n.value, "N"),
-                    (a.sigma_min.value, "sigma_min"),
-                    (a.k.value, "K"),
-                ] {
+                for term in lot::LotQuantity::ALL {
                     let mark = if outlier(&r.path, term) { " *" } else { "" };
-                    ui.label(format!("{}{mark}", fmt(v)));
+                    ui.label(format!("{}{mark}", fmt(term.of(a).value)));
                 }
                 match &a.check {
                     Some(c) => {
@@ -300,11 +296,7 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec
         }
         ui.end_row();
         for s in lot.stats.iter().filter(|s| s.axis == lot.axis) {
-            ui.label(if s.term == "sigma_min" {
-                "σ_min"
-            } else {
-                s.term
-            });
+            ui.label(s.term.label());
             for v in [s.mean, s.sd, s.min, s.max] {
                 ui.label(sig(v, 3));
             }

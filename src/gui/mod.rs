@@ -260,11 +260,9 @@ impl Session {
 /// The simulate dialog's sliders (native units of deg/s).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct SimForm {
-    pub q: f64,
-    pub n: f64,
-    pub b: f64,
-    pub k: f64,
-    pub r: f64,
+    /// Q N B K R (written as the five fields q … r)
+    #[serde(flatten)]
+    pub terms: crate::core::units::Terms<f64>,
     pub bias: f64,
     pub duration_s: f64,
     pub open: bool,
@@ -276,11 +274,7 @@ impl Default for SimForm {
     fn default() -> Self {
         let d = session::defaults::form_spec();
         SimForm {
-            q: d.q,
-            n: d.n,
-            b: d.b,
-            k: d.k,
-            r: d.r,
+            terms: d.terms(),
             bias: d.bias,
             duration_s: d.duration_s,
             open: false,
@@ -1196,14 +1190,10 @@ impl GyrolabApp {
         let f = &self.sim;
         let spec = SimSpec {
             duration_s: f.duration_s,
-            q: f.q,
-            n: f.n,
-            b: f.b,
-            k: f.k,
-            r: f.r,
             bias: f.bias,
             ..session::defaults::form_spec()
-        };
+        }
+        .with_terms(f.terms);
         self.simulate_spec(spec, "simulated.npy");
     }
 

@@ -8,7 +8,7 @@ use crate::core::allan::AllanPoint;
 use crate::core::figure::model::{Figure, Marker, Scale, Shape, linear_ticks, tick_label};
 use crate::core::figure::trace;
 use crate::core::figure::{FOREGROUND, FigureSource, Rgb};
-use crate::core::units::{Term, sig};
+use crate::core::units::{Term, Unit, sig};
 use egui::Color32;
 use egui_plot::{FilledArea, GridMark, Legend, Line, MarkerShape, Plot, PlotPoints, Points};
 
@@ -139,7 +139,7 @@ fn axes_unit(app: &GyrolabApp) -> Option<crate::core::units::Unit> {
         .channels
         .iter()
         .find(|c| c.sensor == app.settings.axes_group)
-        .and_then(|c| c.units.parse().ok())
+        .map(|c| c.units)
 }
 
 /// Every axis of a multi-axis log of one sensor kind on one log-log plot, each with its 68 %
@@ -155,12 +155,12 @@ fn axes_plot(app: &mut GyrolabApp, ui: &mut egui::Ui) {
         ));
         return;
     };
-    let hover: Vec<(String, String, Vec<AllanPoint>)> = src
+    let hover: Vec<(String, Unit, Vec<AllanPoint>)> = src
         .channels
         .iter()
         .flat_map(|ch| &ch.channels)
         .filter(|c| c.sensor == app.settings.axes_group)
-        .map(|c| (c.name.clone(), c.units.clone(), c.allan.points.clone()))
+        .map(|c| (c.name.clone(), c.units, c.allan.points.clone()))
         .collect();
     with_spec(app, &mut fig, axes_unit(app));
     let fg = foreground(ui);

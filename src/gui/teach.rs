@@ -11,7 +11,7 @@ use crate::core::noise::planner::{self, Plan, Target};
 use crate::core::noise::theory::{GaussMarkov, Sine, TheoryCurve, TheorySpec, theory_at};
 use crate::core::simulate::SimSpec;
 use crate::core::simulate::envelope::Envelope;
-use crate::core::units::{Term, Unit, sig};
+use crate::core::units::{Term, Terms, Unit, sig};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc::Receiver;
@@ -50,7 +50,7 @@ pub const ENVELOPE_RUNS: usize = crate::core::session::defaults::ENVELOPE_RUNS;
 #[derive(Debug)]
 pub struct Teach {
     /// (on, log10 of the value in deg/s-based native units) of Q, N, B, K, R
-    pub terms: [(bool, f64); 5],
+    pub terms: Terms<(bool, f64)>,
     /// (on, log10 σ [deg/s], log10 T [s])
     pub gauss_markov: (bool, f64, f64),
     /// (on, log10 amplitude [deg/s], log10 frequency [Hz])
@@ -120,13 +120,7 @@ impl Default for Teach {
         let s = crate::core::simulate::sample_spec();
         let l = |v: f64| v.log10();
         Teach {
-            terms: [
-                (true, l(s.q)),
-                (true, l(s.n)),
-                (true, l(s.b)),
-                (true, l(s.k)),
-                (true, l(s.r)),
-            ],
+            terms: s.terms().map(|_, v| (true, l(v))),
             gauss_markov: (false, -3.0, 1.5),
             sine: (false, -2.5, -1.0),
             log_rate_hz: l(s.rate_hz),
@@ -155,31 +149,19 @@ impl Default for Teach {
 pub const TEACH_UNIT: Unit = Unit::DegPerS;
 
 /// Each slider's range of log10 values.
-const TERM_RANGES: [(f64, f64); 5] = [
+const TERM_RANGES: Terms<(f64, f64)> = Terms([
     (-6.0, -1.0),
     (-5.0, 0.0),
     (-6.0, -1.0),
     (-8.0, -2.0),
     (-10.0, -3.0),
-];
+]);
 
 impl Teach {
     /// The theory the sliders describe.
     pub fn spec(&self) -> TheorySpec {
-        let v = |i: usize| {
-            if self.terms[i].0 {
-                10f64.powf(self.terms[i].1)
-            } else {
-                0.0
-            }
-        };
         let rate_hz = 10f64.powf(self.log_rate_hz);
         TheorySpec {
-            q: v(0),
-            n: v(1),
-            b: v(2),
-            k: v(3),
-            r: v(4),
             gauss_markov: self.gauss_markov.0.then(|| GaussMarkov {
                 sigma: 10f64.powf(self.gauss_markov.1),
                 tau_c_s: 10f64.powf(self.gauss_markov.2),
@@ -191,13 +173,15 @@ impl Teach {
             }),
             rate_hz,
             duration_s: 10f64.powf(self.log_duration_s),
+            ..Default::default()
         }
+        .with_terms(self.amplitudes())
     }
 
     /// The five amplitudes the sliders set (0 where a term is off).
-    pub fn amplitudes(&self) -> [f64; 5] {
-        let s = self.spec();
-        [s.q, s.n, s.b, s.k, s.r]
+    pub fn amplitudes(&self) -> Terms<f64> {
+        self.terms
+            .map(|_, (on, log_v)| if on { 10f64.powf(log_v) } else { 0.0 })
     }
 
     /// The draw for the current rate and length, made when missing or stale (a rate or length
@@ -257,20 +241,15 @@ impl Teach {
     /// The simulator's spec of the sliders' five terms (the envelope's; the Gauss–Markov term
     /// and the sine are not simulated).
     pub fn sim_spec(&self) -> SimSpec {
-        let a = self.amplitudes();
         let t = self.spec();
         SimSpec {
             rate_hz: t.rate_hz,
             duration_s: t.duration_s,
             units: self.unit,
-            q: a[0],
-            n: a[1],
-            b: a[2],
-            k: a[3],
-            r: a[4],
             seed: 1000,
             ..Default::default()
         }
+        .with_terms(self.amplitudes())
     }
 
     /// Starts the envelope of the sliders' terms ([`ENVELOPE_RUNS`] runs), cancelling one still
@@ -371,16 +350,13 @@ impl Teach {
             j.cancel.cancel();
         }
         let mut taken = vec![];
-        for (i, t) in [Term::Q, Term::N, Term::B, Term::K, Term::R]
-            .into_iter()
-            .enumerate()
-        {
+        for t in Term::ALL {
             match fit.get(t).and_then(|e| e.value.map(|v| (v, e.lo, e.hi))) {
                 Some((v, lo, hi)) if v > 0.0 && v.is_finite() => {
-                    self.terms[i] = (true, v.log10());
+                    self.terms[t] = (true, v.log10());
                     taken.push((t, v, lo, hi));
                 }
-                _ => self.terms[i].0 = false,
+                _ => self.terms[t].0 = false,
             }
         }
         self.gauss_markov.0 = false;
@@ -559,28 +535,18 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui) {
     log_section(t, app.session.as_ref(), ui, &mut app.error);
     ui.add_space(6.0);
     let unit = t.unit;
-    let units = [
-        unit.term_unit(Term::Q),
-        unit.term_unit(Term::N),
-        unit.term_unit(Term::B),
-        unit.term_unit(Term::K),
-        unit.term_unit(Term::R),
-    ];
     let taken = t.overlay.as_ref().map(|o| o.taken);
-    for (i, term) in [Term::Q, Term::N, Term::B, Term::K, Term::R]
-        .into_iter()
-        .enumerate()
-    {
+    for term in Term::ALL {
         ui.horizontal(|ui| {
-            ui.checkbox(&mut t.terms[i].0, term.name());
-            ui.add_enabled_ui(t.terms[i].0, |ui| {
+            ui.checkbox(&mut t.terms[term].0, term.name());
+            ui.add_enabled_ui(t.terms[term].0, |ui| {
                 let v = taken.map(|s| s.term(term).log10());
                 log_slider(
                     ui,
-                    &mut t.terms[i].1,
-                    widened(TERM_RANGES[i], v),
+                    &mut t.terms[term].1,
+                    widened(TERM_RANGES[term], v),
                     term.long_name_for(unit.sensor()),
-                    &units[i],
+                    &unit.term_unit(term),
                 );
             });
         });
@@ -790,7 +756,7 @@ pub(super) fn central(app: &mut GyrolabApp, ui: &mut egui::Ui) {
     let fg = ui.visuals().text_color();
     let amps = app.teach.amplitudes();
     let run = match app.teach.current_draw() {
-        Some(Ok(d)) => Some(d.estimate(amps)),
+        Some(Ok(d)) => Some(d.estimate(&amps)),
         _ => None,
     };
     match app.teach.curve() {

@@ -44,7 +44,7 @@ pub fn check_report(r: &CheckReport, figure_svg: Option<&str>, version: &str) ->
         s.push_str(&format!(
             "<h2>{} [{}]: <span style=\"color:{}\">{}</span></h2>\n<table><tr><th>line</th><th>measured</th><th>68 % interval</th><th>unit</th><th>limit</th><th>verdict</th><th>margin / ratio</th><th>rule</th></tr>\n",
             e(&c.name),
-            e(&c.units),
+            e(c.units.symbol()),
             colour(c.verdict),
             c.verdict.name()
         ));
@@ -131,7 +131,7 @@ pub fn lot_report(
             if st.outliers.is_empty() { "" } else { " class=\"bad\"" },
             e(&st.axis),
             st.term,
-            e(&st.units),
+            e(st.units.symbol()),
             st.count,
             f(Some(st.mean)),
             f(Some(st.sd)),
@@ -159,7 +159,7 @@ pub fn lot_report(
                 if v == Some(Verdict::Fail) { " class=\"bad\"" } else { "" },
                 e(&r.path),
                 e(&a.axis),
-                e(&a.units),
+                e(a.units.symbol()),
                 f(a.n.value),
                 f(a.sigma_min.value),
                 f(a.k.value),

@@ -61,7 +61,7 @@ pub fn lot_curves(results: &[FileResult], axis: &str, spec: Option<&Spec>) -> Op
         if points.len() < 2 {
             continue;
         }
-        unit.get_or_insert_with(|| a.units.clone());
+        unit.get_or_insert(a.units);
         xs.extend(points.iter().map(|p| p[0]));
         ys.extend(points.iter().map(|p| p[1]));
         let fails = a.check.as_ref().is_some_and(|c| c.verdict == Verdict::Fail);
@@ -112,8 +112,8 @@ pub fn lot_curves(results: &[FileResult], axis: &str, spec: Option<&Spec>) -> Op
         legend_corner: Corner::RightTop,
         equal_aspect: false,
     };
-    if let (Some(sp), Ok(u)) = (spec, unit.parse::<crate::core::units::Unit>()) {
-        super::allan::overlay_spec(&mut fig, sp, u);
+    if let Some(sp) = spec {
+        super::allan::overlay_spec(&mut fig, sp, unit);
     }
     fig.place_legend();
     Some(fig)

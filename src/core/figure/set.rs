@@ -114,7 +114,7 @@ pub fn report_figure(
 ) -> Figure {
     allan_figure(
         &rep.allan.points,
-        &rep.input.units,
+        rep.input.units.symbol(),
         &rep.noise,
         layers,
         filter_allan,
@@ -150,7 +150,7 @@ pub fn axes_figure_of(ch: &MultiReport, sensor: Sensor, name: &str) -> Option<Fi
         .map(|c| AxisCurve {
             name: &c.name,
             points: &c.allan.points,
-            unit: &c.units,
+            unit: c.units.symbol(),
             noise: &c.noise,
         })
         .collect();
@@ -361,7 +361,7 @@ pub fn check_figure(rep: &MultiReport, sp: &crate::core::noise::spec::Spec) -> O
             .channels
             .iter()
             .find(|c| c.sensor == sensor)
-            .and_then(|c| c.units.parse::<crate::core::units::Unit>().ok())
+            .map(|c| c.units)
         {
             super::allan::overlay_spec(&mut fig, sp, u);
         }

@@ -19,8 +19,9 @@ pub const CHANNELS: [&str; 6] = [
 pub struct ImuSource {
     /// the name to select it by (`--topic`): a ROS topic, or `sensor_gyro/1` for PX4 instances
     pub name: String,
-    /// container format, e.g. "ROS 1 bag"
-    pub format: String,
+    /// container format, written as "ROS 1 bag", "MCAP (cdr)", "PX4 ULog v1" or "columns"
+    #[schemars(with = "String")]
+    pub format: SourceFormat,
     pub message_type: String,
     pub messages: usize,
     /// from the median time step; None with fewer than 2 messages
@@ -38,7 +39,7 @@ impl ImuSource {
     /// A source before its data are counted (see [`ImuStream::new`]).
     pub fn new(
         name: String,
-        format: String,
+        format: SourceFormat,
         message_type: String,
         clock: String,
         detail: Option<String>,
@@ -53,6 +54,70 @@ impl ImuSource {
             clock,
             detail,
         }
+    }
+}
+
+/// The container a source was found in. Written (JSON, the window, `gyrolab allan --list`) as
+/// its name: "ROS 1 bag", "MCAP (ENCODING)", "PX4 ULog vVERSION", or "columns" for the
+/// columns of a text log.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(into = "String", try_from = "String")]
+pub enum SourceFormat {
+    RosBag,
+    /// with the messages' encoding (`cdr`, `ros1`)
+    Mcap {
+        encoding: String,
+    },
+    /// with the file's version byte
+    ULog {
+        version: u8,
+    },
+    /// the columns of a delimited text log
+    Columns,
+}
+
+impl std::fmt::Display for SourceFormat {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SourceFormat::RosBag => f.write_str("ROS 1 bag"),
+            SourceFormat::Mcap { encoding } => write!(f, "MCAP ({encoding})"),
+            SourceFormat::ULog { version } => write!(f, "PX4 ULog v{version}"),
+            SourceFormat::Columns => f.write_str("columns"),
+        }
+    }
+}
+
+impl From<SourceFormat> for String {
+    fn from(f: SourceFormat) -> String {
+        f.to_string()
+    }
+}
+
+/// A source format's name that is none of [`SourceFormat`]'s.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{0:?} is not a source format (ROS 1 bag, MCAP (ENCODING), PX4 ULog vN, columns)")]
+pub struct UnknownFormat(pub String);
+
+impl TryFrom<String> for SourceFormat {
+    type Error = UnknownFormat;
+    /// The inverse of `Display`.
+    fn try_from(s: String) -> Result<Self, UnknownFormat> {
+        let parsed = match s.as_str() {
+            "ROS 1 bag" => Some(SourceFormat::RosBag),
+            "columns" => Some(SourceFormat::Columns),
+            _ => s
+                .strip_prefix("MCAP (")
+                .and_then(|r| r.strip_suffix(')'))
+                .map(|e| SourceFormat::Mcap {
+                    encoding: e.to_string(),
+                })
+                .or_else(|| {
+                    s.strip_prefix("PX4 ULog v")
+                        .and_then(|v| v.parse().ok())
+                        .map(|version| SourceFormat::ULog { version })
+                }),
+        };
+        parsed.ok_or(UnknownFormat(s))
     }
 }
 
@@ -278,4 +343,39 @@ pub fn read_file(path: &Path) -> Result<Vec<u8>, LoadError> {
     let meta = std::fs::metadata(path).map_err(|e| LoadError::io(path, e))?;
     super::check_memory(path, meta.len() as u128)?;
     std::fs::read(path).map_err(|e| LoadError::io(path, e))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The format's name in JSON reads back as the same format; any other name is an error.
+    #[test]
+    fn a_source_format_reads_back_from_its_name() {
+        for f in [
+            SourceFormat::RosBag,
+            SourceFormat::Mcap {
+                encoding: "cdr".into(),
+            },
+            SourceFormat::ULog { version: 1 },
+            SourceFormat::Columns,
+        ] {
+            let json = serde_json::to_string(&f).unwrap();
+            assert_eq!(json, format!("\"{f}\""));
+            assert_eq!(serde_json::from_str::<SourceFormat>(&json).unwrap(), f);
+        }
+        assert_eq!(
+            SourceFormat::Mcap {
+                encoding: "ros1".into()
+            }
+            .to_string(),
+            "MCAP (ros1)"
+        );
+        for bad in ["ROS 2 bag", "PX4 ULog vx", "MCAP cdr", ""] {
+            assert_eq!(
+                SourceFormat::try_from(bad.to_string()),
+                Err(UnknownFormat(bad.into()))
+            );
+        }
+    }
 }

@@ -229,7 +229,15 @@ fn read_inner(
             ));
         }
         out.push(ImuStream::new(
-            ImuSource::new(topic, format!("MCAP ({enc})"), ty, clock, None),
+            ImuSource::new(
+                topic,
+                super::imu::SourceFormat::Mcap {
+                    encoding: enc.to_string(),
+                },
+                ty,
+                clock,
+                None,
+            ),
             data,
         ));
     }

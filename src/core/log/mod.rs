@@ -356,7 +356,7 @@ pub fn list_sources(path: &Path) -> Result<Vec<imu::ImuSource>, LoadError> {
     }
     let mut src = imu::ImuSource::new(
         path.display().to_string(),
-        "columns".into(),
+        imu::SourceFormat::Columns,
         String::new(),
         String::new(),
         None,

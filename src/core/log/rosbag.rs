@@ -275,7 +275,7 @@ pub fn read_bytes_cancellable(
         out.push(ImuStream::new(
             ImuSource::new(
                 topic,
-                "ROS 1 bag".into(),
+                super::imu::SourceFormat::RosBag,
                 "sensor_msgs/Imu".into(),
                 clock,
                 None,

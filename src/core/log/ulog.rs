@@ -411,7 +411,7 @@ pub fn read_bytes_cancellable(
         out.push(ImuStream::new(
             ImuSource::new(
                 s.name,
-                format!("PX4 ULog v{version}"),
+                super::imu::SourceFormat::ULog { version },
                 message_type,
                 clock,
                 s.detail,

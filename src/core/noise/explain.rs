@@ -72,7 +72,7 @@ pub struct Reading {
 
 /// The reading of `report` (its Allan curve, its five-term fit's regions, its slope read-off).
 pub fn reading(report: &AllanReport) -> Reading {
-    let unit = report.input.units.clone();
+    let unit = report.input.units.symbol().to_string();
     let samples = report.input.samples;
     let mut regions: Vec<RegionNote> = report
         .noise

@@ -19,7 +19,7 @@ pub struct InputInfo {
     pub imu_source: Option<String>,
     pub samples: usize,
     pub rate_hz: f64,
-    pub units: String,
+    pub units: Unit,
     pub warnings: Vec<String>,
 }
 
@@ -31,7 +31,7 @@ impl InputInfo {
             imu_source: s.source_info.clone(),
             samples: s.samples.len(),
             rate_hz: s.rate_hz,
-            units: s.units.symbol().into(),
+            units: s.units,
             warnings: s.warnings.clone(),
         }
     }

@@ -568,6 +568,19 @@ pub struct Check {
     pub margin_pct: Option<f64>,
     /// what was compared and how, or why it is unresolved
     pub rule: String,
+    /// why the value could not be judged, if it could not (the rule says it in words); with a
+    /// `typ` limit the check is still informational
+    #[serde(skip)]
+    pub unresolved: Option<Unresolved>,
+}
+
+/// Why a check could not be judged.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Unresolved {
+    /// the estimate has no value or interval, or lies where the curve does not resolve it
+    Estimate,
+    /// the log moves: its noise terms describe the motion
+    Motion,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
@@ -706,6 +719,7 @@ pub fn check_channel(c: &ChannelReport, unit: Unit, lines: &[Line], from: From) 
                         verdict,
                         margin_pct: margin,
                         rule,
+                        unresolved: reason.as_ref().map(|_| Unresolved::Estimate),
                     }
                 })
                 .collect::<Vec<_>>()
@@ -718,7 +732,7 @@ pub fn check_channel(c: &ChannelReport, unit: Unit, lines: &[Line], from: From) 
 pub fn overall(checks: &[Check]) -> Verdict {
     checks
         .iter()
-        .filter(|c| c.kind == LimitKind::Max || c.rule.starts_with("unresolved: "))
+        .filter(|c| c.kind == LimitKind::Max || c.unresolved == Some(Unresolved::Motion))
         .map(|c| c.verdict)
         .max()
         .unwrap_or(Verdict::Info)
@@ -774,7 +788,7 @@ typ = 20
 #[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct ChannelChecks {
     pub name: String,
-    pub units: String,
+    pub units: Unit,
     pub checks: Vec<Check>,
     pub verdict: Verdict,
 }
@@ -804,13 +818,7 @@ pub fn check(
     let moving = rep.motion();
     warnings.extend(moving.clone());
     for c in &rep.channels {
-        let Ok(u) = c.units.parse::<Unit>() else {
-            warnings.push(format!(
-                "{}: unit '{}' not known; not checked",
-                c.name, c.units
-            ));
-            continue;
-        };
+        let u = c.units;
         if !lines.iter().any(|l| l.sensor == u.sensor()) {
             warnings.push(format!(
                 "{}: the spec has no {} lines; not checked",
@@ -825,12 +833,13 @@ pub fn check(
                 k.verdict = Verdict::Unresolved;
                 k.margin_pct = None;
                 k.rule = format!("unresolved: {m}");
+                k.unresolved = Some(Unresolved::Motion);
             }
         }
         let verdict = overall(&checks);
         channels.push(ChannelChecks {
             name: c.name.clone(),
-            units: c.units.clone(),
+            units: c.units,
             checks,
             verdict,
         });

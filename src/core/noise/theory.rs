@@ -26,7 +26,7 @@
 //! The components are independent, so their variances add. Each is also named over the τ range
 //! where it dominates ([`TheoryCurve::regions`]).
 
-use crate::core::units::Term;
+use crate::core::units::{Term, Terms};
 
 /// Points a decade of τ on which a theory is drawn and printed.
 pub const THEORY_PER_DECADE: usize = 20;
@@ -153,12 +153,24 @@ pub enum TheoryError {
 impl TheorySpec {
     /// The value of term `t` (0: absent).
     pub fn term(&self, t: Term) -> f64 {
-        match t {
-            Term::Q => self.q,
-            Term::N => self.n,
-            Term::B => self.b,
-            Term::K => self.k,
-            Term::R => self.r,
+        self.terms()[t]
+    }
+
+    /// The five terms' values (0: absent).
+    pub fn terms(&self) -> Terms<f64> {
+        Terms([self.q, self.n, self.b, self.k, self.r])
+    }
+
+    /// The same theory with these five terms.
+    pub fn with_terms(&self, t: Terms<f64>) -> TheorySpec {
+        let [q, n, b, k, r] = t.0;
+        TheorySpec {
+            q,
+            n,
+            b,
+            k,
+            r,
+            ..*self
         }
     }
 

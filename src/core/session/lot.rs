@@ -9,7 +9,7 @@ use crate::core::log::{self, ChannelSel, LoadOptions};
 use crate::core::noise::AllanSettings;
 use crate::core::noise::channels_report;
 use crate::core::noise::spec::{self, ChannelChecks, Spec, Verdict};
-use crate::core::units::Term;
+use crate::core::units::{Term, Unit};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -25,7 +25,7 @@ pub struct Estimate {
 #[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct AxisRow {
     pub axis: String,
-    pub units: String,
+    pub units: Unit,
     pub samples: usize,
     pub n: Estimate,
     pub sigma_min: Estimate,
@@ -180,7 +180,7 @@ pub fn analyse_file(
             let s = TermsOf(c, kal);
             AxisRow {
                 axis: c.name.clone(),
-                units: c.units.clone(),
+                units: c.units,
                 samples: c.samples,
                 n: est(s.get(Term::N), 1.0),
                 sigma_min: est(s.get(Term::B), crate::core::units::BIAS_INSTABILITY_FACTOR),
@@ -277,12 +277,68 @@ pub fn run_batch(
         .collect()
 }
 
+/// The three numbers a lot row holds per axis: N, σ_min (0.6643 B, what datasheets print) and K.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, schemars::JsonSchema)]
+pub enum LotQuantity {
+    #[serde(rename = "N")]
+    N,
+    #[serde(rename = "sigma_min")]
+    SigmaMin,
+    #[serde(rename = "K")]
+    K,
+}
+
+impl LotQuantity {
+    pub const ALL: [LotQuantity; 3] = [LotQuantity::N, LotQuantity::SigmaMin, LotQuantity::K];
+
+    /// The name in JSON, CSV and the text summary.
+    pub fn key(self) -> &'static str {
+        match self {
+            LotQuantity::N => "N",
+            LotQuantity::SigmaMin => "sigma_min",
+            LotQuantity::K => "K",
+        }
+    }
+
+    /// The name on screen and in figures.
+    pub fn label(self) -> &'static str {
+        match self {
+            LotQuantity::SigmaMin => "σ_min",
+            q => q.key(),
+        }
+    }
+
+    /// The quantity a datasheet term is compared as (B as σ_min; Q and R, never checked, as N).
+    pub fn of_term(t: Term) -> Self {
+        match t {
+            Term::B => LotQuantity::SigmaMin,
+            Term::K => LotQuantity::K,
+            _ => LotQuantity::N,
+        }
+    }
+
+    /// This quantity's estimate in a row.
+    pub fn of(self, a: &AxisRow) -> &Estimate {
+        match self {
+            LotQuantity::N => &a.n,
+            LotQuantity::SigmaMin => &a.sigma_min,
+            LotQuantity::K => &a.k,
+        }
+    }
+}
+
+impl std::fmt::Display for LotQuantity {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.pad(self.key())
+    }
+}
+
 /// The lot's statistics of one term on one axis.
 #[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct LotStat {
     pub axis: String,
-    pub term: &'static str,
-    pub units: String,
+    pub term: LotQuantity,
+    pub units: Unit,
     pub count: usize,
     pub mean: f64,
     pub sd: f64,
@@ -299,29 +355,23 @@ pub struct LotStat {
 
 /// Statistics per axis name and term (N, σ_min, K) over the files that gave a value.
 pub fn lot_stats(results: &[FileResult]) -> Vec<LotStat> {
-    let mut axes: Vec<(String, String)> = vec![];
+    let mut axes: Vec<(String, Unit)> = vec![];
     for r in results {
         for a in &r.axes {
             if !axes.iter().any(|(n, _)| *n == a.axis) {
-                axes.push((a.axis.clone(), a.units.clone()));
+                axes.push((a.axis.clone(), a.units));
             }
         }
     }
     let mut out = vec![];
     for (axis, units) in axes {
-        for (term, get) in [
-            (
-                "N",
-                (|a: &AxisRow| a.n.value) as fn(&AxisRow) -> Option<f64>,
-            ),
-            ("sigma_min", |a: &AxisRow| a.sigma_min.value),
-            ("K", |a: &AxisRow| a.k.value),
-        ] {
+        for term in LotQuantity::ALL {
             let vals: Vec<(&str, f64)> = results
                 .iter()
                 .filter_map(|r| {
                     let a = r.axes.iter().find(|a| a.axis == axis)?;
-                    get(a)
+                    term.of(a)
+                        .value
                         .filter(|v| v.is_finite())
                         .map(|v| (r.path.as_str(), v))
                 })
@@ -352,7 +402,7 @@ pub fn lot_stats(results: &[FileResult]) -> Vec<LotStat> {
             out.push(LotStat {
                 axis: axis.clone(),
                 term,
-                units: units.clone(),
+                units,
                 count: vals.len(),
                 mean,
                 sd,
@@ -405,7 +455,7 @@ pub fn summary_csv(results: &[FileResult]) -> String {
                 "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},\n",
                 csv_field(&r.path),
                 csv_field(&a.axis),
-                csv_field(&a.units),
+                csv_field(a.units.symbol()),
                 a.samples,
                 f(a.n.value),
                 f(a.n.lo),
@@ -472,7 +522,7 @@ pub struct LotTerm {
 /// spec's maximum; without: N, σ_min and K in each axis's native units. Outliers by
 /// [`lot_stats`]' rule on the same term and axis.
 pub fn lot_terms(results: &[FileResult], stats: &[LotStat]) -> Vec<LotTerm> {
-    let outlier = |path: &str, axis: &str, term: &str| {
+    let outlier = |path: &str, axis: &str, term: LotQuantity| {
         stats
             .iter()
             .find(|s| s.axis == axis && s.term == term)
@@ -503,7 +553,7 @@ pub fn lot_terms(results: &[FileResult], stats: &[LotStat]) -> Vec<LotTerm> {
     let mut typs: Vec<(usize, f64)> = vec![];
     for (fi, r) in results.iter().enumerate() {
         for a in &r.axes {
-            let mut push = |i: usize, value: Option<f64>, lo, hi, fails, stat: &str| {
+            let mut push = |i: usize, value: Option<f64>, lo, hi, fails, stat: LotQuantity| {
                 if let Some(v) = value.filter(|v| v.is_finite()) {
                     terms.push((
                         i,
@@ -536,21 +586,14 @@ pub fn lot_terms(results: &[FileResult], stats: &[LotStat]) -> Vec<LotTerm> {
                         .checks
                         .iter()
                         .any(|x| x.term == ch.term && x.verdict == Verdict::Fail);
-                    let stat = match ch.term.term() {
-                        Term::B => "sigma_min",
-                        Term::K => "K",
-                        _ => "N",
-                    };
+                    let stat = LotQuantity::of_term(ch.term.term());
                     push(i, ch.measured, ch.lo, ch.hi, fails, stat);
                 }
             } else {
-                for (name, stat, e) in [
-                    ("N", "N", &a.n),
-                    ("σ_min", "sigma_min", &a.sigma_min),
-                    ("K", "K", &a.k),
-                ] {
-                    let i = slot(name, &a.units);
-                    push(i, e.value, e.lo, e.hi, false, stat);
+                for q in LotQuantity::ALL {
+                    let e = q.of(a);
+                    let i = slot(q.label(), a.units.symbol());
+                    push(i, e.value, e.lo, e.hi, false, q);
                 }
             }
         }

@@ -243,7 +243,7 @@ pub struct Draw {
 pub const DRAW_MAX_SAMPLES: usize = 4_000_000;
 
 /// The five terms, in the order of a draw's amplitudes.
-const TERMS: [Term; 5] = [Term::Q, Term::N, Term::B, Term::K, Term::R];
+const TERMS: [Term; 5] = Term::ALL;
 
 /// The spec of term `t`'s unit draw (amplitude 1, seed `seed`·5 + i) on `base`'s rate and length.
 fn unit_spec(base: &SimSpec, seed: u64, i: usize, t: Term) -> SimSpec {
@@ -324,7 +324,11 @@ impl Draw {
     /// The overlapping Allan deviation of the log with amplitudes `a` (Q N B K R) at each τ, with
     /// its 68.3 % interval: EDF by Greenhall & Riley for the noise type of the term that
     /// dominates `a`'s theory at that τ (Q: white angle, α = 2; N: 0; B: −1; K and R: −2).
-    pub fn estimate(&self, a: [f64; 5]) -> Vec<(f64, f64, Option<f64>, Option<f64>)> {
+    pub fn estimate(
+        &self,
+        terms: &crate::core::units::Terms<f64>,
+    ) -> Vec<(f64, f64, Option<f64>, Option<f64>)> {
+        let a = terms.0;
         let terms_off = SimSpec {
             rate_hz: self.rate_hz,
             duration_s: self.duration_s,

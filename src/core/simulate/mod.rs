@@ -30,7 +30,7 @@ pub mod envelope;
 pub mod exercise;
 pub mod truth;
 
-use crate::core::units::{BIAS_INSTABILITY_FACTOR, Term, Unit};
+use crate::core::units::{BIAS_INSTABILITY_FACTOR, Term, Terms, Unit};
 use serde::{Deserialize, Serialize};
 
 /// xoshiro256** (Blackman & Vigna), seeded by splitmix64.
@@ -425,26 +425,32 @@ impl Default for SimSpec {
 
 impl SimSpec {
     pub fn term(&self, t: Term) -> f64 {
-        match t {
-            Term::Q => self.q,
-            Term::N => self.n,
-            Term::B => self.b,
-            Term::K => self.k,
-            Term::R => self.r,
+        self.terms()[t]
+    }
+
+    /// The five terms' values (0: absent).
+    pub fn terms(&self) -> Terms<f64> {
+        Terms([self.q, self.n, self.b, self.k, self.r])
+    }
+
+    /// The same spec with these five terms.
+    pub fn with_terms(&self, t: Terms<f64>) -> SimSpec {
+        let [q, n, b, k, r] = t.0;
+        SimSpec {
+            q,
+            n,
+            b,
+            k,
+            r,
+            ..self.clone()
         }
     }
 
     /// The same spec with one term set to `v` (the others kept).
     pub fn with_term(&self, t: Term, v: f64) -> SimSpec {
-        let mut s = self.clone();
-        match t {
-            Term::Q => s.q = v,
-            Term::N => s.n = v,
-            Term::B => s.b = v,
-            Term::K => s.k = v,
-            Term::R => s.r = v,
-        }
-        s
+        let mut all = self.terms();
+        all[t] = v;
+        self.with_terms(all)
     }
 
     pub fn samples(&self) -> usize {

@@ -4,7 +4,6 @@ use super::fmt;
 use super::term_value;
 use crate::core::noise::explain::term_lesson as explain;
 use crate::core::units::Term;
-use crate::core::units::Unit;
 use crate::core::units::sig;
 use crate::gui::Command;
 use crate::gui::UnitSystem;
@@ -43,9 +42,7 @@ pub(super) fn axes_table(
             }
             ui.end_row();
             for c in &ch.channels {
-                let Ok(u) = c.units.parse::<Unit>() else {
-                    continue;
-                };
+                let u = c.units;
                 ui.label(&c.name).on_hover_text(format!(
                     "{} samples at {} Hz, {}",
                     c.samples,

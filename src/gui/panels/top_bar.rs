@@ -5,7 +5,7 @@ use crate::core::allan::Estimator;
 use crate::core::allan::TauGrid;
 use crate::core::figure::FigureFormat;
 use crate::core::noise::explain::term_lesson as explain;
-use crate::core::units::Term;
+use crate::core::units::{Term, Terms, Unit};
 use crate::gui::Command;
 use crate::gui::GyrolabApp;
 use crate::gui::{AllanView, UnitSystem};
@@ -224,27 +224,36 @@ pub(super) fn simulate_form(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut 
         ui.label("Simulate a 100 Hz gyro (deg/s): move a slider and the Allan plot follows.");
         let f = &mut app.sim;
         let mut changed = false;
-        ui.horizontal_wrapped(|ui| {
-            let mut s = |ui: &mut egui::Ui,
-                         v: &mut f64,
-                         range: std::ops::RangeInclusive<f64>,
-                         name: &str,
-                         term: Option<Term>| {
-                let r = ui.add(egui::Slider::new(v, range).logarithmic(true).text(name));
-                let r = match term {
-                    Some(t) => r.on_hover_text(explain(t)),
-                    None => r,
+        // four sliders a row: a slider's width is known only once drawn, so a wrapped row
+        // ran off the window's edge
+        egui::Grid::new("simulate_form")
+            .num_columns(4)
+            .show(ui, |ui| {
+                let mut s = |ui: &mut egui::Ui,
+                             v: &mut f64,
+                             range: std::ops::RangeInclusive<f64>,
+                             name: &str,
+                             term: Option<Term>| {
+                    let r = ui.add(egui::Slider::new(v, range).logarithmic(true).text(name));
+                    let r = match term {
+                        Some(t) => r.on_hover_text(explain(t)),
+                        None => r,
+                    };
+                    changed |= r.drag_stopped() || (r.changed() && !r.dragged());
                 };
-                changed |= r.drag_stopped() || (r.changed() && !r.dragged());
-            };
-            s(ui, &mut f.q, 0.0..=1e-2, "Q deg", Some(Term::Q));
-            s(ui, &mut f.n, 0.0..=0.1, "N deg/√s", Some(Term::N));
-            s(ui, &mut f.b, 0.0..=0.05, "B deg/s", Some(Term::B));
-            s(ui, &mut f.k, 0.0..=1e-3, "K deg/s/√s", Some(Term::K));
-            s(ui, &mut f.r, 0.0..=1e-4, "R deg/s²", Some(Term::R));
-            s(ui, &mut f.bias, 0.0..=10.0, "bias deg/s", None);
-            s(ui, &mut f.duration_s, 60.0..=14_400.0, "duration s", None);
-        });
+                // each term's slider to its largest value, in the form's deg/s
+                const MAX: Terms<f64> = Terms([1e-2, 0.1, 0.05, 1e-3, 1e-4]);
+                for t in Term::ALL {
+                    let name = format!("{} {}", t.name(), Unit::DegPerS.term_unit(t));
+                    s(ui, &mut f.terms[t], 0.0..=MAX[t], &name, Some(t));
+                    if t == Term::K {
+                        ui.end_row();
+                    }
+                }
+                s(ui, &mut f.bias, 0.0..=10.0, "bias deg/s", None);
+                s(ui, &mut f.duration_s, 60.0..=14_400.0, "duration s", None);
+                ui.end_row();
+            });
         if changed || ui.button("Simulate").clicked() {
             cmds.push(Command::Simulate);
         }
