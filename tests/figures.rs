@@ -340,3 +340,55 @@ fn trace_outliers_are_thinned_over_the_whole_log() {
     assert_eq!(raw.y.label, "rate [deg/s]");
     assert!(raw.items[0].points().len() <= 2 * 800);
 }
+
+/// Colours follow what an item is, never what else is shown: HDEV over the Allan curve has its
+/// colour alone and after MDEV (it took the first free colour before, MDEV's when alone); an
+/// axis is coloured by its name's x, y or z, whatever its place among the columns.
+#[test]
+fn an_overlay_and_an_axis_are_coloured_by_what_they_are() {
+    use gyrolab::core::allan::family::FamilyEstimator as F;
+    use gyrolab::core::figure::{AXIS_COLORS, axis_color, family_color};
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("sample-data/static_100hz_2h.csv.gz");
+    let s = gyrolab::core::log::load(&p, &Default::default()).unwrap();
+    let settings = AllanSettings {
+        deviations: vec![F::Mdev, F::Hdev],
+        ..Default::default()
+    };
+    let rep = gyrolab::core::noise::allan_report_owned(s, &settings).unwrap();
+    assert_eq!(rep.deviations.len(), 2);
+    assert_eq!(rep.deviations[1].estimator, F::Hdev);
+    let hdev_colour = |devs: &[gyrolab::core::noise::family::Deviation]| {
+        let mut fig = figure::set::report_figure(&rep, "sample", AllanLayers::default(), None);
+        figure::allan::overlay_deviations(&mut fig, devs);
+        fig.items
+            .iter()
+            .find(|i| i.label.as_deref() == Some("HDEV, 68 % band"))
+            .map(|i| i.color)
+            .unwrap()
+    };
+    let alone = hdev_colour(&rep.deviations[1..]);
+    assert_eq!(alone, hdev_colour(&rep.deviations));
+    assert_eq!(alone, family_color(F::Hdev));
+    // the members drawn in the rate's units each have their own colour
+    let rate_members = [
+        F::Mdev,
+        F::Hdev,
+        F::Ohdev,
+        F::Totdev,
+        F::Mtotdev,
+        F::Htotdev,
+        F::Theo1,
+        F::Theoh,
+    ];
+    for (i, a) in rate_members.iter().enumerate() {
+        for b in &rate_members[i + 1..] {
+            assert_ne!(family_color(*a), family_color(*b), "{a:?} and {b:?}");
+        }
+    }
+    assert_eq!(axis_color("gyro_z_dps", 0), AXIS_COLORS[2]);
+    assert_eq!(axis_color("acc_z_g", 5), axis_color("gyro_z_dps", 0));
+    assert_eq!(axis_color("accel.y", 0), AXIS_COLORS[1]);
+    // no axis letter in the name: its place in the log
+    assert_eq!(axis_color("rate", 4), AXIS_COLORS[4]);
+    assert_eq!(axis_color("xyz_rate", 7), AXIS_COLORS[1]);
+}

@@ -10,7 +10,7 @@
 //! past the band.
 
 use super::model::{Axis, Figure, Item, Marker, Scale, Shape};
-use super::{AXIS_COLORS, Corner, FILTER_COLORS, FOREGROUND, Rgb, TERM_COLORS, emptiest_corner};
+use super::{Corner, FILTER_COLORS, FOREGROUND, Rgb, emptiest_corner};
 use crate::core::allan::AllanPoint;
 use crate::core::filter::compare::FilterAllan;
 use crate::core::noise::NoiseSection;
@@ -126,13 +126,9 @@ impl Default for AllanLayers {
 /// The figure of one series' Allan deviation with its noise terms, and the Allan deviations of
 /// the filter outputs where given.
 /// Draws a member of the Allan family in the rate's units (MDEV, HDEV, OHDEV) over an Allan
-/// figure, in the `k`-th of [`super::FAMILY_COLORS`]: its 68 % band where it has one and its
+/// figure, in its own colour ([`super::family_color`]): its 68 % band where it has one and its
 /// curve, one legend group, and widens the view to hold them. Returns whether anything was drawn.
-pub fn overlay_deviation(
-    fig: &mut Figure,
-    d: &crate::core::noise::family::Deviation,
-    k: usize,
-) -> bool {
+pub fn overlay_deviation(fig: &mut Figure, d: &crate::core::noise::family::Deviation) -> bool {
     let ok = |v: f64| v.is_finite() && v > 0.0;
     let pts: Vec<&crate::core::allan::family::FamilyPoint> = d
         .points
@@ -142,7 +138,7 @@ pub fn overlay_deviation(
     if pts.len() < 2 {
         return false;
     }
-    let color = super::FAMILY_COLORS[k % super::FAMILY_COLORS.len()];
+    let color = super::family_color(d.estimator);
     let label = format!("{}, 68 % band", d.estimator.display_name());
     let x: Vec<f64> = pts.iter().map(|p| p.tau_s.log10()).collect();
     let lo: Vec<f64> = pts
@@ -197,12 +193,8 @@ pub fn overlay_deviation(
 /// ([`overlay_deviation`]), the legend placed again if any was.
 pub fn overlay_deviations(fig: &mut Figure, deviations: &[crate::core::noise::family::Deviation]) {
     let mut overlaid = false;
-    for (k, d) in deviations
-        .iter()
-        .filter(|d| !d.estimator.is_angle())
-        .enumerate()
-    {
-        overlaid |= overlay_deviation(fig, d, k);
+    for d in deviations.iter().filter(|d| !d.estimator.is_angle()) {
+        overlaid |= overlay_deviation(fig, d);
     }
     if overlaid {
         fig.place_legend();
@@ -299,14 +291,14 @@ pub fn allan_figure(
             legend.push(LegendEntry {
                 group: Group::Terms,
                 label: label.clone(),
-                color: TERM_COLORS[i],
+                color: super::term_color(e.term),
             });
             terms.push((
                 e.term,
                 Curve {
                     label,
                     group: Group::Terms,
-                    color: TERM_COLORS[i],
+                    color: super::term_color(e.term),
                     width: 1.5,
                     dashed: true,
                     markers: false,
@@ -353,7 +345,7 @@ pub fn allan_figure(
         let Some(v) = e.value.filter(|v| *v > 0.0) else {
             continue;
         };
-        let color = TERM_COLORS[e.term as usize];
+        let color = super::term_color(e.term);
         if e.term == Term::B {
             if let (Some(m), Some(t)) = (noise.slopes.sigma_min, noise.slopes.tau_at_min_s)
                 && m > 0.0
@@ -603,7 +595,7 @@ pub fn axes_figure(axes: &[AxisCurve<'_>], title: &str) -> Figure {
             [view.0[0].min(f.view.0[0]), view.0[1].max(f.view.0[1])],
             [view.1[0].min(f.view.1[0]), view.1[1].max(f.view.1[1])],
         );
-        let col = AXIS_COLORS[i % AXIS_COLORS.len()];
+        let col = super::axis_color(a.name, i);
         let label = Some(a.name);
         for c in f.curves.iter().filter(|c| c.group == Group::Data) {
             items.push(Item::new(
@@ -763,7 +755,7 @@ pub fn overlay_reading(fig: &mut Figure, r: &crate::core::noise::explain::Readin
         if b <= a {
             continue;
         }
-        let color = TERM_COLORS[reg.term as usize];
+        let color = super::term_color(reg.term);
         under.push(band(a, b, color, 0.12));
         let text = format!("{} ({})", reg.term.name(), reg.term.slope_text());
         let mid = (a + b) / 2.0;

@@ -75,8 +75,44 @@ pub const AXIS_COLORS: [Rgb; 6] = [
 
 /// The colour of a series' own data (preprocessed trace, correlogram stems, segment variances).
 pub const DATA_COLOR: Rgb = Rgb(31, 119, 180);
-/// The Allan family's other members overlaid on the Allan figure (MDEV, HDEV, OHDEV, in order).
-pub const FAMILY_COLORS: [Rgb; 3] = [Rgb(0, 150, 136), Rgb(233, 30, 99), Rgb(63, 81, 181)];
+/// The colour of a member of the Allan family drawn over the Allan figure: its own, whatever
+/// else is shown (MDEV teal, HDEV pink, OHDEV indigo, TOTDEV brown, …).
+pub fn family_color(e: crate::core::allan::family::FamilyEstimator) -> Rgb {
+    use crate::core::allan::family::FamilyEstimator as F;
+    match e {
+        F::Mdev => Rgb(0, 150, 136),
+        F::Hdev => Rgb(233, 30, 99),
+        F::Ohdev => Rgb(63, 81, 181),
+        F::Totdev => Rgb(121, 85, 72),
+        F::Mtotdev => Rgb(103, 58, 183),
+        F::Htotdev => Rgb(130, 119, 23),
+        F::Theo1 => Rgb(0, 131, 143),
+        F::Theoh => Rgb(84, 110, 122),
+        F::Tdev => Rgb(156, 39, 176),
+        F::Ttotdev => Rgb(74, 20, 140),
+        F::Mtie => Rgb(62, 39, 35),
+        F::Tierms => Rgb(93, 64, 55),
+    }
+}
+
+/// An axis's colour by its name: x red, y green, z blue where the name has an `x`, `y` or `z`
+/// word (`gyro_x_dps`, `accel.z`), else the `i`-th of [`AXIS_COLORS`] (its place in the log).
+pub fn axis_color(name: &str, i: usize) -> Rgb {
+    let word = name
+        .split(|c: char| !c.is_ascii_alphanumeric())
+        .find_map(|w| match w.to_ascii_lowercase().as_str() {
+            "x" => Some(0),
+            "y" => Some(1),
+            "z" => Some(2),
+            _ => None,
+        });
+    AXIS_COLORS[word.unwrap_or(i % AXIS_COLORS.len())]
+}
+
+/// A term's colour (Q N B K R: [`TERM_COLORS`] in slope order).
+pub fn term_color(t: crate::core::units::Term) -> Rgb {
+    TERM_COLORS[t.index()]
+}
 /// The modelling series' PSD drawn over the raw one.
 pub const MODELLING_COLOR: Rgb = Rgb(140, 86, 75);
 /// The raw trace's colour.

@@ -4,7 +4,7 @@
 //! judged as a vertical line.
 
 use super::model::{Axis, Figure, Item, Marker, Scale, Shape, linear_range};
-use super::{Corner, FOREGROUND, REFERENCE_COLOR, TERM_COLORS};
+use super::{Corner, FOREGROUND, REFERENCE_COLOR};
 use crate::core::noise::planner::{Plan, Target, say_duration};
 
 /// The widest half-width drawn (%): beyond it the term says nothing.
@@ -37,7 +37,7 @@ pub fn plan_figure(plans: &[Plan], judged_s: f64) -> Figure {
         }
         xs.extend(points.iter().map(|p| p[0]));
         ys.extend(points.iter().map(|p| p[1]));
-        let color = TERM_COLORS[p.term as usize];
+        let color = super::term_color(p.term);
         items.push(Item::new(
             Some(p.term.name()),
             color,

@@ -469,7 +469,6 @@ pub struct PsdInput<'a> {
 /// a decade of margin.
 pub fn psd_figure(input: &PsdInput<'_>) -> Figure {
     let (name, psd, fit) = (input.name, input.psd, input.fit);
-    use super::TERM_COLORS;
     let owned;
     let p = match input.psd_plot {
         Some(p) => p,
@@ -554,7 +553,7 @@ pub fn psd_figure(input: &PsdInput<'_>) -> Figure {
             if keep.len() < 2 {
                 continue;
             }
-            let color = TERM_COLORS[e.term as usize];
+            let color = super::term_color(e.term);
             let end = *keep.last().unwrap_or(&keep[0]);
             items.push(Item::new(
                 Some(&format!("{} (f^{})", e.term.name(), psd_slope(e.term))),

@@ -5,17 +5,17 @@
 //! median) with one run's estimate.
 
 use super::model::{Axis, Figure, Item, Marker, Scale, Shape, linear_range};
-use super::{Corner, FOREGROUND, REFERENCE_COLOR, Rgb, TERM_COLORS};
+use super::{Corner, FOREGROUND, REFERENCE_COLOR, Rgb};
 use crate::core::noise::theory::{Component, TheoryCurve};
 use crate::core::simulate::envelope::Envelope;
 
-/// The Gauss–Markov term's and the sine's colours (the five terms have [`TERM_COLORS`]).
+/// The Gauss–Markov term's and the sine's colours (the five terms have [`super::term_color`]).
 pub const EXTRA_COLORS: [Rgb; 2] = [Rgb(140, 86, 75), Rgb(227, 119, 194)];
 
 /// A component's colour.
 pub fn component_color(c: Component) -> Rgb {
     match c {
-        Component::Term(t) => TERM_COLORS[t as usize],
+        Component::Term(t) => super::term_color(t),
         Component::GaussMarkov => EXTRA_COLORS[0],
         Component::Sine => EXTRA_COLORS[1],
     }
