@@ -12,6 +12,15 @@ use std::path::PathBuf;
 const N: f64 = 0.005; // deg/√s = 0.3 deg/√h
 const RATE: f64 = 20.0;
 
+/// A gyro log's text: a time column and the rate at [`RATE`].
+fn csv_text(y: &[f64]) -> String {
+    let mut text = String::from("t_s,gyro_x_dps\n");
+    for (i, v) in y.iter().enumerate() {
+        text.push_str(&format!("{},{v}\n", i as f64 / RATE));
+    }
+    text
+}
+
 fn lot() -> PathBuf {
     let dir = std::env::temp_dir().join(format!("gyrolab-lot-{}", std::process::id()));
     if dir.join("unit_23.csv.gz").is_file() {
@@ -34,10 +43,7 @@ fn lot() -> PathBuf {
         })
         .unwrap()
         .samples;
-        let mut text = String::from("t_s,gyro_x_dps\n");
-        for (i, v) in y.iter().enumerate() {
-            text.push_str(&format!("{},{v}\n", i as f64 / RATE));
-        }
+        let text = csv_text(&y);
         let mut gz = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::fast());
         gz.write_all(text.as_bytes()).unwrap();
         let mut bytes = gz.finish().unwrap();
@@ -279,10 +285,7 @@ fn a_cancelled_lot_analyses_no_file() {
         })
         .unwrap()
         .samples;
-        let mut text = String::from("t_s,gyro_x_dps\n");
-        for (i, v) in y.iter().enumerate() {
-            text.push_str(&format!("{},{v}\n", i as f64 / RATE));
-        }
+        let text = csv_text(&y);
         let p = dir.join(format!("unit_{u}.csv"));
         std::fs::write(&p, text).unwrap();
         files.push(p);
