@@ -76,12 +76,13 @@ pub const AXIS_COLORS: [Rgb; 6] = [
 /// The colour of a series' own data (preprocessed trace, correlogram stems, segment variances).
 pub const DATA_COLOR: Rgb = Rgb(31, 119, 180);
 /// The colour of a member of the Allan family drawn over the Allan figure: its own, whatever
-/// else is shown (MDEV teal, HDEV pink, OHDEV indigo, TOTDEV brown, …).
+/// else is shown (MDEV teal, HDEV amber, OHDEV indigo, TOTDEV brown, …), none of them a
+/// filter output's (magenta, cyan, olive), which share the Allan figure with it.
 pub fn family_color(e: crate::core::allan::family::FamilyEstimator) -> Rgb {
     use crate::core::allan::family::FamilyEstimator as F;
     match e {
         F::Mdev => Rgb(0, 150, 136),
-        F::Hdev => Rgb(233, 30, 99),
+        F::Hdev => Rgb(255, 193, 7),
         F::Ohdev => Rgb(63, 81, 181),
         F::Totdev => Rgb(121, 85, 72),
         F::Mtotdev => Rgb(103, 58, 183),

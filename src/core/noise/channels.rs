@@ -70,11 +70,13 @@ impl MultiReport {
     /// as "AXIS: warning" (one moving axis means the whole IMU moved).
     pub fn motion(&self) -> Option<String> {
         self.channels.iter().find_map(|c| {
-            c.allan
-                .warnings
-                .iter()
-                .find(|w| w.starts_with(crate::core::preprocess::motion::MOTION_PREFIX))
-                .map(|w| format!("{}: {w}", c.name))
+            c.allan.motion.as_ref().map(|m| {
+                format!(
+                    "{}: {}",
+                    c.name,
+                    crate::core::preprocess::motion::motion_text(m)
+                )
+            })
         })
     }
 }

@@ -39,6 +39,9 @@ impl InputInfo {
 
 #[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct AllanSection {
+    /// the static-log check, where it says the log moves (its warning is in `warnings`)
+    #[serde(skip)]
+    pub motion: Option<crate::core::preprocess::motion::MotionCheck>,
     pub estimator: Estimator,
     pub input: AllanInput,
     /// the τ grid used (after the `all` cap, see warnings)
@@ -169,7 +172,12 @@ fn run_allan(
     let (grid, capped) = settings.grid_for(data.len());
     warnings.extend(capped);
     // every number below describes a sensor at rest: say so when this one moves
-    warnings.extend(crate::core::preprocess::motion::motion_warning(&data));
+    let motion = crate::core::preprocess::motion::moving(&data);
+    warnings.extend(
+        motion
+            .as_ref()
+            .map(crate::core::preprocess::motion::motion_text),
+    );
     let opts = AllanOptions {
         grid,
         ..settings.allan
@@ -272,6 +280,7 @@ fn run_allan(
     Ok(AllanReport {
         input,
         allan: AllanSection {
+            motion,
             estimator: settings.allan.estimator,
             input: settings.input,
             taus: grid.to_string(),

@@ -58,16 +58,23 @@ pub fn static_check(y: &[f64]) -> Option<MotionCheck> {
     })
 }
 
-/// How the warning begins (what the reports and `MultiReport::motion` look for).
+/// How the warning begins.
 pub const MOTION_PREFIX: &str = "the sensor seems to move";
 
 /// The one-line warning of a moving log (None for a static one).
 pub fn motion_warning(y: &[f64]) -> Option<String> {
-    let m = static_check(y)?;
-    m.moving.then(|| {
-        format!(
-            "{MOTION_PREFIX}: std(rate) is {:.1}× the shortest-τ Allan deviation (at rest: about 1; above {MOTION_RATIO}: motion); its noise terms describe motion, not the sensor at rest",
-            m.ratio
-        )
-    })
+    moving(y).map(|m| motion_text(&m))
+}
+
+/// The check of a log that moves (None for a static one, or one too short to say).
+pub fn moving(y: &[f64]) -> Option<MotionCheck> {
+    static_check(y).filter(|m| m.moving)
+}
+
+/// The warning that says a log moves, and by how much.
+pub fn motion_text(m: &MotionCheck) -> String {
+    format!(
+        "{MOTION_PREFIX}: std(rate) is {:.1}× the shortest-τ Allan deviation (at rest: about 1; above {MOTION_RATIO}: motion); its noise terms describe motion, not the sensor at rest",
+        m.ratio
+    )
 }
