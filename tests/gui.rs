@@ -758,12 +758,12 @@ fn the_theoh_overlay_reaches_past_the_allan_curve() {
 /// A lot of four simulated 20-minute logs in a directory of its own, unit 3 twice as noisy.
 fn lot_dir() -> PathBuf {
     let dir = std::env::temp_dir().join(format!("gyrolab-gui-lot-{}", std::process::id()));
+    // made anew: a folder left by an earlier run whose process had the same id holds that
+    // run's exports (gyrolab-lot.csv), which would open as a fifth unit
+    let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     for u in 0..4 {
         let p = dir.join(format!("unit_{u}.csv"));
-        if p.exists() {
-            continue;
-        }
         let n = if u == 2 { "0.01" } else { "0.005" };
         let st = std::process::Command::new(env!("CARGO_BIN_EXE_gyrolab"))
             .args(["simulate", "--out"])
