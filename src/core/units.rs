@@ -241,8 +241,14 @@ impl<T> Terms<T> {
 
     /// Each value mapped with its term.
     pub fn map<U>(self, mut f: impl FnMut(Term, T) -> U) -> Terms<U> {
-        let mut terms = Term::ALL.into_iter();
-        Terms(self.0.map(|v| f(terms.next().unwrap_or(Term::R), v)))
+        let [q, n, b, k, r] = self.0;
+        Terms([
+            f(Term::Q, q),
+            f(Term::N, n),
+            f(Term::B, b),
+            f(Term::K, k),
+            f(Term::R, r),
+        ])
     }
 }
 

@@ -249,7 +249,7 @@ impl Teach {
             seed: 1000,
             ..Default::default()
         }
-        .with_terms(self.amplitudes())
+        .with_terms(t.terms())
     }
 
     /// Starts the envelope of the sliders' terms ([`ENVELOPE_RUNS`] runs), cancelling one still
