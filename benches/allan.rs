@@ -4,13 +4,15 @@ use gyrolab::core::allan::{self, AllanOptions};
 use gyrolab::core::noise::fit::{self, FitWeights};
 use gyrolab::core::simulate::{SimSpec, simulate};
 use gyrolab::core::units::Unit;
+use gyrolab::core::units::{Term, Terms};
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
     let spec = SimSpec {
-        n: 0.01,
-        b: 0.002,
-        k: 1e-4,
+        terms: Terms::default()
+            .with(Term::N, 0.01)
+            .with(Term::B, 0.002)
+            .with(Term::K, 1e-4),
         rate_hz: 100.0,
         duration_s: 1e5,
         ..Default::default()

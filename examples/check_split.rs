@@ -7,6 +7,7 @@ use gyrolab::core::noise::channels_report;
 use gyrolab::core::noise::spec::{self, Spec};
 use gyrolab::core::simulate::{SimSpec, simulate};
 use gyrolab::core::units::Unit;
+use gyrolab::core::units::{Term, Terms};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let limit = 0.3;
@@ -22,11 +23,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     rate_hz: 100.0,
                     duration_s: hours * 3600.0,
                     units: Unit::DegPerS,
-                    n: factor * limit / 60.0,
-                    b: 0.0,
-                    k: 0.0,
-                    r: 0.0,
-                    q: 0.0,
+                    terms: Terms::default()
+                        .with(Term::Q, 0.0)
+                        .with(Term::N, factor * limit / 60.0)
+                        .with(Term::B, 0.0)
+                        .with(Term::K, 0.0)
+                        .with(Term::R, 0.0),
                     seed: 5000 + seed,
                     ..Default::default()
                 })?

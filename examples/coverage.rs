@@ -5,6 +5,7 @@ use gyrolab::core::allan::{self, AllanOptions};
 use gyrolab::core::noise::fit;
 use gyrolab::core::simulate::{self, SimSpec};
 use gyrolab::core::units::Term;
+use gyrolab::core::units::Terms;
 fn main() {
     let base = SimSpec {
         rate_hz: 100.0,
@@ -15,21 +16,21 @@ fn main() {
         (
             Term::Q,
             SimSpec {
-                q: 1e-3,
+                terms: base.terms.with(Term::Q, 1e-3),
                 ..base.clone()
             },
         ),
         (
             Term::N,
             SimSpec {
-                n: 0.01,
+                terms: base.terms.with(Term::N, 0.01),
                 ..base.clone()
             },
         ),
         (
             Term::B,
             SimSpec {
-                b: 0.005,
+                terms: base.terms.with(Term::B, 0.005),
                 rate_hz: 10.0,
                 duration_s: 20000.0,
                 ..base.clone()
@@ -38,7 +39,7 @@ fn main() {
         (
             Term::K,
             SimSpec {
-                k: 1e-4,
+                terms: base.terms.with(Term::K, 1e-4),
                 rate_hz: 10.0,
                 duration_s: 20000.0,
                 ..base.clone()
@@ -47,15 +48,14 @@ fn main() {
         (
             Term::R,
             SimSpec {
-                r: 1e-5,
+                terms: base.terms.with(Term::R, 1e-5),
                 ..base.clone()
             },
         ),
         (
             Term::N,
             SimSpec {
-                n: 0.01,
-                k: 2e-4,
+                terms: Terms::default().with(Term::N, 0.01).with(Term::K, 2e-4),
                 rate_hz: 20.0,
                 duration_s: 4000.0,
                 ..Default::default()
@@ -64,8 +64,7 @@ fn main() {
         (
             Term::K,
             SimSpec {
-                n: 0.01,
-                k: 2e-4,
+                terms: Terms::default().with(Term::N, 0.01).with(Term::K, 2e-4),
                 rate_hz: 20.0,
                 duration_s: 4000.0,
                 ..Default::default()
@@ -87,10 +86,10 @@ fn main() {
                         .unwrap();
                 let f = fit::fit_terms(&c, w).unwrap();
                 let e = f.get(t);
-                let r = e.value.unwrap() / spec.term(t);
+                let r = e.value.unwrap() / spec.terms[t];
                 s += r;
                 ss += r * r;
-                cover += (e.lo.unwrap() <= spec.term(t) && spec.term(t) <= e.hi.unwrap()) as i32;
+                cover += (e.lo.unwrap() <= spec.terms[t] && spec.terms[t] <= e.hi.unwrap()) as i32;
             }
             let m = s / seeds as f64;
             println!(

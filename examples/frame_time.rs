@@ -10,13 +10,13 @@ use gyrolab::core::log::Series;
 use gyrolab::core::noise::AllanSettings;
 use gyrolab::core::session::ModelSettings;
 use gyrolab::core::simulate::{SimSpec, simulate};
+use gyrolab::core::units::{Term, Terms};
 use gyrolab::gui::{Command, GyrolabApp, Settings, Tab};
 use std::time::Instant;
 
 fn series(duration_s: f64, rate: f64) -> Series {
     let spec = SimSpec {
-        n: 0.005,
-        b: 0.002,
+        terms: Terms::default().with(Term::N, 0.005).with(Term::B, 0.002),
         rate_hz: rate,
         duration_s,
         ..Default::default()

@@ -8,6 +8,7 @@ use gyrolab::core::allan::{AllanOptions, TauGrid, allan_deviation};
 use gyrolab::core::noise::family::{deviation, family_terms};
 use gyrolab::core::noise::fit::{FitWeights, TermEstimate, fit_terms};
 use gyrolab::core::simulate::{SimSpec, simulate};
+use gyrolab::core::units::Terms;
 use gyrolab::core::units::{Term, Unit};
 
 fn main() {
@@ -27,8 +28,7 @@ fn main() {
             rate_hz: 10.0,
             duration_s: 7200.0,
             units: Unit::DegPerS,
-            n: 0.005,
-            k,
+            terms: Terms::default().with(Term::N, 0.005).with(Term::K, k),
             seed: 300 + seed,
             ..Default::default()
         };

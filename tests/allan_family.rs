@@ -7,6 +7,7 @@
 
 mod common;
 use gyrolab::core::allan::family::{FamilyEstimator, family_deviation};
+use gyrolab::core::units::{Term, Terms};
 use std::path::PathBuf;
 
 /// (AF, terms, value) of each printed row: the value is the middle of (Min, Sigma, Max) for the
@@ -227,9 +228,10 @@ fn hadamard_recovers_k_under_a_rate_ramp() {
             rate_hz: 10.0,
             duration_s: 50_000.0,
             units: Unit::DegPerS,
-            n,
-            k,
-            r,
+            terms: Terms::default()
+                .with(Term::N, n)
+                .with(Term::K, k)
+                .with(Term::R, r),
             seed: 100 + seed,
             ..Default::default()
         };
@@ -370,10 +372,11 @@ fn mdev_terms_recover_simulated_truth() {
             rate_hz: 10.0,
             duration_s: 50_000.0,
             units: Unit::DegPerS,
-            q,
-            n,
-            k,
-            r,
+            terms: Terms::default()
+                .with(Term::Q, q)
+                .with(Term::N, n)
+                .with(Term::K, k)
+                .with(Term::R, r),
             seed: 300 + seed,
             ..Default::default()
         };
@@ -457,8 +460,7 @@ fn the_family_alone_skips_the_allan_curve() {
     let spec = SimSpec {
         rate_hz: 10.0,
         duration_s: 2000.0,
-        n: 0.01,
-        k: 1e-4,
+        terms: Terms::default().with(Term::N, 0.01).with(Term::K, 1e-4),
         seed: 4,
         ..Default::default()
     };

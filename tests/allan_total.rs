@@ -8,6 +8,7 @@
 mod common;
 use gyrolab::core::allan::family::{FamilyEstimator as F, FamilyPoint, family_deviation};
 use gyrolab::core::allan::total;
+use gyrolab::core::units::Terms;
 
 /// (AF, terms, alpha, min, value, max) of each printed row.
 fn rows(text: &str) -> Vec<(usize, f64, i32, f64, f64, f64)> {
@@ -439,8 +440,7 @@ fn theoh_and_oadev_resolve_k_of_n_plus_k_logs() {
             rate_hz: 10.0,
             duration_s: 7200.0,
             units: Unit::DegPerS,
-            n: 0.005,
-            k: k_sim,
+            terms: Terms::default().with(Term::N, 0.005).with(Term::K, k_sim),
             seed: 300 + seed,
             ..Default::default()
         };

@@ -6,6 +6,7 @@
 mod common;
 use gyrolab::core::simulate::{SimSpec, simulate};
 use gyrolab::core::units::Unit;
+use gyrolab::core::units::{Term, Terms};
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -33,11 +34,12 @@ fn lot() -> PathBuf {
             rate_hz: RATE,
             duration_s: 3600.0,
             units: Unit::DegPerS,
-            n,
-            b: 0.0005,
-            k: 0.0,
-            r: 0.0,
-            q: 0.0,
+            terms: Terms::default()
+                .with(Term::Q, 0.0)
+                .with(Term::N, n)
+                .with(Term::B, 0.0005)
+                .with(Term::K, 0.0)
+                .with(Term::R, 0.0),
             seed: 900 + u,
             ..Default::default()
         })
@@ -279,7 +281,7 @@ fn a_cancelled_lot_analyses_no_file() {
             rate_hz: RATE,
             duration_s: 600.0,
             units: Unit::DegPerS,
-            n: N,
+            terms: Terms::default().with(Term::N, N),
             seed: 40 + u,
             ..Default::default()
         })

@@ -8,6 +8,7 @@
 use gyrolab::core::allan::Estimator;
 use gyrolab::core::simulate::SimSpec;
 use gyrolab::core::simulate::envelope::{Envelope, envelope};
+use gyrolab::core::units::{Term, Terms};
 
 fn run(spec: &SimSpec, runs: usize) -> Envelope {
     envelope(spec, runs, Estimator::Overlapping, None, |_| {}).unwrap()
@@ -34,7 +35,7 @@ fn the_intervals_cover_the_truth_two_times_in_three() {
             SimSpec {
                 rate_hz: 10.0,
                 duration_s: 2000.0,
-                n: 0.01,
+                terms: Terms::default().with(Term::N, 0.01),
                 seed: 1000,
                 ..Default::default()
             },
@@ -44,8 +45,7 @@ fn the_intervals_cover_the_truth_two_times_in_three() {
             SimSpec {
                 rate_hz: 10.0,
                 duration_s: 2000.0,
-                n: 0.01,
-                k: 1e-3,
+                terms: Terms::default().with(Term::N, 0.01).with(Term::K, 1e-3),
                 seed: 5000,
                 ..Default::default()
             },
@@ -82,8 +82,7 @@ fn the_envelope_does_not_depend_on_the_thread_count() {
     let spec = SimSpec {
         rate_hz: 10.0,
         duration_s: 500.0,
-        n: 0.01,
-        b: 1e-3,
+        terms: Terms::default().with(Term::N, 0.01).with(Term::B, 1e-3),
         seed: 7,
         ..Default::default()
     };

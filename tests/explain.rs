@@ -11,6 +11,7 @@ use gyrolab::core::noise::AllanSettings;
 use gyrolab::core::noise::allan_report;
 use gyrolab::core::noise::explain::{FEW_CLUSTERS, explain_at, reading, reading_text};
 use gyrolab::core::simulate::SimSpec;
+use gyrolab::core::units::Terms;
 use gyrolab::core::units::{Term, Unit};
 
 mod common;
@@ -20,9 +21,10 @@ fn spec() -> SimSpec {
         rate_hz: 20.0,
         duration_s: 7200.0,
         units: Unit::DegPerS,
-        n: 5e-3,
-        b: 1e-3,
-        k: 2e-4,
+        terms: Terms::default()
+            .with(Term::N, 5e-3)
+            .with(Term::B, 1e-3)
+            .with(Term::K, 2e-4),
         seed: 11,
         ..Default::default()
     }

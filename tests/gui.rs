@@ -7,6 +7,7 @@ use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use gyrolab::core::figure::FigureFormat;
 use gyrolab::core::timeseries::arma::Order;
+use gyrolab::core::units::{Term, Terms};
 use gyrolab::gui::{Command, GyrolabApp, Settings, Tab};
 use std::path::PathBuf;
 
@@ -404,8 +405,9 @@ fn six_axis_bag() -> PathBuf {
             simulate(&SimSpec {
                 rate_hz: 100.0,
                 duration_s: 600.0,
-                n: if k < 3 { 1e-3 * (1 + k) as f64 } else { 2e-3 },
-                b: if k < 3 { 2e-4 } else { 5e-4 },
+                terms: Terms::default()
+                    .with(Term::N, if k < 3 { 1e-3 * (1 + k) as f64 } else { 2e-3 })
+                    .with(Term::B, if k < 3 { 2e-4 } else { 5e-4 }),
                 bias: if k == 5 { 9.8 } else { 0.0 },
                 seed: 40 + k as u64,
                 ..Default::default()
@@ -509,7 +511,7 @@ fn px4_log() -> PathBuf {
             simulate(&SimSpec {
                 rate_hz: 250.0,
                 duration_s: 300.0,
-                n: 2e-3,
+                terms: Terms::default().with(Term::N, 2e-3),
                 bias: if k == 5 { -9.8 } else { 0.0 },
                 seed: 70 + k as u64,
                 ..Default::default()
@@ -1148,7 +1150,7 @@ fn the_teach_view_takes_the_terms_of_the_open_log() {
         .enumerate()
     {
         let v = fit.get(term).and_then(|e| e.value).unwrap_or(0.0);
-        let set = [spec.q, spec.n, spec.b, spec.k, spec.r][i];
+        let set = spec.terms.0[i];
         assert!((set - v).abs() <= 1e-12 * v.abs(), "{term:?}: {set} vs {v}");
     }
     assert!((spec.rate_hz - rate).abs() < 1e-9 && (spec.duration_s - n as f64 / rate).abs() < 1e-6);
@@ -1172,7 +1174,10 @@ fn the_teach_view_takes_the_terms_of_the_open_log() {
     let e = h.state().teach.current_envelope().cloned().unwrap();
     assert_eq!(e.runs, 200);
     let sim = h.state().teach.sim_spec();
-    assert_eq!((sim.n, sim.b, sim.rate_hz), (spec.n, spec.b, rate));
+    assert_eq!(
+        (sim.terms[Term::N], sim.terms[Term::B], sim.rate_hz),
+        (spec.terms[Term::N], spec.terms[Term::B], rate)
+    );
     h.snapshot("teach_view_log");
 }
 
@@ -1217,8 +1222,12 @@ fn the_teach_view_exports_an_exercise() {
         serde_json::from_str(&std::fs::read_to_string(&answer).unwrap()).unwrap();
     let spec = h.state().teach.sim_spec();
     assert_eq!(
-        (a.truth.spec.n, a.truth.spec.k, a.truth.spec.rate_hz),
-        (spec.n, spec.k, spec.rate_hz)
+        (
+            a.truth.spec.terms[Term::N],
+            a.truth.spec.terms[Term::K],
+            a.truth.spec.rate_hz
+        ),
+        (spec.terms[Term::N], spec.terms[Term::K], spec.rate_hz)
     );
     let before = std::fs::read(&log).unwrap();
     h.get_by_label("Export exercise").click();

@@ -8,6 +8,7 @@ use gyrolab::core::log::{ChannelSel, load_channels};
 use gyrolab::core::preprocess::motion::{MOTION_RATIO, static_check};
 use gyrolab::core::simulate::{Motion, SimSpec, simulate};
 use gyrolab::core::units::Unit;
+use gyrolab::core::units::{Term, Terms};
 
 #[test]
 fn simulated_rest_and_motion() {
@@ -39,7 +40,7 @@ fn simulated_rest_and_motion() {
             rate_hz: 100.0,
             duration_s: 600.0,
             units: Unit::DegPerS,
-            n: 0.005,
+            terms: Terms::default().with(Term::N, 0.005),
             motion: Some(motion),
             ..Default::default()
         })

@@ -11,6 +11,7 @@ use gyrolab::core::session::ModelSettings;
 use gyrolab::core::session::Settings;
 use gyrolab::core::simulate::{self, Motion, SimSpec};
 use gyrolab::core::timeseries::arma::Order;
+use gyrolab::core::units::{Term, Terms};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
@@ -65,8 +66,7 @@ fn assert_static(name: &str, r: &gyrolab::core::session::AnalyzeReport) {
 #[test]
 fn a_static_log_has_no_delay_and_its_rmse_is_the_noise() {
     let spec = SimSpec {
-        n: 0.005,
-        b: 0.002,
+        terms: Terms::default().with(Term::N, 0.005).with(Term::B, 0.002),
         duration_s: 1800.0,
         seed: 11,
         ..Default::default()
@@ -77,7 +77,7 @@ fn a_static_log_has_no_delay_and_its_rmse_is_the_noise() {
 #[test]
 fn a_bias_is_part_of_the_truth() {
     let spec = SimSpec {
-        n: 0.005,
+        terms: Terms::default().with(Term::N, 0.005),
         bias: 2.5,
         duration_s: 1800.0,
         seed: 12,
@@ -91,8 +91,7 @@ fn a_rate_ramp_is_part_of_the_truth() {
     // a ramp of 1e-4 deg/s² is 0.18 deg/s over the log, 36 times the white noise's σ at 10 Hz:
     // left out of the truth, it made the old comparison report a delay of seconds
     let spec = SimSpec {
-        n: 0.005,
-        r: 1e-4,
+        terms: Terms::default().with(Term::N, 0.005).with(Term::R, 1e-4),
         bias: 0.3,
         duration_s: 1800.0,
         seed: 13,
@@ -112,9 +111,8 @@ fn a_moving_log_has_a_delay_the_zero_phase_low_pass_does_not_show() {
         ),
     ] {
         let spec = SimSpec {
-            n: 0.005,
+            terms: Terms::default().with(Term::N, 0.005).with(Term::R, 2e-5),
             bias: 0.4,
-            r: 2e-5,
             duration_s: 1200.0,
             motion: Some(motion),
             seed: 14,
@@ -176,7 +174,7 @@ fn decimate_auto_models_at_about_ten_hertz() {
     assert_eq!("7".parse::<Decimate>().unwrap(), Decimate::By(7));
     assert!("0".parse::<Decimate>().is_err());
     let spec = SimSpec {
-        n: 0.005,
+        terms: Terms::default().with(Term::N, 0.005),
         duration_s: 600.0,
         seed: 15,
         ..Default::default()
@@ -196,8 +194,7 @@ fn decimate_auto_models_at_about_ten_hertz() {
 fn a_cancelled_analysis_stops_within_a_second() {
     // a grid that takes many seconds in this build: 5×5 orders on 72 000 samples at 10 Hz
     let spec = SimSpec {
-        n: 0.005,
-        b: 0.002,
+        terms: Terms::default().with(Term::N, 0.005).with(Term::B, 0.002),
         duration_s: 7200.0,
         seed: 16,
         ..Default::default()
@@ -234,8 +231,7 @@ fn a_cancelled_analysis_stops_within_a_second() {
 #[test]
 fn a_token_never_cancelled_changes_nothing() {
     let spec = SimSpec {
-        n: 0.005,
-        b: 0.002,
+        terms: Terms::default().with(Term::N, 0.005).with(Term::B, 0.002),
         duration_s: 600.0,
         seed: 17,
         ..Default::default()

@@ -10,6 +10,7 @@ use gyrolab::core::noise::planner::{Target, plan, precision};
 use gyrolab::core::noise::theory::TheorySpec;
 use gyrolab::core::simulate::envelope::quantile;
 use gyrolab::core::simulate::{self, SimSpec};
+use gyrolab::core::units::Terms;
 use gyrolab::core::units::{BIAS_INSTABILITY_FACTOR, Term, Unit};
 use rayon::prelude::*;
 
@@ -41,9 +42,10 @@ fn the_length_proposed_for_b_gives_b_to_ten_percent() {
         rate_hz: 10.0,
         duration_s: 600.0,
         units: Unit::DegPerS,
-        n: 3e-3,
-        b: 1e-3,
-        k: 1e-5,
+        terms: Terms::default()
+            .with(Term::N, 3e-3)
+            .with(Term::B, 1e-3)
+            .with(Term::K, 1e-5),
         ..Default::default()
     };
     let th = theory_of(&base);
@@ -92,7 +94,7 @@ fn the_length_proposed_for_b_gives_b_to_ten_percent() {
     let (_, tau_min, _) = spread(sims.iter().map(|v| v.2).collect());
     eprintln!(
         "B over {runs} logs of {d:.0} s (truth {:.1e}): at the planned τ ±{:.1} % (median {med:.3e}); at the curve's minimum ±{:.1} % (median {med_min:.3e}, its τ's median {tau_min} s); five-term fit ±{:.1} % (median {med_fit:.3e})",
-        base.b,
+        base.terms[Term::B],
         100.0 * at_tau,
         100.0 * at_min,
         100.0 * fit
@@ -122,8 +124,7 @@ fn the_length_proposed_for_k_resolves_it() {
         rate_hz: 10.0,
         duration_s: 600.0,
         units: Unit::DegPerS,
-        n: 1e-2,
-        k: 2e-4,
+        terms: Terms::default().with(Term::N, 1e-2).with(Term::K, 2e-4),
         ..Default::default()
     };
     let th = theory_of(&base);
@@ -160,10 +161,10 @@ fn the_length_proposed_for_k_resolves_it() {
             .collect();
         let share = fits.iter().filter(|f| f.1).count() as f64 / fits.len() as f64;
         let (p16, p50, p84) = spread(fits.iter().map(|f| f.0).collect());
-        let half = (p84 - p16) / 2.0 / base.k;
+        let half = (p84 - p16) / 2.0 / base.terms[Term::K];
         eprintln!(
             "K fit over 200 logs of {len:.0} s ({label}): median {p50:.3e} (truth {:.1e}), spread ±{:.0} % (planner ±{:.0} %), resolved in {:.0} %",
-            base.k,
+            base.terms[Term::K],
             100.0 * half,
             100.0 * pred.half_width,
             100.0 * share
@@ -198,9 +199,10 @@ fn the_cli_prints_core_plan() {
         "--json",
     ]);
     let th = TheorySpec {
-        n: 3e-3,
-        b: 1e-3,
-        k: 1e-5,
+        terms: Terms::default()
+            .with(Term::N, 3e-3)
+            .with(Term::B, 1e-3)
+            .with(Term::K, 1e-5),
         rate_hz: 10.0,
         duration_s: 3600.0,
         ..Default::default()
@@ -240,8 +242,7 @@ fn without_a_floor_b_is_planned_as_the_fit_reads_it() {
         rate_hz: 10.0,
         duration_s: 600.0,
         units: Unit::DegPerS,
-        n: 1e-2,
-        b: 1e-3,
+        terms: Terms::default().with(Term::N, 1e-2).with(Term::B, 1e-3),
         ..Default::default()
     };
     let th = theory_of(&base);
@@ -263,7 +264,7 @@ fn without_a_floor_b_is_planned_as_the_fit_reads_it() {
         })
         .collect();
     let (p16, p50, p84) = spread(b);
-    let half = (p84 - p16) / 2.0 / base.b;
+    let half = (p84 - p16) / 2.0 / base.terms[Term::B];
     eprintln!(
         "N + B, B ±20 %: {d:.0} s (read at τ = {} s, share {:.2}); fit's B over 100 logs: median {p50:.3e}, spread ±{:.0} %",
         pr.tau_s,
@@ -272,7 +273,10 @@ fn without_a_floor_b_is_planned_as_the_fit_reads_it() {
     );
     assert!(half < 0.3 && half > 0.2 / 1.5, "{half}");
     // with a K, a record shorter than the floor's τ leaves B an upper bound
-    let with_k = TheorySpec { k: 1e-5, ..th };
+    let with_k = TheorySpec {
+        terms: th.terms.with(Term::K, 1e-5),
+        ..th
+    };
     let short = precision(&with_k, Term::B, 60.0).unwrap();
     assert!(short.at_end && !short.meets(Target::Resolved) && !short.meets(Target::Within(0.9)));
 }

@@ -8,13 +8,13 @@ use gyrolab::core::session::Settings;
 use gyrolab::core::session::{Session, SessionError, SessionSettings, Source};
 use gyrolab::core::simulate::SimSpec;
 use gyrolab::core::timeseries::arma::Order;
+use gyrolab::core::units::{Term, Terms};
 use std::sync::Arc;
 
 fn spec() -> SimSpec {
     SimSpec {
         duration_s: 300.0,
-        n: 0.005,
-        b: 0.002,
+        terms: Terms::default().with(Term::N, 0.005).with(Term::B, 0.002),
         bias: 0.1,
         seed: 11,
         ..Default::default()

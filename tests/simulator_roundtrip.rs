@@ -6,6 +6,7 @@
 use gyrolab::core::allan::{self, AllanCurve, AllanOptions, Estimator, TauGrid, edf};
 use gyrolab::core::noise::fit::{self, FitWeights, TermEstimate, TermFit};
 use gyrolab::core::simulate::{self, SimSpec};
+use gyrolab::core::units::Terms;
 use gyrolab::core::units::{Term, Unit};
 
 fn curve(spec: &SimSpec) -> AllanCurve {
@@ -54,7 +55,7 @@ fn single_term_cases() -> Vec<(Term, SimSpec, f64)> {
         (
             Term::Q,
             SimSpec {
-                q: 1e-3,
+                terms: base.terms.with(Term::Q, 1e-3),
                 ..base.clone()
             },
             0.006,
@@ -62,7 +63,7 @@ fn single_term_cases() -> Vec<(Term, SimSpec, f64)> {
         (
             Term::N,
             SimSpec {
-                n: 0.01,
+                terms: base.terms.with(Term::N, 0.01),
                 ..base.clone()
             },
             0.008,
@@ -70,7 +71,7 @@ fn single_term_cases() -> Vec<(Term, SimSpec, f64)> {
         (
             Term::B,
             SimSpec {
-                b: 0.005,
+                terms: slow.terms.with(Term::B, 0.005),
                 ..slow.clone()
             },
             0.03,
@@ -78,7 +79,7 @@ fn single_term_cases() -> Vec<(Term, SimSpec, f64)> {
         (
             Term::K,
             SimSpec {
-                k: 1e-4,
+                terms: slow.terms.with(Term::K, 1e-4),
                 ..slow.clone()
             },
             0.03,
@@ -86,7 +87,7 @@ fn single_term_cases() -> Vec<(Term, SimSpec, f64)> {
         (
             Term::R,
             SimSpec {
-                r: 1e-5,
+                terms: base.terms.with(Term::R, 1e-5),
                 ..base.clone()
             },
             1e-6,
@@ -99,7 +100,7 @@ fn each_term_alone_is_recovered_by_the_fit() {
     for (term, spec, tol) in single_term_cases() {
         let f = fit(&spec);
         let got = f.get(term).value.unwrap();
-        let want = spec.term(term);
+        let want = spec.terms[term];
         assert!(rel(got, want) < tol, "{term}: fitted {got}, truth {want}");
         assert_eq!(f.interval_method, fit::IntervalMethod::Jackknife);
     }
@@ -115,7 +116,7 @@ fn each_term_alone_is_inside_its_interval_in_most_seeds() {
                 seed,
                 ..spec.clone()
             };
-            covered += inside(fit(&spec).get(term), spec.term(term)) as u64;
+            covered += inside(fit(&spec).get(term), spec.terms[term]) as u64;
         }
         eprintln!("{term}: truth inside the 68 % interval in {covered}/{seeds} seeds");
         assert!(covered > seeds / 2, "{term}: covered {covered}/{seeds}");
@@ -127,7 +128,7 @@ fn slope_readoff_recovers_n_and_k() {
     let mut covered = 0;
     for seed in 0..10 {
         let spec = SimSpec {
-            n: 0.01,
+            terms: Terms::default().with(Term::N, 0.01),
             seed,
             ..Default::default()
         };
@@ -146,7 +147,7 @@ fn slope_readoff_recovers_n_and_k() {
     }
     assert!(covered > 5, "slope N covered {covered}/10");
     let spec = SimSpec {
-        k: 1e-4,
+        terms: Terms::default().with(Term::K, 1e-4),
         rate_hz: 10.0,
         duration_s: 20_000.0,
         ..Default::default()
@@ -169,9 +170,10 @@ fn the_fit_agrees_with_the_plot() {
     let (mut in68, mut in95, mut total) = (0, 0, 0);
     for seed in 0..5 {
         let spec = SimSpec {
-            q: 2e-4,
-            n: 0.005,
-            k: 1e-4,
+            terms: Terms::default()
+                .with(Term::Q, 2e-4)
+                .with(Term::N, 0.005)
+                .with(Term::K, 1e-4),
             rate_hz: 50.0,
             duration_s: 6000.0,
             seed,
@@ -209,7 +211,7 @@ fn the_fit_agrees_with_the_plot() {
 fn slope_readoff_warns_when_extrapolating() {
     // pure rate random walk: no −1/2 region anywhere, so N at τ = 1 s must carry a warning
     let spec = SimSpec {
-        k: 1e-4,
+        terms: Terms::default().with(Term::K, 1e-4),
         rate_hz: 10.0,
         duration_s: 5000.0,
         ..Default::default()
@@ -253,8 +255,7 @@ fn terms_absent_from_the_data_take_no_share_of_k() {
             rate_hz: 10.0,
             duration_s: 7200.0,
             units: Unit::DegPerS,
-            n,
-            k,
+            terms: Terms::default().with(Term::N, n).with(Term::K, k),
             seed: 300 + seed,
             ..Default::default()
         };

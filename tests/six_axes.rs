@@ -10,6 +10,7 @@ use gyrolab::core::noise::MultiReport;
 use gyrolab::core::noise::kalibr::{self, KalibrFrom};
 use gyrolab::core::simulate::{SimSpec, simulate};
 use gyrolab::core::units::Term;
+use gyrolab::core::units::Terms;
 use gyrolab::core::units::{Sensor, Unit};
 use std::io::Write;
 use std::path::PathBuf;
@@ -41,8 +42,7 @@ fn six_axis_csv() -> PathBuf {
             simulate(&SimSpec {
                 rate_hz: RATE,
                 duration_s: DURATION,
-                n: N[k],
-                k: K[k],
+                terms: Terms::default().with(Term::N, N[k]).with(Term::K, K[k]),
                 bias: if k == 5 { -1.0 } else { 0.0 },
                 seed: 100 + k as u64,
                 ..Default::default()

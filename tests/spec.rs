@@ -8,6 +8,7 @@ use gyrolab::core::noise::channels_report;
 use gyrolab::core::noise::spec::{self, LimitKind, Quantity, Spec, Verdict};
 use gyrolab::core::simulate::{SimSpec, simulate};
 use gyrolab::core::units::Unit;
+use gyrolab::core::units::{Term, Terms};
 use std::path::PathBuf;
 
 fn rel(a: f64, b: f64) -> f64 {
@@ -190,11 +191,12 @@ fn unit_report(n: f64, hours: f64, seed: u64) -> gyrolab::core::noise::MultiRepo
         rate_hz: 100.0,
         duration_s: hours * 3600.0,
         units: Unit::DegPerS,
-        n,
-        b: 0.0,
-        k: 0.0,
-        r: 0.0,
-        q: 0.0,
+        terms: Terms::default()
+            .with(Term::Q, 0.0)
+            .with(Term::N, n)
+            .with(Term::B, 0.0)
+            .with(Term::K, 0.0)
+            .with(Term::R, 0.0),
         seed,
         ..Default::default()
     };

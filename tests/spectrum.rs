@@ -3,6 +3,7 @@
 //! names its scipy version), and the white-noise level and band on a simulated log.
 
 use gyrolab::core::spectrum::{Detrend, WelchOptions, Window, welch};
+use gyrolab::core::units::Terms;
 use gyrolab::core::units::Unit;
 use std::path::PathBuf;
 
@@ -117,11 +118,7 @@ fn the_five_term_psd_of_the_truth_lies_in_the_welch_band() {
             rate_hz: fs,
             duration_s: duration,
             units: Unit::DegPerS,
-            q: v(Term::Q),
-            n: v(Term::N),
-            b: v(Term::B),
-            k: v(Term::K),
-            r: v(Term::R),
+            terms: Terms([v(Term::Q), v(Term::N), v(Term::B), v(Term::K), v(Term::R)]),
             bias: 0.0,
             arma: None,
             outliers: 0.0,

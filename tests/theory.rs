@@ -8,6 +8,7 @@ mod common;
 use gyrolab::core::allan::{AllanOptions, TauGrid, allan_deviation};
 use gyrolab::core::noise::theory::{self, Component, GaussMarkov, Sine, TheorySpec};
 use gyrolab::core::simulate::Rng;
+use gyrolab::core::units::Terms;
 use gyrolab::core::units::{Term, Unit};
 use std::f64::consts::PI;
 
@@ -26,11 +27,12 @@ fn simpson(f: impl Fn(f64) -> f64, a: f64, b: f64, n: usize) -> f64 {
 #[test]
 fn the_terms_read_off_where_ieee_952_says() {
     let spec = TheorySpec {
-        q: 2e-3,
-        n: 0.01,
-        b: 5e-3,
-        k: 4e-4,
-        r: 3e-6,
+        terms: Terms::default()
+            .with(Term::Q, 2e-3)
+            .with(Term::N, 0.01)
+            .with(Term::B, 5e-3)
+            .with(Term::K, 4e-4)
+            .with(Term::R, 3e-6),
         rate_hz: 1000.0,
         duration_s: 1e6,
         ..Default::default()
@@ -165,7 +167,7 @@ fn flicker_theory_against_a_simulated_one_over_f_series() {
         })
         .collect();
     let spec = TheorySpec {
-        b,
+        terms: Terms::default().with(Term::B, b),
         rate_hz: 1.0,
         duration_s: n as f64,
         ..Default::default()
@@ -263,11 +265,12 @@ fn the_gauss_markov_theory_equals_its_autocovariance() {
 #[test]
 fn the_curve_sums_and_names_its_regions() {
     let spec = TheorySpec {
-        q: 1e-3,
-        n: 5e-3,
-        b: 2e-3,
-        k: 1e-5,
-        r: 1e-8,
+        terms: Terms::default()
+            .with(Term::Q, 1e-3)
+            .with(Term::N, 5e-3)
+            .with(Term::B, 2e-3)
+            .with(Term::K, 1e-5)
+            .with(Term::R, 1e-8),
         sine: Some(Sine {
             amplitude: 0.0,
             freq_hz: 1.0,
@@ -291,7 +294,10 @@ fn the_curve_sums_and_names_its_regions() {
             rate_hz: 0.0,
             ..spec
         },
-        TheorySpec { n: -1.0, ..spec },
+        TheorySpec {
+            terms: spec.terms.with(Term::N, -1.0),
+            ..spec
+        },
         TheorySpec {
             sine: Some(Sine {
                 amplitude: 1.0,

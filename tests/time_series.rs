@@ -10,6 +10,7 @@ use gyrolab::core::simulate::{self, ArmaSpec, Motion, SimSpec};
 use gyrolab::core::timeseries::arma::Order;
 use gyrolab::core::timeseries::arma::{self, ArmaModel};
 use gyrolab::core::timeseries::correlation;
+use gyrolab::core::units::{Term, Terms};
 use std::path::PathBuf;
 
 fn arma_series(ar: &[f64], ma: &[f64], sigma2: f64, n: usize, seed: u64) -> Vec<f64> {
@@ -216,8 +217,7 @@ fn agrees_with_statsmodels_on_adis16405_1hz() {
 #[test]
 fn filters_on_a_static_log() {
     let spec = SimSpec {
-        n: 0.005,
-        b: 0.003,
+        terms: Terms::default().with(Term::N, 0.005).with(Term::B, 0.003),
         duration_s: 3600.0,
         seed: 5,
         ..Default::default()
@@ -251,8 +251,7 @@ fn filters_on_a_static_log() {
 #[test]
 fn filters_against_the_truth_of_a_moving_log() {
     let spec = SimSpec {
-        n: 0.005,
-        b: 0.002,
+        terms: Terms::default().with(Term::N, 0.005).with(Term::B, 0.002),
         duration_s: 1800.0,
         motion: Some(Motion::Sine { amp: 0.5, hz: 0.05 }),
         seed: 6,

@@ -66,17 +66,13 @@ fuzz_target!(|data: &[u8]| {
     // the teaching theory of any terms, rate and length: refused by its check, or finite
     if samples.len() >= 7 {
         let a = |i: usize| samples[i].abs();
-        let spec = gyrolab::core::noise::theory::TheorySpec {
-            q: a(0),
-            n: a(1),
-            b: a(2),
-            k: a(3),
-            r: a(4),
+        let spec = gyrolab::core::noise::theory::TheorySpec { terms: Terms::default().with(Term::Q, a(0)).with(Term::N, a(1)).with(Term::B, a(2)).with(Term::K, a(3)).with(Term::R, a(4)),
             rate_hz: a(5),
             duration_s: a(6),
             sine: samples.get(7).map(|&f| gyrolab::core::noise::theory::Sine { amplitude: 1.0, freq_hz: f }),
             ..Default::default()
-        };
+        
+};
         if spec.check().is_ok() && spec.duration_s * spec.rate_hz < 1e12 {
             let c = gyrolab::core::noise::theory::theory_at(&spec, &spec.taus(5), "deg/s");
             assert!(c.theory.iter().all(|v| !v.is_nan()));

@@ -36,9 +36,9 @@ impl TermArgs {
             duration_s,
             units,
             seed,
+            terms: self.terms(),
             ..Default::default()
         }
-        .with_terms(self.terms())
     }
 
     /// The theory of these terms (no Gauss–Markov term, no sine).
@@ -50,9 +50,9 @@ impl TermArgs {
         crate::core::noise::theory::TheorySpec {
             rate_hz,
             duration_s,
+            terms: self.terms(),
             ..Default::default()
         }
-        .with_terms(self.terms())
     }
 }
 

@@ -220,9 +220,9 @@ pub enum Term {
     R,
 }
 
-/// One value per noise term, indexed by the term (`terms[Term::N]`): what five fields named
-/// q, n, b, k, r held in the simulator's spec, the theory's, the CLI's flags and the window's
-/// sliders. Iterates in [`Term::ALL`]'s order. Written (serde) as an object with the keys
+/// One value per noise term, indexed by the term (`terms[Term::N]`): the simulator's spec, the
+/// theory's, the window's sliders (the CLI's five flags gather into one). Iterates in
+/// [`Term::ALL`]'s order. Written (serde) as an object with the keys
 /// q, n, b, k, r, so a struct with a `#[serde(flatten)]` `Terms` reads and writes as one with
 /// the five fields.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -237,6 +237,12 @@ impl<T> Terms<T> {
     /// (term, value) in [`Term::ALL`]'s order.
     pub fn iter(&self) -> impl Iterator<Item = (Term, &T)> {
         Term::ALL.into_iter().zip(self.0.iter())
+    }
+
+    /// The same values with term `t`'s set to `v`.
+    pub fn with(mut self, t: Term, v: T) -> Self {
+        self[t] = v;
+        self
     }
 
     /// Each value mapped with its term.
@@ -265,7 +271,7 @@ impl<T> std::ops::IndexMut<Term> for Terms<T> {
     }
 }
 
-#[derive(Serialize, Deserialize)]
+#[derive(Serialize, Deserialize, schemars::JsonSchema)]
 struct NamedTerms<T> {
     q: T,
     n: T,
@@ -285,6 +291,18 @@ impl<'de, T: Deserialize<'de>> Deserialize<'de> for Terms<T> {
     fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         let NamedTerms { q, n, b, k, r } = NamedTerms::deserialize(d)?;
         Ok(Terms([q, n, b, k, r]))
+    }
+}
+
+impl<T: schemars::JsonSchema> schemars::JsonSchema for Terms<T> {
+    fn inline_schema() -> bool {
+        true
+    }
+    fn schema_name() -> std::borrow::Cow<'static, str> {
+        NamedTerms::<T>::schema_name()
+    }
+    fn json_schema(g: &mut schemars::SchemaGenerator) -> schemars::Schema {
+        NamedTerms::<T>::json_schema(g)
     }
 }
 

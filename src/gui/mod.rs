@@ -274,7 +274,7 @@ impl Default for SimForm {
     fn default() -> Self {
         let d = session::defaults::form_spec();
         SimForm {
-            terms: d.terms(),
+            terms: d.terms,
             bias: d.bias,
             duration_s: d.duration_s,
             open: false,
@@ -1191,9 +1191,9 @@ impl GyrolabApp {
         let spec = SimSpec {
             duration_s: f.duration_s,
             bias: f.bias,
+            terms: f.terms,
             ..session::defaults::form_spec()
-        }
-        .with_terms(f.terms);
+        };
         self.simulate_spec(spec, "simulated.npy");
     }
 

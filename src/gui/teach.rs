@@ -120,7 +120,7 @@ impl Default for Teach {
         let s = crate::core::simulate::sample_spec();
         let l = |v: f64| v.log10();
         Teach {
-            terms: s.terms().map(|_, v| (true, l(v))),
+            terms: s.terms.map(|_, v| (true, l(v))),
             gauss_markov: (false, -3.0, 1.5),
             sine: (false, -2.5, -1.0),
             log_rate_hz: l(s.rate_hz),
@@ -173,9 +173,8 @@ impl Teach {
             }),
             rate_hz,
             duration_s: 10f64.powf(self.log_duration_s),
-            ..Default::default()
+            terms: self.amplitudes(),
         }
-        .with_terms(self.amplitudes())
     }
 
     /// The five amplitudes the sliders set (0 where a term is off).
@@ -247,9 +246,9 @@ impl Teach {
             duration_s: t.duration_s,
             units: self.unit,
             seed: 1000,
+            terms: t.terms,
             ..Default::default()
         }
-        .with_terms(t.terms())
     }
 
     /// Starts the envelope of the sliders' terms ([`ENVELOPE_RUNS`] runs), cancelling one still
@@ -425,7 +424,7 @@ impl Teach {
                 .and_then(|()| {
                     Term::ALL
                         .into_iter()
-                        .filter(|&t| spec.term(t) > 0.0)
+                        .filter(|&t| spec.terms[t] > 0.0)
                         .map(|t| planner::plan(&spec, t, target))
                         .collect::<Result<Vec<_>, planner::PlanError>>()
                 });
@@ -540,7 +539,7 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui) {
         ui.horizontal(|ui| {
             ui.checkbox(&mut t.terms[term].0, term.name());
             ui.add_enabled_ui(t.terms[term].0, |ui| {
-                let v = taken.map(|s| s.term(term).log10());
+                let v = taken.map(|s| s.terms[term].log10());
                 log_slider(
                     ui,
                     &mut t.terms[term].1,

@@ -1,5 +1,6 @@
 //! Helpers shared by the integration tests.
 #![allow(dead_code)]
+use gyrolab::core::units::{Term, Terms};
 
 /// A minimal NumPy .npy file (format 1.0) with the given dtype, shape and raw data bytes.
 pub fn npy(descr: &str, shape: &str, data: &[u8]) -> Vec<u8> {
@@ -136,8 +137,9 @@ pub fn six_axis_csv(path: &std::path::Path, duration_s: f64, moving: bool) -> st
             simulate(&SimSpec {
                 rate_hz: 100.0,
                 duration_s,
-                n: if k < 3 { 5e-3 } else { 2e-3 },
-                b: 5e-4,
+                terms: Terms::default()
+                    .with(Term::N, if k < 3 { 5e-3 } else { 2e-3 })
+                    .with(Term::B, 5e-4),
                 bias: if k == 5 { 9.8 } else { 0.0 },
                 motion: (moving && k == 0).then_some(Motion::Sine { amp: 5.0, hz: 0.2 }),
                 seed: 70 + k as u64,

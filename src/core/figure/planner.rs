@@ -126,15 +126,16 @@ mod tests {
     use super::*;
     use crate::core::noise::planner::plan;
     use crate::core::noise::theory::TheorySpec;
-    use crate::core::units::Term;
+    use crate::core::units::{Term, Terms};
 
     /// Each term's curve falls with length, and its marker sits on the target line.
     #[test]
     fn the_markers_sit_on_the_target() {
         let spec = TheorySpec {
-            n: 3e-3,
-            b: 1e-3,
-            k: 1e-5,
+            terms: Terms::default()
+                .with(Term::N, 3e-3)
+                .with(Term::B, 1e-3)
+                .with(Term::K, 1e-5),
             rate_hz: 10.0,
             duration_s: 3600.0,
             ..Default::default()

@@ -184,7 +184,7 @@ fn precision_in(
     term: Term,
     duration_s: f64,
 ) -> Option<Precision> {
-    if spec.term(term) <= 0.0 || !(duration_s.is_finite() && duration_s > 0.0) {
+    if spec.terms[term] <= 0.0 || !(duration_s.is_finite() && duration_s > 0.0) {
         return None;
     }
     let n = (duration_s * spec.rate_hz).floor();
@@ -264,7 +264,7 @@ pub enum PlanError {
 /// fraction not in (0, 1).
 pub fn plan(spec: &TheorySpec, term: Term, target: Target) -> Result<Plan, PlanError> {
     spec.check()?;
-    if spec.term(term) <= 0.0 {
+    if spec.terms[term] <= 0.0 {
         return Err(PlanError::Absent(term));
     }
     if let Target::Within(f) = target
@@ -337,7 +337,7 @@ pub fn log_sentence(spec: &TheorySpec) -> String {
     let mut parts = vec![];
     let mut needs = vec![];
     for t in Term::ALL {
-        if spec.term(t) <= 0.0 {
+        if spec.terms[t] <= 0.0 {
             continue;
         }
         match precision(spec, t, spec.duration_s) {
@@ -397,7 +397,7 @@ pub fn plan_report(
         Some(t) => vec![t],
         None => Term::ALL
             .into_iter()
-            .filter(|&t| spec.term(t) > 0.0)
+            .filter(|&t| spec.terms[t] > 0.0)
             .collect(),
     };
     if terms.is_empty() {

@@ -59,11 +59,9 @@ pub struct Sine {
     Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize, schemars::JsonSchema,
 )]
 pub struct TheorySpec {
-    pub q: f64,
-    pub n: f64,
-    pub b: f64,
-    pub k: f64,
-    pub r: f64,
+    /// the five terms' values (0: absent), written as the fields q, n, b, k, r
+    #[serde(flatten)]
+    pub terms: Terms<f64>,
     #[serde(default)]
     pub gauss_markov: Option<GaussMarkov>,
     #[serde(default)]
@@ -75,11 +73,7 @@ pub struct TheorySpec {
 impl Default for TheorySpec {
     fn default() -> Self {
         TheorySpec {
-            q: 0.0,
-            n: 0.0,
-            b: 0.0,
-            k: 0.0,
-            r: 0.0,
+            terms: Terms::default(),
             gauss_markov: None,
             sine: None,
             rate_hz: 100.0,
@@ -151,29 +145,6 @@ pub enum TheoryError {
 }
 
 impl TheorySpec {
-    /// The value of term `t` (0: absent).
-    pub fn term(&self, t: Term) -> f64 {
-        self.terms()[t]
-    }
-
-    /// The five terms' values (0: absent).
-    pub fn terms(&self) -> Terms<f64> {
-        Terms([self.q, self.n, self.b, self.k, self.r])
-    }
-
-    /// The same theory with these five terms.
-    pub fn with_terms(&self, t: Terms<f64>) -> TheorySpec {
-        let [q, n, b, k, r] = t.0;
-        TheorySpec {
-            q,
-            n,
-            b,
-            k,
-            r,
-            ..*self
-        }
-    }
-
     /// The sampling interval τ₀ (s).
     pub fn tau0(&self) -> f64 {
         1.0 / self.rate_hz
@@ -197,7 +168,7 @@ impl TheorySpec {
             });
         }
         for term in Term::ALL {
-            let value = self.term(term);
+            let value = self.terms[term];
             if !(value.is_finite() && (0.0..=MAX_TERM).contains(&value)) {
                 return Err(TheoryError::Term { term, value });
             }
@@ -231,17 +202,12 @@ impl TheorySpec {
 
     /// The components present (a value above 0), in slope order, then GM and the sine.
     pub fn components(&self) -> Vec<Component> {
-        let mut c: Vec<Component> = [
-            (Term::Q, self.q),
-            (Term::N, self.n),
-            (Term::B, self.b),
-            (Term::K, self.k),
-            (Term::R, self.r),
-        ]
-        .into_iter()
-        .filter(|(_, v)| *v > 0.0)
-        .map(|(t, _)| Component::Term(t))
-        .collect();
+        let mut c: Vec<Component> = self
+            .terms
+            .iter()
+            .filter(|(_, v)| **v > 0.0)
+            .map(|(t, _)| Component::Term(t))
+            .collect();
         if self.gauss_markov.is_some_and(|g| g.sigma > 0.0) {
             c.push(Component::GaussMarkov);
         }
@@ -254,8 +220,8 @@ impl TheorySpec {
     /// σ² (U²) of one component at τ (s).
     pub fn avar_of(&self, c: Component, tau: f64) -> f64 {
         match c {
-            Component::Term(Term::B) => flicker_avar(self.b, self.rate_hz / 2.0, tau),
-            Component::Term(t) => t.adev_line(self.term(t), tau).powi(2),
+            Component::Term(Term::B) => flicker_avar(self.terms[Term::B], self.rate_hz / 2.0, tau),
+            Component::Term(t) => t.adev_line(self.terms[t], tau).powi(2),
             Component::GaussMarkov => self.gauss_markov.map_or(0.0, |g| {
                 gauss_markov_avar(g.sigma * g.sigma, g.tau_c_s, tau)
             }),

@@ -53,13 +53,14 @@ pub fn form_spec() -> SimSpec {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::core::units::Term;
 
     #[test]
     fn the_defaults_are_the_samples_rate_and_length() {
         let s = simulate::sample_spec();
         assert_eq!(spec().rate_hz, s.rate_hz);
         assert_eq!(spec().duration_s, s.duration_s);
-        assert_eq!(form_spec().n, s.n);
-        assert_eq!(spec().n, 0.0);
+        assert_eq!(form_spec().terms[Term::N], s.terms[Term::N]);
+        assert_eq!(spec().terms[Term::N], 0.0);
     }
 }

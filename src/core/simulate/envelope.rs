@@ -249,7 +249,8 @@ const TERMS: [Term; 5] = Term::ALL;
 fn unit_spec(base: &SimSpec, seed: u64, i: usize, t: Term) -> SimSpec {
     SimSpec {
         seed: seed.wrapping_mul(5).wrapping_add(i as u64),
-        ..base.with_term(t, 1.0)
+        terms: base.terms.with(t, 1.0),
+        ..base.clone()
     }
 }
 
@@ -350,7 +351,10 @@ impl Draw {
                 // the dominant term of the simulator's own curve at τ
                 let share: Vec<f64> = (0..5)
                     .map(|k| {
-                        let one = terms_off.with_term(TERMS[k], a[k]);
+                        let one = SimSpec {
+                            terms: terms_off.terms.with(TERMS[k], a[k]),
+                            ..terms_off.clone()
+                        };
                         simulate::theoretical_avar(&one, tau)
                     })
                     .collect();

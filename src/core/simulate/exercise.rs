@@ -51,11 +51,7 @@ pub fn exercise_spec(spec: &SimSpec) -> SimSpec {
         rate_hz: spec.rate_hz,
         duration_s: spec.duration_s,
         units: spec.units,
-        q: spec.q,
-        n: spec.n,
-        b: spec.b,
-        k: spec.k,
-        r: spec.r,
+        terms: spec.terms,
         seed: spec.seed,
         ..Default::default()
     }
@@ -88,7 +84,7 @@ pub enum ExerciseError {
 /// log. Returns the samples and the answer.
 pub fn exercise(spec: &SimSpec) -> Result<(Vec<f64>, Answer), ExerciseError> {
     let spec = exercise_spec(spec);
-    if Term::ALL.iter().all(|&t| spec.term(t) == 0.0) {
+    if Term::ALL.iter().all(|&t| spec.terms[t] == 0.0) {
         return Err(ExerciseError::NoTerms);
     }
     let sim = simulate::simulate(&spec)?;

@@ -338,10 +338,10 @@ pub fn true_signal(spec: &SimSpec, n: usize) -> Vec<f64> {
 
 /// Adds the rate ramp R·t.
 fn add_ramp(spec: &SimSpec, y: &mut [f64]) {
-    if spec.r > 0.0 {
+    if spec.terms[Term::R] > 0.0 {
         let tau0 = 1.0 / spec.rate_hz;
         for (i, v) in y.iter_mut().enumerate() {
-            *v += spec.r * i as f64 * tau0;
+            *v += spec.terms[Term::R] * i as f64 * tau0;
         }
     }
 }
@@ -353,10 +353,26 @@ pub fn truth_path(p: &std::path::Path) -> std::path::PathBuf {
     std::path::PathBuf::from(s)
 }
 
-/// A simulation that cannot be made: the message says which setting is wrong.
+/// A simulation that cannot be made: which setting is wrong.
 #[derive(Debug, thiserror::Error, PartialEq)]
-#[error("{0}")]
-pub struct SimError(pub String);
+pub enum SimError {
+    #[error("rate must be positive, got {0}")]
+    Rate(f64),
+    #[error("duration must be positive, got {0}")]
+    Duration(f64),
+    #[error("rate × duration gives fewer than 2 samples")]
+    TooFewSamples,
+    #[error("{0} samples is more than the simulator makes at once")]
+    TooManySamples(usize),
+    #[error("--{} must be a non-negative number, got {value}", .term.name().to_lowercase())]
+    Term { term: Term, value: f64 },
+    #[error("bias must be finite")]
+    Bias(f64),
+    #[error("outlier fraction must be in [0, 0.5), got {0}")]
+    Outliers(f64),
+    #[error("the ARMA component diverges: its AR part is not stationary")]
+    ArmaDiverges,
+}
 
 /// What to simulate. Term values are in native units of `units` (see [`crate::core::units`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
@@ -364,11 +380,9 @@ pub struct SimSpec {
     pub rate_hz: f64,
     pub duration_s: f64,
     pub units: Unit,
-    pub q: f64,
-    pub n: f64,
-    pub b: f64,
-    pub k: f64,
-    pub r: f64,
+    /// the five terms' values (0: absent), written as the fields q, n, b, k, r
+    #[serde(flatten)]
+    pub terms: Terms<f64>,
     pub bias: f64,
     pub arma: Option<ArmaSpec>,
     pub outliers: f64,
@@ -387,11 +401,12 @@ pub fn sample_spec() -> SimSpec {
         rate_hz: 100.0,
         duration_s: 7200.0,
         units: Unit::DegPerS,
-        q: 0.0005,
-        n: 0.005,
-        b: 0.002,
-        k: 0.00003,
-        r: 3e-6,
+        terms: Terms::default()
+            .with(Term::Q, 0.0005)
+            .with(Term::N, 0.005)
+            .with(Term::B, 0.002)
+            .with(Term::K, 0.00003)
+            .with(Term::R, 3e-6),
         bias: 0.1,
         arma: None,
         outliers: 0.0,
@@ -409,11 +424,7 @@ impl Default for SimSpec {
             rate_hz: 100.0,
             duration_s: 3600.0,
             units: Unit::DegPerS,
-            q: 0.0,
-            n: 0.0,
-            b: 0.0,
-            k: 0.0,
-            r: 0.0,
+            terms: Terms::default(),
             bias: 0.0,
             arma: None,
             outliers: 0.0,
@@ -424,82 +435,37 @@ impl Default for SimSpec {
 }
 
 impl SimSpec {
-    pub fn term(&self, t: Term) -> f64 {
-        self.terms()[t]
-    }
-
-    /// The five terms' values (0: absent).
-    pub fn terms(&self) -> Terms<f64> {
-        Terms([self.q, self.n, self.b, self.k, self.r])
-    }
-
-    /// The same spec with these five terms.
-    pub fn with_terms(&self, t: Terms<f64>) -> SimSpec {
-        let [q, n, b, k, r] = t.0;
-        SimSpec {
-            q,
-            n,
-            b,
-            k,
-            r,
-            ..self.clone()
-        }
-    }
-
-    /// The same spec with one term set to `v` (the others kept).
-    pub fn with_term(&self, t: Term, v: f64) -> SimSpec {
-        let mut all = self.terms();
-        all[t] = v;
-        self.with_terms(all)
-    }
-
     pub fn samples(&self) -> usize {
         (self.rate_hz * self.duration_s).round() as usize
     }
 
     /// Checks the spec; the message says which value is wrong.
     pub fn validate(&self) -> Result<(), SimError> {
-        self.check().map_err(SimError)
-    }
-
-    fn check(&self) -> Result<(), String> {
         if !(self.rate_hz.is_finite() && self.rate_hz > 0.0) {
-            return Err(format!("rate must be positive, got {}", self.rate_hz));
+            return Err(SimError::Rate(self.rate_hz));
         }
         if !(self.duration_s.is_finite() && self.duration_s > 0.0) {
-            return Err(format!(
-                "duration must be positive, got {}",
-                self.duration_s
-            ));
+            return Err(SimError::Duration(self.duration_s));
         }
         let n = self.samples();
         if n < 2 {
-            return Err("rate × duration gives fewer than 2 samples".into());
+            return Err(SimError::TooFewSamples);
         }
         if n > 2_000_000_000 {
-            return Err(format!(
-                "{n} samples is more than the simulator makes at once"
-            ));
+            return Err(SimError::TooManySamples(n));
         }
-        for (name, v) in [
-            ("q", self.q),
-            ("n", self.n),
-            ("b", self.b),
-            ("k", self.k),
-            ("r", self.r),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(format!("--{name} must be a non-negative number, got {v}"));
-            }
+        if let Some((term, &value)) = self
+            .terms
+            .iter()
+            .find(|(_, v)| !(v.is_finite() && **v >= 0.0))
+        {
+            return Err(SimError::Term { term, value });
         }
         if !self.bias.is_finite() {
-            return Err("bias must be finite".into());
+            return Err(SimError::Bias(self.bias));
         }
         if !(0.0..0.5).contains(&self.outliers) {
-            return Err(format!(
-                "outlier fraction must be in [0, 0.5), got {}",
-                self.outliers
-            ));
+            return Err(SimError::Outliers(self.outliers));
         }
         Ok(())
     }
@@ -528,7 +494,7 @@ pub fn bias_instability_bank(spec: &SimSpec) -> (Vec<f64>, f64) {
             .sum::<f64>();
     }
     mean /= pts as f64;
-    let target = (BIAS_INSTABILITY_FACTOR * spec.b).powi(2);
+    let target = (BIAS_INSTABILITY_FACTOR * spec.terms[Term::B]).powi(2);
     (times, if mean > 0.0 { target / mean } else { 0.0 })
 }
 
@@ -538,9 +504,9 @@ pub use crate::core::noise::theory::gauss_markov_avar;
 pub fn theoretical_avar(spec: &SimSpec, tau: f64) -> f64 {
     let mut v = 0.0;
     for t in [Term::Q, Term::N, Term::K, Term::R] {
-        v += t.adev_line(spec.term(t), tau).powi(2);
+        v += t.adev_line(spec.terms[t], tau).powi(2);
     }
-    if spec.b > 0.0 {
+    if spec.terms[Term::B] > 0.0 {
         let (times, var) = bias_instability_bank(spec);
         v += times
             .iter()
@@ -565,31 +531,27 @@ pub fn simulate(spec: &SimSpec) -> Result<Simulated, SimError> {
 /// Generates the series with the given normals: the same distribution as [`simulate`], and for
 /// [`Normals::BoxMuller`] the same series.
 pub fn simulate_with(spec: &SimSpec, normals: Normals) -> Result<Simulated, SimError> {
-    generate(spec, normals).map_err(SimError)
-}
-
-fn generate(spec: &SimSpec, normals: Normals) -> Result<Simulated, String> {
-    spec.check()?;
+    spec.validate()?;
     let n = spec.samples();
     let tau0 = 1.0 / spec.rate_hz;
     let mut rng = Rng::with_normals(spec.seed, normals);
     let mut y = base_signal(spec, n);
     // Q: difference of white angle noise
-    if spec.q > 0.0 {
-        let mut prev = spec.q * rng.normal();
+    if spec.terms[Term::Q] > 0.0 {
+        let mut prev = spec.terms[Term::Q] * rng.normal();
         for v in y.iter_mut() {
-            let cur = spec.q * rng.normal();
+            let cur = spec.terms[Term::Q] * rng.normal();
             *v += (cur - prev) / tau0;
             prev = cur;
         }
     }
-    if spec.n > 0.0 {
-        let s = spec.n * spec.rate_hz.sqrt();
+    if spec.terms[Term::N] > 0.0 {
+        let s = spec.terms[Term::N] * spec.rate_hz.sqrt();
         for v in y.iter_mut() {
             *v += s * rng.normal();
         }
     }
-    if spec.b > 0.0 {
+    if spec.terms[Term::B] > 0.0 {
         let (times, var) = bias_instability_bank(spec);
         for t in times {
             let a = (-tau0 / t).exp();
@@ -601,8 +563,8 @@ fn generate(spec: &SimSpec, normals: Normals) -> Result<Simulated, String> {
             }
         }
     }
-    if spec.k > 0.0 {
-        let s = spec.k * tau0.sqrt();
+    if spec.terms[Term::K] > 0.0 {
+        let s = spec.terms[Term::K] * tau0.sqrt();
         let mut w = 0.0;
         for v in y.iter_mut() {
             w += s * rng.normal();
@@ -634,7 +596,7 @@ fn generate(spec: &SimSpec, normals: Normals) -> Result<Simulated, String> {
                 es[0] = e;
             }
             if !x.is_finite() || x.abs() > 1e150 {
-                return Err("the ARMA component diverges: its AR part is not stationary".into());
+                return Err(SimError::ArmaDiverges);
             }
             if i >= burn {
                 y[i - burn] += x;
@@ -665,11 +627,7 @@ impl crate::core::noise::theory::TheorySpec {
     /// outliers, motion — have none).
     pub fn of_sim(s: &SimSpec) -> Self {
         crate::core::noise::theory::TheorySpec {
-            q: s.q,
-            n: s.n,
-            b: s.b,
-            k: s.k,
-            r: s.r,
+            terms: s.terms,
             rate_hz: s.rate_hz,
             duration_s: s.duration_s,
             ..Default::default()
@@ -684,7 +642,7 @@ mod tests {
     #[test]
     fn deterministic_and_seeded() {
         let spec = SimSpec {
-            n: 0.01,
+            terms: Terms::default().with(Term::N, 0.01),
             duration_s: 10.0,
             ..Default::default()
         };
@@ -698,7 +656,7 @@ mod tests {
     #[test]
     fn white_noise_has_the_variance_asked_for() {
         let spec = SimSpec {
-            n: 0.02,
+            terms: Terms::default().with(Term::N, 0.02),
             rate_hz: 200.0,
             duration_s: 1000.0,
             ..Default::default()
@@ -713,7 +671,7 @@ mod tests {
     #[test]
     fn gauss_markov_bank_is_flat() {
         let spec = SimSpec {
-            b: 1.0,
+            terms: Terms::default().with(Term::B, 1.0),
             ..Default::default()
         };
         let (times, _) = bias_instability_bank(&spec);
@@ -784,8 +742,7 @@ mod tests {
     #[test]
     fn the_ziggurat_simulates_the_same_noise() {
         let spec = SimSpec {
-            n: 0.02,
-            b: 0.01,
+            terms: Terms::default().with(Term::N, 0.02).with(Term::B, 0.01),
             rate_hz: 100.0,
             duration_s: 2000.0,
             ..Default::default()

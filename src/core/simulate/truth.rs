@@ -57,7 +57,7 @@ impl TruthFile {
             terms: TermSet::new(
                 Term::ALL
                     .iter()
-                    .map(|&t| TermEstimate::exact(t, spec.term(t), spec.units)),
+                    .map(|&t| TermEstimate::exact(t, spec.terms[t], spec.units)),
             ),
             outlier_indices: sim.outlier_indices.clone(),
         }
