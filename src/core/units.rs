@@ -306,6 +306,115 @@ impl<T: schemars::JsonSchema> schemars::JsonSchema for Terms<T> {
     }
 }
 
+/// The units a datasheet may state term `term` of a `sensor` in, each with the factor to the
+/// term's SI value (rad or m/s for the angle/velocity, s for time): N in rad/√s or m/s/√s (a
+/// `density`: per √Hz, before the one-/two-sided factor), B in rad/s or m/s², K in rad/s/√s or
+/// m/s²/√s. Spelled as [`normalise_datasheet_unit`] writes them.
+pub fn datasheet_units(term: Term, sensor: Sensor, density: bool) -> Vec<(&'static str, f64)> {
+    use std::f64::consts::PI;
+    let deg = PI / 180.0;
+    let (h, sqrt_h) = (3600.0, 60.0);
+    let g = STANDARD_GRAVITY;
+    match (term, sensor) {
+        (Term::N, Sensor::Gyro) if density => vec![
+            ("deg/s/sqrt(Hz)", deg),
+            ("deg/h/sqrt(Hz)", deg / h),
+            ("rad/s/sqrt(Hz)", 1.0),
+            ("mdeg/s/sqrt(Hz)", deg * 1e-3),
+        ],
+        (Term::N, Sensor::Gyro) => vec![
+            ("deg/sqrt(h)", deg / sqrt_h),
+            ("deg/sqrt(s)", deg),
+            ("rad/sqrt(s)", 1.0),
+            ("rad/sqrt(h)", 1.0 / sqrt_h),
+        ],
+        (Term::N, Sensor::Accel) if density => vec![
+            ("ug/sqrt(Hz)", g * 1e-6),
+            ("mg/sqrt(Hz)", g * 1e-3),
+            ("m/s^2/sqrt(Hz)", 1.0),
+        ],
+        (Term::N, Sensor::Accel) => vec![
+            ("m/s/sqrt(h)", 1.0 / sqrt_h),
+            ("m/s/sqrt(s)", 1.0),
+            ("ft/s/sqrt(h)", 0.3048 / sqrt_h),
+        ],
+        (Term::B, Sensor::Gyro) => vec![
+            ("deg/h", deg / h),
+            ("deg/s", deg),
+            ("rad/s", 1.0),
+            ("mdeg/s", deg * 1e-3),
+        ],
+        (Term::B, Sensor::Accel) => vec![("mg", g * 1e-3), ("ug", g * 1e-6), ("m/s^2", 1.0)],
+        (Term::K, Sensor::Gyro) => vec![
+            ("deg/h/sqrt(h)", deg / h / sqrt_h),
+            ("deg/s/sqrt(s)", deg),
+            ("rad/s/sqrt(s)", 1.0),
+            ("rad/s^2/sqrt(Hz)", 1.0),
+        ],
+        (Term::K, Sensor::Accel) => vec![
+            ("m/s^2/sqrt(s)", 1.0),
+            ("m/s^3/sqrt(Hz)", 1.0),
+            ("mg/sqrt(s)", g * 1e-3),
+            ("ug/sqrt(h)", g * 1e-6 / sqrt_h),
+        ],
+        _ => vec![],
+    }
+}
+
+/// A unit as typed: `√X`, `sqrtX`, `/rtX` for `sqrt(X)`, `µ` for `u`, `°` for `deg`, `hr` for
+/// `h`, `sec` for `s`, `²` for `^2`, spaces dropped, `hz` for `Hz`.
+pub fn normalise_datasheet_unit(u: &str) -> String {
+    let mut s: String = u.chars().filter(|c| !c.is_whitespace()).collect();
+    for (a, b) in [
+        ("°", "deg"),
+        ("µ", "u"),
+        ("μ", "u"),
+        ("²", "^2"),
+        ("³", "^3"),
+        ("hr", "h"),
+        ("sec", "s"),
+    ] {
+        s = s.replace(a, b);
+    }
+    // √X or √(X) → sqrt(X)
+    let mut out = String::new();
+    let mut chars = s.chars().peekable();
+    while let Some(c) = chars.next() {
+        if c == '√' {
+            out.push_str("sqrt(");
+            if chars.peek() == Some(&'(') {
+                chars.next();
+                for d in chars.by_ref() {
+                    if d == ')' {
+                        break;
+                    }
+                    out.push(d);
+                }
+            } else {
+                while let Some(&d) = chars.peek() {
+                    if d.is_alphabetic() {
+                        out.push(d);
+                        chars.next();
+                    } else {
+                        break;
+                    }
+                }
+            }
+            out.push(')');
+        } else {
+            out.push(c);
+        }
+    }
+    // sqrtHz, rtHz, rt(Hz) → sqrt(Hz)
+    let out = out.replace("hz", "Hz").replace("/rt", "/sqrt");
+    let mut out = out.replace("sqrt(", "sqrt");
+    for t in ["Hz", "h", "s"] {
+        out = out.replace(&format!("sqrt{t})"), &format!("sqrt{t}"));
+        out = out.replace(&format!("sqrt{t}"), &format!("sqrt({t})"));
+    }
+    out
+}
+
 /// √(2 ln 2 / π) = 0.6643: the Allan deviation of bias instability in units of B.
 pub const BIAS_INSTABILITY_FACTOR: f64 = 0.664_282_947_358_7;
 

@@ -336,7 +336,7 @@ pub fn family_terms(
             }
             let mut e = e.clone();
             for w in &mut e.warnings {
-                *w = format!("{w} (the {curve} curve)");
+                w.text = format!("{} (the {curve} curve)", w.text);
             }
             e
         })

@@ -83,7 +83,106 @@ pub struct TermEstimate {
     /// τ range (s) of the analysed curve where this term dominates (fit), or the slope region
     /// used (read-off)
     pub tau_range_s: Option<(f64, f64)>,
-    pub warnings: Vec<String>,
+    pub warnings: Vec<Caveat>,
+}
+
+/// What limits an estimate: its kind, which a datasheet check reads, and the sentence the
+/// report prints. JSON has the sentence alone (schema 2), so a report read back holds notes;
+/// two caveats are equal when their sentences are (each sentence is made at one place, of one
+/// kind).
+#[derive(Debug, Clone)]
+pub struct Caveat {
+    pub kind: CaveatKind,
+    pub text: String,
+}
+
+impl PartialEq for Caveat {
+    fn eq(&self, other: &Self) -> bool {
+        self.text == other.text
+    }
+}
+
+/// The kinds of [`Caveat`]. All but `Note` mean the curve does not resolve the term where it
+/// is read: a check cannot pass or fail on it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CaveatKind {
+    /// the fit set the term's coefficient to 0 in the analysed τ range
+    NotFound,
+    /// no τ region has the term's slope
+    NoSlope,
+    /// read along the term's line outside its slope region
+    Extrapolated,
+    /// the minimum (B) lies at an end of the τ range, so the value is a bound
+    RangeEnd,
+    /// anything else: the value stands
+    Note,
+}
+
+impl CaveatKind {
+    /// Whether the estimate cannot be judged against a limit.
+    pub fn unresolves(self) -> bool {
+        self != CaveatKind::Note
+    }
+}
+
+impl Caveat {
+    pub fn new(kind: CaveatKind, text: impl Into<String>) -> Self {
+        Caveat {
+            kind,
+            text: text.into(),
+        }
+    }
+}
+
+/// A note (the value stands).
+impl From<String> for Caveat {
+    fn from(text: String) -> Self {
+        Caveat::new(CaveatKind::Note, text)
+    }
+}
+
+impl From<&str> for Caveat {
+    fn from(text: &str) -> Self {
+        Caveat::new(CaveatKind::Note, text)
+    }
+}
+
+impl std::fmt::Display for Caveat {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.text)
+    }
+}
+
+impl std::ops::Deref for Caveat {
+    type Target = str;
+    fn deref(&self) -> &str {
+        &self.text
+    }
+}
+
+impl Serialize for Caveat {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(&self.text)
+    }
+}
+
+/// Read back as a note: the kind is the analysis's, not written.
+impl<'de> Deserialize<'de> for Caveat {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        String::deserialize(d).map(Caveat::from)
+    }
+}
+
+impl schemars::JsonSchema for Caveat {
+    fn inline_schema() -> bool {
+        true
+    }
+    fn schema_name() -> std::borrow::Cow<'static, str> {
+        String::schema_name()
+    }
+    fn json_schema(g: &mut schemars::SchemaGenerator) -> schemars::Schema {
+        String::json_schema(g)
+    }
 }
 
 impl TermEstimate {
@@ -778,26 +877,29 @@ fn term_estimates(
         e.tau_range_s = ranges[j];
         let name = t.long_name_for(units.sensor());
         if cj == 0.0 {
-            e.warnings.push(format!(
-                "{name} not found in τ = {}…{} s (fit coefficient 0); hi is a 1σ upper bound",
-                sig(tmin, 3),
-                sig(tmax, 3)
+            e.warnings.push(Caveat::new(
+                CaveatKind::NotFound,
+                format!(
+                    "{name} not found in τ = {}…{} s (fit coefficient 0); hi is a 1σ upper bound",
+                    sig(tmin, 3),
+                    sig(tmax, 3)
+                ),
             ));
         } else if ranges[j].is_none() {
-            e.warnings.push(format!(
+            e.warnings.push(Caveat::from(format!(
                 "{name} dominates at no analysed τ ({}…{} s): its value is set by the curve's tails",
                 sig(tmin, 3),
                 sig(tmax, 3)
-            ));
+            )));
         }
         if let Some(s) = sd
             && cj > 0.0
             && s > cj
         {
-            e.warnings.push(format!(
+            e.warnings.push(Caveat::from(format!(
                 "poorly determined: the coefficient's standard error is {:.0} % of its value",
                 100.0 * s / cj
-            ));
+            )));
         }
         if sd.is_none() {
             e.warnings.push("no interval: too few points for the fit's covariance".into());
@@ -937,17 +1039,23 @@ fn slope_line(pts: &[CurvePoint], units: Unit, term: Term, target: f64, read: f6
     e.tau_range_s = Some((ta, tb));
     let sign = if target < 0.0 { "−" } else { "+" };
     if (s - target).abs() > 0.1 {
-        e.warnings.push(format!(
-            "no clear {sign}1/2 slope on the curve: the closest is {s:.2} at τ = {} s",
-            sig(p.tau, 3)
+        e.warnings.push(Caveat::new(
+            CaveatKind::NoSlope,
+            format!(
+                "no clear {sign}1/2 slope on the curve: the closest is {s:.2} at τ = {} s",
+                sig(p.tau, 3)
+            ),
         ));
     }
     if !(ta..=tb).contains(&read) {
-        e.warnings.push(format!(
-            "read at τ = {} s, outside the {sign}1/2 region ({}…{} s): extrapolated along the line",
-            (read * 1e3).round() / 1e3,
-            sig(ta, 3),
-            sig(tb, 3)
+        e.warnings.push(Caveat::new(
+            CaveatKind::Extrapolated,
+            format!(
+                "read at τ = {} s, outside the {sign}1/2 region ({}…{} s): extrapolated along the line",
+                (read * 1e3).round() / 1e3,
+                sig(ta, 3),
+                sig(tb, 3)
+            ),
         ));
     }
     e
@@ -994,9 +1102,12 @@ pub fn read_slopes_of(points: &[CurvePoint], units: Unit, how: &ReadOff) -> Slop
             e.read_tau_s = p.tau;
             e.tau_range_s = Some((p.tau, p.tau));
             if i == 0 || i + 1 == pts.len() {
-                e.warnings.push(format!(
-                    "the minimum lies at the end of the τ range (τ = {} s): the flat region may lie beyond it, so B is an upper bound",
-                    sig(p.tau, 3)
+                e.warnings.push(Caveat::new(
+                    CaveatKind::RangeEnd,
+                    format!(
+                        "the minimum lies at the end of the τ range (τ = {} s): the flat region may lie beyond it, so B is an upper bound",
+                        sig(p.tau, 3)
+                    ),
                 ));
             }
             e

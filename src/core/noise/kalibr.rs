@@ -178,7 +178,12 @@ pub fn kalibr_imu(
                 };
                 let v = e.kalibr.as_ref().and_then(|k| k.value).unwrap_or(0.0);
                 if best.as_ref().is_none_or(|b| v > b.0) {
-                    best = Some((v, c, how, e.warnings.clone()));
+                    best = Some((
+                        v,
+                        c,
+                        how,
+                        e.warnings.iter().map(|w| w.text.clone()).collect(),
+                    ));
                 }
             }
             let Some((v, c, how, warns)) = best else {

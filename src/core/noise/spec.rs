@@ -201,113 +201,11 @@ impl Quantity {
         }
     }
 
-    /// The units accepted for it on a sensor, each with the factor to the term's SI value (rad or
-    /// m/s for the angle/velocity, s for time): N in rad/√s or m/s/√s, B in rad/s or m/s², K in
-    /// rad/s/√s or m/s²/√s. Densities before the one-/two-sided factor.
+    /// The units accepted for it on a sensor, with their factors to SI
+    /// ([`crate::core::units::datasheet_units`]).
     pub fn units(self, sensor: Sensor) -> Vec<(&'static str, f64)> {
-        use std::f64::consts::PI;
-        let deg = PI / 180.0;
-        let (h, sqrt_h) = (3600.0, 60.0);
-        let g = crate::core::units::STANDARD_GRAVITY;
-        match (self.term(), sensor) {
-            (Term::N, Sensor::Gyro) if self.is_density() => vec![
-                ("deg/s/sqrt(Hz)", deg),
-                ("deg/h/sqrt(Hz)", deg / h),
-                ("rad/s/sqrt(Hz)", 1.0),
-                ("mdeg/s/sqrt(Hz)", deg * 1e-3),
-            ],
-            (Term::N, Sensor::Gyro) => vec![
-                ("deg/sqrt(h)", deg / sqrt_h),
-                ("deg/sqrt(s)", deg),
-                ("rad/sqrt(s)", 1.0),
-                ("rad/sqrt(h)", 1.0 / sqrt_h),
-            ],
-            (Term::N, Sensor::Accel) if self.is_density() => vec![
-                ("ug/sqrt(Hz)", g * 1e-6),
-                ("mg/sqrt(Hz)", g * 1e-3),
-                ("m/s^2/sqrt(Hz)", 1.0),
-            ],
-            (Term::N, Sensor::Accel) => vec![
-                ("m/s/sqrt(h)", 1.0 / sqrt_h),
-                ("m/s/sqrt(s)", 1.0),
-                ("ft/s/sqrt(h)", 0.3048 / sqrt_h),
-            ],
-            (Term::B, Sensor::Gyro) => vec![
-                ("deg/h", deg / h),
-                ("deg/s", deg),
-                ("rad/s", 1.0),
-                ("mdeg/s", deg * 1e-3),
-            ],
-            (Term::B, Sensor::Accel) => vec![("mg", g * 1e-3), ("ug", g * 1e-6), ("m/s^2", 1.0)],
-            (Term::K, Sensor::Gyro) => vec![
-                ("deg/h/sqrt(h)", deg / h / sqrt_h),
-                ("deg/s/sqrt(s)", deg),
-                ("rad/s/sqrt(s)", 1.0),
-                ("rad/s^2/sqrt(Hz)", 1.0),
-            ],
-            (Term::K, Sensor::Accel) => vec![
-                ("m/s^2/sqrt(s)", 1.0),
-                ("m/s^3/sqrt(Hz)", 1.0),
-                ("mg/sqrt(s)", g * 1e-3),
-                ("ug/sqrt(h)", g * 1e-6 / sqrt_h),
-            ],
-            _ => vec![],
-        }
+        crate::core::units::datasheet_units(self.term(), sensor, self.is_density())
     }
-}
-
-/// A unit as typed: `√X`, `sqrtX`, `/rtX` for `sqrt(X)`, `µ` for `u`, `°` for `deg`, `hr` for
-/// `h`, `sec` for `s`, `²` for `^2`, spaces dropped, `hz` for `Hz`.
-fn normalise_unit(u: &str) -> String {
-    let mut s: String = u.chars().filter(|c| !c.is_whitespace()).collect();
-    for (a, b) in [
-        ("°", "deg"),
-        ("µ", "u"),
-        ("μ", "u"),
-        ("²", "^2"),
-        ("³", "^3"),
-        ("hr", "h"),
-        ("sec", "s"),
-    ] {
-        s = s.replace(a, b);
-    }
-    // √X or √(X) → sqrt(X)
-    let mut out = String::new();
-    let mut chars = s.chars().peekable();
-    while let Some(c) = chars.next() {
-        if c == '√' {
-            out.push_str("sqrt(");
-            if chars.peek() == Some(&'(') {
-                chars.next();
-                for d in chars.by_ref() {
-                    if d == ')' {
-                        break;
-                    }
-                    out.push(d);
-                }
-            } else {
-                while let Some(&d) = chars.peek() {
-                    if d.is_alphabetic() {
-                        out.push(d);
-                        chars.next();
-                    } else {
-                        break;
-                    }
-                }
-            }
-            out.push(')');
-        } else {
-            out.push(c);
-        }
-    }
-    // sqrtHz, rtHz, rt(Hz) → sqrt(Hz)
-    let out = out.replace("hz", "Hz").replace("/rt", "/sqrt");
-    let mut out = out.replace("sqrt(", "sqrt");
-    for t in ["Hz", "h", "s"] {
-        out = out.replace(&format!("sqrt{t})"), &format!("sqrt{t}"));
-        out = out.replace(&format!("sqrt{t}"), &format!("sqrt({t})"));
-    }
-    out
 }
 
 /// One line of a spec, checked and in SI.
@@ -328,7 +226,7 @@ impl Limit {
     fn line(&self, sensor: Sensor, q: Quantity) -> Result<Line, SpecError> {
         let name = format!("[{}.{}]", sensor.name(), q.key());
         let accepted = q.units(sensor);
-        let unit = normalise_unit(&self.unit);
+        let unit = crate::core::units::normalise_datasheet_unit(&self.unit);
         let Some(&(canon, f)) = accepted.iter().find(|(u, _)| *u == unit) else {
             return Err(SpecError::Unit {
                 line: name,
@@ -625,8 +523,7 @@ fn unresolved_reason(e: &TermEstimate) -> Option<String> {
         return Some(
             e.warnings
                 .first()
-                .cloned()
-                .unwrap_or_else(|| "no value".into()),
+                .map_or_else(|| "no value".into(), |w| w.text.clone()),
         );
     }
     if e.lo.is_none() || e.hi.is_none() {
@@ -634,13 +531,8 @@ fn unresolved_reason(e: &TermEstimate) -> Option<String> {
     }
     e.warnings
         .iter()
-        .find(|w| {
-            w.contains("extrapolated")
-                || w.contains("end of the τ range")
-                || w.contains("fit coefficient 0")
-                || w.contains("no clear")
-        })
-        .cloned()
+        .find(|w| w.kind.unresolves())
+        .map(|w| w.text.clone())
 }
 
 /// The checks of one analysed axis against the spec's lines of its sensor.
@@ -856,4 +748,42 @@ pub fn check(
         channels,
         warnings,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::core::noise::fit::{Caveat, CaveatKind};
+
+    /// An estimate with a value and an interval is judged unless a caveat of a kind that
+    /// unresolves it is attached; the reason given is that caveat's sentence.
+    #[test]
+    fn the_kind_of_a_caveat_decides_whether_an_estimate_is_judged() {
+        let judged = |kind: Option<CaveatKind>| {
+            let mut e = TermEstimate::exact(Term::B, 1.0, Unit::DegPerS);
+            e.warnings.push("a note first".into());
+            if let Some(k) = kind {
+                e.warnings.push(Caveat::new(k, "the reason"));
+            }
+            unresolved_reason(&e)
+        };
+        assert_eq!(judged(None), None);
+        assert_eq!(judged(Some(CaveatKind::Note)), None);
+        for k in [
+            CaveatKind::NotFound,
+            CaveatKind::NoSlope,
+            CaveatKind::Extrapolated,
+            CaveatKind::RangeEnd,
+        ] {
+            assert_eq!(judged(Some(k)).as_deref(), Some("the reason"), "{k:?}");
+        }
+        let mut none = TermEstimate::new(Term::B, None, None, None, Unit::DegPerS);
+        assert_eq!(unresolved_reason(&none).as_deref(), Some("no value"));
+        none.warnings
+            .push("fewer than 2 points on the curve".into());
+        assert_eq!(
+            unresolved_reason(&none).as_deref(),
+            Some("fewer than 2 points on the curve")
+        );
+    }
 }

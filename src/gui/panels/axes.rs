@@ -67,7 +67,11 @@ pub(super) fn axes_table(
                             "{} {}: {}",
                             c.name,
                             t.name(),
-                            e.warnings.join("; ")
+                            e.warnings
+                                .iter()
+                                .map(|w| w.text.as_str())
+                                .collect::<Vec<_>>()
+                                .join("; ")
                         ));
                     }
                 }
