@@ -72,14 +72,14 @@ fn main() {
     if teach {
         app.show_teach = true;
         app.teach.show_draw = true;
-        // the draw made in the first frame, not on a worker
-        app.teach.blocking = true;
+        // (app.blocking: the draw made in the first frame, not on a worker)
         if with_envelope {
             app.teach.log_duration_s = 3600f64.log10();
             app.teach.sine.0 = true;
             app.teach.show_plan = std::env::var("NOPLAN").is_err();
             let t = Instant::now();
-            app.teach.start_envelope();
+            app.apply(gyrolab::gui::Command::StartEnvelope);
+            app.poll();
             assert!(app.teach.current_envelope().is_some());
             println!(
                 "envelope of 200 runs made in {:.1} s (blocking, before the frames)",

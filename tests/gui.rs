@@ -997,7 +997,9 @@ fn the_teach_view_follows_its_sliders() {
     let no_k = h.state().teach.curve().unwrap();
     assert!(no_k.terms.iter().all(|c| c.name != "K"));
     assert!(no_k.regions.iter().all(|r| r.name != "K"));
-    // one simulated log: simulated on a worker, then its estimate follows N without a new draw
+    // one simulated log: simulated on a worker (the window's TeachDraw job), then its estimate
+    // follows N without a new draw
+    h.state_mut().blocking = false;
     h.state_mut().teach = gyrolab::gui::teach::Teach::default();
     h.get_by_label("one simulated log of these terms").click();
     h.step();
@@ -1017,7 +1019,7 @@ fn the_teach_view_follows_its_sliders() {
         gyrolab::core::simulate::envelope::Draw::new(spec.rate_hz, spec.duration_s, 1).unwrap(),
         "the worker's draw is core's"
     );
-    h.state_mut().teach.blocking = true;
+    h.state_mut().blocking = true;
     h.get_by_label("New draw");
     let draw = h.state().teach.draw.clone().unwrap().unwrap();
     let e1 = draw.estimate(&h.state().teach.amplitudes());
@@ -1046,7 +1048,7 @@ fn the_teach_view_follows_its_sliders() {
 fn the_teach_view_shows_the_envelope_of_its_terms() {
     let mut app = app_with(None);
     app.show_teach = true;
-    app.teach.blocking = true;
+    app.blocking = true;
     app.teach.log_rate_hz = 1.0;
     app.teach.log_duration_s = 3.0;
     let mut h = harness(app);
@@ -1129,7 +1131,7 @@ fn the_teach_view_takes_the_terms_of_the_open_log() {
     use gyrolab::core::units::Term;
     let mut app = app_with(Some(small_log()));
     app.show_teach = true;
-    app.teach.blocking = true;
+    app.blocking = true;
     let mut h = harness(app);
     h.run();
     h.get_by_label("Take the terms from small.csv").click();

@@ -87,12 +87,8 @@ fn missing_paths(text: &str, root: &Path) -> Vec<String> {
 }
 
 /// Where ARCHITECTURE.md allows threads: core's batch workers (each file single-threaded, a
-/// lot's parallelism is its workers'), the window's jobs and the Teach view's.
-const THREAD_PLACES: [&str; 3] = [
-    "src/core/session/lot.rs",
-    "src/gui/mod.rs",
-    "src/gui/teach.rs",
-];
+/// lot's parallelism is its workers') and the window's jobs (the Teach view's among them).
+const THREAD_PLACES: [&str; 2] = ["src/core/session/lot.rs", "src/gui/jobs.rs"];
 
 #[test]
 fn core_imports_no_gui_crate() {

@@ -4,8 +4,7 @@
 //! frame, so it follows a slider while it is dragged, and the term that dominates each τ region
 //! is named over it. Nothing is simulated here.
 
-use super::GyrolabApp;
-use crate::core::cancel::Cancel;
+use super::{Command, GyrolabApp};
 use crate::core::figure::theory::RunPoint;
 use crate::core::noise::planner::{self, Plan, Target};
 use crate::core::noise::theory::{GaussMarkov, Sine, TheoryCurve, TheorySpec, theory_at};
@@ -14,16 +13,11 @@ use crate::core::simulate::envelope::Envelope;
 use crate::core::units::{Term, Terms, Unit, sig};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::mpsc::Receiver;
 
-/// A draw being simulated on a worker thread: the (rate, length, seed) it is of, and where its
-/// result arrives.
-type DrawJob = (
-    (f64, f64, u64),
-    Receiver<Result<crate::core::simulate::envelope::Draw, String>>,
-);
+/// A draw's settings: (rate, length, seed).
+pub type DrawKey = (f64, f64, u64);
 
-/// A Monte-Carlo envelope being computed on a worker thread.
+/// The Monte-Carlo envelope being computed (the window's [`super::Job::Envelope`]).
 #[derive(Debug)]
 pub struct EnvelopeJob {
     /// the terms, rate and length it is of
@@ -32,15 +26,6 @@ pub struct EnvelopeJob {
     pub done: Arc<AtomicUsize>,
     /// the envelope of the runs done so far (drawn as it fills in)
     pub partial: Option<Envelope>,
-    rx: Receiver<EnvelopeMsg>,
-    cancel: Cancel,
-}
-
-/// What the envelope's worker sends: the envelope so far after each chunk, then the result.
-#[derive(Debug)]
-enum EnvelopeMsg {
-    Partial(Envelope),
-    Done(Result<Envelope, String>),
 }
 
 /// Runs of the window's envelope.
@@ -62,15 +47,15 @@ pub struct Teach {
     /// the draw of the current rate and length (None: to be made), or why there is none
     pub draw: Option<Result<crate::core::simulate::envelope::Draw, String>>,
     pub draw_seed: u64,
-    /// the draw being simulated on a worker thread: its (rate, length, seed) and its result
-    draw_job: Option<DrawJob>,
+    /// the settings `draw` is of
+    pub draw_of: Option<DrawKey>,
+    /// the settings of the draw being simulated (the window's [`super::Job::TeachDraw`])
+    pub draw_pending: Option<DrawKey>,
     /// the last envelope finished, with the terms it is of (drawn only while they are the
     /// sliders' terms)
     pub envelope: Option<(SimSpec, Result<Envelope, String>)>,
     /// the envelope being computed
     pub envelope_job: Option<EnvelopeJob>,
-    /// compute envelopes on the calling thread (tests)
-    pub blocking: bool,
     /// the record-length planner is shown (its answers in the side panel, its figure under the
     /// theory)
     pub show_plan: bool,
@@ -128,10 +113,10 @@ impl Default for Teach {
             show_draw: false,
             draw: None,
             draw_seed: 1,
-            draw_job: None,
+            draw_of: None,
+            draw_pending: None,
             envelope: None,
             envelope_job: None,
-            blocking: false,
             show_plan: false,
             plan_resolved: false,
             plan_within_pct: 10.0,
@@ -183,58 +168,34 @@ impl Teach {
             .map(|_, (on, log_v)| if on { 10f64.powf(log_v) } else { 0.0 })
     }
 
-    /// The draw for the current rate and length, made when missing or stale (a rate or length
-    /// changed); None when the view does not show one.
-    pub fn current_draw(
-        &mut self,
-    ) -> Option<&Result<crate::core::simulate::envelope::Draw, String>> {
+    /// The rate, length and seed of the draw the view shows.
+    fn draw_key(&self) -> DrawKey {
+        let spec = self.spec();
+        (spec.rate_hz, spec.duration_s, self.draw_seed)
+    }
+
+    /// The draw of the current rate, length and seed; None when the view shows none or it is
+    /// still being simulated.
+    pub fn current_draw(&self) -> Option<&Result<crate::core::simulate::envelope::Draw, String>> {
         if !self.show_draw {
             return None;
         }
-        let spec = self.spec();
-        let key = (spec.rate_hz, spec.duration_s, self.draw_seed);
-        let stale = match &self.draw {
-            Some(Ok(d)) => (d.rate_hz, d.duration_s, d.seed) != key,
-            Some(Err(_)) | None => true,
-        };
-        if !stale {
-            self.draw_job = None;
-            return self.draw.as_ref();
-        }
-        // a finished job of these settings
-        if let Some((k, rx)) = &self.draw_job
-            && *k == key
-            && let Ok(r) = rx.try_recv()
-        {
-            self.draw = Some(r);
-            self.draw_job = None;
-            return self.draw.as_ref();
-        }
-        if self.blocking {
-            self.draw = Some(
-                crate::core::simulate::envelope::Draw::new(key.0, key.1, key.2)
-                    .map_err(|e| e.to_string()),
-            );
-            return self.draw.as_ref();
-        }
-        // five unit logs are simulated and summed off the UI thread (a 2 h 100 Hz draw takes
-        // about a second); an older job is dropped (its result goes nowhere)
-        if !matches!(&self.draw_job, Some((k, _)) if *k == key) {
-            let (tx, rx) = std::sync::mpsc::channel();
-            std::thread::spawn(move || {
-                let _ = tx.send(
-                    crate::core::simulate::envelope::Draw::new(key.0, key.1, key.2)
-                        .map_err(|e| e.to_string()),
-                );
-            });
-            self.draw_job = Some((key, rx));
-        }
-        None
+        self.draw
+            .as_ref()
+            .filter(|_| self.draw_of == Some(self.draw_key()))
+    }
+
+    /// The draw the window is to simulate: the view shows one, has none of these settings, and
+    /// none of them is on its way.
+    pub fn wanted_draw(&self) -> Option<DrawKey> {
+        let key = self.draw_key();
+        let fresh = self.draw.is_some() && self.draw_of == Some(key);
+        (self.show_draw && !fresh && self.draw_pending != Some(key)).then_some(key)
     }
 
     /// A draw is being simulated.
     pub fn drawing(&self) -> bool {
-        self.draw_job.is_some()
+        self.draw_pending.is_some()
     }
 
     /// The simulator's spec of the sliders' five terms (the envelope's; the Gauss–Markov term
@@ -248,69 +209,6 @@ impl Teach {
             seed: 1000,
             terms: t.terms,
             ..Default::default()
-        }
-    }
-
-    /// Starts the envelope of the sliders' terms ([`ENVELOPE_RUNS`] runs), cancelling one still
-    /// running; on the calling thread when `blocking`.
-    pub fn start_envelope(&mut self) {
-        if let Some(j) = self.envelope_job.take() {
-            j.cancel.cancel();
-        }
-        let spec = self.sim_spec();
-        let run = |spec: &SimSpec, cancel: &Cancel, progress: &mut dyn FnMut(&Envelope)| {
-            crate::core::simulate::envelope::envelope(
-                spec,
-                ENVELOPE_RUNS,
-                crate::core::allan::Estimator::Overlapping,
-                Some(cancel),
-                progress,
-            )
-            .map_err(|e| e.to_string())
-        };
-        let cancel = Cancel::new();
-        let done = Arc::new(AtomicUsize::new(0));
-        if self.blocking {
-            let r = run(&spec, &cancel, &mut |_| {});
-            self.envelope = Some((spec, r));
-            return;
-        }
-        let (tx, rx) = std::sync::mpsc::channel();
-        let (s2, c2, d2) = (spec.clone(), cancel.clone(), done.clone());
-        std::thread::spawn(move || {
-            let tx2 = tx.clone();
-            let r = run(&s2, &c2, &mut |e: &Envelope| {
-                d2.store(e.runs, Ordering::Relaxed);
-                let _ = tx2.send(EnvelopeMsg::Partial(e.clone()));
-            });
-            let _ = tx.send(EnvelopeMsg::Done(r));
-        });
-        self.envelope_job = Some(EnvelopeJob {
-            spec,
-            done,
-            partial: None,
-            rx,
-            cancel,
-        });
-    }
-
-    /// Takes the envelope so far, or the finished one, from its worker.
-    pub fn poll_envelope(&mut self) {
-        let Some(j) = &mut self.envelope_job else {
-            return;
-        };
-        while let Ok(msg) = j.rx.try_recv() {
-            match msg {
-                EnvelopeMsg::Partial(e) => j.partial = Some(e),
-                EnvelopeMsg::Done(r) => {
-                    let spec = j.spec.clone();
-                    self.envelope_job = None;
-                    if !matches!(&r, Err(e) if e == "cancelled") {
-                        self.envelope = Some((spec, r));
-                    }
-                    return;
-                }
-            }
         }
     }
 
@@ -345,9 +243,8 @@ impl Teach {
         let fit = report.noise.fit.as_ref().ok_or_else(|| {
             "the log has no five-term fit (too few points on its curve)".to_string()
         })?;
-        if let Some(j) = self.envelope_job.take() {
-            j.cancel.cancel();
-        }
+        // the window stops its job
+        self.envelope_job = None;
         let mut taken = vec![];
         for t in Term::ALL {
             match fit.get(t).and_then(|e| e.value.map(|v| (v, e.lo, e.hi))) {
@@ -527,7 +424,7 @@ fn log_section(
     }
 }
 
-pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui) {
+pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec<Command>) {
     let t = &mut app.teach;
     ui.heading("Teach: the Allan deviation of the noise terms");
     ui.label("Drag a slider: each term's line and their sum are redrawn from the closed forms (IEEE 952 annex C) as you drag. Nothing is simulated.");
@@ -615,14 +512,13 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui) {
         }
     }
     ui.separator();
-    t.poll_envelope();
     ui.horizontal(|ui| {
         if ui
             .button(format!("Envelope of {ENVELOPE_RUNS} simulated logs"))
             .on_hover_text("the 5–95 % and 16–84 % bands of their Allan deviations, and how often their 68 % intervals hold the truth")
             .clicked()
         {
-            t.start_envelope();
+            cmds.push(Command::StartEnvelope);
         }
         if let Some(j) = &t.envelope_job {
             ui.spinner();
