@@ -21,7 +21,7 @@
 //!   standard error is r(τ) = (σ²(τ)/σ²_T(τ))·√(2/EDF(τ)), and the planner takes the τ of the
 //!   grid with the smallest r. The term's 68 % interval is then T·[√(1 − r), √(1 + r)]: it
 //!   excludes 0 while r < 1, and its half-width is under 50 % of T while r < √3/2 — the
-//!   "resolved" of the Allan-family issues (its 68 % interval excludes 0 and its half-width is
+//!   "resolved" gyrolab uses throughout (its 68 % interval excludes 0 and its half-width is
 //!   under 50 % of the value). This is one τ's information, not the five-term fit's pooled
 //!   information over all τ. For K (N + K, 200 simulated logs) the fit's 16–84 % spread of K
 //!   was ±43 % at the length proposed for "resolved" (planner ±50 %) and ±21 % at 4× it
