@@ -55,17 +55,41 @@ fn is_comment_or_blank(line: &[u8]) -> bool {
 }
 
 fn split_line(line: &[u8], d: Delim) -> Vec<&[u8]> {
+    cells(line, d).collect()
+}
+
+/// The cells of a line (trimmed; runs of whitespace are one separator), without allocating.
+fn cells(line: &[u8], d: Delim) -> impl Iterator<Item = &[u8]> {
     let line = line.strip_suffix(b"\r").unwrap_or(line);
-    match d {
-        Delim::Byte(b) => line
-            .split(move |c| *c == b)
-            .map(|f| f.trim_ascii())
-            .collect(),
-        Delim::Whitespace => line
-            .split(|c| c.is_ascii_whitespace())
-            .filter(|f| !f.is_empty())
-            .collect(),
+    let (sep, ws) = match d {
+        Delim::Byte(b) => (b, false),
+        Delim::Whitespace => (b' ', true),
+    };
+    line.split(move |c| {
+        if ws {
+            c.is_ascii_whitespace()
+        } else {
+            *c == sep
+        }
+    })
+    .map(|f| f.trim_ascii())
+    .filter(move |f| !ws || !f.is_empty())
+}
+
+/// Cells `a` and `b` of a line (None where the line is shorter), reading no further than the
+/// later of them.
+fn two_cells(line: &[u8], d: Delim, a: usize, b: Option<usize>) -> (Option<&[u8]>, Option<&[u8]>) {
+    let last = b.map_or(a, |b| a.max(b));
+    let (mut ca, mut cb) = (None, None);
+    for (i, c) in cells(line, d).take(last + 1).enumerate() {
+        if i == a {
+            ca = Some(c);
+        }
+        if Some(i) == b {
+            cb = Some(c);
+        }
     }
+    (ca, cb)
 }
 
 /// Parses a cell as a number; quotes around it are allowed.
@@ -320,48 +344,50 @@ pub(crate) fn read_column(path: &Path, opts: &LoadOptions) -> Result<RawColumn, 
     let mut values = Vec::new();
     let mut time: Option<Vec<f64>> = time_col.map(|_| Vec::new());
     let mut bad = BadRows::default();
-    let mut handle = |line: u64, cells: &[&[u8]]| {
-        let v = match cells.get(data_col) {
-            None => {
-                bad.push(
-                    line,
-                    format!("row has {} cell(s), column {data_col} missing", cells.len()),
-                );
-                return;
-            }
-            Some(c) => match parse_num(c) {
-                Some(v) if v.is_finite() => v,
-                Some(v) => {
-                    bad.push(line, format!("{v} in column '{column}'"));
-                    return;
-                }
-                None if c.is_empty() => {
-                    bad.push(line, format!("empty cell in column '{column}'"));
-                    return;
-                }
+    // a row's data cell, its time cell, and (for the message) its cell count
+    let mut handle =
+        |line: u64, cell: Option<&[u8]>, tcell: Option<&[u8]>, count: &dyn Fn() -> usize| {
+            let v = match cell {
                 None => {
                     bad.push(
                         line,
-                        format!(
-                            "'{}' in column '{column}' is not a number",
-                            String::from_utf8_lossy(&c[..c.len().min(40)])
-                        ),
+                        format!("row has {} cell(s), column {data_col} missing", count()),
                     );
                     return;
                 }
-            },
-        };
-        if let (Some(tc), Some(t)) = (time_col, time.as_mut()) {
-            match cells.get(tc).and_then(|c| parse_num(c)) {
-                Some(tv) if tv.is_finite() => t.push(tv * time_scale),
-                _ => {
-                    bad.push(line, "bad or missing timestamp".into());
-                    return;
+                Some(c) => match parse_num(c) {
+                    Some(v) if v.is_finite() => v,
+                    Some(v) => {
+                        bad.push(line, format!("{v} in column '{column}'"));
+                        return;
+                    }
+                    None if c.is_empty() => {
+                        bad.push(line, format!("empty cell in column '{column}'"));
+                        return;
+                    }
+                    None => {
+                        bad.push(
+                            line,
+                            format!(
+                                "'{}' in column '{column}' is not a number",
+                                String::from_utf8_lossy(&c[..c.len().min(40)])
+                            ),
+                        );
+                        return;
+                    }
+                },
+            };
+            if let Some(t) = time.as_mut() {
+                match tcell.and_then(parse_num) {
+                    Some(tv) if tv.is_finite() => t.push(tv * time_scale),
+                    _ => {
+                        bad.push(line, "bad or missing timestamp".into());
+                        return;
+                    }
                 }
             }
-        }
-        values.push(v);
-    };
+            values.push(v);
+        };
 
     // Replay the sniffed lines, then stream the rest.
     let skip_first_data = has_header;
@@ -378,8 +404,8 @@ pub(crate) fn read_column(path: &Path, opts: &LoadOptions) -> Result<RawColumn, 
                 continue;
             }
         }
-        let cells = split_line(l, delim);
-        handle(ln, &cells);
+        let (c, t) = two_cells(l, delim, data_col, time_col);
+        handle(ln, c, t, &|| cells(l, delim).count());
     }
     let mut buf = Vec::with_capacity(256);
     loop {
@@ -402,7 +428,7 @@ pub(crate) fn read_column(path: &Path, opts: &LoadOptions) -> Result<RawColumn, 
         if is_comment_or_blank(&buf) {
             continue;
         }
-        if buf.contains(&0) {
+        if memchr::memchr(0, &buf).is_some() {
             return Err(LoadError::Line {
                 path: path.to_path_buf(),
                 line: ln,
@@ -410,7 +436,7 @@ pub(crate) fn read_column(path: &Path, opts: &LoadOptions) -> Result<RawColumn, 
             });
         }
         if let Delim::Byte(d) = delim
-            && buf.contains(&b'"')
+            && memchr::memchr(b'"', &buf).is_some()
         {
             // quoted fields: let the csv crate split this line
             let mut rdr = ::csv::ReaderBuilder::new()
@@ -421,12 +447,13 @@ pub(crate) fn read_column(path: &Path, opts: &LoadOptions) -> Result<RawColumn, 
             let mut rec = ::csv::ByteRecord::new();
             if rdr.read_byte_record(&mut rec).unwrap_or(false) {
                 let cells: Vec<&[u8]> = rec.iter().collect();
-                handle(ln, &cells);
+                let time_cell = time_col.and_then(|tc| cells.get(tc).copied());
+                handle(ln, cells.get(data_col).copied(), time_cell, &|| cells.len());
             }
             continue;
         }
-        let cells = split_line(&buf, delim);
-        handle(ln, &cells);
+        let (c, t) = two_cells(&buf, delim, data_col, time_col);
+        handle(ln, c, t, &|| cells(&buf, delim).count());
     }
     let mut warnings = Vec::new();
     bad.finish(path, values.len(), &mut warnings)?;
@@ -436,4 +463,58 @@ pub(crate) fn read_column(path: &Path, opts: &LoadOptions) -> Result<RawColumn, 
         time,
         warnings,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The split the reader made before it streamed (one Vec per line): the reference.
+    fn reference_split(line: &[u8], d: Delim) -> Vec<&[u8]> {
+        let line = line.strip_suffix(b"\r").unwrap_or(line);
+        match d {
+            Delim::Byte(b) => line
+                .split(move |c| *c == b)
+                .map(|f| f.trim_ascii())
+                .collect(),
+            Delim::Whitespace => line
+                .split(|c| c.is_ascii_whitespace())
+                .filter(|f| !f.is_empty())
+                .collect(),
+        }
+    }
+
+    /// The streaming reader's two cells are the ones the whole split gives, for every delimiter,
+    /// short rows, empty and padded cells, runs of whitespace and a trailing CR.
+    #[test]
+    fn two_cells_are_those_of_the_whole_split() {
+        let lines: [&[u8]; 8] = [
+            b"0.01,0.35,-0.3",
+            b" 1 , 2 ,3\r",
+            b"1,,3",
+            b"1",
+            b"",
+            b"1;2;3;4",
+            b"  1 \t 2   3  ",
+            b"a\tb\t\tc",
+        ];
+        for d in [
+            Delim::Byte(b','),
+            Delim::Byte(b';'),
+            Delim::Byte(b'\t'),
+            Delim::Whitespace,
+        ] {
+            for l in lines {
+                let all = reference_split(l, d);
+                assert_eq!(split_line(l, d), all);
+                for a in 0..5 {
+                    for b in [None, Some(0), Some(2), Some(4)] {
+                        let want = (all.get(a).copied(), b.and_then(|b| all.get(b).copied()));
+                        assert_eq!(two_cells(l, d, a, b), want, "{:?} {d:?} {a} {b:?}", l);
+                    }
+                }
+                assert_eq!(cells(l, d).count(), all.len());
+            }
+        }
+    }
 }
