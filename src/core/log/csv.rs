@@ -99,7 +99,11 @@ fn parse_num(cell: &[u8]) -> Option<f64> {
         .strip_prefix(b"\"")
         .and_then(|c| c.strip_suffix(b"\""))
         .unwrap_or(c);
-    std::str::from_utf8(c).ok()?.parse::<f64>().ok()
+    // fast-float2: correctly rounded like std's parse, so the same values, in about half the
+    // time; what it refuses std still reads
+    fast_float2::parse::<f64, _>(c)
+        .ok()
+        .or_else(|| std::str::from_utf8(c).ok()?.parse::<f64>().ok())
 }
 
 fn cell_name(cell: &[u8]) -> String {
