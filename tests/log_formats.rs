@@ -319,3 +319,55 @@ fn a_column_name_that_contradicts_the_units_is_warned() {
     let units: Vec<Unit> = s.iter().map(|s| s.units).collect();
     assert_eq!(units, [Unit::DegPerS, Unit::G, Unit::MilliG, Unit::MPerS2]);
 }
+
+/// Every axis of a text log read in one pass is what reading each column alone gives: its own
+/// bad rows skipped (an empty cell, a word, a short row, a bad time stamp), its own unit, a
+/// quoted row split by the csv crate, a comment line; gzip the same.
+#[test]
+fn the_axes_of_a_text_log_read_together_are_each_column_read_alone() {
+    let mut text = String::from("# a comment\nt_s,gyro_x_dps,gyro_y_dps,acc_z_g\n");
+    for i in 0..400 {
+        let t = format!("{:.2}", i as f64 * 0.01);
+        let (x, y, z) = (
+            format!("{}", (i as f64 * 0.37).sin()),
+            format!("{}", (i as f64 * 0.11).cos()),
+            format!("{}", 1.0 + 1e-3 * (i % 7) as f64),
+        );
+        let row = match i {
+            17 => format!("{t},,{y},{z}"),
+            40 => format!("{t},{x},abc,{z}"),
+            41 => format!("{t},{x}"),
+            90 => format!("bad,{x},{y},{z}"),
+            120 => format!("\"{t}\",\"{x}\",{y},{z}"),
+            _ => format!("{t},{x},{y},{z}"),
+        };
+        text.push_str(&row);
+        text.push('\n');
+    }
+    let plain = tmp("axes_together.csv", text.as_bytes());
+    let mut gz = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::fast());
+    gz.write_all(text.as_bytes()).unwrap();
+    let packed = tmp("axes_together.csv.gz", &gz.finish().unwrap());
+    for p in [plain, packed] {
+        let opts = LoadOptions::default();
+        let together = log::load_channels(&p, &opts, &log::ChannelSel::All).unwrap();
+        assert_eq!(together.len(), 3);
+        for s in &together {
+            let alone = log::load(
+                &p,
+                &LoadOptions {
+                    column: Some(ColumnSel::Name(s.column.clone())),
+                    ..Default::default()
+                },
+            )
+            .unwrap();
+            assert_eq!(s.samples, alone.samples, "{}", s.column);
+            assert_eq!((s.rate_hz, s.units), (alone.rate_hz, alone.units));
+            assert_eq!(s.warnings, alone.warnings);
+        }
+        // each column skipped its own rows: x lost 17 and 90 (the bad time stamp); y 40, 41
+        // (short) and 90; z 41 and 90
+        let lens: Vec<usize> = together.iter().map(|s| s.samples.len()).collect();
+        assert_eq!(lens, [398, 397, 398]);
+    }
+}

@@ -1,5 +1,5 @@
 //! Arbitrary bytes as a CSV log (plain or, with the gzip magic, compressed): must load or fail
-//! with an error, never panic or hang.
+//! with an error, never panic or hang; so must reading all its axes in one pass.
 #![no_main]
 use gyrolab::core::log::{self, LoadOptions};
 use libfuzzer_sys::fuzz_target;
@@ -19,6 +19,10 @@ fuzz_target!(|data: &[u8]| {
         if let Ok(s) = log::load(&p, &opts) {
             assert!(s.samples.iter().all(|v| v.is_finite()));
             assert!(s.rate_hz.is_finite() && s.rate_hz > 0.0);
+        }
+        // every axis in one pass
+        if let Ok(v) = log::load_channels(&p, &opts, &log::ChannelSel::All) {
+            assert!(v.iter().all(|s| s.samples.iter().all(|x| x.is_finite())));
         }
     }
 });

@@ -76,20 +76,16 @@ fn cells(line: &[u8], d: Delim) -> impl Iterator<Item = &[u8]> {
     .filter(move |f| !ws || !f.is_empty())
 }
 
-/// Cells `a` and `b` of a line (None where the line is shorter), reading no further than the
-/// later of them.
-fn two_cells(line: &[u8], d: Delim, a: usize, b: Option<usize>) -> (Option<&[u8]>, Option<&[u8]>) {
-    let last = b.map_or(a, |b| a.max(b));
-    let (mut ca, mut cb) = (None, None);
-    for (i, c) in cells(line, d).take(last + 1).enumerate() {
-        if i == a {
-            ca = Some(c);
-        }
-        if Some(i) == b {
-            cb = Some(c);
-        }
+/// The byte ranges of cells 0..=`last` of a line into `out` (None past the line's end), read
+/// no further than cell `last`.
+fn pick_cells(line: &[u8], d: Delim, last: usize, out: &mut Vec<Option<(usize, usize)>>) {
+    out.clear();
+    out.resize(last + 1, None);
+    let base = line.as_ptr() as usize;
+    for (slot, c) in out.iter_mut().zip(cells(line, d)) {
+        let start = c.as_ptr() as usize - base;
+        *slot = Some((start, start + c.len()));
     }
-    (ca, cb)
 }
 
 /// Parses a cell as a number; quotes around it are allowed.
@@ -247,6 +243,83 @@ pub(crate) fn header_names(path: &Path) -> Result<Option<Vec<String>>, LoadError
 }
 
 pub(crate) fn read_column(path: &Path, opts: &LoadOptions) -> Result<RawColumn, LoadError> {
+    let mut cols = read_columns(path, opts, std::slice::from_ref(&opts.column))?;
+    Ok(cols.remove(0))
+}
+
+/// One column being read: where it is, what it is called, what has been read.
+struct Acc {
+    col: usize,
+    column: String,
+    values: Vec<f64>,
+    time: Option<Vec<f64>>,
+    bad: BadRows,
+}
+
+impl Acc {
+    /// A row's data cell, its time stamp as parsed (None: missing or not a number), and (for
+    /// the message) its cell count.
+    fn take(
+        &mut self,
+        line: u64,
+        cell: Option<&[u8]>,
+        t: Option<f64>,
+        time_scale: f64,
+        count: &dyn Fn() -> usize,
+    ) {
+        let (data_col, column) = (self.col, &self.column);
+        let v = match cell {
+            None => {
+                self.bad.push(
+                    line,
+                    format!("row has {} cell(s), column {data_col} missing", count()),
+                );
+                return;
+            }
+            Some(c) => match parse_num(c) {
+                Some(v) if v.is_finite() => v,
+                Some(v) => {
+                    self.bad.push(line, format!("{v} in column '{column}'"));
+                    return;
+                }
+                None if c.is_empty() => {
+                    self.bad
+                        .push(line, format!("empty cell in column '{column}'"));
+                    return;
+                }
+                None => {
+                    self.bad.push(
+                        line,
+                        format!(
+                            "'{}' in column '{column}' is not a number",
+                            String::from_utf8_lossy(&c[..c.len().min(40)])
+                        ),
+                    );
+                    return;
+                }
+            },
+        };
+        if let Some(times) = self.time.as_mut() {
+            match t {
+                Some(tv) if tv.is_finite() => times.push(tv * time_scale),
+                _ => {
+                    self.bad.push(line, "bad or missing timestamp".into());
+                    return;
+                }
+            }
+        }
+        self.values.push(v);
+    }
+}
+
+/// Several columns of a text log in one pass (each as [`read_column`] reads it alone: its own
+/// bad rows skipped, its own time stamps), `sels[i]` choosing column i (None: the first numeric
+/// non-time column).
+pub(crate) fn read_columns(
+    path: &Path,
+    opts: &LoadOptions,
+    sels: &[Option<ColumnSel>],
+) -> Result<Vec<RawColumn>, LoadError> {
     let mut reader = open(path)?;
     // Sniff: keep the first lines (comments included, to replay them).
     let mut prefix: Vec<Vec<u8>> = Vec::new();
@@ -313,25 +386,41 @@ pub(crate) fn read_column(path: &Path, opts: &LoadOptions) -> Result<RawColumn, 
             })
         }),
     };
-    // Data column.
-    let data_col = match &opts.column {
-        Some(sel) => resolve(path, sel, header.as_deref(), ncols, "column")?,
-        None => (0..first_data_cells.len())
-            .find(|i| Some(*i) != time_col && parse_num(first_data_cells[*i]).is_some())
-            .ok_or_else(|| {
-                LoadError::format(path, "no numeric data column found in the first data row")
-            })?,
-    };
-    if Some(data_col) == time_col {
-        return Err(LoadError::format(
-            path,
-            "the data column and the time column are the same",
-        ));
+    // Data columns.
+    let mut accs = Vec::with_capacity(sels.len());
+    for sel in sels {
+        let data_col = match sel {
+            Some(sel) => resolve(path, sel, header.as_deref(), ncols, "column")?,
+            None => (0..first_data_cells.len())
+                .find(|i| Some(*i) != time_col && parse_num(first_data_cells[*i]).is_some())
+                .ok_or_else(|| {
+                    LoadError::format(path, "no numeric data column found in the first data row")
+                })?,
+        };
+        if Some(data_col) == time_col {
+            return Err(LoadError::format(
+                path,
+                "the data column and the time column are the same",
+            ));
+        }
+        let column = header
+            .as_ref()
+            .and_then(|h| h.get(data_col).cloned())
+            .unwrap_or_else(|| format!("column {data_col}"));
+        accs.push(Acc {
+            col: data_col,
+            column,
+            values: Vec::new(),
+            time: time_col.map(|_| Vec::new()),
+            bad: BadRows::default(),
+        });
     }
-    let column = header
-        .as_ref()
-        .and_then(|h| h.get(data_col).cloned())
-        .unwrap_or_else(|| format!("column {data_col}"));
+    let last = accs
+        .iter()
+        .map(|a| a.col)
+        .chain(time_col)
+        .max()
+        .unwrap_or(0);
 
     // Estimate the row count from the file size and the sniffed lines (a compressed file is
     // assumed to expand 4×) and refuse what cannot fit, rather than be killed half-way.
@@ -341,57 +430,20 @@ pub(crate) fn read_column(path: &Path, opts: &LoadOptions) -> Result<RawColumn, 
         let gz = path.to_string_lossy().ends_with(".gz");
         let bytes = meta.len() as f64 * if gz { 4.0 } else { 1.0 };
         let rows = bytes / per_line.max(1.0);
-        let per_row = if time_col.is_some() { 16.0 } else { 8.0 };
+        let per_row = accs.len() as f64 * if time_col.is_some() { 16.0 } else { 8.0 };
         // growth by doubling can briefly hold 1.5× the final vectors
         super::check_memory(path, (rows * per_row * 1.5) as u128)?;
     }
-    let mut values = Vec::new();
-    let mut time: Option<Vec<f64>> = time_col.map(|_| Vec::new());
-    let mut bad = BadRows::default();
-    // a row's data cell, its time cell, and (for the message) its cell count
-    let mut handle =
-        |line: u64, cell: Option<&[u8]>, tcell: Option<&[u8]>, count: &dyn Fn() -> usize| {
-            let v = match cell {
-                None => {
-                    bad.push(
-                        line,
-                        format!("row has {} cell(s), column {data_col} missing", count()),
-                    );
-                    return;
-                }
-                Some(c) => match parse_num(c) {
-                    Some(v) if v.is_finite() => v,
-                    Some(v) => {
-                        bad.push(line, format!("{v} in column '{column}'"));
-                        return;
-                    }
-                    None if c.is_empty() => {
-                        bad.push(line, format!("empty cell in column '{column}'"));
-                        return;
-                    }
-                    None => {
-                        bad.push(
-                            line,
-                            format!(
-                                "'{}' in column '{column}' is not a number",
-                                String::from_utf8_lossy(&c[..c.len().min(40)])
-                            ),
-                        );
-                        return;
-                    }
-                },
-            };
-            if let Some(t) = time.as_mut() {
-                match tcell.and_then(parse_num) {
-                    Some(tv) if tv.is_finite() => t.push(tv * time_scale),
-                    _ => {
-                        bad.push(line, "bad or missing timestamp".into());
-                        return;
-                    }
-                }
-            }
-            values.push(v);
-        };
+    let mut picked: Vec<Option<(usize, usize)>> = Vec::with_capacity(last + 1);
+    let mut take_line = |accs: &mut [Acc], ln: u64, l: &[u8]| {
+        pick_cells(l, delim, last, &mut picked);
+        let cell = |i: usize| picked[i].map(|(a, b)| &l[a..b]);
+        // parsed once for every column
+        let t = time_col.and_then(cell).and_then(parse_num);
+        for a in accs.iter_mut() {
+            a.take(ln, cell(a.col), t, time_scale, &|| cells(l, delim).count());
+        }
+    };
 
     // Replay the sniffed lines, then stream the rest.
     let skip_first_data = has_header;
@@ -408,8 +460,7 @@ pub(crate) fn read_column(path: &Path, opts: &LoadOptions) -> Result<RawColumn, 
                 continue;
             }
         }
-        let (c, t) = two_cells(l, delim, data_col, time_col);
-        handle(ln, c, t, &|| cells(l, delim).count());
+        take_line(&mut accs, ln, l);
     }
     let mut buf = Vec::with_capacity(256);
     loop {
@@ -451,22 +502,30 @@ pub(crate) fn read_column(path: &Path, opts: &LoadOptions) -> Result<RawColumn, 
             let mut rec = ::csv::ByteRecord::new();
             if rdr.read_byte_record(&mut rec).unwrap_or(false) {
                 let cells: Vec<&[u8]> = rec.iter().collect();
-                let time_cell = time_col.and_then(|tc| cells.get(tc).copied());
-                handle(ln, cells.get(data_col).copied(), time_cell, &|| cells.len());
+                let t = time_col
+                    .and_then(|tc| cells.get(tc).copied())
+                    .and_then(parse_num);
+                for a in accs.iter_mut() {
+                    let cell = cells.get(a.col).copied();
+                    a.take(ln, cell, t, time_scale, &|| cells.len());
+                }
             }
             continue;
         }
-        let (c, t) = two_cells(&buf, delim, data_col, time_col);
-        handle(ln, c, t, &|| cells(&buf, delim).count());
+        take_line(&mut accs, ln, &buf);
     }
-    let mut warnings = Vec::new();
-    bad.finish(path, values.len(), &mut warnings)?;
-    Ok(RawColumn {
-        values,
-        column,
-        time,
-        warnings,
-    })
+    accs.into_iter()
+        .map(|a| {
+            let mut warnings = Vec::new();
+            a.bad.finish(path, a.values.len(), &mut warnings)?;
+            Ok(RawColumn {
+                values: a.values,
+                column: a.column,
+                time: a.time,
+                warnings,
+            })
+        })
+        .collect()
 }
 
 #[cfg(test)]
@@ -488,10 +547,10 @@ mod tests {
         }
     }
 
-    /// The streaming reader's two cells are the ones the whole split gives, for every delimiter,
+    /// The streaming reader's cells are the ones the whole split gives, for every delimiter,
     /// short rows, empty and padded cells, runs of whitespace and a trailing CR.
     #[test]
-    fn two_cells_are_those_of_the_whole_split() {
+    fn picked_cells_are_those_of_the_whole_split() {
         let lines: [&[u8]; 8] = [
             b"0.01,0.35,-0.3",
             b" 1 , 2 ,3\r",
@@ -511,10 +570,13 @@ mod tests {
             for l in lines {
                 let all = reference_split(l, d);
                 assert_eq!(split_line(l, d), all);
-                for a in 0..5 {
-                    for b in [None, Some(0), Some(2), Some(4)] {
-                        let want = (all.get(a).copied(), b.and_then(|b| all.get(b).copied()));
-                        assert_eq!(two_cells(l, d, a, b), want, "{:?} {d:?} {a} {b:?}", l);
+                let mut picked = Vec::new();
+                for last in 0..5 {
+                    pick_cells(l, d, last, &mut picked);
+                    assert_eq!(picked.len(), last + 1);
+                    for (i, p) in picked.iter().enumerate() {
+                        let got = p.map(|(a, b)| &l[a..b]);
+                        assert_eq!(got, all.get(i).copied(), "{l:?} {d:?} cell {i} of {last}");
                     }
                 }
                 assert_eq!(cells(l, d).count(), all.len());

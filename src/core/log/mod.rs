@@ -247,18 +247,7 @@ pub(crate) struct RawColumn {
 /// Loads a log, choosing the reader by extension (`.npy`, otherwise delimited text, gzip if
 /// the name ends in `.gz` or the content starts with the gzip magic).
 pub fn load(path: &Path, opts: &LoadOptions) -> Result<Series, LoadError> {
-    let meta = std::fs::metadata(path).map_err(|e| LoadError::io(path, e))?;
-    if meta.is_dir() {
-        return Err(LoadError::format(path, "is a directory, not a log file"));
-    }
-    if let Some(r) = opts.rate_hz
-        && !(r.is_finite() && r > 0.0)
-    {
-        return Err(LoadError::format(
-            path,
-            format!("rate must be a positive number of Hz, got {r}"),
-        ));
-    }
+    precheck(path, opts)?;
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().to_ascii_lowercase())
@@ -286,6 +275,23 @@ pub fn load(path: &Path, opts: &LoadOptions) -> Result<Series, LoadError> {
         csv::read_column(path, opts)?
     };
     finish(path, raw, opts)
+}
+
+/// Refuses a directory and a rate that is not a positive number before anything is read.
+fn precheck(path: &Path, opts: &LoadOptions) -> Result<(), LoadError> {
+    let meta = std::fs::metadata(path).map_err(|e| LoadError::io(path, e))?;
+    if meta.is_dir() {
+        return Err(LoadError::format(path, "is a directory, not a log file"));
+    }
+    if let Some(r) = opts.rate_hz
+        && !(r.is_finite() && r > 0.0)
+    {
+        return Err(LoadError::format(
+            path,
+            format!("rate must be a positive number of Hz, got {r}"),
+        ));
+    }
+    Ok(())
 }
 
 /// The file name extensions of the logs gyrolab reads (the window's file dialogs offer these):
@@ -621,18 +627,35 @@ pub fn load_channels(
             }
         }
     };
-    cols.par_iter()
-        .map(|c| {
-            let sensor = match c {
-                ColumnSel::Name(n) => classify_column(n),
-                ColumnSel::Index(_) => None,
-            };
-            let mut o = opts.clone();
-            o.column = Some(c.clone());
-            o.units = opts.explicit_unit(sensor);
-            o.accel_units = None;
-            load(path, &o)
-        })
+    // each column as loading it alone would (its own unit)
+    let column_opts = |c: &ColumnSel| {
+        let sensor = match c {
+            ColumnSel::Name(n) => classify_column(n),
+            ColumnSel::Index(_) => None,
+        };
+        let mut o = opts.clone();
+        o.column = Some(c.clone());
+        o.units = opts.explicit_unit(sensor);
+        o.accel_units = None;
+        o
+    };
+    if path
+        .to_string_lossy()
+        .to_ascii_lowercase()
+        .ends_with(".npy")
+    {
+        return cols
+            .par_iter()
+            .map(|c| load(path, &column_opts(c)))
+            .collect();
+    }
+    // a text log: read once, every column in the same pass
+    precheck(path, opts)?;
+    let sels: Vec<Option<ColumnSel>> = cols.iter().cloned().map(Some).collect();
+    let raws = csv::read_columns(path, opts, &sels)?;
+    raws.into_par_iter()
+        .zip(cols.par_iter())
+        .map(|(raw, c)| finish(path, raw, &column_opts(c)))
         .collect()
 }
 
