@@ -565,7 +565,8 @@ pub fn channels_of_streams(
 }
 
 /// Loads several channels of one log, each as its own [`Series`] (files are read once for ROS
-/// and PX4 logs; text columns are read in parallel). The channels share the file's clock.
+/// and PX4 logs; a text file is read once, every column in the same pass, an .npy's columns in
+/// parallel). The channels share the file's clock.
 pub fn load_channels(
     path: &Path,
     opts: &LoadOptions,
