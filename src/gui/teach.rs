@@ -2,7 +2,8 @@
 //! term and a sinusoid, the sample rate and the record length; the theoretical Allan deviation of
 //! each term and of their sum is rebuilt from core's closed forms ([`crate::core::noise::theory`]) every
 //! frame, so it follows a slider while it is dragged, and the term that dominates each τ region
-//! is named over it. Nothing is simulated here.
+//! is named over it. Nothing is simulated here: the view's simulated log and envelope are the
+//! window's jobs ([`super::Job::TeachDraw`], [`super::Job::Envelope`]).
 
 use super::{Command, GyrolabApp};
 use crate::core::figure::theory::RunPoint;
