@@ -22,9 +22,9 @@ pub struct BatchArgs {
     /// units: one for all, or gyro=U,accel=U
     #[arg(long)]
     pub units: Option<UnitsArg>,
-    /// workers (each file is analysed on one of them)
-    #[arg(long, default_value_t = 1)]
-    pub threads: usize,
+    /// workers (each file is analysed on one of them, single-threaded; default: one per core)
+    #[arg(long)]
+    pub threads: Option<usize>,
     /// write the per-file × axis table here as CSV (atomically)
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -42,9 +42,10 @@ pub struct BatchArgs {
 pub(crate) fn batch_cmd(b: &BatchArgs, out: &mut dyn Write) -> Result<u8, CliError> {
     use crate::core::session::lot;
     use std::io::IsTerminal;
-    if b.threads == 0 {
+    if b.threads == Some(0) {
         return Err(CliError("--threads must be at least 1".into()));
     }
+    let threads = b.threads.unwrap_or_else(lot::default_workers);
     let spec = b.spec.as_deref().map(session::read_spec).transpose()?;
     let sel = match &b.channels {
         Some(c) => c.parse::<ChannelSel>().map_err(CliError)?,
@@ -64,7 +65,7 @@ pub(crate) fn batch_cmd(b: &BatchArgs, out: &mut dyn Write) -> Result<u8, CliErr
     let total = files.len();
     let mut done = 0usize;
     let mut write_err: Option<std::io::Error> = None;
-    let results = lot::run_batch(&files, &opts, &sel, spec.as_ref(), b.from, b.threads, |r| {
+    let results = lot::run_batch(&files, &opts, &sel, spec.as_ref(), b.from, threads, |r| {
         done += 1;
         if tty {
             eprint!("\r[{done}/{total}] {}", r.path);

@@ -109,9 +109,7 @@ impl GyrolabApp {
         self.lot_progress = (done.clone(), files.len());
         let spec = self.spec.as_ref().map(|s| s.spec.clone());
         let from = self.settings.check_from;
-        let threads = std::thread::available_parallelism()
-            .map(|n| n.get())
-            .unwrap_or(1);
+        let threads = crate::core::session::lot::default_workers();
         self.spawn(move || {
             let opts = LoadOptions {
                 cancel: Some(cancel),

@@ -213,6 +213,12 @@ impl<'a> TermsOf<'a> {
     }
 }
 
+/// The lot's workers when none are asked for: one per core (each file is analysed on one
+/// worker, single-threaded, so the results do not depend on the count).
+pub fn default_workers() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
 /// Runs the lot on `threads` workers; `each` sees every file's result as it finishes (for
 /// `--jsonl` and the progress bar). The results come back in the order of `files`.
 /// `opts.cancel` stops it: each worker checks the token before it takes a file (and the text
