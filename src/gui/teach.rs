@@ -319,13 +319,7 @@ impl Teach {
             let r = spec
                 .check()
                 .map_err(planner::PlanError::from)
-                .and_then(|()| {
-                    Term::ALL
-                        .into_iter()
-                        .filter(|&t| spec.terms[t] > 0.0)
-                        .map(|t| planner::plan(&spec, t, target))
-                        .collect::<Result<Vec<_>, planner::PlanError>>()
-                });
+                .and_then(|()| planner::plan_every_term(&spec, target));
             PlanCache(spec, target, r, planner::log_sentence(&spec))
         });
         &c.2

@@ -243,8 +243,9 @@ pub(crate) fn header_names(path: &Path) -> Result<Option<Vec<String>>, LoadError
 }
 
 pub(crate) fn read_column(path: &Path, opts: &LoadOptions) -> Result<RawColumn, LoadError> {
-    let mut cols = read_columns(path, opts, std::slice::from_ref(&opts.column))?;
-    Ok(cols.remove(0))
+    read_columns(path, opts, std::slice::from_ref(&opts.column))?
+        .pop()
+        .ok_or_else(|| LoadError::format(path, "no column read"))
 }
 
 /// One column being read: where it is, what it is called, what has been read.

@@ -386,6 +386,15 @@ pub struct PlanReport {
     pub plans: Vec<Plan>,
 }
 
+/// The plan of every term the spec sets (a value above 0), in [`Term::ALL`]'s order.
+pub fn plan_every_term(spec: &TheorySpec, target: Target) -> Result<Vec<Plan>, PlanError> {
+    Term::ALL
+        .into_iter()
+        .filter(|&t| spec.terms[t] > 0.0)
+        .map(|t| plan(spec, t, target))
+        .collect()
+}
+
 /// The plans for `term`, or for every term the spec sets (None), against `target`.
 pub fn plan_report(
     spec: &TheorySpec,
@@ -393,20 +402,13 @@ pub fn plan_report(
     target: Target,
     unit: &str,
 ) -> Result<PlanReport, PlanError> {
-    let terms: Vec<Term> = match term {
-        Some(t) => vec![t],
-        None => Term::ALL
-            .into_iter()
-            .filter(|&t| spec.terms[t] > 0.0)
-            .collect(),
+    let plans = match term {
+        Some(t) => vec![plan(spec, t, target)?],
+        None => plan_every_term(spec, target)?,
     };
-    if terms.is_empty() {
+    if plans.is_empty() {
         return Err(PlanError::NoTerms);
     }
-    let plans = terms
-        .iter()
-        .map(|&t| plan(spec, t, target))
-        .collect::<Result<Vec<_>, PlanError>>()?;
     Ok(PlanReport {
         sentence: log_sentence(spec),
         unit: unit.to_string(),
