@@ -880,3 +880,23 @@ fn theory_envelope_plan_and_exercise_refuse_bad_input() {
     assert_eq!(code, Some(0), "{err}");
     assert!(!out.contains("NaN") && !out.contains("null,"), "{out}");
 }
+
+/// `kalibr --inflate` takes a finite factor ≥ 1: below 1, 0, negative, nan, inf or not a number
+/// is refused in one line (exit 2), before the log is read, and `--out` is not written.
+#[test]
+fn kalibr_refuses_an_inflation_factor_below_one_or_not_a_number() {
+    let out = dir().join("inflated.yaml");
+    let o = out.to_str().unwrap();
+    for bad in ["0.5", "0", "-3", "nan", "inf", "ten", ""] {
+        let flag = format!("--inflate={bad}");
+        let (code, stdout, err) = run(&["kalibr", &flag, "--out", o]);
+        assert_eq!(code, Some(2), "{bad}: {err}");
+        assert!(stdout.is_empty(), "{bad}");
+        assert!(!err.contains("panicked"), "{err}");
+        assert!(
+            err.contains("inflation factor") || err.contains("--inflate"),
+            "{bad}: {err}"
+        );
+        assert!(!out.exists(), "{bad}: a file was written");
+    }
+}

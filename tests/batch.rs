@@ -330,3 +330,45 @@ fn a_cancelled_lot_analyses_no_file() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// The lot outlier rule on values drawn directly: a unit-to-unit spread of 10 % (CV) and each
+/// unit's own estimation noise (2 %, as N on a 1 h log; its 68 % interval given). Per statistic, a clean lot of 5,
+/// 6, 10, 24 or 50 units gets any flag in at most 6 % of 10⁴ lots (the rule is calibrated at
+/// 5 %); in lots of 6, a unit at 2× the lot's median is flagged in at least 90 % of lots. The
+/// old rule (median ± 3·1.4826·MAD) flagged 21 % of clean lots of 6; `examples/lot_outliers.rs`
+/// prints the whole table, with 1.5×.
+#[test]
+fn lot_outliers_hold_their_false_alarm_rate_from_5_to_50_units() {
+    use gyrolab::core::session::lot::{UnitValue, outliers};
+    let mut rng = gyrolab::core::simulate::Rng::new(7);
+    let mut lot = |n: usize, bad: f64| -> Vec<UnitValue> {
+        (0..n)
+            .map(|i| {
+                let f = if i == 0 { bad } else { 1.0 };
+                let v = f * (0.1 * rng.normal() + 0.02 * rng.normal()).exp();
+                UnitValue {
+                    value: v,
+                    lo: Some(v * (-0.02f64).exp()),
+                    hi: Some(v * 0.02f64.exp()),
+                }
+            })
+            .collect()
+    };
+    let lots = 10_000;
+    for n in [5, 6, 10, 24, 50] {
+        let flagged = (0..lots)
+            .filter(|_| !outliers(&lot(n, 1.0)).is_empty())
+            .count();
+        let pct = 100.0 * flagged as f64 / lots as f64;
+        eprintln!("{n} units: a clean lot flagged in {pct:.2} %");
+        assert!(pct <= 6.0, "{n} units: {pct} %");
+        // the rule is not idle: near its budget, not far below
+        assert!(pct >= 3.0, "{n} units: {pct} %");
+    }
+    let caught = (0..lots)
+        .filter(|_| outliers(&lot(6, 2.0)).contains(&0))
+        .count();
+    let pct = 100.0 * caught as f64 / lots as f64;
+    eprintln!("a unit at 2× in a lot of 6: flagged in {pct:.1} %");
+    assert!(pct >= 90.0, "{pct} %");
+}

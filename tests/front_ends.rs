@@ -100,6 +100,19 @@ fn the_windows_kalibr_export_of_a_moving_log_is_refused_as_the_cli_refuses_it() 
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     assert_eq!(window, String::from_utf8_lossy(&r.stdout));
     assert!(window.contains("gyroscope_noise_density"), "{window}");
+    // --inflate below 1 or not a number: refused, one line, nothing written
+    for bad in ["0.5", "nan", "x"] {
+        let r = bin()
+            .arg("kalibr")
+            .arg(&log)
+            .args(["--allow-motion", "--inflate", bad])
+            .output()
+            .unwrap();
+        assert_eq!(r.status.code(), Some(2), "{bad}");
+        let e = String::from_utf8_lossy(&r.stderr);
+        assert!(e.contains("inflation factor"), "{bad}: {e}");
+        assert!(r.stdout.is_empty());
+    }
 }
 
 #[test]

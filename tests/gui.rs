@@ -828,10 +828,14 @@ fn a_folder_opens_as_a_lot_checked_against_a_spec() {
     );
     assert_eq!(strips.len(), 1);
     // sort by N, largest first: the noisy unit on top
-    // the header's button comes before the statistics table's row "N"
-    h.get_all_by_label("N").next().unwrap().click();
+    // in the spec's unit (its ARW line); the header's button comes before the statistics
+    // table's row of the same name
+    h.get_all_by_label("N [deg/sqrt(h)]")
+        .next()
+        .unwrap()
+        .click();
     h.run();
-    h.get_by_label("N (asc)").click();
+    h.get_by_label("N [deg/sqrt(h)] (asc)").click();
     h.run();
     let l = h.state().lot.as_ref().unwrap();
     assert_eq!(l.sort, (gyrolab::core::session::lot::LotColumn::N, true));

@@ -274,3 +274,112 @@ fn terms_absent_from_the_data_take_no_share_of_k() {
     }
     assert_eq!(others[1], seeds as usize);
 }
+
+/// A log whose Allan deviation has a bump at the first octave (σ(2τ₀) above σ(τ₀)), as a
+/// sensor's internal filter or a vibration makes one: N (and K where `k` > 0) from the
+/// simulator, plus white noise through a 4-tap moving average (`sine` false) or a sinusoid at
+/// fs/8 (`sine` true). One hour at 100 Hz.
+fn bumped_curve(seed: u64, k: f64, sine: bool) -> AllanCurve {
+    let spec = SimSpec {
+        terms: Terms::default().with(Term::N, 0.01).with(Term::K, k),
+        rate_hz: 100.0,
+        duration_s: 3600.0,
+        seed,
+        ..Default::default()
+    };
+    let mut y = simulate::simulate(&spec).unwrap().samples;
+    if sine {
+        let phase = seed as f64 * 0.7;
+        for (i, v) in y.iter_mut().enumerate() {
+            *v += 0.3 * (2.0 * std::f64::consts::PI * i as f64 / 8.0 + phase).sin();
+        }
+    } else {
+        let mut rng = simulate::Rng::new(seed + 1000);
+        let w: Vec<f64> = (0..y.len() + 3).map(|_| 0.5 * rng.normal()).collect();
+        for (i, v) in y.iter_mut().enumerate() {
+            *v += (w[i] + w[i + 1] + w[i + 2] + w[i + 3]) / 4.0;
+        }
+    }
+    allan::allan_deviation_owned(
+        y,
+        100.0,
+        Unit::DegPerS,
+        &AllanOptions {
+            estimator: Estimator::Overlapping,
+            grid: TauGrid::Octave,
+            ..Default::default()
+        },
+    )
+    .unwrap()
+}
+
+/// IEEE 952 reads K on the rate-random-walk region, on the long-τ side of the minimum: a bump at
+/// the first octave is never taken for it (the old rule, "the closest +1/2 slope anywhere",
+/// read K there and extrapolated it to τ = 3 s). With K in the log the read-off finds it on the
+/// long-τ side (within a factor 2 of the truth in at least 90 % of the seeds: a one-segment
+/// read-off scatters); without, K is unresolved, with the curve's bound above 0, or a small
+/// value from the long-τ scatter. 50 seeds each of the two bumps.
+#[test]
+fn a_bump_at_the_first_octave_is_never_read_as_k() {
+    let k_true = 3e-3;
+    let mut resolved_with_k = [0u32; 2];
+    let mut within_2x = 0;
+    for (si, sine) in [false, true].into_iter().enumerate() {
+        for seed in 0..50 {
+            for k in [0.0, k_true] {
+                let c = bumped_curve(seed, k, sine);
+                let p = &c.points;
+                assert!(
+                    p[1].adev > p[0].adev,
+                    "seed {seed}: no bump ({} then {})",
+                    p[0].adev,
+                    p[1].adev
+                );
+                let s = fit::read_slopes(&c);
+                let tau_min = s.tau_at_min_s.unwrap();
+                let e = &s.terms[Term::K];
+                match e.value {
+                    Some(v) => {
+                        let (a, _) = e.tau_range_s.unwrap();
+                        // the bump is at 0.01…0.04 s, N's white noise rules to ~30 s
+                        assert!(
+                            a >= 1.0,
+                            "seed {seed} sine {sine} K {k}: K = {v} read at τ = {a} s, on the short-τ side (the lowest point is at {tau_min} s)"
+                        );
+                        if k > 0.0 {
+                            within_2x += (0.5..=2.0).contains(&(v / k)) as u32;
+                            resolved_with_k[si] += 1;
+                        } else {
+                            // a K found in a log without one can only be the long-τ scatter
+                            assert!(
+                                v < 3e-4,
+                                "seed {seed} sine {sine}: K = {v} without K in the log"
+                            );
+                        }
+                    }
+                    None => {
+                        assert!(e.hi.is_some_and(|h| h > 0.0), "no bound: {e:?}");
+                        assert!(
+                            e.warnings
+                                .iter()
+                                .any(|w| w.kind == fit::CaveatKind::NoSlope),
+                            "{:?}",
+                            e.warnings
+                        );
+                    }
+                }
+            }
+        }
+    }
+    let resolved: u32 = resolved_with_k.iter().sum();
+    eprintln!(
+        "K resolved on the long-τ side in {resolved_with_k:?} of 50 seeds (moving average, sine), within a factor 2 of the truth in {within_2x}/{resolved}"
+    );
+    // measured: [48, 49] resolved, 96/97 within a factor 2 (a one-segment read-off scatters
+    // from 0.40 to 1.42 of the truth)
+    assert!(
+        resolved_with_k.iter().all(|&r| r >= 45),
+        "{resolved_with_k:?}"
+    );
+    assert!(within_2x * 100 >= resolved * 90, "{within_2x}/{resolved}");
+}

@@ -132,7 +132,7 @@ fn results_do_not_depend_on_the_thread_count() {
 #[test]
 fn kalibr_takes_the_worst_axis_in_si() {
     let r = analyse(2);
-    let imu = kalibr::kalibr_imu(&r, None, KalibrFrom::Slopes, None).unwrap();
+    let imu = kalibr::kalibr_imu(&r, None, KalibrFrom::Slopes, None, Default::default()).unwrap();
     let get = |k: &str| imu.values.iter().find(|v| v.key == k).unwrap();
     let g = get("gyroscope_noise_density");
     assert!(g.axis.starts_with("gyro_z_dps"), "{}", g.axis);
@@ -143,7 +143,14 @@ fn kalibr_takes_the_worst_axis_in_si() {
     assert!((a.value / (N[5] * 9.80665) - 1.0).abs() < 0.05);
     assert_eq!(imu.update_rate, RATE);
     // a named axis
-    let x = kalibr::kalibr_imu(&r, Some("/imu"), KalibrFrom::Fit, Some("x")).unwrap();
+    let x = kalibr::kalibr_imu(
+        &r,
+        Some("/imu"),
+        KalibrFrom::Fit,
+        Some("x"),
+        Default::default(),
+    )
+    .unwrap();
     assert!(x.values.iter().all(|v| v.axis.contains("_x")));
     assert_eq!(x.rostopic, "/imu");
     assert!(imu.notes.iter().any(|n| n.contains("placeholder")));
@@ -165,12 +172,62 @@ fn kalibr_takes_the_worst_axis_in_si() {
             assert!(v.parse::<f64>().unwrap() > 0.0, "{l}");
         }
     }
+    // provenance: each value's source, estimator, 68 % interval (or that it is a bound), the
+    // log's length; not inflated
+    assert!(
+        yaml.contains(&format!(
+            "from a static log of {} s (120000 samples at 100.000 Hz)",
+            DURATION
+        )),
+        "{yaml}"
+    );
+    assert!(yaml.contains("not inflated"), "{yaml}");
+    for v in &imu.values {
+        let line = yaml
+            .lines()
+            .find(|l| l.starts_with(&format!("#   {}: measured ", v.key)))
+            .unwrap_or_else(|| panic!("{}\n{yaml}", v.key));
+        assert!(line.contains("OADEV"), "{line}");
+        match (v.lo, v.hi) {
+            (Some(lo), Some(hi)) => {
+                assert!(lo <= v.measured && v.measured <= hi, "{v:?}");
+                assert!(line.contains("at 68 %"), "{line}");
+            }
+            _ => assert!(
+                line.contains("a bound") && line.contains("not resolved"),
+                "{line}"
+            ),
+        }
+        assert_eq!(v.value, v.measured);
+    }
+    // --inflate: every value × F, the factor and the measured values in the comments
+    let f = kalibr::Inflate::new(10.0).unwrap();
+    let big = kalibr::kalibr_imu(&r, None, KalibrFrom::Slopes, None, f).unwrap();
+    for (a, b) in imu.values.iter().zip(&big.values) {
+        assert_eq!(b.value, 10.0 * a.value);
+        assert_eq!(b.measured, a.measured);
+    }
+    let yaml10 = big.to_yaml("six.csv");
+    assert!(
+        yaml10.contains("Every value below is 10 x the measured one (--inflate 10)"),
+        "{yaml10}"
+    );
+    for bad in [0.5, f64::NAN, f64::INFINITY, 0.0, -2.0] {
+        assert!(kalibr::Inflate::new(bad).is_err(), "{bad}");
+    }
     // gyro channels only: a clear error
     let gyro_only = MultiReport {
         input: r.input.clone(),
         channels: r.channels[..3].to_vec(),
     };
-    let e = kalibr::kalibr_imu(&gyro_only, None, KalibrFrom::Slopes, None).unwrap_err();
+    let e = kalibr::kalibr_imu(
+        &gyro_only,
+        None,
+        KalibrFrom::Slopes,
+        None,
+        Default::default(),
+    )
+    .unwrap_err();
     assert!(e.to_string().contains("needs accel channels"), "{e}");
 }
 

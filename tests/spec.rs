@@ -292,7 +292,7 @@ fn the_adis16405_against_its_datasheet() {
         .unwrap();
     assert_eq!(k.verdict, Verdict::Unresolved, "{k:?}");
     assert!(
-        k.rule.contains("extrapolated") || k.rule.contains("no clear"),
+        k.rule.contains("no +1/2 region right of the minimum") && k.rule.contains("K <"),
         "{}",
         k.rule
     );
@@ -448,4 +448,77 @@ fn the_command_and_its_exit_codes() {
     Spec::parse(&String::from_utf8_lossy(&t.stdout)).unwrap();
     let missing = common::bin().arg("check").arg(&sample).output().unwrap();
     assert_eq!(missing.status.code(), Some(2));
+}
+
+/// A check never passes what it did not check: a gyro log against a spec of accelerometer
+/// lines only, and against a spec whose every limit is unresolved (K on the 2 h sample, where
+/// the curve has no +1/2 region), are exit 3 with the reason on the verdict line; a spec of
+/// typical values only is exit 0 and says that nothing was limited, with the % of typ.
+#[test]
+fn a_check_that_checked_nothing_does_not_pass() {
+    let dir = std::env::temp_dir().join(format!("gyrolab-spec-nothing-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let sample =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("sample-data/static_100hz_2h.csv.gz");
+    let run = |name: &str, body: &str| {
+        let p = dir.join(name);
+        std::fs::write(&p, format!("part = \"sample\"\nsource = \"test\"\n{body}")).unwrap();
+        let o = common::bin()
+            .arg("check")
+            .arg(&sample)
+            .args(["--channels", "rate", "--units", "deg/s", "--spec"])
+            .arg(&p)
+            .output()
+            .unwrap();
+        (
+            o.status.code(),
+            String::from_utf8_lossy(&o.stdout).to_string(),
+        )
+    };
+    let (code, text) = run(
+        "accel.toml",
+        "[accel.velocity_random_walk]\nunit = \"m/s/sqrt(h)\"\nmax = 0.1\n",
+    );
+    assert_eq!(code, Some(3), "{text}");
+    assert!(
+        text.contains("verdict: UNRESOLVED (exit 3): nothing was checked: the log has gyro axes, the spec only accel lines"),
+        "{text}"
+    );
+    let (code, text) = run(
+        "k.toml",
+        "[gyro.rate_random_walk]\nunit = \"deg/h/sqrt(h)\"\nmax = 30.0\n",
+    );
+    assert_eq!(code, Some(3), "{text}");
+    assert!(
+        text.contains("nothing was judged: every one of the 1 limits is unresolved"),
+        "{text}"
+    );
+    let (code, text) = run(
+        "typ.toml",
+        "[gyro.angle_random_walk]\nunit = \"deg/sqrt(h)\"\ntyp = 0.3\n",
+    );
+    assert_eq!(code, Some(0), "{text}");
+    assert!(
+        text.contains(
+            "verdict: INFO (exit 0): nothing was limited: the spec has typical values only"
+        ),
+        "{text}"
+    );
+    // the sample's N is 0.3 deg/√h: about 100 % of typ
+    let json = {
+        let p = dir.join("typ.toml");
+        let o = common::bin()
+            .arg("check")
+            .arg(&sample)
+            .args(["--channels", "rate", "--units", "deg/s", "--json", "--spec"])
+            .arg(&p)
+            .output()
+            .unwrap();
+        serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap()
+    };
+    let pct = json["channels"][0]["checks"][0]["margin_pct"]
+        .as_f64()
+        .unwrap();
+    assert!((90.0..110.0).contains(&pct), "{pct} % of typ");
+    std::fs::remove_dir_all(&dir).ok();
 }

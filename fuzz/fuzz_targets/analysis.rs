@@ -5,7 +5,7 @@
 use gyrolab::core::log::Series;
 use gyrolab::core::timeseries::arma::Order;
 use gyrolab::core::session::ModelSettings;
-use gyrolab::core::units::Unit;
+use gyrolab::core::units::{Term, Terms, Unit};
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
@@ -44,6 +44,19 @@ fuzz_target!(|data: &[u8]| {
         allan_curve: data.len() % 3 != 0,
         ..Default::default()
     };
+    // the lot outlier rule on arbitrary values (NaN, 0, negative, huge) and intervals
+    let units: Vec<gyrolab::core::session::lot::UnitValue> = samples
+        .chunks(3)
+        .take(60)
+        .map(|c| gyrolab::core::session::lot::UnitValue {
+            value: c[0],
+            lo: c.get(1).copied(),
+            hi: c.get(2).copied(),
+        })
+        .collect();
+    for i in gyrolab::core::session::lot::outliers(&units) {
+        assert!(i < units.len());
+    }
     if let Ok(r) = gyrolab::core::noise::allan_report(&series, &all) {
         assert_eq!(r.deviations.len(), 12);
         // the guided reading of any report, its text, its cursor and its marks on the figure

@@ -116,7 +116,14 @@ pub(crate) fn print_multi(rep: &MultiReport, out: &mut dyn Write) -> std::io::Re
     for w in &rep.input.warnings {
         writeln!(out, "  ! {w}")?;
     }
-    let v = |e: Option<&TermEstimate>| fmt_opt(e.and_then(|e| e.value));
+    let v = |e: Option<&TermEstimate>| match e {
+        Some(TermEstimate {
+            value: None,
+            hi: Some(h),
+            ..
+        }) => format!("< {}", fmt_opt(Some(*h))),
+        _ => fmt_opt(e.and_then(|e| e.value)),
+    };
     writeln!(
         out,
         "\n  {:<10} {:>9} {:>9} {:<7} | fit: {:>11} {:>11} {:>11} | slopes: {:>11} {:>11} {:>11}",

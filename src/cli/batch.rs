@@ -109,7 +109,14 @@ pub(crate) fn batch_cmd(b: &BatchArgs, out: &mut dyn Write) -> Result<u8, CliErr
         let report = lot::BatchReport { summary, results };
         crate::core::export::write_json(&mut *out, &report).map_err(CliError::from)?;
     } else {
-        print_batch(&results, &summary.stats, summary.verdict, out).map_err(io)?;
+        print_batch(
+            &results,
+            &summary.stats,
+            summary.verdict,
+            spec.as_ref(),
+            out,
+        )
+        .map_err(io)?;
     }
     Ok(code)
 }
@@ -118,15 +125,31 @@ pub(crate) fn print_batch(
     results: &[crate::core::session::lot::FileResult],
     stats: &[crate::core::session::lot::LotStat],
     verdict: Option<crate::core::noise::spec::Verdict>,
+    spec: Option<&crate::core::noise::spec::Spec>,
     out: &mut dyn Write,
 ) -> std::io::Result<()> {
+    use crate::core::session::lot::{LotQuantity, lot_scale};
     let f = |v: Option<f64>| {
         v.map(|v| crate::core::units::sig(v, 3))
             .unwrap_or_else(|| "—".into())
     };
+    // each value in the spec's unit where it has a line, else the term's own; % of typ
+    let cell = |a: &crate::core::session::lot::AxisRow, q: LotQuantity| {
+        let sc = lot_scale(a.units, q, spec);
+        let e = q.of(a);
+        let v = match (e.value, e.hi) {
+            (None, Some(h)) => format!("< {}", f(sc.of(Some(h)))),
+            (v, _) => f(sc.of(v)),
+        };
+        let pct = sc
+            .pct_of_typ(e.value)
+            .map(|p| format!(" ({p:.0} %)"))
+            .unwrap_or_default();
+        format!("{v} {}{pct}", sc.unit)
+    };
     writeln!(
         out,
-        "{:<40} {:<12} {:>10} {:>10} {:>10} {:<10}",
+        "{:<40} {:<12} {:>24} {:>24} {:>24} {:<10}",
         "file", "axis", "N", "σ_min", "K", "verdict"
     )?;
     for r in results {
@@ -137,31 +160,35 @@ pub(crate) fn print_batch(
         for a in &r.axes {
             writeln!(
                 out,
-                "{:<40} {:<12} {:>10} {:>10} {:>10} {:<10}",
+                "{:<40} {:<12} {:>24} {:>24} {:>24} {:<10}",
                 r.path,
                 a.axis,
-                f(a.n.value),
-                f(a.sigma_min.value),
-                f(a.k.value),
+                cell(a, LotQuantity::N),
+                cell(a, LotQuantity::SigmaMin),
+                cell(a, LotQuantity::K),
                 a.check.as_ref().map(|c| c.verdict.name()).unwrap_or("")
             )?;
         }
     }
     writeln!(
         out,
-        "\nlot statistics (outliers: outside median ± 3 × 1.4826·MAD):"
+        "\nlot statistics (outliers: outside the others' Student-t prediction interval on a log scale; a lot with none gets a flag on a statistic with chance ≤ {} %):",
+        crate::core::session::lot::OUTLIER_FALSE_ALARM * 100.0
     )?;
     for s in stats {
+        let sc = lot_scale(s.units, s.term, spec);
+        let g = |v: f64| f(sc.of(Some(v)));
         writeln!(
             out,
-            "  {:<12} {:<9} n={:<3} mean {} sd {} min {} max {} (worst {}){}",
+            "  {:<12} {:<9} n={:<3} mean {} sd {} min {} max {} {} (worst {}){}",
             s.axis,
             s.term,
             s.count,
-            f(Some(s.mean)),
-            f(Some(s.sd)),
-            f(Some(s.min)),
-            f(Some(s.max)),
+            g(s.mean),
+            g(s.sd),
+            g(s.min),
+            g(s.max),
+            sc.unit,
             s.worst,
             if s.outliers.is_empty() {
                 String::new()

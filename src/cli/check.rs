@@ -134,8 +134,9 @@ pub(crate) fn print_check(
     }
     writeln!(
         out,
-        "\nverdict: {} (exit {})",
+        "\nverdict: {} (exit {}): {}",
         r.verdict.name().to_uppercase(),
-        r.verdict.exit_code()
+        r.verdict.exit_code(),
+        r.verdict_note
     )
 }

@@ -29,6 +29,10 @@ pub struct KalibrArgs {
     /// write the file even when the log seems to move (its numbers then describe the motion)
     #[arg(long)]
     pub allow_motion: bool,
+    /// multiply every value by F ≥ 1 for what the static model leaves out (the factor and the
+    /// measured values go in the file's comments)
+    #[arg(long, value_name = "F", default_value_t = crate::core::noise::kalibr::Inflate::default())]
+    pub inflate: crate::core::noise::kalibr::Inflate,
 }
 
 pub(crate) fn kalibr_cmd(k: &KalibrArgs, out: &mut dyn Write) -> Result<(), CliError> {
@@ -51,6 +55,7 @@ pub(crate) fn kalibr_cmd(k: &KalibrArgs, out: &mut dyn Write) -> Result<(), CliE
             axis: k.axis.clone(),
             rostopic: k.rostopic.clone(),
             allow_motion: k.allow_motion,
+            inflate: k.inflate,
         },
         ..SessionSettings::default()
     };

@@ -100,6 +100,7 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec
         .spec
         .as_ref()
         .map(|s| (s.spec.part.clone(), s.path.clone()));
+    let spec_lines = app.spec.as_ref().map(|s| s.spec.clone());
     let check_from = app.settings.check_from;
     let Some(lot) = app.lot.as_mut() else { return };
     ui.heading("Lot");
@@ -185,8 +186,11 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec
         .map(|a| a.units)
         .next()
         .unwrap_or_default();
+    // each column in the spec's unit where it has a line, else the term's own unit
+    let scale = |q: lot::LotQuantity| lot::lot_scale(units, q, spec_lines.as_ref());
+    let scales = lot::LotQuantity::ALL.map(scale);
     ui.label(format!(
-        "{} [{units}]; * a robust outlier. Click a unit to open it.",
+        "{}; * an outlier (outside the other units' prediction interval; a clean lot gets a flag on a statistic with chance ≤ 5 %). Click a unit to open it.",
         check_from.describe()
     ));
     let order = lot::order_by(&lot.results, &lot.axis, lot.sort.0, lot.sort.1);
@@ -201,12 +205,13 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec
         .striped(true)
         .num_columns(5)
         .show(ui, |ui| {
+            let head = |i: usize, name: &str| format!("{name} [{}]", scales[i].unit);
             for (col, name) in [
-                (LotColumn::File, "unit"),
-                (LotColumn::N, "N"),
-                (LotColumn::SigmaMin, "σ_min"),
-                (LotColumn::K, "K"),
-                (LotColumn::Verdict, "verdict"),
+                (LotColumn::File, "unit".to_string()),
+                (LotColumn::N, head(0, "N")),
+                (LotColumn::SigmaMin, head(1, "σ_min")),
+                (LotColumn::K, head(2, "K")),
+                (LotColumn::Verdict, "verdict".to_string()),
             ] {
                 let arrow = match sort {
                     (c, false) if c == col => " (asc)",
@@ -257,9 +262,18 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec
                     ui.end_row();
                     continue;
                 };
-                for term in lot::LotQuantity::ALL {
+                for (qi, term) in lot::LotQuantity::ALL.into_iter().enumerate() {
                     let mark = if outlier(&r.path, term) { " *" } else { "" };
-                    ui.label(format!("{}{mark}", fmt(term.of(a).value)));
+                    let e = term.of(a);
+                    let sc = &scales[qi];
+                    let text = match (e.value, e.hi) {
+                        (None, Some(h)) => format!("< {}", fmt(sc.of(Some(h)))),
+                        (v, _) => format!("{}{mark}", fmt(sc.of(v))),
+                    };
+                    let label = ui.label(text);
+                    if let Some(p) = sc.pct_of_typ(e.value) {
+                        label.on_hover_text(format!("{p:.0} % of the datasheet's typical value"));
+                    }
                 }
                 match &a.check {
                     Some(c) => {
@@ -296,9 +310,10 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec
         }
         ui.end_row();
         for s in lot.stats.iter().filter(|s| s.axis == lot.axis) {
-            ui.label(s.term.label());
+            let sc = scale(s.term);
+            ui.label(format!("{} [{}]", s.term.label(), sc.unit));
             for v in [s.mean, s.sd, s.min, s.max] {
-                ui.label(sig(v, 3));
+                ui.label(sig(v * sc.factor, 3));
             }
             ui.label(
                 s.outliers

@@ -24,12 +24,13 @@ pub fn check_report(r: &CheckReport, figure_svg: Option<&str>, version: &str) ->
     ));
     s.push_str("<style>body{font-family:sans-serif;margin:2em;max-width:70em}table{border-collapse:collapse;margin:0.5em 0 1.5em}td,th{border:1px solid #ccc;padding:0.25em 0.6em;text-align:left}td.v{color:white;font-weight:bold}small{color:#555}</style>\n</head><body>\n");
     s.push_str(&format!(
-        "<h1>{} against {}</h1>\n<p style=\"font-size:1.4em\">verdict: <b style=\"color:{}\">{}</b> (exit code {})</p>\n",
+        "<h1>{} against {}</h1>\n<p style=\"font-size:1.4em\">verdict: <b style=\"color:{}\">{}</b> (exit code {}): {}</p>\n",
         e(&r.input.path),
         e(&r.spec.part),
         colour(r.verdict),
         r.verdict.name().to_uppercase(),
-        r.verdict.exit_code()
+        r.verdict.exit_code(),
+        e(&r.verdict_note)
     ));
     s.push_str(&format!(
         "<p>Spec: {} — {}. Compared: {}. Against a max: pass when the 68 % interval's upper end is below the limit, fail when its lower end is above, marginal when it straddles; against a typ: the ratio, no verdict; unresolved: the log cannot resolve the term.</p>\n",
@@ -124,14 +125,17 @@ pub fn lot_report(
             _ => String::new(),
         }
     ));
-    s.push_str("<h2>Lot statistics</h2>\n<p>Outliers: outside median ± 3 × 1.4826·MAD.</p>\n<table><tr><th>axis</th><th>term</th><th>units</th><th>n</th><th>mean</th><th>sd</th><th>median</th><th>min</th><th>max</th><th>worst</th><th>outliers</th></tr>\n");
+    s.push_str("<h2>Lot statistics</h2>\n<p>Outliers: a unit outside the other units' Student-t prediction interval (log scale, widened by the unit's own interval where it is wider); a lot with no outlier gets any flag on one statistic with chance ≤ 5 %.</p>\n<table><tr><th>axis</th><th>term</th><th>units</th><th>n</th><th>mean</th><th>sd</th><th>median</th><th>min</th><th>max</th><th>worst</th><th>outliers</th></tr>\n");
+    use crate::core::session::lot::{LotQuantity, lot_scale};
     for st in stats {
+        let sc = lot_scale(st.units, st.term, spec);
+        let f = |v: Option<f64>| f(sc.of(v));
         s.push_str(&format!(
             "<tr{}><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
             if st.outliers.is_empty() { "" } else { " class=\"bad\"" },
             e(&st.axis),
             st.term,
-            e(st.units.symbol()),
+            e(&sc.unit),
             st.count,
             f(Some(st.mean)),
             f(Some(st.sd)),
@@ -154,15 +158,32 @@ pub fn lot_report(
         }
         for a in &r.axes {
             let v = a.check.as_ref().map(|c| c.verdict);
+            // each value in the spec's unit where it has a line, else the term's own; % of typ
+            let cell = |q: LotQuantity| {
+                let sc = lot_scale(a.units, q, spec);
+                let est = q.of(a);
+                let value = match (est.value, est.hi) {
+                    (None, Some(h)) => format!("&lt; {}", f(sc.of(Some(h)))),
+                    (x, _) => f(sc.of(x)),
+                };
+                let pct = sc
+                    .pct_of_typ(est.value)
+                    .map(|p| format!(" ({p:.0} % of typ)"))
+                    .unwrap_or_default();
+                format!("{value} {}{pct}", e(&sc.unit))
+            };
             s.push_str(&format!(
-                "<tr{}><td>{}</td><td>{} [{}]</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
-                if v == Some(Verdict::Fail) { " class=\"bad\"" } else { "" },
+                "<tr{}><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
+                if v == Some(Verdict::Fail) {
+                    " class=\"bad\""
+                } else {
+                    ""
+                },
                 e(&r.path),
                 e(&a.axis),
-                e(a.units.symbol()),
-                f(a.n.value),
-                f(a.sigma_min.value),
-                f(a.k.value),
+                cell(LotQuantity::N),
+                cell(LotQuantity::SigmaMin),
+                cell(LotQuantity::K),
                 v.map(|v| v.name()).unwrap_or("")
             ));
         }

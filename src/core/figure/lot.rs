@@ -1,7 +1,7 @@
 //! A lot of units ([`crate::core::session::lot`]) as figure models: each axis's Allan curves overlaid,
 //! one colour per unit (failing units red, on top), with the curve the datasheet implies
 //! dashed; and each term's strip plot, a dot per unit and axis with its 68 % interval, failing
-//! units and robust outliers ringed, the datasheet's maximum as a dashed line.
+//! units and outliers ringed, the datasheet's maximum as a dashed line.
 
 use super::model::{Axis, Figure, Item, Marker, Scale, Shape, linear_range};
 use super::{ALERT_COLOR, Corner, Rgb};
@@ -184,7 +184,7 @@ pub fn lot_strip(t: &LotTerm) -> Figure {
     }
     if !rings_out.is_empty() {
         under.push(Item::new(
-            Some("outlier (3 robust σ)"),
+            Some("outlier (t prediction, 5 %)"),
             Rgb(255, 193, 7),
             Shape::Markers {
                 points: rings_out,

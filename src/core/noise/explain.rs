@@ -126,8 +126,9 @@ pub fn reading(report: &AllanReport) -> Reading {
                     at,
                     t.adev_line(v, at),
                     format!(
-                        "the {} line through the curve's point of nearest slope, read at τ = {} s",
+                        "the {} line through the point of nearest slope in its region {} the minimum, read at τ = {} s",
                         t.slope_text(),
+                        if t == Term::N { "left of" } else { "right of" },
                         sig(at, 3)
                     ),
                 )

@@ -969,6 +969,22 @@ pub struct SlopeReadoff {
     /// the minimum of the Allan deviation (native rate units) and where it is (s)
     pub sigma_min: Option<f64>,
     pub tau_at_min_s: Option<f64>,
+    /// stretches with a term's slope on the side of the minimum where that term is not read
+    /// (a +1/2 stretch at short τ, a −1/2 run at long τ): reported, never used for a term
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub elsewhere: Vec<StraySlope>,
+}
+
+/// A stretch of a deviation curve with a term's slope where the term is not read.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+pub struct StraySlope {
+    /// the term whose slope it has (N: −1/2, K: +1/2)
+    pub term: Term,
+    /// the stretch's mean slope
+    pub slope: f64,
+    pub tau_range_s: (f64, f64),
+    /// what it may be
+    pub text: String,
 }
 
 /// A point of a deviation curve as the slope read-off sees it: τ (s), the deviation and its
@@ -1001,44 +1017,135 @@ pub const ALLAN_READ_OFF: ReadOff = ReadOff {
     b_factor: BIAS_INSTABILITY_FACTOR,
 };
 
-fn slope_line(pts: &[CurvePoint], units: Unit, term: Term, target: f64, read: f64) -> TermEstimate {
+/// How far (in slope) a segment may be from a term's ±1/2 and still belong to its region.
+pub const SLOPE_REGION_TOLERANCE: f64 = 0.25;
+/// Within this distance of ±1/2 the slope is clear; between it and the region tolerance the
+/// value is given with a caveat that leaves a datasheet check unresolved.
+const CLEAR_SLOPE: f64 = 0.1;
+
+/// N's or K's read-off by region (IEEE Std 952): N on a −1/2 region on the short-τ side of the
+/// minimum, K on a +1/2 region on its long-τ side. `min` is the index of the curve's lowest
+/// point; segment j joins points j and j+1. The value is the term's line through the left end
+/// of the segment nearest the slope on its side, read at `read`; with no segment there within
+/// [`SLOPE_REGION_TOLERANCE`], the term is unresolved and its upper bound is the lowest of the
+/// lines through every point's upper limit (each term's line lies below the curve).
+fn slope_line(
+    pts: &[CurvePoint],
+    min: usize,
+    units: Unit,
+    term: Term,
+    read: f64,
+) -> (TermEstimate, Vec<StraySlope>) {
+    let target = if term == Term::N { -0.5 } else { 0.5 };
+    let side = if term == Term::N { "left" } else { "right" };
+    let line = |v: f64, tau: f64| 10f64.powf(v.log10() + target * (read.log10() - tau.log10()));
+    let bound = pts
+        .iter()
+        .map(|p| line(p.hi.unwrap_or(p.value), p.tau))
+        .fold(None, |b: Option<f64>, v| Some(b.map_or(v, |b| b.min(v))));
     if pts.len() < 2 {
         let mut e = TermEstimate::new(term, None, None, None, units);
         e.warnings.push("fewer than 2 points on the curve".into());
-        return e;
+        return (e, vec![]);
     }
-    let lt: Vec<f64> = pts.iter().map(|p| p.tau.log10()).collect();
-    let la: Vec<f64> = pts.iter().map(|p| p.value.log10()).collect();
-    let slopes: Vec<f64> = (0..pts.len() - 1)
-        .map(|i| (la[i + 1] - la[i]) / (lt[i + 1] - lt[i]))
+    let slopes: Vec<f64> = pts
+        .windows(2)
+        .map(|w| (w[1].value / w[0].value).log10() / (w[1].tau / w[0].tau).log10())
         .collect();
-    let (i, s) = slopes
-        .iter()
-        .enumerate()
-        .fold((0, f64::NAN), |acc, (i, s)| {
-            if acc.1.is_nan() || (s - target).abs() < (acc.1 - target).abs() {
-                (i, *s)
-            } else {
-                acc
+    let on_side = |j: usize| if term == Term::N { j < min } else { j >= min };
+    let near = |j: usize| (slopes[j] - target).abs() < SLOPE_REGION_TOLERANCE;
+    // the maximal runs of segments near the slope, and the side each lies on
+    let mut runs: Vec<(usize, usize)> = vec![];
+    for j in 0..slopes.len() {
+        if near(j) {
+            match runs.last_mut() {
+                Some((_, b)) if *b + 1 == j && on_side(j) == on_side(*b) => *b = j,
+                _ => runs.push((j, j)),
             }
+        }
+    }
+    let mut stray = vec![];
+    for &(a, b) in runs.iter().filter(|(a, _)| !on_side(*a)) {
+        // a single −1/2 segment in the scattered long-τ tail is not a region
+        if term == Term::N && b == a {
+            continue;
+        }
+        let (ta, tb) = (pts[a].tau, pts[b + 1].tau);
+        let slope = (pts[b + 1].value / pts[a].value).log10() / (tb / ta).log10();
+        let what = if term == Term::K {
+            "on the short-τ side of the minimum: a sensor's internal filter, aliasing or a vibration, not rate random walk"
+        } else {
+            "on the long-τ side of the minimum: not white noise (a periodic term's decline, or the scatter of few clusters)"
+        };
+        stray.push(StraySlope {
+            term,
+            slope,
+            tau_range_s: (ta, tb),
+            text: format!(
+                "a {} stretch at τ = {}…{} s lies {what}; not used for {}",
+                term.slope_text(),
+                sig(ta, 3),
+                sig(tb, 3),
+                term.name()
+            ),
         });
-    let at = |v: f64| 10f64.powf(v.log10() + target * (read.log10() - lt[i]));
+    }
+    let best = (0..slopes.len()).filter(|&j| on_side(j)).min_by(|&a, &b| {
+        (slopes[a] - target)
+            .abs()
+            .total_cmp(&(slopes[b] - target).abs())
+    });
+    let Some(i) = best.filter(|&i| near(i)) else {
+        let mut e = TermEstimate::new(term, None, None, bound, units);
+        e.read_tau_s = read;
+        let closest = match best {
+            Some(i) => format!(
+                "the closest slope there is {:.2} at τ = {} s",
+                slopes[i],
+                sig(pts[i].tau, 3)
+            ),
+            None => format!(
+                "the minimum is at the {} end of the τ range",
+                if term == Term::N { "short" } else { "long" }
+            ),
+        };
+        let bound_text = bound
+            .map(|b| {
+                format!(
+                    "; the curve bounds it: {} < {} {}",
+                    term.name(),
+                    sig(b, 3),
+                    e.unit
+                )
+            })
+            .unwrap_or_default();
+        e.warnings.push(Caveat::new(
+            CaveatKind::NoSlope,
+            format!(
+                "no {} region {side} of the minimum ({closest}): {} is not resolved{bound_text}",
+                term.slope_text(),
+                term.name()
+            ),
+        ));
+        for s in &stray {
+            e.warnings
+                .push(Caveat::new(CaveatKind::Note, s.text.clone()));
+        }
+        return (e, stray);
+    };
+    let s = slopes[i];
     let p = pts[i];
+    let at = |v: f64| line(v, p.tau);
     let mut e = TermEstimate::new(term, Some(at(p.value)), p.lo.map(at), p.hi.map(at), units);
     e.read_tau_s = read;
-    // the slope region: contiguous segments around i within ±0.25 of the target
-    let near = |j: usize| (slopes[j] - target).abs() < 0.25;
-    let (mut a, mut b) = (i, i);
-    while a > 0 && near(a - 1) {
-        a -= 1;
-    }
-    while b + 1 < slopes.len() && near(b + 1) {
-        b += 1;
-    }
+    let (a, b) = *runs
+        .iter()
+        .find(|(a, b)| (*a..=*b).contains(&i))
+        .unwrap_or(&(i, i));
     let (ta, tb) = (pts[a].tau, pts[b + 1].tau);
     e.tau_range_s = Some((ta, tb));
     let sign = if target < 0.0 { "−" } else { "+" };
-    if (s - target).abs() > 0.1 {
+    if (s - target).abs() > CLEAR_SLOPE {
         e.warnings.push(Caveat::new(
             CaveatKind::NoSlope,
             format!(
@@ -1058,7 +1165,11 @@ fn slope_line(pts: &[CurvePoint], units: Unit, term: Term, target: f64, read: f6
             ),
         ));
     }
-    e
+    for s in &stray {
+        e.warnings
+            .push(Caveat::new(CaveatKind::Note, s.text.clone()));
+    }
+    (e, stray)
 }
 
 /// The slope read-off of IEEE Std 952 (N at τ = 1 s, K at τ = 3 s, B from the minimum).
@@ -1083,12 +1194,24 @@ pub fn read_slopes_of(points: &[CurvePoint], units: Unit, how: &ReadOff) -> Slop
         .filter(|p| p.value.is_finite() && p.value > 0.0)
         .copied()
         .collect();
-    let n = slope_line(&pts, units, Term::N, -0.5, how.n_tau_s);
-    let k = slope_line(&pts, units, Term::K, 0.5, how.k_tau_s);
     let min = pts
         .iter()
         .enumerate()
         .min_by(|a, b| a.1.value.total_cmp(&b.1.value));
+    // the sides of N's and K's regions split at the lowest point the intervals vouch for (the
+    // lowest 68 % upper limit): a low point in the scattered few-cluster tail does not move
+    // K's region off the curve
+    let m = pts
+        .iter()
+        .enumerate()
+        .min_by(|a, b| {
+            let hi = |p: &CurvePoint| p.hi.unwrap_or(p.value);
+            hi(a.1).total_cmp(&hi(b.1))
+        })
+        .map_or(0, |(i, _)| i);
+    let (n, mut elsewhere) = slope_line(&pts, m, units, Term::N, how.n_tau_s);
+    let (k, stray_k) = slope_line(&pts, m, units, Term::K, how.k_tau_s);
+    elsewhere.extend(stray_k);
     let b = match min {
         Some((i, p)) => {
             let f = 1.0 / how.b_factor;
@@ -1122,5 +1245,6 @@ pub fn read_slopes_of(points: &[CurvePoint], units: Unit, how: &ReadOff) -> Slop
         terms: TermSet::new([n, b, k]),
         sigma_min: min.map(|(_, p)| p.value),
         tau_at_min_s: min.map(|(_, p)| p.tau),
+        elsewhere,
     }
 }

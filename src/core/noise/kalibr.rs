@@ -56,11 +56,60 @@ pub struct KalibrError(pub String);
 #[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct KalibrValue {
     pub key: &'static str,
-    /// SI value
+    /// what the file says (SI): the measured value (or its bound) times the inflation factor
     pub value: f64,
+    /// the measured value and its 68 % interval (SI), before inflation (no interval for a bound)
+    pub measured: f64,
+    pub lo: Option<f64>,
+    pub hi: Option<f64>,
     pub unit: &'static str,
     pub axis: String,
     pub how: String,
+}
+
+/// The factor Kalibr's values are multiplied by for what the static model leaves out (a moving
+/// platform's vibration, temperature, unmodelled errors): 1 writes the measured values.
+/// Kalibr's wiki and its users inflate by hand, often 10× or more.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
+pub struct Inflate(f64);
+
+impl Default for Inflate {
+    fn default() -> Self {
+        Inflate(1.0)
+    }
+}
+
+impl Inflate {
+    /// A factor F ≥ 1 (finite); a factor below 1 would claim a sensor better than measured.
+    pub fn new(f: f64) -> Result<Self, KalibrError> {
+        if f.is_finite() && f >= 1.0 {
+            Ok(Inflate(f))
+        } else {
+            Err(KalibrError(format!(
+                "inflation factor {f}: it must be a finite number ≥ 1 (1 writes the measured values)"
+            )))
+        }
+    }
+    pub fn factor(self) -> f64 {
+        self.0
+    }
+}
+
+impl std::str::FromStr for Inflate {
+    type Err = KalibrError;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let f: f64 = s
+            .trim()
+            .parse()
+            .map_err(|_| KalibrError(format!("inflation factor '{s}': not a number")))?;
+        Inflate::new(f)
+    }
+}
+
+impl std::fmt::Display for Inflate {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}", self.0)
+    }
 }
 
 /// The file's contents.
@@ -68,6 +117,11 @@ pub struct KalibrValue {
 pub struct KalibrImu {
     pub rostopic: String,
     pub update_rate: f64,
+    /// the analysed log's length (s) and sample count
+    pub log_duration_s: f64,
+    pub samples: usize,
+    /// the factor every value was multiplied by
+    pub inflate: Inflate,
     pub values: Vec<KalibrValue>,
     pub notes: Vec<String>,
 }
@@ -83,50 +137,97 @@ pub fn axis_term(c: &ChannelReport, term: Term, from: KalibrFrom) -> Option<&Ter
     }
 }
 
-fn estimate(c: &ChannelReport, term: Term, from: KalibrFrom) -> Option<(&TermEstimate, String)> {
+/// Where a Kalibr value comes from: the estimate, the value used (native units; a bound for
+/// a term the log does not resolve) and how it was obtained.
+struct Pick<'a> {
+    e: &'a TermEstimate,
+    value: f64,
+    bound: bool,
+    how: String,
+}
+
+fn estimate(c: &ChannelReport, term: Term, from: KalibrFrom) -> Option<Pick<'_>> {
     let slope = c.noise.slopes.terms.get(term)?;
     let fit = c.noise.fit.as_ref().and_then(|f| f.get(term));
-    let has = |e: &&TermEstimate| e.kalibr.as_ref().and_then(|k| k.value).is_some();
     let (curve, fit_name) = match c.noise.terms_from {
         Some(e) => (
             format!("the {} curve", e.name()),
             format!("fit to the {} curve", e.name()),
         ),
-        None => ("the Allan curve".to_string(), "five-term fit".to_string()),
+        None => (
+            "the Allan curve (OADEV)".to_string(),
+            "five-term fit to the Allan curve (OADEV)".to_string(),
+        ),
     };
     let slope_how = format!(
         "slope read-off of {curve}: the {} line at tau = {} s",
         if term == Term::N { "-1/2" } else { "+1/2" },
         crate::core::units::sig(slope.read_tau_s, 4)
     );
-    match from {
-        KalibrFrom::Slopes => Some(slope)
-            .filter(has)
-            .map(|e| (e, slope_how.clone()))
-            .or_else(|| {
-                fit.filter(has)
-                    .map(|e| (e, format!("{fit_name} (no slope region to read)")))
-            }),
-        KalibrFrom::Fit => fit
-            .filter(has)
-            .map(|e| (e, format!("{fit_name}, least squares")))
-            .or_else(|| {
-                Some(slope)
-                    .filter(has)
-                    .map(|e| (e, format!("{slope_how} (the fit has no value)")))
-            }),
+    let fit_how = format!("{fit_name}, least squares");
+    let bound_how = |what: &str| {
+        format!(
+            "not resolved by the log: the upper bound {what} sets, a conservative value (record longer to measure it)"
+        )
+    };
+    let (first, second) = match from {
+        KalibrFrom::Slopes => (
+            (Some(slope), slope_how.clone(), curve.clone()),
+            (
+                fit,
+                format!("{fit_how} (no slope region to read)"),
+                format!("the {fit_name}"),
+            ),
+        ),
+        KalibrFrom::Fit => (
+            (fit, fit_how.clone(), format!("the {fit_name}")),
+            (
+                Some(slope),
+                format!("{slope_how} (the fit has no value)"),
+                curve.clone(),
+            ),
+        ),
+    };
+    // a value where an estimate has one; else its bound (never 0: Kalibr needs a positive
+    // value) where the log does not resolve the term
+    for (e, how, _) in [&first, &second] {
+        if let Some(e) = e
+            && let Some(v) = e.value.filter(|v| *v > 0.0)
+        {
+            return Some(Pick {
+                e,
+                value: v,
+                bound: false,
+                how: how.clone(),
+            });
+        }
     }
+    for (e, _, what) in [&first, &second] {
+        if let Some(e) = e
+            && let Some(b) = e.hi.filter(|v| *v > 0.0)
+        {
+            return Some(Pick {
+                e,
+                value: b,
+                bound: true,
+                how: bound_how(what),
+            });
+        }
+    }
+    None
 }
 
 /// Builds the file from a multi-channel report: `rostopic` (None: the log's ROS topic, or
 /// `/imu0` for other logs, noted); `axis` names one channel per sensor (e.g. `x`, or `gyro_x`);
-/// None takes the largest value over the axes.
+/// None takes the largest value over the axes; every value is multiplied by `inflate`.
 pub fn kalibr_imu(
     rep: &MultiReport,
     rostopic: Option<&str>,
     from: KalibrFrom,
     axis: Option<&str>,
+    inflate: Inflate,
 ) -> Result<KalibrImu, KalibrError> {
+    let (mut duration, mut samples) = (0.0f64, 0usize);
     let mut values = Vec::new();
     let mut notes = Vec::new();
     let rostopic = match (rostopic, &rep.input.topic) {
@@ -171,22 +272,19 @@ pub fn kalibr_imu(
             let (key, unit) = term
                 .kalibr_for(sensor)
                 .ok_or_else(|| KalibrError("no Kalibr key".into()))?;
-            let mut best: Option<(f64, &ChannelReport, String, Vec<String>)> = None;
+            let mut best: Option<(f64, &ChannelReport, Pick)> = None;
             for c in &chans {
-                let Some((e, how)) = estimate(c, term, from) else {
+                let Some(p) = estimate(c, term, from) else {
                     continue;
                 };
-                let v = e.kalibr.as_ref().and_then(|k| k.value).unwrap_or(0.0);
+                let Some(v) = term.to_kalibr(p.value, c.units) else {
+                    continue;
+                };
                 if best.as_ref().is_none_or(|b| v > b.0) {
-                    best = Some((
-                        v,
-                        c,
-                        how,
-                        e.warnings.iter().map(|w| w.text.clone()).collect(),
-                    ));
+                    best = Some((v, c, p));
                 }
             }
-            let Some((v, c, how, warns)) = best else {
+            let Some((v, c, p)) = best else {
                 return Err(KalibrError(format!(
                     "no {} {} could be obtained on any {} axis (see the Allan report's warnings)",
                     term.long_name_for(sensor),
@@ -199,21 +297,35 @@ pub fn kalibr_imu(
             } else {
                 format!("{} (the largest of {})", c.name, chans.len())
             };
-            for w in warns {
-                notes.push(format!("{key} ({}): {w}", c.name));
+            for w in &p.e.warnings {
+                notes.push(format!("{key} ({}): {}", c.name, w.text));
             }
+            let si = |x: Option<f64>| x.and_then(|x| term.to_kalibr(x, c.units));
+            let (lo, hi) = if p.bound {
+                (None, None)
+            } else {
+                (si(p.e.lo), si(p.e.hi))
+            };
+            duration = duration.max(c.samples as f64 / c.rate_hz);
+            samples = samples.max(c.samples);
             values.push(KalibrValue {
                 key,
-                value: v,
+                value: v * inflate.factor(),
+                measured: v,
+                lo,
+                hi,
                 unit,
                 axis: axis_note,
-                how,
+                how: p.how,
             });
         }
     }
     Ok(KalibrImu {
         rostopic,
         update_rate: rate.unwrap_or(0.0),
+        log_duration_s: duration,
+        samples,
+        inflate,
         values,
         notes,
     })
@@ -231,15 +343,32 @@ impl KalibrImu {
         s.push_str(
             "# noise_density = white-noise term N (unit/sqrt(Hz)); random_walk = random-walk term K\n",
         );
-        s.push_str("# (unit*sqrt(Hz)); SI units (rad, m, s). These are static-bench values; Kalibr's wiki\n");
-        s.push_str(
-            "# advises inflating them for a moving platform. How each value was obtained:\n",
-        );
-        for v in &self.values {
+        s.push_str(&format!(
+            "# (unit*sqrt(Hz)); SI units (rad, m, s), from a static log of {} s ({} samples at {} Hz).\n",
+            sig(self.log_duration_s, 4),
+            self.samples,
+            sig(self.update_rate, 6)
+        ));
+        if self.inflate.factor() == 1.0 {
+            s.push_str("# These are the measured static-bench values, not inflated; Kalibr's wiki advises\n");
+            s.push_str("# inflating them for a moving platform (gyrolab kalibr --inflate F).\n");
+        } else {
             s.push_str(&format!(
-                "#   {}: {} {}, axis {}, {}\n",
+                "# Every value below is {} x the measured one (--inflate {}), for what the static\n",
+                self.inflate, self.inflate
+            ));
+            s.push_str("# model leaves out; the measured values are in the comments.\n");
+        }
+        s.push_str("# How each value was obtained (the measured value and its 68 % interval):\n");
+        for v in &self.values {
+            let interval = match (v.lo, v.hi) {
+                (Some(lo), Some(hi)) => format!(" [{}, {}] at 68 %", sig(lo, 4), sig(hi, 4)),
+                _ => " (a bound, no interval)".to_string(),
+            };
+            s.push_str(&format!(
+                "#   {}: measured {} {}{interval}, axis {}, {}\n",
                 v.key,
-                sig(v.value, 6),
+                sig(v.measured, 6),
                 v.unit,
                 v.axis,
                 v.how

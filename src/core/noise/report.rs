@@ -4,9 +4,11 @@
 use super::settings::{AllanInput, AllanSettings};
 use crate::core::allan::{self, AllanOptions, AllanPoint, Estimator};
 use crate::core::log::Series;
-use crate::core::noise::fit::{IntervalMethod, SlopeReadoff, TermSet};
+use crate::core::noise::fit::{
+    Caveat, CaveatKind, IntervalMethod, SlopeReadoff, TermEstimate, TermSet,
+};
 use crate::core::preprocess;
-use crate::core::units::Unit;
+use crate::core::units::{Unit, sig};
 use serde::{Deserialize, Serialize};
 use std::borrow::Cow;
 
@@ -277,6 +279,9 @@ fn run_allan(
             slopes = s.clone();
         }
     }
+    if let Some(f) = &fit {
+        note_disagreement(&mut slopes, f);
+    }
     Ok(AllanReport {
         input,
         allan: AllanSection {
@@ -298,6 +303,43 @@ fn run_allan(
         },
         deviations,
     })
+}
+
+/// How far apart (as a ratio) the read-off and the fit must be before their disagreement is
+/// worth a sentence: the intervals of both are narrow on a long log (a single point's for the
+/// read-off, the fit's ignoring the neighbouring terms' pull), so 1–2 % apart can already be
+/// "beyond the intervals" on a simulated log that is exactly the five-term model.
+pub const DISAGREEMENT_RATIO: f64 = 1.1;
+
+/// Marks each read-off term that the fit contradicts: their intervals, each 68 % half-width
+/// doubled (about 95 %) on a log scale, do not overlap, and the values are more than
+/// [`DISAGREEMENT_RATIO`] apart. Both values stay in the report; the read-off's caveat says
+/// they disagree and why that happens.
+fn note_disagreement(slopes: &mut SlopeReadoff, fit: &TermSet) {
+    let widened = |e: &TermEstimate| -> Option<(f64, f64)> {
+        let (v, lo, hi) = (e.value?, e.lo?, e.hi?);
+        (v > 0.0 && lo > 0.0 && hi >= v).then(|| (v * (lo / v).powi(2), v * (hi / v).powi(2)))
+    };
+    for e in slopes.terms.iter_mut() {
+        let Some(f) = fit.get(e.term) else { continue };
+        let (Some((rl, rh)), Some((fl, fh))) = (widened(e), widened(f)) else {
+            continue;
+        };
+        let (r, fv) = (e.value.unwrap_or(0.0), f.value.unwrap_or(0.0));
+        let apart = r.max(fv) > DISAGREEMENT_RATIO * r.min(fv);
+        if (rh < fl || fh < rl) && apart {
+            let text = format!(
+                "the read-off ({} {}) and the five-term fit ({} [{}, {}] {}) disagree beyond their intervals (each 68 % half-width doubled): the read-off's line runs through one point, which the neighbouring terms raise, or the curve is not the five-term model here (a filter, a periodic term, correlated noise); both are reported",
+                sig(e.value.unwrap_or(f64::NAN), 3),
+                e.unit,
+                sig(f.value.unwrap_or(f64::NAN), 3),
+                sig(f.lo.unwrap_or(f64::NAN), 3),
+                sig(f.hi.unwrap_or(f64::NAN), 3),
+                f.unit
+            );
+            e.warnings.push(Caveat::new(CaveatKind::Note, text));
+        }
+    }
 }
 
 /// The Allan-variance coefficients C_{−2..2} (native units² · sⁿ) of a set of terms: what they

@@ -693,6 +693,8 @@ pub struct CheckReport {
     pub from: From,
     pub channels: Vec<ChannelChecks>,
     pub verdict: Verdict,
+    /// what the verdict rests on: how many limits, or why nothing was checked, judged or limited
+    pub verdict_note: String,
     pub warnings: Vec<String>,
 }
 
@@ -740,14 +742,73 @@ pub fn check(
         warnings.push("no axis of the log matches a sensor of the spec".into());
     }
     let all: Vec<Check> = channels.iter().flat_map(|c| c.checks.clone()).collect();
+    let (verdict, verdict_note) = report_verdict(rep, &lines, &all);
     Ok(CheckReport {
         input: rep.input.clone(),
         spec: spec.clone(),
         from,
-        verdict: overall(&all),
+        verdict,
+        verdict_note,
         channels,
         warnings,
     })
+}
+
+/// The report's verdict and what it means. A check never passes what it did not check: no
+/// axis of the log matching a sensor of the spec, or no limit that could be judged, is
+/// `Unresolved` (exit 3) with the reason; a spec of typical values only is `Info` and says that
+/// nothing was limited.
+fn report_verdict(
+    rep: &crate::core::noise::MultiReport,
+    lines: &[Line],
+    all: &[Check],
+) -> (Verdict, String) {
+    if all.is_empty() {
+        let names = |mut v: Vec<&'static str>| {
+            v.sort_unstable();
+            v.dedup();
+            v.join(" and ")
+        };
+        let log = names(
+            rep.channels
+                .iter()
+                .map(|c| c.units.sensor().name())
+                .collect(),
+        );
+        let spec = names(lines.iter().map(|l| l.sensor.name()).collect());
+        return (
+            Verdict::Unresolved,
+            format!("nothing was checked: the log has {log} axes, the spec only {spec} lines"),
+        );
+    }
+    let judged = |c: &&Check| c.unresolved.is_none() && c.measured.is_some();
+    if !all.iter().any(|c| judged(&c)) {
+        return (
+            Verdict::Unresolved,
+            format!(
+                "nothing was judged: every one of the {} limits is unresolved",
+                all.len()
+            ),
+        );
+    }
+    let verdict = overall(all);
+    let maxes = all.iter().filter(|c| c.kind == LimitKind::Max).count();
+    let note = if maxes == 0 {
+        format!(
+            "nothing was limited: the spec has typical values only; {} measured values are shown as % of typ",
+            all.iter().filter(judged).count()
+        )
+    } else {
+        let unresolved = all
+            .iter()
+            .filter(|c| c.kind == LimitKind::Max && c.verdict == Verdict::Unresolved)
+            .count();
+        match unresolved {
+            0 => format!("the worst of {maxes} limits"),
+            u => format!("the worst of {maxes} limits, {u} of them unresolved"),
+        }
+    };
+    (verdict, note)
 }
 
 #[cfg(test)]

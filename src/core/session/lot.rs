@@ -323,6 +323,15 @@ impl LotQuantity {
         }
     }
 
+    /// The noise term whose unit this quantity has (σ_min: B's, the rate's).
+    pub fn term(self) -> Term {
+        match self {
+            LotQuantity::N => Term::N,
+            LotQuantity::SigmaMin => Term::B,
+            LotQuantity::K => Term::K,
+        }
+    }
+
     /// This quantity's estimate in a row.
     pub fn of(self, a: &AxisRow) -> &Estimate {
         match self {
@@ -355,8 +364,82 @@ pub struct LotStat {
     pub robust_sd: f64,
     /// the file with the largest value
     pub worst: String,
-    /// files outside median ± 3 · robust_sd
+    /// files the lot does not predict ([`outliers`]: a leave-one-out Student-t prediction
+    /// interval on the log scale, widened by the unit's own interval)
     pub outliers: Vec<String>,
+    /// the chance that a lot of this size with no outlier gets any flag on this statistic (%)
+    pub false_alarm_pct: f64,
+}
+
+/// The per-statistic false-alarm budget of [`outliers`]: of lots with no outlier, at most
+/// this fraction get any flag on one axis × term, split between a unit worse than the lot
+/// ([`OUTLIER_HIGH_SHARE`] of it) and one better.
+pub const OUTLIER_FALSE_ALARM: f64 = 0.05;
+/// The share of [`OUTLIER_FALSE_ALARM`] spent on units worse (larger) than the lot: a larger
+/// noise term is what a production line rejects; a far smaller one (a dead or clipped sensor)
+/// is caught with the rest.
+pub const OUTLIER_HIGH_SHARE: f64 = 0.9;
+
+/// One unit's value for the outlier rule: the value and its 68 % interval (native units).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct UnitValue {
+    pub value: f64,
+    pub lo: Option<f64>,
+    pub hi: Option<f64>,
+}
+
+/// The outliers of a lot (indices into `values`), for lots of 3 or more positive values.
+///
+/// On the log scale (noise terms spread in proportion), each unit is compared with the other
+/// n − 1: with their mean m and standard deviation s, a new unit of the same lot lies within
+/// m ± t·s·√(1 + 1/(n − 1)) for Student's t with n − 2 degrees of freedom — exact for a normal
+/// lot, whatever its size (median ± 3·1.4826·MAD, the rule before, flags 4.4 % of the values of
+/// a lot of 6, 21 % of lots). Where the unit's own interval is wider than the others' on
+/// average (a shorter log), the excess variance is added. The quantile is Bonferroni's over
+/// the n units, per tail: P(any flag) ≤ [`OUTLIER_FALSE_ALARM`] per statistic, and close to it
+/// (two units cannot both lie that far out). Measured in `examples/lot_outliers.rs`.
+pub fn outliers(values: &[UnitValue]) -> Vec<usize> {
+    let n = values.len();
+    if n < 3
+        || values
+            .iter()
+            .any(|v| !(v.value > 0.0 && v.value.is_finite()))
+    {
+        return vec![];
+    }
+    let x: Vec<f64> = values.iter().map(|v| v.value.ln()).collect();
+    // each unit's own variance on the log scale, from its 68 % interval (0 without one)
+    let own: Vec<f64> = values
+        .iter()
+        .map(|v| match (v.lo, v.hi) {
+            (Some(lo), Some(hi)) if lo > 0.0 && hi > lo => ((hi / lo).ln() / 2.0).powi(2),
+            _ => 0.0,
+        })
+        .collect();
+    let dof = (n - 2) as f64;
+    let Ok(t) = statrs::distribution::StudentsT::new(0.0, 1.0, dof) else {
+        return vec![];
+    };
+    use statrs::distribution::ContinuousCDF;
+    let nf = n as f64;
+    let t_high = t.inverse_cdf(1.0 - OUTLIER_FALSE_ALARM * OUTLIER_HIGH_SHARE / nf);
+    let t_low = t.inverse_cdf(1.0 - OUTLIER_FALSE_ALARM * (1.0 - OUTLIER_HIGH_SHARE) / nf);
+    let (sum, sum2) = x.iter().fold((0.0, 0.0), |(a, b), v| (a + v, b + v * v));
+    let own_sum: f64 = own.iter().sum();
+    (0..n)
+        .filter(|&i| {
+            let k = nf - 1.0;
+            let m = (sum - x[i]) / k;
+            let var = ((sum2 - x[i] * x[i]) - k * m * m).max(0.0) / (k - 1.0);
+            let others_own = (own_sum - own[i]) / k;
+            let spread = var * (1.0 + 1.0 / k) + (own[i] - others_own).max(0.0);
+            if spread <= 0.0 {
+                return false;
+            }
+            let z = (x[i] - m) / spread.sqrt();
+            z > t_high || -z > t_low
+        })
+        .collect()
 }
 
 /// Statistics per axis name and term (N, σ_min, K) over the files that gave a value.
@@ -400,10 +483,26 @@ pub fn lot_stats(results: &[FileResult]) -> Vec<LotStat> {
                     |acc, v| if v.1 > acc.1 { *v } else { acc },
                 );
             let min = vals.iter().map(|v| v.1).fold(f64::INFINITY, f64::min);
-            let outliers = vals
+            let units_of: Vec<UnitValue> = results
                 .iter()
-                .filter(|v| robust_sd > 0.0 && (v.1 - median).abs() > 3.0 * robust_sd)
-                .map(|v| v.0.to_string())
+                .filter_map(|r| {
+                    let a = r.axes.iter().find(|a| a.axis == axis)?;
+                    let e = term.of(a);
+                    e.value.filter(|v| v.is_finite()).map(|value| UnitValue {
+                        value,
+                        lo: e.lo,
+                        hi: e.hi,
+                    })
+                })
+                .collect();
+            // the rule reads positive values (a term the fit set to 0 is not a unit's level)
+            let positive: Vec<usize> = (0..units_of.len())
+                .filter(|&i| units_of[i].value > 0.0)
+                .collect();
+            let pv: Vec<UnitValue> = positive.iter().map(|&i| units_of[i]).collect();
+            let outliers = outliers(&pv)
+                .into_iter()
+                .map(|j| vals[positive[j]].0.to_string())
                 .collect();
             out.push(LotStat {
                 axis: axis.clone(),
@@ -418,6 +517,7 @@ pub fn lot_stats(results: &[FileResult]) -> Vec<LotStat> {
                 robust_sd,
                 worst: worst.to_string(),
                 outliers,
+                false_alarm_pct: 100.0 * OUTLIER_FALSE_ALARM,
             });
         }
     }
@@ -598,7 +698,7 @@ pub fn lot_terms(results: &[FileResult], stats: &[LotStat]) -> Vec<LotTerm> {
             } else {
                 for q in LotQuantity::ALL {
                     let e = q.of(a);
-                    let i = slot(q.label(), a.units.symbol());
+                    let i = slot(q.label(), &a.units.term_unit(q.term()));
                     push(i, e.value, e.lo, e.hi, false, q);
                 }
             }
@@ -619,6 +719,58 @@ pub fn lot_terms(results: &[FileResult], stats: &[LotStat]) -> Vec<LotTerm> {
     }
     out.retain(|t| !t.points.is_empty());
     out
+}
+
+/// How the lot's tables show one quantity of an axis: the unit, the factor from the native
+/// value, and the spec's typical value in that unit (to give the % of typ).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LotScale {
+    pub unit: String,
+    pub factor: f64,
+    pub typ: Option<f64>,
+}
+
+impl LotScale {
+    /// A native value in this scale.
+    pub fn of(&self, v: Option<f64>) -> Option<f64> {
+        v.map(|v| v * self.factor)
+    }
+
+    /// A native value as % of the spec's typical value, where the spec gives one.
+    pub fn pct_of_typ(&self, v: Option<f64>) -> Option<f64> {
+        Some(100.0 * self.of(v)? / self.typ.filter(|t| *t > 0.0)?)
+    }
+}
+
+/// The scale of `q` on an axis of `units`: the spec's unit where the spec has a line for that
+/// sensor and quantity (σ_min in the bias-stability line's unit; for an `ieee_b` line its typ
+/// is taken back to a minimum, × 0.6643), else the term's native unit (N in °/√s, not the
+/// rate's °/s).
+pub fn lot_scale(units: Unit, q: LotQuantity, spec: Option<&Spec>) -> LotScale {
+    let line = spec.and_then(|s| s.lines().ok()).and_then(|ls| {
+        ls.into_iter()
+            .find(|l| l.sensor == units.sensor() && LotQuantity::of_term(l.quantity.term()) == q)
+    });
+    match line {
+        Some(l) => {
+            let typ_factor =
+                if q == LotQuantity::SigmaMin && l.convention == spec::Convention::IeeeB {
+                    crate::core::units::BIAS_INSTABILITY_FACTOR
+                } else {
+                    1.0
+                };
+            LotScale {
+                unit: l.unit.clone(),
+                factor: units.to_si() / l.to_si,
+                typ: l.typ.map(|t| t * typ_factor),
+            }
+        }
+        None => LotScale {
+            unit: units.term_unit(q.term()),
+            factor: 1.0,
+            typ: None,
+        },
+    }
 }
 
 /// A column of the lot table (the window sorts by it).

@@ -106,6 +106,8 @@ pub struct KalibrSettings {
     pub rostopic: Option<String>,
     /// write the file even when the log seems to move
     pub allow_motion: bool,
+    /// the factor every value is multiplied by (1: the measured values)
+    pub inflate: kalibr::Inflate,
 }
 
 /// Everything a session is made with. `Default` is every default of gyrolab.
@@ -666,11 +668,17 @@ impl Session {
                 setting: Setting::AllowMotion,
             });
         }
-        let imu = kalibr::kalibr_imu(&rep, k.rostopic.as_deref(), k.from, k.axis.as_deref())
-            .map_err(|e| SessionError::Kalibr {
-                path: path.clone(),
-                reason: e.to_string(),
-            })?;
+        let imu = kalibr::kalibr_imu(
+            &rep,
+            k.rostopic.as_deref(),
+            k.from,
+            k.axis.as_deref(),
+            k.inflate,
+        )
+        .map_err(|e| SessionError::Kalibr {
+            path: path.clone(),
+            reason: e.to_string(),
+        })?;
         let yaml = imu.to_yaml(&format!(
             "{path}{}",
             rep.input

@@ -1,6 +1,7 @@
 //! The all-axes table of a multi-axis log and the Kalibr export.
 
 use super::fmt;
+use super::fmt_or_bound;
 use super::term_value;
 use crate::core::noise::explain::term_lesson as explain;
 use crate::core::units::Term;
@@ -55,7 +56,7 @@ pub(super) fn axes_table(
                         continue;
                     };
                     let (v, lo, hi, unit) = term_value(e, sys, u);
-                    ui.label(format!("{} {unit}", fmt(v)))
+                    ui.label(format!("{} {unit}", fmt_or_bound(v, hi)))
                         .on_hover_text(format!(
                             "{}: 68 % interval [{}, {}] {unit}",
                             e.term.long_name_for(u.sensor()),

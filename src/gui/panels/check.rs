@@ -55,6 +55,7 @@ pub(super) fn check_section(
                 ui.label("verdict:");
                 crate::gui::lot::verdict_label(ui, r.verdict);
             });
+            ui.small(&r.verdict_note);
             ui.label("measured at 68 %: the value ± the interval's half-width; hover for the rule")
                 .on_hover_text("against a max: pass (the interval below it), fail (above), marginal (straddling); against a typ: the ratio, no verdict");
             egui::ScrollArea::horizontal()

@@ -31,6 +31,15 @@ pub(super) fn fmt(v: Option<f64>) -> String {
     v.map(|x| sig(x, 4)).unwrap_or_else(|| "—".into())
 }
 
+/// A term's value, or "< bound" for a term the curve does not resolve but bounds.
+pub(super) fn fmt_or_bound(v: Option<f64>, hi: Option<f64>) -> String {
+    match (v, hi) {
+        (Some(v), _) => sig(v, 4),
+        (None, Some(h)) => format!("< {}", sig(h, 3)),
+        _ => "—".into(),
+    }
+}
+
 pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec<Command>) {
     let sys = app.settings.units_shown;
     let knobs = SliderKnobs::of(&app.settings);

@@ -1,6 +1,7 @@
 //! The noise-term tables: the five-term fit, the slope read-off, an overlay's own.
 
 use super::fmt;
+use super::fmt_or_bound;
 use super::term_value;
 use crate::core::noise::explain::term_lesson as explain;
 use crate::core::noise::fit::TermEstimate;
@@ -22,7 +23,7 @@ pub(super) fn noise_section(s: &crate::gui::Session, sys: UnitSystem, ui: &mut e
                     let (v, lo, hi, unit) = term_value(e, sys, u);
                     ui.label(egui::RichText::new(e.term.name()).strong())
                         .on_hover_text(explain(e.term));
-                    ui.label(fmt(v));
+                    ui.label(fmt_or_bound(v, hi));
                     ui.label(format!("[{}, {}] {unit}", fmt(lo), fmt(hi)));
                     ui.end_row();
                     copy.push_str(&format!(
