@@ -521,7 +521,13 @@ impl AllanFigure {
             if group == Group::Terms {
                 for (t, c) in &self.terms {
                     items.push(curve_item(c));
-                    if let Some(end) = c.points.last() {
+                    // at the line's last point inside the default view (a line that leaves
+                    // the frame is labelled where it leaves, not off the plot)
+                    let (vx, vy) = self.view;
+                    let inside = |p: &&[f64; 2]| {
+                        (vx[0]..=vx[1]).contains(&p[0]) && (vy[0]..=vy[1]).contains(&p[1])
+                    };
+                    if let Some(end) = c.points.iter().rev().find(inside).or(c.points.last()) {
                         items.push(Item::new(
                             None,
                             c.color,
