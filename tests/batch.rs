@@ -372,3 +372,106 @@ fn lot_outliers_hold_their_false_alarm_rate_from_5_to_50_units() {
     eprintln!("a unit at 2× in a lot of 6: flagged in {pct:.1} %");
     assert!(pct >= 90.0, "{pct} %");
 }
+
+/// A lot split across two `--jsonl` runs and merged (`batch --merge A.jsonl B.jsonl`) gives
+/// the summary line of one run over all its files, byte for byte — the statistics, outliers
+/// and verdict recomputed from the rows — and the same rows; a run cut short (no summary
+/// line) and a line that is not a row are refused, naming the file and the line.
+#[test]
+fn a_lot_split_in_two_runs_and_merged_is_the_lot_of_one_run() {
+    let dir = lot();
+    let side = dir.with_extension("merge");
+    std::fs::create_dir_all(&side).unwrap();
+    let spec = side.join("spec.toml");
+    std::fs::write(
+        &spec,
+        "part = \"lot\"\nsource = \"test\"\n[gyro.angle_random_walk]\nunit = \"deg/sqrt(h)\"\nmax = 0.36\n",
+    )
+    .unwrap();
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    files.sort();
+    let run = |fs: &[PathBuf], extra: &[&str]| {
+        let o = common::bin()
+            .arg("batch")
+            .args(fs)
+            .arg("--spec")
+            .arg(&spec)
+            .args(extra)
+            .output()
+            .unwrap();
+        (o.status.code(), String::from_utf8(o.stdout).unwrap())
+    };
+    let (code_all, all) = run(&files, &["--jsonl"]);
+    let (_, a) = run(&files[..10], &["--jsonl"]);
+    let (_, b) = run(&files[10..], &["--jsonl"]);
+    let (pa, pb) = (side.join("a.jsonl"), side.join("b.jsonl"));
+    std::fs::write(&pa, &a).unwrap();
+    std::fs::write(&pb, &b).unwrap();
+    let merged = common::bin()
+        .args(["batch", "--merge", "--jsonl"])
+        .arg(&pa)
+        .arg(&pb)
+        .output()
+        .unwrap();
+    assert_eq!(
+        merged.status.code(),
+        code_all,
+        "{}",
+        String::from_utf8_lossy(&merged.stderr)
+    );
+    let merged = String::from_utf8(merged.stdout).unwrap();
+    let last = |t: &str| t.lines().last().unwrap().to_string();
+    assert!(last(&all).contains("\"summary\""), "{all}");
+    assert_eq!(last(&merged), last(&all));
+    // the unit at 1.5× is the lot's outlier in both, and the lot fails
+    assert!(
+        last(&all).contains("unit_07") && code_all == Some(1),
+        "{}",
+        last(&all)
+    );
+    let rows = |t: &str| {
+        let mut v: Vec<String> = t
+            .lines()
+            .filter(|l| !l.contains("\"summary\""))
+            .map(String::from)
+            .collect();
+        v.sort();
+        v
+    };
+    assert_eq!(rows(&merged), rows(&all));
+    assert_eq!(rows(&all).len(), 24);
+    // refusals: a cut run, a line that is not a row
+    let cut = side.join("cut.jsonl");
+    std::fs::write(&cut, a.lines().take(3).collect::<Vec<_>>().join("\n")).unwrap();
+    let junk = side.join("junk.jsonl");
+    std::fs::write(
+        &junk,
+        format!(
+            "{}{{\"schema_version\":2,\"path\":7}}\n",
+            a.lines().next().unwrap().to_string() + "\n"
+        ),
+    )
+    .unwrap();
+    for (f, want) in [
+        (&cut, "no summary line"),
+        (&junk, "line 2: not a batch row"),
+    ] {
+        let o = common::bin()
+            .args(["batch", "--merge"])
+            .arg(&pb)
+            .arg(f)
+            .output()
+            .unwrap();
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{e}");
+        assert!(
+            e.contains(want) && e.contains(f.file_name().unwrap().to_str().unwrap()),
+            "{e}"
+        );
+        assert!(o.stdout.is_empty());
+    }
+    std::fs::remove_dir_all(&side).ok();
+}

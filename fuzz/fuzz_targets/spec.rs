@@ -10,6 +10,12 @@ fuzz_target!(|data: &[u8]| {
     let Ok(text) = std::str::from_utf8(data) else {
         return;
     };
+    // the same text as a `batch --jsonl` output to merge: rows, or an error naming the line
+    if let Ok((rows, _)) =
+        gyrolab::core::session::lot::merge_jsonl(&[("fuzz.jsonl".into(), text.into())])
+    {
+        let _ = gyrolab::core::session::lot::lot_stats(&rows);
+    }
     if let Ok(s) = Spec::parse(text) {
         for l in s.lines().unwrap() {
             for v in [l.typ, l.max].into_iter().flatten() {

@@ -4,9 +4,14 @@ use super::*;
 
 #[derive(Args, Debug)]
 pub struct BatchArgs {
-    /// the logs, or directories of logs
+    /// the logs, or directories of logs (with --merge: `batch --jsonl` outputs)
     #[arg(required = true)]
     pub files: Vec<PathBuf>,
+    /// the FILES are `batch --jsonl` outputs of runs over parts of a lot: their rows are merged
+    /// in the order given and the lot's statistics, outliers and verdict recomputed, as one run
+    /// over all the files would give them (nothing is analysed again)
+    #[arg(long, conflicts_with_all = ["threads", "channels", "rate", "units", "from"])]
+    pub merge: bool,
     /// a datasheet spec: each unit's verdicts, and the lot's
     #[arg(long)]
     pub spec: Option<PathBuf>,
@@ -47,6 +52,23 @@ pub(crate) fn batch_cmd(b: &BatchArgs, out: &mut dyn Write) -> Result<u8, CliErr
     }
     let threads = b.threads.unwrap_or_else(lot::default_workers);
     let spec = b.spec.as_deref().map(session::read_spec).transpose()?;
+    if b.merge {
+        let mut outputs = vec![];
+        for p in &b.files {
+            let text = std::fs::read_to_string(p)
+                .map_err(|e| CliError(format!("{}: {e}", p.display())))?;
+            outputs.push((p.display().to_string(), text));
+        }
+        let (results, skipped) = lot::merge_jsonl(&outputs).map_err(|e| CliError(e.to_string()))?;
+        if b.jsonl {
+            for r in &results {
+                let line = serde_json::to_string(&crate::core::export::Versioned::of(r))
+                    .map_err(|e| CliError(e.to_string()))?;
+                writeln!(out, "{line}").map_err(io)?;
+            }
+        }
+        return finish(b, out, results.len(), skipped, results, spec);
+    }
     let sel = match &b.channels {
         Some(c) => c.parse::<ChannelSel>().map_err(CliError)?,
         None => ChannelSel::All,
@@ -84,11 +106,27 @@ pub(crate) fn batch_cmd(b: &BatchArgs, out: &mut dyn Write) -> Result<u8, CliErr
     if let Some(e) = write_err {
         return Err(io(e));
     }
-    let summary = lot::summary(
+    finish(
+        b,
+        out,
         total,
         skipped.iter().map(|p| p.display().to_string()).collect(),
-        &results,
-    );
+        results,
+        spec,
+    )
+}
+
+/// The lot's summary, its files (CSV, HTML) and what is printed, for a run or a merge.
+fn finish(
+    b: &BatchArgs,
+    out: &mut dyn Write,
+    total: usize,
+    skipped: Vec<String>,
+    results: Vec<crate::core::session::lot::FileResult>,
+    spec: Option<crate::core::noise::spec::Spec>,
+) -> Result<u8, CliError> {
+    use crate::core::session::lot;
+    let summary = lot::summary(total, skipped, &results);
     if let Some(p) = &b.out {
         let csv = lot::summary_csv(&results);
         atomic_write(p, |w| w.write_all(csv.as_bytes())).map_err(CliError::from)?;

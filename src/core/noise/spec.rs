@@ -449,7 +449,7 @@ impl Verdict {
 }
 
 /// One term of one axis against one limit.
-#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Check {
     /// the spec's line (`angle_random_walk`, …)
     pub term: Quantity,
@@ -677,7 +677,7 @@ typ = 20
 "#;
 
 /// One axis's checks.
-#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct ChannelChecks {
     pub name: String,
     pub units: Unit,

@@ -10,11 +10,11 @@ use crate::core::noise::AllanSettings;
 use crate::core::noise::channels_report;
 use crate::core::noise::spec::{self, ChannelChecks, Spec, Verdict};
 use crate::core::units::{Term, Unit};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 /// A value with its 68 % interval (the axis's native units).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Estimate {
     pub value: Option<f64>,
     pub lo: Option<f64>,
@@ -22,7 +22,7 @@ pub struct Estimate {
 }
 
 /// One axis of one file.
-#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct AxisRow {
     pub axis: String,
     pub units: Unit,
@@ -40,7 +40,7 @@ pub struct AxisRow {
 }
 
 /// One file of the lot: its axes, or why it could not be analysed.
-#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct FileResult {
     pub path: String,
     pub axes: Vec<AxisRow>,
@@ -852,6 +852,85 @@ pub fn summary(files: usize, skipped: Vec<String>, results: &[FileResult]) -> Ba
         stats: lot_stats(results),
         verdict: lot_verdict(results),
     }
+}
+
+/// Why `batch --jsonl` outputs cannot be merged: the file, the line (1-based) and the reason.
+#[derive(Debug, thiserror::Error)]
+#[error("{file}, line {line}: {reason}")]
+pub struct MergeError {
+    pub file: String,
+    pub line: usize,
+    pub reason: String,
+}
+
+/// The rows of `batch --jsonl` outputs, as written (one row per file, then the run's summary
+/// line), in the order given, and the files each run skipped. A run cut short (no summary line),
+/// a row of another schema version or a line that is not a row is an error naming the file and
+/// line. The summary lines' statistics are not read: [`summary`] recomputes the lot's
+/// statistics, outliers and verdict from the rows, so a lot split across machines gives the
+/// summary of one run over all its files.
+pub fn merge_jsonl(
+    outputs: &[(String, String)],
+) -> Result<(Vec<FileResult>, Vec<String>), MergeError> {
+    let mut rows = vec![];
+    let mut skipped = vec![];
+    for (file, text) in outputs {
+        let err = |line: usize, reason: String| MergeError {
+            file: file.clone(),
+            line,
+            reason,
+        };
+        let mut summary_seen = false;
+        for (i, l) in text
+            .lines()
+            .enumerate()
+            .filter(|(_, l)| !l.trim().is_empty())
+        {
+            if summary_seen {
+                return Err(err(i + 1, "a line after the summary line: two runs concatenated in one file? give each its own file".into()));
+            }
+            let mut v: serde_json::Value =
+                serde_json::from_str(l).map_err(|e| err(i + 1, format!("not JSON: {e}")))?;
+            let Some(obj) = v.as_object_mut() else {
+                return Err(err(i + 1, "not a JSON object".into()));
+            };
+            match obj.remove("schema_version").and_then(|x| x.as_u64()) {
+                Some(x) if x == u64::from(crate::core::export::SCHEMA_VERSION) => {}
+                Some(x) => {
+                    return Err(err(
+                        i + 1,
+                        format!(
+                            "schema version {x}, this gyrolab writes {}: merge outputs of one version",
+                            crate::core::export::SCHEMA_VERSION
+                        ),
+                    ));
+                }
+                None => {
+                    return Err(err(
+                        i + 1,
+                        "no schema_version: not a gyrolab batch --jsonl line".into(),
+                    ));
+                }
+            }
+            if let Some(sm) = obj.get("summary") {
+                summary_seen = true;
+                if let Some(list) = sm.get("skipped").and_then(|x| x.as_array()) {
+                    skipped.extend(list.iter().filter_map(|x| x.as_str()).map(String::from));
+                }
+                continue;
+            }
+            let row: FileResult = serde_json::from_value(v)
+                .map_err(|e| err(i + 1, format!("not a batch row: {e}")))?;
+            rows.push(row);
+        }
+        if !summary_seen {
+            return Err(err(
+                text.lines().count(),
+                "no summary line: the run did not finish (or the file is cut); run it again".into(),
+            ));
+        }
+    }
+    Ok((rows, skipped))
 }
 
 impl BatchSummary {
