@@ -214,7 +214,7 @@ fn autocorrelation(v: &[f64]) -> Vec<f64> {
             .map(|l| (0..n - l).map(|k| v[k] * v[k + l]).sum())
             .collect();
     }
-    let size = (2 * n).next_power_of_two();
+    let size = fft_size(2 * n - 1);
     let (fwd, inv) = plans(size);
     let mut a = vec![0.0; size];
     a[..n].copy_from_slice(v);
@@ -229,6 +229,28 @@ fn autocorrelation(v: &[f64]) -> Vec<f64> {
     let scale = 1.0 / size as f64;
     a.iter_mut().for_each(|v| *v *= scale);
     a
+}
+
+/// The smallest even size ≥ `min` of the form 2^a·3^b·5^c: rustfft's fast lengths, at most
+/// 25 % above `min` where the next power of two can be twice it (a group of ThêoH's jackknife
+/// just past a power of two).
+fn fft_size(min: usize) -> usize {
+    let min = min.max(2);
+    let mut best = min.next_power_of_two();
+    let mut p5 = 1usize;
+    while p5 < best {
+        let mut p35 = p5;
+        while p35 < best {
+            let mut v = p35 * 2;
+            while v < min {
+                v *= 2;
+            }
+            best = best.min(v);
+            p35 *= 3;
+        }
+        p5 *= 5;
+    }
+    best
 }
 
 type Plan = std::sync::Arc<dyn realfft::RealToComplex<f64>>;
@@ -265,7 +287,7 @@ fn convolve(a: &[f64], b: &[f64]) -> Vec<f64> {
         }
         return out;
     }
-    let size = len.next_power_of_two();
+    let size = fft_size(len);
     let (fwd, inv) = plans(size);
     let mut pa = vec![0.0; size];
     pa[..a.len()].copy_from_slice(a);
@@ -827,6 +849,27 @@ pub const DIRECT_WORK: f64 = 2e9;
 
 #[cfg(test)]
 mod tests {
+    /// The FFT length is the smallest even 2^a·3^b·5^c at or above the length asked for: a
+    /// brute-force search over every length agrees.
+    #[test]
+    fn the_fft_length_is_the_smallest_fast_even_length() {
+        let fast = |mut v: usize| {
+            if v % 2 == 1 {
+                return false;
+            }
+            for p in [2, 3, 5] {
+                while v % p == 0 {
+                    v /= p;
+                }
+            }
+            v == 1
+        };
+        for min in (1..5000).chain([1 << 20, (1 << 20) + 1, 1_234_567]) {
+            let want = (min.max(2)..).find(|&v| fast(v)).unwrap_or(0);
+            assert_eq!(super::fft_size(min), want, "{min}");
+        }
+    }
+
     use super::*;
 
     fn series(n: usize, seed: u64) -> Vec<f64> {
