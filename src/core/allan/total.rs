@@ -858,7 +858,7 @@ mod tests {
                 return false;
             }
             for p in [2, 3, 5] {
-                while v % p == 0 {
+                while v.is_multiple_of(p) {
                     v /= p;
                 }
             }
