@@ -58,18 +58,24 @@ fn lot() -> PathBuf {
     dir
 }
 
-#[test]
-fn a_lot_with_an_outlier_and_a_broken_file() {
-    let dir = lot();
-    let side = dir.with_extension("out");
+/// A folder beside the lot's (`ext` its extension) holding the lot's spec: an ARW max between
+/// the good units (0.3 deg/√h) and the noisy one (0.45).
+fn side_with_spec(dir: &std::path::Path, ext: &str) -> (PathBuf, PathBuf) {
+    let side = dir.with_extension(ext);
     std::fs::create_dir_all(&side).unwrap();
     let spec = side.join("spec.toml");
-    // between the good units (0.3 deg/√h) and the noisy one (0.45)
     std::fs::write(
         &spec,
         "part = \"lot\"\nsource = \"test\"\n[gyro.angle_random_walk]\nunit = \"deg/sqrt(h)\"\nmax = 0.36\n",
     )
     .unwrap();
+    (side, spec)
+}
+
+#[test]
+fn a_lot_with_an_outlier_and_a_broken_file() {
+    let dir = lot();
+    let (side, spec) = side_with_spec(&dir, "out");
     let csv = side.join("summary.csv");
     let r = common::bin()
         .arg("batch")
@@ -380,14 +386,7 @@ fn lot_outliers_hold_their_false_alarm_rate_from_5_to_50_units() {
 #[test]
 fn a_lot_split_in_two_runs_and_merged_is_the_lot_of_one_run() {
     let dir = lot();
-    let side = dir.with_extension("merge");
-    std::fs::create_dir_all(&side).unwrap();
-    let spec = side.join("spec.toml");
-    std::fs::write(
-        &spec,
-        "part = \"lot\"\nsource = \"test\"\n[gyro.angle_random_walk]\nunit = \"deg/sqrt(h)\"\nmax = 0.36\n",
-    )
-    .unwrap();
+    let (side, spec) = side_with_spec(&dir, "merge");
     let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
         .unwrap()
         .map(|e| e.unwrap().path())
@@ -443,6 +442,17 @@ fn a_lot_split_in_two_runs_and_merged_is_the_lot_of_one_run() {
     };
     assert_eq!(rows(&merged), rows(&all));
     assert_eq!(rows(&all).len(), 24);
+    // the statistics do not depend on the rows' order: B before A gives the same summary
+    let swapped = common::bin()
+        .args(["batch", "--merge", "--jsonl"])
+        .arg(&pb)
+        .arg(&pa)
+        .output()
+        .unwrap();
+    assert_eq!(
+        last(&String::from_utf8(swapped.stdout).unwrap()),
+        last(&all)
+    );
     // refusals: a cut run, a line that is not a row
     let cut = side.join("cut.jsonl");
     std::fs::write(&cut, a.lines().take(3).collect::<Vec<_>>().join("\n")).unwrap();

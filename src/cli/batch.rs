@@ -173,21 +173,11 @@ pub(crate) fn print_batch(
     };
     // each value in the spec's unit where it has a line, else the term's own; % of typ
     let cell = |a: &crate::core::session::lot::AxisRow, q: LotQuantity| {
-        let sc = lot_scale(a.units, q, spec);
-        let e = q.of(a);
-        let v = match (e.value, e.hi) {
-            (None, Some(h)) => format!("< {}", f(sc.of(Some(h)))),
-            (v, _) => f(sc.of(v)),
-        };
-        let pct = sc
-            .pct_of_typ(e.value)
-            .map(|p| format!(" ({p:.0} %)"))
-            .unwrap_or_default();
-        format!("{v} {}{pct}", sc.unit)
+        lot_scale(a.units, q, spec).cell(q.of(a))
     };
     writeln!(
         out,
-        "{:<40} {:<12} {:>24} {:>24} {:>24} {:<10}",
+        "{:<40} {:<12} {:>32} {:>24} {:>24} {:<10}",
         "file", "axis", "N", "σ_min", "K", "verdict"
     )?;
     for r in results {
@@ -198,7 +188,7 @@ pub(crate) fn print_batch(
         for a in &r.axes {
             writeln!(
                 out,
-                "{:<40} {:<12} {:>24} {:>24} {:>24} {:<10}",
+                "{:<40} {:<12} {:>32} {:>24} {:>24} {:<10}",
                 r.path,
                 a.axis,
                 cell(a, LotQuantity::N),

@@ -159,19 +159,7 @@ pub fn lot_report(
         for a in &r.axes {
             let v = a.check.as_ref().map(|c| c.verdict);
             // each value in the spec's unit where it has a line, else the term's own; % of typ
-            let cell = |q: LotQuantity| {
-                let sc = lot_scale(a.units, q, spec);
-                let est = q.of(a);
-                let value = match (est.value, est.hi) {
-                    (None, Some(h)) => format!("&lt; {}", f(sc.of(Some(h)))),
-                    (x, _) => f(sc.of(x)),
-                };
-                let pct = sc
-                    .pct_of_typ(est.value)
-                    .map(|p| format!(" ({p:.0} % of typ)"))
-                    .unwrap_or_default();
-                format!("{value} {}{pct}", e(&sc.unit))
-            };
+            let cell = |q: LotQuantity| e(&lot_scale(a.units, q, spec).cell(q.of(a)));
             s.push_str(&format!(
                 "<tr{}><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
                 if v == Some(Verdict::Fail) {

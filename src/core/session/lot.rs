@@ -455,16 +455,28 @@ pub fn lot_stats(results: &[FileResult]) -> Vec<LotStat> {
     let mut out = vec![];
     for (axis, units) in axes {
         for term in LotQuantity::ALL {
-            let vals: Vec<(&str, f64)> = results
+            // in the files' order by path, so that the statistics do not depend on the order
+            // the rows came in (a run's, or runs merged: `merge_jsonl`)
+            let mut units_of: Vec<(&str, UnitValue)> = results
                 .iter()
                 .filter_map(|r| {
                     let a = r.axes.iter().find(|a| a.axis == axis)?;
-                    term.of(a)
-                        .value
-                        .filter(|v| v.is_finite())
-                        .map(|v| (r.path.as_str(), v))
+                    let e = term.of(a);
+                    e.value.filter(|v| v.is_finite()).map(|value| {
+                        (
+                            r.path.as_str(),
+                            UnitValue {
+                                value,
+                                lo: e.lo,
+                                hi: e.hi,
+                            },
+                        )
+                    })
                 })
                 .collect();
+            units_of.sort_by(|a, b| a.0.cmp(b.0));
+            let vals: Vec<(&str, f64)> = units_of.iter().map(|(p, u)| (*p, u.value)).collect();
+            let units_of: Vec<UnitValue> = units_of.into_iter().map(|(_, u)| u).collect();
             if vals.is_empty() {
                 continue;
             }
@@ -483,18 +495,6 @@ pub fn lot_stats(results: &[FileResult]) -> Vec<LotStat> {
                     |acc, v| if v.1 > acc.1 { *v } else { acc },
                 );
             let min = vals.iter().map(|v| v.1).fold(f64::INFINITY, f64::min);
-            let units_of: Vec<UnitValue> = results
-                .iter()
-                .filter_map(|r| {
-                    let a = r.axes.iter().find(|a| a.axis == axis)?;
-                    let e = term.of(a);
-                    e.value.filter(|v| v.is_finite()).map(|value| UnitValue {
-                        value,
-                        lo: e.lo,
-                        hi: e.hi,
-                    })
-                })
-                .collect();
             // the rule reads positive values (a term the fit set to 0 is not a unit's level)
             let positive: Vec<usize> = (0..units_of.len())
                 .filter(|&i| units_of[i].value > 0.0)
@@ -739,6 +739,24 @@ impl LotScale {
     /// A native value as % of the spec's typical value, where the spec gives one.
     pub fn pct_of_typ(&self, v: Option<f64>) -> Option<f64> {
         Some(100.0 * self.of(v)? / self.typ.filter(|t| *t > 0.0)?)
+    }
+
+    /// An estimate as a lot table shows it: the value in this scale with its unit, "< bound"
+    /// for a term the curve bounds but does not resolve, "—" for none, and the % of typ.
+    pub fn cell(&self, e: &Estimate) -> String {
+        let f = |v: Option<f64>| {
+            v.map(|v| crate::core::units::sig(v, 3))
+                .unwrap_or_else(|| "—".into())
+        };
+        let v = match (e.value, e.hi) {
+            (None, Some(h)) => format!("< {}", f(self.of(Some(h)))),
+            (v, _) => f(self.of(v)),
+        };
+        let pct = self
+            .pct_of_typ(e.value)
+            .map(|p| format!(" ({p:.0} % of typ)"))
+            .unwrap_or_default();
+        format!("{v} {}{pct}", self.unit)
     }
 }
 
