@@ -67,6 +67,9 @@ pub struct Reading {
     pub unit: String,
     pub regions: Vec<RegionNote>,
     pub readoffs: Vec<ReadNote>,
+    /// the read-off's terms the curve does not resolve, each with why and its bound
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub unresolved: Vec<String>,
     pub few_clusters: Option<FewClusters>,
 }
 
@@ -99,9 +102,15 @@ pub fn reading(report: &AllanReport) -> Reading {
         .collect();
     regions.sort_by(|a, b| a.tau_from_s.total_cmp(&b.tau_from_s));
     let mut readoffs = vec![];
+    let mut unresolved = vec![];
     let s = &report.noise.slopes;
     for e in s.terms.iter() {
-        let Some(v) = e.value else { continue };
+        let Some(v) = e.value else {
+            if let Some(w) = e.warnings.first() {
+                unresolved.push(format!("{} is not read off: {w}.", e.term.name()));
+            }
+            continue;
+        };
         let caveat = e
             .warnings
             .first()
@@ -188,6 +197,7 @@ pub fn reading(report: &AllanReport) -> Reading {
         unit,
         regions,
         readoffs,
+        unresolved,
         few_clusters,
     }
 }
@@ -256,6 +266,9 @@ pub fn reading_text(reading: &Reading) -> String {
         for r in &reading.readoffs {
             s.push_str(&format!("  {}\n", r.text));
         }
+    }
+    for u in &reading.unresolved {
+        s.push_str(&format!("  {u}\n"));
     }
     if let Some(f) = &reading.few_clusters {
         s.push_str(&format!("{}\n", f.text));
