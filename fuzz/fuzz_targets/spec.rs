@@ -12,7 +12,7 @@ fuzz_target!(|data: &[u8]| {
     };
     // the same text as a `batch --jsonl` output to merge: rows, or an error naming the line
     if let Ok((rows, _)) =
-        gyrolab::core::session::lot::merge_jsonl(&[("fuzz.jsonl".into(), text.into())])
+        gyrolab::core::export::merge_jsonl(&[("fuzz.jsonl".into(), text.into())])
     {
         let _ = gyrolab::core::session::lot::lot_stats(&rows);
     }

@@ -59,7 +59,8 @@ pub(crate) fn batch_cmd(b: &BatchArgs, out: &mut dyn Write) -> Result<u8, CliErr
                 .map_err(|e| CliError(format!("{}: {e}", p.display())))?;
             outputs.push((p.display().to_string(), text));
         }
-        let (results, skipped) = lot::merge_jsonl(&outputs).map_err(|e| CliError(e.to_string()))?;
+        let (results, skipped) =
+            crate::core::export::merge_jsonl(&outputs).map_err(|e| CliError(e.to_string()))?;
         if b.jsonl {
             for r in &results {
                 let line = serde_json::to_string(&crate::core::export::Versioned::of(r))

@@ -90,3 +90,82 @@ pub fn schema(name: &str) -> Option<serde_json::Value> {
     }
     Some(s)
 }
+
+/// Why `batch --jsonl` outputs cannot be merged: the file, the line (1-based) and the reason.
+#[derive(Debug, thiserror::Error)]
+#[error("{file}, line {line}: {reason}")]
+pub struct MergeError {
+    pub file: String,
+    pub line: usize,
+    pub reason: String,
+}
+
+/// The rows of `batch --jsonl` outputs, as written (one row per file, then the run's summary
+/// line), in the order given, and the files each run skipped. A run cut short (no summary line),
+/// a row of another schema version or a line that is not a row is an error naming the file and
+/// line. The summary lines' statistics are not read: [`crate::core::session::lot::summary`] recomputes the lot's
+/// statistics, outliers and verdict from the rows, so a lot split across machines gives the
+/// summary of one run over all its files.
+pub fn merge_jsonl(
+    outputs: &[(String, String)],
+) -> Result<(Vec<crate::core::session::lot::FileResult>, Vec<String>), MergeError> {
+    let mut rows = vec![];
+    let mut skipped = vec![];
+    for (file, text) in outputs {
+        let err = |line: usize, reason: String| MergeError {
+            file: file.clone(),
+            line,
+            reason,
+        };
+        let mut summary_seen = false;
+        for (i, l) in text
+            .lines()
+            .enumerate()
+            .filter(|(_, l)| !l.trim().is_empty())
+        {
+            if summary_seen {
+                return Err(err(i + 1, "a line after the summary line: two runs concatenated in one file? give each its own file".into()));
+            }
+            let mut v: serde_json::Value =
+                serde_json::from_str(l).map_err(|e| err(i + 1, format!("not JSON: {e}")))?;
+            let Some(obj) = v.as_object_mut() else {
+                return Err(err(i + 1, "not a JSON object".into()));
+            };
+            match obj.remove("schema_version").and_then(|x| x.as_u64()) {
+                Some(x) if x == u64::from(SCHEMA_VERSION) => {}
+                Some(x) => {
+                    return Err(err(
+                        i + 1,
+                        format!(
+                            "schema version {x}, this gyrolab writes {}: merge outputs of one version",
+                            SCHEMA_VERSION
+                        ),
+                    ));
+                }
+                None => {
+                    return Err(err(
+                        i + 1,
+                        "no schema_version: not a gyrolab batch --jsonl line".into(),
+                    ));
+                }
+            }
+            if let Some(sm) = obj.get("summary") {
+                summary_seen = true;
+                if let Some(list) = sm.get("skipped").and_then(|x| x.as_array()) {
+                    skipped.extend(list.iter().filter_map(|x| x.as_str()).map(String::from));
+                }
+                continue;
+            }
+            let row: crate::core::session::lot::FileResult = serde_json::from_value(v)
+                .map_err(|e| err(i + 1, format!("not a batch row: {e}")))?;
+            rows.push(row);
+        }
+        if !summary_seen {
+            return Err(err(
+                text.lines().count(),
+                "no summary line: the run did not finish (or the file is cut); run it again".into(),
+            ));
+        }
+    }
+    Ok((rows, skipped))
+}
