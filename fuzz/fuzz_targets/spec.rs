@@ -29,7 +29,7 @@ fuzz_target!(|data: &[u8]| {
             }
             // the lot tables' scale of each quantity in the spec's units: a positive factor
             for q in gyrolab::core::session::lot::LotQuantity::ALL {
-                let sc = gyrolab::core::session::lot::lot_scale(u, q, Some(&s));
+                let sc = gyrolab::core::session::lot::lot_scale(u, q, &gyrolab::core::session::lot::spec_lines(Some(&s)));
                 assert!(sc.factor > 0.0 || !sc.factor.is_finite(), "{sc:?}");
                 let _ = sc.pct_of_typ(Some(1.0));
             }

@@ -168,13 +168,14 @@ pub(crate) fn print_batch(
     out: &mut dyn Write,
 ) -> std::io::Result<()> {
     use crate::core::session::lot::{LotQuantity, lot_scale};
+    let lines = crate::core::session::lot::spec_lines(spec);
     let f = |v: Option<f64>| {
         v.map(|v| crate::core::units::sig(v, 3))
             .unwrap_or_else(|| "—".into())
     };
     // each value in the spec's unit where it has a line, else the term's own; % of typ
     let cell = |a: &crate::core::session::lot::AxisRow, q: LotQuantity| {
-        lot_scale(a.units, q, spec).cell(q.of(a))
+        lot_scale(a.units, q, &lines).cell(q.of(a))
     };
     writeln!(
         out,
@@ -205,7 +206,7 @@ pub(crate) fn print_batch(
         crate::core::session::lot::OUTLIER_FALSE_ALARM * 100.0
     )?;
     for s in stats {
-        let sc = lot_scale(s.units, s.term, spec);
+        let sc = lot_scale(s.units, s.term, &lines);
         let g = |v: f64| f(sc.of(Some(v)));
         writeln!(
             out,

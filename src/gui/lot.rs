@@ -100,7 +100,7 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec
         .spec
         .as_ref()
         .map(|s| (s.spec.part.clone(), s.path.clone()));
-    let spec_lines = app.spec.as_ref().map(|s| s.spec.clone());
+    let spec_lines = lot::spec_lines(app.spec.as_ref().map(|s| &s.spec));
     let check_from = app.settings.check_from;
     let Some(lot) = app.lot.as_mut() else { return };
     ui.heading("Lot");
@@ -187,7 +187,7 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec
         .next()
         .unwrap_or_default();
     // each column in the spec's unit where it has a line, else the term's own unit
-    let scale = |q: lot::LotQuantity| lot::lot_scale(units, q, spec_lines.as_ref());
+    let scale = |q: lot::LotQuantity| lot::lot_scale(units, q, &spec_lines);
     let scales = lot::LotQuantity::ALL.map(scale);
     ui.label(format!(
         "{}; * an outlier (outside the other units' prediction interval; a clean lot gets a flag on a statistic with chance ≤ 5 %). Click a unit to open it.",

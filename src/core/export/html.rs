@@ -127,8 +127,9 @@ pub fn lot_report(
     ));
     s.push_str("<h2>Lot statistics</h2>\n<p>Outliers: a unit outside the other units' Student-t prediction interval (log scale, widened by the unit's own interval where it is wider); a lot with no outlier gets any flag on one statistic with chance ≤ 5 %.</p>\n<table><tr><th>axis</th><th>term</th><th>units</th><th>n</th><th>mean</th><th>sd</th><th>median</th><th>min</th><th>max</th><th>worst</th><th>outliers</th></tr>\n");
     use crate::core::session::lot::{LotQuantity, lot_scale};
+    let lines = crate::core::session::lot::spec_lines(spec);
     for st in stats {
-        let sc = lot_scale(st.units, st.term, spec);
+        let sc = lot_scale(st.units, st.term, &lines);
         let f = |v: Option<f64>| f(sc.of(v));
         s.push_str(&format!(
             "<tr{}><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
@@ -159,7 +160,7 @@ pub fn lot_report(
         for a in &r.axes {
             let v = a.check.as_ref().map(|c| c.verdict);
             // each value in the spec's unit where it has a line, else the term's own; % of typ
-            let cell = |q: LotQuantity| e(&lot_scale(a.units, q, spec).cell(q.of(a)));
+            let cell = |q: LotQuantity| e(&lot_scale(a.units, q, &lines).cell(q.of(a)));
             s.push_str(&format!(
                 "<tr{}><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
                 if v == Some(Verdict::Fail) {

@@ -1039,15 +1039,15 @@ fn slope_line(
     let target = if term == Term::N { -0.5 } else { 0.5 };
     let side = if term == Term::N { "left" } else { "right" };
     let line = |v: f64, tau: f64| 10f64.powf(v.log10() + target * (read.log10() - tau.log10()));
-    let bound = pts
-        .iter()
-        .map(|p| line(p.hi.unwrap_or(p.value), p.tau))
-        .fold(None, |b: Option<f64>, v| Some(b.map_or(v, |b| b.min(v))));
     if pts.len() < 2 {
         let mut e = TermEstimate::new(term, None, None, None, units);
         e.warnings.push("fewer than 2 points on the curve".into());
         return (e, vec![]);
     }
+    let bound = pts
+        .iter()
+        .map(|p| line(p.hi.unwrap_or(p.value), p.tau))
+        .fold(None, |b: Option<f64>, v| Some(b.map_or(v, |b| b.min(v))));
     let slopes: Vec<f64> = pts
         .windows(2)
         .map(|w| (w[1].value / w[0].value).log10() / (w[1].tau / w[0].tau).log10())
@@ -1095,31 +1095,67 @@ fn slope_line(
             .abs()
             .total_cmp(&(slopes[b] - target).abs())
     });
-    let Some(i) = best.filter(|&i| near(i)) else {
-        let mut e = TermEstimate::new(term, None, None, bound, units);
-        e.read_tau_s = read;
-        let closest = match best {
-            Some(i) => format!(
-                "the closest slope there is {:.2} at τ = {} s",
-                slopes[i],
-                sig(pts[i].tau, 3)
-            ),
-            None => format!(
-                "the minimum is at the {} end of the τ range",
-                if term == Term::N { "short" } else { "long" }
-            ),
-        };
-        let bound_text = bound
-            .map(|b| {
-                format!(
-                    "; the curve bounds it: {} < {} {}",
-                    term.name(),
-                    sig(b, 3),
-                    e.unit
-                )
-            })
-            .unwrap_or_default();
-        e.warnings.push(Caveat::new(
+    let mut e = match best.filter(|&i| near(i)) {
+        Some(i) => {
+            let (s, p) = (slopes[i], pts[i]);
+            let at = |v: f64| line(v, p.tau);
+            let mut e =
+                TermEstimate::new(term, Some(at(p.value)), p.lo.map(at), p.hi.map(at), units);
+            e.read_tau_s = read;
+            let (a, b) = *runs
+                .iter()
+                .find(|(a, b)| (*a..=*b).contains(&i))
+                .unwrap_or(&(i, i));
+            let (ta, tb) = (pts[a].tau, pts[b + 1].tau);
+            e.tau_range_s = Some((ta, tb));
+            let sign = if target < 0.0 { "−" } else { "+" };
+            if (s - target).abs() > CLEAR_SLOPE {
+                e.warnings.push(Caveat::new(
+                    CaveatKind::NoSlope,
+                    format!(
+                        "no clear {sign}1/2 slope on the curve: the closest is {s:.2} at τ = {} s",
+                        sig(p.tau, 3)
+                    ),
+                ));
+            }
+            if !(ta..=tb).contains(&read) {
+                e.warnings.push(Caveat::new(
+                    CaveatKind::Extrapolated,
+                    format!(
+                        "read at τ = {} s, outside the {sign}1/2 region ({}…{} s): extrapolated along the line",
+                        (read * 1e3).round() / 1e3,
+                        sig(ta, 3),
+                        sig(tb, 3)
+                    ),
+                ));
+            }
+            e
+        }
+        None => {
+            let mut e = TermEstimate::new(term, None, None, bound, units);
+            e.read_tau_s = read;
+            let closest = match best {
+                Some(i) => format!(
+                    "the closest slope there is {:.2} at τ = {} s",
+                    slopes[i],
+                    sig(pts[i].tau, 3)
+                ),
+                None => format!(
+                    "the minimum is at the {} end of the τ range",
+                    if term == Term::N { "short" } else { "long" }
+                ),
+            };
+            let bound_text = bound
+                .map(|b| {
+                    format!(
+                        "; the curve bounds it: {} < {} {}",
+                        term.name(),
+                        sig(b, 3),
+                        e.unit
+                    )
+                })
+                .unwrap_or_default();
+            e.warnings.push(Caveat::new(
             CaveatKind::NoSlope,
             format!(
                 "no {} region {side} of the minimum ({closest}): {} is not resolved{bound_text}",
@@ -1127,44 +1163,9 @@ fn slope_line(
                 term.name()
             ),
         ));
-        for s in &stray {
-            e.warnings
-                .push(Caveat::new(CaveatKind::Note, s.text.clone()));
+            e
         }
-        return (e, stray);
     };
-    let s = slopes[i];
-    let p = pts[i];
-    let at = |v: f64| line(v, p.tau);
-    let mut e = TermEstimate::new(term, Some(at(p.value)), p.lo.map(at), p.hi.map(at), units);
-    e.read_tau_s = read;
-    let (a, b) = *runs
-        .iter()
-        .find(|(a, b)| (*a..=*b).contains(&i))
-        .unwrap_or(&(i, i));
-    let (ta, tb) = (pts[a].tau, pts[b + 1].tau);
-    e.tau_range_s = Some((ta, tb));
-    let sign = if target < 0.0 { "−" } else { "+" };
-    if (s - target).abs() > CLEAR_SLOPE {
-        e.warnings.push(Caveat::new(
-            CaveatKind::NoSlope,
-            format!(
-                "no clear {sign}1/2 slope on the curve: the closest is {s:.2} at τ = {} s",
-                sig(p.tau, 3)
-            ),
-        ));
-    }
-    if !(ta..=tb).contains(&read) {
-        e.warnings.push(Caveat::new(
-            CaveatKind::Extrapolated,
-            format!(
-                "read at τ = {} s, outside the {sign}1/2 region ({}…{} s): extrapolated along the line",
-                (read * 1e3).round() / 1e3,
-                sig(ta, 3),
-                sig(tb, 3)
-            ),
-        ));
-    }
     for s in &stray {
         e.warnings
             .push(Caveat::new(CaveatKind::Note, s.text.clone()));

@@ -190,31 +190,27 @@ fn estimate(c: &ChannelReport, term: Term, from: KalibrFrom) -> Option<Pick<'_>>
     };
     // a value where an estimate has one; else its bound (never 0: Kalibr needs a positive
     // value) where the log does not resolve the term
-    for (e, how, _) in [&first, &second] {
-        if let Some(e) = e
-            && let Some(v) = e.value.filter(|v| *v > 0.0)
-        {
-            return Some(Pick {
-                e,
-                value: v,
-                bound: false,
-                how: how.clone(),
-            });
-        }
-    }
-    for (e, _, what) in [&first, &second] {
-        if let Some(e) = e
-            && let Some(b) = e.hi.filter(|v| *v > 0.0)
-        {
-            return Some(Pick {
+    let both = [first, second];
+    let value = both.iter().find_map(|(e, how, _)| {
+        let e = (*e)?;
+        e.value.filter(|v| *v > 0.0).map(|v| Pick {
+            e,
+            value: v,
+            bound: false,
+            how: how.clone(),
+        })
+    });
+    value.or_else(|| {
+        both.iter().find_map(|(e, _, what)| {
+            let e = (*e)?;
+            e.hi.filter(|v| *v > 0.0).map(|b| Pick {
                 e,
                 value: b,
                 bound: true,
                 how: bound_how(what),
-            });
-        }
-    }
-    None
+            })
+        })
+    })
 }
 
 /// Builds the file from a multi-channel report: `rostopic` (None: the log's ROS topic, or

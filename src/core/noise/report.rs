@@ -316,25 +316,27 @@ pub const DISAGREEMENT_RATIO: f64 = 1.1;
 /// [`DISAGREEMENT_RATIO`] apart. Both values stay in the report; the read-off's caveat says
 /// they disagree and why that happens.
 fn note_disagreement(slopes: &mut SlopeReadoff, fit: &TermSet) {
-    let widened = |e: &TermEstimate| -> Option<(f64, f64)> {
+    // the value, its interval, and the interval with each half-width doubled (log scale)
+    let widened = |e: &TermEstimate| -> Option<(f64, f64, f64, f64, f64)> {
         let (v, lo, hi) = (e.value?, e.lo?, e.hi?);
-        (v > 0.0 && lo > 0.0 && hi >= v).then(|| (v * (lo / v).powi(2), v * (hi / v).powi(2)))
+        (v > 0.0 && lo > 0.0 && hi >= v)
+            .then(|| (v, lo, hi, v * (lo / v).powi(2), v * (hi / v).powi(2)))
     };
     for e in slopes.terms.iter_mut() {
         let Some(f) = fit.get(e.term) else { continue };
-        let (Some((rl, rh)), Some((fl, fh))) = (widened(e), widened(f)) else {
+        let (Some((r, _, _, rl, rh)), Some((fv, flo, fhi, fl, fh))) = (widened(e), widened(f))
+        else {
             continue;
         };
-        let (r, fv) = (e.value.unwrap_or(0.0), f.value.unwrap_or(0.0));
         let apart = r.max(fv) > DISAGREEMENT_RATIO * r.min(fv);
         if (rh < fl || fh < rl) && apart {
             let text = format!(
                 "the read-off ({} {}) and the five-term fit ({} [{}, {}] {}) disagree beyond their intervals (each 68 % half-width doubled): the read-off's line runs through one point, which the neighbouring terms raise, or the curve is not the five-term model here (a filter, a periodic term, correlated noise); both are reported",
-                sig(e.value.unwrap_or(f64::NAN), 3),
+                sig(r, 3),
                 e.unit,
-                sig(f.value.unwrap_or(f64::NAN), 3),
-                sig(f.lo.unwrap_or(f64::NAN), 3),
-                sig(f.hi.unwrap_or(f64::NAN), 3),
+                sig(fv, 3),
+                sig(flo, 3),
+                sig(fhi, 3),
                 f.unit
             );
             e.warnings.push(Caveat::new(CaveatKind::Note, text));

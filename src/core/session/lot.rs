@@ -763,12 +763,12 @@ impl LotScale {
 /// The scale of `q` on an axis of `units`: the spec's unit where the spec has a line for that
 /// sensor and quantity (σ_min in the bias-stability line's unit; for an `ieee_b` line its typ
 /// is taken back to a minimum, × 0.6643), else the term's native unit (N in °/√s, not the
-/// rate's °/s).
-pub fn lot_scale(units: Unit, q: LotQuantity, spec: Option<&Spec>) -> LotScale {
-    let line = spec.and_then(|s| s.lines().ok()).and_then(|ls| {
-        ls.into_iter()
-            .find(|l| l.sensor == units.sensor() && LotQuantity::of_term(l.quantity.term()) == q)
-    });
+/// rate's °/s). `lines` are the spec's ([`spec_lines`]; empty without a spec), read once per
+/// table.
+pub fn lot_scale(units: Unit, q: LotQuantity, lines: &[spec::Line]) -> LotScale {
+    let line = lines
+        .iter()
+        .find(|l| l.sensor == units.sensor() && LotQuantity::of_term(l.quantity.term()) == q);
     match line {
         Some(l) => {
             let typ_factor =
@@ -789,6 +789,12 @@ pub fn lot_scale(units: Unit, q: LotQuantity, spec: Option<&Spec>) -> LotScale {
             typ: None,
         },
     }
+}
+
+/// The lines of a lot's spec for [`lot_scale`] (none without a spec, or for one whose lines do
+/// not convert).
+pub fn spec_lines(spec: Option<&Spec>) -> Vec<spec::Line> {
+    spec.and_then(|s| s.lines().ok()).unwrap_or_default()
 }
 
 /// A column of the lot table (the window sorts by it).
