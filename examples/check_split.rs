@@ -42,6 +42,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     topic: None,
                     source_info: None,
                     warnings: vec![],
+                    segments: Default::default(),
                 };
                 let r = spec::check(
                     &channels_report(vec![s], &AllanSettings::default())?,

@@ -30,6 +30,7 @@ fn series(duration_s: f64, rate: f64) -> Series {
         topic: None,
         source_info: None,
         warnings: vec![],
+        segments: Default::default(),
     }
 }
 

@@ -41,6 +41,7 @@ fn main() {
                 topic: None,
                 source_info: None,
                 warnings: vec![],
+                segments: Default::default(),
             };
             let r = allan_report(&s, &AllanSettings::default()).unwrap();
             for e in r.noise.slopes.terms.iter() {

@@ -238,8 +238,10 @@ fn timestamps_backward_repeated_jumping() {
         &write("clock.csv", s.as_bytes()),
         &[],
         &[
-            "3 gaps",
-            "at samples 101, 201, 301",
+            // the clock's jump is a time gap, never bridged; the steps after the repeated and
+            // the backward stamps are caught up by the samples after them: not gaps
+            "1 time gap(s) of 5.000000 s",
+            "2 step(s) longer than 1.5 × the median step that the next samples catch up",
             "1 repeated",
             "1 backward",
             "kept in file order",

@@ -109,15 +109,25 @@ fn column_by_name_and_index_and_missing() {
 
 #[test]
 fn time_column_gaps_repeats_and_backward_steps_are_warned() {
-    let p = tmp(
-        "gaps.csv",
-        b"t,g\n0,1\n1,1\n2,1\n5,1\n6,1\n6,1\n5.5,1\n7,1\n8,1\n",
-    );
+    let t = [
+        0.0, 1.0, 2.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0, 10.0, 9.2, 11.0, 12.0, 13.0, 14.0, 15.0, 16.0,
+    ];
+    let text: String = std::iter::once("t,g\n".to_string())
+        .chain(t.iter().map(|t| format!("{t},1\n")))
+        .collect();
+    let p = tmp("gaps.csv", text.as_bytes());
     let s = log::load(&p, &LoadOptions::default()).unwrap();
-    assert_eq!(s.samples.len(), 9, "nothing is dropped");
+    assert_eq!(s.samples.len(), t.len(), "nothing is dropped");
     assert_eq!(s.rate_hz, 1.0);
     let w = s.warnings.join("\n");
-    assert!(w.contains("1 gaps"), "{w}");
+    // the two samples missing after t = 2 are a time gap: the runs say so
+    let runs = s.runs();
+    assert_eq!(runs.len(), 2, "{runs:?}");
+    assert_eq!((runs[1].start, runs[1].at), (3, 5), "{runs:?}");
+    let rep = s.segments.report(s.samples.len(), s.rate_hz);
+    assert_eq!(rep.gaps, vec![[3.0, 5.0]]);
+    // the backward stamp's next step is long, but the samples after it catch up: not a gap
+    assert!(w.contains("1 step(s) longer than 1.5"), "{w}");
     assert!(w.contains("1 repeated"), "{w}");
     assert!(w.contains("1 backward"), "{w}");
 }

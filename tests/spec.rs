@@ -210,6 +210,7 @@ fn unit_report(n: f64, hours: f64, seed: u64) -> gyrolab::core::noise::MultiRepo
         topic: None,
         source_info: None,
         warnings: vec![],
+        segments: Default::default(),
     };
     channels_report(vec![s], &AllanSettings::default()).unwrap()
 }

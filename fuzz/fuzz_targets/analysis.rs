@@ -23,6 +23,7 @@ fuzz_target!(|data: &[u8]| {
         topic: None,
         source_info: None,
         warnings: vec![],
+        segments: Default::default(),
     };
     // the Allan report with every other member of the family beside it
     let every = "oadev,mdev,tdev,hdev,ohdev,mtie,tierms,totdev,mtotdev,ttotdev,htotdev,theo1,theoh"

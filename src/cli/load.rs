@@ -33,6 +33,19 @@ pub struct LoadArgs {
     /// what the column holds: rate, angle (integrated) or increment (delta angle per sample)
     #[arg(long, default_value = "rate")]
     pub quantity: Quantity,
+    /// ranges to leave out, START:END in seconds from the first sample, comma-separated
+    /// (0:600,3600:3700); they behave as time gaps: no cluster spans one
+    #[arg(long)]
+    pub exclude: Option<Exclusions>,
+    /// a file of ranges to leave out, one START:END a line (# starts a comment)
+    #[arg(long, value_parser = exclude_file)]
+    pub exclude_file: Option<Exclusions>,
+}
+
+/// `--exclude-file`: the file read and parsed as [`Exclusions`].
+fn exclude_file(p: &str) -> Result<Exclusions, String> {
+    let text = std::fs::read_to_string(p).map_err(|e| format!("{p}: {e}"))?;
+    text.parse::<Exclusions>().map_err(|e| format!("{p}: {e}"))
 }
 
 impl LoadArgs {
@@ -48,7 +61,12 @@ impl LoadArgs {
     pub fn load(&self) -> Result<log::Series, CliError> {
         match &self.file {
             Some(f) if !self.sample => log::load(f, &self.options()).map_err(CliError::from),
-            _ => sample_series(),
+            _ => {
+                let mut s = sample_series()?;
+                s.exclude(&self.options().exclude)
+                    .map_err(|e| CliError(format!("{}: {e}", sim::SAMPLE_NAME)))?;
+                Ok(s)
+            }
         }
     }
 
@@ -99,6 +117,13 @@ impl LoadArgs {
             quantity: self.quantity,
             topic: self.topic.clone(),
             cancel: None,
+            exclude: Exclusions(
+                self.exclude
+                    .iter()
+                    .chain(&self.exclude_file)
+                    .flat_map(|e| e.0.iter().copied())
+                    .collect(),
+            ),
         }
     }
 }

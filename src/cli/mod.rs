@@ -15,6 +15,7 @@ use crate::core::noise::AllanReport;
 use crate::core::noise::AllanSettings;
 use crate::core::noise::MultiReport;
 use crate::core::noise::fit::{FitWeights, TermEstimate};
+use crate::core::segments::Exclusions;
 use crate::core::session::AnalyzeReport;
 use crate::core::session::ModelSettings;
 use crate::core::session::Settings;

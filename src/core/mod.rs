@@ -4,7 +4,7 @@
 //! randomness is seeded, and parallel reductions are combined in a fixed order.
 //!
 //! The rooms follow the method, each depending only on rooms listed before it:
-//! [`units`], [`cancel`] and [`files`] → [`log`] (reading logs into series) → [`allan`] (the Allan
+//! [`units`], [`cancel`], [`files`] and [`segments`] (the kept sample ranges) → [`log`] (reading logs into series) → [`allan`] (the Allan
 //! family of estimators) → [`preprocess`] (3σ, trend, zero mean, the motion guard) →
 //! [`timeseries`] (run test, ACF/PACF, ARMA, diagnostics) → [`filter`] (Kalman, low-pass, the
 //! comparison) → [`noise`] (the five-term fit, theory, planner, guided reading, datasheet check)
@@ -21,6 +21,7 @@ pub mod filter;
 pub mod log;
 pub mod noise;
 pub mod preprocess;
+pub mod segments;
 pub mod session;
 pub mod simulate;
 pub mod spectrum;

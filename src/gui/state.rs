@@ -111,6 +111,8 @@ pub struct LoadForm {
     pub channels: String,
     /// the modelling rate's block length (auto: to about 10 Hz, as `analyze`)
     pub decimate: Decimate,
+    /// ranges left out (`--exclude`'s syntax); empty: none
+    pub exclude: String,
 }
 
 impl LoadForm {
@@ -125,6 +127,7 @@ impl LoadForm {
             topic: String::new(),
             channels: String::new(),
             decimate: Decimate::Auto,
+            exclude: String::new(),
         }
     }
 
@@ -149,6 +152,10 @@ impl LoadForm {
             quantity: self.quantity,
             topic: (!self.topic.trim().is_empty()).then(|| self.topic.trim().to_string()),
             cancel: None,
+            exclude: self
+                .exclude
+                .parse()
+                .map_err(|e: crate::core::segments::SegmentError| e.to_string())?,
         })
     }
 }

@@ -28,6 +28,7 @@ pub fn series_of(spec: &gyrolab::core::simulate::SimSpec) -> gyrolab::core::log:
         topic: None,
         source_info: None,
         warnings: vec![],
+        segments: Default::default(),
     }
 }
 

@@ -271,6 +271,71 @@ impl FamilyPoint {
     }
 }
 
+/// One member's points of a series in runs, from each run's points (the member computed on the
+/// run alone: no difference, cluster or reflection spans a gap): at each m, the variance
+/// pooled by the runs' term counts (Σ n_r v_r² / Σ n_r; MTIE: the largest), raw and bias alike,
+/// the EDF by [`super::pooled_edf`], the noise type of the run with the most terms, and each
+/// jackknife value pooled likewise (the runs' groups left out together).
+pub fn pool_runs(per_run: Vec<Vec<FamilyPoint>>, est: FamilyEstimator) -> Vec<FamilyPoint> {
+    let mut by_m: std::collections::BTreeMap<usize, Vec<FamilyPoint>> = Default::default();
+    for p in per_run.into_iter().flatten() {
+        by_m.entry(p.m).or_default().push(p);
+    }
+    let pool = |ps: &[FamilyPoint], v: &dyn Fn(&FamilyPoint) -> Option<f64>| -> Option<f64> {
+        let total: usize = ps.iter().map(|p| p.n).sum();
+        let mut s = 0.0;
+        for p in ps {
+            s += p.n as f64 * v(p)?.powi(2);
+        }
+        (total > 0).then(|| (s / total as f64).sqrt())
+    };
+    by_m.into_values()
+        .filter_map(|ps| {
+            let first = ps.iter().max_by_key(|p| p.n)?.clone();
+            let n: usize = ps.iter().map(|p| p.n).sum();
+            if n == 0 {
+                return None;
+            }
+            let value = if est == FamilyEstimator::Mtie {
+                ps.iter().map(|p| p.value).fold(0.0, f64::max)
+            } else {
+                pool(&ps, &|p| Some(p.value))?
+            };
+            let raw = first.raw.and_then(|_| pool(&ps, &|p| p.raw));
+            // a run too short for a Greenhall case (one term) counts as one degree of freedom
+            let edf = ps.iter().any(|p| p.edf.is_some()).then(|| {
+                let parts: Vec<(usize, Option<f64>)> =
+                    ps.iter().map(|p| (p.n, p.edf.or(Some(1.0)))).collect();
+                super::pooled_edf(&parts)
+            });
+            let edf = edf.flatten();
+            let (lo, hi) = match edf {
+                Some(e) => {
+                    let (l, h) = super::edf::chi2_interval(value, e, super::edf::ONE_SIGMA);
+                    (l.is_finite().then_some(l), h.is_finite().then_some(h))
+                }
+                None => (None, None),
+            };
+            let jackknife = (0..first.jackknife.len())
+                .map(|g| pool(&ps, &|p| p.jackknife.get(g).copied().flatten()))
+                .collect();
+            Some(FamilyPoint {
+                n,
+                value,
+                edf,
+                lo,
+                hi,
+                bias: raw
+                    .map(|r| (value / r).powi(2))
+                    .filter(|_| first.bias.is_some()),
+                raw,
+                jackknife,
+                ..first
+            })
+        })
+        .collect()
+}
+
 /// The phase of `y` as read, in rate·s: x₀ = 0, x_{k+1} = x_k + y_k τ₀ — the Allan code's
 /// compensated phase of the mean-removed series ([`super::phase`]) with the mean's ramp μkτ₀
 /// added back.

@@ -31,6 +31,7 @@ pub mod edf;
 pub mod family;
 pub mod total;
 
+use crate::core::segments::Run;
 use crate::core::units::Unit;
 use serde::{Deserialize, Serialize};
 
@@ -567,7 +568,33 @@ pub fn noise_id(x: &[f64], m: usize) -> Option<i32> {
         return None;
     }
     let mf = m as f64;
-    let mut z: Vec<f64> = (0..k).map(|i| (x[(i + 1) * m] - x[i * m]) / mf).collect();
+    noise_id_of_means((0..k).map(|i| (x[(i + 1) * m] - x[i * m]) / mf).collect())
+}
+
+/// As [`noise_id`] for a series in runs (`runs` index the samples, so run r's phase is
+/// `x[r.start..=r.start + r.len]`): the cluster means of every run, in time order, each run's
+/// own (none spans a gap), at most [`NOISE_ID_MAX`] in all.
+pub fn noise_id_runs(x: &[f64], runs: &[Run], m: usize) -> Option<i32> {
+    let mf = m as f64;
+    let mut z = Vec::new();
+    for r in runs {
+        for i in 0..r.len / m {
+            if z.len() >= NOISE_ID_MAX {
+                break;
+            }
+            let a = r.start + i * m;
+            z.push((x[a + m] - x[a]) / mf);
+        }
+    }
+    if z.len() < 30 {
+        return None;
+    }
+    noise_id_of_means(z)
+}
+
+/// Riley & Greenhall's identification from the cluster means z (at least 30).
+fn noise_id_of_means(mut z: Vec<f64>) -> Option<i32> {
+    let k = z.len();
     // d = 0: remove a linear trend first
     let kf = k as f64;
     let (mut sy, mut sty) = (0.0, 0.0);
@@ -758,6 +785,301 @@ pub fn allan_from_phase(
     })
 }
 
+/// The fewest non-overlapping cluster pairs, summed over the runs, that a τ of a series in
+/// runs needs: what a gap-free series has at its last τ (m = n/4: four clusters, three pairs).
+pub const MIN_PAIRS: usize = 3;
+
+/// The cluster sizes of `grid` for a series in `runs` (`n` samples in all): the gap-free grid
+/// of n, keeping each m at which the runs hold [`MIN_PAIRS`] non-overlapping cluster pairs
+/// (no cluster spans a gap).
+pub fn tau_grid_runs(grid: TauGrid, runs: &[Run], n: usize, est: Estimator) -> Vec<usize> {
+    let longest = runs.iter().map(|r| r.len).max().unwrap_or(0);
+    tau_grid(grid, n, est)
+        .into_iter()
+        .filter(|&m| {
+            m <= estimator_limit(longest, est)
+                && runs
+                    .iter()
+                    .map(|r| (r.len / m).saturating_sub(1))
+                    .sum::<usize>()
+                    >= MIN_PAIRS
+        })
+        .collect()
+}
+
+/// The EDF of a variance pooled over independent runs, run r having `terms_r` terms and EDF
+/// ν_r: the pooled estimate is Σ w_r σ̂_r² with w_r = terms_r / Σ terms, so its EDF is
+/// 1 / Σ (w_r² / ν_r). None where a run that adds terms has no EDF.
+pub fn pooled_edf(parts: &[(usize, Option<f64>)]) -> Option<f64> {
+    let total: usize = parts.iter().map(|p| p.0).sum();
+    if total == 0 {
+        return None;
+    }
+    let mut inv = 0.0;
+    for &(terms, edf) in parts.iter().filter(|p| p.0 > 0) {
+        let w = terms as f64 / total as f64;
+        inv += w * w / edf?;
+    }
+    (inv > 0.0).then(|| 1.0 / inv)
+}
+
+/// As [`allan_deviation`] for a series whose samples lie in `runs` (time gaps and exclusions
+/// between them, [`crate::core::segments`]): every difference is of clusters wholly within one
+/// run, normalised by the count used; the jackknife groups pool each run's; the EDF pools each
+/// run's Greenhall EDF ([`pooled_edf`]); the noise type comes from every run's cluster means
+/// ([`noise_id_runs`]). One run is [`allan_deviation`] exactly.
+pub fn allan_deviation_runs(
+    y: &[f64],
+    runs: &[Run],
+    rate_hz: f64,
+    units: Unit,
+    opts: &AllanOptions,
+) -> Result<AllanCurve, AllanError> {
+    if runs.len() <= 1 {
+        return allan_deviation(y, rate_hz, units, opts);
+    }
+    check_samples(y, rate_hz)?;
+    let n = y.len();
+    if n < 8 {
+        return Err(AllanError::TooShort(n));
+    }
+    let x = phase(y);
+    let ms = tau_grid_runs(opts.grid, runs, n, opts.estimator);
+    let overlapping = opts.estimator == Estimator::Overlapping;
+    let g = JACKKNIFE_GROUPS;
+    // per m: the pooled group sums and counts, and each run's (terms, EDF input)
+    let mut sums = vec![vec![0.0f64; g]; ms.len()];
+    let mut counts = vec![vec![0usize; g]; ms.len()];
+    let mut per_run: Vec<Vec<(usize, usize)>> = vec![Vec::new(); ms.len()];
+    for r in runs {
+        let xr = &x[r.start..=r.start + r.len];
+        let fits: Vec<(usize, usize)> = ms
+            .iter()
+            .copied()
+            .enumerate()
+            .filter(|&(_, m)| {
+                if overlapping {
+                    r.len >= 2 * m
+                } else {
+                    r.len / m >= 2
+                }
+            })
+            .collect();
+        let ms_r: Vec<usize> = fits.iter().map(|f| f.1).collect();
+        let groups: Vec<AvarGroups> = if overlapping {
+            overlapping_avar_groups(xr, &ms_r)
+        } else {
+            ms_r.iter()
+                .map(|&m| non_overlapping_avar_groups(xr, m))
+                .collect()
+        };
+        for (&(j, _), grp) in fits.iter().zip(&groups) {
+            for c in 0..g {
+                sums[j][c] += grp.group_sums[c];
+                counts[j][c] += grp.group_terms[c];
+            }
+            per_run[j].push((grp.terms, r.len));
+        }
+    }
+    let tau0 = 1.0 / rate_hz;
+    let mut last_alpha: Option<i32> = None;
+    let mut points = Vec::with_capacity(ms.len());
+    for (j, &m) in ms.iter().enumerate() {
+        let groups = AvarGroups::from_sums(m, sums[j].clone(), counts[j].clone());
+        let id = noise_id_runs(&x, runs, m);
+        let means: usize = runs.iter().map(|r| r.len / m).sum();
+        let alpha = noise_type_at(id, means, last_alpha);
+        last_alpha = Some(alpha);
+        let parts: Vec<(usize, Option<f64>)> = per_run[j]
+            .iter()
+            .map(|&(terms, len)| {
+                // a run holding a single term has no Greenhall case: its independent cluster
+                // pairs stand in (one)
+                let pairs = ((len / m).saturating_sub(1)).max(1) as f64;
+                let e = edf::edf_greenhall(alpha, m, len + 1, overlapping).unwrap_or(pairs);
+                (terms, Some(e))
+            })
+            .collect();
+        let edf = pooled_edf(&parts);
+        let adev = groups.avar.max(0.0).sqrt();
+        let (lo, hi) = match edf {
+            Some(e) => {
+                let (l, h) = edf::chi2_interval(adev, e, opts.confidence);
+                (l.is_finite().then_some(l), h.is_finite().then_some(h))
+            }
+            None => (None, None),
+        };
+        points.push(AllanPoint {
+            tau: m as f64 * tau0,
+            m,
+            adev,
+            adev_lo: lo,
+            adev_hi: hi,
+            terms: groups.terms,
+            edf,
+            alpha,
+            jackknife: (0..g)
+                .map(|c| groups.without_group(c).map(|v| v.max(0.0).sqrt()))
+                .collect(),
+        });
+    }
+    let mut warnings = Vec::new();
+    if y.iter().all(|v| *v == y[0]) {
+        warnings.push(CONSTANT.into());
+    }
+    Ok(AllanCurve {
+        estimator: opts.estimator,
+        grid: opts.grid,
+        units,
+        rate_hz,
+        samples: n,
+        points,
+        warnings,
+    })
+}
+
+/// Most grid points a linked phase may span, as a multiple of its samples (with 10⁷ more):
+/// beyond, the gaps are longer than the data and the per-run estimator is used instead.
+pub const LINKED_SPAN_FACTOR: usize = 8;
+
+/// The phase on the sampling grid of angle input with gaps, in rate·samples with the mean rate's
+/// ramp removed: run r's points at grid `at_r + j` (j = 0..=len_r) are
+/// `θ_r/τ₀ + Σ_{i<j} y_{start_r+i} − μ·(at_r + j)`, every other point NaN. None where the span is
+/// beyond [`LINKED_SPAN_FACTOR`].
+pub fn linked_phase(y: &[f64], runs: &[Run], starts: &[f64], rate_hz: f64) -> Option<Vec<f64>> {
+    let span = runs.last()?.end_at() as usize;
+    if span > LINKED_SPAN_FACTOR * y.len() + 10_000_000 || starts.len() != runs.len() {
+        return None;
+    }
+    let mu = mean(y);
+    let mut x = vec![f64::NAN; span + 1];
+    for (r, &theta) in runs.iter().zip(starts) {
+        // the run's own phase, compensated, then placed: θ/τ₀ − μ·at + its cumulative sum of (y − μ)
+        let local = phase(&y[r.range()]);
+        let local_mu = mean(&y[r.range()]);
+        let base = theta * rate_hz - mu * r.at as f64;
+        for (j, v) in local.iter().enumerate() {
+            x[r.at as usize + j] = base + v + (local_mu - mu) * j as f64;
+        }
+    }
+    Some(x)
+}
+
+/// As [`allan_deviation`] for angle input with time gaps, on the phase of [`linked_phase`]: a
+/// second difference x_{k+2m} − 2x_{k+m} + x_k counts where its three phase points are present
+/// (allantools' `gradev`: the points between may be missing), normalised by the count used. The
+/// EDF is Greenhall's for a gap-free series with as many terms (SigmaTau's equivalent gap-free
+/// length: count + 2m phase points overlapping, (count + 1)·m + 1 not); the noise type comes from
+/// the runs' cluster means; the τ grid is the gap-free one of the span, keeping each m whose
+/// equivalent length has four clusters. None where [`linked_phase`] refuses the span.
+pub fn allan_deviation_linked(
+    y: &[f64],
+    runs: &[Run],
+    starts: &[f64],
+    rate_hz: f64,
+    units: Unit,
+    opts: &AllanOptions,
+) -> Option<Result<AllanCurve, AllanError>> {
+    if let Err(e) = check_samples(y, rate_hz) {
+        return Some(Err(e));
+    }
+    if y.len() < 8 {
+        return Some(Err(AllanError::TooShort(y.len())));
+    }
+    let xg = linked_phase(y, runs, starts, rate_hz)?;
+    let x = phase(y);
+    let span = xg.len() - 1;
+    let overlapping = opts.estimator == Estimator::Overlapping;
+    let g = JACKKNIFE_GROUPS;
+    let tau0 = 1.0 / rate_hz;
+    let mut last_alpha: Option<i32> = None;
+    let mut points = Vec::new();
+    for m in tau_grid(opts.grid, span, opts.estimator) {
+        if span < 2 * m {
+            break;
+        }
+        let stride = if overlapping { 1 } else { m };
+        let starts_n = span - 2 * m + 1;
+        let mut sums = vec![0.0f64; g];
+        let mut counts = vec![0usize; g];
+        for k in (0..starts_n).step_by(stride) {
+            let d = xg[k + 2 * m] - 2.0 * xg[k + m] + xg[k];
+            if d.is_finite() {
+                let c = k * g / starts_n;
+                sums[c] += d * d;
+                counts[c] += 1;
+            }
+        }
+        let count: usize = counts.iter().sum();
+        let n_phase = if overlapping {
+            count + 2 * m
+        } else {
+            (count + 1) * m + 1
+        };
+        if count == 0 || m > (n_phase - 1) / 4 {
+            continue;
+        }
+        let groups = AvarGroups::from_sums(m, sums, counts);
+        let id = noise_id_runs(&x, runs, m);
+        let means: usize = runs.iter().map(|r| r.len / m).sum();
+        let alpha = noise_type_at(id, means, last_alpha);
+        last_alpha = Some(alpha);
+        let edf = edf::edf_greenhall(alpha, m, n_phase, overlapping);
+        let adev = groups.avar.max(0.0).sqrt();
+        let (lo, hi) = match edf {
+            Some(e) => {
+                let (l, h) = edf::chi2_interval(adev, e, opts.confidence);
+                (l.is_finite().then_some(l), h.is_finite().then_some(h))
+            }
+            None => (None, None),
+        };
+        points.push(AllanPoint {
+            tau: m as f64 * tau0,
+            m,
+            adev,
+            adev_lo: lo,
+            adev_hi: hi,
+            terms: count,
+            edf,
+            alpha,
+            jackknife: (0..g)
+                .map(|c| groups.without_group(c).map(|v| v.max(0.0).sqrt()))
+                .collect(),
+        });
+    }
+    Some(Ok(AllanCurve {
+        estimator: opts.estimator,
+        grid: opts.grid,
+        units,
+        rate_hz,
+        samples: y.len(),
+        points,
+        warnings: vec![],
+    }))
+}
+
+/// Direct Allan variance of a series in runs, by enumerating every valid pair of adjacent
+/// clusters (both wholly within one run): the test oracle for [`allan_deviation_runs`].
+pub fn reference_avar_runs(y: &[f64], runs: &[Run], m: usize, est: Estimator) -> Option<f64> {
+    let (mut s, mut count) = (0.0, 0usize);
+    let mean_at = |start: usize| -> f64 { y[start..start + m].iter().sum::<f64>() / m as f64 };
+    for r in runs {
+        let starts: Vec<usize> = match est {
+            Estimator::Overlapping => {
+                (r.start..(r.start + r.len + 1).saturating_sub(2 * m)).collect()
+            }
+            Estimator::NonOverlapping => (0..(r.len / m).saturating_sub(1))
+                .map(|i| r.start + i * m)
+                .collect(),
+        };
+        for k in starts {
+            s += (mean_at(k + m) - mean_at(k)).powi(2);
+            count += 1;
+        }
+    }
+    (count > 0).then(|| s / (2.0 * count as f64))
+}
+
 /// Direct O(n·m) Allan variance from cluster means, straight from the definitions: the test
 /// oracle for the cumulative-sum estimators.
 pub fn reference_avar(y: &[f64], m: usize, est: Estimator) -> f64 {
@@ -783,6 +1105,92 @@ pub fn reference_avar(y: &[f64], m: usize, est: Estimator) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Random runs over `n` samples: several short holes and one long one.
+    fn random_runs(rng: &mut crate::core::simulate::Rng, n: usize) -> Vec<Run> {
+        let mut cuts: Vec<usize> = (0..6)
+            .map(|_| 1 + (rng.uniform() * (n - 2) as f64) as usize)
+            .collect();
+        cuts.sort();
+        cuts.dedup();
+        let mut runs = Vec::new();
+        let (mut start, mut at) = (0usize, 0u64);
+        for (i, &c) in cuts.iter().enumerate() {
+            runs.push(Run {
+                start,
+                len: c - start,
+                at,
+            });
+            at += (c - start) as u64
+                + if i == 2 {
+                    500
+                } else {
+                    1 + (rng.uniform() * 5.0) as u64
+                };
+            start = c;
+        }
+        runs.push(Run {
+            start,
+            len: n - start,
+            at,
+        });
+        runs.retain(|r| r.len > 0);
+        runs
+    }
+
+    #[test]
+    fn gap_aware_allan_equals_the_enumerated_pairs() {
+        let mut rng = crate::core::simulate::Rng::new(31);
+        for trial in 0..6 {
+            let n = 3000 + 517 * trial;
+            let mut w = 0.0;
+            // white noise plus a random walk and a bias, so the long τ matter
+            let y: Vec<f64> = (0..n)
+                .map(|_| {
+                    w += 0.05 * rng.normal();
+                    3.0 + rng.normal() + w
+                })
+                .collect();
+            let runs = random_runs(&mut rng, n);
+            for est in [Estimator::Overlapping, Estimator::NonOverlapping] {
+                let opts = AllanOptions {
+                    estimator: est,
+                    grid: TauGrid::Log(8),
+                    ..AllanOptions::default()
+                };
+                let c = allan_deviation_runs(&y, &runs, 10.0, Unit::DegPerS, &opts).unwrap();
+                assert!(c.points.len() > 10, "{}", c.points.len());
+                for p in &c.points {
+                    let want = reference_avar_runs(&y, &runs, p.m, est).unwrap();
+                    let got = p.adev * p.adev;
+                    assert!(
+                        ((got - want) / want).abs() < 1e-12,
+                        "{est:?} m {}: {got} vs {want}",
+                        p.m
+                    );
+                    assert!(p.edf.is_some_and(|e| e > 0.0), "m {}", p.m);
+                }
+                // one run is the gap-free estimator, byte for byte
+                let one = [Run {
+                    start: 0,
+                    len: n,
+                    at: 0,
+                }];
+                let a = allan_deviation_runs(&y, &one, 10.0, Unit::DegPerS, &opts).unwrap();
+                let b = allan_deviation(&y, 10.0, Unit::DegPerS, &opts).unwrap();
+                assert_eq!(a.points, b.points);
+            }
+        }
+    }
+
+    #[test]
+    fn pooled_edf_of_equal_runs_adds_up() {
+        // k equal independent runs: k times the EDF of one
+        let e = pooled_edf(&[(100, Some(40.0)), (100, Some(40.0)), (100, Some(40.0))]).unwrap();
+        assert!((e - 120.0).abs() < 1e-9, "{e}");
+        assert_eq!(pooled_edf(&[(10, Some(4.0)), (5, None)]), None);
+        assert_eq!(pooled_edf(&[(10, Some(4.0)), (0, None)]), Some(4.0));
+    }
 
     #[test]
     fn grids() {

@@ -255,9 +255,21 @@ struct Acc {
     values: Vec<f64>,
     time: Option<Vec<f64>>,
     bad: BadRows,
+    /// time stamps of rows whose data cell was bad (files with a time column)
+    dropped_times: Vec<f64>,
 }
 
 impl Acc {
+    /// A bad data cell at line `line`: a dropped row, its stamp kept where it has one.
+    fn drop_cell(&mut self, line: u64, why: String, t: Option<f64>, time_scale: f64) {
+        self.bad.push(line, why);
+        if self.time.is_some()
+            && let Some(tv) = t.filter(|v| v.is_finite())
+        {
+            self.dropped_times.push(tv * time_scale);
+        }
+    }
+
     /// A row's data cell, its time stamp as parsed (None: missing or not a number), and (for
     /// the message) its cell count.
     fn take(
@@ -271,31 +283,28 @@ impl Acc {
         let (data_col, column) = (self.col, &self.column);
         let v = match cell {
             None => {
-                self.bad.push(
-                    line,
-                    format!("row has {} cell(s), column {data_col} missing", count()),
-                );
+                let why = format!("row has {} cell(s), column {data_col} missing", count());
+                self.drop_cell(line, why, t, time_scale);
                 return;
             }
             Some(c) => match parse_num(c) {
                 Some(v) if v.is_finite() => v,
                 Some(v) => {
-                    self.bad.push(line, format!("{v} in column '{column}'"));
+                    let why = format!("{v} in column '{column}'");
+                    self.drop_cell(line, why, t, time_scale);
                     return;
                 }
                 None if c.is_empty() => {
-                    self.bad
-                        .push(line, format!("empty cell in column '{column}'"));
+                    let why = format!("empty cell in column '{column}'");
+                    self.drop_cell(line, why, t, time_scale);
                     return;
                 }
                 None => {
-                    self.bad.push(
-                        line,
-                        format!(
-                            "'{}' in column '{column}' is not a number",
-                            String::from_utf8_lossy(&c[..c.len().min(40)])
-                        ),
+                    let why = format!(
+                        "'{}' in column '{column}' is not a number",
+                        String::from_utf8_lossy(&c[..c.len().min(40)])
                     );
+                    self.drop_cell(line, why, t, time_scale);
                     return;
                 }
             },
@@ -414,6 +423,7 @@ pub(crate) fn read_columns(
             values: Vec::new(),
             time: time_col.map(|_| Vec::new()),
             bad: BadRows::default(),
+            dropped_times: Vec::new(),
         });
     }
     let last = accs
@@ -518,12 +528,15 @@ pub(crate) fn read_columns(
     accs.into_iter()
         .map(|a| {
             let mut warnings = Vec::new();
+            let dropped = a.bad.count as usize;
             a.bad.finish(path, a.values.len(), &mut warnings)?;
             Ok(RawColumn {
                 values: a.values,
                 column: a.column,
                 time: a.time,
                 warnings,
+                dropped,
+                dropped_times: a.dropped_times,
             })
         })
         .collect()

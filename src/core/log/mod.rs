@@ -18,6 +18,7 @@ pub mod npy;
 pub mod rosbag;
 pub mod ulog;
 
+use crate::core::segments::{Exclusions, Segments};
 use crate::core::units::{Sensor, Unit};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -96,6 +97,8 @@ pub struct LoadOptions {
     pub topic: Option<String>,
     /// checked per chunk of a text log (the GUI's Cancel)
     pub cancel: Option<crate::core::cancel::Cancel>,
+    /// ranges left out, in seconds from the first sample (`--exclude`); they behave as time gaps
+    pub exclude: Exclusions,
 }
 
 impl LoadOptions {
@@ -155,6 +158,10 @@ pub struct Series {
     pub source_info: Option<String>,
     /// Problems found while loading that did not stop it.
     pub warnings: Vec<String>,
+    /// Where the samples lie in time: the runs between time gaps and exclusions, and the
+    /// dropped cells (default: one run, nothing missing).
+    #[serde(default, skip_serializing_if = "Segments::is_trivial")]
+    pub segments: Segments,
 }
 
 impl Series {
@@ -165,6 +172,19 @@ impl Series {
 
     pub fn duration_s(&self) -> f64 {
         self.samples.len() as f64 / self.rate_hz
+    }
+
+    /// Leaves out the ranges `ex` (seconds from the first sample), as `--exclude` does when a
+    /// file is read; their warnings join the series'. A refusal changes nothing.
+    pub fn exclude(&mut self, ex: &Exclusions) -> Result<(), crate::core::segments::SegmentError> {
+        let w = self.segments.exclude(&mut self.samples, ex, self.rate_hz)?;
+        self.warnings.extend(w);
+        Ok(())
+    }
+
+    /// The kept runs of the samples (one run when nothing is missing).
+    pub fn runs(&self) -> Vec<crate::core::segments::Run> {
+        self.segments.runs(self.samples.len())
     }
 }
 
@@ -242,6 +262,11 @@ pub(crate) struct RawColumn {
     pub column: String,
     pub time: Option<Vec<f64>>,
     pub warnings: Vec<String>,
+    /// rows dropped for a bad cell (their count)
+    pub dropped: usize,
+    /// the time stamps of rows dropped for a bad data cell at a good time stamp (files with a
+    /// time column): dropped cells, not time gaps
+    pub dropped_times: Vec<f64>,
 }
 
 /// Loads a log, choosing the reader by extension (`.npy`, otherwise delimited text, gzip if
@@ -461,6 +486,8 @@ fn container_series(
         column: name.to_string(),
         time: Some(times_s.to_vec()),
         warnings,
+        dropped: 0,
+        dropped_times: Vec::new(),
     };
     let mut o = opts.clone();
     o.units = Some(unit);
@@ -667,11 +694,21 @@ pub(crate) fn finish(path: &Path, raw: RawColumn, opts: &LoadOptions) -> Result<
         column,
         time,
         mut warnings,
+        dropped,
+        dropped_times,
     } = raw;
-    let rate_from_time = match &time {
-        Some(t) => Some(rate_from_timestamps(path, t, &mut warnings)?),
-        None => None,
+    let (rate_from_time, mut segments) = match &time {
+        Some(t) => {
+            let (rate, median) = rate_from_timestamps(path, t, &mut warnings)?;
+            let segments = time_segments(t, median, &dropped_times, opts.quantity, &mut warnings);
+            (Some(rate), segments)
+        }
+        None => (None, Segments::default()),
     };
+    if opts.quantity != Quantity::Angle {
+        // (an angle's dropped cell is a time gap: its neighbours' difference spans two steps)
+        segments.add_dropped(dropped);
+    }
     let rate_hz = match (opts.rate_hz, rate_from_time) {
         (Some(r), Some(rt)) => {
             if ((r - rt) / r).abs() > 0.01 {
@@ -701,11 +738,44 @@ pub(crate) fn finish(path: &Path, raw: RawColumn, opts: &LoadOptions) -> Result<
                     "an angle series needs at least 2 samples to give a rate",
                 ));
             }
+            let angles = if segments.is_contiguous() {
+                Vec::new()
+            } else {
+                segments
+                    .runs(values.len())
+                    .iter()
+                    .map(|r| values[r.start])
+                    .collect()
+            };
             for i in 0..values.len() - 1 {
                 values[i] = (values[i + 1] - values[i]) / tau0;
             }
-            values.pop();
+            // no rate spans a gap: each run's last angle sample has none
+            if segments.is_contiguous() {
+                values.pop();
+            } else {
+                // (the angles themselves still say the phase across a gap)
+                segments.link_angles(&angles);
+                let ends = segments.run_ends();
+                let mut e = ends.iter().peekable();
+                let mut i = 0usize;
+                values.retain(|_| {
+                    let drop = e.peek().is_some_and(|&&k| k == i);
+                    if drop {
+                        e.next();
+                    }
+                    i += 1;
+                    !drop
+                });
+                segments = segments.differenced();
+            }
         }
+    }
+    if !opts.exclude.is_empty() {
+        let w = segments
+            .exclude(&mut values, &opts.exclude, rate_hz)
+            .map_err(|e| LoadError::format(path, e.to_string()))?;
+        warnings.extend(w);
     }
     if values.is_empty() {
         return Err(LoadError::format(path, "no samples"));
@@ -747,7 +817,42 @@ pub(crate) fn finish(path: &Path, raw: RawColumn, opts: &LoadOptions) -> Result<
         topic: None,
         source_info: None,
         warnings,
+        segments,
     })
+}
+
+/// The runs of a log with time stamps `t` (nominal step `period`, the median): time gaps by
+/// [`crate::core::segments::find_gaps`], less the rows dropped for a bad cell inside them
+/// (`dropped_times`: those are dropped cells, their neighbours kept in order) — except for
+/// angle input, whose dropped cell is a gap. Long steps that the next samples catch up are
+/// stamp jitter, said in a warning.
+fn time_segments(
+    t: &[f64],
+    period: f64,
+    dropped_times: &[f64],
+    quantity: Quantity,
+    warnings: &mut Vec<String>,
+) -> Segments {
+    let mut gaps = crate::core::segments::find_gaps(t, period);
+    if quantity != Quantity::Angle && !dropped_times.is_empty() {
+        let mut sorted = dropped_times.to_vec();
+        sorted.sort_by(f64::total_cmp);
+        for g in &mut gaps {
+            let (a, b) = (t[g.before - 1], t[g.before]);
+            let lo = sorted.partition_point(|v| *v <= a);
+            let hi = sorted.partition_point(|v| *v < b);
+            g.missing = g.missing.saturating_sub((hi - lo) as u64);
+        }
+        gaps.retain(|g| g.missing > 0);
+    }
+    let long = t.windows(2).filter(|w| w[1] - w[0] > 1.5 * period).count();
+    if long > gaps.len() {
+        warnings.push(format!(
+            "{} step(s) longer than 1.5 × the median step that the next samples catch up: stamp jitter, not missing samples",
+            long - gaps.len()
+        ));
+    }
+    Segments::with_gaps(t.len(), &gaps)
 }
 
 /// The unit a column name suggests (`gyro_x_rad_s`, `wx [dps]`, `rate_deg_h`, `acc_x_g`,
@@ -777,12 +882,13 @@ fn unit_hint(column: &str) -> Option<Unit> {
 }
 
 /// Rate from the time column: the mean step where the clock is regular, else the median step;
-/// gaps, repeats and backward steps become warnings.
+/// repeats and backward steps become warnings (gaps are [`time_segments`]'). Returns the rate and
+/// the median step.
 fn rate_from_timestamps(
     path: &Path,
     t: &[f64],
     warnings: &mut Vec<String>,
-) -> Result<f64, LoadError> {
+) -> Result<(f64, f64), LoadError> {
     if t.len() < 2 {
         return Err(LoadError::format(
             path,
@@ -821,9 +927,6 @@ fn rate_from_timestamps(
             if v.len() > 5 { ", …" } else { "" }
         )
     };
-    if !gaps.is_empty() {
-        warnings.push(fmt("gaps (step > 1.5 × median)", &gaps));
-    }
     if !repeats.is_empty() {
         warnings.push(fmt("repeated timestamps", &repeats));
     }
@@ -834,10 +937,10 @@ fn rate_from_timestamps(
         // a regular clock: the mean step averages out the rounding of printed timestamps
         let span = t[t.len() - 1] - t[0];
         if span > 0.0 {
-            return Ok((t.len() - 1) as f64 / span);
+            return Ok(((t.len() - 1) as f64 / span, median));
         }
     }
-    Ok(1.0 / median)
+    Ok((1.0 / median, median))
 }
 
 /// Records rows dropped for bad cells; turns them into one warning, or an error past 10 %.

@@ -213,6 +213,7 @@ pub(crate) fn read_column(path: &Path, column: Option<&ColumnSel>) -> Result<Raw
         }
     }
     let mut warnings = Vec::new();
+    let bad_count = bad.len();
     if !bad.is_empty() {
         if bad.len() * 10 > values.len() {
             return Err(LoadError::format(
@@ -242,6 +243,8 @@ pub(crate) fn read_column(path: &Path, column: Option<&ColumnSel>) -> Result<Raw
         },
         time: None,
         warnings,
+        dropped: bad_count,
+        dropped_times: Vec::new(),
     })
 }
 

@@ -90,6 +90,47 @@ pub fn deviations(
         .collect()
 }
 
+/// As [`deviations`] for a series whose samples lie in `runs` ([`crate::core::segments`]):
+/// each member on each run alone, pooled by [`pool_runs`]. One run is [`deviations`] exactly.
+pub fn deviations_runs(
+    y: std::borrow::Cow<[f64]>,
+    runs: &[crate::core::segments::Run],
+    rate_hz: f64,
+    units: Unit,
+    ests: &[FamilyEstimator],
+    ms: &[usize],
+) -> Vec<Deviation> {
+    if runs.len() <= 1 {
+        return deviations(y, rate_hz, units, ests, ms);
+    }
+    let tau0 = 1.0 / rate_hz;
+    ests.iter()
+        .map(|&e| {
+            let mut notes = Vec::new();
+            let per_run: Vec<Vec<FamilyPoint>> = runs
+                .iter()
+                .map(|r| {
+                    let yr = &y[r.range()];
+                    let ms_r: Vec<usize> = ms
+                        .iter()
+                        .copied()
+                        .filter(|&m| m <= e.max_m(r.len + 1))
+                        .collect();
+                    if ms_r.is_empty() || r.len < 2 {
+                        return vec![];
+                    }
+                    let (points, n) = member_points(&member_phase(yr, tau0, e), tau0, e, &ms_r);
+                    notes.extend(n);
+                    points
+                })
+                .collect();
+            notes.sort();
+            notes.dedup();
+            deviation_of(pool_runs(per_run, e), notes, y.len(), units, e, ms)
+        })
+        .collect()
+}
+
 /// A member's curve with its warnings, noise terms and read-off, from its points on `ms` of a
 /// series of `samples` rates.
 fn deviation_of(

@@ -8,6 +8,7 @@ use crate::core::noise::fit::{
     Caveat, CaveatKind, IntervalMethod, SlopeReadoff, TermEstimate, TermSet,
 };
 use crate::core::preprocess;
+use crate::core::segments::{SegmentReport, Segments};
 use crate::core::units::{Unit, sig};
 use serde::{Deserialize, Serialize};
 use std::borrow::Cow;
@@ -48,6 +49,11 @@ pub struct AllanSection {
     pub input: AllanInput,
     /// the τ grid used (after the `all` cap, see warnings)
     pub taus: String,
+    /// the kept sample ranges the curves were computed on (ranges half-open [start_s, end_s)
+    /// in seconds from the first sample; `kept_s` = kept samples / rate): every difference lies
+    /// within one kept range (absent from outputs before this field was written)
+    #[serde(default)]
+    pub segments: SegmentReport,
     pub points: Vec<AllanPoint>,
     pub warnings: Vec<String>,
 }
@@ -114,6 +120,7 @@ pub fn allan_report(series: &Series, settings: &AllanSettings) -> Result<AllanRe
     run_allan(
         InputInfo::of(series),
         Cow::Borrowed(&series.samples),
+        series.segments.clone(),
         series.rate_hz,
         series.units,
         settings,
@@ -130,6 +137,7 @@ pub fn allan_report_owned(
     run_allan(
         info,
         Cow::Owned(series.samples),
+        series.segments,
         series.rate_hz,
         series.units,
         settings,
@@ -139,6 +147,7 @@ pub fn allan_report_owned(
 fn run_allan(
     input: InputInfo,
     samples: Cow<[f64]>,
+    mut segments: Segments,
     rate_hz: f64,
     units: Unit,
     settings: &AllanSettings,
@@ -155,6 +164,7 @@ fn run_allan(
                     out.len()
                 ));
             }
+            segments.remove_samples(&out);
             Cow::Owned(y)
         }
         AllanInput::Preprocessed => {
@@ -168,11 +178,15 @@ fn run_allan(
                 "Allan analysis of the preprocessed series: the order-{} trend removal also removes the rate ramp R",
                 settings.trend_order
             ));
+            segments.remove_samples(&p.outlier_indices);
             Cow::Owned(p.samples)
         }
     };
     let (grid, capped) = settings.grid_for(data.len());
     warnings.extend(capped);
+    let runs = segments.runs(data.len());
+    warnings.extend(segments.sentence(data.len(), rate_hz));
+    let segment_report = segments.report(data.len(), rate_hz);
     // every number below describes a sensor at rest: say so when this one moves
     let motion = crate::core::preprocess::motion::moving(&data);
     warnings.extend(
@@ -186,7 +200,7 @@ fn run_allan(
     };
     // the family's other members on the Allan curve's grid, before the Allan code may take the
     // data's memory
-    let ms = allan::tau_grid(grid, data.len(), opts.estimator);
+    let ms = allan::tau_grid_runs(grid, &runs, data.len(), opts.estimator);
     let mut wanted = settings.deviations.clone();
     if let Some(e) = settings.terms_from
         && !wanted.contains(&e)
@@ -198,16 +212,29 @@ fn run_allan(
         source,
     };
     let (deviations, curve) = if settings.allan_curve {
-        let deviations = crate::core::noise::family::deviations(
+        let deviations = crate::core::noise::family::deviations_runs(
             Cow::Borrowed(&data),
+            &runs,
             rate_hz,
             units,
             &wanted,
             &ms,
         );
-        let curve = match data {
-            Cow::Borrowed(y) => allan::allan_deviation(y, rate_hz, units, &opts),
-            Cow::Owned(y) => allan::allan_deviation_owned(y, rate_hz, units, &opts),
+        let linked = segments.phase_starts().and_then(|starts| {
+            allan::allan_deviation_linked(&data, &runs, starts, rate_hz, units, &opts)
+        });
+        if linked.is_some() {
+            warnings.push(
+                "angle input with time gaps: the Allan deviation's differences need only their three phase points present (the points between may be missing), as allantools' gradev; the other members use each run alone".into(),
+            );
+        }
+        let curve = match (linked, data) {
+            (Some(c), _) => c,
+            (None, d) if runs.len() > 1 => {
+                allan::allan_deviation_runs(&d, &runs, rate_hz, units, &opts)
+            }
+            (None, Cow::Borrowed(y)) => allan::allan_deviation(y, rate_hz, units, &opts),
+            (None, Cow::Owned(y)) => allan::allan_deviation_owned(y, rate_hz, units, &opts),
         }
         .map_err(allan_err)?;
         (deviations, curve)
@@ -228,7 +255,8 @@ fn run_allan(
             )],
         };
         // the phase takes the series' own memory
-        let deviations = crate::core::noise::family::deviations(data, rate_hz, units, &wanted, &ms);
+        let deviations =
+            crate::core::noise::family::deviations_runs(data, &runs, rate_hz, units, &wanted, &ms);
         (deviations, curve)
     };
     warnings.extend(curve.warnings.iter().cloned());
@@ -289,6 +317,7 @@ fn run_allan(
             estimator: settings.allan.estimator,
             input: settings.input,
             taus: grid.to_string(),
+            segments: segment_report,
             points: curve.points,
             warnings,
         },

@@ -307,6 +307,17 @@ pub fn sample_series() -> Result<Series, SessionError> {
     simulated_series(&simulate::sample_spec(), simulate::SAMPLE_NAME)
 }
 
+/// A series made in memory with the load options' exclusions applied (a file's are applied as
+/// it is read).
+fn excluded(mut series: Series, load: &log::LoadOptions) -> Result<Series, SessionError> {
+    if !load.exclude.is_empty() {
+        series.exclude(&load.exclude).map_err(|e| {
+            SessionError::Load(log::LoadError::format(&series.source, e.to_string()))
+        })?;
+    }
+    Ok(series)
+}
+
 fn simulated_series(spec: &SimSpec, name: &str) -> Result<Series, SessionError> {
     let sim = simulate::simulate(spec)?;
     Ok(Series {
@@ -318,6 +329,7 @@ fn simulated_series(spec: &SimSpec, name: &str) -> Result<Series, SessionError> 
         topic: None,
         source_info: None,
         warnings: vec![],
+        segments: Default::default(),
     })
 }
 
@@ -334,8 +346,10 @@ impl Session {
                 opts.cancel = cancel.cloned();
                 log::load(p, &opts)?
             }
-            Source::Sample => sample_series()?,
-            Source::Simulated { spec, name } => simulated_series(spec, name)?,
+            Source::Sample => excluded(sample_series()?, &settings.load)?,
+            Source::Simulated { spec, name } => {
+                excluded(simulated_series(spec, name)?, &settings.load)?
+            }
         };
         if cancel::cancelled(cancel) {
             return Err(SessionError::Cancelled);

@@ -101,6 +101,7 @@ pub fn exercise(spec: &SimSpec) -> Result<(Vec<f64>, Answer), ExerciseError> {
         topic: None,
         source_info: None,
         warnings: vec![],
+        segments: Default::default(),
     };
     let rep = allan_report(&series, &AllanSettings::default())?;
     let mut warnings: Vec<String> = rep.allan.warnings.clone();

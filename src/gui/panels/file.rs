@@ -104,6 +104,11 @@ pub(super) fn load_form(s: &mut crate::gui::Session, ui: &mut egui::Ui, cmds: &m
                     "analysed together: gyro, accel, all, or column names / 0-based indices separated by commas; empty: every column whose name says gyro or acc",
                 );
                 ui.end_row();
+                let l_ex = ui.label("exclude (s)").id;
+                ui.text_edit_singleline(&mut s.form.exclude).labelled_by(l_ex).on_hover_text(
+                    "ranges to leave out, START:END in seconds from the first sample, separated by commas (0:600,3600:3700); no cluster spans one, as a time gap",
+                );
+                ui.end_row();
                 let l_q = ui.label("quantity").id;
                 egui::ComboBox::from_id_salt("quantity")
                     .selected_text(format!("{:?}", s.form.quantity))

@@ -1,0 +1,612 @@
+//! The segment mask: which samples of a series were kept, where they lie in time, and what
+//! is missing between them.
+//!
+//! A series' samples are stored as read, gap-free, one after another; [`Segments`] says how they
+//! lie on the sampling grid. Each [`Run`] is a stretch of contiguous samples (`start..start+len`
+//! in the sample vector) at grid position `at` (samples since the first sample's time). Between
+//! runs lie **time gaps** (samples missing from the clock: [`find_gaps`]) and **exclusions**
+//! (ranges the user left out: [`Exclusions`]); an estimator never forms a cluster across either.
+//! **Dropped cells** — a bad value at a present time stamp, or a 3σ outlier removed — are
+//! counted here; their neighbours are kept in order (the samples after one move up by a sample:
+//! a cluster that holds one is one sample longer in time than its count says).
+//!
+//! The gap rule ([`find_gaps`]): with T the median step of the time column, a step longer than
+//! 1.5 T into sample i is a candidate; the time of sample i − 1 is taken as the median of
+//! t_{i−1−j} + jT and that of sample i as the median of t_{i+j} − jT (j = 0..=[`GAP_CONFIRM`],
+//! within the log), and the step misses k = round((after − before)/T) − 1 samples; k ≥ 1 is a
+//! gap. A jitter-free clock with one sample missing has k = 1; a stamp that arrives late and is
+//! followed by one on time (ROS stamps taken on receipt), or a delay that a burst of up to four
+//! samples catches up, gives k = 0 and no gap. With Gaussian stamp jitter of σ = 0.15 T the medians
+//! of nine stamps wander by about 0.06 T, far from the ½ T that would miscount.
+
+use serde::{Deserialize, Serialize};
+
+/// How many samples on each side of a long step (besides its own two) say where it lies.
+pub const GAP_CONFIRM: usize = 8;
+
+/// A stretch of contiguous samples.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
+pub struct Run {
+    /// index of its first sample in the series' samples
+    pub start: usize,
+    /// number of samples
+    pub len: usize,
+    /// grid position of its first sample: samples since the first sample's time
+    pub at: u64,
+}
+
+impl Run {
+    pub fn range(&self) -> std::ops::Range<usize> {
+        self.start..self.start + self.len
+    }
+    /// grid position one past its last sample
+    pub fn end_at(&self) -> u64 {
+        self.at + self.len as u64
+    }
+}
+
+/// The kept sample ranges of a series: see the module's documentation. The default is one run
+/// holding every sample (nothing missing, nothing excluded).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+pub struct Segments {
+    /// the runs in time order; empty: one run of every sample
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    runs: Vec<Run>,
+    /// time gaps, as grid positions [from, to) of the missing samples
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    gaps: Vec<[u64; 2]>,
+    /// excluded ranges, as grid positions [from, to)
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    excluded: Vec<[u64; 2]>,
+    /// samples dropped for bad cells or as outliers, their neighbours kept in order
+    #[serde(default, skip_serializing_if = "is_zero")]
+    dropped_cells: usize,
+    /// angle input only: the angle (rate unit · s) at each run's first phase point. The phase
+    /// is then known across a gap (only the points inside it are missing), so a difference
+    /// needs its end points present, not every point between (allantools' `gradev`)
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    phase_starts: Vec<f64>,
+}
+
+fn is_zero(v: &usize) -> bool {
+    *v == 0
+}
+
+/// A gap found by [`find_gaps`]: `missing` samples before sample `before`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Gap {
+    pub before: usize,
+    pub missing: u64,
+}
+
+/// The time gaps of a clock with nominal period `period` (see the module's documentation for
+/// the rule). `times` in seconds, as read; steps that are not positive are left to the caller's
+/// warnings (they are never gaps).
+pub fn find_gaps(times: &[f64], period: f64) -> Vec<Gap> {
+    let mut gaps = Vec::new();
+    if !(period.is_finite() && period > 0.0) {
+        return gaps;
+    }
+    let n = times.len();
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[(v.len() - 1) / 2]
+    };
+    for i in 1..n {
+        let step = times[i] - times[i - 1];
+        // (a NaN step is no candidate)
+        if step.is_nan() || step <= 1.5 * period {
+            continue;
+        }
+        // sample i − 1's time as it and the samples before it say, and sample i's as it and
+        // the samples after it say: one late or early stamp does not move a median
+        let before = median(
+            (0..=GAP_CONFIRM.min(i - 1))
+                .map(|j| times[i - 1 - j] + j as f64 * period)
+                .collect(),
+        );
+        let after = median(
+            (0..=GAP_CONFIRM.min(n - 1 - i))
+                .map(|j| times[i + j] - j as f64 * period)
+                .collect(),
+        );
+        let k = ((after - before) / period).round() as i64 - 1;
+        if k >= 1 {
+            gaps.push(Gap {
+                before: i,
+                missing: k as u64,
+            });
+        }
+    }
+    gaps
+}
+
+/// Ranges of a log to leave out, in seconds from its first sample, half-open [start, end).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+pub struct Exclusions(pub Vec<[f64; 2]>);
+
+/// Errors of an exclusion list or of applying it.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SegmentError {
+    #[error(
+        "exclusion '{0}' is not START:END in seconds from the first sample (for example 0:600)"
+    )]
+    Syntax(String),
+    #[error(
+        "exclusion {start}:{end} is empty or reversed: the end must be after the start, both finite and not negative"
+    )]
+    Empty { start: f64, end: f64 },
+    #[error("the exclusions leave no sample of the log")]
+    NothingLeft,
+}
+
+impl std::str::FromStr for Exclusions {
+    type Err = SegmentError;
+    /// `0:600,3600:3700`: comma- or newline-separated START:END pairs; `#` starts a comment
+    /// (so an exclusion file has one range a line, with notes).
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let mut v = Vec::new();
+        for part in s
+            .lines()
+            .map(|l| l.split('#').next().unwrap_or(""))
+            .flat_map(|l| l.split(','))
+            .map(str::trim)
+            .filter(|p| !p.is_empty())
+        {
+            let (a, b) = part
+                .split_once(':')
+                .ok_or_else(|| SegmentError::Syntax(part.into()))?;
+            let parse = |t: &str| {
+                t.trim()
+                    .parse::<f64>()
+                    .map_err(|_| SegmentError::Syntax(part.into()))
+            };
+            let (start, end) = (parse(a)?, parse(b)?);
+            if !(start.is_finite() && end.is_finite() && start >= 0.0 && end > start) {
+                return Err(SegmentError::Empty { start, end });
+            }
+            v.push([start, end]);
+        }
+        Ok(Exclusions(v))
+    }
+}
+
+impl Exclusions {
+    pub fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
+
+    /// The ranges sorted, overlapping ones merged, with a warning for each merge.
+    pub fn merged(&self) -> (Vec<[f64; 2]>, Vec<String>) {
+        let mut v = self.0.clone();
+        v.sort_by(|a, b| a[0].total_cmp(&b[0]));
+        let mut out: Vec<[f64; 2]> = Vec::new();
+        let mut warnings = Vec::new();
+        for r in v {
+            match out.last_mut() {
+                Some(last) if r[0] < last[1] => {
+                    warnings.push(format!(
+                        "exclusions {}:{} and {}:{} overlap; excluded as one range {}:{}",
+                        last[0],
+                        last[1],
+                        r[0],
+                        r[1],
+                        last[0],
+                        last[1].max(r[1])
+                    ));
+                    last[1] = last[1].max(r[1]);
+                }
+                _ => out.push(r),
+            }
+        }
+        (out, warnings)
+    }
+}
+
+/// The JSON of a report's segments: ranges half-open [start_s, end_s) in seconds from the first
+/// sample; `kept_s` = kept samples / rate.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+pub struct SegmentReport {
+    pub kept_s: f64,
+    pub kept: Vec<[f64; 2]>,
+    pub gaps: Vec<[f64; 2]>,
+    pub excluded: Vec<[f64; 2]>,
+    pub dropped_cells: usize,
+}
+
+impl Segments {
+    /// A series of `n` samples with the time gaps `gaps` (from [`find_gaps`]).
+    pub fn with_gaps(n: usize, gaps: &[Gap]) -> Segments {
+        if gaps.is_empty() {
+            return Segments::default();
+        }
+        let mut runs = Vec::with_capacity(gaps.len() + 1);
+        let mut holes = Vec::with_capacity(gaps.len());
+        let (mut start, mut at) = (0usize, 0u64);
+        for g in gaps {
+            let len = g.before - start;
+            runs.push(Run { start, len, at });
+            let end = at + len as u64;
+            holes.push([end, end + g.missing]);
+            at = end + g.missing;
+            start = g.before;
+        }
+        runs.push(Run {
+            start,
+            len: n - start,
+            at,
+        });
+        Segments {
+            runs,
+            gaps: holes,
+            ..Segments::default()
+        }
+    }
+
+    /// The runs of a series of `n` samples (one run when nothing is missing).
+    pub fn runs(&self, n: usize) -> Vec<Run> {
+        if self.runs.is_empty() {
+            vec![Run {
+                start: 0,
+                len: n,
+                at: 0,
+            }]
+        } else {
+            self.runs.clone()
+        }
+    }
+
+    /// Whether every sample lies next to the one before it in time (no gap, nothing excluded):
+    /// every estimator's gap-free path applies.
+    pub fn is_contiguous(&self) -> bool {
+        self.runs.len() <= 1 && self.runs.first().is_none_or(|r| r.at == 0)
+    }
+
+    /// Whether anything is missing or left out (gaps, exclusions or dropped cells).
+    pub fn is_trivial(&self) -> bool {
+        self.is_contiguous()
+            && self.gaps.is_empty()
+            && self.excluded.is_empty()
+            && self.dropped_cells == 0
+    }
+
+    pub fn dropped_cells(&self) -> usize {
+        self.dropped_cells
+    }
+
+    /// Counts samples dropped for bad cells (their neighbours kept in order).
+    pub fn add_dropped(&mut self, count: usize) {
+        self.dropped_cells += count;
+    }
+
+    /// The longest run's length, for a series of `n` samples.
+    pub fn longest(&self, n: usize) -> usize {
+        self.runs(n).iter().map(|r| r.len).max().unwrap_or(0)
+    }
+
+    /// Removes the samples at the sorted indices `idx` (3σ outliers): the runs shrink, the
+    /// samples after each move up (they are dropped cells, not time gaps).
+    pub fn remove_samples(&mut self, idx: &[usize]) {
+        self.dropped_cells += idx.len();
+        if !idx.is_empty() {
+            // the samples after a removed one move up: the phase no longer runs on its grid
+            self.phase_starts.clear();
+        }
+        if self.runs.is_empty() || idx.is_empty() {
+            return;
+        }
+        let mut removed_before = 0usize;
+        let mut it = idx.iter().peekable();
+        for r in &mut self.runs {
+            let end = r.start + r.len;
+            let mut here = 0usize;
+            while let Some(&&i) = it.peek() {
+                if i >= end {
+                    break;
+                }
+                if i >= r.start {
+                    here += 1;
+                }
+                it.next();
+            }
+            r.start -= removed_before;
+            r.len -= here;
+            removed_before += here;
+        }
+        self.runs.retain(|r| r.len > 0);
+    }
+
+    /// Angle input differenced into rates: each run loses its last sample (no rate spans a gap).
+    pub fn differenced(&self) -> Segments {
+        if self.runs.is_empty() {
+            return self.clone();
+        }
+        let mut out = self.clone();
+        let mut start = 0;
+        out.runs = Vec::with_capacity(self.runs.len());
+        for r in &self.runs {
+            if r.len >= 2 {
+                out.runs.push(Run {
+                    start,
+                    len: r.len - 1,
+                    at: r.at,
+                });
+                start += r.len - 1;
+            }
+        }
+        out
+    }
+
+    /// Angle input: `firsts`, the angle at each run's first sample as read, kept so that the
+    /// phase is known across gaps ([`Segments::phase_starts`]); call before [`Self::differenced`]
+    /// (which drops the runs of one sample, as this does).
+    pub fn link_angles(&mut self, firsts: &[f64]) {
+        self.phase_starts = self
+            .runs
+            .iter()
+            .zip(firsts)
+            .filter(|(r, _)| r.len >= 2)
+            .map(|(_, a)| *a)
+            .collect();
+    }
+
+    /// The angle at each run's first phase point, for angle input with gaps (None otherwise:
+    /// the phase of one run says nothing of another's).
+    pub fn phase_starts(&self) -> Option<&[f64]> {
+        (!self.phase_starts.is_empty() && self.phase_starts.len() == self.runs.len())
+            .then_some(&self.phase_starts[..])
+    }
+
+    /// The samples a differenced angle series keeps: the index of every angle sample that is
+    /// the last of its run (whose rate would span a gap), ascending.
+    pub fn run_ends(&self) -> Vec<usize> {
+        self.runs
+            .iter()
+            .filter(|r| r.len > 0)
+            .map(|r| r.start + r.len - 1)
+            .collect()
+    }
+
+    /// Leaves out the ranges `ex` (seconds from the first sample, sample k being at k/rate) of
+    /// the `samples`: they are removed and the runs split. Returns warnings (merged ranges,
+    /// ranges beyond the log).
+    pub fn exclude(
+        &mut self,
+        samples: &mut Vec<f64>,
+        ex: &Exclusions,
+        rate_hz: f64,
+    ) -> Result<Vec<String>, SegmentError> {
+        let (ranges, mut warnings) = ex.merged();
+        if ranges.is_empty() {
+            return Ok(warnings);
+        }
+        let n = samples.len();
+        let runs = self.runs(n);
+        let span = runs.last().map(|r| r.end_at()).unwrap_or(0);
+        // grid positions g with start ≤ g/rate < end: [ceil(start·rate), ceil(end·rate))
+        let mut grid: Vec<[u64; 2]> = Vec::new();
+        for [s, e] in &ranges {
+            let a = (s * rate_hz).ceil().min(span as f64) as u64;
+            let b = (e * rate_hz).ceil().min(span as f64) as u64;
+            if a >= b {
+                warnings.push(format!(
+                    "exclusion {s}:{e} lies beyond the log's {:.6} s: nothing left out",
+                    span as f64 / rate_hz
+                ));
+                continue;
+            }
+            grid.push([a, b]);
+        }
+        if grid.is_empty() {
+            return Ok(warnings);
+        }
+        let mut kept = Vec::with_capacity(n);
+        let mut new_runs = Vec::new();
+        let linked = self.phase_starts().map(|p| p.to_vec());
+        let mut new_starts = Vec::new();
+        for (ri, r) in runs.iter().enumerate() {
+            // the pieces of r outside every excluded range
+            let mut pos = r.at;
+            let end = r.end_at();
+            for [a, b] in grid.iter().chain(std::iter::once(&[u64::MAX, u64::MAX])) {
+                let piece_end = (*a).min(end);
+                if piece_end > pos {
+                    let from = r.start + (pos - r.at) as usize;
+                    let len = (piece_end - pos) as usize;
+                    if let Some(p) = &linked {
+                        // the phase at the piece's first point: the run's, plus its samples
+                        // before the piece (rate · s)
+                        let before: f64 = samples[r.start..from].iter().sum();
+                        new_starts.push(p[ri] + before / rate_hz);
+                    }
+                    new_runs.push(Run {
+                        start: kept.len(),
+                        len,
+                        at: pos,
+                    });
+                    kept.extend_from_slice(&samples[from..from + len]);
+                }
+                pos = pos.max(*b);
+                if pos >= end {
+                    break;
+                }
+            }
+        }
+        if kept.is_empty() {
+            return Err(SegmentError::NothingLeft);
+        }
+        // the first kept sample stays the time origin of the report (seconds from the log's
+        // first sample)
+        *samples = kept;
+        self.runs = new_runs;
+        self.phase_starts = new_starts;
+        self.excluded.extend(grid);
+        Ok(warnings)
+    }
+
+    /// The report's view, for a series of `n` samples at `rate_hz`.
+    pub fn report(&self, n: usize, rate_hz: f64) -> SegmentReport {
+        let s = |g: u64| g as f64 / rate_hz;
+        let pair = |r: &[u64; 2]| [s(r[0]), s(r[1])];
+        SegmentReport {
+            kept_s: n as f64 / rate_hz,
+            kept: self
+                .runs(n)
+                .iter()
+                .map(|r| [s(r.at), s(r.end_at())])
+                .collect(),
+            gaps: self.gaps.iter().map(pair).collect(),
+            excluded: self.excluded.iter().map(pair).collect(),
+            dropped_cells: self.dropped_cells,
+        }
+    }
+
+    /// One sentence for a report's warnings, where anything is missing; None otherwise.
+    pub fn sentence(&self, n: usize, rate_hz: f64) -> Option<String> {
+        if self.is_trivial() {
+            return None;
+        }
+        let r = self.report(n, rate_hz);
+        let total = |v: &[[f64; 2]]| v.iter().map(|p| p[1] - p[0]).sum::<f64>();
+        let mut parts = vec![format!("{:.6} s kept in {} run(s)", r.kept_s, r.kept.len())];
+        if !r.gaps.is_empty() {
+            let longest = r.gaps.iter().map(|p| p[1] - p[0]).fold(0.0, f64::max);
+            parts.push(format!(
+                "{} time gap(s) of {:.6} s in all (longest {:.6} s at {:.6} s), never bridged",
+                r.gaps.len(),
+                total(&r.gaps),
+                longest,
+                r.gaps
+                    .iter()
+                    .find(|p| p[1] - p[0] == longest)
+                    .map(|p| p[0])
+                    .unwrap_or(0.0)
+            ));
+        }
+        if !r.excluded.is_empty() {
+            parts.push(format!(
+                "{} range(s) excluded, {:.6} s",
+                r.excluded.len(),
+                total(&r.excluded)
+            ));
+        }
+        if r.dropped_cells > 0 {
+            parts.push(format!(
+                "{} dropped cell(s), their neighbours kept in order",
+                r.dropped_cells
+            ));
+        }
+        Some(format!(
+            "{}; every cluster lies within one run",
+            parts.join("; ")
+        ))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn one_missing_sample_on_a_clean_clock_is_a_gap() {
+        let mut t: Vec<f64> = (0..100).map(|i| i as f64 * 0.01).collect();
+        t.remove(40);
+        let g = find_gaps(&t, 0.01);
+        assert_eq!(
+            g,
+            vec![Gap {
+                before: 40,
+                missing: 1
+            }]
+        );
+        // near the end: fewer than GAP_CONFIRM samples after it still confirm it
+        let mut t: Vec<f64> = (0..100).map(|i| i as f64 * 0.01).collect();
+        t.drain(95..98);
+        assert_eq!(find_gaps(&t, 0.01)[0].missing, 3);
+    }
+
+    #[test]
+    fn a_late_stamp_and_a_burst_are_not_gaps() {
+        let mut t: Vec<f64> = (0..100).map(|i| i as f64 * 0.01).collect();
+        t[30] += 0.009; // late, the next on time: steps 1.9 T then 0.1 T
+        for (k, v) in t.iter_mut().enumerate().skip(60).take(4) {
+            *v = 0.63 + (k - 60) as f64 * 0.0001; // a delay of 3 T then a burst of 4
+        }
+        assert!(find_gaps(&t, 0.01).is_empty(), "{:?}", find_gaps(&t, 0.01));
+    }
+
+    #[test]
+    fn runs_from_gaps_exclusions_and_removals() {
+        let gaps = [Gap {
+            before: 4,
+            missing: 2,
+        }];
+        let mut s = Segments::with_gaps(10, &gaps);
+        assert_eq!(
+            s.runs(10),
+            vec![
+                Run {
+                    start: 0,
+                    len: 4,
+                    at: 0
+                },
+                Run {
+                    start: 4,
+                    len: 6,
+                    at: 6
+                }
+            ]
+        );
+        let mut y: Vec<f64> = (0..10).map(|i| i as f64).collect();
+        // grid 7 and 8 (samples 5, 6) left out at 1 Hz
+        let ex: Exclusions = "7:9".parse().unwrap();
+        s.exclude(&mut y, &ex, 1.0).unwrap();
+        assert_eq!(y, vec![0., 1., 2., 3., 4., 7., 8., 9.]);
+        assert_eq!(
+            s.runs(8)
+                .iter()
+                .map(|r| (r.start, r.len, r.at))
+                .collect::<Vec<_>>(),
+            vec![(0, 4, 0), (4, 1, 6), (5, 3, 9)]
+        );
+        let rep = s.report(8, 1.0);
+        assert_eq!(rep.gaps, vec![[4.0, 6.0]]);
+        assert_eq!(rep.excluded, vec![[7.0, 9.0]]);
+        assert_eq!(rep.kept_s, 8.0);
+        s.remove_samples(&[4, 6]);
+        assert_eq!(
+            s.runs(6)
+                .iter()
+                .map(|r| (r.start, r.len, r.at))
+                .collect::<Vec<_>>(),
+            vec![(0, 4, 0), (4, 2, 9)]
+        );
+        assert_eq!(s.dropped_cells(), 2);
+    }
+
+    #[test]
+    fn bad_exclusions_are_refused_or_warned() {
+        assert!(matches!(
+            "5:3".parse::<Exclusions>(),
+            Err(SegmentError::Empty { .. })
+        ));
+        assert!(matches!(
+            "NaN:3".parse::<Exclusions>(),
+            Err(SegmentError::Empty { .. })
+        ));
+        assert!(matches!(
+            "5".parse::<Exclusions>(),
+            Err(SegmentError::Syntax(_))
+        ));
+        let ex: Exclusions = "0:5, 3:8\n# warm-up\n100:200".parse().unwrap();
+        let mut y = vec![1.0; 20];
+        let mut s = Segments::default();
+        let w = s.exclude(&mut y, &ex, 1.0).unwrap();
+        assert!(w.iter().any(|w| w.contains("overlap")), "{w:?}");
+        assert!(w.iter().any(|w| w.contains("beyond")), "{w:?}");
+        assert_eq!(y.len(), 12);
+        let all: Exclusions = "0:100".parse().unwrap();
+        assert_eq!(s.exclude(&mut y, &all, 1.0), Err(SegmentError::NothingLeft));
+        assert_eq!(y.len(), 12, "a refused exclusion changes nothing");
+    }
+}

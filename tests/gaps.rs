@@ -1,0 +1,392 @@
+//! Logs with holes: time gaps found in the time column and never bridged, ranges excluded, and
+//! the Allan family counting only the differences whose clusters lie within one kept run —
+//! each checked against a direct enumeration of the valid terms.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+mod common;
+
+use gyrolab::core::allan::Estimator;
+use gyrolab::core::allan::family::FamilyEstimator;
+use gyrolab::core::log::{LoadOptions, load};
+use gyrolab::core::noise::settings::AllanSettings;
+use gyrolab::core::noise::{allan_report, fit::TermSet};
+use gyrolab::core::segments::Run;
+use gyrolab::core::simulate::{Rng, SimSpec, simulate};
+use gyrolab::core::units::{Term, Terms};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+fn dir() -> PathBuf {
+    let d = std::env::temp_dir().join(format!("gyrolab-gaps-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// A CSV `t,gyro` at `rate` Hz of `y`, the rows of grid positions in `holes` (half-open, in
+/// samples) absent; returns the path and the runs the holes leave (the oracle's, made here
+/// from the holes, not by gyrolab's gap rule).
+fn csv_with_holes(path: &Path, y: &[f64], rate: f64, holes: &[(u64, u64)]) -> Vec<Run> {
+    let mut f = std::io::BufWriter::new(std::fs::File::create(path).unwrap());
+    writeln!(f, "t,gyro").unwrap();
+    let mut runs: Vec<Run> = Vec::new();
+    let mut g = 0u64;
+    for (k, &v) in y.iter().enumerate() {
+        while let Some(&(a, b)) = holes.iter().find(|h| h.0 <= g && g < h.1) {
+            debug_assert!(a <= g);
+            g = b;
+        }
+        match runs.last_mut() {
+            Some(r) if r.end_at() == g => r.len += 1,
+            _ => runs.push(Run {
+                start: k,
+                len: 1,
+                at: g,
+            }),
+        }
+        writeln!(f, "{:.6},{v:e}", g as f64 / rate).unwrap();
+        g += 1;
+    }
+    runs
+}
+
+/// White noise with a random walk: the long τ matter.
+fn noise(seed: u64, n: usize) -> Vec<f64> {
+    let mut rng = Rng::new(seed);
+    let mut w = 0.0;
+    (0..n)
+        .map(|_| {
+            w += 0.03 * rng.normal();
+            0.2 + rng.normal() + w
+        })
+        .collect()
+}
+
+/// The direct sums of a family member over the runs: every term enumerated, each lying within
+/// one run's phase (x of run r: r.len + 1 points), as (Σ, count).
+fn family_oracle(y: &[f64], runs: &[Run], tau0: f64, est: FamilyEstimator, m: usize) -> f64 {
+    let tau = m as f64 * tau0;
+    let (mut s, mut c) = (0.0, 0usize);
+    for r in runs {
+        let mut x = vec![0.0];
+        for v in &y[r.range()] {
+            let last = *x.last().unwrap();
+            x.push(last + v * tau0);
+        }
+        let n = x.len();
+        match est {
+            FamilyEstimator::Mdev | FamilyEstimator::Tdev => {
+                for j in 0..(n + 1).saturating_sub(3 * m) {
+                    let inner: f64 = (j..j + m)
+                        .map(|i| x[i + 2 * m] - 2.0 * x[i + m] + x[i])
+                        .sum();
+                    s += inner * inner;
+                    c += 1;
+                }
+            }
+            FamilyEstimator::Ohdev | FamilyEstimator::Hdev => {
+                let stride = if est == FamilyEstimator::Hdev { m } else { 1 };
+                for i in (0..n.saturating_sub(3 * m)).step_by(stride) {
+                    s += (x[i + 3 * m] - 3.0 * x[i + 2 * m] + 3.0 * x[i + m] - x[i]).powi(2);
+                    c += 1;
+                }
+            }
+            _ => unreachable!(),
+        }
+    }
+    match est {
+        FamilyEstimator::Mdev => (s / (2.0 * (m * m) as f64 * tau * tau * c as f64)).sqrt(),
+        FamilyEstimator::Tdev => {
+            tau * (s / (2.0 * (m * m) as f64 * tau * tau * c as f64)).sqrt() / 3f64.sqrt()
+        }
+        _ => (s / (6.0 * tau * tau * c as f64)).sqrt(),
+    }
+}
+
+#[test]
+fn a_csv_with_holes_is_read_in_runs_and_every_estimator_counts_only_the_terms_within_them() {
+    let d = dir();
+    let rate = 50.0;
+    let y = noise(5, 20_000);
+    // several short holes (1, 2 and 7 samples) and one long one (30 s)
+    let holes = [(900, 901), (4000, 4002), (7777, 7784), (12_000, 13_500)];
+    let path = d.join("holes.csv");
+    let runs = csv_with_holes(&path, &y, rate, &holes);
+    assert_eq!(runs.len(), 5);
+    let s = load(&path, &LoadOptions::default()).unwrap();
+    assert_eq!(s.samples.len(), y.len());
+    assert!((s.rate_hz - rate).abs() < 1e-6, "{}", s.rate_hz);
+    assert_eq!(s.runs(), runs, "the gap rule finds the holes written");
+    let mut settings = AllanSettings::default();
+    settings.allan.grid = gyrolab::core::allan::TauGrid::Log(6);
+    settings.deviations = vec![
+        FamilyEstimator::Mdev,
+        FamilyEstimator::Tdev,
+        FamilyEstimator::Hdev,
+        FamilyEstimator::Ohdev,
+    ];
+    for est in [Estimator::Overlapping, Estimator::NonOverlapping] {
+        settings.allan.estimator = est;
+        let rep = allan_report(&s, &settings).unwrap();
+        // the report says what was kept
+        let seg = &rep.allan.segments;
+        assert_eq!(seg.gaps.len(), 4);
+        assert!((seg.kept_s - y.len() as f64 / rate).abs() < 1e-6);
+        assert!(
+            (seg.gaps[3][0] - 12_000.0 / rate).abs() < 1e-6,
+            "{:?}",
+            seg.gaps
+        );
+        assert!(
+            (seg.gaps[3][1] - 13_500.0 / rate).abs() < 1e-6,
+            "{:?}",
+            seg.gaps
+        );
+        assert!(rep.allan.points.len() > 12);
+        for p in &rep.allan.points {
+            let want = gyrolab::core::allan::reference_avar_runs(&y, &runs, p.m, est).unwrap();
+            let got = p.adev * p.adev;
+            assert!(
+                ((got - want) / want).abs() < 1e-12,
+                "{est:?} m {}: {got} vs {want}",
+                p.m
+            );
+        }
+        for dev in &rep.deviations {
+            assert!(!dev.points.is_empty(), "{:?}", dev.estimator);
+            for p in &dev.points {
+                let want = family_oracle(&y, &runs, 1.0 / rate, dev.estimator, p.m);
+                assert!(
+                    ((p.value - want) / want).abs() < 1e-9,
+                    "{:?} m {}: {} vs {want}",
+                    dev.estimator,
+                    p.m,
+                    p.value
+                );
+                assert!(
+                    p.edf.is_some_and(|e| e > 0.0),
+                    "{:?} m {}",
+                    dev.estimator,
+                    p.m
+                );
+            }
+        }
+    }
+    // the bridged estimate (the same samples read without their time column) differs: the
+    // random walk across the 30 s hole makes a step
+    let bridged = gyrolab::core::allan::allan_deviation(
+        &y,
+        rate,
+        gyrolab::core::units::Unit::DegPerS,
+        &gyrolab::core::allan::AllanOptions::default(),
+    )
+    .unwrap();
+    let aware = allan_report(&s, &AllanSettings::default()).unwrap();
+    let m = aware.allan.points.last().unwrap().m;
+    let b = bridged.points.iter().find(|p| p.m == m).unwrap();
+    let a = aware.allan.points.iter().find(|p| p.m == m).unwrap();
+    assert_ne!(a.adev, b.adev);
+}
+
+#[test]
+fn stamp_jitter_is_not_a_gap_and_a_dropped_cell_is_not_one_either() {
+    let d = dir();
+    let mut rng = Rng::new(8);
+    let n = 5000;
+    // 100 Hz stamps with 15 % jitter (a stamp taken on receipt), one sample missing at 2000
+    let path = d.join("jitter.csv");
+    let mut f = std::io::BufWriter::new(std::fs::File::create(&path).unwrap());
+    writeln!(f, "t,gyro").unwrap();
+    for k in (0..n).filter(|&k| k != 2000) {
+        let t = k as f64 * 0.01 + 0.0015 * rng.normal();
+        let v = if k == 3000 {
+            "nan".to_string()
+        } else {
+            format!("{}", rng.normal())
+        };
+        writeln!(f, "{t:.6},{v}").unwrap();
+    }
+    drop(f);
+    let s = load(&path, &LoadOptions::default()).unwrap();
+    let runs = s.runs();
+    assert_eq!(runs.len(), 2, "{runs:?}");
+    assert_eq!(runs[1].at, 2001, "{runs:?}");
+    let rep = s.segments.report(s.samples.len(), s.rate_hz);
+    assert_eq!(rep.dropped_cells, 1);
+    assert_eq!(rep.gaps.len(), 1);
+}
+
+/// The five-term fit of a series.
+fn fit_of(s: &gyrolab::core::log::Series) -> (TermSet, f64) {
+    let rep = allan_report(s, &AllanSettings::default()).unwrap();
+    (rep.noise.fit.unwrap(), rep.allan.segments.kept_s)
+}
+
+#[test]
+fn excluding_a_bias_step_brings_the_terms_back_to_the_clean_log() {
+    let spec = SimSpec {
+        rate_hz: 100.0,
+        duration_s: 3600.0,
+        terms: Terms::default()
+            .with(Term::N, 0.005)
+            .with(Term::B, 0.001)
+            .with(Term::K, 2e-5),
+        seed: 21,
+        ..SimSpec::default()
+    };
+    let clean = common::series_of(&spec);
+    let mut stepped = clean.clone();
+    // someone touched the bench from 1500 s to 1700 s: a 0.05 deg/s bias step
+    for v in &mut stepped.samples[150_000..170_000] {
+        *v += 0.05;
+    }
+    let mut excluded = stepped.clone();
+    excluded.exclude(&"1500:1700".parse().unwrap()).unwrap();
+    let (fc, _) = fit_of(&clean);
+    let (fs, _) = fit_of(&stepped);
+    let (fe, kept) = fit_of(&excluded);
+    assert!((kept - 3400.0).abs() < 1e-9, "{kept}");
+    let within = |t: Term, f: &TermSet| {
+        let (c, e) = (fc.get(t).unwrap(), f.get(t).unwrap());
+        let (cv, ev) = (c.value.unwrap(), e.value.unwrap_or(0.0));
+        // the two estimates' intervals overlap
+        let (clo, chi) = (c.lo.unwrap_or(cv), c.hi.unwrap_or(cv));
+        let (elo, ehi) = (e.lo.unwrap_or(ev), e.hi.unwrap_or(ev));
+        elo <= chi && clo <= ehi
+    };
+    for t in [Term::N, Term::B, Term::K] {
+        assert!(
+            within(t, &fe),
+            "{t:?}: clean {:?}, excluded {:?}",
+            fc.get(t),
+            fe.get(t)
+        );
+    }
+    // and the step, kept, is what moved them: the test can fail
+    assert!(
+        [Term::B, Term::K, Term::R]
+            .iter()
+            .any(|&t| fs.get(t).is_some() && !within(t, &fs)),
+        "the stepped log's terms should differ from the clean one's"
+    );
+    let _ = simulate(&spec).unwrap();
+}
+
+#[test]
+fn exclude_on_the_command_line_and_from_a_file() {
+    let d = dir();
+    let log = common::simulated_log(
+        &d,
+        "ex.csv",
+        &[
+            "--duration",
+            "600",
+            "--rate",
+            "50",
+            "--n",
+            "0.01",
+            "--seed",
+            "3",
+        ],
+    );
+    let v = common::json_of(&[
+        "allan",
+        log.to_str().unwrap(),
+        "--exclude",
+        "0:60,300:330",
+        "--json",
+    ]);
+    let seg = &v["allan"]["segments"];
+    assert_eq!(seg["excluded"].as_array().unwrap().len(), 2, "{seg}");
+    assert!(
+        (seg["kept_s"].as_f64().unwrap() - 510.0).abs() < 1e-6,
+        "{seg}"
+    );
+    assert_eq!(seg["kept"][0][0].as_f64().unwrap(), 60.0);
+    let file = d.join("ex.txt");
+    std::fs::write(&file, "# warm-up\n0:60\n300:330  # the door\n").unwrap();
+    let w = common::json_of(&[
+        "allan",
+        log.to_str().unwrap(),
+        "--exclude-file",
+        file.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(w["allan"]["segments"], v["allan"]["segments"]);
+    assert_eq!(w["allan"]["points"], v["allan"]["points"]);
+    // bad exclusions: a clear error, never a panic
+    for bad in ["60:0", "x:5", "0:1e9"] {
+        let out = common::bin()
+            .args(["allan", log.to_str().unwrap(), "--exclude", bad])
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{bad}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains("exclu"), "{bad}: {err}");
+    }
+    // leaving fewer samples than the shortest τ needs
+    let out = common::bin()
+        .args(["allan", log.to_str().unwrap(), "--exclude", "0:599.9"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("too few samples"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+#[test]
+fn angle_input_with_gaps_matches_allantools_gradev() {
+    // tests/data/gaps/make_gradev.py wrote the phase (rows of missing points absent) and
+    // allantools' gradev of it
+    let here = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/gaps");
+    let refs: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(here.join("gradev.json")).unwrap()).unwrap();
+    let s = load(
+        &here.join("phase_gaps.csv"),
+        &LoadOptions {
+            quantity: gyrolab::core::log::Quantity::Angle,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(s.runs().len(), 6, "{:?}", s.runs());
+    assert!(s.segments.phase_starts().is_some());
+    let rep = allan_report(&s, &AllanSettings::default()).unwrap();
+    assert!(
+        rep.allan.warnings.iter().any(|w| w.contains("gradev")),
+        "{:?}",
+        rep.allan.warnings
+    );
+    let mut compared = 0;
+    for r in refs["points"].as_array().unwrap() {
+        let m = r["m"].as_u64().unwrap() as usize;
+        let Some(p) = rep.allan.points.iter().find(|p| p.m == m) else {
+            continue;
+        };
+        let want = r["dev"].as_f64().unwrap();
+        assert!(
+            ((p.adev - want) / want).abs() < 1e-9,
+            "m {m}: {} vs gradev {want}",
+            p.adev
+        );
+        assert_eq!(p.terms as u64, r["n"].as_u64().unwrap(), "m {m}");
+        compared += 1;
+    }
+    assert!(compared >= 8, "{compared} τ compared");
+    // each run alone (rates differenced within runs, pooled) is a smaller set of terms: fewer
+    // at every τ past the first, where a difference spans points a hole may hold
+    let per_run = gyrolab::core::allan::allan_deviation_runs(
+        &s.samples,
+        &s.runs(),
+        1.0,
+        s.units,
+        &Default::default(),
+    )
+    .unwrap();
+    for p in per_run.points.iter().filter(|p| p.m > 1) {
+        let q = rep.allan.points.iter().find(|q| q.m == p.m).unwrap();
+        assert!(p.terms < q.terms, "m {}: {} vs {}", p.m, p.terms, q.terms);
+    }
+}
