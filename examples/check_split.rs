@@ -43,6 +43,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     source_info: None,
                     warnings: vec![],
                     segments: Default::default(),
+                    clock: None,
                 };
                 let r = spec::check(
                     &channels_report(vec![s], &AllanSettings::default())?,

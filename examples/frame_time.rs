@@ -31,6 +31,7 @@ fn series(duration_s: f64, rate: f64) -> Series {
         source_info: None,
         warnings: vec![],
         segments: Default::default(),
+        clock: None,
     }
 }
 

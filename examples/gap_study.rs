@@ -5,16 +5,46 @@
 //! For white FM (N), flicker FM (B) and random-walk FM (K) logs at 10 Hz, 2·10⁵ samples, and
 //! 10 % and 30 % of the samples missing (one long block holding half the missing samples, the
 //! rest in random stretches of 1–200 samples): at each octave τ, the mean of σ̂² over the seeds
-//! against the exact Allan variance of the simulated process (`theoretical_avar`), in standard
-//! errors; the coverage pooled over the τ with at least 8 independent clusters (non-overlapping
+//! against the exact Allan variance of the simulated discrete process ([`exact_avar`], from its
+//! autocovariance: the continuous lines of `theoretical_avar` are off by up to 2× at τ₀ for
+//! flicker and random walk), in standard errors; the coverage pooled over the τ with at least 8 independent clusters (non-overlapping
 //! clusters lying wholly within a run, Σ_r ⌊len_r/m⌋).
 //!
 //! `cargo run --release --example gap_study [SEEDS]` (default 200).
 #![allow(clippy::unwrap_used)]
 use gyrolab::core::allan::{self, AllanOptions};
 use gyrolab::core::segments::Run;
-use gyrolab::core::simulate::{Rng, SimSpec, simulate, theoretical_avar};
+use gyrolab::core::simulate::{Rng, SimSpec, bias_instability_bank, simulate};
 use gyrolab::core::units::{Term, Terms, Unit};
+
+/// The exact Allan variance at cluster size m of the simulator's discrete process: white noise
+/// of variance N²·fs; random walk of increment variance q = K²τ₀, (2m² + 1) q/(6m); the flicker
+/// bank's AR(1) processes (φ = e^{−τ₀/T}, variance v) from their autocovariance R(k):
+/// [Σ_{|k|<m} (m − |k|) R(k) − Σ_{d=1}^{2m−1} min(d, 2m − d) R(d)] / m².
+fn exact_avar(spec: &SimSpec, m: usize) -> f64 {
+    let tau0 = 1.0 / spec.rate_hz;
+    let mf = m as f64;
+    let mut v = spec.terms[Term::N].powi(2) * spec.rate_hz / mf;
+    let q = spec.terms[Term::K].powi(2) * tau0;
+    v += q * (2.0 * mf * mf + 1.0) / (6.0 * mf);
+    if spec.terms[Term::B] > 0.0 {
+        let (times, var) = bias_instability_bank(spec);
+        for t in times {
+            let phi = (-tau0 / t).exp();
+            let r = |k: usize| var * phi.powi(k as i32);
+            let mut s1 = mf * r(0);
+            for k in 1..m {
+                s1 += 2.0 * (mf - k as f64) * r(k);
+            }
+            let mut c = 0.0;
+            for d in 1..2 * m {
+                c += d.min(2 * m - d) as f64 * r(d);
+            }
+            v += (s1 - c) / (mf * mf);
+        }
+    }
+    v
+}
 
 /// A missing-sample mask: `frac` of `n` missing, half in one block, the rest in stretches.
 fn holes(rng: &mut Rng, n: usize, frac: f64) -> Vec<bool> {
@@ -114,6 +144,18 @@ fn main() {
             let mut aware = vec![Acc::default(); ms.len()];
             let mut bridged = vec![Acc::default(); ms.len()];
             let mut full = vec![Acc::default(); ms.len()];
+            let truth: Vec<f64> = ms
+                .iter()
+                .map(|&m| {
+                    exact_avar(
+                        &SimSpec {
+                            terms,
+                            ..base.clone()
+                        },
+                        m,
+                    )
+                })
+                .collect();
             for seed in 0..seeds {
                 let spec = SimSpec {
                     terms,
@@ -129,8 +171,7 @@ fn main() {
                 let b = allan::allan_deviation(&yk, 10.0, Unit::DegPerS, &opts).unwrap();
                 let f = allan::allan_deviation(&y, 10.0, Unit::DegPerS, &opts).unwrap();
                 for (j, &m) in ms.iter().enumerate() {
-                    let truth = theoretical_avar(&spec, m as f64 / 10.0);
-                    let t = truth.sqrt();
+                    let t = truth[j].sqrt();
                     if let Some(p) = a.points.iter().find(|p| p.m == m) {
                         aware[j].add(p.adev * p.adev, p.adev_lo, p.adev_hi, t);
                         let clusters: usize = runs.iter().map(|r| r.len / m).sum();
@@ -158,13 +199,7 @@ fn main() {
             );
             let (mut ca, mut ra, mut c0, mut r0) = (0, 0, 0, 0);
             for (j, &m) in ms.iter().enumerate() {
-                let exact = theoretical_avar(
-                    &SimSpec {
-                        terms,
-                        ..base.clone()
-                    },
-                    m as f64 / 10.0,
-                );
+                let exact = truth[j];
                 let (a, b, f) = (&aware[j], &bridged[j], &full[j]);
                 if a.count < seeds as usize {
                     continue;

@@ -42,6 +42,7 @@ fn main() {
                 source_info: None,
                 warnings: vec![],
                 segments: Default::default(),
+                clock: None,
             };
             let r = allan_report(&s, &AllanSettings::default()).unwrap();
             for e in r.noise.slopes.terms.iter() {

@@ -902,3 +902,31 @@ fn kalibr_refuses_an_inflation_factor_below_one_or_not_a_number() {
         assert!(!out.exists(), "{bad}: a file was written");
     }
 }
+
+#[test]
+fn exclusions_that_overlap_fall_outside_or_leave_too_little() {
+    let f = write("ex.csv", timed(2000).as_bytes());
+    // overlapping ranges are merged, with a warning; a range beyond the log is warned of
+    let j = warns(
+        &f,
+        &["--exclude", "1:5,4:6,100:200"],
+        &["overlap; excluded as one range 1:6", "beyond the log"],
+    );
+    let end = j["allan"]["segments"]["excluded"][0][1].as_f64().unwrap();
+    assert!((end - 6.0).abs() < 1e-9, "{end}");
+    // nothing left, or fewer samples than the shortest τ needs: an error naming the file
+    fails(&f, &["--exclude", "0:20"], &["leave no sample"]);
+    fails(&f, &["--exclude", "0.05:20"], &["too few samples"]);
+    // not a range: refused by the flag's parser (clap's own message, exit 2)
+    let (code, _, err) = run(&["allan", f.to_str().unwrap(), "--exclude", "5:1"]);
+    assert_eq!(code, Some(2));
+    assert!(err.contains("empty or reversed"), "{err}");
+    let (code, _, err) = run(&[
+        "inspect",
+        f.to_str().unwrap(),
+        "--exclude-file",
+        "/nonexistent",
+    ]);
+    assert_eq!(code, Some(2));
+    assert!(err.contains("/nonexistent"), "{err}");
+}

@@ -390,3 +390,152 @@ fn angle_input_with_gaps_matches_allantools_gradev() {
         assert!(p.terms < q.terms, "m {}: {} vs {}", p.m, p.terms, q.terms);
     }
 }
+
+/// `gyrolab inspect` on a file: (exit code, its JSON).
+fn inspect_json(args: &[&str]) -> (Option<i32>, serde_json::Value) {
+    let out = common::bin()
+        .arg("inspect")
+        .args(args)
+        .arg("--json")
+        .output()
+        .unwrap();
+    let v = serde_json::from_slice(&out.stdout).unwrap_or(serde_json::Value::Null);
+    (out.status.code(), v)
+}
+
+fn kinds(v: &serde_json::Value) -> Vec<String> {
+    v["findings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f["kind"].as_str().unwrap().to_string())
+        .collect()
+}
+
+#[test]
+fn inspect_names_every_finding_of_a_damaged_log_and_none_of_a_clean_one() {
+    let d = dir();
+    let mut rng = Rng::new(12);
+    let n = 20_000;
+    let path = d.join("damaged.csv");
+    let mut f = std::io::BufWriter::new(std::fs::File::create(&path).unwrap());
+    writeln!(f, "t,gyro_x_dps").unwrap();
+    for k in (0..n).filter(|k| !(10_000..10_003).contains(k)) {
+        let t = match k {
+            12_000 => 119.99, // repeated: the stamp of sample 11 999
+            15_000 => 149.5,  // backward
+            _ => k as f64 * 0.01,
+        };
+        let v = match k {
+            7000 => "nan".to_string(),
+            5000..5050 => "300".to_string(), // at the rail
+            _ => format!("{}", (0.3 * rng.normal() / 0.05).round() * 0.05),
+        };
+        writeln!(f, "{t:.2},{v}").unwrap();
+    }
+    drop(f);
+    let (code, v) = inspect_json(&[path.to_str().unwrap()]);
+    assert_eq!(code, Some(3), "{v}");
+    let k = kinds(&v);
+    for want in [
+        "gap",
+        "backward_stamp",
+        "repeated_stamp",
+        "dropped_cells",
+        "saturation",
+        "quantisation",
+    ] {
+        assert!(k.contains(&want.to_string()), "{want} missing from {k:?}");
+    }
+    let gap = &v["findings"].as_array().unwrap()[k.iter().position(|k| k == "gap").unwrap()];
+    assert_eq!(gap["count"], 1);
+    // (on the sample grid: the dropped cell at 70 s moved the samples after it up by one)
+    assert!(
+        (gap["at_s"].as_f64().unwrap() - 99.99).abs() < 1e-9,
+        "{gap}"
+    );
+    let sat = &v["findings"].as_array().unwrap()[k.iter().position(|k| k == "saturation").unwrap()];
+    assert_eq!(sat["count"], 50);
+    assert!((v["channels"][0]["quantisation"].as_f64().unwrap() - 0.05).abs() < 1e-9);
+    assert_eq!(v["clock"]["repeated"], 1);
+    assert_eq!(v["clock"]["backward"], 1);
+
+    // a clean log of white noise: nothing to read, exit 0
+    let clean = common::simulated_log(
+        &d,
+        "clean.csv",
+        &[
+            "--duration",
+            "600",
+            "--rate",
+            "50",
+            "--n",
+            "0.01",
+            "--seed",
+            "4",
+        ],
+    );
+    let (code, v) = inspect_json(&[clean.to_str().unwrap()]);
+    assert_eq!(code, Some(0), "{v}");
+    assert!(v["findings"].as_array().unwrap().is_empty(), "{v}");
+    assert_eq!(v["usable"], true);
+
+    // a log too short for its terms: information only, still exit 0
+    let short = common::simulated_log(
+        &d,
+        "short-k.csv",
+        &[
+            "--duration",
+            "300",
+            "--rate",
+            "50",
+            "--n",
+            "0.01",
+            "--k",
+            "2e-4",
+            "--seed",
+            "5",
+        ],
+    );
+    let (code, v) = inspect_json(&[short.to_str().unwrap()]);
+    assert_eq!(code, Some(0), "{v}");
+    assert_eq!(kinds(&v), vec!["short_for_term"], "{v}");
+    assert!(
+        v["findings"][0]["detail"]
+            .as_str()
+            .unwrap()
+            .contains("K is not resolved"),
+        "{v}"
+    );
+
+    // the wrong topic of a bag: it cannot be read (exit 2), and the message lists the topics
+    let bag = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/imu/rosbags_lz4.bag");
+    let out = common::bin()
+        .args(["inspect", bag.to_str().unwrap(), "--topic", "/nope"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("/nope") && err.contains("/imu"), "{err}");
+}
+
+#[test]
+fn saturation_raises_no_false_alarm_on_simulated_noise() {
+    // 24 channels of 1 h at 100 Hz (four lots of six), white plus a little random walk,
+    // quantised from 0.05 σ to 2 σ: the rule (a run of 10 at the extreme, 6 robust σ out)
+    // never fires (examples/inspect_false_alarms.rs runs 600)
+    let mut alarms = 0;
+    for c in 0..24u64 {
+        let mut rng = Rng::new(900 + c);
+        let q = 0.05 * 40f64.powf((c % 12) as f64 / 11.0);
+        let mut w = 0.0;
+        let y: Vec<f64> = (0..360_000)
+            .map(|_| {
+                w += 1e-3 * rng.normal();
+                ((rng.normal() + w) / q).round() * q
+            })
+            .collect();
+        alarms += usize::from(gyrolab::core::session::inspect::saturation(&y).is_some());
+    }
+    assert_eq!(alarms, 0);
+}

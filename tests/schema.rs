@@ -157,8 +157,13 @@ fn the_other_commands_validate_against_their_schemas() {
         "plan",
         &json_of(&["plan", "--n", "0.005", "--k", "3e-5", "--json"]),
     );
+    assert_valid("inspect", &json_of(&["inspect", log, "--json"]));
     // several channels: a six-column CSV
     let six = common::six_axis_csv(&dir().join("six.csv"), 120.0, false);
+    assert_valid(
+        "inspect",
+        &json_of(&["inspect", six.to_str().unwrap(), "--json"]),
+    );
     assert_valid(
         "channels",
         &json_of(&[

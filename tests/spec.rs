@@ -211,6 +211,7 @@ fn unit_report(n: f64, hours: f64, seed: u64) -> gyrolab::core::noise::MultiRepo
         source_info: None,
         warnings: vec![],
         segments: Default::default(),
+        clock: None,
     };
     channels_report(vec![s], &AllanSettings::default()).unwrap()
 }

@@ -24,6 +24,7 @@ fuzz_target!(|data: &[u8]| {
         source_info: None,
         warnings: vec![],
         segments: Default::default(),
+        clock: None,
     };
     // the Allan report with every other member of the family beside it
     let every = "oadev,mdev,tdev,hdev,ohdev,mtie,tierms,totdev,mtotdev,ttotdev,htotdev,theo1,theoh"
@@ -57,6 +58,19 @@ fuzz_target!(|data: &[u8]| {
         .collect();
     for i in gyrolab::core::session::lot::outliers(&units) {
         assert!(i < units.len());
+    }
+    // the same samples in runs (holes and an exclusion drawn from the bytes), through every
+    // member of the family: a result or an error
+    let mut holed = series.clone();
+    if samples.len() > 16 {
+        let cut = (data[0] as usize) % (samples.len() / 2) + 1;
+        let gap = gyrolab::core::segments::Gap { before: cut, missing: 1 + data[1] as u64 };
+        holed.segments = gyrolab::core::segments::Segments::with_gaps(samples.len(), &[gap]);
+        let ex = format!("{}:{}", data[2] as f64 / 10.0, data[2] as f64 / 10.0 + data[3] as f64 / 4.0 + 0.1);
+        if let Ok(e) = ex.parse() {
+            let _ = holed.exclude(&e);
+        }
+        let _ = gyrolab::core::noise::allan_report(&holed, &all);
     }
     if let Ok(r) = gyrolab::core::noise::allan_report(&series, &all) {
         assert_eq!(r.deviations.len(), 12);

@@ -1,5 +1,6 @@
 //! Arbitrary bytes as a CSV log (plain or, with the gzip magic, compressed): must load or fail
-//! with an error, never panic or hang; so must reading all its axes in one pass.
+//! with an error, never panic or hang; so must reading all its axes in one pass, with exclusions
+//! taken from the bytes' first line (`--exclude`'s syntax), and its inspection.
 #![no_main]
 use gyrolab::core::log::{self, LoadOptions};
 use libfuzzer_sys::fuzz_target;
@@ -9,16 +10,31 @@ fuzz_target!(|data: &[u8]| {
     if std::fs::write(&p, data).is_err() {
         return;
     }
+    // the first line as an exclusion list, where it parses as one
+    let first = String::from_utf8_lossy(data.split(|b| *b == b'\n').next().unwrap_or(&[]));
+    let exclude: gyrolab::core::segments::Exclusions = first.parse().unwrap_or_default();
     for opts in [
         LoadOptions::default(),
         LoadOptions {
             rate_hz: Some(100.0),
             ..Default::default()
         },
+        LoadOptions {
+            exclude: exclude.clone(),
+            quantity: log::Quantity::Angle,
+            ..Default::default()
+        },
     ] {
+        let _ = gyrolab::core::session::inspect::inspect(&p, &opts);
         if let Ok(s) = log::load(&p, &opts) {
             assert!(s.samples.iter().all(|v| v.is_finite()));
             assert!(s.rate_hz.is_finite() && s.rate_hz > 0.0);
+            // the runs cover the samples, in order, each at a later grid position
+            let runs = s.runs();
+            assert_eq!(runs.iter().map(|r| r.len).sum::<usize>(), s.samples.len());
+            assert!(runs.windows(2).all(|w| w[1].start == w[0].start + w[0].len && w[1].at > w[0].end_at()));
+            // and the gap-aware Allan report of them returns or refuses
+            let _ = gyrolab::core::noise::allan_report(&s, &Default::default());
         }
         // every axis in one pass
         if let Ok(v) = log::load_channels(&p, &opts, &log::ChannelSel::All) {

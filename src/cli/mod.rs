@@ -40,6 +40,7 @@ mod bench;
 mod check;
 mod envelope;
 mod exercise;
+mod inspect;
 mod kalibr;
 mod load;
 mod plan;
@@ -56,6 +57,7 @@ pub use bench::*;
 pub use check::*;
 pub use envelope::*;
 pub use exercise::*;
+pub use inspect::*;
 pub use kalibr::*;
 pub use load::*;
 pub use plan::*;
@@ -108,6 +110,11 @@ pub enum Command {
     /// and a separate answer file (DIR/answer.json: the truth and gyrolab's own reading of the
     /// log, with 68 % intervals)
     Exercise(ExerciseArgs),
+    /// How a file is read and what in it to read first: sources and topics, the clock (rate,
+    /// jitter), gaps, backward and repeated stamps, dropped cells, quantisation, saturation,
+    /// motion, and the terms the log is too short for. Exit 0: usable as is; 3: findings to
+    /// read; 2: it cannot be read
+    Inspect(InspectArgs),
     /// Time the Allan analysis of a file (whole pipeline, as the `allan` command runs it)
     Bench(BenchArgs),
     /// Write Kalibr's IMU noise file (imu.yaml) from the Allan analysis of every IMU axis
@@ -237,6 +244,7 @@ pub fn run_status(cli: Cli, out: &mut dyn Write) -> Result<u8, CliError> {
     match cli.command {
         Command::Check(c) => check_cmd(&c, out),
         Command::Batch(b) => batch_cmd(&b, out),
+        Command::Inspect(i) => inspect_cmd(&i, out),
         command => run(Cli { command }, out).map(|()| 0),
     }
 }
@@ -246,6 +254,7 @@ pub fn run(cli: Cli, out: &mut dyn Write) -> Result<(), CliError> {
     match cli.command {
         Command::Check(c) => check_cmd(&c, out).map(|_| ()),
         Command::Batch(b) => batch_cmd(&b, out).map(|_| ()),
+        Command::Inspect(i) => inspect_cmd(&i, out).map(|_| ()),
         Command::Allan(a) => allan(&a, out),
         Command::Analyze(a) => analyze_cmd(&a, out),
         Command::Psd(p) => psd_cmd(&p, out),

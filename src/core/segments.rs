@@ -13,8 +13,8 @@
 //! The gap rule ([`find_gaps`]): with T the median step of the time column, a step longer than
 //! 1.5 T into sample i is a candidate; the time of sample i − 1 is taken as the median of
 //! t_{i−1−j} + jT and that of sample i as the median of t_{i+j} − jT (j = 0..=[`GAP_CONFIRM`],
-//! within the log), and the step misses k = round((after − before)/T) − 1 samples; k ≥ 1 is a
-//! gap. A jitter-free clock with one sample missing has k = 1; a stamp that arrives late and is
+//! within the log, and not past the next candidate step on either side), and the step misses
+//! k = round((after − before)/T) − 1 samples; k ≥ 1 is a gap. A jitter-free clock with one sample missing has k = 1; a stamp that arrives late and is
 //! followed by one on time (ROS stamps taken on receipt), or a delay that a burst of up to four
 //! samples catches up, gives k = 0 and no gap. With Gaussian stamp jitter of σ = 0.15 T the medians
 //! of nine stamps wander by about 0.06 T, far from the ½ T that would miscount.
@@ -92,21 +92,27 @@ pub fn find_gaps(times: &[f64], period: f64) -> Vec<Gap> {
         v.sort_by(f64::total_cmp);
         v[(v.len() - 1) / 2]
     };
-    for i in 1..n {
-        let step = times[i] - times[i - 1];
-        // (a NaN step is no candidate)
-        if step.is_nan() || step <= 1.5 * period {
-            continue;
-        }
+    // the candidate steps (into sample i): longer than 1.5 T (a NaN step is none)
+    let cand: Vec<usize> = (1..n)
+        .filter(|&i| {
+            let step = times[i] - times[i - 1];
+            !step.is_nan() && step > 1.5 * period
+        })
+        .collect();
+    for (c, &i) in cand.iter().enumerate() {
         // sample i − 1's time as it and the samples before it say, and sample i's as it and
-        // the samples after it say: one late or early stamp does not move a median
+        // the samples after it say — each side stopping at the next candidate step, so that
+        // two gaps close together are each counted once: one late or early stamp does not
+        // move a median
+        let from = c.checked_sub(1).map_or(0, |p| cand[p]);
+        let to = cand.get(c + 1).copied().unwrap_or(n);
         let before = median(
-            (0..=GAP_CONFIRM.min(i - 1))
+            (0..=GAP_CONFIRM.min(i - 1 - from))
                 .map(|j| times[i - 1 - j] + j as f64 * period)
                 .collect(),
         );
         let after = median(
-            (0..=GAP_CONFIRM.min(n - 1 - i))
+            (0..=GAP_CONFIRM.min(to - 1 - i))
                 .map(|j| times[i + j] - j as f64 * period)
                 .collect(),
         );
@@ -268,6 +274,11 @@ impl Segments {
             && self.gaps.is_empty()
             && self.excluded.is_empty()
             && self.dropped_cells == 0
+    }
+
+    /// The number of time gaps.
+    pub fn gap_count(&self) -> usize {
+        self.gaps.len()
     }
 
     pub fn dropped_cells(&self) -> usize {
@@ -523,6 +534,22 @@ mod tests {
         let mut t: Vec<f64> = (0..100).map(|i| i as f64 * 0.01).collect();
         t.drain(95..98);
         assert_eq!(find_gaps(&t, 0.01)[0].missing, 3);
+    }
+
+    #[test]
+    fn two_gaps_close_together_are_each_counted_once() {
+        // PX4's sample.ulg at 59 s: a step of 6.2 T then one of 3 T: 5 and 2 samples missing
+        let mut t: Vec<f64> = (0..40).map(|i| i as f64 * 0.004).collect();
+        t.extend((0..40).map(|i| 0.156 + 0.0248 + i as f64 * 0.004));
+        let k = 40 + 1;
+        for v in &mut t[k..] {
+            *v += 0.008;
+        }
+        let g = find_gaps(&t, 0.004);
+        assert_eq!(
+            g.iter().map(|g| (g.before, g.missing)).collect::<Vec<_>>(),
+            vec![(40, 5), (41, 2)]
+        );
     }
 
     #[test]

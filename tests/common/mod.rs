@@ -29,6 +29,7 @@ pub fn series_of(spec: &gyrolab::core::simulate::SimSpec) -> gyrolab::core::log:
         source_info: None,
         warnings: vec![],
         segments: Default::default(),
+        clock: None,
     }
 }
 

@@ -55,6 +55,7 @@ pub const SCHEMAS: &[(&str, &str)] = &[
     ("envelope", "gyrolab envelope --json"),
     ("theory", "gyrolab theory --json"),
     ("plan", "gyrolab plan --json"),
+    ("inspect", "gyrolab inspect --json"),
 ];
 
 /// The JSON Schema (draft 2020-12) of what `name` prints ([`SCHEMAS`]), with its top-level
@@ -70,6 +71,7 @@ pub fn schema(name: &str) -> Option<serde_json::Value> {
         "envelope" => schemars::schema_for!(crate::core::simulate::envelope::Envelope),
         "theory" => schemars::schema_for!(crate::core::noise::theory::TheoryCurve),
         "plan" => schemars::schema_for!(crate::core::noise::planner::PlanReport),
+        "inspect" => schemars::schema_for!(crate::core::session::inspect::InspectReport),
         _ => return None,
     }
     .to_value();

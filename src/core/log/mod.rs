@@ -162,6 +162,9 @@ pub struct Series {
     /// dropped cells (default: one run, nothing missing).
     #[serde(default, skip_serializing_if = "Segments::is_trivial")]
     pub segments: Segments,
+    /// what the time column says of the clock (None: no time column)
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub clock: Option<Clock>,
 }
 
 impl Series {
@@ -697,14 +700,29 @@ pub(crate) fn finish(path: &Path, raw: RawColumn, opts: &LoadOptions) -> Result<
         dropped,
         dropped_times,
     } = raw;
-    let (rate_from_time, mut segments) = match &time {
+    let (mut clock, mut segments) = match &time {
         Some(t) => {
-            let (rate, median) = rate_from_timestamps(path, t, &mut warnings)?;
-            let segments = time_segments(t, median, &dropped_times, opts.quantity, &mut warnings);
-            (Some(rate), segments)
+            let clock = rate_from_timestamps(path, t, &mut warnings)?;
+            let segments = time_segments(
+                t,
+                clock.median_step_s,
+                &dropped_times,
+                opts.quantity,
+                &mut warnings,
+            );
+            (Some(clock), segments)
         }
         None => (None, Segments::default()),
     };
+    if let Some(c) = clock.as_mut() {
+        let long = time
+            .iter()
+            .flat_map(|t| t.windows(2))
+            .filter(|w| w[1] - w[0] > 1.5 * c.median_step_s)
+            .count();
+        c.caught_up = long.saturating_sub(segments.gap_count());
+    }
+    let rate_from_time = clock.as_ref().map(|c| c.rate_hz);
     if opts.quantity != Quantity::Angle {
         // (an angle's dropped cell is a time gap: its neighbours' difference spans two steps)
         segments.add_dropped(dropped);
@@ -818,6 +836,7 @@ pub(crate) fn finish(path: &Path, raw: RawColumn, opts: &LoadOptions) -> Result<
         source_info: None,
         warnings,
         segments,
+        clock,
     })
 }
 
@@ -888,7 +907,7 @@ fn rate_from_timestamps(
     path: &Path,
     t: &[f64],
     warnings: &mut Vec<String>,
-) -> Result<(f64, f64), LoadError> {
+) -> Result<Clock, LoadError> {
     if t.len() < 2 {
         return Err(LoadError::format(
             path,
@@ -933,14 +952,42 @@ fn rate_from_timestamps(
     if !backward.is_empty() {
         warnings.push(fmt("backward timestamps", &backward));
     }
+    let pct = |p: f64| sorted[((sorted.len() - 1) as f64 * p).round() as usize];
+    let mut clock = Clock {
+        rate_hz: 1.0 / median,
+        median_step_s: median,
+        p1_step_s: pct(0.01),
+        p99_step_s: pct(0.99),
+        repeated: repeats.len(),
+        repeated_at: repeats.iter().take(5).copied().collect(),
+        backward: backward.len(),
+        backward_at: backward.iter().take(5).copied().collect(),
+        caught_up: 0,
+    };
     if gaps.is_empty() && repeats.is_empty() && backward.is_empty() {
         // a regular clock: the mean step averages out the rounding of printed timestamps
         let span = t[t.len() - 1] - t[0];
         if span > 0.0 {
-            return Ok(((t.len() - 1) as f64 / span, median));
+            clock.rate_hz = (t.len() - 1) as f64 / span;
         }
     }
-    Ok((1.0 / median, median))
+    Ok(clock)
+}
+
+/// What a log's time column says of its clock (`gyrolab inspect`): the step's median and its
+/// 1st and 99th percentiles (s), the rate it gives, repeated and backward stamps (counts and
+/// the first five sample indices), and the long steps that the samples after caught up.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+pub struct Clock {
+    pub rate_hz: f64,
+    pub median_step_s: f64,
+    pub p1_step_s: f64,
+    pub p99_step_s: f64,
+    pub repeated: usize,
+    pub repeated_at: Vec<usize>,
+    pub backward: usize,
+    pub backward_at: Vec<usize>,
+    pub caught_up: usize,
 }
 
 /// Records rows dropped for bad cells; turns them into one warning, or an error past 10 %.

@@ -28,6 +28,7 @@
 //! widgets → settings → session → draw.
 
 pub mod analyze;
+pub mod inspect;
 pub mod lot;
 pub mod settings;
 
@@ -330,6 +331,7 @@ fn simulated_series(spec: &SimSpec, name: &str) -> Result<Series, SessionError> 
         source_info: None,
         warnings: vec![],
         segments: Default::default(),
+        clock: None,
     })
 }
 

@@ -102,6 +102,7 @@ pub fn exercise(spec: &SimSpec) -> Result<(Vec<f64>, Answer), ExerciseError> {
         source_info: None,
         warnings: vec![],
         segments: Default::default(),
+        clock: None,
     };
     let rep = allan_report(&series, &AllanSettings::default())?;
     let mut warnings: Vec<String> = rep.allan.warnings.clone();
