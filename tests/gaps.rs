@@ -539,3 +539,49 @@ fn saturation_raises_no_false_alarm_on_simulated_noise() {
     }
     assert_eq!(alarms, 0);
 }
+
+#[test]
+fn the_window_and_the_command_line_inspect_alike() {
+    // the window shows core's session's inspection; `gyrolab inspect` prints the same call's
+    let d = dir();
+    let log = common::simulated_log(
+        &d,
+        "both.csv",
+        &[
+            "--duration",
+            "300",
+            "--rate",
+            "50",
+            "--n",
+            "0.01",
+            "--seed",
+            "6",
+        ],
+    );
+    let opts = LoadOptions {
+        exclude: "10:20".parse().unwrap(),
+        ..Default::default()
+    };
+    let s = gyrolab::core::session::Session::open(
+        gyrolab::core::session::Source::File(log.clone()),
+        gyrolab::core::session::SessionSettings {
+            load: opts,
+            ..Default::default()
+        },
+        None,
+    )
+    .unwrap();
+    assert!(s.inspect_ready().is_none(), "made on request");
+    let rep = s.inspect();
+    let rep = rep.as_ref().as_ref().unwrap();
+    let (code, mut cli) = inspect_json(&[log.to_str().unwrap(), "--exclude", "10:20"]);
+    assert_eq!(
+        code,
+        Some(0),
+        "an exclusion is the user's choice, not a finding"
+    );
+    cli.as_object_mut().unwrap().remove("schema_version");
+    assert_eq!(serde_json::to_value(rep).unwrap(), cli);
+    assert_eq!(rep.channels[0].segments.excluded.len(), 1);
+    assert!(s.inspect_ready().is_some());
+}

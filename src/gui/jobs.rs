@@ -299,6 +299,7 @@ impl GyrolabApp {
             };
             // made here, off the UI thread, which then only reads it
             let _ = core.spectrum();
+            let _ = core.inspect();
             let pyramid = Box::new(crate::core::figure::trace::MinMaxPyramid::new(
                 &core.series().samples,
             ));

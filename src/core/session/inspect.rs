@@ -3,7 +3,8 @@
 //! samples, rate, clock and kept ranges, and the [`Finding`]s.
 //!
 //! The findings, with the rule that raises each:
-//! - `gap`: a time gap ([`crate::core::segments::find_gaps`]) or an exclusion;
+//! - `gap`: a time gap ([`crate::core::segments::find_gaps`]); the ranges a user excluded are
+//!   no finding (they are the user's choice), and each channel's `segments` lists them;
 //! - `backward_stamp`, `repeated_stamp`: a step of the time column below or at zero;
 //! - `dropped_cells`: rows dropped for a bad cell (NaN, empty, not a number), or a dropped sample;
 //! - `saturation`: the channel's largest or smallest value held for [`SATURATION_RUN`]
@@ -214,11 +215,13 @@ pub fn inspect(path: &Path, opts: &LoadOptions) -> Result<InspectReport, log::Lo
                 count: 1,
                 at_s: None,
                 detail: format!(
-                    "the values move in steps of {} {}: a white noise of q/√12 = {} {} per sample (rounding), under the Allan curve's shortest τ",
+                    "the values move in steps of {} {}: rounding adds white rate noise of q/√12 = {} {} a sample, an angle random walk of q/√(12·fs) = {} {}",
                     sig(step, 4),
                     s.units,
                     sig(step / 12f64.sqrt(), 3),
-                    s.units
+                    s.units,
+                    sig(step / (12.0 * s.rate_hz).sqrt(), 3),
+                    s.units.term_unit(Term::N)
                 ),
             });
         }

@@ -291,6 +291,7 @@ pub struct Session {
     multi: Arc<Slot<MultiReport>>,
     spectrum: Arc<Slot<Option<Spectrum>>>,
     analysis: Arc<Slot<AnalyzeReport>>,
+    inspect: Arc<Slot<Option<inspect::InspectReport>>>,
 }
 
 impl std::fmt::Debug for Session {
@@ -402,6 +403,7 @@ impl Session {
             multi: Arc::default(),
             spectrum: Arc::default(),
             analysis: Arc::default(),
+            inspect: Arc::default(),
         }
     }
 
@@ -423,6 +425,8 @@ impl Session {
             multi: Slot::shared(&self.multi, same_allan),
             spectrum: Slot::shared(&self.spectrum, same_psd),
             analysis: Arc::default(),
+            // the file and its load options are the same: so is how it is read
+            inspect: Slot::shared(&self.inspect, true),
             settings,
         }
     }
@@ -575,6 +579,23 @@ impl Session {
             averaged: crate::core::session::analyze::plotted(&raw),
             raw,
         })
+    }
+
+    /// How the file is read ([`inspect::inspect`], `gyrolab inspect`): None for a source that
+    /// is not a file, or a file that cannot be inspected.
+    pub fn inspect(&self) -> Arc<Option<inspect::InspectReport>> {
+        let s = self.inspect.get_or_try(|| {
+            Ok(match &self.source {
+                Source::File(p) => inspect::inspect(p, &self.settings.load).ok(),
+                _ => None,
+            })
+        });
+        s.unwrap_or_else(|_| Arc::new(None))
+    }
+
+    /// How the file is read, if it is made (never waits).
+    pub fn inspect_ready(&self) -> Option<&inspect::InspectReport> {
+        self.inspect.value.get().and_then(|s| s.as_ref().as_ref())
     }
 
     /// The spectrum if it is made (never waits).

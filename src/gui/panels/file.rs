@@ -137,5 +137,71 @@ pub(super) fn load_form(s: &mut crate::gui::Session, ui: &mut egui::Ui, cmds: &m
             if ui.button("Apply").clicked() {
                 cmds.push(Command::Reload);
             }
+            findings(s, ui);
         });
+}
+
+/// What core's inspection found in the file (`gyrolab inspect`): the clock, each channel's kept
+/// runs and quantisation, and the findings, those to read in the warning colour.
+fn findings(s: &crate::gui::Session, ui: &mut egui::Ui) {
+    let Some(rep) = s.core.inspect_ready() else {
+        return;
+    };
+    ui.separator();
+    if let Some(c) = &rep.clock {
+        ui.label(format!(
+            "clock: {} Hz; steps median {} s, p1 {} s, p99 {} s",
+            sig(c.rate_hz, 6),
+            sig(c.median_step_s, 4),
+            sig(c.p1_step_s, 4),
+            sig(c.p99_step_s, 4)
+        ));
+    }
+    // channels read alike share a line
+    let mut lines: Vec<(String, Vec<&str>)> = Vec::new();
+    for ch in &rep.channels {
+        let what = format!(
+            "{} samples, {} s kept in {} run(s){}",
+            ch.samples,
+            sig(ch.segments.kept_s, 6),
+            ch.segments.kept.len(),
+            ch.quantisation
+                .map(|q| format!(", steps of {} {}", sig(q, 4), ch.units))
+                .unwrap_or_default()
+        );
+        match lines.iter_mut().find(|(w, _)| *w == what) {
+            Some((_, names)) => names.push(&ch.column),
+            None => lines.push((what, vec![&ch.column])),
+        }
+    }
+    for (what, names) in lines {
+        ui.label(format!("{}: {what}", names.join(", ")));
+    }
+    if rep.usable {
+        ui.label("the log can be used as is");
+    }
+    // (each channel's quantisation step is on its line above)
+    for f in rep
+        .findings
+        .iter()
+        .filter(|f| f.kind != crate::core::session::inspect::FindingKind::Quantisation)
+    {
+        let kind = serde_json::to_value(f.kind)
+            .ok()
+            .and_then(|v| v.as_str().map(str::to_string))
+            .unwrap_or_default();
+        let text = format!(
+            "{kind}{}: {}",
+            f.channel
+                .as_ref()
+                .map(|c| format!(" [{c}]"))
+                .unwrap_or_default(),
+            f.detail
+        );
+        if f.kind.information_only() {
+            ui.label(text);
+        } else {
+            ui.colored_label(ui.visuals().warn_fg_color, format!("! {text}"));
+        }
+    }
 }
