@@ -480,6 +480,14 @@ fn inspect_names_every_finding_of_a_damaged_log_and_none_of_a_clean_one() {
     assert!(v["findings"].as_array().unwrap().is_empty(), "{v}");
     assert_eq!(v["usable"], true);
 
+    // a plain column of numbers (no header, no time column) with its rate
+    let plain = d.join("plain.txt");
+    let text: String = (0..2000).map(|_| format!("{}\n", rng.normal())).collect();
+    std::fs::write(&plain, text).unwrap();
+    let (code, v) = inspect_json(&[plain.to_str().unwrap(), "--rate", "10"]);
+    assert_eq!(code, Some(0), "{v}");
+    assert_eq!(v["channels"][0]["samples"], 2000);
+
     // a log too short for its terms: information only, still exit 0
     let short = common::simulated_log(
         &d,

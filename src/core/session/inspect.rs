@@ -107,7 +107,12 @@ pub struct InspectReport {
 
 /// Inspects a log: every channel a multi-axis read finds (or the one column), as `opts` read it.
 pub fn inspect(path: &Path, opts: &LoadOptions) -> Result<InspectReport, log::LoadError> {
-    let sources = log::list_sources(path)?;
+    let sources = match log::list_sources(path) {
+        Ok(s) => s,
+        // a text file without a header has no column names to list: its one column is read
+        Err(_) if log::container(path).is_none() => vec![],
+        Err(e) => return Err(e),
+    };
     let series = if opts.column.is_some() {
         vec![log::load(path, opts)?]
     } else {
