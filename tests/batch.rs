@@ -157,6 +157,16 @@ fn a_lot_with_an_outlier_and_a_broken_file() {
     // the CSV: a header, 23 axis rows and one error row
     let text = std::fs::read_to_string(&csv).unwrap();
     assert_eq!(text.lines().count(), 25);
+    // every row, the error row too, has the header's columns; each axis row its kept duration
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let kept = header.iter().position(|h| *h == "kept_s").unwrap();
+    for l in text.lines().skip(1) {
+        let cells: Vec<&str> = l.split(',').collect();
+        assert_eq!(cells.len(), header.len(), "{l}");
+        if !l.contains("unit_12") {
+            assert!(cells[kept].parse::<f64>().unwrap() > 0.0, "{l}");
+        }
+    }
     assert!(
         text.lines()
             .any(|l| l.contains("unit_12") && l.trim_end().len() > 40)

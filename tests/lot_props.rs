@@ -66,6 +66,7 @@ fn file() -> impl Strategy<Value = FileResult> {
                             gyrolab::core::units::Unit::DegPerS
                         },
                         samples: 10,
+                        kept_s: 1.0,
                         n,
                         sigma_min: s,
                         b: s,

@@ -27,6 +27,10 @@ pub struct AxisRow {
     pub axis: String,
     pub units: Unit,
     pub samples: usize,
+    /// the kept duration (s): samples / rate, gaps and exclusions left out (absent from rows
+    /// written before it was)
+    #[serde(default)]
+    pub kept_s: f64,
     pub n: Estimate,
     pub sigma_min: Estimate,
     pub b: Estimate,
@@ -182,6 +186,7 @@ pub fn analyse_file(
                 axis: c.name.clone(),
                 units: c.units,
                 samples: c.samples,
+                kept_s: c.allan.segments.kept_s,
                 n: est(s.get(Term::N), 1.0),
                 sigma_min: est(s.get(Term::B), crate::core::units::BIAS_INSTABILITY_FACTOR),
                 b: est(s.get(Term::B), 1.0),
@@ -545,12 +550,12 @@ fn median_of(mut v: Vec<f64>) -> f64 {
 pub fn summary_csv(results: &[FileResult]) -> String {
     let f = |v: Option<f64>| v.map(|x| format!("{x:e}")).unwrap_or_default();
     let mut s = String::from(
-        "file,axis,units,samples,N,N_lo,N_hi,sigma_min,sigma_min_lo,sigma_min_hi,B,K,K_lo,K_hi,verdict,error\n",
+        "file,axis,units,samples,kept_s,N,N_lo,N_hi,sigma_min,sigma_min_lo,sigma_min_hi,B,K,K_lo,K_hi,verdict,error\n",
     );
     for r in results {
         if let Some(e) = &r.error {
             s.push_str(&format!(
-                "{},,,,,,,,,,,,,,,{}\n",
+                "{},,,,,,,,,,,,,,,,{}\n",
                 csv_field(&r.path),
                 csv_field(e)
             ));
@@ -558,11 +563,12 @@ pub fn summary_csv(results: &[FileResult]) -> String {
         }
         for a in &r.axes {
             s.push_str(&format!(
-                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},\n",
+                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},\n",
                 csv_field(&r.path),
                 csv_field(&a.axis),
                 csv_field(a.units.symbol()),
                 a.samples,
+                a.kept_s,
                 f(a.n.value),
                 f(a.n.lo),
                 f(a.n.hi),
