@@ -785,6 +785,39 @@ pub fn allan_from_phase(
     })
 }
 
+/// A curve's point at m from its pooled sums: the deviation, its chi-square interval for `edf`
+/// at `confidence`, and each jackknife group's deviation.
+fn rated_point(
+    groups: &AvarGroups,
+    tau0: f64,
+    terms: usize,
+    edf: Option<f64>,
+    alpha: i32,
+    confidence: f64,
+) -> AllanPoint {
+    let adev = groups.avar.max(0.0).sqrt();
+    let (lo, hi) = match edf {
+        Some(e) => {
+            let (l, h) = edf::chi2_interval(adev, e, confidence);
+            (l.is_finite().then_some(l), h.is_finite().then_some(h))
+        }
+        None => (None, None),
+    };
+    AllanPoint {
+        tau: groups.m as f64 * tau0,
+        m: groups.m,
+        adev,
+        adev_lo: lo,
+        adev_hi: hi,
+        terms,
+        edf,
+        alpha,
+        jackknife: (0..groups.group_sums.len())
+            .map(|c| groups.without_group(c).map(|v| v.max(0.0).sqrt()))
+            .collect(),
+    }
+}
+
 /// The fewest non-overlapping cluster pairs, summed over the runs, that a τ of a series in
 /// runs needs: what a gap-free series has at its last τ (m = n/4: four clusters, three pairs).
 pub const MIN_PAIRS: usize = 3;
@@ -901,27 +934,14 @@ pub fn allan_deviation_runs(
             })
             .collect();
         let edf = pooled_edf(&parts);
-        let adev = groups.avar.max(0.0).sqrt();
-        let (lo, hi) = match edf {
-            Some(e) => {
-                let (l, h) = edf::chi2_interval(adev, e, opts.confidence);
-                (l.is_finite().then_some(l), h.is_finite().then_some(h))
-            }
-            None => (None, None),
-        };
-        points.push(AllanPoint {
-            tau: m as f64 * tau0,
-            m,
-            adev,
-            adev_lo: lo,
-            adev_hi: hi,
-            terms: groups.terms,
+        points.push(rated_point(
+            &groups,
+            tau0,
+            groups.terms,
             edf,
             alpha,
-            jackknife: (0..g)
-                .map(|c| groups.without_group(c).map(|v| v.max(0.0).sqrt()))
-                .collect(),
-        });
+            opts.confidence,
+        ));
     }
     let mut warnings = Vec::new();
     if y.iter().all(|v| *v == y[0]) {
@@ -1025,27 +1045,14 @@ pub fn allan_deviation_linked(
         let alpha = noise_type_at(id, means, last_alpha);
         last_alpha = Some(alpha);
         let edf = edf::edf_greenhall(alpha, m, n_phase, overlapping);
-        let adev = groups.avar.max(0.0).sqrt();
-        let (lo, hi) = match edf {
-            Some(e) => {
-                let (l, h) = edf::chi2_interval(adev, e, opts.confidence);
-                (l.is_finite().then_some(l), h.is_finite().then_some(h))
-            }
-            None => (None, None),
-        };
-        points.push(AllanPoint {
-            tau: m as f64 * tau0,
-            m,
-            adev,
-            adev_lo: lo,
-            adev_hi: hi,
-            terms: count,
+        points.push(rated_point(
+            &groups,
+            tau0,
+            count,
             edf,
             alpha,
-            jackknife: (0..g)
-                .map(|c| groups.without_group(c).map(|v| v.max(0.0).sqrt()))
-                .collect(),
-        });
+            opts.confidence,
+        ));
     }
     Some(Ok(AllanCurve {
         estimator: opts.estimator,

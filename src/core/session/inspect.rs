@@ -137,30 +137,32 @@ pub fn inspect(path: &Path, opts: &LoadOptions) -> Result<InspectReport, log::Lo
     let mut findings = Vec::new();
     let first = &series[0];
     if let Some(c) = &first.clock {
-        let at = |i: Option<&usize>| i.map(|&i| i as f64 / first.rate_hz);
-        if c.backward > 0 {
-            findings.push(Finding {
-                kind: FindingKind::BackwardStamp,
-                channel: None,
-                count: c.backward,
-                at_s: at(c.backward_at.first()),
-                detail: format!(
-                    "{} time stamp(s) earlier than the one before (at samples {:?}); the samples are kept in file order",
-                    c.backward, c.backward_at
-                ),
-            });
-        }
-        if c.repeated > 0 {
-            findings.push(Finding {
-                kind: FindingKind::RepeatedStamp,
-                channel: None,
-                count: c.repeated,
-                at_s: at(c.repeated_at.first()),
-                detail: format!(
-                    "{} time stamp(s) equal to the one before (at samples {:?}); the samples are kept in file order",
-                    c.repeated, c.repeated_at
-                ),
-            });
+        let stamps = [
+            (
+                FindingKind::BackwardStamp,
+                c.backward,
+                &c.backward_at,
+                "earlier than",
+            ),
+            (
+                FindingKind::RepeatedStamp,
+                c.repeated,
+                &c.repeated_at,
+                "equal to",
+            ),
+        ];
+        for (kind, count, at, what) in stamps {
+            if count > 0 {
+                findings.push(Finding {
+                    kind,
+                    channel: None,
+                    count,
+                    at_s: at.first().map(|&i| i as f64 / first.rate_hz),
+                    detail: format!(
+                        "{count} time stamp(s) {what} the one before (at samples {at:?}); the samples are kept in file order"
+                    ),
+                });
+            }
         }
         if let Some(r) = opts.rate_hz
             && ((r - c.rate_hz) / r).abs() > 0.01
