@@ -14,6 +14,12 @@ pub struct InspectArgs {
 }
 
 pub(crate) fn inspect_cmd(a: &InspectArgs, out: &mut dyn Write) -> Result<u8, CliError> {
+    if a.load.sample {
+        return Err(CliError(
+            "inspect reads a file: the bundled sample is made in memory, with no file to inspect"
+                .into(),
+        ));
+    }
     let path = a.load.file_only()?;
     let rep = inspect(path, &a.load.options()).map_err(CliError::from)?;
     if a.json {

@@ -9,7 +9,7 @@
 //! - `dropped_cells`: rows dropped for a bad cell (NaN, empty, not a number), or a dropped sample;
 //! - `saturation`: the channel's largest or smallest value held for [`SATURATION_RUN`]
 //!   consecutive samples or more, beyond [`SATURATION_SIGMAS`] robust standard deviations (1.4826
-//!   MAD) of the median — a sensor at its rail. On white Gaussian noise, a log of 1 h at 100 Hz
+//!   MAD, from at most 2·10⁵ evenly spaced samples) of the median — a sensor at its rail. On white Gaussian noise, a log of 1 h at 100 Hz
 //!   cannot raise it (a run of equal values needs a quantisation step near σ, and then nothing
 //!   lies 6 σ out): `examples/inspect_false_alarms.rs` measures 0 alarms in 600 channels of
 //!   1 h at 100 Hz, quantised at 0.05 σ to 2 σ (a test runs 24);
@@ -307,11 +307,16 @@ pub fn saturation(y: &[f64]) -> Option<(usize, usize, f64)> {
     if y.len() < SATURATION_RUN * 2 {
         return None;
     }
-    let mut sorted = y.to_vec();
+    // the median and MAD from at most 2·10⁵ evenly spaced samples (no copy of a long log)
+    let mut sorted: Vec<f64> = y
+        .iter()
+        .step_by(y.len().div_ceil(200_000))
+        .copied()
+        .collect();
     let mid = sorted.len() / 2;
     let (_, median, _) = sorted.select_nth_unstable_by(mid, f64::total_cmp);
     let median = *median;
-    let mut dev: Vec<f64> = y.iter().map(|v| (v - median).abs()).collect();
+    let mut dev: Vec<f64> = sorted.iter().map(|v| (v - median).abs()).collect();
     let (_, mad, _) = dev.select_nth_unstable_by(mid, f64::total_cmp);
     let sigma = 1.4826 * *mad;
     let (lo, hi) = y
