@@ -32,7 +32,8 @@ pub(crate) fn inspect_cmd(a: &InspectArgs, out: &mut dyn Write) -> Result<u8, Cl
 
 fn print_inspect(rep: &InspectReport, out: &mut dyn Write) -> std::io::Result<()> {
     writeln!(out, "{}", rep.path)?;
-    if rep.sources.len() > 1 || rep.topic.is_some() {
+    // a ROS or PX4 log: its IMU sources, the one read marked
+    if rep.topic.is_some() {
         writeln!(out, "sources:")?;
         for s in &rep.sources {
             let mark = if rep.topic.as_deref() == Some(s.name.as_str()) {
@@ -86,10 +87,7 @@ fn print_inspect(rep: &InspectReport, out: &mut dyn Write) -> std::io::Result<()
             writeln!(
                 out,
                 "  {:<15} {}{}{}",
-                serde_json::to_value(f.kind)
-                    .ok()
-                    .and_then(|v| v.as_str().map(str::to_string))
-                    .unwrap_or_default(),
+                f.kind.name(),
                 f.channel
                     .as_ref()
                     .map(|c| format!("[{c}] "))

@@ -276,11 +276,6 @@ impl Segments {
             && self.dropped_cells == 0
     }
 
-    /// The number of time gaps.
-    pub fn gap_count(&self) -> usize {
-        self.gaps.len()
-    }
-
     pub fn dropped_cells(&self) -> usize {
         self.dropped_cells
     }
@@ -474,43 +469,53 @@ impl Segments {
 
     /// One sentence for a report's warnings, where anything is missing; None otherwise.
     pub fn sentence(&self, n: usize, rate_hz: f64) -> Option<String> {
-        if self.is_trivial() {
-            return None;
-        }
-        let r = self.report(n, rate_hz);
-        let total = |v: &[[f64; 2]]| v.iter().map(|p| p[1] - p[0]).sum::<f64>();
-        let mut parts = vec![format!("{:.6} s kept in {} run(s)", r.kept_s, r.kept.len())];
-        if !r.gaps.is_empty() {
-            let longest = r.gaps.iter().map(|p| p[1] - p[0]).fold(0.0, f64::max);
+        (!self.is_trivial()).then(|| self.report(n, rate_hz).sentence())
+    }
+}
+
+/// The total length (s) of half-open ranges.
+fn total_s(v: &[[f64; 2]]) -> f64 {
+    v.iter().map(|p| p[1] - p[0]).sum()
+}
+
+impl SegmentReport {
+    /// The time gaps' total length, and the longest with where it starts (s); None without gaps.
+    pub fn gap_summary(&self) -> Option<(f64, f64, f64)> {
+        let longest = self
+            .gaps
+            .iter()
+            .copied()
+            .max_by(|a, b| (a[1] - a[0]).total_cmp(&(b[1] - b[0])))?;
+        Some((total_s(&self.gaps), longest[1] - longest[0], longest[0]))
+    }
+
+    /// What was kept and why, in one sentence (a report's warning).
+    pub fn sentence(&self) -> String {
+        let mut parts = vec![format!(
+            "{:.6} s kept in {} run(s)",
+            self.kept_s,
+            self.kept.len()
+        )];
+        if let Some((total, longest, at)) = self.gap_summary() {
             parts.push(format!(
-                "{} time gap(s) of {:.6} s in all (longest {:.6} s at {:.6} s), never bridged",
-                r.gaps.len(),
-                total(&r.gaps),
-                longest,
-                r.gaps
-                    .iter()
-                    .find(|p| p[1] - p[0] == longest)
-                    .map(|p| p[0])
-                    .unwrap_or(0.0)
+                "{} time gap(s) of {total:.6} s in all (longest {longest:.6} s at {at:.6} s), never bridged",
+                self.gaps.len()
             ));
         }
-        if !r.excluded.is_empty() {
+        if !self.excluded.is_empty() {
             parts.push(format!(
                 "{} range(s) excluded, {:.6} s",
-                r.excluded.len(),
-                total(&r.excluded)
+                self.excluded.len(),
+                total_s(&self.excluded)
             ));
         }
-        if r.dropped_cells > 0 {
+        if self.dropped_cells > 0 {
             parts.push(format!(
                 "{} dropped cell(s), their neighbours kept in order",
-                r.dropped_cells
+                self.dropped_cells
             ));
         }
-        Some(format!(
-            "{}; every cluster lies within one run",
-            parts.join("; ")
-        ))
+        format!("{}; every cluster lies within one run", parts.join("; "))
     }
 }
 

@@ -700,28 +700,20 @@ pub(crate) fn finish(path: &Path, raw: RawColumn, opts: &LoadOptions) -> Result<
         dropped,
         dropped_times,
     } = raw;
-    let (mut clock, mut segments) = match &time {
+    let (clock, mut segments) = match &time {
         Some(t) => {
             let clock = rate_from_timestamps(path, t, &mut warnings)?;
-            let segments = time_segments(
+            let (segments, caught_up) = time_segments(
                 t,
                 clock.median_step_s,
                 &dropped_times,
                 opts.quantity,
                 &mut warnings,
             );
-            (Some(clock), segments)
+            (Some(Clock { caught_up, ..clock }), segments)
         }
         None => (None, Segments::default()),
     };
-    if let Some(c) = clock.as_mut() {
-        let long = time
-            .iter()
-            .flat_map(|t| t.windows(2))
-            .filter(|w| w[1] - w[0] > 1.5 * c.median_step_s)
-            .count();
-        c.caught_up = long.saturating_sub(segments.gap_count());
-    }
     let rate_from_time = clock.as_ref().map(|c| c.rate_hz);
     if opts.quantity != Quantity::Angle {
         // (an angle's dropped cell is a time gap: its neighbours' difference spans two steps)
@@ -844,14 +836,14 @@ pub(crate) fn finish(path: &Path, raw: RawColumn, opts: &LoadOptions) -> Result<
 /// [`crate::core::segments::find_gaps`], less the rows dropped for a bad cell inside them
 /// (`dropped_times`: those are dropped cells, their neighbours kept in order) — except for
 /// angle input, whose dropped cell is a gap. Long steps that the next samples catch up are
-/// stamp jitter, said in a warning.
+/// stamp jitter, said in a warning; returns the runs and the count of those steps.
 fn time_segments(
     t: &[f64],
     period: f64,
     dropped_times: &[f64],
     quantity: Quantity,
     warnings: &mut Vec<String>,
-) -> Segments {
+) -> (Segments, usize) {
     let mut gaps = crate::core::segments::find_gaps(t, period);
     if quantity != Quantity::Angle && !dropped_times.is_empty() {
         let mut sorted = dropped_times.to_vec();
@@ -865,13 +857,13 @@ fn time_segments(
         gaps.retain(|g| g.missing > 0);
     }
     let long = t.windows(2).filter(|w| w[1] - w[0] > 1.5 * period).count();
-    if long > gaps.len() {
+    let caught_up = long.saturating_sub(gaps.len());
+    if caught_up > 0 {
         warnings.push(format!(
-            "{} step(s) longer than 1.5 × the median step that the next samples catch up: stamp jitter, not missing samples",
-            long - gaps.len()
+            "{caught_up} step(s) longer than 1.5 × the median step that the next samples catch up: stamp jitter, not missing samples"
         ));
     }
-    Segments::with_gaps(t.len(), &gaps)
+    (Segments::with_gaps(t.len(), &gaps), caught_up)
 }
 
 /// The unit a column name suggests (`gyro_x_rad_s`, `wx [dps]`, `rate_deg_h`, `acc_x_g`,

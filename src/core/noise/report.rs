@@ -185,8 +185,10 @@ fn run_allan(
     let (grid, capped) = settings.grid_for(data.len());
     warnings.extend(capped);
     let runs = segments.runs(data.len());
-    warnings.extend(segments.sentence(data.len(), rate_hz));
     let segment_report = segments.report(data.len(), rate_hz);
+    if !segments.is_trivial() {
+        warnings.push(segment_report.sentence());
+    }
     // every number below describes a sensor at rest: say so when this one moves
     let motion = crate::core::preprocess::motion::moving(&data);
     warnings.extend(

@@ -53,6 +53,21 @@ pub enum FindingKind {
 }
 
 impl FindingKind {
+    /// Its name, as the JSON writes it (`backward_stamp`).
+    pub fn name(self) -> &'static str {
+        match self {
+            FindingKind::Gap => "gap",
+            FindingKind::BackwardStamp => "backward_stamp",
+            FindingKind::RepeatedStamp => "repeated_stamp",
+            FindingKind::DroppedCells => "dropped_cells",
+            FindingKind::Saturation => "saturation",
+            FindingKind::RateMismatch => "rate_mismatch",
+            FindingKind::Motion => "motion",
+            FindingKind::Quantisation => "quantisation",
+            FindingKind::ShortForTerm => "short_for_term",
+        }
+    }
+
     /// Information only: the log can be used as is.
     pub fn information_only(self) -> bool {
         matches!(self, FindingKind::Quantisation | FindingKind::ShortForTerm)
@@ -184,18 +199,20 @@ pub fn inspect(path: &Path, opts: &LoadOptions) -> Result<InspectReport, log::Lo
         let seg = s.segments.report(s.samples.len(), s.rate_hz);
         let name = Some(s.column.clone());
         // the clock's gaps are the same in every channel: said once
-        if channels.is_empty() && !seg.gaps.is_empty() {
-            let longest = seg.gaps.iter().map(|g| g[1] - g[0]).fold(0.0, f64::max);
+        if channels.is_empty()
+            && let Some((total, longest, at)) = seg.gap_summary()
+        {
             findings.push(Finding {
                 kind: FindingKind::Gap,
                 channel: None,
                 count: seg.gaps.len(),
                 at_s: seg.gaps.first().map(|g| g[0]),
                 detail: format!(
-                    "{} time gap(s), {} s in all, the longest {} s; never bridged: no cluster spans one",
+                    "{} time gap(s), {} s in all, the longest {} s (at {} s); never bridged: no cluster spans one",
                     seg.gaps.len(),
-                    sig(seg.gaps.iter().map(|g| g[1] - g[0]).sum::<f64>(), 4),
-                    sig(longest, 4)
+                    sig(total, 4),
+                    sig(longest, 4),
+                    sig(at, 6)
                 ),
             });
         }
@@ -415,6 +432,24 @@ fn short_for_terms(s: &Series) -> Vec<Finding> {
 mod tests {
     use super::*;
     use crate::core::simulate::Rng;
+
+    #[test]
+    fn each_kind_is_named_as_its_json() {
+        use FindingKind::*;
+        for k in [
+            Gap,
+            BackwardStamp,
+            RepeatedStamp,
+            DroppedCells,
+            Saturation,
+            RateMismatch,
+            Motion,
+            Quantisation,
+            ShortForTerm,
+        ] {
+            assert_eq!(serde_json::to_value(k).unwrap(), k.name());
+        }
+    }
 
     #[test]
     fn quantised_values_and_a_rail_are_found_and_plain_noise_is_not() {

@@ -186,12 +186,9 @@ fn findings(s: &crate::gui::Session, ui: &mut egui::Ui) {
         .iter()
         .filter(|f| f.kind != crate::core::session::inspect::FindingKind::Quantisation)
     {
-        let kind = serde_json::to_value(f.kind)
-            .ok()
-            .and_then(|v| v.as_str().map(str::to_string))
-            .unwrap_or_default();
         let text = format!(
-            "{kind}{}: {}",
+            "{}{}: {}",
+            f.kind.name(),
             f.channel
                 .as_ref()
                 .map(|c| format!(" [{c}]"))
