@@ -80,11 +80,7 @@ fn kept(y: &[f64], present: &[bool]) -> (Vec<f64>, Vec<Run>) {
         }
         match runs.last_mut() {
             Some(r) if r.end_at() == g as u64 => r.len += 1,
-            _ => runs.push(Run {
-                start: out.len(),
-                len: 1,
-                at: g as u64,
-            }),
+            _ => runs.push(Run::new(out.len(), 1, g as u64)),
         }
         out.push(v);
     }

@@ -37,11 +37,7 @@ fn csv_with_holes(path: &Path, y: &[f64], rate: f64, holes: &[(u64, u64)]) -> Ve
         }
         match runs.last_mut() {
             Some(r) if r.end_at() == g => r.len += 1,
-            _ => runs.push(Run {
-                start: k,
-                len: 1,
-                at: g,
-            }),
+            _ => runs.push(Run::new(k, 1, g)),
         }
         writeln!(f, "{:.6},{v:e}", g as f64 / rate).unwrap();
         g += 1;
@@ -213,6 +209,177 @@ fn stamp_jitter_is_not_a_gap_and_a_dropped_cell_is_not_one_either() {
     let rep = s.segments.report(s.samples.len(), s.rate_hz);
     assert_eq!(rep.dropped_cells, 1);
     assert_eq!(rep.gaps.len(), 1);
+}
+
+/// The fill rule straight from its definition, on runs laid on the grid (None: a dropped cell):
+/// cluster means over the present samples, a cluster counted where at least ⌈m/2⌉ of its m
+/// cells hold one; order 1 is the Allan variance (pairs), order 2 the Hadamard (triples), with
+/// starts every `stride` cells.
+fn fill_oracle(runs: &[Vec<Option<f64>>], m: usize, order: usize, stride: usize) -> f64 {
+    let need = m.div_ceil(2).max(1);
+    let (mut s, mut c) = (0.0, 0usize);
+    for g in runs {
+        let mean = |k: usize| {
+            let p: Vec<f64> = g[k..k + m].iter().flatten().copied().collect();
+            (p.len() >= need).then(|| p.iter().sum::<f64>() / p.len() as f64)
+        };
+        let mut k = 0;
+        while k + (order + 1) * m <= g.len() {
+            let v: Option<Vec<f64>> = (0..=order).map(|j| mean(k + j * m)).collect();
+            if let Some(v) = v {
+                let d = if order == 1 {
+                    v[1] - v[0]
+                } else {
+                    v[2] - 2.0 * v[1] + v[0]
+                };
+                s += d * d;
+                c += 1;
+            }
+            k += stride;
+        }
+    }
+    let norm = if order == 1 { 2.0 } else { 6.0 };
+    s / (norm * c as f64)
+}
+
+#[test]
+fn dropped_cells_keep_their_place_in_time_and_clusters_follow_the_fill_rule() {
+    let d = dir();
+    let mut rng = Rng::new(31);
+    let rate = 10.0;
+    let n_grid = 24_000usize;
+    let y = noise(12, n_grid);
+    // rows absent (time gaps) at grid [5000, 5040) and [15000, 15003); NaN cells: about 2 %
+    // isolated, and a burst of 40 at 9000
+    let absent = |g: usize| (5000..5040).contains(&g) || (15000..15003).contains(&g);
+    let nan: Vec<bool> = (0..n_grid)
+        .map(|g| rng.uniform() < 0.02 || (9000..9040).contains(&g))
+        .collect();
+    let path = d.join("dropped.csv");
+    let mut f = std::io::BufWriter::new(std::fs::File::create(&path).unwrap());
+    writeln!(f, "t,gyro").unwrap();
+    // the oracle's runs on the grid, split at the time gaps only
+    let mut runs: Vec<Vec<Option<f64>>> = vec![vec![]];
+    for g in 0..n_grid {
+        if absent(g) {
+            if !runs.last().unwrap().is_empty() {
+                runs.push(vec![]);
+            }
+            continue;
+        }
+        let t = g as f64 / rate;
+        if nan[g] {
+            writeln!(f, "{t:.6},nan").unwrap();
+            runs.last_mut().unwrap().push(None);
+        } else {
+            writeln!(f, "{t:.6},{:e}", y[g]).unwrap();
+            runs.last_mut().unwrap().push(Some(y[g]));
+        }
+    }
+    drop(f);
+    let s = load(&path, &LoadOptions::default()).unwrap();
+    let kept = s.runs();
+    assert_eq!(
+        kept.len(),
+        3,
+        "two time gaps, and no run cut at a NaN: {kept:?}"
+    );
+    for (r, g) in kept.iter().zip(&runs) {
+        assert_eq!(r.span(), g.len(), "a run's holes keep their cells");
+        assert_eq!(r.len, g.iter().flatten().count());
+    }
+    assert_eq!(kept[1].at, 5040);
+    let mut settings = AllanSettings {
+        deviations: vec![FamilyEstimator::Ohdev, FamilyEstimator::Hdev],
+        ..AllanSettings::default()
+    };
+    for est in [Estimator::Overlapping, Estimator::NonOverlapping] {
+        settings.allan.estimator = est;
+        let rep = allan_report(&s, &settings).unwrap();
+        let seg = &rep.allan.segments;
+        assert_eq!(seg.dropped_cells, nan.iter().filter(|v| **v).count());
+        assert!(
+            (seg.kept[1][0] - 504.0).abs() < 1e-9 && (seg.kept[1][1] - 1500.0).abs() < 1e-9,
+            "{:?}",
+            seg.kept
+        );
+        assert!(rep.allan.points.len() > 10);
+        let stride = |m: usize| if est == Estimator::Overlapping { 1 } else { m };
+        for p in &rep.allan.points {
+            let want = fill_oracle(&runs, p.m, 1, stride(p.m));
+            let got = p.adev * p.adev;
+            assert!(
+                ((got - want) / want).abs() < 1e-12,
+                "{est:?} m {}: {got} vs {want}",
+                p.m
+            );
+            assert!(p.edf.is_some_and(|e| e > 0.0));
+        }
+        for dev in &rep.deviations {
+            assert!(dev.points.len() > 8, "{:?}", dev.estimator);
+            for p in &dev.points {
+                let stride = if dev.estimator == FamilyEstimator::Hdev {
+                    p.m
+                } else {
+                    1
+                };
+                let want = fill_oracle(&runs, p.m, 2, stride).sqrt();
+                assert!(
+                    ((p.value - want) / want).abs() < 1e-12,
+                    "{:?} m {}: {} vs {want}",
+                    dev.estimator,
+                    p.m,
+                    p.value
+                );
+            }
+        }
+        assert!(
+            rep.allan
+                .warnings
+                .iter()
+                .any(|w| w.contains("at least 50 %")),
+            "{:?}",
+            rep.allan.warnings
+        );
+    }
+    // outliers removed before the analysis are dropped cells too, at their own places
+    let mut z = noise(13, 6000);
+    z[3000] += 500.0;
+    z[3001] += 500.0;
+    let (_, out) = gyrolab::core::preprocess::remove_outliers(&z);
+    assert!(out.contains(&3000) && out.contains(&3001));
+    let path = d.join("spikes.csv");
+    let mut f = std::io::BufWriter::new(std::fs::File::create(&path).unwrap());
+    writeln!(f, "t,gyro").unwrap();
+    for (k, v) in z.iter().enumerate() {
+        writeln!(f, "{:.6},{v:e}", k as f64 / rate).unwrap();
+    }
+    drop(f);
+    let series = load(&path, &LoadOptions::default()).unwrap();
+    let settings = AllanSettings {
+        input: gyrolab::core::noise::settings::AllanInput::OutliersRemoved,
+        ..AllanSettings::default()
+    };
+    let rep = allan_report(&series, &settings).unwrap();
+    let mut grid: Vec<Option<f64>> = z.iter().map(|v| Some(*v)).collect();
+    for &k in &out {
+        grid[k] = None;
+    }
+    // a removed first or last sample shortens the run instead
+    while grid.last() == Some(&None) {
+        grid.pop();
+    }
+    let lead = grid.iter().take_while(|v| v.is_none()).count();
+    let grid = vec![grid[lead..].to_vec()];
+    for p in &rep.allan.points {
+        let want = fill_oracle(&grid, p.m, 1, 1);
+        let got = p.adev * p.adev;
+        assert!(
+            ((got - want) / want).abs() < 1e-12,
+            "m {}: {got} vs {want}",
+            p.m
+        );
+    }
 }
 
 /// The five-term fit of a series.
@@ -449,9 +616,9 @@ fn inspect_names_every_finding_of_a_damaged_log_and_none_of_a_clean_one() {
     }
     let gap = &v["findings"].as_array().unwrap()[k.iter().position(|k| k == "gap").unwrap()];
     assert_eq!(gap["count"], 1);
-    // (on the sample grid: the dropped cell at 70 s moved the samples after it up by one)
+    // (on the sample grid: the dropped cell at 70 s keeps its place, so the gap lies at 100 s)
     assert!(
-        (gap["at_s"].as_f64().unwrap() - 99.99).abs() < 1e-9,
+        (gap["at_s"].as_f64().unwrap() - 100.0).abs() < 1e-9,
         "{gap}"
     );
     let sat = &v["findings"].as_array().unwrap()[k.iter().position(|k| k == "saturation").unwrap()];

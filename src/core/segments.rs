@@ -7,8 +7,13 @@
 //! runs lie **time gaps** (samples missing from the clock: [`find_gaps`]) and **exclusions**
 //! (ranges the user left out: [`Exclusions`]); an estimator never forms a cluster across either.
 //! **Dropped cells** — a bad value at a present time stamp, or a 3σ outlier removed — are
-//! counted here; their neighbours are kept in order (the samples after one move up by a sample:
-//! a cluster that holds one is one sample longer in time than its count says).
+//! holes inside a run: the grid position stays, with no sample. Masking every cluster that
+//! touches one would empty the long-τ end of a log with 1 % of its samples dropped, so the
+//! Allan and Hadamard estimators take a cluster's mean over its present samples and count the
+//! cluster where at least [`MIN_FILL`] of them are present (the fill rule; Sesia & Tavella,
+//! Metrologia 45, S134, 2008, estimate the Allan variance over the present data in this way).
+//! The other members of the family, and every other analysis, see a run's samples in order
+//! (a cluster that holds a hole is then one sample longer in time than its count says).
 //!
 //! The gap rule ([`find_gaps`]): with T the median step of the time column, a step longer than
 //! 1.5 T into sample i is a candidate; the time of sample i − 1 is taken as the median of
@@ -20,6 +25,10 @@
 //! of nine stamps wander by about 0.06 T, far from the ½ T that would miscount.
 
 use serde::{Deserialize, Serialize};
+
+/// The fill rule's least fraction of a cluster's cells that must hold a sample (module
+/// documentation; measured in `examples/fill_study.rs`).
+pub const MIN_FILL: f64 = 0.5;
 
 /// How many samples on each side of a long step (besides its own two) say where it lies.
 pub const GAP_CONFIRM: usize = 8;
@@ -33,15 +42,36 @@ pub struct Run {
     pub len: usize,
     /// grid position of its first sample: samples since the first sample's time
     pub at: u64,
+    /// dropped cells inside it (grid positions between its first and last sample with no
+    /// sample: [`Segments::holes_in`] says where)
+    #[serde(default, skip_serializing_if = "is_zero_u64")]
+    pub holes: u64,
+}
+
+fn is_zero_u64(v: &u64) -> bool {
+    *v == 0
 }
 
 impl Run {
+    /// A run without holes.
+    pub fn new(start: usize, len: usize, at: u64) -> Run {
+        Run {
+            start,
+            len,
+            at,
+            holes: 0,
+        }
+    }
     pub fn range(&self) -> std::ops::Range<usize> {
         self.start..self.start + self.len
     }
     /// grid position one past its last sample
     pub fn end_at(&self) -> u64 {
-        self.at + self.len as u64
+        self.at + self.span() as u64
+    }
+    /// its length on the grid: samples and holes
+    pub fn span(&self) -> usize {
+        self.len + self.holes as usize
     }
 }
 
@@ -58,9 +88,13 @@ pub struct Segments {
     /// excluded ranges, as grid positions [from, to)
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     excluded: Vec<[u64; 2]>,
-    /// samples dropped for bad cells or as outliers, their neighbours kept in order
+    /// samples dropped for bad cells or as outliers
     #[serde(default, skip_serializing_if = "is_zero")]
     dropped_cells: usize,
+    /// the dropped cells inside runs, as [before, count]: `count` grid positions with no
+    /// sample just before sample `before` (ascending; never a run's first sample)
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    holes: Vec<[usize; 2]>,
     /// angle input only: the angle (rate unit · s) at each run's first phase point. The phase
     /// is then known across a gap (only the points inside it are missing), so a difference
     /// needs its end points present, not every point between (allantools' `gradev`)
@@ -223,40 +257,87 @@ pub struct SegmentReport {
 impl Segments {
     /// A series of `n` samples with the time gaps `gaps` (from [`find_gaps`]).
     pub fn with_gaps(n: usize, gaps: &[Gap]) -> Segments {
-        if gaps.is_empty() {
+        Segments::with_gaps_and_holes(n, gaps, &[])
+    }
+
+    /// A series of `n` samples with the time gaps `gaps` and the dropped cells `holes`
+    /// ([before, count]: `count` cells with no sample just before sample `before`, ascending).
+    /// A hole at a gap joins the gap; one before the first sample or after the last is none.
+    pub fn with_gaps_and_holes(n: usize, gaps: &[Gap], holes: &[[usize; 2]]) -> Segments {
+        let holes: Vec<[usize; 2]> = holes
+            .iter()
+            .copied()
+            .filter(|h| h[0] > 0 && h[0] < n && h[1] > 0)
+            .collect();
+        if gaps.is_empty() && holes.is_empty() {
             return Segments::default();
         }
         let mut runs = Vec::with_capacity(gaps.len() + 1);
-        let mut holes = Vec::with_capacity(gaps.len());
-        let (mut start, mut at) = (0usize, 0u64);
+        let mut gap_cells = Vec::with_capacity(gaps.len());
+        let mut kept_holes = Vec::with_capacity(holes.len());
+        let (mut start, mut at, mut inside) = (0usize, 0u64, 0u64);
+        let mut h = holes.iter().peekable();
         for g in gaps {
+            let mut missing = g.missing;
+            while let Some(&&[b, c]) = h.peek() {
+                if b > g.before {
+                    break;
+                }
+                if b == g.before {
+                    missing += c as u64;
+                } else {
+                    inside += c as u64;
+                    kept_holes.push([b, c]);
+                }
+                h.next();
+            }
             let len = g.before - start;
-            runs.push(Run { start, len, at });
-            let end = at + len as u64;
-            holes.push([end, end + g.missing]);
-            at = end + g.missing;
+            runs.push(Run {
+                start,
+                len,
+                at,
+                holes: inside,
+            });
+            let end = at + len as u64 + inside;
+            gap_cells.push([end, end + missing]);
+            at = end + missing;
             start = g.before;
+            inside = 0;
+        }
+        for &[b, c] in h {
+            inside += c as u64;
+            kept_holes.push([b, c]);
         }
         runs.push(Run {
             start,
             len: n - start,
             at,
+            holes: inside,
         });
         Segments {
             runs,
-            gaps: holes,
+            gaps: gap_cells,
+            holes: kept_holes,
             ..Segments::default()
         }
+    }
+
+    /// The holes (dropped cells, [before, count]) inside run `r`.
+    pub fn holes_in(&self, r: &Run) -> &[[usize; 2]] {
+        let lo = self.holes.partition_point(|h| h[0] <= r.start);
+        let hi = self.holes.partition_point(|h| h[0] < r.start + r.len);
+        &self.holes[lo..hi.max(lo)]
+    }
+
+    /// Whether some run holds dropped cells (the estimators' fill rule applies).
+    pub fn has_holes(&self) -> bool {
+        !self.holes.is_empty()
     }
 
     /// The runs of a series of `n` samples (one run when nothing is missing).
     pub fn runs(&self, n: usize) -> Vec<Run> {
         if self.runs.is_empty() {
-            vec![Run {
-                start: 0,
-                len: n,
-                at: 0,
-            }]
+            vec![Run::new(0, n, 0)]
         } else {
             self.runs.clone()
         }
@@ -265,7 +346,7 @@ impl Segments {
     /// Whether every sample lies next to the one before it in time (no gap, nothing excluded):
     /// every estimator's gap-free path applies.
     pub fn is_contiguous(&self) -> bool {
-        self.runs.len() <= 1 && self.runs.first().is_none_or(|r| r.at == 0)
+        self.runs.len() <= 1 && self.runs.first().is_none_or(|r| r.at == 0) && self.holes.is_empty()
     }
 
     /// Whether anything is missing or left out (gaps, exclusions or dropped cells).
@@ -290,36 +371,69 @@ impl Segments {
         self.runs(n).iter().map(|r| r.len).max().unwrap_or(0)
     }
 
-    /// Removes the samples at the sorted indices `idx` (3σ outliers): the runs shrink, the
-    /// samples after each move up (they are dropped cells, not time gaps).
-    pub fn remove_samples(&mut self, idx: &[usize]) {
+    /// Removes the samples at the sorted, distinct indices `idx` (3σ outliers) of a series of
+    /// `n` samples: each becomes a dropped cell — a hole inside its run (the samples after it
+    /// keep their place in time), or, at a run's edge, a run one sample shorter.
+    pub fn remove_samples(&mut self, n: usize, idx: &[usize]) {
         self.dropped_cells += idx.len();
-        if !idx.is_empty() {
-            // the samples after a removed one move up: the phase no longer runs on its grid
-            self.phase_starts.clear();
-        }
-        if self.runs.is_empty() || idx.is_empty() {
+        if idx.is_empty() {
             return;
         }
-        let mut removed_before = 0usize;
-        let mut it = idx.iter().peekable();
-        for r in &mut self.runs {
-            let end = r.start + r.len;
-            let mut here = 0usize;
-            while let Some(&&i) = it.peek() {
-                if i >= end {
-                    break;
+        // the samples after a removed one move up: the phase no longer runs on its grid
+        self.phase_starts.clear();
+        let runs = self.runs(n);
+        let mut new_runs = Vec::with_capacity(runs.len());
+        let mut new_holes = Vec::with_capacity(self.holes.len() + idx.len());
+        let (mut ri, mut hi, mut out) = (0usize, 0usize, 0usize);
+        for r in &runs {
+            // sample i of the run lies at grid g; a kept sample more than one cell after the
+            // kept one before it has a hole before it
+            let mut g = r.at;
+            let (mut first, mut last_g, mut count, mut inside) = (None, 0u64, 0usize, 0u64);
+            let start_out = out;
+            for i in r.range() {
+                while hi < self.holes.len() && self.holes[hi][0] <= i {
+                    if self.holes[hi][0] == i {
+                        g += self.holes[hi][1] as u64;
+                    }
+                    hi += 1;
                 }
-                if i >= r.start {
-                    here += 1;
+                while ri < idx.len() && idx[ri] < i {
+                    ri += 1;
                 }
-                it.next();
+                let removed = ri < idx.len() && idx[ri] == i;
+                if !removed {
+                    if first.is_none() {
+                        first = Some(g);
+                    } else if g > last_g + 1 {
+                        new_holes.push([out, (g - last_g - 1) as usize]);
+                        inside += g - last_g - 1;
+                    }
+                    last_g = g;
+                    out += 1;
+                    count += 1;
+                }
+                g += 1;
             }
-            r.start -= removed_before;
-            r.len -= here;
-            removed_before += here;
+            if let Some(at) = first {
+                new_runs.push(Run {
+                    start: start_out,
+                    len: count,
+                    at,
+                    holes: inside,
+                });
+            }
         }
-        self.runs.retain(|r| r.len > 0);
+        self.runs = new_runs;
+        self.holes = new_holes;
+        if self.is_trivial_layout() {
+            self.runs.clear();
+        }
+    }
+
+    /// One run from grid 0 with no holes: the default layout.
+    fn is_trivial_layout(&self) -> bool {
+        self.runs.len() == 1 && self.runs[0].at == 0 && self.runs[0].holes == 0
     }
 
     /// Angle input differenced into rates: each run loses its last sample (no rate spans a gap).
@@ -332,11 +446,7 @@ impl Segments {
         out.runs = Vec::with_capacity(self.runs.len());
         for r in &self.runs {
             if r.len >= 2 {
-                out.runs.push(Run {
-                    start,
-                    len: r.len - 1,
-                    at: r.at,
-                });
+                out.runs.push(Run::new(start, r.len - 1, r.at));
                 start += r.len - 1;
             }
         }
@@ -407,35 +517,57 @@ impl Segments {
             return Ok(warnings);
         }
         let mut kept = Vec::with_capacity(n);
-        let mut new_runs = Vec::new();
+        let mut new_runs: Vec<Run> = Vec::new();
+        let mut new_holes: Vec<[usize; 2]> = Vec::new();
         let linked = self.phase_starts().map(|p| p.to_vec());
         let mut new_starts = Vec::new();
+        // whether a grid range [lo, hi) touches an excluded range
+        let touches = |lo: u64, hi: u64| {
+            let k = grid.partition_point(|x| x[1] <= lo);
+            k < grid.len() && grid[k][0] < hi
+        };
+        let mut hi_ix = 0usize;
         for (ri, r) in runs.iter().enumerate() {
-            // the pieces of r outside every excluded range
-            let mut pos = r.at;
-            let end = r.end_at();
-            for [a, b] in grid.iter().chain(std::iter::once(&[u64::MAX, u64::MAX])) {
-                let piece_end = (*a).min(end);
-                if piece_end > pos {
-                    let from = r.start + (pos - r.at) as usize;
-                    let len = (piece_end - pos) as usize;
-                    if let Some(p) = &linked {
-                        // the phase at the piece's first point: the run's, plus its samples
-                        // before the piece (rate · s)
-                        let before: f64 = samples[r.start..from].iter().sum();
-                        new_starts.push(p[ri] + before / rate_hz);
+            // walk the run's samples at their grid positions: a kept sample starts a new run
+            // when an excluded range lies between it and the kept sample before it, and has a
+            // hole before it when only dropped cells do
+            let mut g = r.at;
+            let mut last: Option<u64> = None;
+            let mut before = 0.0f64;
+            for i in r.range() {
+                while hi_ix < self.holes.len() && self.holes[hi_ix][0] <= i {
+                    if self.holes[hi_ix][0] == i {
+                        g += self.holes[hi_ix][1] as u64;
                     }
-                    new_runs.push(Run {
-                        start: kept.len(),
-                        len,
-                        at: pos,
-                    });
-                    kept.extend_from_slice(&samples[from..from + len]);
+                    hi_ix += 1;
                 }
-                pos = pos.max(*b);
-                if pos >= end {
-                    break;
+                if !touches(g, g + 1) {
+                    match last {
+                        Some(l) if !touches(l + 1, g) => {
+                            if g > l + 1 {
+                                new_holes.push([kept.len(), (g - l - 1) as usize]);
+                                if let Some(run) = new_runs.last_mut() {
+                                    run.holes += g - l - 1;
+                                }
+                            }
+                            if let Some(run) = new_runs.last_mut() {
+                                run.len += 1;
+                            }
+                        }
+                        _ => {
+                            if let Some(p) = &linked {
+                                // the phase at the piece's first point: the run's, plus its
+                                // samples before the piece (rate · s)
+                                new_starts.push(p[ri] + before / rate_hz);
+                            }
+                            new_runs.push(Run::new(kept.len(), 1, g));
+                        }
+                    }
+                    kept.push(samples[i]);
+                    last = Some(g);
                 }
+                before += samples[i];
+                g += 1;
             }
         }
         if kept.is_empty() {
@@ -445,6 +577,7 @@ impl Segments {
         // first sample)
         *samples = kept;
         self.runs = new_runs;
+        self.holes = new_holes;
         self.phase_starts = new_starts;
         self.excluded.extend(grid);
         Ok(warnings)
@@ -511,8 +644,9 @@ impl SegmentReport {
         }
         if self.dropped_cells > 0 {
             parts.push(format!(
-                "{} dropped cell(s), their neighbours kept in order",
-                self.dropped_cells
+                "{} dropped cell(s): an Allan or Hadamard cluster counts where at least {:.0} % of its samples are present, its mean taken over those",
+                self.dropped_cells,
+                100.0 * MIN_FILL
             ));
         }
         format!("{}; every cluster lies within one run", parts.join("; "))
@@ -574,21 +708,7 @@ mod tests {
             missing: 2,
         }];
         let mut s = Segments::with_gaps(10, &gaps);
-        assert_eq!(
-            s.runs(10),
-            vec![
-                Run {
-                    start: 0,
-                    len: 4,
-                    at: 0
-                },
-                Run {
-                    start: 4,
-                    len: 6,
-                    at: 6
-                }
-            ]
-        );
+        assert_eq!(s.runs(10), vec![Run::new(0, 4, 0), Run::new(4, 6, 6)]);
         let mut y: Vec<f64> = (0..10).map(|i| i as f64).collect();
         // grid 7 and 8 (samples 5, 6) left out at 1 Hz
         let ex: Exclusions = "7:9".parse().unwrap();
@@ -605,15 +725,66 @@ mod tests {
         assert_eq!(rep.gaps, vec![[4.0, 6.0]]);
         assert_eq!(rep.excluded, vec![[7.0, 9.0]]);
         assert_eq!(rep.kept_s, 8.0);
-        s.remove_samples(&[4, 6]);
+        // sample 4 is the last of its run (the run shrinks), sample 6 inside one (a hole)
+        s.remove_samples(8, &[4, 6]);
         assert_eq!(
             s.runs(6)
                 .iter()
-                .map(|r| (r.start, r.len, r.at))
+                .map(|r| (r.start, r.len, r.at, r.holes))
                 .collect::<Vec<_>>(),
-            vec![(0, 4, 0), (4, 2, 9)]
+            vec![(0, 4, 0, 0), (4, 2, 9, 1)]
         );
+        assert_eq!(s.holes_in(&s.runs(6)[1]), &[[5, 1]]);
         assert_eq!(s.dropped_cells(), 2);
+        assert_eq!(s.report(6, 1.0).kept, vec![[0.0, 4.0], [9.0, 12.0]]);
+    }
+
+    #[test]
+    fn holes_keep_their_cells_through_exclusions() {
+        // grid: samples 0–2 at 0–2, a hole at 3, samples 3–5 at 4–6, holes at 7 and 8,
+        // samples 6–9 at 9–12
+        let mut s = Segments::with_gaps_and_holes(10, &[], &[[3, 1], [6, 2]]);
+        let r = s.runs(10);
+        assert_eq!((r[0].span(), r[0].end_at()), (13, 13));
+        let mut y: Vec<f64> = (0..10).map(|i| i as f64).collect();
+        // grid 5 (sample 4) left out at 1 Hz: the run splits there, both holes stay
+        s.exclude(&mut y, &"5:6".parse().unwrap(), 1.0).unwrap();
+        assert_eq!(y, vec![0., 1., 2., 3., 5., 6., 7., 8., 9.]);
+        assert_eq!(
+            s.runs(9)
+                .iter()
+                .map(|r| (r.start, r.len, r.at, r.holes))
+                .collect::<Vec<_>>(),
+            vec![(0, 4, 0, 1), (4, 5, 6, 2)]
+        );
+        assert_eq!(s.holes_in(&s.runs(9)[0]), &[[3, 1]]);
+        assert_eq!(s.holes_in(&s.runs(9)[1]), &[[5, 2]]);
+        assert_eq!(s.report(9, 1.0).kept, vec![[0.0, 5.0], [6.0, 13.0]]);
+        // an exclusion over a hole and its neighbours takes the hole with them
+        s.exclude(&mut y, &"2:5".parse().unwrap(), 1.0).unwrap();
+        assert_eq!(y, vec![0., 1., 5., 6., 7., 8., 9.]);
+        assert_eq!(
+            s.runs(7)
+                .iter()
+                .map(|r| (r.start, r.len, r.at, r.holes))
+                .collect::<Vec<_>>(),
+            vec![(0, 2, 0, 0), (2, 5, 6, 2)]
+        );
+        // removing the first sample of a run moves its start; one inside makes a hole
+        s.remove_samples(7, &[2, 5]);
+        assert_eq!(
+            y.len(),
+            7,
+            "(remove_samples leaves the samples to its caller)"
+        );
+        assert_eq!(
+            s.runs(5)
+                .iter()
+                .map(|r| (r.start, r.len, r.at, r.holes))
+                .collect::<Vec<_>>(),
+            vec![(0, 2, 0, 0), (2, 3, 9, 1)]
+        );
+        assert_eq!(s.holes_in(&s.runs(5)[1]), &[[4, 1]]);
     }
 
     #[test]

@@ -958,6 +958,280 @@ pub fn allan_deviation_runs(
     })
 }
 
+/// A run of a series with dropped cells laid on its grid: `s[k]` the sum of the present
+/// (mean-removed) samples at grid offsets below k, `c[k]` their count (k = 0..=span).
+pub struct FilledRun {
+    pub s: Vec<f64>,
+    pub c: Vec<u32>,
+}
+
+impl FilledRun {
+    /// Run `r` of `y` with its holes (`holes`, [before, count] from
+    /// [`crate::core::segments::Segments::holes_in`]), `mu` subtracted from every sample.
+    pub fn new(y: &[f64], r: &Run, holes: &[[usize; 2]], mu: f64) -> FilledRun {
+        let span = r.span();
+        let mut s = Vec::with_capacity(span + 1);
+        let mut c = Vec::with_capacity(span + 1);
+        let (mut acc, mut comp, mut count) = (0.0f64, 0.0f64, 0u32);
+        s.push(0.0);
+        c.push(0);
+        let mut h = holes.iter().peekable();
+        for i in r.range() {
+            while let Some(&&[b, k]) = h.peek() {
+                if b > i {
+                    break;
+                }
+                if b == i {
+                    for _ in 0..k {
+                        s.push(acc);
+                        c.push(count);
+                    }
+                }
+                h.next();
+            }
+            // compensated (Neumaier) sum, so a long run's cluster sums keep their digits
+            let v = y[i] - mu;
+            let t = acc + v;
+            comp += if acc.abs() >= v.abs() {
+                (acc - t) + v
+            } else {
+                (v - t) + acc
+            };
+            acc = t;
+            count += 1;
+            s.push(acc + comp);
+            c.push(count);
+        }
+        FilledRun { s, c }
+    }
+
+    /// Grid cells.
+    pub fn span(&self) -> usize {
+        self.s.len() - 1
+    }
+
+    /// The mean of cluster [k, k + m) over its present samples, where at least `need` are.
+    #[inline]
+    pub fn mean(&self, k: usize, m: usize, need: u32) -> Option<f64> {
+        let c = self.c[k + m] - self.c[k];
+        (c >= need && c > 0).then(|| (self.s[k + m] - self.s[k]) / c as f64)
+    }
+}
+
+/// The present samples a cluster of m cells needs by the fill rule
+/// ([`crate::core::segments::MIN_FILL`], or `min_fill`): ⌈min_fill·m⌉, at least one.
+pub fn fill_need(m: usize, min_fill: f64) -> u32 {
+    ((min_fill * m as f64).ceil() as u32).max(1)
+}
+
+/// Allan variance group sums of one filled run at m: the squared differences m·(ȳ_B − ȳ_A) of
+/// adjacent clusters A = [k, k+m), B = [k+m, k+2m) that both meet the fill rule, starts every
+/// `stride` cells, in [`JACKKNIFE_GROUPS`] contiguous groups.
+fn filled_avar_groups(
+    run: &FilledRun,
+    m: usize,
+    stride: usize,
+    need: u32,
+) -> (Vec<f64>, Vec<usize>) {
+    let g = JACKKNIFE_GROUPS;
+    let (mut sums, mut counts) = (vec![0.0f64; g], vec![0usize; g]);
+    let span = run.span();
+    if span < 2 * m {
+        return (sums, counts);
+    }
+    let starts = span - 2 * m + 1;
+    let mf = m as f64;
+    for k in (0..starts).step_by(stride) {
+        if let (Some(a), Some(b)) = (run.mean(k, m, need), run.mean(k + m, m, need)) {
+            let d = mf * (b - a);
+            let c = k * g / starts;
+            sums[c] += d * d;
+            counts[c] += 1;
+        }
+    }
+    (sums, counts)
+}
+
+/// The non-overlapping cluster means at m that meet the fill rule, every filled run's in time
+/// order, at most [`NOISE_ID_MAX`]: the input of the noise identification.
+fn filled_means(runs: &[FilledRun], m: usize, need: u32) -> Vec<f64> {
+    let mut z = Vec::new();
+    for r in runs {
+        for i in 0..r.span() / m {
+            if z.len() >= NOISE_ID_MAX {
+                return z;
+            }
+            z.extend(r.mean(i * m, m, need));
+        }
+    }
+    z
+}
+
+/// The noise identification at m of filled runs ([`noise_id`] on the cluster means that meet
+/// the fill rule), and how many means it saw.
+pub fn noise_id_filled(runs: &[FilledRun], m: usize, need: u32) -> (Option<i32>, usize) {
+    let z = filled_means(runs, m, need);
+    let means = z.len();
+    (
+        if means >= 30 {
+            noise_id_of_means(z)
+        } else {
+            None
+        },
+        means,
+    )
+}
+
+/// As [`allan_deviation_runs`] for a series with dropped cells (holes inside its runs,
+/// [`crate::core::segments`]): the fill rule — a cluster's mean is taken over its present
+/// samples and the cluster counts where at least `min_fill` of its cells hold one
+/// ([`crate::core::segments::MIN_FILL`] by default); a difference counts where both its clusters
+/// do and lie within one run, normalised by the count used. The τ grid is
+/// [`tau_grid_runs`]' on the runs' grid spans; each run's EDF is Greenhall's for a gap-free
+/// series with as many terms (count + 2m phase points overlapping, (count + 1)·m + 1 not),
+/// pooled by [`pooled_edf`]; the noise type comes from the clusters that meet the rule.
+pub fn allan_deviation_filled(
+    y: &[f64],
+    segments: &crate::core::segments::Segments,
+    min_fill: f64,
+    rate_hz: f64,
+    units: Unit,
+    opts: &AllanOptions,
+) -> Result<AllanCurve, AllanError> {
+    check_samples(y, rate_hz)?;
+    let n = y.len();
+    if n < 8 {
+        return Err(AllanError::TooShort(n));
+    }
+    let runs = segments.runs(n);
+    let mu = mean(y);
+    let filled: Vec<FilledRun> = runs
+        .iter()
+        .map(|r| FilledRun::new(y, r, segments.holes_in(r), mu))
+        .collect();
+    let spans: Vec<Run> = runs
+        .iter()
+        .map(|r| Run::new(r.start, r.span(), r.at))
+        .collect();
+    let total: usize = spans.iter().map(|r| r.len).sum();
+    let ms = tau_grid_runs(opts.grid, &spans, total, opts.estimator);
+    let overlapping = opts.estimator == Estimator::Overlapping;
+    let g = JACKKNIFE_GROUPS;
+    let tau0 = 1.0 / rate_hz;
+    let mut last_alpha: Option<i32> = None;
+    let mut points = Vec::with_capacity(ms.len());
+    for &m in &ms {
+        let need = fill_need(m, min_fill);
+        let stride = if overlapping { 1 } else { m };
+        let (mut sums, mut counts) = (vec![0.0f64; g], vec![0usize; g]);
+        let mut per_run = Vec::with_capacity(filled.len());
+        for r in &filled {
+            let (s, c) = filled_avar_groups(r, m, stride, need);
+            let terms: usize = c.iter().sum();
+            for j in 0..g {
+                sums[j] += s[j];
+                counts[j] += c[j];
+            }
+            if terms > 0 {
+                per_run.push(terms);
+            }
+        }
+        if per_run.is_empty() {
+            continue;
+        }
+        let groups = AvarGroups::from_sums(m, sums, counts);
+        let (id, means) = noise_id_filled(&filled, m, need);
+        let alpha = noise_type_at(id, means, last_alpha);
+        last_alpha = Some(alpha);
+        let parts: Vec<(usize, Option<f64>)> = per_run
+            .iter()
+            .map(|&terms| {
+                let n_phase = if overlapping {
+                    terms + 2 * m
+                } else {
+                    (terms + 1) * m + 1
+                };
+                let pairs = if overlapping { terms / m } else { terms }.max(1) as f64;
+                let e = edf::edf_greenhall(alpha, m, n_phase, overlapping).unwrap_or(pairs);
+                (terms, Some(e))
+            })
+            .collect();
+        let edf = pooled_edf(&parts);
+        points.push(rated_point(
+            &groups,
+            tau0,
+            groups.terms,
+            edf,
+            alpha,
+            opts.confidence,
+        ));
+    }
+    let mut warnings = Vec::new();
+    if y.iter().all(|v| *v == y[0]) {
+        warnings.push(CONSTANT.into());
+    }
+    Ok(AllanCurve {
+        estimator: opts.estimator,
+        grid: opts.grid,
+        units,
+        rate_hz,
+        samples: n,
+        points,
+        warnings,
+    })
+}
+
+/// Direct Allan variance of a series with dropped cells, straight from the fill rule's
+/// definition: every run laid on its grid with NaN in its holes, every pair of adjacent clusters
+/// enumerated, each cluster's mean over its present samples, the pair kept where both clusters
+/// hold at least `need` samples. The test oracle for [`allan_deviation_filled`].
+pub fn reference_avar_filled(
+    y: &[f64],
+    segments: &crate::core::segments::Segments,
+    m: usize,
+    need: usize,
+    est: Estimator,
+) -> Option<f64> {
+    let (mut s, mut count) = (0.0, 0usize);
+    for r in segments.runs(y.len()) {
+        let mut grid: Vec<f64> = Vec::with_capacity(r.span());
+        let mut h = segments.holes_in(&r).iter().peekable();
+        for i in r.range() {
+            while let Some(&&[b, k]) = h.peek() {
+                if b > i {
+                    break;
+                }
+                if b == i {
+                    grid.extend(std::iter::repeat_n(f64::NAN, k));
+                }
+                h.next();
+            }
+            grid.push(y[i]);
+        }
+        let mean_at = |k: usize| -> Option<f64> {
+            let present: Vec<f64> = grid[k..k + m]
+                .iter()
+                .copied()
+                .filter(|v| !v.is_nan())
+                .collect();
+            (present.len() >= need.max(1))
+                .then(|| present.iter().sum::<f64>() / present.len() as f64)
+        };
+        let span = grid.len();
+        let starts: Vec<usize> = match est {
+            Estimator::Overlapping => (0..(span + 1).saturating_sub(2 * m)).collect(),
+            Estimator::NonOverlapping => (0..(span / m).saturating_sub(1)).map(|i| i * m).collect(),
+        };
+        for k in starts {
+            if let (Some(a), Some(b)) = (mean_at(k), mean_at(k + m)) {
+                s += (b - a).powi(2);
+                count += 1;
+            }
+        }
+    }
+    (count > 0).then(|| s / (2.0 * count as f64))
+}
+
 /// Most grid points a linked phase may span, as a multiple of its samples (with 10⁷ more):
 /// beyond, the gaps are longer than the data and the per-run estimator is used instead.
 pub const LINKED_SPAN_FACTOR: usize = 8;
@@ -1123,11 +1397,7 @@ mod tests {
         let mut runs = Vec::new();
         let (mut start, mut at) = (0usize, 0u64);
         for (i, &c) in cuts.iter().enumerate() {
-            runs.push(Run {
-                start,
-                len: c - start,
-                at,
-            });
+            runs.push(Run::new(start, c - start, at));
             at += (c - start) as u64
                 + if i == 2 {
                     500
@@ -1136,11 +1406,7 @@ mod tests {
                 };
             start = c;
         }
-        runs.push(Run {
-            start,
-            len: n - start,
-            at,
-        });
+        runs.push(Run::new(start, n - start, at));
         runs.retain(|r| r.len > 0);
         runs
     }
@@ -1178,11 +1444,7 @@ mod tests {
                     assert!(p.edf.is_some_and(|e| e > 0.0), "m {}", p.m);
                 }
                 // one run is the gap-free estimator, byte for byte
-                let one = [Run {
-                    start: 0,
-                    len: n,
-                    at: 0,
-                }];
+                let one = [Run::new(0, n, 0)];
                 let a = allan_deviation_runs(&y, &one, 10.0, Unit::DegPerS, &opts).unwrap();
                 let b = allan_deviation(&y, 10.0, Unit::DegPerS, &opts).unwrap();
                 assert_eq!(a.points, b.points);

@@ -833,9 +833,10 @@ pub(crate) fn finish(path: &Path, raw: RawColumn, opts: &LoadOptions) -> Result<
 }
 
 /// The runs of a log with time stamps `t` (nominal step `period`, the median): time gaps by
-/// [`crate::core::segments::find_gaps`], less the rows dropped for a bad cell inside them
-/// (`dropped_times`: those are dropped cells, their neighbours kept in order) — except for
-/// angle input, whose dropped cell is a gap. Long steps that the next samples catch up are
+/// [`crate::core::segments::find_gaps`]. A long step that rows dropped for a bad cell
+/// (`dropped_times`) account for wholly is those dropped cells — holes inside the run, their
+/// places in time kept — and a gap where samples are missing besides (the dropped rows join it);
+/// for angle input every dropped cell is a gap. Long steps that the next samples catch up are
 /// stamp jitter, said in a warning; returns the runs and the count of those steps.
 fn time_segments(
     t: &[f64],
@@ -845,25 +846,34 @@ fn time_segments(
     warnings: &mut Vec<String>,
 ) -> (Segments, usize) {
     let mut gaps = crate::core::segments::find_gaps(t, period);
+    let mut holes = Vec::new();
     if quantity != Quantity::Angle && !dropped_times.is_empty() {
         let mut sorted = dropped_times.to_vec();
         sorted.sort_by(f64::total_cmp);
-        for g in &mut gaps {
+        gaps.retain(|g| {
             let (a, b) = (t[g.before - 1], t[g.before]);
             let lo = sorted.partition_point(|v| *v <= a);
             let hi = sorted.partition_point(|v| *v < b);
-            g.missing = g.missing.saturating_sub((hi - lo) as u64);
-        }
-        gaps.retain(|g| g.missing > 0);
+            let dropped = (hi - lo) as u64;
+            if dropped > 0 && g.missing <= dropped {
+                holes.push([g.before, g.missing as usize]);
+                false
+            } else {
+                true
+            }
+        });
     }
     let long = t.windows(2).filter(|w| w[1] - w[0] > 1.5 * period).count();
-    let caught_up = long.saturating_sub(gaps.len());
+    let caught_up = long.saturating_sub(gaps.len() + holes.len());
     if caught_up > 0 {
         warnings.push(format!(
             "{caught_up} step(s) longer than 1.5 × the median step that the next samples catch up: stamp jitter, not missing samples"
         ));
     }
-    (Segments::with_gaps(t.len(), &gaps), caught_up)
+    (
+        Segments::with_gaps_and_holes(t.len(), &gaps, &holes),
+        caught_up,
+    )
 }
 
 /// The unit a column name suggests (`gyro_x_rad_s`, `wx [dps]`, `rate_deg_h`, `acc_x_g`,

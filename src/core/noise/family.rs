@@ -131,6 +131,101 @@ pub fn deviations_runs(
         .collect()
 }
 
+/// As [`deviations_runs`] for a series with dropped cells (holes inside its runs): OHDEV and
+/// HDEV by the fill rule — each cluster's mean over its present samples, a third difference
+/// ȳ_{k+2m} − 2ȳ_{k+m} + ȳ_k counted where its three clusters hold at least `min_fill` of their
+/// cells and lie within one run, each run's EDF Greenhall's for a gap-free series with as many
+/// terms (count + 3m phase points overlapping, (count + 2)·m + 1 not), pooled by
+/// [`pool_runs`]; every other member on each run's samples in order ([`deviations_runs`]).
+pub fn deviations_filled(
+    y: std::borrow::Cow<[f64]>,
+    segments: &crate::core::segments::Segments,
+    min_fill: f64,
+    rate_hz: f64,
+    units: Unit,
+    ests: &[FamilyEstimator],
+    ms: &[usize],
+) -> Vec<Deviation> {
+    use crate::core::allan::{FilledRun, fill_need, noise_id_filled, noise_type_at};
+    let runs = segments.runs(y.len());
+    let tau0 = 1.0 / rate_hz;
+    let hadamard =
+        |e: &FamilyEstimator| matches!(e, FamilyEstimator::Ohdev | FamilyEstimator::Hdev);
+    let others: Vec<FamilyEstimator> = ests.iter().copied().filter(|e| !hadamard(e)).collect();
+    let mut rest = deviations_runs(
+        std::borrow::Cow::Borrowed(&y),
+        &runs,
+        rate_hz,
+        units,
+        &others,
+        ms,
+    )
+    .into_iter();
+    let mu = mean(&y);
+    let filled: Vec<FilledRun> = if ests.iter().any(hadamard) {
+        runs.iter()
+            .map(|r| FilledRun::new(&y, r, segments.holes_in(r), mu))
+            .collect()
+    } else {
+        vec![]
+    };
+    ests.iter()
+        .map(|&e| {
+            if !hadamard(&e) {
+                return rest.next().expect("one curve per member");
+            }
+            let overlapping = e == FamilyEstimator::Ohdev;
+            let mut carried: Vec<Option<i32>> = vec![None; filled.len()];
+            let mut per_run: Vec<Vec<FamilyPoint>> = vec![Vec::new(); filled.len()];
+            for &m in ms {
+                let need = fill_need(m, min_fill);
+                let stride = if overlapping { 1 } else { m };
+                let tau = m as f64 * tau0;
+                for (ri, r) in filled.iter().enumerate() {
+                    let span = r.span();
+                    if span < 3 * m + 1 {
+                        continue;
+                    }
+                    let (mut s, mut terms) = (0.0f64, 0usize);
+                    for k in (0..=span - 3 * m).step_by(stride) {
+                        if let (Some(a), Some(b), Some(c)) = (
+                            r.mean(k, m, need),
+                            r.mean(k + m, m, need),
+                            r.mean(k + 2 * m, m, need),
+                        ) {
+                            s += (c - 2.0 * b + a).powi(2);
+                            terms += 1;
+                        }
+                    }
+                    if terms == 0 {
+                        continue;
+                    }
+                    let (id, means) = noise_id_filled(std::slice::from_ref(r), m, need);
+                    let alpha = noise_type_at(id, means, carried[ri]);
+                    carried[ri] = Some(alpha);
+                    let n_phase = if overlapping {
+                        terms + 3 * m
+                    } else {
+                        (terms + 2) * m + 1
+                    };
+                    let value = (s / (6.0 * terms as f64)).sqrt();
+                    let mut p = FamilyPoint::unrated(m, tau, terms, value, Some(alpha));
+                    p.edf = crate::core::allan::edf::edf_greenhall_d(
+                        alpha,
+                        3,
+                        m,
+                        n_phase,
+                        false,
+                        overlapping,
+                    );
+                    per_run[ri].push(p);
+                }
+            }
+            deviation_of(pool_runs(per_run, e), vec![], y.len(), units, e, ms)
+        })
+        .collect()
+}
+
 /// A member's curve with its warnings, noise terms and read-off, from its points on `ms` of a
 /// series of `samples` rates.
 fn deviation_of(

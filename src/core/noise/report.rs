@@ -160,11 +160,11 @@ fn run_allan(
             let (y, out) = preprocess::remove_outliers(&samples);
             if !out.is_empty() {
                 warnings.push(format!(
-                    "{} outlier(s) beyond 3σ removed before the Allan analysis; the samples after each are moved up in time",
+                    "{} outlier(s) beyond 3σ removed before the Allan analysis: dropped cells, each leaving its place in time empty",
                     out.len()
                 ));
             }
-            segments.remove_samples(&out);
+            segments.remove_samples(samples.len(), &out);
             Cow::Owned(y)
         }
         AllanInput::Preprocessed => {
@@ -178,7 +178,7 @@ fn run_allan(
                 "Allan analysis of the preprocessed series: the order-{} trend removal also removes the rate ramp R",
                 settings.trend_order
             ));
-            segments.remove_samples(&p.outlier_indices);
+            segments.remove_samples(samples.len(), &p.outlier_indices);
             Cow::Owned(p.samples)
         }
     };
@@ -202,26 +202,44 @@ fn run_allan(
     };
     // the family's other members on the Allan curve's grid, before the Allan code may take the
     // data's memory
-    let ms = allan::tau_grid_runs(grid, &runs, data.len(), opts.estimator);
+    // (on the grid: a run's holes count towards its clusters)
+    let spans: Vec<crate::core::segments::Run> = runs
+        .iter()
+        .map(|r| crate::core::segments::Run::new(r.start, r.span(), r.at))
+        .collect();
+    let ms = allan::tau_grid_runs(
+        grid,
+        &spans,
+        spans.iter().map(|r| r.len).sum(),
+        opts.estimator,
+    );
     let mut wanted = settings.deviations.clone();
     if let Some(e) = settings.terms_from
         && !wanted.contains(&e)
     {
         wanted.push(e);
     }
+    let family = |d: Cow<[f64]>| {
+        if segments.has_holes() {
+            crate::core::noise::family::deviations_filled(
+                d,
+                &segments,
+                crate::core::segments::MIN_FILL,
+                rate_hz,
+                units,
+                &wanted,
+                &ms,
+            )
+        } else {
+            crate::core::noise::family::deviations_runs(d, &runs, rate_hz, units, &wanted, &ms)
+        }
+    };
     let allan_err = |source| ReportError::Allan {
         path: path.clone(),
         source,
     };
     let (deviations, curve) = if settings.allan_curve {
-        let deviations = crate::core::noise::family::deviations_runs(
-            Cow::Borrowed(&data),
-            &runs,
-            rate_hz,
-            units,
-            &wanted,
-            &ms,
-        );
+        let deviations = family(Cow::Borrowed(&data));
         let linked = segments.phase_starts().and_then(|starts| {
             allan::allan_deviation_linked(&data, &runs, starts, rate_hz, units, &opts)
         });
@@ -232,6 +250,14 @@ fn run_allan(
         }
         let curve = match (linked, data) {
             (Some(c), _) => c,
+            (None, d) if segments.has_holes() => allan::allan_deviation_filled(
+                &d,
+                &segments,
+                crate::core::segments::MIN_FILL,
+                rate_hz,
+                units,
+                &opts,
+            ),
             (None, d) if runs.len() > 1 => {
                 allan::allan_deviation_runs(&d, &runs, rate_hz, units, &opts)
             }
@@ -257,8 +283,7 @@ fn run_allan(
             )],
         };
         // the phase takes the series' own memory
-        let deviations =
-            crate::core::noise::family::deviations_runs(data, &runs, rate_hz, units, &wanted, &ms);
+        let deviations = family(data);
         (deviations, curve)
     };
     warnings.extend(curve.warnings.iter().cloned());
