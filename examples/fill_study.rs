@@ -1,10 +1,12 @@
 //! Dropped cells, over many seeds: the bias of the fill rule (a cluster's mean over its present
 //! samples, the cluster counted where at least a fraction f of its cells hold one) at
-//! f = 0.5 ([`gyrolab::core::segments::MIN_FILL`]), 0.75 and 1 (every cell present: a dropped
-//! cell then acts as a time gap), and of the samples joined end to end (bridged), with the τ
-//! each reaches and the coverage of the 68.3 % intervals at f = 0.5 beside the complete log's.
+//! f = 0.5 ([`gyrolab::core::segments::MIN_FILL`]) plain, with the white-noise correction, and
+//! with it and complete clusters where the noise is angle noise (gyrolab's default,
+//! [`gyrolab::core::segments::FillRule`]), at f = 1 (every cell present: a dropped cell then acts
+//! as a time gap), and of the samples joined end to end (bridged), with the τ each reaches and
+//! the coverage of the default rule's 68.3 % intervals beside the complete log's.
 //!
-//! For white FM (N), flicker FM (B) and random-walk FM (K) logs at 10 Hz, 2·10⁵ samples, with
+//! For white PM (Q), white FM (N), flicker FM (B) and random-walk FM (K) logs at 10 Hz, 2·10⁵ samples, with
 //! 1.2 % of the samples dropped one by one (the MTi-G log's 3σ outliers) and with 10 % dropped
 //! in bursts of 1–20: at each octave τ, the mean of σ̂² over the seeds against the exact Allan
 //! variance of the simulated discrete process (as `gap_study`), in standard errors.
@@ -12,7 +14,7 @@
 //! `cargo run --release --example fill_study [SEEDS]` (default 200).
 #![allow(clippy::unwrap_used)]
 use gyrolab::core::allan::{self, AllanOptions};
-use gyrolab::core::segments::Segments;
+use gyrolab::core::segments::{FillRule, Segments};
 use gyrolab::core::simulate::{Rng, SimSpec, bias_instability_bank, simulate};
 use gyrolab::core::units::{Term, Terms, Unit};
 
@@ -20,7 +22,9 @@ use gyrolab::core::units::{Term, Terms, Unit};
 fn exact_avar(spec: &SimSpec, m: usize) -> f64 {
     let tau0 = 1.0 / spec.rate_hz;
     let mf = m as f64;
-    let mut v = spec.terms[Term::N].powi(2) * spec.rate_hz / mf;
+    // Q: y = Δθ/τ₀ with θ white of σ Q: 3Q²/(mτ₀)²
+    let mut v = 3.0 * (spec.terms[Term::Q] / (mf * tau0)).powi(2);
+    v += spec.terms[Term::N].powi(2) * spec.rate_hz / mf;
     let q = spec.terms[Term::K].powi(2) * tau0;
     v += q * (2.0 * mf * mf + 1.0) / (6.0 * mf);
     if spec.terms[Term::B] > 0.0 {
@@ -113,7 +117,14 @@ impl Acc {
     }
 }
 
-const FILLS: [f64; 3] = [0.5, 0.75, 1.0];
+/// The rules compared: (minimum fill, white correction, complete clusters for angle noise);
+/// the third is gyrolab's default.
+const FILLS: [(f64, bool, bool); 4] = [
+    (0.5, false, false),
+    (0.5, true, false),
+    (0.5, true, true),
+    (1.0, false, false),
+];
 
 fn main() {
     let seeds: u64 = std::env::args()
@@ -126,13 +137,27 @@ fn main() {
         ..SimSpec::default()
     };
     let cases = [
+        ("white PM (Q)", Terms::default().with(Term::Q, 0.0005)),
         ("white FM (N)", Terms::default().with(Term::N, 0.01)),
         ("flicker FM (B)", Terms::default().with(Term::B, 0.005)),
         ("random-walk FM (K)", Terms::default().with(Term::K, 1e-4)),
+        (
+            "Q + N + B + K (an ADIS16405-like mix)",
+            Terms::default()
+                .with(Term::Q, 2e-4)
+                .with(Term::N, 0.01)
+                .with(Term::B, 0.002)
+                .with(Term::K, 5e-5),
+        ),
     ];
-    let patterns = [("1.2 % one by one", 0.012, 1), ("10 % in bursts of 1-20", 0.1, 20)];
+    let patterns = [
+        ("1.2 % one by one", 0.012, 1),
+        ("10 % in bursts of 1-20", 0.1, 20),
+    ];
     let opts = AllanOptions::default();
-    println!("fill study: {seeds} seeds, 10 Hz, 2e5 samples, octave τ; ratio = mean σ̂² / exact, z in standard errors");
+    println!(
+        "fill study: {seeds} seeds, 10 Hz, 2e5 samples, octave τ; ratio = mean σ̂² / exact, z in standard errors"
+    );
     for (name, terms) in cases {
         for (pname, p, burst) in patterns {
             let n = base.samples();
@@ -154,8 +179,13 @@ fn main() {
                 let (yk, seg) = kept(&y, &dropped(&mut rng, n, p, burst));
                 let mut curves: Vec<allan::AllanCurve> = FILLS
                     .iter()
-                    .map(|&f| {
-                        allan::allan_deviation_filled(&yk, &seg, f, 10.0, Unit::DegPerS, &opts)
+                    .map(|&(min_fill, white_correction, complete_for_angle_noise)| {
+                        let rule = FillRule {
+                            min_fill,
+                            white_correction,
+                            complete_for_angle_noise,
+                        };
+                        allan::allan_deviation_filled(&yk, &seg, rule, 10.0, Unit::DegPerS, &opts)
                             .unwrap()
                     })
                     .collect();
@@ -171,10 +201,10 @@ fn main() {
             }
             println!("\n{name}, {pname}");
             print!("{:>8} {:>11}", "tau_s", "exact");
-            for h in ["f=0.5", "f=0.75", "f=1", "bridged"] {
+            for h in ["f=.5", "f=.5+w", "default", "f=1", "bridged"] {
                 print!(" {h:>8} {:>6}", "z");
             }
-            println!(" {:>6} {:>6}", "cov.5", "cov_0");
+            println!(" {:>6} {:>6}", "cov", "cov_0");
             let (mut ca, mut ra, mut c0, mut r0) = (0, 0, 0, 0);
             for (j, &m) in ms.iter().enumerate() {
                 let exact = truth[j];
@@ -191,7 +221,7 @@ fn main() {
                         );
                     }
                 }
-                let (a, f) = (&acc[0][j], &acc[FILLS.len() + 1][j]);
+                let (a, f) = (&acc[2][j], &acc[FILLS.len() + 1][j]);
                 let cov = |x: &Acc| 100.0 * x.covered as f64 / x.rated.max(1) as f64;
                 println!(" {:>6.1} {:>6.1}", cov(a), cov(f));
                 // τ with at least 8 independent clusters (n/m ≥ 8)
@@ -203,7 +233,7 @@ fn main() {
                 }
             }
             println!(
-                "pooled coverage (τ with ≥ 8 clusters): f = 0.5 {:.1} % of {ra}, complete log {:.1} % of {r0}",
+                "pooled coverage (τ with ≥ 8 clusters): default rule {:.1} % of {ra}, complete log {:.1} % of {r0}",
                 100.0 * ca as f64 / ra.max(1) as f64,
                 100.0 * c0 as f64 / r0.max(1) as f64
             );

@@ -213,26 +213,51 @@ fn stamp_jitter_is_not_a_gap_and_a_dropped_cell_is_not_one_either() {
 
 /// The fill rule straight from its definition, on runs laid on the grid (None: a dropped cell):
 /// cluster means over the present samples, a cluster counted where at least ⌈m/2⌉ of its m
-/// cells hold one; order 1 is the Allan variance (pairs), order 2 the Hadamard (triples), with
-/// starts every `stride` cells.
-fn fill_oracle(runs: &[Vec<Option<f64>>], m: usize, order: usize, stride: usize) -> f64 {
-    let need = m.div_ceil(2).max(1);
+/// cells hold one, each squared difference less the white variance its partial clusters add
+/// (ŵ Σ w_j²(1/p_j − 1/m), ŵ half the mean squared step between adjacent present samples);
+/// order 1 is the Allan variance (pairs), order 2 the Hadamard (triples), with starts every
+/// `stride` cells. Where the noise at m is angle noise (`alpha` ≥ 1), complete clusters only and
+/// no correction.
+fn fill_oracle(
+    runs: &[Vec<Option<f64>>],
+    m: usize,
+    order: usize,
+    stride: usize,
+    alpha: i32,
+) -> f64 {
+    let angle_noise = alpha >= 1;
+    let need = if angle_noise { m } else { m.div_ceil(2).max(1) };
+    let steps: Vec<f64> = runs
+        .iter()
+        .flat_map(|g| g.windows(2).filter_map(|w| Some(w[1]? - w[0]?)))
+        .collect();
+    let white = if angle_noise {
+        0.0
+    } else {
+        steps.iter().map(|d| d * d).sum::<f64>() / (2.0 * steps.len() as f64)
+    };
+    let weights: &[f64] = if order == 1 {
+        &[-1.0, 1.0]
+    } else {
+        &[1.0, -2.0, 1.0]
+    };
     let (mut s, mut c) = (0.0, 0usize);
     for g in runs {
         let mean = |k: usize| {
             let p: Vec<f64> = g[k..k + m].iter().flatten().copied().collect();
-            (p.len() >= need).then(|| p.iter().sum::<f64>() / p.len() as f64)
+            (p.len() >= need).then(|| (p.iter().sum::<f64>() / p.len() as f64, p.len()))
         };
         let mut k = 0;
         while k + (order + 1) * m <= g.len() {
-            let v: Option<Vec<f64>> = (0..=order).map(|j| mean(k + j * m)).collect();
+            let v: Option<Vec<(f64, usize)>> = (0..=order).map(|j| mean(k + j * m)).collect();
             if let Some(v) = v {
-                let d = if order == 1 {
-                    v[1] - v[0]
-                } else {
-                    v[2] - 2.0 * v[1] + v[0]
-                };
-                s += d * d;
+                let d: f64 = v.iter().zip(weights).map(|(x, w)| w * x.0).sum();
+                let extra: f64 = v
+                    .iter()
+                    .zip(weights)
+                    .map(|(x, w)| w * w * (1.0 / x.1 as f64 - 1.0 / m as f64))
+                    .sum();
+                s += d * d - white * extra;
                 c += 1;
             }
             k += stride;
@@ -306,7 +331,7 @@ fn dropped_cells_keep_their_place_in_time_and_clusters_follow_the_fill_rule() {
         assert!(rep.allan.points.len() > 10);
         let stride = |m: usize| if est == Estimator::Overlapping { 1 } else { m };
         for p in &rep.allan.points {
-            let want = fill_oracle(&runs, p.m, 1, stride(p.m));
+            let want = fill_oracle(&runs, p.m, 1, stride(p.m), p.alpha);
             let got = p.adev * p.adev;
             assert!(
                 ((got - want) / want).abs() < 1e-12,
@@ -323,7 +348,7 @@ fn dropped_cells_keep_their_place_in_time_and_clusters_follow_the_fill_rule() {
                 } else {
                     1
                 };
-                let want = fill_oracle(&runs, p.m, 2, stride).sqrt();
+                let want = fill_oracle(&runs, p.m, 2, stride, p.alpha.unwrap()).sqrt();
                 assert!(
                     ((p.value - want) / want).abs() < 1e-12,
                     "{:?} m {}: {} vs {want}",
@@ -340,6 +365,41 @@ fn dropped_cells_keep_their_place_in_time_and_clusters_follow_the_fill_rule() {
                 .any(|w| w.contains("at least 50 %")),
             "{:?}",
             rep.allan.warnings
+        );
+    }
+    // angle noise (white PM: rates that are differences of white angles) with dropped cells:
+    // where the noise is identified as such, complete clusters only
+    let theta: Vec<f64> = (0..=8000).map(|_| rng.normal()).collect();
+    let path = d.join("white_pm.csv");
+    let mut f = std::io::BufWriter::new(std::fs::File::create(&path).unwrap());
+    writeln!(f, "t,gyro").unwrap();
+    let mut pm: Vec<Option<f64>> = Vec::new();
+    for k in 0..8000 {
+        let v = (theta[k + 1] - theta[k]) * rate + 0.3 * rng.normal();
+        let drop = k > 0 && k < 7999 && rng.uniform() < 0.02;
+        writeln!(
+            f,
+            "{:.6},{}",
+            k as f64 / rate,
+            if drop { "nan".into() } else { format!("{v:e}") }
+        )
+        .unwrap();
+        pm.push((!drop).then_some(v));
+    }
+    drop(f);
+    let s = load(&path, &LoadOptions::default()).unwrap();
+    let rep = allan_report(&s, &AllanSettings::default()).unwrap();
+    assert!(
+        rep.allan.points.iter().any(|p| p.alpha >= 1),
+        "white PM identified at short τ"
+    );
+    for p in &rep.allan.points {
+        let want = fill_oracle(std::slice::from_ref(&pm), p.m, 1, 1, p.alpha);
+        let got = p.adev * p.adev;
+        assert!(
+            ((got - want) / want).abs() < 1e-12,
+            "white PM m {}: {got} vs {want}",
+            p.m
         );
     }
     // outliers removed before the analysis are dropped cells too, at their own places
@@ -372,7 +432,7 @@ fn dropped_cells_keep_their_place_in_time_and_clusters_follow_the_fill_rule() {
     let lead = grid.iter().take_while(|v| v.is_none()).count();
     let grid = vec![grid[lead..].to_vec()];
     for p in &rep.allan.points {
-        let want = fill_oracle(&grid, p.m, 1, 1);
+        let want = fill_oracle(&grid, p.m, 1, 1, p.alpha);
         let got = p.adev * p.adev;
         assert!(
             ((got - want) / want).abs() < 1e-12,

@@ -30,6 +30,46 @@ use serde::{Deserialize, Serialize};
 /// documentation; measured in `examples/fill_study.rs`).
 pub const MIN_FILL: f64 = 0.5;
 
+/// How the Allan and Hadamard estimators treat dropped cells (module documentation).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FillRule {
+    /// the least fraction of a cluster's cells that must hold a sample
+    pub min_fill: f64,
+    /// subtract the variance a partial cluster's mean adds to white rate noise (ŵ·(1/p − 1/m)
+    /// per cluster of p present samples, ŵ the rate's variance from adjacent present pairs)
+    pub white_correction: bool,
+    /// at a τ whose noise is identified as white or flicker angle noise (α ≥ 1: a partial
+    /// cluster's mean of rates that are differences of angles misses the angle steps across its
+    /// holes, an error that shrinks as 1/m where the variance shrinks as 1/m²), count complete
+    /// clusters only
+    pub complete_for_angle_noise: bool,
+}
+
+impl Default for FillRule {
+    fn default() -> Self {
+        FillRule {
+            min_fill: MIN_FILL,
+            white_correction: true,
+            complete_for_angle_noise: true,
+        }
+    }
+}
+
+impl FillRule {
+    /// The present samples a cluster of m cells needs, and the white variance to correct by
+    /// (`white` or 0), at a τ whose noise type is `alpha`.
+    pub fn at(&self, m: usize, alpha: i32, white: f64) -> (u32, f64) {
+        if self.complete_for_angle_noise && alpha >= 1 {
+            (m as u32, 0.0)
+        } else {
+            (
+                ((self.min_fill * m as f64).ceil() as u32).max(1),
+                if self.white_correction { white } else { 0.0 },
+            )
+        }
+    }
+}
+
 /// How many samples on each side of a long step (besides its own two) say where it lies.
 pub const GAP_CONFIRM: usize = 8;
 
@@ -361,7 +401,7 @@ impl Segments {
         self.dropped_cells
     }
 
-    /// Counts samples dropped for bad cells (their neighbours kept in order).
+    /// Counts samples dropped for bad cells (where they lie is the holes', [`Self::with_gaps_and_holes`]).
     pub fn add_dropped(&mut self, count: usize) {
         self.dropped_cells += count;
     }
@@ -379,7 +419,7 @@ impl Segments {
         if idx.is_empty() {
             return;
         }
-        // the samples after a removed one move up: the phase no longer runs on its grid
+        // a hole breaks the phase's link: the angle after it is not known
         self.phase_starts.clear();
         let runs = self.runs(n);
         let mut new_runs = Vec::with_capacity(runs.len());

@@ -1010,6 +1010,18 @@ impl FilledRun {
         self.s.len() - 1
     }
 
+    /// 1/p − 1/m for cluster [k, k + m) of p present samples: the share of the white rate
+    /// variance its mean carries beyond a full cluster's.
+    #[inline]
+    pub fn excess(&self, k: usize, m: usize) -> f64 {
+        let p = self.c[k + m] - self.c[k];
+        if p as usize == m {
+            0.0
+        } else {
+            1.0 / p as f64 - 1.0 / m as f64
+        }
+    }
+
     /// The mean of cluster [k, k + m) over its present samples, where at least `need` are.
     #[inline]
     pub fn mean(&self, k: usize, m: usize, need: u32) -> Option<f64> {
@@ -1018,20 +1030,48 @@ impl FilledRun {
     }
 }
 
-/// The present samples a cluster of m cells needs by the fill rule
-/// ([`crate::core::segments::MIN_FILL`], or `min_fill`): ⌈min_fill·m⌉, at least one.
+impl FilledRun {
+    /// Σ (y_{k+1} − y_k)² over adjacent present samples, and their count.
+    fn adjacent_pairs(&self) -> (f64, usize) {
+        let (mut s, mut c) = (0.0, 0usize);
+        for k in 0..self.span().saturating_sub(1) {
+            if self.c[k + 2] - self.c[k] == 2 {
+                let d = (self.s[k + 2] - self.s[k + 1]) - (self.s[k + 1] - self.s[k]);
+                s += d * d;
+                c += 1;
+            }
+        }
+        (s, c)
+    }
+}
+
+/// The white-rate variance ŵ of filled runs that the fill rule's correction uses: half the mean
+/// squared difference of adjacent present samples (the gap-aware Allan variance at m = 1); 0
+/// where no two adjacent samples are present.
+pub fn white_variance(runs: &[FilledRun]) -> f64 {
+    let (s, c) = runs
+        .iter()
+        .map(FilledRun::adjacent_pairs)
+        .fold((0.0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
+    if c == 0 { 0.0 } else { s / (2.0 * c as f64) }
+}
+
+/// The present samples a cluster of m cells needs by a minimum fill fraction: ⌈min_fill·m⌉, at
+/// least one.
 pub fn fill_need(m: usize, min_fill: f64) -> u32 {
     ((min_fill * m as f64).ceil() as u32).max(1)
 }
 
 /// Allan variance group sums of one filled run at m: the squared differences m·(ȳ_B − ȳ_A) of
-/// adjacent clusters A = [k, k+m), B = [k+m, k+2m) that both meet the fill rule, starts every
-/// `stride` cells, in [`JACKKNIFE_GROUPS`] contiguous groups.
+/// adjacent clusters A = [k, k+m), B = [k+m, k+2m) that both meet the fill rule, each less
+/// `white`·m²·(e_A + e_B) ([`FilledRun::excess`]: the white rate variance its partial clusters
+/// add), starts every `stride` cells, in [`JACKKNIFE_GROUPS`] contiguous groups.
 fn filled_avar_groups(
     run: &FilledRun,
     m: usize,
     stride: usize,
     need: u32,
+    white: f64,
 ) -> (Vec<f64>, Vec<usize>) {
     let g = JACKKNIFE_GROUPS;
     let (mut sums, mut counts) = (vec![0.0f64; g], vec![0usize; g]);
@@ -1045,41 +1085,140 @@ fn filled_avar_groups(
         if let (Some(a), Some(b)) = (run.mean(k, m, need), run.mean(k + m, m, need)) {
             let d = mf * (b - a);
             let c = k * g / starts;
-            sums[c] += d * d;
+            sums[c] += d * d - white * mf * mf * (run.excess(k, m) + run.excess(k + m, m));
             counts[c] += 1;
         }
     }
     (sums, counts)
 }
 
-/// The non-overlapping cluster means at m that meet the fill rule, every filled run's in time
-/// order, at most [`NOISE_ID_MAX`]: the input of the noise identification.
+/// The non-overlapping cluster means at m, every filled run's in time order, NaN where a
+/// cluster does not meet the fill rule and between runs (so that only neighbours in time are
+/// paired), at most [`NOISE_ID_MAX`]: the input of the noise identification.
 fn filled_means(runs: &[FilledRun], m: usize, need: u32) -> Vec<f64> {
     let mut z = Vec::new();
     for r in runs {
+        if !z.is_empty() {
+            z.push(f64::NAN);
+        }
         for i in 0..r.span() / m {
             if z.len() >= NOISE_ID_MAX {
                 return z;
             }
-            z.extend(r.mean(i * m, m, need));
+            z.push(r.mean(i * m, m, need).unwrap_or(f64::NAN));
         }
     }
     z
+}
+
+/// [`noise_id_of_means`] of means with NaN where a mean is missing: the trend fitted to the
+/// present means at their places, the lag-1 autocorrelation from the pairs of present
+/// neighbours, differences only of present neighbours. None with fewer than 30 present means or
+/// 15 present pairs.
+fn noise_id_of_gappy_means(mut z: Vec<f64>) -> Option<i32> {
+    if z.iter().all(|v| v.is_finite()) {
+        return (z.len() >= 30).then(|| noise_id_of_means(z)).flatten();
+    }
+    let pairs = |z: &[f64]| {
+        z.windows(2)
+            .filter(|w| w[0].is_finite() && w[1].is_finite())
+            .count()
+    };
+    if z.iter().filter(|v| v.is_finite()).count() < 30 || pairs(&z) < 15 {
+        return None;
+    }
+    // d = 0: remove a linear trend first
+    let (mut n, mut st, mut sy) = (0.0, 0.0, 0.0);
+    for (i, v) in z.iter().enumerate().filter(|(_, v)| v.is_finite()) {
+        n += 1.0;
+        st += i as f64;
+        sy += v;
+    }
+    let (tbar, ybar) = (st / n, sy / n);
+    let (mut stt, mut sty) = (0.0, 0.0);
+    for (i, v) in z.iter().enumerate().filter(|(_, v)| v.is_finite()) {
+        stt += (i as f64 - tbar).powi(2);
+        sty += (i as f64 - tbar) * (v - ybar);
+    }
+    let slope = if stt > 0.0 { sty / stt } else { 0.0 };
+    let detrended: Vec<f64> = z
+        .iter()
+        .enumerate()
+        .map(|(i, v)| v - (ybar + slope * (i as f64 - tbar)))
+        .collect();
+    let mut d = 0;
+    let mut r1 = lag1_acf_gappy(&detrended);
+    loop {
+        let rho = r1 / (1.0 + r1);
+        if rho < 0.25 || d >= 2 {
+            let a = (-(2.0 * rho).round() - 2.0 * d as f64) as i32;
+            return Some(a.clamp(-2, 2));
+        }
+        for i in 0..z.len() - 1 {
+            z[i] = z[i + 1] - z[i];
+        }
+        z.pop();
+        d += 1;
+        if pairs(&z) < 15 {
+            return None;
+        }
+        r1 = lag1_acf_gappy(&z);
+    }
+}
+
+/// [`lag1_acf`] over the present (finite) values and the pairs of present neighbours.
+fn lag1_acf_gappy(z: &[f64]) -> f64 {
+    let present = || z.iter().filter(|v| v.is_finite());
+    let count = present().count();
+    if count == 0 {
+        return 0.0;
+    }
+    let mu = present().sum::<f64>() / count as f64;
+    let (mut num, mut pairs) = (0.0, 0usize);
+    for w in z
+        .windows(2)
+        .filter(|w| w[0].is_finite() && w[1].is_finite())
+    {
+        num += (w[0] - mu) * (w[1] - mu);
+        pairs += 1;
+    }
+    let den: f64 = present().map(|v| (v - mu) * (v - mu)).sum();
+    // the pairs' sum scaled to what a complete series of `count` means would have
+    if den > 0.0 && pairs > 0 {
+        num * (count - 1) as f64 / pairs as f64 / den
+    } else {
+        0.0
+    }
 }
 
 /// The noise identification at m of filled runs ([`noise_id`] on the cluster means that meet
 /// the fill rule), and how many means it saw.
 pub fn noise_id_filled(runs: &[FilledRun], m: usize, need: u32) -> (Option<i32>, usize) {
     let z = filled_means(runs, m, need);
-    let means = z.len();
-    (
-        if means >= 30 {
-            noise_id_of_means(z)
-        } else {
-            None
-        },
-        means,
-    )
+    let means = z.iter().filter(|v| v.is_finite()).count();
+    (noise_id_of_gappy_means(z), means)
+}
+
+/// The noise type at m of filled runs, which sets the fill rule there
+/// ([`crate::core::segments::FillRule::at`]): identified from the complete clusters where there
+/// are 30 or more with 15 neighbouring pairs ([`noise_id_of_gappy_means`]); else carried from the shorter τ where that was angle noise (α ≥ 1: a
+/// partial cluster's mean of angle noise carries an error that looks like white rate noise, so
+/// it cannot tell); else identified from the clusters that meet the minimum fill.
+pub fn filled_noise_type(
+    runs: &[FilledRun],
+    m: usize,
+    rule: crate::core::segments::FillRule,
+    last: Option<i32>,
+) -> i32 {
+    let (id, means) = noise_id_filled(runs, m, m as u32);
+    if id.is_some() {
+        return noise_type_at(id, means, last);
+    }
+    if rule.complete_for_angle_noise && last.is_some_and(|a| a >= 1) {
+        return noise_type_at(None, 0, last);
+    }
+    let (id, means) = noise_id_filled(runs, m, fill_need(m, rule.min_fill));
+    noise_type_at(id, means, last)
 }
 
 /// As [`allan_deviation_runs`] for a series with dropped cells (holes inside its runs,
@@ -1093,7 +1232,7 @@ pub fn noise_id_filled(runs: &[FilledRun], m: usize, need: u32) -> (Option<i32>,
 pub fn allan_deviation_filled(
     y: &[f64],
     segments: &crate::core::segments::Segments,
-    min_fill: f64,
+    rule: crate::core::segments::FillRule,
     rate_hz: f64,
     units: Unit,
     opts: &AllanOptions,
@@ -1118,15 +1257,18 @@ pub fn allan_deviation_filled(
     let overlapping = opts.estimator == Estimator::Overlapping;
     let g = JACKKNIFE_GROUPS;
     let tau0 = 1.0 / rate_hz;
+    let white = white_variance(&filled);
     let mut last_alpha: Option<i32> = None;
     let mut points = Vec::with_capacity(ms.len());
     for &m in &ms {
-        let need = fill_need(m, min_fill);
+        let alpha = filled_noise_type(&filled, m, rule, last_alpha);
+        last_alpha = Some(alpha);
+        let (need, white_m) = rule.at(m, alpha, white);
         let stride = if overlapping { 1 } else { m };
         let (mut sums, mut counts) = (vec![0.0f64; g], vec![0usize; g]);
         let mut per_run = Vec::with_capacity(filled.len());
         for r in &filled {
-            let (s, c) = filled_avar_groups(r, m, stride, need);
+            let (s, c) = filled_avar_groups(r, m, stride, need, white_m);
             let terms: usize = c.iter().sum();
             for j in 0..g {
                 sums[j] += s[j];
@@ -1140,9 +1282,6 @@ pub fn allan_deviation_filled(
             continue;
         }
         let groups = AvarGroups::from_sums(m, sums, counts);
-        let (id, means) = noise_id_filled(&filled, m, need);
-        let alpha = noise_type_at(id, means, last_alpha);
-        last_alpha = Some(alpha);
         let parts: Vec<(usize, Option<f64>)> = per_run
             .iter()
             .map(|&terms| {
@@ -1386,6 +1525,38 @@ pub fn reference_avar(y: &[f64], m: usize, est: Estimator) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn noise_is_identified_from_means_with_holes() {
+        let mut rng = crate::core::simulate::Rng::new(4);
+        let n = 3000;
+        let theta: Vec<f64> = (0..=n).map(|_| rng.normal()).collect();
+        let white_pm: Vec<f64> = (0..n).map(|k| theta[k + 1] - theta[k]).collect();
+        let white_fm: Vec<f64> = (0..n).map(|_| rng.normal()).collect();
+        let mut w = 0.0;
+        let rw: Vec<f64> = (0..n)
+            .map(|_| {
+                w += rng.normal();
+                w
+            })
+            .collect();
+        for (z, want) in [(white_pm, 2), (white_fm, 0), (rw, -2)] {
+            let mut holed = z.clone();
+            for v in holed.iter_mut() {
+                if rng.uniform() < 0.15 {
+                    *v = f64::NAN;
+                }
+            }
+            assert_eq!(noise_id_of_means(z.clone()), Some(want));
+            assert_eq!(noise_id_of_gappy_means(z), Some(want), "no holes: the same");
+            assert_eq!(noise_id_of_gappy_means(holed), Some(want), "15 % holes");
+        }
+        // too few present neighbours: no identification
+        let sparse: Vec<f64> = (0..100)
+            .map(|i| if i % 2 == 0 { 1.0 } else { f64::NAN })
+            .collect();
+        assert_eq!(noise_id_of_gappy_means(sparse), None);
+    }
 
     /// Random runs over `n` samples: several short holes and one long one.
     fn random_runs(rng: &mut crate::core::simulate::Rng, n: usize) -> Vec<Run> {

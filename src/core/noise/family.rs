@@ -140,13 +140,13 @@ pub fn deviations_runs(
 pub fn deviations_filled(
     y: std::borrow::Cow<[f64]>,
     segments: &crate::core::segments::Segments,
-    min_fill: f64,
+    rule: crate::core::segments::FillRule,
     rate_hz: f64,
     units: Unit,
     ests: &[FamilyEstimator],
     ms: &[usize],
 ) -> Vec<Deviation> {
-    use crate::core::allan::{FilledRun, fill_need, noise_id_filled, noise_type_at};
+    use crate::core::allan::{FilledRun, filled_noise_type, white_variance};
     let runs = segments.runs(y.len());
     let tau0 = 1.0 / rate_hz;
     let hadamard =
@@ -169,6 +169,7 @@ pub fn deviations_filled(
     } else {
         vec![]
     };
+    let white = white_variance(&filled);
     ests.iter()
         .map(|&e| {
             if !hadamard(&e) {
@@ -178,7 +179,6 @@ pub fn deviations_filled(
             let mut carried: Vec<Option<i32>> = vec![None; filled.len()];
             let mut per_run: Vec<Vec<FamilyPoint>> = vec![Vec::new(); filled.len()];
             for &m in ms {
-                let need = fill_need(m, min_fill);
                 let stride = if overlapping { 1 } else { m };
                 let tau = m as f64 * tau0;
                 for (ri, r) in filled.iter().enumerate() {
@@ -186,6 +186,8 @@ pub fn deviations_filled(
                     if span < 3 * m + 1 {
                         continue;
                     }
+                    let alpha = filled_noise_type(std::slice::from_ref(r), m, rule, carried[ri]);
+                    let (need, white_m) = rule.at(m, alpha, white);
                     let (mut s, mut terms) = (0.0f64, 0usize);
                     for k in (0..=span - 3 * m).step_by(stride) {
                         if let (Some(a), Some(b), Some(c)) = (
@@ -193,22 +195,24 @@ pub fn deviations_filled(
                             r.mean(k + m, m, need),
                             r.mean(k + 2 * m, m, need),
                         ) {
-                            s += (c - 2.0 * b + a).powi(2);
+                            s += (c - 2.0 * b + a).powi(2)
+                                - white_m
+                                    * (r.excess(k, m)
+                                        + 4.0 * r.excess(k + m, m)
+                                        + r.excess(k + 2 * m, m));
                             terms += 1;
                         }
                     }
                     if terms == 0 {
                         continue;
                     }
-                    let (id, means) = noise_id_filled(std::slice::from_ref(r), m, need);
-                    let alpha = noise_type_at(id, means, carried[ri]);
                     carried[ri] = Some(alpha);
                     let n_phase = if overlapping {
                         terms + 3 * m
                     } else {
                         (terms + 2) * m + 1
                     };
-                    let value = (s / (6.0 * terms as f64)).sqrt();
+                    let value = (s / (6.0 * terms as f64)).max(0.0).sqrt();
                     let mut p = FamilyPoint::unrated(m, tau, terms, value, Some(alpha));
                     p.edf = crate::core::allan::edf::edf_greenhall_d(
                         alpha,

@@ -224,7 +224,7 @@ fn run_allan(
             crate::core::noise::family::deviations_filled(
                 d,
                 &segments,
-                crate::core::segments::MIN_FILL,
+                crate::core::segments::FillRule::default(),
                 rate_hz,
                 units,
                 &wanted,
@@ -253,7 +253,7 @@ fn run_allan(
             (None, d) if segments.has_holes() => allan::allan_deviation_filled(
                 &d,
                 &segments,
-                crate::core::segments::MIN_FILL,
+                crate::core::segments::FillRule::default(),
                 rate_hz,
                 units,
                 &opts,
