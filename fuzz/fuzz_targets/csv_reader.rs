@@ -33,6 +33,12 @@ fuzz_target!(|data: &[u8]| {
             let runs = s.runs();
             assert_eq!(runs.iter().map(|r| r.len).sum::<usize>(), s.samples.len());
             assert!(runs.windows(2).all(|w| w[1].start == w[0].start + w[0].len && w[1].at > w[0].end_at()));
+            // a run's holes (dropped cells) lie inside it and add up to its count
+            for r in &runs {
+                let h = s.segments.holes_in(r);
+                assert_eq!(h.iter().map(|h| h[1] as u64).sum::<u64>(), r.holes);
+                assert!(h.iter().all(|h| h[0] > r.start && h[0] < r.start + r.len && h[1] > 0));
+            }
             // and the gap-aware Allan report of them returns or refuses
             let _ = gyrolab::core::noise::allan_report(&s, &Default::default());
         }

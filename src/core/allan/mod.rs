@@ -1203,7 +1203,8 @@ pub fn noise_id_filled(runs: &[FilledRun], m: usize, need: u32) -> (Option<i32>,
 /// ([`crate::core::segments::FillRule::at`]): identified from the complete clusters where there
 /// are 30 or more with 15 neighbouring pairs ([`noise_id_of_gappy_means`]); else carried from the shorter τ where that was angle noise (α ≥ 1: a
 /// partial cluster's mean of angle noise carries an error that looks like white rate noise, so
-/// it cannot tell); else identified from the clusters that meet the minimum fill.
+/// it cannot tell); else identified from the clusters that meet the minimum fill. Angle noise is
+/// not identified at a τ longer than one where rate noise was.
 pub fn filled_noise_type(
     runs: &[FilledRun],
     m: usize,
@@ -1211,14 +1212,20 @@ pub fn filled_noise_type(
     last: Option<i32>,
 ) -> i32 {
     let (id, means) = noise_id_filled(runs, m, m as u32);
-    if id.is_some() {
-        return noise_type_at(id, means, last);
+    let alpha = if id.is_some() {
+        noise_type_at(id, means, last)
+    } else if rule.complete_for_angle_noise && last.is_some_and(|a| a >= 1) {
+        noise_type_at(None, 0, last)
+    } else {
+        let (id, means) = noise_id_filled(runs, m, fill_need(m, rule.min_fill));
+        noise_type_at(id, means, last)
+    };
+    // angle noise does not return at a longer τ once rate noise was seen at a shorter one (a
+    // false identification from few complete clusters would otherwise leave only those)
+    match last {
+        Some(l) if l < 1 && alpha >= 1 => l,
+        _ => alpha,
     }
-    if rule.complete_for_angle_noise && last.is_some_and(|a| a >= 1) {
-        return noise_type_at(None, 0, last);
-    }
-    let (id, means) = noise_id_filled(runs, m, fill_need(m, rule.min_fill));
-    noise_type_at(id, means, last)
 }
 
 /// As [`allan_deviation_runs`] for a series with dropped cells (holes inside its runs,
