@@ -856,6 +856,29 @@ pub fn pooled_edf(parts: &[(usize, Option<f64>)]) -> Option<f64> {
     (inv > 0.0).then(|| 1.0 / inv)
 }
 
+/// The curve of a series in runs from its points (the constant-series warning where it applies).
+fn curve_of(
+    y: &[f64],
+    points: Vec<AllanPoint>,
+    rate_hz: f64,
+    units: Unit,
+    opts: &AllanOptions,
+) -> AllanCurve {
+    let mut warnings = Vec::new();
+    if y.iter().all(|v| *v == y[0]) {
+        warnings.push(CONSTANT.into());
+    }
+    AllanCurve {
+        estimator: opts.estimator,
+        grid: opts.grid,
+        units,
+        rate_hz,
+        samples: y.len(),
+        points,
+        warnings,
+    }
+}
+
 /// As [`allan_deviation`] for a series whose samples lie in `runs` (time gaps and exclusions
 /// between them, [`crate::core::segments`]): every difference is of clusters wholly within one
 /// run, normalised by the count used; the jackknife groups pool each run's; the EDF pools each
@@ -943,19 +966,7 @@ pub fn allan_deviation_runs(
             opts.confidence,
         ));
     }
-    let mut warnings = Vec::new();
-    if y.iter().all(|v| *v == y[0]) {
-        warnings.push(CONSTANT.into());
-    }
-    Ok(AllanCurve {
-        estimator: opts.estimator,
-        grid: opts.grid,
-        units,
-        rate_hz,
-        samples: n,
-        points,
-        warnings,
-    })
+    Ok(curve_of(y, points, rate_hz, units, opts))
 }
 
 /// A run of a series with dropped cells laid on its grid: `s[k]` the sum of the present
@@ -1312,19 +1323,7 @@ pub fn allan_deviation_filled(
             opts.confidence,
         ));
     }
-    let mut warnings = Vec::new();
-    if y.iter().all(|v| *v == y[0]) {
-        warnings.push(CONSTANT.into());
-    }
-    Ok(AllanCurve {
-        estimator: opts.estimator,
-        grid: opts.grid,
-        units,
-        rate_hz,
-        samples: n,
-        points,
-        warnings,
-    })
+    Ok(curve_of(y, points, rate_hz, units, opts))
 }
 
 /// Direct Allan variance of a series with dropped cells, straight from the fill rule's
