@@ -1083,12 +1083,12 @@ fn filled_avar_groups(
     stride: usize,
     need: u32,
     white: f64,
-) -> (Vec<f64>, Vec<usize>) {
+) -> (Vec<f64>, Vec<usize>, f64) {
     let g = JACKKNIFE_GROUPS;
-    let (mut sums, mut counts) = (vec![0.0f64; g], vec![0usize; g]);
+    let (mut sums, mut counts, mut v2) = (vec![0.0f64; g], vec![0usize; g], 0.0f64);
     let span = run.span();
     if span < 2 * m {
-        return (sums, counts);
+        return (sums, counts, v2);
     }
     let starts = span - 2 * m + 1;
     let mf = m as f64;
@@ -1096,11 +1096,25 @@ fn filled_avar_groups(
         if let (Some(a), Some(b)) = (run.mean(k, m, need), run.mean(k + m, m, need)) {
             let d = mf * (b - a);
             let c = k * g / starts;
-            sums[c] += d * d - white * mf * mf * (run.excess(k, m) + run.excess(k + m, m));
+            let e = run.excess(k, m) + run.excess(k + m, m);
+            sums[c] += d * d - white * mf * mf * e;
             counts[c] += 1;
+            // the term's white variance relative to a complete pair's
+            v2 += (1.0 + mf / 2.0 * e).powi(2);
         }
     }
-    (sums, counts)
+    (sums, counts, v2)
+}
+
+/// The factor by which partial clusters lower a run's EDF: for terms whose white variances are
+/// v_i times a complete term's, the sum's EDF is (Σ v_i)²/Σ v_i² of the complete one's per term;
+/// with the white correction's mean removed, count/Σ v_i² (1 without partial clusters).
+pub fn fill_edf_factor(terms: usize, sum_v2: f64) -> f64 {
+    if sum_v2 > 0.0 {
+        (terms as f64 / sum_v2).min(1.0)
+    } else {
+        1.0
+    }
 }
 
 /// The non-overlapping cluster means at m, every filled run's in time order, NaN where a
@@ -1245,8 +1259,8 @@ pub fn filled_noise_type(
 /// ([`crate::core::segments::MIN_FILL`] by default); a difference counts where both its clusters
 /// do and lie within one run, normalised by the count used. The τ grid is
 /// [`tau_grid_runs`]' on the runs' grid spans; each run's EDF is Greenhall's for a gap-free
-/// series with as many terms (count + 2m phase points overlapping, (count + 1)·m + 1 not),
-/// pooled by [`pooled_edf`]; the noise type comes from the clusters that meet the rule.
+/// series with as many terms (count + 2m phase points overlapping, (count + 1)·m + 1 not), times
+/// [`fill_edf_factor`], pooled by [`pooled_edf`]; the noise type is [`filled_noise_type`]'s.
 pub fn allan_deviation_filled(
     y: &[f64],
     segments: &crate::core::segments::Segments,
@@ -1286,14 +1300,14 @@ pub fn allan_deviation_filled(
         let (mut sums, mut counts) = (vec![0.0f64; g], vec![0usize; g]);
         let mut per_run = Vec::with_capacity(filled.len());
         for r in &filled {
-            let (s, c) = filled_avar_groups(r, m, stride, need, white_m);
+            let (s, c, v2) = filled_avar_groups(r, m, stride, need, white_m);
             let terms: usize = c.iter().sum();
             for j in 0..g {
                 sums[j] += s[j];
                 counts[j] += c[j];
             }
             if terms > 0 {
-                per_run.push(terms);
+                per_run.push((terms, fill_edf_factor(terms, v2)));
             }
         }
         if per_run.is_empty() {
@@ -1302,7 +1316,7 @@ pub fn allan_deviation_filled(
         let groups = AvarGroups::from_sums(m, sums, counts);
         let parts: Vec<(usize, Option<f64>)> = per_run
             .iter()
-            .map(|&terms| {
+            .map(|&(terms, factor)| {
                 let n_phase = if overlapping {
                     terms + 2 * m
                 } else {
@@ -1310,7 +1324,7 @@ pub fn allan_deviation_filled(
                 };
                 let pairs = if overlapping { terms / m } else { terms }.max(1) as f64;
                 let e = edf::edf_greenhall(alpha, m, n_phase, overlapping).unwrap_or(pairs);
-                (terms, Some(e))
+                (terms, Some(e * factor))
             })
             .collect();
         let edf = pooled_edf(&parts);

@@ -135,8 +135,8 @@ pub fn deviations_runs(
 /// HDEV by the fill rule — each cluster's mean over its present samples, a third difference
 /// ȳ_{k+2m} − 2ȳ_{k+m} + ȳ_k counted where its three clusters hold at least `min_fill` of their
 /// cells and lie within one run, each run's EDF Greenhall's for a gap-free series with as many
-/// terms (count + 3m phase points overlapping, (count + 2)·m + 1 not), pooled by
-/// [`pool_runs`]; every other member on each run's samples in order ([`deviations_runs`]).
+/// terms (count + 3m phase points overlapping, (count + 2)·m + 1 not) times
+/// [`crate::core::allan::fill_edf_factor`], pooled by [`pool_runs`]; every other member on each run's samples in order ([`deviations_runs`]).
 pub fn deviations_filled(
     y: std::borrow::Cow<[f64]>,
     segments: &crate::core::segments::Segments,
@@ -188,19 +188,19 @@ pub fn deviations_filled(
                     }
                     let alpha = filled_noise_type(std::slice::from_ref(r), m, rule, carried[ri]);
                     let (need, white_m) = rule.at(m, alpha, white);
-                    let (mut s, mut terms) = (0.0f64, 0usize);
+                    let (mut s, mut terms, mut v2) = (0.0f64, 0usize, 0.0f64);
                     for k in (0..=span - 3 * m).step_by(stride) {
                         if let (Some(a), Some(b), Some(c)) = (
                             r.mean(k, m, need),
                             r.mean(k + m, m, need),
                             r.mean(k + 2 * m, m, need),
                         ) {
-                            s += (c - 2.0 * b + a).powi(2)
-                                - white_m
-                                    * (r.excess(k, m)
-                                        + 4.0 * r.excess(k + m, m)
-                                        + r.excess(k + 2 * m, m));
+                            let e =
+                                r.excess(k, m) + 4.0 * r.excess(k + m, m) + r.excess(k + 2 * m, m);
+                            s += (c - 2.0 * b + a).powi(2) - white_m * e;
                             terms += 1;
+                            // the term's white variance relative to a complete triple's
+                            v2 += (1.0 + m as f64 / 6.0 * e).powi(2);
                         }
                     }
                     if terms == 0 {
@@ -221,7 +221,8 @@ pub fn deviations_filled(
                         n_phase,
                         false,
                         overlapping,
-                    );
+                    )
+                    .map(|e| e * crate::core::allan::fill_edf_factor(terms, v2));
                     per_run[ri].push(p);
                 }
             }
