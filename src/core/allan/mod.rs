@@ -593,7 +593,7 @@ pub fn noise_id_runs(x: &[f64], runs: &[Run], m: usize) -> Option<i32> {
 }
 
 /// Riley & Greenhall's identification from the cluster means z (at least 30).
-fn noise_id_of_means(mut z: Vec<f64>) -> Option<i32> {
+fn noise_id_of_means(z: Vec<f64>) -> Option<i32> {
     let k = z.len();
     // d = 0: remove a linear trend first
     let kf = k as f64;
@@ -611,21 +611,37 @@ fn noise_id_of_means(mut z: Vec<f64>) -> Option<i32> {
         .enumerate()
         .map(|(i, v)| v - (icpt + slope * i as f64))
         .collect();
+    alpha_by_differencing(z, &detrended, lag1_acf, |_| true)
+}
+
+/// Riley & Greenhall's loop: from the lag-1 autocorrelation r₁ of the detrended means, ρ =
+/// r₁/(1 + r₁); below 0.25 (or after two differences) α = −2·round(ρ)… − 2d, else difference
+/// `z` once more (a linear trend only shifts the mean of the differences) and repeat. `acf` is
+/// the autocorrelation to use, `enough` whether a differenced series can still tell (None if
+/// not).
+fn alpha_by_differencing(
+    mut z: Vec<f64>,
+    detrended: &[f64],
+    acf: fn(&[f64]) -> f64,
+    enough: fn(&[f64]) -> bool,
+) -> Option<i32> {
     let mut d = 0;
-    let mut r1 = lag1_acf(&detrended);
+    let mut r1 = acf(detrended);
     loop {
         let rho = r1 / (1.0 + r1);
         if rho < 0.25 || d >= 2 {
             let a = (-(2.0 * rho).round() - 2.0 * d as f64) as i32;
             return Some(a.clamp(-2, 2));
         }
-        // difference once more (a linear trend only shifts the mean of the differences)
         for i in 0..z.len() - 1 {
             z[i] = z[i + 1] - z[i];
         }
         z.pop();
         d += 1;
-        r1 = lag1_acf(&z);
+        if !enough(&z) {
+            return None;
+        }
+        r1 = acf(&z);
     }
 }
 
@@ -1140,7 +1156,7 @@ fn filled_means(runs: &[FilledRun], m: usize, need: u32) -> Vec<f64> {
 /// present means at their places, the lag-1 autocorrelation from the pairs of present
 /// neighbours, differences only of present neighbours. None with fewer than 30 present means or
 /// 15 present pairs.
-fn noise_id_of_gappy_means(mut z: Vec<f64>) -> Option<i32> {
+fn noise_id_of_gappy_means(z: Vec<f64>) -> Option<i32> {
     if z.iter().all(|v| v.is_finite()) {
         return (z.len() >= 30).then(|| noise_id_of_means(z)).flatten();
     }
@@ -1171,24 +1187,14 @@ fn noise_id_of_gappy_means(mut z: Vec<f64>) -> Option<i32> {
         .enumerate()
         .map(|(i, v)| v - (ybar + slope * (i as f64 - tbar)))
         .collect();
-    let mut d = 0;
-    let mut r1 = lag1_acf_gappy(&detrended);
-    loop {
-        let rho = r1 / (1.0 + r1);
-        if rho < 0.25 || d >= 2 {
-            let a = (-(2.0 * rho).round() - 2.0 * d as f64) as i32;
-            return Some(a.clamp(-2, 2));
-        }
-        for i in 0..z.len() - 1 {
-            z[i] = z[i + 1] - z[i];
-        }
-        z.pop();
-        d += 1;
-        if pairs(&z) < 15 {
-            return None;
-        }
-        r1 = lag1_acf_gappy(&z);
-    }
+    alpha_by_differencing(z, &detrended, lag1_acf_gappy, |z| present_pairs(z) >= 15)
+}
+
+/// The pairs of neighbouring present (finite) values.
+fn present_pairs(z: &[f64]) -> usize {
+    z.windows(2)
+        .filter(|w| w[0].is_finite() && w[1].is_finite())
+        .count()
 }
 
 /// [`lag1_acf`] over the present (finite) values and the pairs of present neighbours.
