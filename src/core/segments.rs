@@ -369,6 +369,25 @@ impl Segments {
         &self.holes[lo..hi.max(lo)]
     }
 
+    /// Run `r` of the samples `y` laid on its grid: a sample at each cell, NaN in its holes.
+    pub fn grid_of(&self, y: &[f64], r: &Run) -> Vec<f64> {
+        let mut g = Vec::with_capacity(r.span());
+        let mut h = self.holes_in(r).iter().peekable();
+        for i in r.range() {
+            while let Some(&&[b, k]) = h.peek() {
+                if b > i {
+                    break;
+                }
+                if b == i {
+                    g.extend(std::iter::repeat_n(f64::NAN, k));
+                }
+                h.next();
+            }
+            g.push(y[i]);
+        }
+        g
+    }
+
     /// Whether some run holds dropped cells (the estimators' fill rule applies).
     pub fn has_holes(&self) -> bool {
         !self.holes.is_empty()

@@ -148,9 +148,141 @@ pub fn decimate(x: &[f64], k: usize) -> Vec<f64> {
         .collect()
 }
 
+/// The correlogram of a series in kept ranges ([`crate::core::segments`]): every lag product
+/// formed only between two present samples of one run at that grid lag — none across a time gap
+/// or an exclusion, none with a dropped cell. The mean is the kept samples'; the ACF is
+/// S_k / S_0 (S_k the sum of the lag-k products: statsmodels' `acf(missing='conservative')` on
+/// the series with NaN where samples are missing, which is [`correlogram`]'s 1/n convention
+/// when nothing is); the PACF is Durbin–Levinson on S_k / C_k (C_k the count of the lag-k
+/// products: `ywadjusted` with the pair count for n − k); the bands use the kept sample count.
+/// Refused where a lag up to `lags` has no product.
+pub fn correlogram_kept(
+    x: &[f64],
+    segments: &crate::core::segments::Segments,
+    lags: usize,
+) -> Result<Correlogram, CorrelationError> {
+    let n = x.len();
+    if n <= 2 * lags || n < 3 {
+        return Err(CorrelationError::TooShort { n, lags });
+    }
+    let mu = crate::core::allan::mean(x);
+    let (mut sums, mut counts) = (vec![0.0f64; lags + 1], vec![0usize; lags + 1]);
+    for r in segments.runs(n) {
+        let g: Vec<f64> = segments.grid_of(x, &r).iter().map(|v| v - mu).collect();
+        for k in 0..=lags.min(g.len().saturating_sub(1)) {
+            for (a, b) in g[..g.len() - k].iter().zip(&g[k..]) {
+                let p = a * b;
+                if p.is_finite() {
+                    sums[k] += p;
+                    counts[k] += 1;
+                }
+            }
+        }
+    }
+    if sums[0] <= 0.0 {
+        return Err(CorrelationError::Constant);
+    }
+    if counts.contains(&0) {
+        return Err(CorrelationError::TooShort { n, lags });
+    }
+    let acf = acf_from_sums(&sums);
+    let c: Vec<f64> = sums
+        .iter()
+        .zip(&counts)
+        .map(|(s, c)| s / *c as f64)
+        .collect();
+    let r: Vec<f64> = c.iter().map(|v| v / c[0]).collect();
+    let pacf = durbin_levinson(&r);
+    let nf = n as f64;
+    let mut bartlett = vec![0.0; lags + 1];
+    let mut cum = 0.0;
+    for k in 1..=lags {
+        bartlett[k] = 1.96 * ((1.0 + 2.0 * cum) / nf).sqrt();
+        cum += acf[k] * acf[k];
+    }
+    Ok(Correlogram {
+        acf,
+        pacf,
+        band: 1.96 / nf.sqrt(),
+        bartlett,
+        n,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_correlogram_of_kept_ranges_counts_only_products_within_them() {
+        use crate::core::segments::{Exclusions, Gap, Segments};
+        let mut rng = crate::core::simulate::Rng::new(9);
+        let n = 3000;
+        let mut prev = 0.0;
+        let y: Vec<f64> = (0..n)
+            .map(|_| {
+                prev = 0.7 * prev + rng.normal();
+                prev
+            })
+            .collect();
+        // one run: the gap-free correlogram
+        let one = correlogram_kept(&y, &Segments::default(), 20).unwrap();
+        let full = correlogram(&y, 20).unwrap();
+        for k in 0..=20 {
+            assert!((one.acf[k] - full.acf[k]).abs() < 1e-12);
+            assert!((one.pacf[k] - full.pacf[k]).abs() < 1e-12);
+        }
+        // two time gaps, holes, an exclusion: against every product enumerated on the grid
+        let gaps = [
+            Gap {
+                before: 700,
+                missing: 50,
+            },
+            Gap {
+                before: 2100,
+                missing: 3,
+            },
+        ];
+        let mut seg = Segments::with_gaps_and_holes(n, &gaps, &[[100, 2], [1500, 7], [2500, 1]]);
+        let mut x = y.clone();
+        seg.exclude(&mut x, &"4:5".parse::<Exclusions>().unwrap(), 100.0)
+            .unwrap();
+        let c = correlogram_kept(&x, &seg, 20).unwrap();
+        let grids: Vec<Vec<f64>> = seg
+            .runs(x.len())
+            .iter()
+            .map(|r| seg.grid_of(&x, r))
+            .collect();
+        assert!(grids.len() >= 4);
+        let mu = x.iter().sum::<f64>() / x.len() as f64;
+        let lag = |k: usize| {
+            let (mut s, mut c) = (0.0, 0usize);
+            for g in &grids {
+                for i in 0..g.len().saturating_sub(k) {
+                    if !g[i].is_nan() && !g[i + k].is_nan() {
+                        s += (g[i] - mu) * (g[i + k] - mu);
+                        c += 1;
+                    }
+                }
+            }
+            (s, c as f64)
+        };
+        let (s0, c0) = lag(0);
+        assert_eq!(c0 as usize, x.len());
+        let r: Vec<f64> = (0..=20).map(|k| lag(k).0 / lag(k).1 / (s0 / c0)).collect();
+        let pacf = durbin_levinson(&r);
+        for k in 0..=20 {
+            let want = lag(k).0 / s0;
+            assert!(
+                (c.acf[k] - want).abs() < 1e-12,
+                "acf {k}: {} vs {want}",
+                c.acf[k]
+            );
+            assert!((c.pacf[k] - pacf[k]).abs() < 1e-12, "pacf {k}");
+        }
+        // no product bridges a gap: the bridged ACF differs
+        assert!((c.acf[1] - correlogram(&x, 20).unwrap().acf[1]).abs() > 0.0);
+    }
 
     #[test]
     fn ar1_acf_and_pacf() {
