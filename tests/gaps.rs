@@ -820,3 +820,114 @@ fn the_window_and_the_command_line_inspect_alike() {
     assert_eq!(rep.channels[0].segments.excluded.len(), 1);
     assert!(s.inspect_ready().is_some());
 }
+
+/// Issue 32: the modelling branch of a log with a time gap works on its two kept runs — the
+/// ARMA likelihood the sum over the runs (each from its own stationary start), the ACF from the
+/// lag products within them, the run test without the segments that straddle the gap, Welch's
+/// segments inside the runs, the filters restarted after the gap — each against the same
+/// quantity computed here from the runs the CSV was written with.
+#[test]
+fn the_modelling_branch_of_a_log_with_a_gap_works_on_its_kept_runs() {
+    use gyrolab::core::session::analyze::analyze;
+    use gyrolab::core::session::settings::{Decimate, Settings};
+    use gyrolab::core::timeseries::arma::{Order, loglik, loglik_ranges};
+    let rate = 10.0;
+    let n = 6000;
+    let mut rng = Rng::new(77);
+    let mut prev = (0.0, 0.0);
+    let y: Vec<f64> = (0..n)
+        .map(|_| {
+            let e = rng.normal();
+            let v = 0.8 * prev.0 + e + 0.3 * prev.1;
+            prev = (v, e);
+            v
+        })
+        .collect();
+    let path = dir().join("arma_gap.csv");
+    // 600 samples (60 s) missing after 2500
+    let runs = csv_with_holes(&path, &y, rate, &[(2500, 3100)]);
+    assert_eq!(runs.len(), 2);
+    let series = load(&path, &LoadOptions::default()).unwrap();
+    let mut settings = Settings::default();
+    settings.model.preprocess = false;
+    settings.model.decimate = Decimate::By(1);
+    settings.model.arma_max = Order::new(1, 1);
+    let a = analyze(&series, &settings, None, None).unwrap();
+    assert_eq!(a.modelling.ranges, 2);
+    // mean only: z = y − mean, in the two runs
+    let x = &series.samples;
+    let mu = x.iter().sum::<f64>() / n as f64;
+    let z: Vec<f64> = x.iter().map(|v| v - mu).collect();
+    let close = |a: &[f64], b: &[f64], what: &str| {
+        assert_eq!(a.len(), b.len(), "{what}");
+        for (i, (u, v)) in a.iter().zip(b).enumerate() {
+            assert!(
+                (u - v).abs() <= 1e-10 * v.abs().max(1e-3),
+                "{what} {i}: {u} vs {v}"
+            );
+        }
+    };
+    let parts: Vec<&[f64]> = runs.iter().map(|r| &z[r.range()]).collect();
+    let fit = a
+        .arma
+        .fits
+        .iter()
+        .find(|f| f.order() == Order::new(1, 1))
+        .unwrap();
+    let want = loglik_ranges(&parts, &fit.ar, &fit.ma, false).unwrap();
+    assert!(
+        (fit.loglik - want.loglik).abs() < 1e-8,
+        "{} vs {}",
+        fit.loglik,
+        want.loglik
+    );
+    let bridged = loglik(&z, &fit.ar, &fit.ma, false).unwrap();
+    assert!((fit.loglik - bridged.loglik).abs() > 1e-6);
+    // the ACF at lag 1 from the products within the runs
+    let (mut s0, mut s1) = (0.0, 0.0);
+    for p in &parts {
+        s0 += p.iter().map(|v| v * v).sum::<f64>();
+        s1 += p.windows(2).map(|w| w[0] * w[1]).sum::<f64>();
+    }
+    assert!(
+        (a.acf[1] - s1 / s0).abs() < 1e-12,
+        "{} vs {}",
+        a.acf[1],
+        s1 / s0
+    );
+    // 20 segments of 330 cells on the 6600-cell grid: 7 (2310–2640), 8 and 9 (–3300) straddle
+    assert_eq!((a.stationarity.segments, a.stationarity.dropped), (17, 3));
+    // Welch inside the runs
+    let psd = a.psd_modelling.as_ref().unwrap();
+    let direct = gyrolab::core::spectrum::welch_ranges(
+        &z,
+        &runs.iter().map(|r| r.range()).collect::<Vec<_>>(),
+        rate,
+        series.units,
+        &Default::default(),
+    )
+    .unwrap();
+    close(&psd.psd, &direct.psd, "PSD");
+    assert_eq!(psd.ranges, 2);
+    // the Kalman filter starts afresh after the gap: its output there is the filter's on the
+    // second run alone
+    let t = a.traces.as_ref().unwrap();
+    let sel = a
+        .arma
+        .fits
+        .iter()
+        .find(|f| f.order() == a.arma.selected)
+        .unwrap();
+    let ks = gyrolab::core::filter::kalman::KalmanSettings {
+        form: a.kalman.form,
+        r: a.kalman.r,
+        q_scale: a.kalman.q_scale,
+        init: gyrolab::core::filter::kalman::KalmanInit::Paper,
+    };
+    let second = gyrolab::core::filter::kalman::kalman_filter(parts[1], &sel.model(), &ks).unwrap();
+    close(
+        &t.kalman[runs[1].start..runs[1].start + 50],
+        &second.filtered[..50],
+        "Kalman after the gap",
+    );
+}

@@ -1275,3 +1275,105 @@ fn the_top_bar_changes_settings_through_commands() {
     h.run();
     assert!(h.state().show_teach);
 }
+
+/// Issue 32: a drag across the raw trace (with "drag to exclude" ticked) leaves that range out:
+/// the side panel lists it, the kept duration and the noise terms change, the Allan curve, the
+/// ACF and the spectrum are drawn anew; putting it back restores them. A click (a drag of zero
+/// width), a drag over the excluded range and one outside the data change nothing or join.
+#[test]
+fn a_drag_on_the_traces_excludes_a_range_and_putting_it_back_restores_it() {
+    let mut h = harness(app_with(Some(small_log())));
+    h.state_mut().settings.tab = Tab::Traces;
+    h.run();
+    // what the tabs draw, and what the session says
+    let drawn = |h: &mut egui_kittest::Harness<'_, GyrolabApp>| {
+        let mut figs = Vec::new();
+        for tab in [Tab::Allan, Tab::Correlation, Tab::Spectrum] {
+            h.state_mut().settings.tab = tab;
+            h.run();
+            figs.push(
+                gyrolab::gui::plots::current_figures(h.state())
+                    .iter()
+                    .flat_map(|f| f.items.iter().flat_map(|i| i.points()))
+                    .collect::<Vec<_>>(),
+            );
+        }
+        h.state_mut().settings.tab = Tab::Traces;
+        h.run();
+        let s = h.state().session.as_ref().unwrap();
+        let n = s
+            .allan
+            .noise
+            .fit
+            .as_ref()
+            .and_then(|f| f.get(Term::N))
+            .and_then(|e| e.value);
+        (s.allan.allan.segments.kept_s, n, figs)
+    };
+    let (kept0, n0, figs0) = drawn(&mut h);
+    assert!((kept0 - 600.0).abs() < 0.1, "{kept0}");
+    h.get_by_label("drag to exclude").click();
+    h.run();
+    assert!(h.state().settings.drag_exclude);
+    // the raw trace lies under the checkbox row; drag across a third of its width
+    let cb = h.get_by_label("drag to exclude").rect();
+    let (y, x0, x1) = (cb.bottom() + 120.0, cb.left() + 150.0, cb.left() + 450.0);
+    let drag = |h: &mut egui_kittest::Harness<'_, GyrolabApp>, a: f32, b: f32| {
+        h.hover_at(egui::pos2(a, y));
+        h.run();
+        h.drag_at(egui::pos2(a, y));
+        h.run();
+        for k in 1..=4 {
+            h.hover_at(egui::pos2(a + (b - a) * k as f32 / 4.0, y));
+            h.run();
+        }
+        h.drop_at(egui::pos2(b, y));
+        h.run();
+    };
+    drag(&mut h, x0, x1);
+    let ex = h.state().session.as_ref().unwrap().form.exclude.clone();
+    let parsed: gyrolab::core::segments::Exclusions = ex.parse().unwrap();
+    assert_eq!(parsed.0.len(), 1, "{ex:?}; {:?}", h.state().info);
+    let [a, b] = parsed.0[0];
+    assert!(a > 0.0 && b > a + 30.0 && b < 600.0, "{a}–{b}");
+    let (kept1, n1, figs1) = drawn(&mut h);
+    assert!(
+        (kept1 - (600.0 - (b - a))).abs() < 0.1,
+        "{kept1} after excluding {a}–{b}"
+    );
+    assert_ne!(n1, n0, "the noise terms follow the exclusion");
+    for (i, (f0, f1)) in figs0.iter().zip(&figs1).enumerate() {
+        assert_ne!(f0, f1, "tab {i} is drawn anew");
+    }
+    // the side panel lists the range
+    h.get_by_label_contains(&format!("{a}–{b} s ("));
+    // a click (zero width) changes nothing, and says why
+    h.hover_at(egui::pos2(x1 + 50.0, y));
+    h.run();
+    h.drag_at(egui::pos2(x1 + 50.0, y));
+    h.run();
+    h.drop_at(egui::pos2(x1 + 50.0, y));
+    h.run();
+    assert_eq!(h.state().session.as_ref().unwrap().form.exclude, ex);
+    // a drag over the excluded range joins it; the core rules for one outside the data are
+    // tested with the exclusion list (segments::tests)
+    drag(&mut h, x0 + 50.0, x1 + 100.0);
+    let joined: gyrolab::core::segments::Exclusions = h
+        .state()
+        .session
+        .as_ref()
+        .unwrap()
+        .form
+        .exclude
+        .parse()
+        .unwrap();
+    assert_eq!(joined.0.len(), 1, "{joined:?}");
+    assert!(joined.0[0][0] == a && joined.0[0][1] > b, "{joined:?}");
+    // put back: the log as it was
+    h.get_by_label("put back").click();
+    h.run();
+    assert!(h.state().session.as_ref().unwrap().form.exclude.is_empty());
+    let (kept2, n2, figs2) = drawn(&mut h);
+    assert_eq!((kept2, n2), (kept0, n0));
+    assert_eq!(figs2, figs0);
+}

@@ -226,3 +226,95 @@ fn the_five_term_psd_of_the_truth_lies_in_the_welch_band() {
     let top = p.psd.iter().fold(0.0f64, |m, v| m.max(*v));
     assert!(top < 1e-12 * ramp_power, "{top} vs {ramp_power}");
 }
+
+/// Welch over kept ranges (segments placed on each range alone, none across a gap) against
+/// scipy.signal.welch run on each range and averaged with its segment count as the weight
+/// (tests/data/welch_ranges_reference.py, which names its scipy version).
+#[test]
+fn welch_over_kept_ranges_equals_scipy_on_each_range_averaged_by_segment() {
+    use gyrolab::core::spectrum::welch_ranges;
+    let p =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/welch_ranges_reference.json");
+    let r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap();
+    let x = synthetic(r["n"].as_u64().unwrap() as usize);
+    let fs = r["rate_hz"].as_f64().unwrap();
+    let ranges: Vec<std::ops::Range<usize>> = r["ranges"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v[0].as_u64().unwrap() as usize..v[1].as_u64().unwrap() as usize)
+        .collect();
+    for case in r["cases"].as_array().unwrap() {
+        let seg = case["segment"].as_u64().unwrap() as usize;
+        let over = case["overlap"].as_u64().unwrap() as f64;
+        let opts = WelchOptions {
+            segment: Some(seg),
+            overlap: over / seg as f64,
+            window: case["window"].as_str().unwrap().parse::<Window>().unwrap(),
+            detrend: case["detrend"]
+                .as_str()
+                .unwrap()
+                .parse::<Detrend>()
+                .unwrap(),
+        };
+        let p = welch_ranges(&x, &ranges, fs, Unit::DegPerS, &opts).unwrap();
+        let per: Vec<usize> = serde_json::from_value(case["segments_per_range"].clone()).unwrap();
+        assert_eq!(p.averages, per.iter().sum::<usize>(), "{case:?}");
+        assert_eq!(p.ranges, per.iter().filter(|k| **k > 0).count());
+        let want: Vec<f64> = serde_json::from_value(case["psd"].clone()).unwrap();
+        assert_eq!(p.psd.len(), want.len());
+        let peak = want.iter().cloned().fold(0.0, f64::max);
+        for (i, (a, b)) in p.psd.iter().zip(&want).enumerate() {
+            assert!(
+                (a - b).abs() <= 1e-9 * b.abs().max(1e-6 * peak),
+                "{} seg {seg}: bin {i}: {a} vs scipy {b}",
+                case["window"]
+            );
+        }
+        // the whole series as one range differs: its segments cross the gaps
+        let joined = welch(&x, fs, Unit::DegPerS, &opts).unwrap();
+        assert!(joined.averages > p.averages);
+    }
+}
+
+/// Kept ranges all shorter than the segment: a clear error with a segment that fits; the EDF of
+/// segments in separate ranges counts no overlap between them.
+#[test]
+fn welch_says_which_segment_fits_when_every_kept_range_is_shorter() {
+    use gyrolab::core::spectrum::{SpectrumError, welch_edf, welch_edf_ranges, welch_ranges};
+    let x = synthetic(3000);
+    let ranges = [0..900, 1000..1700, 2000..3000];
+    let opts = WelchOptions {
+        segment: Some(2048),
+        ..Default::default()
+    };
+    let e = welch_ranges(&x, &ranges, 10.0, Unit::DegPerS, &opts).unwrap_err();
+    assert_eq!(
+        e,
+        SpectrumError::RangesTooShort {
+            ranges: 3,
+            longest: 1000,
+            suggested: Some(512)
+        }
+    );
+    assert!(e.to_string().contains("--segment 512"), "{e}");
+    // the default segment fits, and the suggested one works
+    let d = welch_ranges(&x, &ranges, 10.0, Unit::DegPerS, &Default::default()).unwrap();
+    assert!(d.segment <= 1000 && d.averages >= 3, "{d:?}");
+    let s = WelchOptions {
+        segment: Some(512),
+        ..Default::default()
+    };
+    assert_eq!(
+        welch_ranges(&x, &ranges, 10.0, Unit::DegPerS, &s)
+            .unwrap()
+            .averages,
+        2 + 1 + 2
+    );
+    let w = Window::Hann.coefficients(64);
+    // one range: Percival & Walden's form; separate single segments: 2 degrees each
+    assert!((welch_edf_ranges(&w, 32, &[7]) - welch_edf(&w, 32, 7)).abs() < 1e-12);
+    assert!((welch_edf_ranges(&w, 32, &[1, 1, 1]) - 6.0).abs() < 1e-12);
+    // three ranges of 3 hold fewer correlated pairs than one range of 9
+    assert!(welch_edf_ranges(&w, 32, &[3, 3, 3]) > welch_edf(&w, 32, 9));
+}

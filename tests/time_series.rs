@@ -472,6 +472,7 @@ fn diagnostics_equal_statsmodels_and_numpy_roots() {
             cancelling_pairs: 0,
             residuals: l.innovations,
             residual_f: l.innovation_f,
+            residual_starts: l.range_starts,
         };
         let std = standardised_residuals(&fit);
         for k in 0..5 {

@@ -71,6 +71,32 @@ fuzz_target!(|data: &[u8]| {
             let _ = holed.exclude(&e);
         }
         let _ = gyrolab::core::noise::allan_report(&holed, &all);
+        // the rest of the method on the kept runs: Welch inside them, the modelling branch
+        let _ = gyrolab::core::spectrum::welch_series(&holed, &Default::default());
+        let ms = ModelSettings {
+            arma_max: Order { p: 1, q: 1 },
+            segments: 4,
+            lags: 5,
+            ljung_box_lags: 6,
+            ..Default::default()
+        };
+        if let Ok(r) = gyrolab::core::session::analyze(&holed, &gyrolab::core::session::Settings { model: ms, ..Default::default() }, None, None) {
+            let json = serde_json::to_string(&r).unwrap_or_default();
+            assert!(!json.contains("NaN") && !json.contains("inf"));
+            let t = r.traces.as_ref().unwrap();
+            assert_eq!(t.kalman.len(), t.modelling.len());
+            assert_eq!(t.lowpass.len(), t.modelling.len());
+        }
+    }
+    // a drag on the traces with any two ends over any log: a range inside the log, or refused
+    // with the list unchanged
+    if samples.len() >= 4 {
+        let mut ex = gyrolab::core::segments::Exclusions(vec![[1.0, 2.0]]);
+        let before = ex.clone();
+        match ex.add_dragged(samples[0], samples[1], samples[2], samples[3]) {
+            Ok((r, _)) => assert!(r[0] >= 0.0 && r[1] > r[0] && r[1].is_finite() && r[1] <= samples[2].max(2.0)),
+            Err(_) => assert_eq!(ex, before),
+        }
     }
     if let Ok(r) = gyrolab::core::noise::allan_report(&series, &all) {
         assert_eq!(r.deviations.len(), 12);

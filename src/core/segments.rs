@@ -201,6 +201,59 @@ pub fn find_gaps(times: &[f64], period: f64) -> Vec<Gap> {
     gaps
 }
 
+/// Sample index ↔ grid position of a series in runs, in O(log n) each way (the traces draw
+/// every sample at its time): [`Segments::grid_map`].
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct GridMap {
+    n: usize,
+    /// each run's first sample and its grid position
+    starts: Vec<usize>,
+    ats: Vec<u64>,
+    /// each hole's sample (`before`) and the cells of every hole up to and including it
+    hole_before: Vec<usize>,
+    hole_cum: Vec<u64>,
+}
+
+impl GridMap {
+    /// The number of samples mapped.
+    pub fn len(&self) -> usize {
+        self.n
+    }
+    pub fn is_empty(&self) -> bool {
+        self.n == 0
+    }
+    /// The grid position of sample `i` (`i` past the end: one past the last sample's).
+    pub fn position(&self, i: usize) -> u64 {
+        if self.starts.is_empty() {
+            return i as u64;
+        }
+        let i = i.min(self.n);
+        let r = self.starts.partition_point(|s| *s <= i).saturating_sub(1);
+        let cum = |x: usize| {
+            let k = self.hole_before.partition_point(|b| *b <= x);
+            if k == 0 { 0 } else { self.hole_cum[k - 1] }
+        };
+        self.ats[r] + (i - self.starts[r]) as u64 + cum(i) - cum(self.starts[r])
+    }
+    /// The run (0-based, in time order) that sample `i` belongs to.
+    pub fn run_of(&self, i: usize) -> usize {
+        self.starts.partition_point(|s| *s <= i).saturating_sub(1)
+    }
+    /// The first sample at or after grid position `p` (`len()` if none).
+    pub fn index_at(&self, p: u64) -> usize {
+        let (mut lo, mut hi) = (0usize, self.n);
+        while lo < hi {
+            let mid = lo + (hi - lo) / 2;
+            if self.position(mid) < p {
+                lo = mid + 1;
+            } else {
+                hi = mid;
+            }
+        }
+        lo
+    }
+}
+
 /// Ranges of a log to leave out, in seconds from its first sample, half-open [start, end).
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Exclusions(pub Vec<[f64; 2]>);
@@ -218,6 +271,14 @@ pub enum SegmentError {
     Empty { start: f64, end: f64 },
     #[error("the exclusions leave no sample of the log")]
     NothingLeft,
+    #[error(
+        "a range narrower than one sample ({width_s} s) excludes nothing: drag across the samples to leave out"
+    )]
+    TooNarrow { width_s: f64 },
+    #[error("the range {start}:{end} s lies outside the log (0 to {span_s} s): nothing to exclude")]
+    OutsideData { start: f64, end: f64, span_s: f64 },
+    #[error("there is no exclusion number {0}")]
+    NoSuchExclusion(usize),
 }
 
 impl std::str::FromStr for Exclusions {
@@ -256,6 +317,72 @@ impl Exclusions {
         self.0.is_empty()
     }
 
+    /// Adds a range dragged on the traces, its ends `a`, `b` (s from the first sample) in either
+    /// order, to a log `span_s` long sampled every `period_s`: the ends go out to the sample
+    /// cells they touch and in to the log's span; a range outside the log, or narrower than
+    /// one sample, is refused and the list kept as it was. An overlap with a range already in
+    /// the list joins the two. Returns the range added (after the joining) and the sentence
+    /// that says so.
+    pub fn add_dragged(
+        &mut self,
+        a: f64,
+        b: f64,
+        span_s: f64,
+        period_s: f64,
+    ) -> Result<([f64; 2], String), SegmentError> {
+        let (lo, hi) = (a.min(b), a.max(b));
+        if !(lo.is_finite() && hi.is_finite() && period_s > 0.0 && span_s > 0.0) {
+            return Err(SegmentError::Empty { start: a, end: b });
+        }
+        if hi <= 0.0 || lo >= span_s {
+            return Err(SegmentError::OutsideData {
+                start: lo,
+                end: hi,
+                span_s,
+            });
+        }
+        if hi - lo < period_s {
+            return Err(SegmentError::TooNarrow { width_s: hi - lo });
+        }
+        let start = ((lo / period_s).floor() * period_s).max(0.0);
+        let end = ((hi / period_s).ceil() * period_s).min(span_s);
+        // printed to the period's decimals (0.01 s: 12.35, not 12.350000000000001)
+        let digits = (-period_s.log10()).ceil().clamp(0.0, 12.0) as usize;
+        let round = |v: f64| format!("{v:.digits$}").parse::<f64>().unwrap_or(v);
+        let (start, end) = (round(start), round(end).min(span_s));
+        if !(start.is_finite() && end.is_finite() && end > start) {
+            return Err(SegmentError::TooNarrow { width_s: hi - lo });
+        }
+        let before = self.0.len();
+        self.0.push([start, end]);
+        let (merged, _) = self.merged();
+        let joined = merged.len() < before + 1;
+        self.0 = merged;
+        let r = self
+            .0
+            .iter()
+            .copied()
+            .find(|r| r[0] <= start && end <= r[1])
+            .unwrap_or([start, end]);
+        let text = if joined {
+            format!(
+                "excluded {start}–{end} s, joined with an overlapping exclusion: {}–{} s",
+                r[0], r[1]
+            )
+        } else {
+            format!("excluded {start}–{end} s")
+        };
+        Ok((r, text))
+    }
+
+    /// Takes the `i`-th range (in the list's order) out of the list.
+    pub fn remove(&mut self, i: usize) -> Result<[f64; 2], SegmentError> {
+        if i >= self.0.len() {
+            return Err(SegmentError::NoSuchExclusion(i));
+        }
+        Ok(self.0.remove(i))
+    }
+
     /// The ranges sorted, overlapping ones merged, with a warning for each merge.
     pub fn merged(&self) -> (Vec<[f64; 2]>, Vec<String>) {
         let mut v = self.0.clone();
@@ -280,6 +407,18 @@ impl Exclusions {
             }
         }
         (out, warnings)
+    }
+}
+
+/// The list as `--exclude` reads it (`0:600,3600:3700`).
+impl std::fmt::Display for Exclusions {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let parts: Vec<String> = self
+            .0
+            .iter()
+            .map(|r| format!("{}:{}", r[0], r[1]))
+            .collect();
+        f.write_str(&parts.join(","))
     }
 }
 
@@ -362,6 +501,27 @@ impl Segments {
         }
     }
 
+    /// A mask of the runs `runs` (in time order, samples consecutive from 0) with the dropped
+    /// cells `holes` ([before, count], ascending, each inside its run and counted in its
+    /// `Run::holes`); the cells between runs are gaps. A decimated series' mask
+    /// ([`crate::core::timeseries::correlation::decimate_kept`]).
+    pub fn from_runs(runs: Vec<Run>, holes: Vec<[usize; 2]>) -> Segments {
+        if runs.len() <= 1 && runs.first().is_none_or(|r| r.at == 0) && holes.is_empty() {
+            return Segments::default();
+        }
+        let gaps = runs
+            .windows(2)
+            .filter(|w| w[1].at > w[0].end_at())
+            .map(|w| [w[0].end_at(), w[1].at])
+            .collect();
+        Segments {
+            runs,
+            gaps,
+            holes,
+            ..Segments::default()
+        }
+    }
+
     /// The holes (dropped cells, [before, count]) inside run `r`.
     pub fn holes_in(&self, r: &Run) -> &[[usize; 2]] {
         let lo = self.holes.partition_point(|h| h[0] <= r.start);
@@ -386,6 +546,81 @@ impl Segments {
             g.push(y[i]);
         }
         g
+    }
+
+    /// The sample ranges of a series of `n` samples that are contiguous in time: the runs split
+    /// at their holes. Welch's segments and the low-pass filter live inside one of them.
+    pub fn pieces(&self, n: usize) -> Vec<std::ops::Range<usize>> {
+        let mut out = Vec::new();
+        for r in self.runs(n) {
+            let mut from = r.start;
+            for &[b, _] in self.holes_in(&r) {
+                if b > from {
+                    out.push(from..b);
+                }
+                from = b;
+            }
+            if r.start + r.len > from {
+                out.push(from..r.start + r.len);
+            }
+        }
+        out
+    }
+
+    /// The map between sample indices and grid positions of a series of `n` samples.
+    pub fn grid_map(&self, n: usize) -> GridMap {
+        if self.is_contiguous() {
+            return GridMap {
+                n,
+                ..GridMap::default()
+            };
+        }
+        let runs = self.runs(n);
+        let mut cum = 0u64;
+        GridMap {
+            n,
+            starts: runs.iter().map(|r| r.start).collect(),
+            ats: runs.iter().map(|r| r.at).collect(),
+            hole_before: self.holes.iter().map(|h| h[0]).collect(),
+            hole_cum: self
+                .holes
+                .iter()
+                .map(|h| {
+                    cum += h[1] as u64;
+                    cum
+                })
+                .collect(),
+        }
+    }
+
+    /// One past the last kept sample's grid position (the log's length on the grid) of a
+    /// series of `n` samples.
+    pub fn grid_len(&self, n: usize) -> u64 {
+        self.runs(n).last().map(|r| r.end_at()).unwrap_or(0)
+    }
+
+    /// Each sample's grid position (samples since the first sample's time) in a series of `n`
+    /// samples: its time is position / rate.
+    pub fn positions(&self, n: usize) -> Vec<u64> {
+        let mut out = Vec::with_capacity(n);
+        for r in self.runs(n) {
+            let mut at = r.at;
+            let mut h = self.holes_in(&r).iter().peekable();
+            for i in r.range() {
+                while let Some(&&[b, k]) = h.peek() {
+                    if b > i {
+                        break;
+                    }
+                    if b == i {
+                        at += k as u64;
+                    }
+                    h.next();
+                }
+                out.push(at);
+                at += 1;
+            }
+        }
+        out
     }
 
     /// Whether some run holds dropped cells (the estimators' fill rule applies).
@@ -805,6 +1040,19 @@ mod tests {
         let mut s = Segments::with_gaps_and_holes(10, &[], &[[3, 1], [6, 2]]);
         let r = s.runs(10);
         assert_eq!((r[0].span(), r[0].end_at()), (13, 13));
+        // the contiguous pieces and each sample's cell, as the comment above lays them out
+        assert_eq!(s.pieces(10), vec![0..3, 3..6, 6..10]);
+        assert_eq!(s.positions(10), vec![0, 1, 2, 4, 5, 6, 9, 10, 11, 12]);
+        let m = s.grid_map(10);
+        let by_map: Vec<u64> = (0..10).map(|i| m.position(i)).collect();
+        assert_eq!(by_map, s.positions(10));
+        // the first sample at or after each cell: a hole's cells map to the sample after it
+        assert_eq!(
+            (0..14).map(|p| m.index_at(p)).collect::<Vec<_>>(),
+            vec![0, 1, 2, 3, 3, 4, 5, 6, 6, 6, 7, 8, 9, 10]
+        );
+        assert_eq!(s.grid_len(10), 13);
+        assert!((0..10).all(|i| m.run_of(i) == 0));
         let mut y: Vec<f64> = (0..10).map(|i| i as f64).collect();
         // grid 5 (sample 4) left out at 1 Hz: the run splits there, both holes stay
         s.exclude(&mut y, &"5:6".parse().unwrap(), 1.0).unwrap();
@@ -870,5 +1118,46 @@ mod tests {
         let all: Exclusions = "0:100".parse().unwrap();
         assert_eq!(s.exclude(&mut y, &all, 1.0), Err(SegmentError::NothingLeft));
         assert_eq!(y.len(), 12, "a refused exclusion changes nothing");
+    }
+
+    /// Ranges dragged on the traces: sorted onto the sample cells, clamped to the log, joined
+    /// with what they overlap; a click, or a drag outside the log, changes nothing.
+    #[test]
+    fn dragged_ranges_are_added_clamped_joined_or_refused() {
+        let mut e = Exclusions::default();
+        // reversed drag, ends between samples at 100 Hz
+        let (r, _) = e.add_dragged(12.345, 10.001, 3600.0, 0.01).unwrap();
+        assert_eq!(r, [10.0, 12.35]);
+        // over the end of the log: clamped
+        let (r, _) = e.add_dragged(3590.0, 4000.0, 3600.0, 0.01).unwrap();
+        assert_eq!(r, [3590.0, 3600.0]);
+        // over an existing exclusion: joined
+        let (r, text) = e.add_dragged(11.0, 20.0, 3600.0, 0.01).unwrap();
+        assert_eq!(r, [10.0, 20.0]);
+        assert!(text.contains("joined"), "{text}");
+        assert_eq!(e.0, vec![[10.0, 20.0], [3590.0, 3600.0]]);
+        // a click, outside the log, not finite: refused, the list unchanged
+        let before = e.clone();
+        assert!(matches!(
+            e.add_dragged(5.0, 5.004, 3600.0, 0.01),
+            Err(SegmentError::TooNarrow { .. })
+        ));
+        assert!(matches!(
+            e.add_dragged(-50.0, -1.0, 3600.0, 0.01),
+            Err(SegmentError::OutsideData { .. })
+        ));
+        assert!(matches!(
+            e.add_dragged(3700.0, 3800.0, 3600.0, 0.01),
+            Err(SegmentError::OutsideData { .. })
+        ));
+        assert!(e.add_dragged(f64::NAN, 1.0, 3600.0, 0.01).is_err());
+        assert_eq!(e, before);
+        // the list reads back as --exclude writes it, and loses a range by its number
+        let text = e.to_string();
+        assert_eq!(text, "10:20,3590:3600");
+        assert_eq!(text.parse::<Exclusions>().unwrap(), e);
+        assert_eq!(e.remove(0).unwrap(), [10.0, 20.0]);
+        assert_eq!(e.remove(5), Err(SegmentError::NoSuchExclusion(5)));
+        assert_eq!(e.0, vec![[3590.0, 3600.0]]);
     }
 }

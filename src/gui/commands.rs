@@ -57,6 +57,11 @@ pub enum Command {
     DismissInfo,
     /// the Teach view's envelope of its sliders' terms
     StartEnvelope,
+    /// a range dragged on the traces (s from the first sample, either order) left out, and
+    /// the log read again
+    Exclude([f64; 2]),
+    /// the n-th excluded range put back, and the log read again
+    Include(usize),
 }
 
 /// What the top bar chooses for the Allan plot: the estimator, the τ grid and the overlaid
@@ -194,6 +199,13 @@ impl GyrolabApp {
             Command::ShowTeach(on) => self.show_teach = on,
             Command::DismissError => self.error = None,
             Command::DismissInfo => self.info = None,
+            Command::Exclude([a, b]) => self.edit_exclusions(|ex, span, period| {
+                ex.add_dragged(a, b, span, period).map(|(_, text)| text)
+            }),
+            Command::Include(i) => self.edit_exclusions(|ex, _, _| {
+                ex.remove(i)
+                    .map(|r| format!("{}–{} s put back", r[0], r[1]))
+            }),
             Command::StartEnvelope => self.start_envelope(),
             Command::CancelJob => {
                 // every running job stops at its next check; whatever it would still send is
@@ -232,5 +244,48 @@ impl GyrolabApp {
         let mut form = LoadForm::new(path);
         form.rate = spec.rate_hz.to_string();
         self.start_load_after(form, Some(spec), Some(prepare));
+    }
+}
+
+impl GyrolabApp {
+    /// Edits the open log's exclusions with `edit` (given the list, the log's span and its
+    /// sample period, in s) and reads the log again; an edit core refuses leaves the list and
+    /// the data as they were and says why.
+    fn edit_exclusions(
+        &mut self,
+        edit: impl FnOnce(
+            &mut crate::core::segments::Exclusions,
+            f64,
+            f64,
+        ) -> Result<String, crate::core::segments::SegmentError>,
+    ) {
+        let Some(s) = &mut self.session else { return };
+        let series = s.series();
+        let n = series.samples.len();
+        let report = series.segments.report(n, series.rate_hz);
+        // the whole log's span: its kept runs', or an exclusion's at its end
+        let span = report
+            .excluded
+            .iter()
+            .chain(&report.kept)
+            .chain(&report.gaps)
+            .map(|r| r[1])
+            .fold(0.0f64, f64::max);
+        let period = 1.0 / series.rate_hz;
+        let mut ex: crate::core::segments::Exclusions = match s.form.exclude.parse() {
+            Ok(e) => e,
+            Err(e) => {
+                self.error = Some(format!("exclude: {e}"));
+                return;
+            }
+        };
+        match edit(&mut ex, span, period) {
+            Ok(text) => {
+                s.form.exclude = ex.to_string();
+                self.info = Some(text);
+                self.apply(Command::Reload);
+            }
+            Err(e) => self.info = Some(e.to_string()),
+        }
     }
 }

@@ -349,7 +349,7 @@ impl GyrolabApp {
             } else if self.session.is_none() {
                 panels::start_page(self, ui, &mut cmds);
             } else {
-                plots::central(self, ui);
+                plots::central(self, ui, &mut cmds);
             }
         });
         for c in cmds {

@@ -3,7 +3,7 @@
 //! and 5) and 10^k labels; linear axes get 1-2-5 ticks. Traces are min/max-decimated by core to
 //! the visible pixel width each frame.
 
-use super::{GyrolabApp, Tab};
+use super::{Command, GyrolabApp, Tab};
 use crate::core::allan::AllanPoint;
 use crate::core::figure::model::{Figure, Marker, Scale, Shape, linear_ticks, tick_label};
 use crate::core::figure::trace;
@@ -21,7 +21,7 @@ fn decade_label(m: GridMark, _r: &std::ops::RangeInclusive<f64>) -> String {
     }
 }
 
-pub(super) fn central(app: &mut GyrolabApp, ui: &mut egui::Ui) {
+pub(super) fn central(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec<Command>) {
     ui.horizontal(|ui| {
         for (t, name) in [
             (Tab::Allan, "Allan deviation"),
@@ -42,7 +42,7 @@ pub(super) fn central(app: &mut GyrolabApp, ui: &mut egui::Ui) {
     ui.separator();
     match app.settings.tab {
         Tab::Allan => allan_plot(app, ui),
-        Tab::Traces => traces(app, ui),
+        Tab::Traces => traces(app, ui, cmds),
         Tab::Correlation => correlation(app, ui),
         Tab::Stationarity => stationarity(app, ui),
         Tab::Spectrum => spectrum(app, ui),
@@ -106,7 +106,10 @@ pub fn current_figures(app: &GyrolabApp) -> Vec<Figure> {
             }
         }
         Tab::Traces => {
-            let full = (0.0, src.series.samples.len() as f64 / src.series.rate_hz);
+            let full = (
+                0.0,
+                src.series.segments.grid_len(src.series.samples.len()) as f64 / src.series.rate_hz,
+            );
             src.traces_with(
                 app.session.as_ref().map(|s| &s.raw_pyramid),
                 app.settings.overlay_traces,
@@ -323,6 +326,8 @@ pub(super) struct PlotOpts {
     /// plots sharing this id share their x axis
     pub link_x: Option<egui::Id>,
     pub hover: Option<Box<dyn Fn(f64) -> Option<String>>>,
+    /// a drag selects a range of x (shaded while it lasts) instead of panning
+    pub select_x: bool,
 }
 
 /// Draws a figure model: its default view, the grid of its axes' scales, the items in order,
@@ -334,6 +339,7 @@ impl Default for PlotOpts {
             height: None,
             link_x: None,
             hover: None,
+            select_x: false,
         }
     }
 }
@@ -344,6 +350,20 @@ pub(super) fn draw_figure(
     fg: Color32,
     opts: PlotOpts,
 ) -> egui_plot::PlotBounds {
+    draw_figure_selecting(ui, fig, fg, opts).0
+}
+
+/// As [`draw_figure`]; with `opts.select_x`, also the x range of a drag that ended this frame
+/// (its two ends, in the order dragged).
+pub(super) fn draw_figure_selecting(
+    ui: &mut egui::Ui,
+    fig: &Figure,
+    fg: Color32,
+    opts: PlotOpts,
+) -> (egui_plot::PlotBounds, Option<[f64; 2]>) {
+    let select_x = opts.select_x;
+    let drag_id = egui::Id::unique(("gyrolab x selection", fig.name.as_str()));
+    let drag_from: Option<f64> = ui.data(|d| d.get_temp(drag_id));
     use crate::core::figure::Corner as C;
     let corner = match fig.legend_corner {
         C::LeftTop => egui_plot::Corner::LeftTop,
@@ -416,7 +436,24 @@ pub(super) fn draw_figure(
             hover(x)
         });
     }
-    plot.show(ui, |pui| {
+    if select_x {
+        plot = plot.allow_drag(false).allow_boxed_zoom(false);
+    }
+    let selection_color = color(crate::core::figure::EXCLUDED_COLOR);
+    let shown = plot.show(ui, |pui| {
+        if let (true, Some(from), Some(at)) = (select_x, drag_from, pui.pointer_coordinate()) {
+            let b = pui.plot_bounds();
+            let (lo, hi) = (b.min()[1], b.max()[1]);
+            let x = [from.min(at.x), from.max(at.x)];
+            pui.add(FilledArea::new("", &x, &[lo, lo], &[hi, hi]).fill_color(
+                Color32::from_rgba_unmultiplied(
+                    selection_color.r(),
+                    selection_color.g(),
+                    selection_color.b(),
+                    90,
+                ),
+            ));
+        }
         for it in &fig.items {
             let name = it.label.clone().unwrap_or_default();
             let col = paint(it.color);
@@ -483,11 +520,29 @@ pub(super) fn draw_figure(
             }
         }
         pui.plot_bounds()
-    })
-    .inner
+    });
+    let mut selected = None;
+    if select_x {
+        let r = &shown.response;
+        let x_at = |p: egui::Pos2| shown.transform.value_from_position(p).x;
+        let pointer = r.interact_pointer_pos().or(r.hover_pos());
+        // a drag starts where the button went down (egui reports it once the pointer has moved)
+        let origin = ui.input(|i| i.pointer.press_origin()).or(pointer);
+        if r.drag_started()
+            && let Some(p) = origin
+        {
+            ui.data_mut(|d| d.insert_temp(drag_id, x_at(p)));
+        } else if r.drag_stopped() {
+            if let (Some(from), Some(p)) = (drag_from, pointer) {
+                selected = Some([from, x_at(p)]);
+            }
+            ui.data_mut(|d| d.remove::<f64>(drag_id));
+        }
+    }
+    (shown.inner, selected)
 }
 
-fn traces(app: &mut GyrolabApp, ui: &mut egui::Ui) {
+fn traces(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec<Command>) {
     let Some(s) = &app.session else { return };
     let removed = s
         .analysis
@@ -501,6 +556,8 @@ fn traces(app: &mut GyrolabApp, ui: &mut egui::Ui) {
         .unwrap_or_else(|| trace::outliers_shown_by_default(removed, s.series().samples.len()));
     ui.horizontal(|ui| {
         ui.checkbox(&mut app.settings.overlay_traces, "overlay (else stacked)");
+        ui.checkbox(&mut app.settings.drag_exclude, "drag to exclude")
+            .on_hover_text("a drag across the raw trace leaves that time range out and reruns every tab (the side panel lists the ranges, each can be put back); off: a drag pans");
         if ui
             .checkbox(
                 &mut show_outliers,
@@ -518,7 +575,10 @@ fn traces(app: &mut GyrolabApp, ui: &mut egui::Ui) {
     let s = app.session.as_ref().map(|s| &s.raw_pyramid);
     let width = ui.available_width().max(100.0) as usize;
     let link = egui::Id::unique("traces_x");
-    let full = (0.0, src.series.samples.len() as f64 / src.series.rate_hz);
+    let full = (
+        0.0,
+        src.series.segments.grid_len(src.series.samples.len()) as f64 / src.series.rate_hz,
+    );
     let bounds_key = egui::Id::unique("trace_bounds");
     let shown = ui
         .ctx()
@@ -528,8 +588,9 @@ fn traces(app: &mut GyrolabApp, ui: &mut egui::Ui) {
     let h = ui.available_height() / figs.len().max(1) as f32 - 8.0;
     let fg = foreground(ui);
     let mut new_bounds = None;
+    let mut dragged = None;
     for f in &figs {
-        let b = draw_figure(
+        let (b, sel) = draw_figure_selecting(
             ui,
             f,
             fg,
@@ -538,12 +599,17 @@ fn traces(app: &mut GyrolabApp, ui: &mut egui::Ui) {
                 height: Some(h),
                 link_x: Some(link),
                 hover: None,
+                select_x: app.settings.drag_exclude,
             },
         );
         new_bounds.get_or_insert((b.min()[0], b.max()[0]));
+        dragged = dragged.or(sel);
     }
     if let Some(v) = new_bounds {
         ui.ctx().data_mut(|d| d.insert_temp(bounds_key, v));
+    }
+    if let Some(r) = dragged {
+        cmds.push(Command::Exclude(r));
     }
 }
 

@@ -38,6 +38,8 @@ pub struct Settings {
     pub lowpass_fraction: f64,
     pub arma_max: Order,
     pub overlay_traces: bool,
+    /// a drag on the traces leaves its time range out (else it pans)
+    pub drag_exclude: bool,
     /// draw the removed outliers on the raw trace; None: core's default for the log
     pub show_outliers: Option<bool>,
     /// draw every axis of a multi-axis log on the Allan plot
@@ -79,6 +81,7 @@ impl Default for Settings {
             lowpass_fraction: DEFAULT_LOWPASS_FRACTION,
             arma_max: DEFAULT_ARMA_MAX,
             overlay_traces: false,
+            drag_exclude: false,
             show_outliers: None,
             overlay_axes: true,
             family_overlay: None,

@@ -31,6 +31,8 @@ pub struct DiagnosticsInput<'a> {
     /// their Q–Q points ([`crate::core::timeseries::diagnostics::qq_points`])
     pub qq: &'a [[f64; 2]],
     pub rate_hz: f64,
+    /// where each kept run's residuals begin: marked, since the residuals are joined
+    pub range_starts: &'a [usize],
 }
 
 fn axis(label: &str) -> Axis {
@@ -89,11 +91,24 @@ fn residuals_figure(input: &DiagnosticsInput<'_>, model: &str, columns: usize) -
         x: axis("t [s] (modelling series)"),
         y: axis("e_t = v_t / √(F_t σ²)"),
         view: ([0.0, t1], [-top, top]),
-        items: vec![
-            line(Some("standardised residual"), DATA_COLOR, pts, false),
-            line(Some(band), ALERT_COLOR, vec![[0.0, z], [t1, z]], true),
-            line(Some(band), ALERT_COLOR, vec![[0.0, -z], [t1, -z]], true),
-        ],
+        items: {
+            let mut items = vec![
+                line(Some("standardised residual"), DATA_COLOR, pts, false),
+                line(Some(band), ALERT_COLOR, vec![[0.0, z], [t1, z]], true),
+                line(Some(band), ALERT_COLOR, vec![[0.0, -z], [t1, -z]], true),
+            ];
+            // the joins of the kept runs (the time between them is not drawn)
+            for &i in input.range_starts.iter().filter(|i| **i > 0) {
+                let t = i as f64 / fs;
+                items.push(line(
+                    Some("a kept run starts (the model restarts)"),
+                    super::GAP_COLOR,
+                    vec![[t, -top], [t, top]],
+                    true,
+                ));
+            }
+            items
+        },
         legend_corner: Corner::RightTop,
         equal_aspect: false,
     }

@@ -120,6 +120,10 @@ pub const MODELLING_COLOR: Rgb = Rgb(140, 86, 75);
 pub const RAW_COLOR: Rgb = Rgb(110, 110, 110);
 /// Alarms: removed outliers, clipped values, lags outside the band, the run test's threshold.
 pub const ALERT_COLOR: Rgb = Rgb(214, 39, 40);
+/// A time gap of the log shaded on the traces (the clock skipped: nothing was recorded).
+pub const GAP_COLOR: Rgb = Rgb(150, 150, 150);
+/// A range the user left out, shaded on the traces (recorded, but not analysed).
+pub const EXCLUDED_COLOR: Rgb = Rgb(255, 127, 14);
 /// Reference lines and bands (the ±1.96/√n band, the truth).
 pub const REFERENCE_COLOR: Rgb = Rgb(128, 128, 128);
 

@@ -40,6 +40,8 @@ pub struct TraceInput<'a> {
     pub unit: &'a str,
     pub model: Option<ModelTraces<'a>>,
     pub show_outliers: bool,
+    /// where the raw samples lie in time (None: sample i at i / rate, nothing missing)
+    pub mask: Option<&'a crate::core::segments::Segments>,
 }
 
 /// The traces over the time range [t0, t1] (s), decimated to `columns` pixel columns: one figure
@@ -53,25 +55,25 @@ pub fn traces_figures(
 ) -> Vec<Figure> {
     let raw = input.raw;
     let fs = input.raw_rate_hz;
-    let (i0, i1) = trace::visible_range(raw.len(), fs, t0, t1);
+    let grid = input
+        .mask
+        .filter(|m| !m.is_contiguous())
+        .map(|m| m.grid_map(raw.len()));
+    let (i0, i1) = visible(grid.as_ref(), raw.len(), fs, t0, t1);
     let raw_pts = match input.pyramid {
         Some(p) => p.decimate(raw, fs, i0, i1, columns),
         None => trace::minmax(raw, fs, i0, i1, columns),
     };
-    let mut raw_items = vec![Item::new(
-        Some("raw"),
-        RAW_COLOR,
-        Shape::Line {
-            points: raw_pts,
-            width: 1.0,
-            dashed: false,
-        },
-    )];
+    let mut raw_items = lines("raw", RAW_COLOR, grid.as_ref(), fs, raw_pts);
     if let Some(m) = &input.model
         && input.show_outliers
     {
         let idx = &m.traces.preprocessed.outlier_indices;
-        let marks = trace::thin_marks(idx, raw, fs, i0, i1, columns);
+        let marks = on_grid(
+            grid.as_ref(),
+            fs,
+            trace::thin_marks(idx, raw, fs, i0, i1, columns),
+        );
         raw_items.push(Item::new(
             Some(&format!("removed outliers ({})", idx.len())),
             ALERT_COLOR,
@@ -87,7 +89,18 @@ pub fn traces_figures(
         .as_ref()
         .map(|m| model_items(m, (t0, t1), columns))
         .unwrap_or_default();
-    let full = (0.0, raw.len() as f64 / fs);
+    let full = (
+        0.0,
+        match input.mask {
+            Some(m) => m.grid_len(raw.len()) as f64 / fs,
+            None => raw.len() as f64 / fs,
+        },
+    );
+    let spans = input
+        .mask
+        .map(|m| m.report(raw.len(), fs))
+        .map(|r| (r.gaps, r.excluded))
+        .unwrap_or_default();
     let y = |what: &str| Axis {
         label: format!("{what} [{}]", input.unit),
         scale: Scale::Linear,
@@ -133,31 +146,135 @@ pub fn traces_figures(
             }));
         }
     }
+    if !(spans.0.is_empty() && spans.1.is_empty()) {
+        out.iter_mut().for_each(|f| shade_spans(f, &spans));
+    }
     out
 }
 
-fn model_items(m: &ModelTraces<'_>, (t0, t1): (f64, f64), columns: usize) -> Vec<Item> {
-    let t = m.traces;
-    let fm = m.rate_hz;
-    let (i0, i1) = trace::visible_range(t.modelling.len(), fm, t0, t1);
-    let line = |label: &str, color, y: &[f64]| {
+/// The samples [i0, i1) of a series shown over [t0, t1] s: by index, or through its grid map.
+fn visible(
+    grid: Option<&crate::core::segments::GridMap>,
+    n: usize,
+    fs: f64,
+    t0: f64,
+    t1: f64,
+) -> (usize, usize) {
+    match grid {
+        None => trace::visible_range(n, fs, t0, t1),
+        Some(g) => {
+            let cell = |t: f64| (t * fs).floor().max(0.0) as u64;
+            let (a, b) = (
+                g.index_at(cell(t0)).saturating_sub(1),
+                (g.index_at(cell(t1)) + 2).min(n),
+            );
+            if a < b { (a, b) } else { (0, n) }
+        }
+    }
+}
+
+/// Points at x = i / fs moved to their sample's time on the grid.
+fn on_grid(
+    grid: Option<&crate::core::segments::GridMap>,
+    fs: f64,
+    mut pts: Vec<[f64; 2]>,
+) -> Vec<[f64; 2]> {
+    if let Some(g) = grid {
+        for p in &mut pts {
+            p[0] = g.position((p[0] * fs).round().max(0.0) as usize) as f64 / fs;
+        }
+    }
+    pts
+}
+
+/// A trace's points (x = i / fs) as lines at their samples' times, one line a kept run (no line
+/// drawn across a gap or an exclusion), all under one legend entry.
+fn lines(
+    label: &str,
+    color: super::Rgb,
+    grid: Option<&crate::core::segments::GridMap>,
+    fs: f64,
+    pts: Vec<[f64; 2]>,
+) -> Vec<Item> {
+    let item = |points| {
         Item::new(
             Some(label),
             color,
             Shape::Line {
-                points: trace::minmax(y, fm, i0, i1, columns),
+                points,
                 width: 1.0,
                 dashed: false,
             },
         )
     };
-    let mut items = vec![
-        line("preprocessed", DATA_COLOR, &t.modelling),
-        line("low-pass", FILTER_COLORS[1], m.lowpass),
-        line("Kalman", FILTER_COLORS[2], m.kalman),
-    ];
+    let Some(g) = grid else {
+        return vec![item(pts)];
+    };
+    let index = |p: &[f64; 2]| (p[0] * fs).round().max(0.0) as usize;
+    let mut out = Vec::new();
+    let mut cur: Vec<[f64; 2]> = Vec::new();
+    let mut run = None;
+    for p in pts {
+        let r = g.run_of(index(&p));
+        if run.is_some_and(|q| q != r) && !cur.is_empty() {
+            out.push(item(on_grid(Some(g), fs, std::mem::take(&mut cur))));
+        }
+        run = Some(r);
+        cur.push(p);
+    }
+    if !cur.is_empty() || out.is_empty() {
+        out.push(item(on_grid(Some(g), fs, cur)));
+    }
+    out
+}
+
+/// Shades the time gaps and the excluded ranges (s) over a framed figure's y range: gaps in the
+/// gap colour, exclusions in their own, each kind one legend entry.
+fn shade_spans(f: &mut Figure, (gaps, excluded): &(Vec<[f64; 2]>, Vec<[f64; 2]>)) {
+    let (lo, hi) = (f.view.1[0], f.view.1[1]);
+    let mut bands = Vec::new();
+    for (spans, label, color) in [
+        (gaps, "time gap", super::GAP_COLOR),
+        (excluded, "excluded", super::EXCLUDED_COLOR),
+    ] {
+        for s in spans {
+            bands.push(Item::new(
+                Some(label),
+                color,
+                Shape::Band {
+                    x: vec![s[0], s[1]],
+                    lo: vec![lo, lo],
+                    hi: vec![hi, hi],
+                    opacity: 0.3,
+                },
+            ));
+        }
+    }
+    // beneath the data
+    bands.append(&mut f.items);
+    f.items = bands;
+    f.place_legend();
+}
+
+fn model_items(m: &ModelTraces<'_>, (t0, t1): (f64, f64), columns: usize) -> Vec<Item> {
+    let t = m.traces;
+    let fm = m.rate_hz;
+    let grid = (!t.mask.is_contiguous()).then(|| t.mask.grid_map(t.modelling.len()));
+    let (i0, i1) = visible(grid.as_ref(), t.modelling.len(), fm, t0, t1);
+    let line = |label: &str, color, y: &[f64]| {
+        lines(
+            label,
+            color,
+            grid.as_ref(),
+            fm,
+            trace::minmax(y, fm, i0, i1, columns),
+        )
+    };
+    let mut items = line("preprocessed", DATA_COLOR, &t.modelling);
+    items.extend(line("low-pass", FILTER_COLORS[1], m.lowpass));
+    items.extend(line("Kalman", FILTER_COLORS[2], m.kalman));
     if let Some(tr) = &t.truth {
-        items.push(line("truth", ALERT_COLOR, &tr.samples));
+        items.extend(line("truth", ALERT_COLOR, &tr.samples));
     }
     items
 }

@@ -264,6 +264,7 @@ impl FigureSource<'_> {
                 unit: self.series.units.symbol(),
                 model,
                 show_outliers: self.show_outliers,
+                mask: Some(&self.series.segments),
             },
             overlay,
             t,
@@ -323,6 +324,7 @@ impl FigureSource<'_> {
                 standardised: &v.standardised,
                 qq: &v.qq,
                 rate_hz: a.modelling.rate_hz,
+                range_starts: &v.range_starts,
             },
             columns,
         ))

@@ -7,6 +7,7 @@ use crate::core::allan::{self, AllanOptions, AllanPoint};
 use crate::core::cancel::{Cancel, cancelled};
 use crate::core::filter::kalman::{self, KalmanForm, KalmanInit, KalmanSettings};
 use crate::core::filter::lowpass;
+use crate::core::segments::{FillRule, Segments};
 use crate::core::timeseries::arma::{self, ArmaModel, Order};
 use crate::core::units::Unit;
 use serde::{Deserialize, Serialize};
@@ -233,6 +234,41 @@ pub fn run_filters(
     f: &FilterSettings,
     cancel: Option<&Cancel>,
 ) -> Result<FilterRun, FilterError> {
+    run_filters_kept(z, &Segments::default(), truth, fs, units, f, cancel)
+}
+
+/// One filter applied to one contiguous piece.
+type PieceFilter<'a> = dyn FnMut(&[f64]) -> Result<Vec<f64>, FilterError> + 'a;
+
+/// Each filter run on every contiguous piece of `z` alone ([`Segments::pieces`]: the kept runs
+/// of `mask` split at their dropped cells): the Kalman filter restarts from its initial state at
+/// each, the low-pass's forward–backward pass and the moving average stay inside it, so no
+/// output carries the state across a gap. The outputs are joined in sample order; the
+/// comparison is over the kept samples; each output's Allan curve is the mask's (runs, or the
+/// fill rule with dropped cells). The Kalman section's gain is the longest piece's. With a
+/// trivial mask it is [`run_filters`].
+pub fn run_filters_kept(
+    z: &[f64],
+    mask: &Segments,
+    truth: Option<&Truth>,
+    fs: f64,
+    units: Unit,
+    f: &FilterSettings,
+    cancel: Option<&Cancel>,
+) -> Result<FilterRun, FilterError> {
+    let pieces = mask.pieces(z.len());
+    let longest = pieces
+        .iter()
+        .enumerate()
+        .max_by_key(|(i, r)| (r.len(), std::cmp::Reverse(*i)))
+        .map(|(i, _)| i)
+        .unwrap_or(0);
+    let each = |out: &mut Vec<f64>, g: &mut PieceFilter<'_>| {
+        for r in &pieces {
+            out.extend(g(&z[r.clone()])?);
+        }
+        Ok::<(), FilterError>(())
+    };
     let ks = KalmanSettings {
         form: f.form,
         r: f.r,
@@ -247,22 +283,49 @@ pub fn run_filters(
         }
     };
     let fa = |y: &[f64]| {
-        allan::allan_deviation(y, fs, units, &AllanOptions::default())
-            .map(|c| c.points)
-            .unwrap_or_default()
+        let o = AllanOptions::default();
+        if mask.is_contiguous() {
+            allan::allan_deviation(y, fs, units, &o)
+        } else if mask.has_holes() {
+            allan::allan_deviation_filled(y, mask, FillRule::default(), fs, units, &o)
+        } else {
+            allan::allan_deviation_runs(y, &mask.runs(y.len()), fs, units, &o)
+        }
+        .map(|c| c.points)
+        .unwrap_or_default()
     };
     // The Kalman branch and the low-pass branch are independent (rayon::join: each result is
     // exactly what it would be alone, so this changes nothing but the time).
     let (kal_branch, lp_branch) = rayon::join(
         || -> Result<_, FilterError> {
             check()?;
-            let kal =
-                kalman::kalman_filter_cancellable(z, &f.model, &ks, cancel).map_err(
+            let mut kal: Option<kalman::KalmanOutput> = None;
+            let (mut filtered, mut innovations) = (Vec::with_capacity(z.len()), Vec::new());
+            for (i, r) in pieces.iter().enumerate() {
+                let k = kalman::kalman_filter_cancellable(&z[r.clone()], &f.model, &ks, cancel)
+                    .map_err(|e| match e {
+                        kalman::KalmanError::Cancelled => FilterError::Cancelled,
+                        e => e.into(),
+                    })?;
+                filtered.extend_from_slice(&k.filtered);
+                innovations.extend_from_slice(&k.innovations);
+                if i == longest {
+                    kal = Some(k);
+                }
+            }
+            let mut kal = match kal {
+                Some(k) => k,
+                None => kalman::kalman_filter_cancellable(z, &f.model, &ks, cancel).map_err(
                     |e| match e {
                         kalman::KalmanError::Cancelled => FilterError::Cancelled,
                         e => e.into(),
                     },
-                )?;
+                )?,
+            };
+            if pieces.len() > 1 {
+                kal.filtered = filtered;
+                kal.innovations = innovations;
+            }
             check()?;
             let mut kstats = stats(&kal.filtered, truth, fs);
             kstats.innovations_ljung_box_p = arma::ljung_box(&kal.innovations, 10, 0).1;
@@ -271,13 +334,18 @@ pub fn run_filters(
         },
         || -> Result<_, FilterError> {
             check()?;
-            let lp = lowpass::lowpass_cancellable(z, f.lowpass_order, f.lowpass_hz, fs, cancel)
-                .map_err(|e| match e {
-                    lowpass::LowpassError::Cancelled => FilterError::Cancelled,
-                    e => e.into(),
-                })?;
+            let mut lp = Vec::with_capacity(z.len());
+            each(&mut lp, &mut |x| {
+                lowpass::lowpass_cancellable(x, f.lowpass_order, f.lowpass_hz, fs, cancel).map_err(
+                    |e| match e {
+                        lowpass::LowpassError::Cancelled => FilterError::Cancelled,
+                        e => e.into(),
+                    },
+                )
+            })?;
             let ma_len = ((fs / (2.0 * f.lowpass_hz)).round() as usize).max(1);
-            let ma = lowpass::moving_average(z, ma_len)?;
+            let mut ma = Vec::with_capacity(z.len());
+            each(&mut ma, &mut |x| Ok(lowpass::moving_average(x, ma_len)?))?;
             check()?;
             let lp_stats = stats(&lp, truth, fs);
             let ma_stats = stats(&ma, truth, fs);

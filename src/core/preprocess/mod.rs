@@ -35,6 +35,10 @@ pub struct Preprocessed {
     pub trend_coefficients: Vec<f64>,
     /// the mean subtracted after the trend (≈ 0)
     pub mean_removed: f64,
+    /// each original sample's time (s from the first sample) where the series has gaps
+    /// ([`preprocess_at`]); empty: sample i at i / rate
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub times_s: Vec<f64>,
 }
 
 /// Errors of preprocessing.
@@ -119,8 +123,34 @@ pub fn preprocess(
     rate_hz: f64,
     trend_order: usize,
 ) -> Result<Preprocessed, PreprocessError> {
+    preprocess_times(y, |i| i as f64 / rate_hz, trend_order, Vec::new())
+}
+
+/// As [`preprocess`] for a series with gaps: sample i taken at `times_s[i]` (s from the first
+/// sample: its grid position over the rate, [`crate::core::segments::Segments::positions`]), so
+/// that the trend is a function of time, not of the sample count.
+pub fn preprocess_at(
+    y: &[f64],
+    times_s: Vec<f64>,
+    trend_order: usize,
+) -> Result<Preprocessed, PreprocessError> {
+    let t = times_s.clone();
+    preprocess_times(
+        y,
+        |i| t.get(i).copied().unwrap_or(f64::NAN),
+        trend_order,
+        times_s,
+    )
+}
+
+fn preprocess_times(
+    y: &[f64],
+    time: impl Fn(usize) -> f64,
+    trend_order: usize,
+    times_s: Vec<f64>,
+) -> Result<Preprocessed, PreprocessError> {
     let (kept, outlier_indices) = three_sigma(y);
-    let t: Vec<f64> = kept.iter().map(|&i| i as f64 / rate_hz).collect();
+    let t: Vec<f64> = kept.iter().map(|&i| time(i)).collect();
     let vals: Vec<f64> = kept.iter().map(|&i| y[i]).collect();
     let coef = fit_polynomial(&t, &vals, trend_order)?;
     // evaluate the trend in the scaled form for accuracy: recompute directly from coefficients is
@@ -139,6 +169,7 @@ pub fn preprocess(
         trend_order,
         trend_coefficients: coef,
         mean_removed: mu,
+        times_s,
     })
 }
 
@@ -149,8 +180,9 @@ impl Preprocessed {
         self.kept
             .iter()
             .map(|&i| {
+                let t = self.times_s.get(i).copied().unwrap_or(i as f64 / rate_hz);
                 other.get(i).copied().unwrap_or(f64::NAN)
-                    - polyval(&self.trend_coefficients, i as f64 / rate_hz)
+                    - polyval(&self.trend_coefficients, t)
                     - self.mean_removed
             })
             .collect()
@@ -166,6 +198,7 @@ impl Preprocessed {
             trend_order: 0,
             trend_coefficients: Vec::new(),
             mean_removed: mu,
+            times_s: Vec::new(),
         }
     }
 }

@@ -6,7 +6,7 @@ use super::settings::{Decimate, Settings};
 use crate::core::cancel::Cancel;
 use crate::core::filter::compare::{
     FilterAllan, FilterError, FilterKnobs, FilterRun, FilterSettings, Filters, KalmanSection,
-    LowpassSection, Truth, run_filters,
+    LowpassSection, Truth, run_filters_kept,
 };
 use crate::core::log::Series;
 use crate::core::noise::fit::TermSet;
@@ -37,6 +37,13 @@ pub struct ModellingSection {
     pub decimate_rule: Decimate,
     pub rate_hz: f64,
     pub samples: usize,
+    /// kept runs of the modelling series, each modelled from its own start (1 without gaps)
+    #[serde(default = "one")]
+    pub ranges: usize,
+}
+
+fn one() -> usize {
+    1
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema)]
@@ -150,6 +157,9 @@ pub struct ModelView {
     /// their normal Q–Q points ([`diagnostics::qq_points`])
     #[serde(skip)]
     pub qq: Vec<[f64; 2]>,
+    /// where each kept run's residuals begin (the model restarts there; `[0]` without gaps)
+    #[serde(skip)]
+    pub range_starts: Vec<usize>,
 }
 
 /// A model's PSD on a frequency grid.
@@ -239,6 +249,7 @@ pub fn model_view(
         residual_correlogram: correlation::correlogram(&fit.residuals, lags).ok(),
         qq: diagnostics::qq_points(&standardised),
         standardised,
+        range_starts: fit.residual_starts.clone(),
     }
 }
 
@@ -250,6 +261,9 @@ pub struct Traces {
     pub kalman: Vec<f64>,
     pub truth: Option<Truth>,
     pub preprocessed: preprocess::Preprocessed,
+    /// where the modelling samples lie in time: its kept runs at the modelling rate (trivial
+    /// for a series without gaps)
+    pub mask: crate::core::segments::Segments,
 }
 
 /// Errors of the modelling branch, naming the file and the stage.
@@ -321,12 +335,12 @@ impl AnalyzeReport {
         cancel: Option<&Cancel>,
     ) -> Result<FilterRun, FilterError> {
         let f = self.filter_settings(k)?;
-        let empty = Vec::new();
-        let (z, truth) = match &self.traces {
-            Some(t) => (&t.modelling, t.truth.as_ref()),
-            None => (&empty, None),
+        let (empty, no_mask) = (Vec::new(), Default::default());
+        let (z, mask, truth) = match &self.traces {
+            Some(t) => (&t.modelling, &t.mask, t.truth.as_ref()),
+            None => (&empty, &no_mask, None),
         };
-        run_filters(z, truth, self.modelling.rate_hz, units, &f, cancel)
+        run_filters_kept(z, mask, truth, self.modelling.rate_hz, units, &f, cancel)
     }
 }
 
@@ -406,9 +420,23 @@ pub fn analyze_with(
         return Err(AnalyzeError::Cancelled);
     }
     let mut warnings = Vec::new();
+    // a series with gaps, exclusions or dropped cells: every stage on its kept runs, each
+    // sample at its place in time (a 3σ outlier a dropped cell); without, the paper's way
+    let kept_path = !series.segments.is_contiguous();
+    let n = series.samples.len();
     let pre = if ms.preprocess {
-        preprocess::preprocess(&series.samples, series.rate_hz, ms.trend_order)
-            .map_err(|e| stage("preprocessing", e.to_string()))?
+        if kept_path {
+            let times: Vec<f64> = series
+                .segments
+                .positions(n)
+                .iter()
+                .map(|p| *p as f64 / series.rate_hz)
+                .collect();
+            preprocess::preprocess_at(&series.samples, times, ms.trend_order)
+        } else {
+            preprocess::preprocess(&series.samples, series.rate_hz, ms.trend_order)
+        }
+        .map_err(|e| stage("preprocessing", e.to_string()))?
     } else {
         preprocess::Preprocessed::mean_only(&series.samples)
     };
@@ -417,8 +445,16 @@ pub fn analyze_with(
         return Err(stage("decimation", "--decimate must be at least 1".into()));
     }
     let fs = series.rate_hz / k as f64;
-    let z = correlation::decimate(&pre.samples, k);
-    if !pre.outlier_indices.is_empty() && k > 1 {
+    let mut pre_mask = series.segments.clone();
+    if kept_path {
+        pre_mask.remove_samples(n, &pre.outlier_indices);
+    }
+    let (z, zmask) = if kept_path {
+        correlation::decimate_kept(&pre.samples, &pre_mask, k)
+    } else {
+        (correlation::decimate(&pre.samples, k), Default::default())
+    };
+    if !pre.outlier_indices.is_empty() && k > 1 && !kept_path {
         warnings.push(format!(
             "{} outliers were deleted before decimation: blocks spanning them average {} consecutive kept samples",
             pre.outlier_indices.len(),
@@ -439,19 +475,51 @@ pub fn analyze_with(
             ),
         ));
     }
-    let truth_z = truth.map(|t| modelling_truth(t, &pre, series.rate_hz, k));
-    let run_test = stationarity::run_test(&z, ms.segments, ms.alpha, ms.threshold)
+    let truth_z = truth.map(|t| {
+        let mut tz = modelling_truth(t, &pre, series.rate_hz, k);
+        if kept_path {
+            tz.samples =
+                correlation::decimate_kept(&pre.apply_to(t, series.rate_hz), &pre_mask, k).0;
+        }
+        tz
+    });
+    let run_test = stationarity::run_test_kept(&z, &zmask, ms.segments, ms.alpha, ms.threshold)
         .map_err(|e| stage("run test", e.to_string()))?;
+    if run_test.dropped > 0 {
+        warnings.push(format!(
+            "the run test: {} of its {} segments straddle a gap or an exclusion and are left out",
+            run_test.dropped,
+            run_test.dropped + run_test.segments
+        ));
+    }
     if !run_test.stationary {
         warnings.push(format!(
             "the run test rejects stationarity (r = {} outside ({:?}, {:?})): ARMA models assume it",
             run_test.runs, run_test.lower, run_test.upper
         ));
     }
-    let corr =
-        correlation::correlogram(&z, ms.lags).map_err(|e| stage("ACF/PACF", e.to_string()))?;
+    let corr = if kept_path {
+        correlation::correlogram_kept(&z, &zmask, ms.lags)
+    } else {
+        correlation::correlogram(&z, ms.lags)
+    }
+    .map_err(|e| stage("ACF/PACF", e.to_string()))?;
+    let zgrids: Vec<Vec<f64>> = if kept_path {
+        zmask
+            .runs(z.len())
+            .iter()
+            .map(|r| zmask.grid_of(&z, r))
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let zranges: Vec<&[f64]> = if kept_path {
+        zgrids.iter().map(|g| g.as_slice()).collect()
+    } else {
+        vec![z.as_slice()]
+    };
     let grid: ArmaGrid =
-        arma::arma_grid_cancellable(&z, 0..=ms.arma_max.p, 0..=ms.arma_max.q, cancel).map_err(
+        arma::arma_grid_ranges(&zranges, 0..=ms.arma_max.p, 0..=ms.arma_max.q, cancel).map_err(
             |e| match e {
                 arma::ArmaError::Cancelled => AnalyzeError::Cancelled,
                 e => stage("ARMA", e.to_string()),
@@ -506,27 +574,34 @@ pub fn analyze_with(
         lowpass_hz: ms.lowpass.hz(fs),
         lowpass_order: ms.lowpass_order,
     };
-    let run =
-        run_filters(&z, truth_z.as_ref(), fs, series.units, &fset, cancel).map_err(|source| {
-            match source {
-                FilterError::Cancelled => AnalyzeError::Cancelled,
-                source => AnalyzeError::Filters {
-                    path: path.clone(),
-                    source,
-                },
-            }
-        })?;
+    let run = run_filters_kept(
+        &z,
+        &zmask,
+        truth_z.as_ref(),
+        fs,
+        series.units,
+        &fset,
+        cancel,
+    )
+    .map_err(|source| match source {
+        FilterError::Cancelled => AnalyzeError::Cancelled,
+        source => AnalyzeError::Filters {
+            path: path.clone(),
+            source,
+        },
+    })?;
     let psd = match pre_made.psd {
         Some(p) => p,
-        None => spectrum::welch(
-            &series.samples,
-            series.rate_hz,
-            series.units,
-            &Default::default(),
-        )
-        .ok(),
+        None => spectrum::welch_series(series, &Default::default()).ok(),
     };
-    let psd_modelling = spectrum::welch(&z, fs, series.units, &Default::default()).ok();
+    let psd_modelling = spectrum::welch_ranges(
+        &z,
+        &zmask.pieces(z.len()),
+        fs,
+        series.units,
+        &Default::default(),
+    )
+    .ok();
     let psd_plot = psd.as_ref().map(plotted);
     let psd_modelling_plot = psd_modelling.as_ref().map(plotted);
     let model = model_view(
@@ -560,6 +635,7 @@ pub fn analyze_with(
             decimate_rule: ms.decimate,
             rate_hz: fs,
             samples: z.len(),
+            ranges: zmask.runs(z.len()).len(),
         },
         stationarity: run_test,
         acf: corr.acf.clone(),
@@ -591,6 +667,7 @@ pub fn analyze_with(
             kalman: run.kalman_out,
             truth: truth_z,
             preprocessed: pre,
+            mask: zmask,
         }),
     })
 }

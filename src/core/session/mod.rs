@@ -574,7 +574,7 @@ impl Session {
     /// Welch's PSD of the series with the session's options, and its averaging.
     fn welch(&self) -> Result<Spectrum, crate::core::spectrum::SpectrumError> {
         let s = &self.series;
-        let raw = crate::core::spectrum::welch(&s.samples, s.rate_hz, s.units, &self.settings.psd)?;
+        let raw = crate::core::spectrum::welch_series(s, &self.settings.psd)?;
         Ok(Spectrum {
             averaged: crate::core::session::analyze::plotted(&raw),
             raw,

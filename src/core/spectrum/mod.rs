@@ -179,6 +179,13 @@ pub struct Psd {
     pub window: Window,
     pub detrend: Detrend,
     pub rate_hz: f64,
+    /// kept ranges that held at least one segment (1 for a series without gaps)
+    #[serde(default = "one")]
+    pub ranges: usize,
+}
+
+fn one() -> usize {
+    1
 }
 
 /// Errors of the spectrum.
@@ -194,6 +201,12 @@ pub enum SpectrumError {
     BadRate(f64),
     #[error("the series holds a value that is not finite; a spectrum needs finite samples")]
     NotFinite,
+    #[error("{ranges} kept ranges, the longest {longest} samples: no Welch segment fits inside one (a segment never straddles a gap){}", suggested.map(|s| format!("; try a segment of {s} samples (--segment {s})")).unwrap_or_default())]
+    RangesTooShort {
+        ranges: usize,
+        longest: usize,
+        suggested: Option<usize>,
+    },
 }
 
 fn detrend(seg: &mut [f64], how: Detrend) {
@@ -255,9 +268,104 @@ pub fn band_factors(nu: f64) -> (f64, f64) {
 
 /// Welch's PSD of `x` sampled at `fs` Hz, in `units`² per Hz.
 pub fn welch(x: &[f64], fs: f64, units: Unit, opts: &WelchOptions) -> Result<Psd, SpectrumError> {
-    let n = x.len();
-    if n < 4 {
-        return Err(SpectrumError::TooShort(n));
+    let whole = std::ops::Range {
+        start: 0,
+        end: x.len(),
+    };
+    welch_ranges(x, std::slice::from_ref(&whole), fs, units, opts)
+}
+
+/// Welch's PSD of a series as read, its segments inside the kept ranges of its mask (the runs
+/// between gaps and exclusions, split at dropped cells: [`crate::core::segments::Segments::pieces`]).
+pub fn welch_series(
+    series: &crate::core::log::Series,
+    opts: &WelchOptions,
+) -> Result<Psd, SpectrumError> {
+    let n = series.samples.len();
+    welch_ranges(
+        &series.samples,
+        &series.segments.pieces(n),
+        series.rate_hz,
+        series.units,
+        opts,
+    )
+}
+
+/// Segments of the default length, at half overlap, that the ranges of these lengths hold (each
+/// range alone, as scipy places them on it).
+fn segments_in(lengths: &[usize], seg: usize) -> usize {
+    let step = seg - seg / 2;
+    lengths
+        .iter()
+        .filter(|l| **l >= seg)
+        .map(|l| (l - seg / 2) / step)
+        .sum()
+}
+
+/// The default segment of a series in kept ranges of these lengths: [`default_segment`]'s rule
+/// (the segment doubles while the series holds at least 17 segments at half overlap, up to 2¹⁶)
+/// with the segments counted inside the ranges, and a segment no longer than the longest range.
+/// For one range it is [`default_segment`].
+pub fn default_segment_ranges(lengths: &[usize]) -> usize {
+    let longest = lengths.iter().copied().max().unwrap_or(0);
+    if lengths.len() == 1 {
+        return default_segment(longest);
+    }
+    if longest < 16 {
+        return longest;
+    }
+    let mut s = 16usize;
+    while s * 2 <= MAX_DEFAULT_SEGMENT
+        && segments_in(lengths, s) >= 17
+        && segments_in(lengths, 2 * s) >= 1
+    {
+        s *= 2;
+    }
+    s.min(longest)
+}
+
+/// The largest power of two not above `n` (at least 4): the segment suggested when the one
+/// asked for is longer than every kept range.
+fn suggested_segment(n: usize) -> usize {
+    let mut s = 4usize;
+    while s * 2 <= n {
+        s *= 2;
+    }
+    s
+}
+
+/// Welch's PSD of the samples of `x` in `ranges` (index ranges of `x`, each contiguous in time:
+/// a kept run between gaps, exclusions and dropped cells), sampled at `fs` Hz. Segments are
+/// placed on each range alone as scipy places them on a series (the first at the range's first
+/// sample, then every hop; the tail shorter than a segment unused) and averaged with equal
+/// weight per segment, so that no segment straddles a gap. The EDF is Percival & Walden's with
+/// the overlap correlation counted between segments of the same range only:
+/// ν = 2K / (1 + (2/K) Σ_r Σ_{j=1}^{K_r−1} (K_r − j) ρ(j)²). With one range it is [`welch`].
+pub fn welch_ranges(
+    x: &[f64],
+    ranges: &[std::ops::Range<usize>],
+    fs: f64,
+    units: Unit,
+    opts: &WelchOptions,
+) -> Result<Psd, SpectrumError> {
+    let ranges: Vec<std::ops::Range<usize>> = ranges
+        .iter()
+        .filter(|r| r.start < r.end && r.end <= x.len())
+        .cloned()
+        .collect();
+    let lengths: Vec<usize> = ranges.iter().map(|r| r.len()).collect();
+    let n: usize = lengths.iter().sum();
+    let longest = lengths.iter().copied().max().unwrap_or(0);
+    if longest < 4 {
+        return Err(if ranges.len() <= 1 {
+            SpectrumError::TooShort(n)
+        } else {
+            SpectrumError::RangesTooShort {
+                ranges: ranges.len(),
+                longest,
+                suggested: None,
+            }
+        });
     }
     if !(fs.is_finite() && fs > 0.0) {
         return Err(SpectrumError::BadRate(fs));
@@ -265,17 +373,33 @@ pub fn welch(x: &[f64], fs: f64, units: Unit, opts: &WelchOptions) -> Result<Psd
     if !(opts.overlap >= 0.0 && opts.overlap < 1.0) {
         return Err(SpectrumError::BadOverlap(opts.overlap));
     }
-    if x.iter().any(|v| !v.is_finite()) {
+    if ranges
+        .iter()
+        .any(|r| x[r.clone()].iter().any(|v| !v.is_finite()))
+    {
         return Err(SpectrumError::NotFinite);
     }
-    let seg = opts.segment.unwrap_or_else(|| default_segment(n));
-    if seg < 4 || seg > n {
+    let seg = opts
+        .segment
+        .unwrap_or_else(|| default_segment_ranges(&lengths));
+    if seg < 4 || (ranges.len() <= 1 && seg > n) {
         return Err(SpectrumError::BadSegment { segment: seg, n });
+    }
+    if seg > longest {
+        return Err(SpectrumError::RangesTooShort {
+            ranges: ranges.len(),
+            longest,
+            suggested: Some(suggested_segment(longest)),
+        });
     }
     // the overlap in samples: round(overlap · segment) (scipy's noverlap)
     let nover = ((opts.overlap * seg as f64).round() as usize).min(seg - 1);
     let step = seg - nover;
-    let k = (n - nover) / step;
+    let ks: Vec<usize> = lengths
+        .iter()
+        .map(|l| if *l >= seg { (l - nover) / step } else { 0 })
+        .collect();
+    let k: usize = ks.iter().sum();
     let w = opts.window.coefficients(seg);
     let s2: f64 = w.iter().map(|v| v * v).sum();
     let mut planner = RealFftPlanner::<f64>::new();
@@ -284,19 +408,21 @@ pub fn welch(x: &[f64], fs: f64, units: Unit, opts: &WelchOptions) -> Result<Psd
     let mut spec = fft.make_output_vec();
     let bins = seg / 2 + 1;
     let mut acc = vec![0.0; bins];
-    for s in 0..k {
-        let start = s * step;
-        input.copy_from_slice(&x[start..start + seg]);
-        detrend(&mut input, opts.detrend);
-        for (v, wi) in input.iter_mut().zip(&w) {
-            *v *= wi;
-        }
-        // the lengths are the plan's own, so the transform cannot fail
-        if fft.process(&mut input, &mut spec).is_err() {
-            return Err(SpectrumError::BadSegment { segment: seg, n });
-        }
-        for (a, c) in acc.iter_mut().zip(&spec) {
-            *a += c.norm_sqr();
+    for (r, kr) in ranges.iter().zip(&ks) {
+        for s in 0..*kr {
+            let start = r.start + s * step;
+            input.copy_from_slice(&x[start..start + seg]);
+            detrend(&mut input, opts.detrend);
+            for (v, wi) in input.iter_mut().zip(&w) {
+                *v *= wi;
+            }
+            // the lengths are the plan's own, so the transform cannot fail
+            if fft.process(&mut input, &mut spec).is_err() {
+                return Err(SpectrumError::BadSegment { segment: seg, n });
+            }
+            for (a, c) in acc.iter_mut().zip(&spec) {
+                *a += c.norm_sqr();
+            }
         }
     }
     let scale = 1.0 / (fs * s2 * k as f64);
@@ -314,7 +440,11 @@ pub fn welch(x: &[f64], fs: f64, units: Unit, opts: &WelchOptions) -> Result<Psd
         })
         .collect();
     let freq_hz: Vec<f64> = (0..bins).map(|i| i as f64 * fs / seg as f64).collect();
-    let edf = welch_edf(&w, step, k);
+    let edf = if ks.len() == 1 {
+        welch_edf(&w, step, k)
+    } else {
+        welch_edf_ranges(&w, step, &ks)
+    };
     let (flo, fhi) = band_factors(edf);
     let (elo, ehi) = band_factors(edf / 2.0);
     let edge = |i: usize| i == 0 || Some(i) == nyquist_bin;
@@ -341,7 +471,34 @@ pub fn welch(x: &[f64], fs: f64, units: Unit, opts: &WelchOptions) -> Result<Psd
         window: opts.window,
         detrend: opts.detrend,
         rate_hz: fs,
+        ranges: ks.iter().filter(|k| **k > 0).count(),
     })
+}
+
+/// The EDF of Welch segments in several ranges, `ks[r]` segments of window `w` stepping by `step`
+/// in range r, correlated only within a range: 2K² / Σ_a Σ_b ρ(a, b)², the Percival–Walden form
+/// of [`welch_edf`] with the pairs counted range by range.
+pub fn welch_edf_ranges(w: &[f64], step: usize, ks: &[usize]) -> f64 {
+    let k: usize = ks.iter().sum();
+    if k == 0 {
+        return f64::NAN;
+    }
+    let s2: f64 = w.iter().map(|v| v * v).sum();
+    let kmax = ks.iter().copied().max().unwrap_or(0);
+    let mut pairs = 0.0;
+    for j in 1..kmax {
+        let shift = j * step;
+        if shift >= w.len() {
+            break;
+        }
+        let rho: f64 = (0..w.len() - shift)
+            .map(|i| w[i] * w[i + shift])
+            .sum::<f64>()
+            / s2;
+        let count: usize = ks.iter().map(|kr| kr.saturating_sub(j)).sum();
+        pairs += count as f64 * rho * rho;
+    }
+    2.0 * k as f64 / (1.0 + 2.0 * pairs / k as f64)
 }
 
 impl Psd {
@@ -362,6 +519,7 @@ impl Psd {
             window: self.window,
             detrend: self.detrend,
             rate_hz: self.rate_hz,
+            ranges: self.ranges,
         };
         let mut i = 1;
         while i < self.freq_hz.len() {

@@ -2,7 +2,7 @@
 
 use crate::core::log::Series;
 use crate::core::noise::report::InputInfo;
-use crate::core::spectrum::{Psd, SpectrumError, WelchOptions, welch};
+use crate::core::spectrum::{Psd, SpectrumError, WelchOptions, welch_series};
 use serde::{Deserialize, Serialize};
 
 /// `gyrolab psd --json`: the input and its Welch PSD.
@@ -17,6 +17,6 @@ pub struct PsdReport {
 pub fn psd_report(series: &Series, opts: &WelchOptions) -> Result<PsdReport, SpectrumError> {
     Ok(PsdReport {
         input: InputInfo::of(series),
-        psd: welch(&series.samples, series.rate_hz, series.units, opts)?,
+        psd: welch_series(series, opts)?,
     })
 }

@@ -70,9 +70,14 @@ pub struct ArmaFit {
     /// one-step innovations v_t (units), for the residual ACF
     #[serde(skip)]
     pub residuals: Vec<f64>,
-    /// their variances F_t in units of σ² while the filter converges, the last for every later t
+    /// their variances F_t in units of σ², one per residual (an older fit may hold only those
+    /// while the filter converges: the last then holds for every later t)
     #[serde(skip)]
     pub residual_f: Vec<f64>,
+    /// the index in `residuals` where each kept range's begin ([`loglik_ranges`]; `[0]` or
+    /// empty for a series without gaps)
+    #[serde(skip)]
+    pub residual_starts: Vec<usize>,
 }
 
 impl ArmaFit {
@@ -317,22 +322,35 @@ pub struct Likelihood {
     pub sigma2: f64,
     /// one-step innovations v_t
     pub innovations: Vec<f64>,
-    /// their variances F_t (in units of σ²) while the filter converges; the last one holds for
-    /// every later t (the steady state). Only with `keep`.
+    /// their variances F_t (in units of σ²), one per innovation. Only with `keep`.
     pub innovation_f: Vec<f64>,
+    /// the index in `innovations` of each kept range's first
+    pub range_starts: Vec<usize>,
 }
 
 /// Exact concentrated Gaussian log-likelihood of `y` under ARMA(φ, θ) (σ² profiled out).
 /// With `keep` the innovations are returned too.
 pub fn loglik(y: &[f64], ar: &[f64], ma: &[f64], keep: bool) -> Option<Likelihood> {
-    let n = y.len();
+    loglik_ranges(&[y], ar, ma, keep)
+}
+
+/// The exact concentrated Gaussian log-likelihood of a series in kept ranges: each range (a run
+/// on its time grid, NaN at a dropped cell) starts from the stationary state of its own — the
+/// ranges are independent stretches of one process, as a gap long against the model's memory
+/// makes them — and a dropped cell inside a range is a missing observation the filter predicts
+/// across (no update, Harvey 1989 §3.4.7). The log-likelihood is the sum over ranges of
+/// −½(log F_t + v_t²/(σ²F_t) + log 2πσ²) over the present samples, with one σ² for all of them
+/// profiled out. The innovations are those of the present samples in order; `range_starts` says
+/// where each range's begin.
+pub fn loglik_ranges(ranges: &[&[f64]], ar: &[f64], ma: &[f64], keep: bool) -> Option<Likelihood> {
     let (t, rv) = state_space(ar, ma);
     let r = t.nrows();
     let p0 = stationary_covariance(&t, &rv)?;
     // dense small arrays for speed
     let tm: Vec<f64> = (0..r * r).map(|i| t[(i / r, i % r)]).collect(); // row-major
     let rr: Vec<f64> = (0..r * r).map(|i| rv[i / r] * rv[i % r]).collect();
-    let mut p: Vec<f64> = (0..r * r).map(|i| p0[(i / r, i % r)]).collect();
+    let p0: Vec<f64> = (0..r * r).map(|i| p0[(i / r, i % r)]).collect();
+    let mut p = p0.clone();
     let mut a = vec![0.0; r];
     let mut k = vec![0.0; r];
     let mut tmp = vec![0.0; r * r];
@@ -340,77 +358,95 @@ pub fn loglik(y: &[f64], ar: &[f64], ma: &[f64], keep: bool) -> Option<Likelihoo
     phi.resize(r, 0.0);
     let mut sum_logf = 0.0;
     let mut sum_v2f = 0.0;
+    let total: usize = ranges.iter().map(|y| y.len()).sum();
     let mut innov = if keep {
-        Vec::with_capacity(n)
+        Vec::with_capacity(total)
     } else {
         Vec::new()
     };
-    let mut prev_f = f64::NAN;
-    let mut t_idx = 0;
     let mut innov_f = Vec::new();
-    while t_idx < n {
-        let f = p[0];
-        if !(f.is_finite() && f > 0.0) {
-            return None;
-        }
-        let v = y[t_idx] - a[0];
-        if keep {
-            innov.push(v);
-            innov_f.push(f);
-        }
-        sum_logf += f.ln();
-        sum_v2f += v * v / f;
-        for i in 0..r {
-            k[i] = p[i * r] / f; // column 0 of P (symmetric)
-        }
-        // updated state and covariance
-        for i in 0..r {
-            a[i] += k[i] * v;
-        }
-        for i in 0..r {
-            for j in 0..r {
-                p[i * r + j] -= k[i] * k[j] * f;
+    let mut range_starts = Vec::new();
+    let mut n_obs = 0usize;
+    for y in ranges {
+        range_starts.push(n_obs);
+        a.iter_mut().for_each(|v| *v = 0.0);
+        p.copy_from_slice(&p0);
+        let mut prev_f = f64::NAN;
+        // the steady state: F and the gain constant, the predicted P is `p`
+        let mut steady: Option<(f64, f64)> = None;
+        let (mut s_steady, mut n_steady) = (0.0, 0usize);
+        for &yt in y.iter() {
+            if !yt.is_finite() {
+                // a dropped cell: predict across it
+                if let Some((f, logf)) = steady.take() {
+                    sum_logf += logf * n_steady as f64;
+                    sum_v2f += s_steady / f;
+                    (s_steady, n_steady) = (0.0, 0);
+                }
+                predict_state(&phi, &mut a);
+                propagate_covariance(&tm, &mut p, &rr, &mut tmp);
+                prev_f = f64::NAN;
+                continue;
             }
-        }
-        // predict: a = T a, P = T P Tᵀ + R Rᵀ (T a = φ a₀ + shifted a)
-        predict_state(&phi, &mut a);
-        propagate_covariance(&tm, &mut p, &rr, &mut tmp);
-        t_idx += 1;
-        let f_new = p[0];
-        if (f_new - prev_f).abs() < 1e-13 * f_new {
-            break;
-        }
-        prev_f = f_new;
-    }
-    if t_idx < n {
-        // steady state: F and the gain are constant
-        let f = p[0];
-        if !(f.is_finite() && f > 0.0) {
-            return None;
-        }
-        for i in 0..r {
-            k[i] = p[i * r] / f;
-        }
-        let logf = f.ln();
-        if keep {
-            innov_f.push(f);
-        }
-        let mut s = 0.0;
-        for &yt in &y[t_idx..] {
+            n_obs += 1;
+            if let Some((f, _)) = steady {
+                let v = yt - a[0];
+                if keep {
+                    innov.push(v);
+                    innov_f.push(f);
+                }
+                s_steady += v * v;
+                n_steady += 1;
+                for i in 0..r {
+                    a[i] += k[i] * v;
+                }
+                predict_state(&phi, &mut a);
+                continue;
+            }
+            let f = p[0];
+            if !(f.is_finite() && f > 0.0) {
+                return None;
+            }
             let v = yt - a[0];
             if keep {
                 innov.push(v);
+                innov_f.push(f);
             }
-            s += v * v;
+            sum_logf += f.ln();
+            sum_v2f += v * v / f;
+            for i in 0..r {
+                k[i] = p[i * r] / f; // column 0 of P (symmetric)
+            }
+            // updated state and covariance
             for i in 0..r {
                 a[i] += k[i] * v;
             }
+            for i in 0..r {
+                for j in 0..r {
+                    p[i * r + j] -= k[i] * k[j] * f;
+                }
+            }
+            // predict: a = T a, P = T P Tᵀ + R Rᵀ (T a = φ a₀ + shifted a)
             predict_state(&phi, &mut a);
+            propagate_covariance(&tm, &mut p, &rr, &mut tmp);
+            let f_new = p[0];
+            if (f_new - prev_f).abs() < 1e-13 * f_new {
+                if !(f_new.is_finite() && f_new > 0.0) {
+                    return None;
+                }
+                for i in 0..r {
+                    k[i] = p[i * r] / f_new;
+                }
+                steady = Some((f_new, f_new.ln()));
+            }
+            prev_f = f_new;
         }
-        sum_logf += logf * (n - t_idx) as f64;
-        sum_v2f += s / f;
+        if let Some((f, logf)) = steady {
+            sum_logf += logf * n_steady as f64;
+            sum_v2f += s_steady / f;
+        }
     }
-    let nf = n as f64;
+    let nf = n_obs as f64;
     let sigma2 = sum_v2f / nf;
     if !(sigma2.is_finite() && sigma2 > 0.0) {
         return None;
@@ -421,6 +457,7 @@ pub fn loglik(y: &[f64], ar: &[f64], ma: &[f64], keep: bool) -> Option<Likelihoo
         sigma2,
         innovations: innov,
         innovation_f: innov_f,
+        range_starts,
     })
 }
 
@@ -453,7 +490,7 @@ fn predict_state(phi: &[f64], a: &mut [f64]) {
 }
 
 struct NegLogLik<'a> {
-    y: &'a [f64],
+    ranges: &'a [&'a [f64]],
     p: usize,
     q: usize,
     evaluations: std::cell::Cell<u64>,
@@ -474,7 +511,7 @@ impl CostFunction for &NegLogLik<'_> {
             return Ok(f64::INFINITY);
         }
         let (ar, ma) = unpack(u, self.p, self.q);
-        Ok(loglik(self.y, &ar, &ma, false)
+        Ok(loglik_ranges(self.ranges, &ar, &ma, false)
             .map(|l| -l.loglik)
             .unwrap_or(f64::INFINITY))
     }
@@ -578,9 +615,32 @@ pub fn fit_arma_cancellable(
     extra_starts: &[Vec<f64>],
     cancel: Option<&Cancel>,
 ) -> Result<ArmaFit, ArmaError> {
+    fit_arma_ranges(&[y], p, q, extra_starts, cancel)
+}
+
+/// As [`fit_arma_cancellable`] on a series in kept ranges (each on its time grid, NaN at a
+/// dropped cell): the likelihood is [`loglik_ranges`]'s, the AIC counts the present samples.
+/// The Hannan–Rissanen start is taken from the present samples joined (a start only).
+pub fn fit_arma_ranges(
+    ranges: &[&[f64]],
+    p: usize,
+    q: usize,
+    extra_starts: &[Vec<f64>],
+    cancel: Option<&Cancel>,
+) -> Result<ArmaFit, ArmaError> {
     if p > 10 || q > 10 {
         return Err(ArmaError::OrderTooHigh(p.max(q)));
     }
+    let joined: Vec<f64>;
+    let y: &[f64] = if ranges.len() == 1 && ranges[0].iter().all(|v| v.is_finite()) {
+        ranges[0]
+    } else {
+        joined = ranges
+            .iter()
+            .flat_map(|r| r.iter().copied().filter(|v| v.is_finite()))
+            .collect();
+        &joined
+    };
     let n = y.len();
     let need = 10 * (p + q + 1) + 10;
     if n < need {
@@ -606,7 +666,7 @@ pub fn fit_arma_cancellable(
         }
         starts.push(vec![0.0; k]);
         let problem = NegLogLik {
-            y,
+            ranges,
             p,
             q,
             evaluations: std::cell::Cell::new(0),
@@ -663,7 +723,7 @@ pub fn fit_arma_cancellable(
         }
     };
     let (ar, ma) = unpack(&best_u, p, q);
-    let l = loglik(y, &ar, &ma, true).ok_or(ArmaError::Constant)?;
+    let l = loglik_ranges(ranges, &ar, &ma, true).ok_or(ArmaError::Constant)?;
     let nf = n as f64;
     let kk = (k + 1) as f64;
     let aic = -2.0 * l.loglik + 2.0 * kk;
@@ -689,6 +749,7 @@ pub fn fit_arma_cancellable(
         cancelling_pairs,
         residuals: l.innovations,
         residual_f: l.innovation_f,
+        residual_starts: l.range_starts,
     })
 }
 
@@ -705,6 +766,16 @@ pub fn arma_grid(
 /// As [`arma_grid`], checking `cancel` between fits and at every likelihood evaluation.
 pub fn arma_grid_cancellable(
     y: &[f64],
+    ps: std::ops::RangeInclusive<usize>,
+    qs: std::ops::RangeInclusive<usize>,
+    cancel: Option<&Cancel>,
+) -> Result<ArmaGrid, ArmaError> {
+    arma_grid_ranges(&[y], ps, qs, cancel)
+}
+
+/// As [`arma_grid_cancellable`] on a series in kept ranges ([`fit_arma_ranges`]).
+pub fn arma_grid_ranges(
+    ranges: &[&[f64]],
     ps: std::ops::RangeInclusive<usize>,
     qs: std::ops::RangeInclusive<usize>,
     cancel: Option<&Cancel>,
@@ -732,7 +803,7 @@ pub fn arma_grid_cancellable(
                     }
                 }
             }
-            fits.push(fit_arma_cancellable(y, p, q, &starts, cancel)?);
+            fits.push(fit_arma_ranges(ranges, p, q, &starts, cancel)?);
         }
     }
     let by = |key: fn(&ArmaFit) -> f64| {
@@ -747,7 +818,10 @@ pub fn arma_grid_cancellable(
         fits,
         best_aic,
         best_bic,
-        n: y.len(),
+        n: ranges
+            .iter()
+            .map(|r| r.iter().filter(|v| v.is_finite()).count())
+            .sum(),
     })
 }
 
@@ -830,5 +904,58 @@ mod tests {
             kal.loglik
         );
         assert!((kal.sigma2 - s2).abs() < 1e-12);
+    }
+
+    /// Kept ranges: the likelihood over two ranges, one with dropped cells, equals the direct
+    /// Gaussian density of the present samples — each range's covariance from the model's
+    /// autocovariances at the present samples' grid positions, the ranges independent — with
+    /// one σ² concentrated out, to 1e-9.
+    #[test]
+    fn likelihood_over_kept_ranges_is_the_sum_of_their_gaussian_densities() {
+        let mut rng = crate::core::simulate::Rng::new(22);
+        let mut a: Vec<f64> = (0..35).map(|_| rng.normal()).collect();
+        let b: Vec<f64> = (0..28).map(|_| rng.normal() + 0.3).collect();
+        a[7] = f64::NAN;
+        a[20] = f64::NAN;
+        a[21] = f64::NAN;
+        let (ar, ma) = (vec![0.6, -0.25], vec![0.4]);
+        let m = ArmaModel {
+            ar: ar.clone(),
+            ma: ma.clone(),
+            sigma2: 1.0,
+        };
+        let g = autocovariances(&m, 40).unwrap();
+        let (mut quad, mut logdet, mut n) = (0.0, 0.0, 0usize);
+        for y in [&a, &b] {
+            let at: Vec<usize> = (0..y.len()).filter(|i| y[*i].is_finite()).collect();
+            let cov = DMatrix::from_fn(at.len(), at.len(), |i, j| g[at[i].abs_diff(at[j])]);
+            let chol = cov.cholesky().unwrap();
+            let yv = DVector::from_iterator(at.len(), at.iter().map(|i| y[*i]));
+            quad += yv.dot(&chol.solve(&yv));
+            logdet += 2.0 * chol.l().diagonal().iter().map(|d| d.ln()).sum::<f64>();
+            n += at.len();
+        }
+        let nf = n as f64;
+        let s2 = quad / nf;
+        let direct = -0.5 * (nf * (2.0 * std::f64::consts::PI).ln() + nf * s2.ln() + logdet + nf);
+        let kal = loglik_ranges(&[&a, &b], &ar, &ma, true).unwrap();
+        assert!(
+            (kal.loglik - direct).abs() < 1e-9,
+            "{} vs {direct}",
+            kal.loglik
+        );
+        assert!((kal.sigma2 - s2).abs() < 1e-12);
+        assert_eq!(kal.innovations.len(), n);
+        assert_eq!(kal.innovation_f.len(), n);
+        assert_eq!(kal.range_starts, vec![0, 32]);
+        // the ranges joined end to end (the bridged series) is another likelihood
+        let joined: Vec<f64> = a
+            .iter()
+            .chain(&b)
+            .copied()
+            .filter(|v| v.is_finite())
+            .collect();
+        let bridged = loglik(&joined, &ar, &ma, false).unwrap();
+        assert!((bridged.loglik - direct).abs() > 1e-3);
     }
 }

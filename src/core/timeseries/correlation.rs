@@ -148,6 +148,61 @@ pub fn decimate(x: &[f64], k: usize) -> Vec<f64> {
         .collect()
 }
 
+/// Block means of `k` grid cells of a series in kept runs, and the decimated series' mask. The
+/// blocks lie on the whole log's grid (block b holds the cells bk … bk + k − 1), so every
+/// decimated sample keeps its place in time and a gap stays a gap of whole blocks; a block is
+/// used where it lies inside one run, and its mean is over its present samples where at least
+/// half its cells hold one ([`crate::core::segments::MIN_FILL`], the Allan estimators' fill
+/// rule), else it is a dropped cell of the decimated series. With a trivial mask it is
+/// [`decimate`] (the first block at the first sample, an incomplete last block dropped).
+pub fn decimate_kept(
+    x: &[f64],
+    mask: &crate::core::segments::Segments,
+    k: usize,
+) -> (Vec<f64>, crate::core::segments::Segments) {
+    use crate::core::segments::{MIN_FILL, Run, Segments};
+    if mask.is_contiguous() {
+        return (decimate(x, k), Segments::default());
+    }
+    let k = k.max(1);
+    let need = ((MIN_FILL * k as f64).ceil() as usize).max(1);
+    let (mut out, mut runs, mut holes) = (Vec::new(), Vec::new(), Vec::new());
+    for r in mask.runs(x.len()) {
+        let g = mask.grid_of(x, &r);
+        let first = r.at.div_ceil(k as u64);
+        let last = r.end_at() / k as u64; // one past the last whole block
+        let (start, mut len, mut inside, mut pending) = (out.len(), 0usize, 0u64, 0usize);
+        let mut at = None;
+        for b in first..last {
+            let o = (b * k as u64 - r.at) as usize;
+            let cells = &g[o..o + k];
+            let present = cells.iter().filter(|v| v.is_finite()).count();
+            if present >= need {
+                if at.is_none() {
+                    at = Some(b);
+                } else if pending > 0 {
+                    holes.push([out.len(), pending]);
+                    inside += pending as u64;
+                }
+                pending = 0;
+                out.push(cells.iter().filter(|v| v.is_finite()).sum::<f64>() / present as f64);
+                len += 1;
+            } else if at.is_some() {
+                pending += 1;
+            }
+        }
+        if let Some(at) = at {
+            runs.push(Run {
+                start,
+                len,
+                at,
+                holes: inside,
+            });
+        }
+    }
+    (out, Segments::from_runs(runs, holes))
+}
+
 /// The correlogram of a series in kept ranges ([`crate::core::segments`]): every lag product
 /// formed only between two present samples of one run at that grid lag — none across a time gap
 /// or an exclusion, none with a dropped cell. The mean is the kept samples'; the ACF is
@@ -324,5 +379,66 @@ mod tests {
             Err(CorrelationError::TooShort { .. })
         ));
         assert_eq!(decimate(&[1.0, 2.0, 3.0, 4.0, 5.0], 2), vec![1.5, 3.5]);
+    }
+
+    /// Decimation of kept runs against the whole grid laid out cell by cell: each block of k
+    /// cells on the log's grid that lies inside one run and has at least half its cells present
+    /// is the mean of its present samples, at its own place in time.
+    #[test]
+    fn decimation_of_kept_runs_puts_each_block_at_its_place_in_time() {
+        use crate::core::segments::{Exclusions, Gap, Segments};
+        let n = 2000;
+        let mut y: Vec<f64> = (0..n).map(|i| ((i * 7919) % 1013) as f64 * 0.01).collect();
+        let gaps = [Gap {
+            before: 503,
+            missing: 37,
+        }];
+        // holes: 2 cells (a block keeps ≥ half), 8 cells (blocks fall below half)
+        let mut seg = Segments::with_gaps_and_holes(n, &gaps, &[[100, 2], [1201, 8]]);
+        seg.exclude(&mut y, &"1700:1733".parse::<Exclusions>().unwrap(), 1.0)
+            .unwrap();
+        let n = y.len();
+        let k = 10;
+        // the oracle: every cell of the grid, with its run
+        let runs = seg.runs(n);
+        let end = runs.last().unwrap().end_at() as usize;
+        let (mut cell, mut run_of) = (vec![f64::NAN; end], vec![usize::MAX; end]);
+        for (ri, r) in runs.iter().enumerate() {
+            for c in r.at as usize..r.end_at() as usize {
+                run_of[c] = ri;
+            }
+        }
+        for (i, p) in seg.positions(n).iter().enumerate() {
+            cell[*p as usize] = y[i];
+        }
+        let mut want = Vec::new();
+        for b in 0..end / k {
+            let c = &cell[b * k..(b + 1) * k];
+            let same = run_of[b * k..(b + 1) * k]
+                .iter()
+                .all(|r| *r == run_of[b * k] && *r != usize::MAX);
+            let present: Vec<f64> = c.iter().copied().filter(|v| v.is_finite()).collect();
+            if same && present.len() >= 5 {
+                want.push((b as u64, present.iter().sum::<f64>() / present.len() as f64));
+            }
+        }
+        let (z, zm) = decimate_kept(&y, &seg, k);
+        let got: Vec<(u64, f64)> = zm
+            .positions(z.len())
+            .into_iter()
+            .zip(z.iter().copied())
+            .collect();
+        assert_eq!(got.len(), want.len());
+        for (g, w) in got.iter().zip(&want) {
+            assert_eq!(g.0, w.0);
+            assert!((g.1 - w.1).abs() < 1e-12, "{g:?} vs {w:?}");
+        }
+        // the gap and the exclusion stay gaps; the 8-cell hole leaves a dropped block
+        assert!(zm.runs(z.len()).len() >= 3 && zm.has_holes());
+        // nothing missing: plain decimation
+        assert_eq!(
+            decimate_kept(&y, &Segments::default(), k).0,
+            decimate(&y, k)
+        );
     }
 }

@@ -72,6 +72,10 @@ pub struct RunTest {
     pub stationary: bool,
     /// "exact" or "normal"
     pub method: String,
+    /// segments of the time grid left out because they straddle a gap or an exclusion, or hold
+    /// fewer than half their samples ([`run_test_kept`]; 0 for a series without gaps)
+    #[serde(default)]
+    pub dropped: usize,
 }
 
 /// Errors of the run test.
@@ -83,6 +87,10 @@ pub enum RunTestError {
     TooShort { n: usize, segments: usize },
     #[error("significance must be in (0, 1), got {0}")]
     BadAlpha(f64),
+    #[error(
+        "{kept} segments lie inside kept ranges ({dropped} straddle a gap or an exclusion): the run test needs at least 2; ask for fewer, longer segments"
+    )]
+    TooFewKept { kept: usize, dropped: usize },
 }
 
 fn ln_choose(n: usize, k: usize) -> f64 {
@@ -202,6 +210,84 @@ pub fn run_test(
             s.iter().map(|v| (v - m) * (v - m)).sum::<f64>() / len as f64
         })
         .collect();
+    Ok(judge(variances, len, 0, alpha, threshold))
+}
+
+/// The run test of a series in kept runs (`y` the kept samples, `mask` where they lie): the
+/// `segments` equal segments are laid on the time grid from the first kept sample to the last,
+/// as [`run_test`] lays them on a series without gaps; a segment that straddles a gap or an
+/// exclusion (a cell outside every run), or holds fewer than half its cells' samples (dropped
+/// cells), is left out and counted in `dropped`; each other segment's variance is over its
+/// present samples. With nothing missing it is [`run_test`].
+pub fn run_test_kept(
+    y: &[f64],
+    mask: &crate::core::segments::Segments,
+    segments: usize,
+    alpha: f64,
+    threshold: Threshold,
+) -> Result<RunTest, RunTestError> {
+    if mask.is_contiguous() {
+        return run_test(y, segments, alpha, threshold);
+    }
+    if segments < 2 {
+        return Err(RunTestError::TooFewSegments(segments));
+    }
+    if !(alpha > 0.0 && alpha < 1.0) {
+        return Err(RunTestError::BadAlpha(alpha));
+    }
+    let runs = mask.runs(y.len());
+    let (Some(first), Some(last)) = (runs.first(), runs.last()) else {
+        return Err(RunTestError::TooShort { n: 0, segments });
+    };
+    let (from, to) = (first.at, last.end_at());
+    let len = ((to - from) / segments as u64) as usize;
+    if len < 2 {
+        return Err(RunTestError::TooShort {
+            n: y.len(),
+            segments,
+        });
+    }
+    let grids: Vec<Vec<f64>> = runs.iter().map(|r| mask.grid_of(y, r)).collect();
+    let mut variances = Vec::with_capacity(segments);
+    let mut dropped = 0;
+    for j in 0..segments as u64 {
+        let (a, b) = (from + j * len as u64, from + (j + 1) * len as u64);
+        let inside = runs
+            .iter()
+            .position(|r| r.at <= a && b <= r.end_at())
+            .map(|i| {
+                let o = (a - runs[i].at) as usize;
+                &grids[i][o..o + len]
+            });
+        let present: Vec<f64> = inside
+            .map(|g| g.iter().copied().filter(|v| v.is_finite()).collect())
+            .unwrap_or_default();
+        if present.len() < 2 || 2 * present.len() < len {
+            dropped += 1;
+            continue;
+        }
+        let k = present.len() as f64;
+        let m = present.iter().sum::<f64>() / k;
+        variances.push(present.iter().map(|v| (v - m) * (v - m)).sum::<f64>() / k);
+    }
+    if variances.len() < 2 {
+        return Err(RunTestError::TooFewKept {
+            kept: variances.len(),
+            dropped,
+        });
+    }
+    Ok(judge(variances, len, dropped, alpha, threshold))
+}
+
+/// The test on the segment variances.
+fn judge(
+    variances: Vec<f64>,
+    len: usize,
+    dropped: usize,
+    alpha: f64,
+    threshold: Threshold,
+) -> RunTest {
+    let segments = variances.len();
     let thr = match threshold {
         Threshold::Midrange => {
             let (lo, hi) = variances
@@ -233,7 +319,7 @@ pub fn run_test(
         normal_bounds(n_plus, n_minus, alpha)
     };
     let stationary = lower.is_none_or(|l| runs > l) && upper.is_none_or(|u| runs < u);
-    Ok(RunTest {
+    RunTest {
         segments,
         segment_len: len,
         variances,
@@ -247,7 +333,8 @@ pub fn run_test(
         upper,
         stationary,
         method: if exact { "exact" } else { "normal" }.into(),
-    })
+        dropped,
+    }
 }
 
 #[cfg(test)]
@@ -336,5 +423,61 @@ mod tests {
         let t = run_test(&z, 20, 0.05, Threshold::Median).unwrap();
         assert_eq!(t.runs, 2);
         assert!(!t.stationary);
+    }
+
+    /// Kept runs: the segments lie on the time grid; those straddling the gap are left out and
+    /// the others' variances are those of the same cells of the full series.
+    #[test]
+    fn the_run_test_of_kept_runs_drops_the_segments_that_straddle_a_gap() {
+        use crate::core::segments::{Gap, Segments};
+        let mut rng = crate::core::simulate::Rng::new(5);
+        let full: Vec<f64> = (0..2000)
+            .map(|i| rng.normal() * (1.0 + (i / 100) as f64 * 0.05))
+            .collect();
+        // grid cells 450..720 missing
+        let y: Vec<f64> = full[..450].iter().chain(&full[720..]).copied().collect();
+        let mask = Segments::with_gaps(
+            y.len(),
+            &[Gap {
+                before: 450,
+                missing: 270,
+            }],
+        );
+        let t = run_test_kept(&y, &mask, 20, 0.05, Threshold::Median).unwrap();
+        assert_eq!((t.segments, t.dropped, t.segment_len), (16, 4, 100));
+        let want: Vec<f64> = (0..20)
+            .filter(|j| !(4..=7).contains(j))
+            .map(|j| {
+                let c = &full[j * 100..(j + 1) * 100];
+                let m = c.iter().sum::<f64>() / 100.0;
+                c.iter().map(|v| (v - m).powi(2)).sum::<f64>() / 100.0
+            })
+            .collect();
+        for (a, b) in t.variances.iter().zip(&want) {
+            assert!((a - b).abs() < 1e-12 * b, "{a} vs {b}");
+        }
+        // the judgement is run_test's on those variances
+        assert_eq!(
+            t.runs,
+            count_runs(
+                &t.variances
+                    .iter()
+                    .map(|v| *v > t.threshold)
+                    .collect::<Vec<_>>()
+            )
+        );
+        // nothing missing: the plain test
+        let plain =
+            run_test_kept(&full, &Segments::default(), 20, 0.05, Threshold::Median).unwrap();
+        assert_eq!(plain, run_test(&full, 20, 0.05, Threshold::Median).unwrap());
+        // every segment straddling: a clear error
+        let e = run_test_kept(&y, &mask, 3, 0.05, Threshold::Median).unwrap_err();
+        assert_eq!(
+            e,
+            RunTestError::TooFewKept {
+                kept: 1,
+                dropped: 2
+            }
+        );
     }
 }

@@ -28,6 +28,44 @@ pub(super) fn log_section(s: &crate::gui::Session, ui: &mut egui::Ui) {
     }
 }
 
+/// The ranges left out: each with its times and a button that puts it back, and the kept time
+/// (shown for a log with exclusions or time gaps).
+pub(super) fn exclusions_section(
+    s: &crate::gui::Session,
+    ui: &mut egui::Ui,
+    cmds: &mut Vec<Command>,
+) {
+    let ex: crate::core::segments::Exclusions = s.form.exclude.parse().unwrap_or_default();
+    let series = s.series();
+    let report = series.segments.report(series.samples.len(), series.rate_hz);
+    // a log read whole shows nothing here ("drag to exclude" on the Traces tab adds a range)
+    if ex.is_empty() && report.gaps.is_empty() {
+        return;
+    }
+    ui.heading("Excluded ranges");
+    if ex.is_empty() {
+        ui.label("none (tick \"drag to exclude\" on the Traces tab and drag across the raw trace)");
+    }
+    for (i, r) in ex.0.iter().enumerate() {
+        ui.horizontal(|ui| {
+            ui.label(format!("{}–{} s ({} s)", r[0], r[1], sig(r[1] - r[0], 4)));
+            if ui
+                .small_button("put back")
+                .on_hover_text("analyse this range again")
+                .clicked()
+            {
+                cmds.push(Command::Include(i));
+            }
+        });
+    }
+    ui.label(format!(
+        "kept {} s in {} run(s), {} time gap(s)",
+        sig(report.kept_s, 6),
+        report.kept.len(),
+        report.gaps.len()
+    ));
+}
+
 /// "How the file is read": the load form (edited in place; Apply or a new source reloads).
 pub(super) fn load_form(s: &mut crate::gui::Session, ui: &mut egui::Ui, cmds: &mut Vec<Command>) {
     egui::CollapsingHeader::new("How the file is read")

@@ -55,6 +55,7 @@ pub(super) fn side_panel(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec
     let spec = app.spec.clone();
     let Some(s) = &mut app.session else { return };
     file::log_section(s, ui);
+    file::exclusions_section(s, ui, cmds);
     file::load_form(s, ui, cmds);
     ui.separator();
     if let Some(ch) = &s.channels {
