@@ -930,3 +930,23 @@ fn exclusions_that_overlap_fall_outside_or_leave_too_little() {
     assert_eq!(code, Some(2));
     assert!(err.contains("/nonexistent"), "{err}");
 }
+
+/// Issue 32: a spectrum asked for with a segment longer than every kept range is refused with a
+/// segment that fits, naming the file; the analysis of a log cut into runs too short for the run
+/// test's segments says which stage and why.
+#[test]
+fn a_spectrum_segment_longer_than_every_kept_range_is_refused_with_one_that_fits() {
+    let f = write("psd_gaps.csv", timed(2000).as_bytes());
+    let path = f.to_str().unwrap();
+    let (code, out, err) = run(&["psd", path, "--exclude", "6:7,13:14", "--segment", "1024"]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(out.is_empty() && !err.contains("panicked"), "{err}");
+    assert!(
+        err.contains("psd_gaps.csv") && err.contains("--segment 512"),
+        "{err}"
+    );
+    // the segment that fits works
+    let (code, out, err) = run(&["psd", path, "--exclude", "6:7,13:14", "--segment", "512"]);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(out.contains("3 averages in 3 kept ranges"), "{out}");
+}

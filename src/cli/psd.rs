@@ -75,12 +75,12 @@ pub(crate) fn psd_cmd(a: &PsdArgs, out: &mut dyn Write) -> Result<(), CliError> 
     .map_err(io)?;
     writeln!(
         out,
-        "Welch PSD: {} window, segments of {} samples overlapping by {}, detrend {}, {} averages (EDF {}); one-sided, {}",
+        "Welch PSD: {} window, segments of {} samples overlapping by {}, detrend {}, {} (EDF {}); one-sided, {}",
         p.window,
         p.segment,
         p.overlap,
         p.detrend,
-        p.averages,
+        p.averages_text(),
         p.edf.map_or("per bin".to_string(), |e| format!("{e:.1}")),
         p.unit
     )

@@ -681,12 +681,12 @@ fn spectrum(app: &mut GyrolabApp, ui: &mut egui::Ui) {
     };
     if let Some(p) = src.psd {
         ui.label(format!(
-            "Welch: {} window, segments of {} samples overlapping by {}, detrend {}, {} averages (EDF {}); one-sided, the raw series at {} Hz (brown: the modelling series); dashed: the five-term fit's terms and, in orange, the selected ARMA model at the modelling rate",
+            "Welch: {} window, segments of {} samples overlapping by {}, detrend {}, {} (EDF {}); one-sided, the raw series at {} Hz (brown: the modelling series); dashed: the five-term fit's terms and, in orange, the selected ARMA model at the modelling rate",
             p.window,
             p.segment,
             p.overlap,
             p.detrend,
-            p.averages,
+            p.averages_text(),
             p.edf.map_or("per bin".to_string(), |e| format!("{e:.0}")),
             sig(p.rate_hz, 6)
         ));

@@ -88,7 +88,11 @@ fn residuals_figure(input: &DiagnosticsInput<'_>, model: &str, columns: usize) -
     Figure {
         name: "resid".into(),
         title: format!("{}: standardised residuals of {model}", input.name),
-        x: axis("t [s] (modelling series)"),
+        x: axis(if input.range_starts.len() > 1 {
+            "t [s] (modelling series, its kept runs joined)"
+        } else {
+            "t [s] (modelling series)"
+        }),
         y: axis("e_t = v_t / √(F_t σ²)"),
         view: ([0.0, t1], [-top, top]),
         items: {

@@ -502,6 +502,16 @@ pub fn welch_edf_ranges(w: &[f64], step: usize, ks: &[usize]) -> f64 {
 }
 
 impl Psd {
+    /// "23 averages", or "23 averages in 2 kept ranges" for a series with gaps (no segment
+    /// straddles one): what the front ends print of the segments used.
+    pub fn averages_text(&self) -> String {
+        if self.ranges > 1 {
+            format!("{} averages in {} kept ranges", self.averages, self.ranges)
+        } else {
+            format!("{} averages", self.averages)
+        }
+    }
+
     /// The PSD averaged over log-spaced frequency bins (`per_decade` a decade; 0 Hz dropped), for
     /// plotting many decades: each bin's mean, with the band of the summed degrees of freedom.
     pub fn log_averaged(&self, per_decade: usize) -> Psd {
