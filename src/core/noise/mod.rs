@@ -13,6 +13,7 @@
 //! Depends on `allan`, `log`, `preprocess` and `units`; nothing here simulates, models or draws.
 
 pub mod channels;
+pub mod dynamic;
 pub mod explain;
 pub mod family;
 pub mod fit;

@@ -1,0 +1,550 @@
+//! The dynamic Allan deviation: the overlapping Allan (or overlapping Hadamard) deviation in a
+//! window of W seconds sliding by S, as a time × τ matrix, each cell with its 68 % interval, and
+//! the N and B read off each window by the slope rules — what shows a warm-up, a noise level
+//! that moves, a bias that steps (Stable32's and SigmaTau.jl's DAVAR; issue 33, part 1).
+//!
+//! ## Method
+//! x is the cumulative sum of the mean-removed samples (the estimators' phase). At cluster size m
+//! the terms are d_k = x_{k+2m} − 2x_{k+m} + x_k (Hadamard: x_{k+3m} − 3x_{k+2m} + 3x_{k+m} − x_k),
+//! a term valid where its samples k … k + 2m − 1 (3m − 1) lie in one contiguous piece of the
+//! series ([`crate::core::segments::Segments::pieces`]: no term across a gap, an exclusion or a
+//! dropped cell). Their squares and counts are summed once into prefix sums (Neumaier's
+//! compensation), so that the sum of window j — the terms whose samples lie in its W·fs grid
+//! cells — is a difference of two prefix sums: O(n) per τ for the whole matrix, not one
+//! analysis per window. σ²(t_j, τ) = Σ d_k² / (2 m² K) (Hadamard: 6 m² K), K the terms in the
+//! window; a window is the estimator run on its slice (tested to 1e-12).
+//!
+//! τ: octave m = 2^k up to W/4 (at least four clusters in a window, as Stable32). Each cell's
+//! EDF is Greenhall's for the noise type the whole log shows at that τ (the null hypothesis the
+//! change detection tests: the noise does not change) and the window's K + 2m phase points; the
+//! interval the chi-square one at 68.3 %. N and B per window are the read-off rules'
+//! ([`crate::core::noise::fit::read_slopes_of`]): B unresolved — its value the bound — where a
+//! window's minimum sits at the end of its τ range.
+//!
+//! Defaults: W = the log's length / 8, S = W / 2 (SigmaTau.jl's). Windows are laid from the
+//! first sample every S while a whole window fits; `t_center_s[j]` is the middle of window j,
+//! in seconds from the first sample.
+
+use crate::core::allan::{self, Estimator, edf};
+use crate::core::allan::family::FamilyEstimator;
+use crate::core::log::Series;
+use crate::core::noise::fit::{CurvePoint, read_slopes_of};
+use crate::core::units::Term;
+use serde::{Deserialize, Serialize};
+
+/// The deviation in each window.
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, schemars::JsonSchema,
+)]
+#[serde(rename_all = "lowercase")]
+pub enum DynamicEstimator {
+    /// overlapping Allan
+    #[default]
+    Oadev,
+    /// overlapping Hadamard (insensitive to a linear drift of the rate)
+    Ohdev,
+}
+
+impl std::str::FromStr for DynamicEstimator {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s.to_ascii_lowercase().as_str() {
+            "oadev" => Ok(DynamicEstimator::Oadev),
+            "ohdev" => Ok(DynamicEstimator::Ohdev),
+            _ => Err(format!("{s:?}: the dynamic estimator is oadev or ohdev")),
+        }
+    }
+}
+
+impl std::fmt::Display for DynamicEstimator {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            DynamicEstimator::Oadev => "oadev",
+            DynamicEstimator::Ohdev => "ohdev",
+        })
+    }
+}
+
+impl DynamicEstimator {
+    /// the difference order: 2 (Allan) or 3 (Hadamard)
+    fn order(self) -> usize {
+        match self {
+            DynamicEstimator::Oadev => 2,
+            DynamicEstimator::Ohdev => 3,
+        }
+    }
+    /// the binomial weights of the phase difference
+    fn weights(self) -> &'static [f64] {
+        match self {
+            DynamicEstimator::Oadev => &[1.0, -2.0, 1.0],
+            DynamicEstimator::Ohdev => &[-1.0, 3.0, -3.0, 1.0],
+        }
+    }
+    /// σ² = Σ d² / (divisor · m² · K)
+    fn divisor(self) -> f64 {
+        match self {
+            DynamicEstimator::Oadev => 2.0,
+            DynamicEstimator::Ohdev => 6.0,
+        }
+    }
+}
+
+/// The window, the step and the estimator (None: the defaults, W = length/8, S = W/2).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct DynamicOptions {
+    pub window_s: Option<f64>,
+    pub step_s: Option<f64>,
+    pub estimator: DynamicEstimator,
+}
+
+/// One window's value of a term, with its 68 % interval (None: not read off that window).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+pub struct TrackPoint {
+    pub value: Option<f64>,
+    pub lo: Option<f64>,
+    pub hi: Option<f64>,
+    /// the value is a bound (the read-off could not resolve the term in this window)
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub bound: bool,
+}
+
+/// `gyrolab dynamic --json`'s `dynamic`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+pub struct DynamicAllan {
+    pub window_s: f64,
+    pub step_s: f64,
+    pub estimator: DynamicEstimator,
+    /// the rate unit of every value
+    pub unit: String,
+    /// the middle of each window, s from the first sample
+    pub t_center_s: Vec<f64>,
+    /// τ of each column, s
+    pub taus: Vec<f64>,
+    /// σ(t, τ): one row per window, one column per τ (null where the window holds no term)
+    pub values: Vec<Vec<Option<f64>>>,
+    pub lo: Vec<Vec<Option<f64>>>,
+    pub hi: Vec<Vec<Option<f64>>>,
+    /// the whole log's deviation at the same τ (what the heat map divides by)
+    pub whole: Vec<Option<f64>>,
+    /// N and B read off each window
+    pub n_track: Vec<TrackPoint>,
+    pub b_track: Vec<TrackPoint>,
+}
+
+/// Errors of the dynamic deviation.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum DynamicError {
+    #[error("the window must be a positive number of seconds, got {0}")]
+    BadWindow(f64),
+    #[error("the step must be a positive number of seconds, got {0}")]
+    BadStep(f64),
+    #[error(
+        "a window of {window_s} s holds {samples} samples: at least 8 are needed (two clusters of four at the shortest τ)"
+    )]
+    WindowTooShort { window_s: f64, samples: usize },
+    #[error("a window of {window_s} s is longer than the log ({log_s} s)")]
+    WindowTooLong { window_s: f64, log_s: f64 },
+    #[error("a step of {step_s} s is longer than the log ({log_s} s): one window at most")]
+    StepTooLong { step_s: f64, log_s: f64 },
+    #[error("the sample rate must be positive, got {0}")]
+    BadRate(f64),
+    #[error("the series holds a value that is not finite")]
+    NotFinite,
+}
+
+/// Neumaier-compensated running sums.
+fn prefix_sums(v: impl Iterator<Item = f64>, n: usize) -> Vec<f64> {
+    let mut out = Vec::with_capacity(n + 1);
+    out.push(0.0);
+    let (mut s, mut c) = (0.0f64, 0.0f64);
+    for x in v {
+        let t = s + x;
+        if s.abs() >= x.abs() {
+            c += (s - t) + x;
+        } else {
+            c += (x - t) + s;
+        }
+        s = t;
+        out.push(s + c);
+    }
+    out
+}
+
+/// The dynamic deviation of a series (its segment mask honoured).
+pub fn dynamic_allan(
+    series: &Series,
+    opts: &DynamicOptions,
+) -> Result<DynamicAllan, DynamicError> {
+    let y = &series.samples;
+    let fs = series.rate_hz;
+    if !(fs.is_finite() && fs > 0.0) {
+        return Err(DynamicError::BadRate(fs));
+    }
+    if y.iter().any(|v| !v.is_finite()) {
+        return Err(DynamicError::NotFinite);
+    }
+    let n = y.len();
+    let mask = &series.segments;
+    let cells = mask.grid_len(n).max(n as u64) as usize;
+    let log_s = cells as f64 / fs;
+    let window_s = opts.window_s.unwrap_or(log_s / 8.0);
+    if !(window_s.is_finite() && window_s > 0.0) {
+        return Err(DynamicError::BadWindow(window_s));
+    }
+    let w = (window_s * fs).round() as usize;
+    if w < 8 {
+        return Err(DynamicError::WindowTooShort {
+            window_s,
+            samples: w,
+        });
+    }
+    if w > cells {
+        return Err(DynamicError::WindowTooLong { window_s, log_s });
+    }
+    let step_s = opts.step_s.unwrap_or(window_s / 2.0);
+    if !(step_s.is_finite() && step_s > 0.0) {
+        return Err(DynamicError::BadStep(step_s));
+    }
+    if step_s > log_s {
+        return Err(DynamicError::StepTooLong { step_s, log_s });
+    }
+    let step = ((step_s * fs).round() as usize).max(1);
+    let est = opts.estimator;
+    let order = est.order();
+    // octave m up to W/4
+    let ms: Vec<usize> = (0..)
+        .map(|k| 1usize << k)
+        .take_while(|m| *m <= w / 4)
+        .collect();
+    // the phase of the mean-removed samples, each sample's grid cell, each one's piece
+    let x = allan::phase(y);
+    let grid = mask.grid_map(n);
+    let pos: Vec<u64> = (0..n).map(|i| grid.position(i)).collect();
+    let mut piece_end = vec![0usize; n];
+    for r in mask.pieces(n) {
+        for e in &mut piece_end[r.clone()] {
+            *e = r.end;
+        }
+    }
+    // the windows: grid cells [c_j, c_j + w)
+    let starts: Vec<usize> = (0..)
+        .map(|j| j * step)
+        .take_while(|c| c + w <= cells)
+        .collect();
+    let t_center_s: Vec<f64> = starts
+        .iter()
+        .map(|c| (*c as f64 + w as f64 / 2.0) / fs)
+        .collect();
+    // the whole log's noise type at each m (the EDF's), and its deviation
+    let whole_curve = whole_log(series, est, &ms);
+    let tau0 = 1.0 / fs;
+    let columns: Vec<Vec<(Option<f64>, Option<f64>, Option<f64>)>> = {
+        use rayon::prelude::*;
+        ms.par_iter()
+            .enumerate()
+            .map(|(col, &m)| {
+                let span = order * m; // samples a term uses
+                let wts = est.weights();
+                let valid = |k: usize| k + span <= piece_end[k];
+                let d2 = (0..n).map(|k| {
+                    if k + span <= n && valid(k) {
+                        let d: f64 = wts.iter().enumerate().map(|(i, c)| c * x[k + i * m]).sum();
+                        d * d
+                    } else {
+                        0.0
+                    }
+                });
+                let sums = prefix_sums(d2, n);
+                let counts = prefix_sums(
+                    (0..n).map(|k| f64::from(u8::from(k + span <= n && valid(k)))),
+                    n,
+                );
+                let alpha = whole_curve.alpha.get(col).copied().flatten();
+                starts
+                    .iter()
+                    .map(|&c| {
+                        // terms k with pos(k) ≥ c and pos(k) + span ≤ c + w
+                        let lo = pos.partition_point(|p| (*p as usize) < c);
+                        let hi = pos.partition_point(|p| (*p as usize) + span <= c + w);
+                        let hi = hi.max(lo);
+                        let k_terms = (counts[hi] - counts[lo]).round() as usize;
+                        if k_terms == 0 {
+                            return (None, None, None);
+                        }
+                        let var = (sums[hi] - sums[lo]).max(0.0)
+                            / (est.divisor() * (m * m) as f64 * k_terms as f64);
+                        let dev = var.sqrt();
+                        let (l, h) = alpha
+                            .and_then(|a| {
+                                edf::edf_greenhall_d(a, order as u32, m, k_terms + span, false, true)
+                                    .map(|e| edf::chi2_interval(dev, e, edf::ONE_SIGMA))
+                            })
+                            .map_or((None, None), |(l, h)| (Some(l), Some(h)));
+                        (Some(dev), l, h)
+                    })
+                    .collect()
+            })
+            .collect()
+    };
+    let rows = starts.len();
+    let cell = |j: usize, c: usize| columns[c][j];
+    let values: Vec<Vec<Option<f64>>> = (0..rows)
+        .map(|j| (0..ms.len()).map(|c| cell(j, c).0).collect())
+        .collect();
+    let lo: Vec<Vec<Option<f64>>> = (0..rows)
+        .map(|j| (0..ms.len()).map(|c| cell(j, c).1).collect())
+        .collect();
+    let hi: Vec<Vec<Option<f64>>> = (0..rows)
+        .map(|j| (0..ms.len()).map(|c| cell(j, c).2).collect())
+        .collect();
+    let taus: Vec<f64> = ms.iter().map(|m| *m as f64 * tau0).collect();
+    let how = match est {
+        DynamicEstimator::Oadev => crate::core::noise::fit::ALLAN_READ_OFF,
+        DynamicEstimator::Ohdev => crate::core::noise::family::read_off(FamilyEstimator::Ohdev)
+            .unwrap_or(crate::core::noise::fit::ALLAN_READ_OFF),
+    };
+    let (mut n_track, mut b_track) = (Vec::with_capacity(rows), Vec::with_capacity(rows));
+    for j in 0..rows {
+        let pts: Vec<CurvePoint> = (0..ms.len())
+            .filter_map(|c| {
+                values[j][c].map(|v| CurvePoint {
+                    tau: taus[c],
+                    value: v,
+                    lo: lo[j][c],
+                    hi: hi[j][c],
+                })
+            })
+            .collect();
+        let r = read_slopes_of(&pts, series.units, &how);
+        let track = |t: Term| {
+            r.terms
+                .get(t)
+                .map(|e| TrackPoint {
+                    value: e.value,
+                    lo: e.lo,
+                    hi: e.hi,
+                    bound: e.value.is_some() && e.lo.is_none(),
+                })
+                .unwrap_or(TrackPoint {
+                    value: None,
+                    lo: None,
+                    hi: None,
+                    bound: false,
+                })
+        };
+        n_track.push(track(Term::N));
+        b_track.push(track(Term::B));
+    }
+    Ok(DynamicAllan {
+        window_s: w as f64 / fs,
+        step_s: step as f64 / fs,
+        estimator: est,
+        unit: series.units.symbol().to_string(),
+        t_center_s,
+        taus,
+        values,
+        lo,
+        hi,
+        whole: whole_curve.dev,
+        n_track,
+        b_track,
+    })
+}
+
+/// The whole log's deviation and noise type at each m.
+struct Whole {
+    dev: Vec<Option<f64>>,
+    alpha: Vec<Option<i32>>,
+}
+
+fn whole_log(series: &Series, est: DynamicEstimator, ms: &[usize]) -> Whole {
+    let n = series.samples.len();
+    let runs = series.segments.runs(n);
+    let opts = allan::AllanOptions {
+        estimator: Estimator::Overlapping,
+        grid: allan::TauGrid::Octave,
+        confidence: edf::ONE_SIGMA,
+    };
+    let curve = if series.segments.is_contiguous() {
+        allan::allan_deviation(&series.samples, series.rate_hz, series.units, &opts)
+    } else {
+        allan::allan_deviation_runs(&series.samples, &runs, series.rate_hz, series.units, &opts)
+    }
+    .ok();
+    let at = |m: usize| curve.as_ref().and_then(|c| c.points.iter().find(|p| p.m == m));
+    let dev = match est {
+        DynamicEstimator::Oadev => ms.iter().map(|m| at(*m).map(|p| p.adev)).collect(),
+        DynamicEstimator::Ohdev => {
+            let pts = crate::core::allan::family::family_deviation(
+                &series.samples,
+                1.0 / series.rate_hz,
+                FamilyEstimator::Ohdev,
+                ms,
+            );
+            ms.iter()
+                .map(|m| pts.iter().find(|p| p.m == *m).map(|p| p.value))
+                .collect()
+        }
+    };
+    Whole {
+        dev,
+        alpha: ms.iter().map(|m| at(*m).map(|p| p.alpha)).collect(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::core::units::Unit;
+
+    fn series(y: Vec<f64>, fs: f64) -> Series {
+        Series {
+            samples: y,
+            rate_hz: fs,
+            units: Unit::DegPerS,
+            source: "test".into(),
+            column: "x".into(),
+            topic: None,
+            source_info: None,
+            warnings: vec![],
+            segments: Default::default(),
+            clock: None,
+        }
+    }
+
+    /// Each window's OADEV and OHDEV are the estimators run on its slice.
+    #[test]
+    fn each_window_is_the_estimator_on_its_slice() {
+        let mut rng = crate::core::simulate::Rng::new(4);
+        let mut w = 0.0;
+        let y: Vec<f64> = (0..5000)
+            .map(|i| {
+                w += 0.02 * rng.normal();
+                0.3 + rng.normal() * if i > 3000 { 2.0 } else { 1.0 } + w
+            })
+            .collect();
+        let s = series(y.clone(), 10.0);
+        let opts = DynamicOptions {
+            window_s: Some(80.0),
+            step_s: Some(30.0),
+            estimator: DynamicEstimator::Oadev,
+        };
+        let d = dynamic_allan(&s, &opts).unwrap();
+        assert_eq!(d.t_center_s.len(), (5000 - 800) / 300 + 1);
+        for (j, t) in d.t_center_s.iter().enumerate() {
+            let a = ((t - 40.0) * 10.0).round() as usize;
+            let c = allan::allan_deviation(&y[a..a + 800], 10.0, Unit::DegPerS, &Default::default())
+                .unwrap();
+            for (k, tau) in d.taus.iter().enumerate() {
+                let p = c.points.iter().find(|p| (p.tau - tau).abs() < 1e-12).unwrap();
+                let v = d.values[j][k].unwrap();
+                assert!((v - p.adev).abs() <= 1e-12 * p.adev, "window {j} τ {tau}: {v} vs {}", p.adev);
+            }
+        }
+        let h = dynamic_allan(
+            &s,
+            &DynamicOptions {
+                estimator: DynamicEstimator::Ohdev,
+                ..opts
+            },
+        )
+        .unwrap();
+        let ms: Vec<usize> = h.taus.iter().map(|t| (t * 10.0).round() as usize).collect();
+        for (j, t) in h.t_center_s.iter().enumerate() {
+            let a = ((t - 40.0) * 10.0).round() as usize;
+            let f = crate::core::allan::family::family_deviation(
+                &y[a..a + 800],
+                0.1,
+                FamilyEstimator::Ohdev,
+                &ms,
+            );
+            for (k, m) in ms.iter().enumerate() {
+                let p = f.iter().find(|p| p.m == *m).unwrap();
+                let v = h.values[j][k].unwrap();
+                assert!((v - p.value).abs() <= 1e-12 * p.value, "window {j} m {m}: {v} vs {}", p.value);
+            }
+        }
+        // the doubled white noise shows in the N track
+        let first = d.n_track[0].value.unwrap();
+        let last = d.n_track.last().unwrap().value.unwrap();
+        assert!(last / first > 1.6 && last / first < 2.5, "{first} → {last}");
+    }
+
+    /// A window across a gap holds only the terms within one run.
+    #[test]
+    fn windows_count_only_terms_within_runs() {
+        use crate::core::segments::{Gap, Segments};
+        let mut rng = crate::core::simulate::Rng::new(8);
+        let y: Vec<f64> = (0..3000).map(|_| rng.normal()).collect();
+        let mut s = series(y.clone(), 1.0);
+        s.segments = Segments::with_gaps(
+            3000,
+            &[Gap {
+                before: 1000,
+                missing: 100,
+            }],
+        );
+        let d = dynamic_allan(
+            &s,
+            &DynamicOptions {
+                window_s: Some(400.0),
+                step_s: Some(100.0),
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        // window [800, 1200) on the grid: samples 800..1000 and, after the gap, 1000..1100
+        let j = d.t_center_s.iter().position(|t| (*t - 1000.0).abs() < 1e-9).unwrap();
+        let runs = s.segments.runs(3000);
+        for (k, tau) in d.taus.iter().enumerate() {
+            let m = *tau as usize;
+            let part = |r: std::ops::Range<usize>| {
+                let v = &y[r];
+                let x: Vec<f64> = allan::phase(v);
+                let t: Vec<f64> = (0..=v.len().saturating_sub(2 * m))
+                    .take_while(|_| v.len() >= 2 * m)
+                    .map(|i| (x[i + 2 * m] - 2.0 * x[i + m] + x[i]).powi(2))
+                    .collect();
+                (t.iter().sum::<f64>(), t.len())
+            };
+            let (a, na) = part(800..1000);
+            let (b, nb) = part(runs[1].start..runs[1].start + 100);
+            let want = ((a + b) / (2.0 * (m * m) as f64 * (na + nb) as f64)).sqrt();
+            let got = d.values[j][k].unwrap();
+            assert!((got - want).abs() <= 1e-12 * want, "τ {tau}: {got} vs {want}");
+        }
+    }
+
+    #[test]
+    fn bad_windows_and_steps_are_refused() {
+        let s = series((0..1000).map(|i| (i as f64 * 0.37).sin()).collect(), 10.0);
+        let e = |w: Option<f64>, st: Option<f64>| {
+            dynamic_allan(
+                &s,
+                &DynamicOptions {
+                    window_s: w,
+                    step_s: st,
+                    ..Default::default()
+                },
+            )
+            .unwrap_err()
+        };
+        assert!(matches!(e(Some(200.0), None), DynamicError::WindowTooLong { .. }));
+        assert!(matches!(e(Some(0.3), None), DynamicError::WindowTooShort { .. }));
+        assert!(matches!(e(Some(-1.0), None), DynamicError::BadWindow(_)));
+        assert!(matches!(e(Some(f64::NAN), None), DynamicError::BadWindow(_)));
+        assert!(matches!(e(Some(10.0), Some(0.0)), DynamicError::BadStep(_)));
+        assert!(matches!(e(Some(10.0), Some(500.0)), DynamicError::StepTooLong { .. }));
+        // a step shorter than a sample is one sample
+        let d = dynamic_allan(
+            &s,
+            &DynamicOptions {
+                window_s: Some(10.0),
+                step_s: Some(0.01),
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        assert_eq!(d.t_center_s.len(), 1000 - 100 + 1);
+    }
+}
