@@ -146,6 +146,21 @@ fuzz_target!(|data: &[u8]| {
             let _ = planner::log_sentence(&spec);
         }
     }
+    // the dynamic deviation with a window and a step drawn from the bytes (any f64, NaN and
+    // negative included): a matrix whose cells are finite, or an error
+    if samples.len() >= 2 {
+        for est in [gyrolab::core::noise::dynamic::DynamicEstimator::Oadev, gyrolab::core::noise::dynamic::DynamicEstimator::Ohdev] {
+            let opts = gyrolab::core::noise::dynamic::DynamicOptions {
+                window_s: Some(samples[0]),
+                step_s: Some(samples[1]),
+                estimator: est,
+            };
+            if let Ok(d) = gyrolab::core::noise::dynamic::dynamic_allan(&series, &opts) {
+                assert!(d.values.iter().flatten().flatten().all(|v| v.is_finite()));
+            }
+            let _ = gyrolab::core::noise::dynamic::dynamic_allan(&holed, &Default::default());
+        }
+    }
     // the spectrum never panics either (it refuses non-finite samples and short series)
     let _ = gyrolab::core::spectrum::welch(&series.samples, 10.0, Unit::DegPerS, &Default::default());
     let ms = ModelSettings {

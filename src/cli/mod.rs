@@ -38,6 +38,7 @@ mod analyze;
 mod batch;
 mod bench;
 mod check;
+mod dynamic;
 mod envelope;
 mod exercise;
 mod inspect;
@@ -55,6 +56,7 @@ pub use analyze::*;
 pub use batch::*;
 pub use bench::*;
 pub use check::*;
+pub use dynamic::*;
 pub use envelope::*;
 pub use exercise::*;
 pub use inspect::*;
@@ -94,6 +96,8 @@ pub enum Command {
     Analyze(AnalyzeArgs),
     /// Power spectral density of a log by Welch's method, with its 68 % band
     Psd(PsdArgs),
+    /// The Allan (or Hadamard) deviation in a sliding window: σ over time and τ, N and B tracks
+    Dynamic(DynamicArgs),
     /// Write a simulated gyro log with known noise terms (and FILE.truth.json)
     Simulate(SimulateArgs),
     /// The theoretical Allan deviation of noise terms set by hand (closed forms): each term's
@@ -258,6 +262,7 @@ pub fn run(cli: Cli, out: &mut dyn Write) -> Result<(), CliError> {
         Command::Allan(a) => allan(&a, out),
         Command::Analyze(a) => analyze_cmd(&a, out),
         Command::Psd(p) => psd_cmd(&p, out),
+        Command::Dynamic(d) => dynamic_cmd(&d, out),
         Command::Simulate(s) => simulate_cmd(&s, out),
         Command::Theory(t) => theory_cmd(&t, out),
         Command::Plan(p) => plan_cmd(&p, out),

@@ -56,6 +56,7 @@ pub const SCHEMAS: &[(&str, &str)] = &[
     ("theory", "gyrolab theory --json"),
     ("plan", "gyrolab plan --json"),
     ("inspect", "gyrolab inspect --json"),
+    ("dynamic", "gyrolab dynamic --json"),
 ];
 
 /// The JSON Schema (draft 2020-12) of what `name` prints ([`SCHEMAS`]), with its top-level
@@ -72,6 +73,7 @@ pub fn schema(name: &str) -> Option<serde_json::Value> {
         "theory" => schemars::schema_for!(crate::core::noise::theory::TheoryCurve),
         "plan" => schemars::schema_for!(crate::core::noise::planner::PlanReport),
         "inspect" => schemars::schema_for!(crate::core::session::inspect::InspectReport),
+        "dynamic" => schemars::schema_for!(crate::core::noise::dynamic::DynamicReport),
         _ => return None,
     }
     .to_value();

@@ -25,8 +25,8 @@
 //! first sample every S while a whole window fits; `t_center_s[j]` is the middle of window j,
 //! in seconds from the first sample.
 
-use crate::core::allan::{self, Estimator, edf};
 use crate::core::allan::family::FamilyEstimator;
+use crate::core::allan::{self, Estimator, edf};
 use crate::core::log::Series;
 use crate::core::noise::fit::{CurvePoint, read_slopes_of};
 use crate::core::units::Term;
@@ -126,9 +126,29 @@ pub struct DynamicAllan {
     pub hi: Vec<Vec<Option<f64>>>,
     /// the whole log's deviation at the same τ (what the heat map divides by)
     pub whole: Vec<Option<f64>>,
-    /// N and B read off each window
+    /// N and B read off each window, in `n_unit` and `b_unit`
     pub n_track: Vec<TrackPoint>,
     pub b_track: Vec<TrackPoint>,
+    pub n_unit: String,
+    pub b_unit: String,
+}
+
+/// What `gyrolab dynamic --json` prints (schema `dynamic`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+pub struct DynamicReport {
+    pub input: crate::core::noise::InputInfo,
+    pub dynamic: DynamicAllan,
+}
+
+/// The report of a series.
+pub fn dynamic_report(
+    series: &Series,
+    opts: &DynamicOptions,
+) -> Result<DynamicReport, DynamicError> {
+    Ok(DynamicReport {
+        input: crate::core::noise::InputInfo::of(series),
+        dynamic: dynamic_allan(series, opts)?,
+    })
 }
 
 /// Errors of the dynamic deviation.
@@ -170,11 +190,11 @@ fn prefix_sums(v: impl Iterator<Item = f64>, n: usize) -> Vec<f64> {
     out
 }
 
+/// One cell: σ and its interval.
+type Cell = (Option<f64>, Option<f64>, Option<f64>);
+
 /// The dynamic deviation of a series (its segment mask honoured).
-pub fn dynamic_allan(
-    series: &Series,
-    opts: &DynamicOptions,
-) -> Result<DynamicAllan, DynamicError> {
+pub fn dynamic_allan(series: &Series, opts: &DynamicOptions) -> Result<DynamicAllan, DynamicError> {
     let y = &series.samples;
     let fs = series.rate_hz;
     if !(fs.is_finite() && fs > 0.0) {
@@ -238,7 +258,7 @@ pub fn dynamic_allan(
     // the whole log's noise type at each m (the EDF's), and its deviation
     let whole_curve = whole_log(series, est, &ms);
     let tau0 = 1.0 / fs;
-    let columns: Vec<Vec<(Option<f64>, Option<f64>, Option<f64>)>> = {
+    let columns: Vec<Vec<Cell>> = {
         use rayon::prelude::*;
         ms.par_iter()
             .enumerate()
@@ -276,8 +296,15 @@ pub fn dynamic_allan(
                         let dev = var.sqrt();
                         let (l, h) = alpha
                             .and_then(|a| {
-                                edf::edf_greenhall_d(a, order as u32, m, k_terms + span, false, true)
-                                    .map(|e| edf::chi2_interval(dev, e, edf::ONE_SIGMA))
+                                edf::edf_greenhall_d(
+                                    a,
+                                    order as u32,
+                                    m,
+                                    k_terms + span,
+                                    false,
+                                    true,
+                                )
+                                .map(|e| edf::chi2_interval(dev, e, edf::ONE_SIGMA))
                             })
                             .map_or((None, None), |(l, h)| (Some(l), Some(h)));
                         (Some(dev), l, h)
@@ -348,6 +375,8 @@ pub fn dynamic_allan(
         whole: whole_curve.dev,
         n_track,
         b_track,
+        n_unit: series.units.term_unit(Term::N),
+        b_unit: series.units.term_unit(Term::B),
     })
 }
 
@@ -371,7 +400,11 @@ fn whole_log(series: &Series, est: DynamicEstimator, ms: &[usize]) -> Whole {
         allan::allan_deviation_runs(&series.samples, &runs, series.rate_hz, series.units, &opts)
     }
     .ok();
-    let at = |m: usize| curve.as_ref().and_then(|c| c.points.iter().find(|p| p.m == m));
+    let at = |m: usize| {
+        curve
+            .as_ref()
+            .and_then(|c| c.points.iter().find(|p| p.m == m))
+    };
     let dev = match est {
         DynamicEstimator::Oadev => ms.iter().map(|m| at(*m).map(|p| p.adev)).collect(),
         DynamicEstimator::Ohdev => {
@@ -433,12 +466,21 @@ mod tests {
         assert_eq!(d.t_center_s.len(), (5000 - 800) / 300 + 1);
         for (j, t) in d.t_center_s.iter().enumerate() {
             let a = ((t - 40.0) * 10.0).round() as usize;
-            let c = allan::allan_deviation(&y[a..a + 800], 10.0, Unit::DegPerS, &Default::default())
-                .unwrap();
+            let c =
+                allan::allan_deviation(&y[a..a + 800], 10.0, Unit::DegPerS, &Default::default())
+                    .unwrap();
             for (k, tau) in d.taus.iter().enumerate() {
-                let p = c.points.iter().find(|p| (p.tau - tau).abs() < 1e-12).unwrap();
+                let p = c
+                    .points
+                    .iter()
+                    .find(|p| (p.tau - tau).abs() < 1e-12)
+                    .unwrap();
                 let v = d.values[j][k].unwrap();
-                assert!((v - p.adev).abs() <= 1e-12 * p.adev, "window {j} τ {tau}: {v} vs {}", p.adev);
+                assert!(
+                    (v - p.adev).abs() <= 1e-12 * p.adev,
+                    "window {j} τ {tau}: {v} vs {}",
+                    p.adev
+                );
             }
         }
         let h = dynamic_allan(
@@ -461,7 +503,11 @@ mod tests {
             for (k, m) in ms.iter().enumerate() {
                 let p = f.iter().find(|p| p.m == *m).unwrap();
                 let v = h.values[j][k].unwrap();
-                assert!((v - p.value).abs() <= 1e-12 * p.value, "window {j} m {m}: {v} vs {}", p.value);
+                assert!(
+                    (v - p.value).abs() <= 1e-12 * p.value,
+                    "window {j} m {m}: {v} vs {}",
+                    p.value
+                );
             }
         }
         // the doubled white noise shows in the N track
@@ -494,7 +540,11 @@ mod tests {
         )
         .unwrap();
         // window [800, 1200) on the grid: samples 800..1000 and, after the gap, 1000..1100
-        let j = d.t_center_s.iter().position(|t| (*t - 1000.0).abs() < 1e-9).unwrap();
+        let j = d
+            .t_center_s
+            .iter()
+            .position(|t| (*t - 1000.0).abs() < 1e-9)
+            .unwrap();
         let runs = s.segments.runs(3000);
         for (k, tau) in d.taus.iter().enumerate() {
             let m = *tau as usize;
@@ -511,7 +561,10 @@ mod tests {
             let (b, nb) = part(runs[1].start..runs[1].start + 100);
             let want = ((a + b) / (2.0 * (m * m) as f64 * (na + nb) as f64)).sqrt();
             let got = d.values[j][k].unwrap();
-            assert!((got - want).abs() <= 1e-12 * want, "τ {tau}: {got} vs {want}");
+            assert!(
+                (got - want).abs() <= 1e-12 * want,
+                "τ {tau}: {got} vs {want}"
+            );
         }
     }
 
@@ -529,12 +582,24 @@ mod tests {
             )
             .unwrap_err()
         };
-        assert!(matches!(e(Some(200.0), None), DynamicError::WindowTooLong { .. }));
-        assert!(matches!(e(Some(0.3), None), DynamicError::WindowTooShort { .. }));
+        assert!(matches!(
+            e(Some(200.0), None),
+            DynamicError::WindowTooLong { .. }
+        ));
+        assert!(matches!(
+            e(Some(0.3), None),
+            DynamicError::WindowTooShort { .. }
+        ));
         assert!(matches!(e(Some(-1.0), None), DynamicError::BadWindow(_)));
-        assert!(matches!(e(Some(f64::NAN), None), DynamicError::BadWindow(_)));
+        assert!(matches!(
+            e(Some(f64::NAN), None),
+            DynamicError::BadWindow(_)
+        ));
         assert!(matches!(e(Some(10.0), Some(0.0)), DynamicError::BadStep(_)));
-        assert!(matches!(e(Some(10.0), Some(500.0)), DynamicError::StepTooLong { .. }));
+        assert!(matches!(
+            e(Some(10.0), Some(500.0)),
+            DynamicError::StepTooLong { .. }
+        ));
         // a step shorter than a sample is one sample
         let d = dynamic_allan(
             &s,

@@ -603,6 +603,16 @@ impl Session {
         self.spectrum.value.get().and_then(|s| s.as_ref().as_ref())
     }
 
+    /// The dynamic Allan (or Hadamard) deviation of the series (`gyrolab dynamic`), made anew
+    /// for each window and step asked.
+    pub fn dynamic(
+        &self,
+        opts: &crate::core::noise::dynamic::DynamicOptions,
+    ) -> Result<crate::core::noise::dynamic::DynamicReport, SessionError> {
+        crate::core::noise::dynamic::dynamic_report(&self.series, opts)
+            .map_err(|e| SessionError::Input(format!("{}: {e}", self.label())))
+    }
+
     /// The spectrum with its errors (`gyrolab psd`: a series too short says why).
     pub fn spectrum_checked(&self) -> Result<Spectrum, SessionError> {
         match self.spectrum().as_ref() {

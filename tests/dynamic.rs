@@ -1,0 +1,139 @@
+#![allow(clippy::unwrap_used)]
+//! Issue 33, part 1 (begun): the dynamic Allan deviation through the parallel path on 2²⁰
+//! samples — each window the estimator on its slice, one thread and two alike — and
+//! `gyrolab dynamic`'s JSON against its schema, its bad windows refused.
+
+mod common;
+
+use gyrolab::core::allan;
+use gyrolab::core::log::Series;
+use gyrolab::core::noise::dynamic::{DynamicOptions, dynamic_allan};
+use gyrolab::core::units::Unit;
+
+fn series(n: usize) -> Series {
+    let mut rng = gyrolab::core::simulate::Rng::new(12);
+    let mut w = 0.0;
+    Series {
+        samples: (0..n)
+            .map(|_| {
+                w += 1e-3 * rng.normal();
+                rng.normal() + w
+            })
+            .collect(),
+        rate_hz: 100.0,
+        units: Unit::DegPerS,
+        source: "sim".into(),
+        column: "x".into(),
+        topic: None,
+        source_info: None,
+        warnings: vec![],
+        segments: Default::default(),
+        clock: None,
+    }
+}
+
+#[test]
+fn the_dynamic_deviation_of_a_long_log_is_each_slices_and_thread_count_free() {
+    let s = series(1 << 20);
+    let opts = DynamicOptions {
+        window_s: Some((1 << 17) as f64 / 100.0),
+        step_s: Some((1 << 16) as f64 / 100.0),
+        ..Default::default()
+    };
+    let pool = |t: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(t)
+            .build()
+            .unwrap()
+    };
+    let one = pool(1).install(|| dynamic_allan(&s, &opts).unwrap());
+    let two = pool(2).install(|| dynamic_allan(&s, &opts).unwrap());
+    assert_eq!(one, two);
+    assert_eq!(one.t_center_s.len(), 15);
+    let w = 1 << 17;
+    for j in [0, 7, 14] {
+        let a = j * (1 << 16);
+        let c = allan::allan_deviation(
+            &s.samples[a..a + w],
+            100.0,
+            Unit::DegPerS,
+            &Default::default(),
+        )
+        .unwrap();
+        for (k, tau) in one.taus.iter().enumerate() {
+            let p = c
+                .points
+                .iter()
+                .find(|p| (p.tau - tau).abs() < 1e-12)
+                .unwrap();
+            let v = one.values[j][k].unwrap();
+            assert!(
+                (v - p.adev).abs() <= 1e-12 * p.adev,
+                "window {j} τ {tau}: {v} vs {}",
+                p.adev
+            );
+        }
+    }
+}
+
+#[test]
+fn gyrolab_dynamic_prints_json_of_its_schema_and_refuses_bad_windows() {
+    let dir = std::env::temp_dir().join(format!("gyrolab-dynamic-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let log = common::simulated_log(
+        &dir,
+        "d.csv",
+        &["--duration", "600", "--n", "0.005", "--seed", "5"],
+    );
+    let log = log.to_str().unwrap();
+    let r = common::gyrolab()
+        .args(["dynamic", log, "--window", "60", "--step", "30", "--json"])
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&r.stdout).unwrap();
+    let schema = gyrolab::core::export::schema("dynamic").unwrap();
+    let val = jsonschema::validator_for(&schema).unwrap();
+    assert!(
+        val.is_valid(&v),
+        "{:?}",
+        val.iter_errors(&v).next().map(|e| e.to_string())
+    );
+    let d = &v["dynamic"];
+    assert_eq!(d["t_center_s"].as_array().unwrap().len(), 19);
+    assert_eq!(
+        d["values"][0].as_array().unwrap().len(),
+        d["taus"].as_array().unwrap().len()
+    );
+    // N in every window near the simulated 0.005 (deg/s)/√Hz
+    for p in d["n_track"].as_array().unwrap() {
+        let n = p["value"].as_f64().unwrap();
+        assert!((n / 0.005 - 1.0).abs() < 0.15, "{n}");
+    }
+    // a mutated output fails the schema, so the check can fail
+    let mut bad = v.clone();
+    bad["dynamic"]["taus"] = serde_json::json!("x");
+    assert!(!val.is_valid(&bad));
+    for (args, expect) in [
+        (vec!["--window", "6000"], "longer than the log"),
+        (vec!["--window", "0.01"], "at least 8"),
+        (
+            vec!["--window", "60", "--step", "0"],
+            "step must be a positive",
+        ),
+        (
+            vec!["--window", "60", "--step", "6000"],
+            "longer than the log",
+        ),
+    ] {
+        let mut a = vec!["dynamic", log];
+        a.extend(args.iter());
+        let r = common::gyrolab().args(&a).output().unwrap();
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert_eq!(r.status.code(), Some(2), "{a:?}: {err}");
+        assert!(
+            err.contains(expect) && err.contains("d.csv") && !err.contains("panicked"),
+            "{a:?}: {err}"
+        );
+    }
+}
