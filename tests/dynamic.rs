@@ -137,3 +137,52 @@ fn gyrolab_dynamic_prints_json_of_its_schema_and_refuses_bad_windows() {
         );
     }
 }
+
+/// The log: 2 h at 100 Hz, N = 0.005 °/s/√Hz, K = 2·10⁻⁵ °/s/√s, the white noise doubled
+/// after 80 min; W = 600 s, S = 60 s: the N track doubles, and the one change flagged is N's,
+/// half made within two windows of 80 min; the same log without the doubling flags nothing.
+#[test]
+fn a_doubling_of_the_white_noise_is_flagged_where_it_happens() {
+    let (fs, n) = (100.0, 720_000);
+    let make = |double: bool| {
+        let mut rng = gyrolab::core::simulate::Rng::new(31);
+        let mut rw = 0.0;
+        let mut s = series(0);
+        s.samples = (0..n)
+            .map(|i| {
+                rw += 2e-5 * (1.0f64 / fs).sqrt() * rng.normal();
+                let white = 0.005 * fs.sqrt() * rng.normal();
+                white
+                    * if double && i as f64 / fs >= 4800.0 {
+                        2.0
+                    } else {
+                        1.0
+                    }
+                    + rw
+            })
+            .collect();
+        s
+    };
+    let opts = DynamicOptions {
+        window_s: Some(600.0),
+        step_s: Some(60.0),
+        ..Default::default()
+    };
+    let d = dynamic_allan(&make(true), &opts).unwrap();
+    let n_changes: Vec<_> = d.changes.iter().filter(|c| c.term == "N").collect();
+    assert_eq!(n_changes.len(), 1, "{:?}", d.changes);
+    let c = n_changes[0];
+    assert!((c.from_s - 4800.0).abs() <= 120.0, "{c:?}");
+    assert!((c.ratio - 2.0).abs() < 0.1 && c.to_s == 7200.0, "{c:?}");
+    assert!(
+        d.changes.iter().all(|c| c.term == "N" || c.from_s > 4200.0),
+        "{:?}",
+        d.changes
+    );
+    let still = dynamic_allan(&make(false), &opts).unwrap();
+    assert!(
+        still.changes.iter().all(|c| c.term != "N"),
+        "{:?}",
+        still.changes
+    );
+}

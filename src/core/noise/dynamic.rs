@@ -131,6 +131,32 @@ pub struct DynamicAllan {
     pub b_track: Vec<TrackPoint>,
     pub n_unit: String,
     pub b_unit: String,
+    /// the time ranges where N or B differs from the log's typical window ([`changes`], with
+    /// [`CHANGE_ALPHA`] and [`MIN_RELEVANT_CHANGE`])
+    pub changes: Vec<Change>,
+}
+
+/// The family-wise false-alarm rate of the change detection over a log's windows (Holm's
+/// step-down over the windows' tests).
+pub const CHANGE_ALPHA: f64 = 0.05;
+/// The smallest change of N or B worth flagging, relative: at 10⁵ EDF a 1 % drift is
+/// significant and irrelevant.
+pub const MIN_RELEVANT_CHANGE: f64 = 0.10;
+
+/// A stretch where a term differs from the log's typical window.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+pub struct Change {
+    /// "N" or "B"
+    pub term: String,
+    /// where the change is half made (the first flagged window past half the change's ratio,
+    /// its centre), s from the first sample
+    pub from_s: f64,
+    /// where it is last more than half made (the log's end if the change lasts)
+    pub to_s: f64,
+    /// the flagged windows' median value over the reference
+    pub ratio: f64,
+    /// the windows flagged
+    pub windows: usize,
 }
 
 /// What `gyrolab dynamic --json` prints (schema `dynamic`).
@@ -377,7 +403,133 @@ pub fn dynamic_allan(series: &Series, opts: &DynamicOptions) -> Result<DynamicAl
         b_track,
         n_unit: series.units.term_unit(Term::N),
         b_unit: series.units.term_unit(Term::B),
+        changes: Vec::new(),
     })
+    .map(|mut d| {
+        let end = log_s;
+        d.changes = changes(
+            &d.t_center_s,
+            &d.n_track,
+            "N",
+            end,
+            CHANGE_ALPHA,
+            MIN_RELEVANT_CHANGE,
+        );
+        d.changes.extend(changes(
+            &d.t_center_s,
+            &d.b_track,
+            "B",
+            end,
+            CHANGE_ALPHA,
+            MIN_RELEVANT_CHANGE,
+        ));
+        d
+    })
+}
+
+/// The windows where a term's track differs from its reference — the median over the windows
+/// that resolve it (the typical window: a change that lasts under half the log does not move
+/// it) — beyond the window's own interval *and* by more than `min_change`: each window's test
+/// is z = ln(v / ref) / s, s = ln(hi / lo) / 2 (its 68 % interval as one σ in log), two-sided;
+/// the windows' p-values go through Holm's step-down at family-wise level `alpha` (valid however
+/// the overlapping windows correlate). Runs of consecutive flagged windows are one change, from
+/// the first window past half its median ratio (in log) to the last.
+pub fn changes(
+    t_center_s: &[f64],
+    track: &[TrackPoint],
+    term: &str,
+    log_end_s: f64,
+    alpha: f64,
+    min_change: f64,
+) -> Vec<Change> {
+    use statrs::distribution::{ContinuousCDF, Normal};
+    let Ok(norm) = Normal::new(0.0, 1.0) else {
+        return vec![];
+    };
+    let resolved: Vec<(usize, f64, f64)> = track
+        .iter()
+        .enumerate()
+        .filter(|(_, p)| !p.bound)
+        .filter_map(|(j, p)| match (p.value, p.lo, p.hi) {
+            (Some(v), Some(l), Some(h)) if v > 0.0 && l > 0.0 && h > l => {
+                Some((j, v, (h / l).ln() / 2.0))
+            }
+            _ => None,
+        })
+        .collect();
+    if resolved.len() < 3 {
+        return vec![];
+    }
+    let mut vals: Vec<f64> = resolved.iter().map(|r| r.1).collect();
+    vals.sort_by(f64::total_cmp);
+    let k = vals.len();
+    let reference = if k % 2 == 1 {
+        vals[k / 2]
+    } else {
+        (vals[k / 2 - 1] * vals[k / 2]).sqrt()
+    };
+    // Holm: the p-values ascending, the i-th (0-based) significant while p ≤ α/(k − i)
+    let mut tests: Vec<(usize, f64, f64)> = resolved
+        .iter()
+        .map(|&(j, v, s)| {
+            let z = (v / reference).ln() / s;
+            (j, v, 2.0 * (1.0 - norm.cdf(z.abs())))
+        })
+        .collect();
+    tests.sort_by(|a, b| a.2.total_cmp(&b.2));
+    let mut flagged = vec![false; track.len()];
+    for (i, &(j, v, p)) in tests.iter().enumerate() {
+        if p > alpha / (k - i) as f64 {
+            break;
+        }
+        if (v / reference - 1.0).abs() > min_change {
+            flagged[j] = true;
+        }
+    }
+    let mut out = Vec::new();
+    let mut j = 0;
+    while j < track.len() {
+        if !flagged[j] {
+            j += 1;
+            continue;
+        }
+        let start = j;
+        while j < track.len() && flagged[j] {
+            j += 1;
+        }
+        let group: Vec<usize> = (start..j).collect();
+        let mut ratios: Vec<f64> = group
+            .iter()
+            .filter_map(|i| track[*i].value.map(|v| v / reference))
+            .collect();
+        ratios.sort_by(f64::total_cmp);
+        let ratio = ratios[ratios.len() / 2];
+        let half = ratio.ln().abs() / 2.0;
+        let past: Vec<usize> = group
+            .iter()
+            .copied()
+            .filter(|i| {
+                track[*i]
+                    .value
+                    .is_some_and(|v| (v / reference).ln().abs() >= half)
+            })
+            .collect();
+        let (Some(&a), Some(&b)) = (past.first(), past.last()) else {
+            continue;
+        };
+        out.push(Change {
+            term: term.into(),
+            from_s: t_center_s[a],
+            to_s: if b + 1 == track.len() {
+                log_end_s
+            } else {
+                t_center_s[b]
+            },
+            ratio,
+            windows: group.len(),
+        });
+    }
+    out
 }
 
 /// The whole log's deviation and noise type at each m.
