@@ -1,6 +1,7 @@
 //! The change detection of `gyrolab dynamic` on simulated 2 h, 100 Hz logs (N = 0.005 °/s/√Hz,
 //! K = 2·10⁻⁵ °/s/√s; W = 600 s, S = 60 s): how often a stationary log gets a flag (N, B), and
-//! how often, and how near 80 min, a log whose white noise doubles there gets its N flag.
+//! how often, and how near 80 min, a log whose white noise doubles there gets its N flag; and
+//! how often the warm-up detector finds a warm-up on logs with and without one (W = 120 s).
 //! `cargo run --release --example dynamic_false_alarms [SEEDS]` (default 200).
 #![allow(clippy::unwrap_used)]
 use gyrolab::core::log::Series;
@@ -8,6 +9,11 @@ use gyrolab::core::noise::dynamic::{DynamicOptions, dynamic_allan};
 use gyrolab::core::units::Unit;
 
 fn log(seed: u64, double: bool) -> Series {
+    log_with(seed, double, 0.0)
+}
+
+/// With a warm-up of the bias 0.05·e^(−t/120 s) °/s scaled by `warm`.
+fn log_with(seed: u64, double: bool, warm: f64) -> Series {
     let (fs, n) = (100.0, 720_000);
     let mut rng = gyrolab::core::simulate::Rng::new(seed);
     let mut rw = 0.0;
@@ -23,6 +29,7 @@ fn log(seed: u64, double: bool) -> Series {
                         1.0
                     }
                     + rw
+                    + warm * 0.05 * (-(i as f64 / fs) / 120.0).exp()
             })
             .collect(),
         rate_hz: fs,
@@ -68,6 +75,46 @@ fn main() {
         other += usize::from(
             nc.iter().any(|c| (c.from_s - 4800.0).abs() > 1200.0)
                 || d.changes.iter().any(|c| c.term == "B" && c.to_s < 4200.0),
+        );
+    }
+    // the warm-up (W = 120 s, S = 30 s): found on the warm-up logs within ±60 s of where it
+    // settles (tests/dynamic.rs defines that moment), never on the stationary ones
+    let wopts = DynamicOptions {
+        window_s: Some(120.0),
+        step_s: Some(30.0),
+        ..Default::default()
+    };
+    let (mut wu_false, mut wu_found, mut wu_within) = (0, 0, 0);
+    let mut wu_err: Vec<f64> = Vec::new();
+    for seed in 0..seeds {
+        wu_false += usize::from(
+            dynamic_allan(&log(13000 + seed, false), &wopts)
+                .unwrap()
+                .warmup
+                .is_some(),
+        );
+        if let Some(w) = dynamic_allan(&log_with(17000 + seed, false, 1.0), &wopts)
+            .unwrap()
+            .warmup
+        {
+            wu_found += 1;
+            let sigma = (0.005f64.powi(2) / 120.0 + 4e-10 * 120.0 / 3.0).sqrt();
+            let settle =
+                120.0 * (0.05 * (1.0 - (-1.0f64).exp()) / (w.z * 2f64.sqrt() * sigma)).ln();
+            wu_err.push(w.end_s - settle);
+            wu_within += usize::from((w.end_s - settle).abs() <= 60.0);
+        }
+    }
+    wu_err.sort_by(f64::total_cmp);
+    println!(
+        "warm-up (W 120 s, S 30 s): found on {wu_found}/{seeds} warm-up logs, within ±60 s of the settling in {wu_within}; on {wu_false}/{seeds} stationary logs"
+    );
+    if !wu_err.is_empty() {
+        println!(
+            "  end error: median {:+.0} s, range {:+.0} … {:+.0} s",
+            wu_err[wu_err.len() / 2],
+            wu_err[0],
+            wu_err[wu_err.len() - 1]
         );
     }
     onset_err.sort_by(f64::total_cmp);

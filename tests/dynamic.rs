@@ -186,3 +186,48 @@ fn a_doubling_of_the_white_noise_is_flagged_where_it_happens() {
         still.changes
     );
 }
+
+/// The warm-up: the bias 0.05·e^(−t/120 s) °/s on the same 2 h log; W = 120 s, S = 30 s.
+/// The moment the bias settles is defined by the detector's own yardstick: the first t where the
+/// warm-up's change over one window, A·e^(−t/τ)(1 − e^(−W/τ)), falls below z·√2·σ_A(W), with
+/// σ_A(W) the noise's (N²/W + K²W/3)^½ and z the detector's; the end found lies within ±60 s of
+/// it. Without the warm-up, none is found.
+#[test]
+fn a_warm_up_is_found_where_its_drift_sinks_into_the_noise() {
+    let (fs, n, a, tc) = (100.0, 720_000, 0.05, 120.0);
+    let make = |warm: bool| {
+        let mut rng = gyrolab::core::simulate::Rng::new(41);
+        let mut rw = 0.0;
+        let mut s = series(0);
+        s.samples = (0..n)
+            .map(|i| {
+                let t = i as f64 / fs;
+                rw += 2e-5 * (1.0f64 / fs).sqrt() * rng.normal();
+                0.005 * fs.sqrt() * rng.normal() + rw + if warm { a * (-t / tc).exp() } else { 0.0 }
+            })
+            .collect();
+        s
+    };
+    let opts = DynamicOptions {
+        window_s: Some(120.0),
+        step_s: Some(30.0),
+        ..Default::default()
+    };
+    let d = dynamic_allan(&make(true), &opts).unwrap();
+    let wu = d.warmup.clone().expect("a warm-up");
+    let w = 120.0;
+    let sigma = (0.005f64.powi(2) / w + 4e-10 * w / 3.0).sqrt();
+    let settle = tc * (a * (1.0 - (-w / tc).exp()) / (wu.z * 2f64.sqrt() * sigma)).ln();
+    assert!(
+        (wu.end_s - settle).abs() <= 60.0,
+        "end {} s, settles at {settle:.0} s: {wu:?}",
+        wu.end_s
+    );
+    assert!(
+        (wu.sigma_w / sigma - 1.0).abs() < 0.35,
+        "{} vs {sigma}",
+        wu.sigma_w
+    );
+    assert!(wu.suggested_exclusion.starts_with("0:"));
+    assert!(dynamic_allan(&make(false), &opts).unwrap().warmup.is_none());
+}

@@ -134,6 +134,24 @@ pub struct DynamicAllan {
     /// the time ranges where N or B differs from the log's typical window ([`changes`], with
     /// [`CHANGE_ALPHA`] and [`MIN_RELEVANT_CHANGE`])
     pub changes: Vec<Change>,
+    /// the bias's warm-up at the log's start, if it has one ([`warmup`])
+    pub warmup: Option<Warmup>,
+}
+
+/// A warm-up found at the start of a log: the bias drifts from window to window more than the
+/// noise lets it, and then stops.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+pub struct Warmup {
+    /// where it ends, s from the first sample: the boundary of the last pair of adjacent windows
+    /// whose means differ beyond the threshold
+    pub end_s: f64,
+    /// the Allan deviation at the window, from the log's second half (rate unit)
+    pub sigma_w: f64,
+    /// the threshold on a difference of adjacent window means: z · √2 · sigma_w
+    pub threshold: f64,
+    pub z: f64,
+    /// the exclusion that leaves it out (`--exclude`'s syntax)
+    pub suggested_exclusion: String,
 }
 
 /// The family-wise false-alarm rate of the change detection over a log's windows (Holm's
@@ -404,6 +422,7 @@ pub fn dynamic_allan(series: &Series, opts: &DynamicOptions) -> Result<DynamicAl
         n_unit: series.units.term_unit(Term::N),
         b_unit: series.units.term_unit(Term::B),
         changes: Vec::new(),
+        warmup: None,
     })
     .map(|mut d| {
         let end = log_s;
@@ -423,7 +442,68 @@ pub fn dynamic_allan(series: &Series, opts: &DynamicOptions) -> Result<DynamicAl
             CHANGE_ALPHA,
             MIN_RELEVANT_CHANGE,
         ));
+        d.warmup = warmup(series, w, step, CHANGE_ALPHA);
         d
+    })
+}
+
+/// The warm-up of a log's bias, by adjacent windows' means: the means of the windows starting at
+/// a and a + W differ by d(a), whose variance for any stationary noise — white, flicker, random
+/// walk alike — is 2σ²_A(W), the Allan variance at τ = W being by definition half the mean
+/// squared difference of adjacent W-means. σ_A(W) is taken from the log's second half
+/// (non-overlapping W-blocks), where a warm-up is over; the pairs of the first half are tested
+/// at |d| > z·√2·σ_A(W), z two-sided Bonferroni over those pairs at family-wise level `alpha`
+/// (so a stationary log shows a warm-up at most that often). A warm-up is reported where some
+/// pair exceeds and the last exceeding pair lies in the first half; it ends at that pair's
+/// boundary. A log with gaps or dropped cells: not tested (None).
+pub fn warmup(series: &Series, w: usize, step: usize, alpha: f64) -> Option<Warmup> {
+    use statrs::distribution::{ContinuousCDF, Normal};
+    let y = &series.samples;
+    let n = y.len();
+    if !series.segments.is_contiguous() || w == 0 || n < 8 * w {
+        return None;
+    }
+    let fs = series.rate_hz;
+    let mu = crate::core::allan::mean(y);
+    let p = prefix_sums(y.iter().map(|v| v - mu), n);
+    let mean = |a: usize| (p[a + w] - p[a]) / w as f64;
+    // σ_A(W) from the second half's non-overlapping blocks
+    let blocks: Vec<f64> = (n / 2..)
+        .step_by(w)
+        .take_while(|a| a + w <= n)
+        .map(mean)
+        .collect();
+    if blocks.len() < 4 {
+        return None;
+    }
+    let avar = blocks
+        .windows(2)
+        .map(|b| (b[1] - b[0]).powi(2))
+        .sum::<f64>()
+        / (2.0 * (blocks.len() - 1) as f64);
+    let sigma_w = avar.sqrt();
+    let pairs: Vec<usize> = (0..)
+        .map(|j| j * step.max(1))
+        .take_while(|a| a + 2 * w <= n / 2 + w)
+        .collect();
+    if pairs.is_empty() || sigma_w.is_nan() || sigma_w <= 0.0 {
+        return None;
+    }
+    let norm = Normal::new(0.0, 1.0).ok()?;
+    let z = norm.inverse_cdf(1.0 - alpha / (2.0 * pairs.len() as f64));
+    let threshold = z * std::f64::consts::SQRT_2 * sigma_w;
+    let last = pairs
+        .iter()
+        .copied()
+        .filter(|&a| (mean(a + w) - mean(a)).abs() > threshold)
+        .max()?;
+    let end_s = (last + w) as f64 / fs;
+    Some(Warmup {
+        end_s,
+        sigma_w,
+        threshold,
+        z,
+        suggested_exclusion: format!("0:{}", crate::core::units::sig(end_s, 6)),
     })
 }
 
