@@ -99,8 +99,9 @@ fn main() {
         {
             wu_found += 1;
             let sigma = (0.005f64.powi(2) / 120.0 + 4e-10 * 120.0 / 3.0).sqrt();
-            let settle =
-                120.0 * (0.05 * (1.0 - (-1.0f64).exp()) / (w.z * 2f64.sqrt() * sigma)).ln();
+            // the difference of the means either side of b: A e^(−b/τ)(τ/W)(e^(W/τ) − 1)(1 − e^(−W/τ))
+            let gap = (1.0f64.exp() - 1.0) * (1.0 - (-1.0f64).exp());
+            let settle = 120.0 * (0.05 * gap / (w.z * 2f64.sqrt() * sigma)).ln();
             wu_err.push(w.end_s - settle);
             wu_within += usize::from((w.end_s - settle).abs() <= 60.0);
         }

@@ -188,10 +188,10 @@ fn a_doubling_of_the_white_noise_is_flagged_where_it_happens() {
 }
 
 /// The warm-up: the bias 0.05·e^(−t/120 s) °/s on the same 2 h log; W = 120 s, S = 30 s.
-/// The moment the bias settles is defined by the detector's own yardstick: the first t where the
-/// warm-up's change over one window, A·e^(−t/τ)(1 − e^(−W/τ)), falls below z·√2·σ_A(W), with
-/// σ_A(W) the noise's (N²/W + K²W/3)^½ and z the detector's; the end found lies within ±60 s of
-/// it. Without the warm-up, none is found.
+/// The moment the bias settles is defined by the detector's own yardstick: the first boundary b
+/// where the warm-up's difference between the means of the windows either side of it,
+/// A·e^(−b/τ)(τ/W)(e^(W/τ) − 1)(1 − e^(−W/τ)), falls below z·√2·σ_A(W), with σ_A(W) the noise's
+/// (N²/W + K²W/3)^½ and z the detector's; the end found lies within ±60 s of it. Without the warm-up, none is found.
 #[test]
 fn a_warm_up_is_found_where_its_drift_sinks_into_the_noise() {
     let (fs, n, a, tc) = (100.0, 720_000, 0.05, 120.0);
@@ -217,7 +217,8 @@ fn a_warm_up_is_found_where_its_drift_sinks_into_the_noise() {
     let wu = d.warmup.clone().expect("a warm-up");
     let w = 120.0;
     let sigma = (0.005f64.powi(2) / w + 4e-10 * w / 3.0).sqrt();
-    let settle = tc * (a * (1.0 - (-w / tc).exp()) / (wu.z * 2f64.sqrt() * sigma)).ln();
+    let gap = (tc / w) * ((w / tc).exp() - 1.0) * (1.0 - (-w / tc).exp());
+    let settle = tc * (a * gap / (wu.z * 2f64.sqrt() * sigma)).ln();
     assert!(
         (wu.end_s - settle).abs() <= 60.0,
         "end {} s, settles at {settle:.0} s: {wu:?}",

@@ -451,13 +451,14 @@ pub fn dynamic_allan(series: &Series, opts: &DynamicOptions) -> Result<DynamicAl
 /// a and a + W differ by d(a), whose variance for any stationary noise — white, flicker, random
 /// walk alike — is 2σ²_A(W), the Allan variance at τ = W being by definition half the mean
 /// squared difference of adjacent W-means. σ_A(W) is taken from the log's second half
-/// (non-overlapping W-blocks), where a warm-up is over; the pairs of the first half are tested
-/// at |d| > z·√2·σ_A(W), z two-sided Bonferroni over those pairs at family-wise level `alpha`
-/// (so a stationary log shows a warm-up at most that often). A warm-up is reported where some
+/// (every start, overlapping), where a warm-up is over; the pairs of the first half are tested at
+/// |d| > z·√2·σ_A(W), z Student's t quantile (the non-overlapping differences' degrees of
+/// freedom, since σ_A(W) is estimated), two-sided, Bonferroni over those pairs at family-wise
+/// level `alpha` (so a stationary log shows a warm-up at most about that often). A warm-up is reported where some
 /// pair exceeds and the last exceeding pair lies in the first half; it ends at that pair's
 /// boundary. A log with gaps or dropped cells: not tested (None).
 pub fn warmup(series: &Series, w: usize, step: usize, alpha: f64) -> Option<Warmup> {
-    use statrs::distribution::{ContinuousCDF, Normal};
+    use statrs::distribution::{ContinuousCDF, StudentsT};
     let y = &series.samples;
     let n = y.len();
     if !series.segments.is_contiguous() || w == 0 || n < 8 * w {
@@ -476,12 +477,16 @@ pub fn warmup(series: &Series, w: usize, step: usize, alpha: f64) -> Option<Warm
     if blocks.len() < 4 {
         return None;
     }
-    let avar = blocks
-        .windows(2)
-        .map(|b| (b[1] - b[0]).powi(2))
+    // the overlapping estimate over every start of the second half; its degrees of freedom
+    // taken, conservatively, as the non-overlapping differences'
+    let starts: Vec<usize> = (n / 2..).take_while(|a| a + 2 * w <= n).collect();
+    let avar = starts
+        .iter()
+        .map(|&a| (mean(a + w) - mean(a)).powi(2))
         .sum::<f64>()
-        / (2.0 * (blocks.len() - 1) as f64);
+        / (2.0 * starts.len().max(1) as f64);
     let sigma_w = avar.sqrt();
+    let dof = (blocks.len() - 1) as f64;
     let pairs: Vec<usize> = (0..)
         .map(|j| j * step.max(1))
         .take_while(|a| a + 2 * w <= n / 2 + w)
@@ -489,8 +494,9 @@ pub fn warmup(series: &Series, w: usize, step: usize, alpha: f64) -> Option<Warm
     if pairs.is_empty() || sigma_w.is_nan() || sigma_w <= 0.0 {
         return None;
     }
-    let norm = Normal::new(0.0, 1.0).ok()?;
-    let z = norm.inverse_cdf(1.0 - alpha / (2.0 * pairs.len() as f64));
+    // Student's t with those degrees of freedom: σ_A(W) is itself estimated
+    let t = StudentsT::new(0.0, 1.0, dof).ok()?;
+    let z = t.inverse_cdf(1.0 - alpha / (2.0 * pairs.len() as f64));
     let threshold = z * std::f64::consts::SQRT_2 * sigma_w;
     let last = pairs
         .iter()

@@ -238,20 +238,7 @@ fn detrend(seg: &mut [f64], how: Detrend) {
 /// The equivalent degrees of freedom of `k` segments of window `w` stepping by `step`
 /// (Percival & Walden eq. 292b).
 pub fn welch_edf(w: &[f64], step: usize, k: usize) -> f64 {
-    let s2: f64 = w.iter().map(|v| v * v).sum();
-    let mut denom = 1.0;
-    for j in 1..k {
-        let shift = j * step;
-        if shift >= w.len() {
-            break;
-        }
-        let rho: f64 = (0..w.len() - shift)
-            .map(|i| w[i] * w[i + shift])
-            .sum::<f64>()
-            / s2;
-        denom += 2.0 * (1.0 - j as f64 / k as f64) * rho * rho;
-    }
-    2.0 * k as f64 / denom
+    welch_edf_ranges(w, step, &[k])
 }
 
 /// The 68.3 % chi-square interval factors (lo, hi) for `nu` degrees of freedom: the true PSD
@@ -440,11 +427,7 @@ pub fn welch_ranges(
         })
         .collect();
     let freq_hz: Vec<f64> = (0..bins).map(|i| i as f64 * fs / seg as f64).collect();
-    let edf = if ks.len() == 1 {
-        welch_edf(&w, step, k)
-    } else {
-        welch_edf_ranges(&w, step, &ks)
-    };
+    let edf = welch_edf_ranges(&w, step, &ks);
     let (flo, fhi) = band_factors(edf);
     let (elo, ehi) = band_factors(edf / 2.0);
     let edge = |i: usize| i == 0 || Some(i) == nyquist_bin;
