@@ -17,8 +17,8 @@ fn log_with(seed: u64, double: bool, warm: f64) -> Series {
     let (fs, n) = (100.0, 720_000);
     let mut rng = gyrolab::core::simulate::Rng::new(seed);
     let mut rw = 0.0;
-    Series {
-        samples: (0..n)
+    Series::from_samples(
+        (0..n)
             .map(|i| {
                 rw += 2e-5 * (1.0f64 / fs).sqrt() * rng.normal();
                 let white = 0.005 * fs.sqrt() * rng.normal();
@@ -32,16 +32,10 @@ fn log_with(seed: u64, double: bool, warm: f64) -> Series {
                     + warm * 0.05 * (-(i as f64 / fs) / 120.0).exp()
             })
             .collect(),
-        rate_hz: fs,
-        units: Unit::DegPerS,
-        source: "sim".into(),
-        column: "x".into(),
-        topic: None,
-        source_info: None,
-        warnings: vec![],
-        segments: Default::default(),
-        clock: None,
-    }
+        fs,
+        Unit::DegPerS,
+        "sim",
+    )
 }
 
 fn main() {

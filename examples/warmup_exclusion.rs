@@ -13,8 +13,8 @@ fn log(seed: u64, warm: f64) -> Series {
     let (fs, n) = (100.0, 720_000);
     let mut rng = gyrolab::core::simulate::Rng::new(seed);
     let mut rw = 0.0;
-    Series {
-        samples: (0..n)
+    Series::from_samples(
+        (0..n)
             .map(|i| {
                 rw += 2e-5 * (1.0f64 / fs).sqrt() * rng.normal();
                 0.005 * fs.sqrt() * rng.normal()
@@ -22,16 +22,10 @@ fn log(seed: u64, warm: f64) -> Series {
                     + warm * 0.05 * (-(i as f64 / fs) / 120.0).exp()
             })
             .collect(),
-        rate_hz: fs,
-        units: Unit::DegPerS,
-        source: "sim".into(),
-        column: "x".into(),
-        topic: None,
-        source_info: None,
-        warnings: vec![],
-        segments: Default::default(),
-        clock: None,
-    }
+        fs,
+        Unit::DegPerS,
+        "sim",
+    )
 }
 
 fn terms(s: &Series) -> [Option<f64>; 4] {

@@ -950,3 +950,30 @@ fn a_spectrum_segment_longer_than_every_kept_range_is_refused_with_one_that_fits
     assert_eq!(code, Some(0), "{err}");
     assert!(out.contains("3 averages in 3 kept ranges"), "{out}");
 }
+
+/// `gyrolab dynamic` on bad input: a window longer than the log, a window under 8 samples, a
+/// step of zero or longer than the log, a log of one row, a non-numeric window — each a one-line
+/// error naming the file (or clap's), exit 2, never a panic.
+#[test]
+fn dynamic_refuses_bad_windows_steps_and_logs() {
+    let f = write("dyn.csv", timed(2000).as_bytes());
+    let one = write("dyn_one.csv", b"t,g\n0,1\n");
+    let path = f.to_str().unwrap();
+    for (file, extra, expect) in [
+        (path, vec!["--window", "100"], "longer than the log"),
+        (path, vec!["--window", "0.02"], "at least 8"),
+        (path, vec!["--window", "5", "--step", "0"], "step must be a positive"),
+        (path, vec!["--window", "5", "--step", "100"], "longer than the log"),
+        (one.to_str().unwrap(), vec![], "dyn_one.csv"),
+    ] {
+        let mut args = vec!["dynamic", file];
+        args.extend(extra.iter());
+        let (code, out, err) = run(&args);
+        assert_eq!(code, Some(2), "{args:?}: {err}");
+        assert!(out.is_empty() && !err.contains("panicked"), "{args:?}: {err}");
+        assert!(err.contains(expect), "{args:?}: expected '{expect}' in: {err}");
+    }
+    let (code, _, err) = run(&["dynamic", path, "--window", "abc"]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+}

@@ -13,23 +13,17 @@ use gyrolab::core::units::Unit;
 fn series(n: usize) -> Series {
     let mut rng = gyrolab::core::simulate::Rng::new(12);
     let mut w = 0.0;
-    Series {
-        samples: (0..n)
+    Series::from_samples(
+        (0..n)
             .map(|_| {
                 w += 1e-3 * rng.normal();
                 rng.normal() + w
             })
             .collect(),
-        rate_hz: 100.0,
-        units: Unit::DegPerS,
-        source: "sim".into(),
-        column: "x".into(),
-        topic: None,
-        source_info: None,
-        warnings: vec![],
-        segments: Default::default(),
-        clock: None,
-    }
+        100.0,
+        Unit::DegPerS,
+        "sim",
+    )
 }
 
 #[test]

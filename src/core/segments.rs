@@ -906,6 +906,17 @@ fn total_s(v: &[[f64; 2]]) -> f64 {
 }
 
 impl SegmentReport {
+    /// The log's span in seconds from its first sample: the end of its last kept run, gap or
+    /// exclusion (an exclusion at the end still belongs to the log a drag may reach).
+    pub fn span_s(&self) -> f64 {
+        self.excluded
+            .iter()
+            .chain(&self.kept)
+            .chain(&self.gaps)
+            .map(|r| r[1])
+            .fold(0.0f64, f64::max)
+    }
+
     /// The time gaps' total length, and the longest with where it starts (s); None without gaps.
     pub fn gap_summary(&self) -> Option<(f64, f64, f64)> {
         let longest = self

@@ -262,15 +262,7 @@ impl GyrolabApp {
         let Some(s) = &mut self.session else { return };
         let series = s.series();
         let n = series.samples.len();
-        let report = series.segments.report(n, series.rate_hz);
-        // the whole log's span: its kept runs', or an exclusion's at its end
-        let span = report
-            .excluded
-            .iter()
-            .chain(&report.kept)
-            .chain(&report.gaps)
-            .map(|r| r[1])
-            .fold(0.0f64, f64::max);
+        let span = series.segments.report(n, series.rate_hz).span_s();
         let period = 1.0 / series.rate_hz;
         let mut ex: crate::core::segments::Exclusions = match s.form.exclude.parse() {
             Ok(e) => e,

@@ -168,6 +168,23 @@ pub struct Series {
 }
 
 impl Series {
+    /// A series of `samples` at `rate_hz` in `units`, read whole (no gaps, no time column),
+    /// named `name`: what the simulator's callers, the examples and the tests build.
+    pub fn from_samples(samples: Vec<f64>, rate_hz: f64, units: Unit, name: &str) -> Series {
+        Series {
+            samples,
+            rate_hz,
+            units,
+            source: name.into(),
+            column: "x".into(),
+            topic: None,
+            source_info: None,
+            warnings: vec![],
+            segments: Segments::default(),
+            clock: None,
+        }
+    }
+
     /// Sample interval in seconds.
     pub fn tau0_s(&self) -> f64 {
         1.0 / self.rate_hz

@@ -669,18 +669,7 @@ mod tests {
     use crate::core::units::Unit;
 
     fn series(y: Vec<f64>, fs: f64) -> Series {
-        Series {
-            samples: y,
-            rate_hz: fs,
-            units: Unit::DegPerS,
-            source: "test".into(),
-            column: "x".into(),
-            topic: None,
-            source_info: None,
-            warnings: vec![],
-            segments: Default::default(),
-            clock: None,
-        }
+        Series::from_samples(y, fs, Unit::DegPerS, "test")
     }
 
     /// Each window's OADEV and OHDEV are the estimators run on its slice.
