@@ -962,16 +962,30 @@ fn dynamic_refuses_bad_windows_steps_and_logs() {
     for (file, extra, expect) in [
         (path, vec!["--window", "100"], "longer than the log"),
         (path, vec!["--window", "0.02"], "at least 8"),
-        (path, vec!["--window", "5", "--step", "0"], "step must be a positive"),
-        (path, vec!["--window", "5", "--step", "100"], "longer than the log"),
+        (
+            path,
+            vec!["--window", "5", "--step", "0"],
+            "step must be a positive",
+        ),
+        (
+            path,
+            vec!["--window", "5", "--step", "100"],
+            "longer than the log",
+        ),
         (one.to_str().unwrap(), vec![], "dyn_one.csv"),
     ] {
         let mut args = vec!["dynamic", file];
         args.extend(extra.iter());
         let (code, out, err) = run(&args);
         assert_eq!(code, Some(2), "{args:?}: {err}");
-        assert!(out.is_empty() && !err.contains("panicked"), "{args:?}: {err}");
-        assert!(err.contains(expect), "{args:?}: expected '{expect}' in: {err}");
+        assert!(
+            out.is_empty() && !err.contains("panicked"),
+            "{args:?}: {err}"
+        );
+        assert!(
+            err.contains(expect),
+            "{args:?}: expected '{expect}' in: {err}"
+        );
     }
     let (code, _, err) = run(&["dynamic", path, "--window", "abc"]);
     assert_eq!(code, Some(2), "{err}");
