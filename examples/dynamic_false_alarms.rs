@@ -76,6 +76,7 @@ fn main() {
     let wopts = DynamicOptions {
         window_s: Some(120.0),
         step_s: Some(30.0),
+        warmup_window_s: Some(120.0),
         ..Default::default()
     };
     let (mut wu_false, mut wu_found, mut wu_within) = (0, 0, 0);

@@ -49,6 +49,7 @@ fn main() {
     let opts = DynamicOptions {
         window_s: Some(120.0),
         step_s: Some(30.0),
+        warmup_window_s: Some(120.0),
         ..Default::default()
     };
     let mut rows: Vec<[[Option<f64>; 4]; 3]> = Vec::new();

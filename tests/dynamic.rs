@@ -205,6 +205,7 @@ fn a_warm_up_is_found_where_its_drift_sinks_into_the_noise() {
     let opts = DynamicOptions {
         window_s: Some(120.0),
         step_s: Some(30.0),
+        warmup_window_s: Some(120.0),
         ..Default::default()
     };
     let d = dynamic_allan(&make(true), &opts).unwrap();
@@ -225,4 +226,108 @@ fn a_warm_up_is_found_where_its_drift_sinks_into_the_noise() {
     );
     assert!(wu.suggested_exclusion.starts_with("0:"));
     assert!(dynamic_allan(&make(false), &opts).unwrap().warmup.is_none());
+}
+
+/// A 40-minute 20 Hz log whose bias warms up (0.5·e^(−t/120 s) °/s) over white noise.
+fn warming_csv(dir: &std::path::Path) -> std::path::PathBuf {
+    let p = dir.join("warming.csv");
+    let mut rng = gyrolab::core::simulate::Rng::new(5);
+    let fs = 20.0;
+    let mut text = String::from("t,gyro\n");
+    for i in 0..48_000 {
+        let t = i as f64 / fs;
+        let y = 0.005 * fs.sqrt() * rng.normal() + 0.5 * (-t / 120.0).exp();
+        text.push_str(&format!("{t:.2},{y:.6}\n"));
+    }
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+/// `--plot` writes the heat map and both tracks; the table names the warm-up; `--exclude-warmup`
+/// leaves out what `--exclude 0:END` would, and says so; a log without one keeps every second.
+#[test]
+fn the_warm_up_is_printed_plotted_and_left_out_on_request() {
+    let dir = std::env::temp_dir().join(format!("gyrolab-dynamic-wu-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let log = warming_csv(&dir);
+    let plot = dir.join("heat.svg");
+    let r = common::gyrolab()
+        .arg("dynamic")
+        .arg(&log)
+        .arg("--plot")
+        .arg(&plot)
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let text = String::from_utf8_lossy(&r.stdout);
+    let line = text
+        .lines()
+        .find(|l| l.starts_with("warm-up: the bias settles at "))
+        .unwrap_or_else(|| panic!("{text}"));
+    let end: f64 = line["warm-up: the bias settles at ".len()..]
+        .split(' ')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(end > 200.0 && end < 900.0, "{line}");
+    for (f, kind) in [
+        ("heat.svg", "band"),
+        ("heat_n.svg", "markers"),
+        ("heat_b.svg", "line"),
+    ] {
+        let svg = std::fs::read_to_string(dir.join(f)).unwrap();
+        assert!(svg.contains(&format!("data-kind=\"{kind}\"")), "{f}");
+    }
+    let allan = |extra: &[&str]| {
+        let r = common::gyrolab()
+            .arg("allan")
+            .arg(&log)
+            .args(extra)
+            .arg("--json")
+            .output()
+            .unwrap();
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+        serde_json::from_slice::<serde_json::Value>(&r.stdout).unwrap()
+    };
+    let auto = allan(&["--exclude-warmup"]);
+    let by_hand = allan(&["--exclude", &format!("0:{end}")]);
+    let kept = |v: &serde_json::Value| v["allan"]["segments"]["kept_s"].as_f64().unwrap();
+    assert!(
+        (kept(&auto) - (2400.0 - end)).abs() < 0.1,
+        "{}",
+        kept(&auto)
+    );
+    assert_eq!(kept(&auto), kept(&by_hand));
+    assert_eq!(auto["noise"]["fit"], by_hand["noise"]["fit"]);
+    assert!(
+        auto.to_string()
+            .contains("--exclude-warmup: the bias settles at")
+    );
+    let whole = allan(&[]);
+    assert!(kept(&whole) > kept(&auto));
+    // a stationary log: nothing left out, and it says so
+    let still = common::simulated_log(
+        &dir,
+        "still.csv",
+        &[
+            "--duration",
+            "2400",
+            "--rate",
+            "20",
+            "--n",
+            "0.005",
+            "--seed",
+            "8",
+        ],
+    );
+    let r = common::gyrolab()
+        .arg("allan")
+        .arg(&still)
+        .args(["--exclude-warmup", "--json"])
+        .output()
+        .unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&r.stdout).unwrap();
+    assert!((kept(&v) - 2400.0).abs() < 0.1, "{}", kept(&v));
+    assert!(v.to_string().contains("no warm-up found"));
 }

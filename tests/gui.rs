@@ -1377,3 +1377,125 @@ fn a_drag_on_the_traces_excludes_a_range_and_putting_it_back_restores_it() {
     assert_eq!((kept2, n2), (kept0, n0));
     assert_eq!(figs2, figs0);
 }
+
+/// A 40-minute 20 Hz log whose bias warms up (0.5·e^(−t/120 s) °/s, settling near 450 s) over
+/// white noise, written once per process as `t,gyro` CSV.
+fn warming_log() -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("gyrolab-gui-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join("warming.csv");
+    if !p.exists() {
+        let mut rng = gyrolab::core::simulate::Rng::new(5);
+        let fs = 20.0;
+        let mut text = String::from("t,gyro\n");
+        for i in 0..48_000 {
+            let t = i as f64 / fs;
+            let y = 0.005 * fs.sqrt() * rng.normal() + 0.5 * (-t / 120.0).exp();
+            text.push_str(&format!("{t:.2},{y:.6}\n"));
+        }
+        std::fs::write(&p, text).unwrap();
+    }
+    p
+}
+
+/// The Dynamic tab: the heat map and the tracks of the open log; a click on the heat map picks
+/// the window whose curve is drawn; the warm-up's exclusion, one click, leaves its seconds out
+/// and changes the noise terms.
+#[test]
+fn the_dynamic_tab_follows_its_cursor_and_excludes_the_warm_up() {
+    let mut h = harness(app_with(Some(warming_log())));
+    h.state_mut().settings.tab = Tab::Dynamic;
+    h.run();
+    let names = |h: &egui_kittest::Harness<'_, GyrolabApp>| {
+        gyrolab::gui::plots::current_figures(h.state())
+            .into_iter()
+            .map(|f| f.name)
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(
+        names(&h),
+        ["dynamic", "dynamic_window", "dynamic_n", "dynamic_b"]
+    );
+    let window_line = |h: &egui_kittest::Harness<'_, GyrolabApp>| {
+        let figs = gyrolab::gui::plots::current_figures(h.state());
+        figs[1].items[1].points()
+    };
+    let s = h.state().session.as_ref().unwrap();
+    let d = s
+        .dynamic
+        .as_ref()
+        .unwrap()
+        .as_ref()
+        .unwrap()
+        .dynamic
+        .clone();
+    assert_eq!(s.dynamic_cursor, 0);
+    assert_eq!(d.t_center_s.len(), 15, "{:?}", d.t_center_s);
+    let first = window_line(&h);
+    // a click on the heat map's right part picks a later window, and its curve is drawn
+    let r = h.get_by_label("window [s]").rect();
+    let at = egui::pos2(r.left() + 350.0, r.bottom() + 150.0);
+    h.hover_at(at);
+    h.run();
+    h.drag_at(at);
+    h.run();
+    h.drop_at(at);
+    h.run();
+    let k = h.state().session.as_ref().unwrap().dynamic_cursor;
+    assert!(k > 0, "the cursor stays at {k}");
+    let expect: Vec<f64> = d.values[k].iter().flatten().map(|v| v.log10()).collect();
+    let later = window_line(&h);
+    assert_ne!(later, first);
+    assert_eq!(later.iter().map(|p| p[1]).collect::<Vec<_>>(), expect);
+    // the warm-up: found, and left out with one click
+    let w = d.warmup.clone().expect("the warm-up is found");
+    assert!(w.end_s > 120.0 && w.end_s < 900.0, "{w:?}");
+    let n_of = |h: &egui_kittest::Harness<'_, GyrolabApp>| {
+        let s = h.state().session.as_ref().unwrap();
+        let n = s
+            .allan
+            .noise
+            .fit
+            .as_ref()
+            .and_then(|f| f.get(Term::N))
+            .and_then(|e| e.value);
+        (s.allan.allan.segments.kept_s, n)
+    };
+    let (kept0, n0) = n_of(&h);
+    assert!((kept0 - 2400.0).abs() < 0.1, "{kept0}");
+    h.get_by_label_contains("exclude the warm-up").click();
+    h.run();
+    h.run();
+    let s = h.state().session.as_ref().unwrap();
+    let ex: gyrolab::core::segments::Exclusions = s.form.exclude.parse().unwrap();
+    assert_eq!(ex.0.len(), 1, "{ex:?}");
+    assert!(
+        ex.0[0][0] == 0.0 && (ex.0[0][1] - w.end_s).abs() < 0.06,
+        "{ex:?} {w:?}"
+    );
+    let (kept1, n1) = n_of(&h);
+    assert!((kept1 - (2400.0 - ex.0[0][1])).abs() < 0.1, "{kept1}");
+    assert_ne!(n1, n0, "the noise terms follow the exclusion");
+    // the heat map is made anew: the windows inside the exclusion hold nothing now
+    let d1 = s
+        .dynamic
+        .as_ref()
+        .unwrap()
+        .as_ref()
+        .unwrap()
+        .dynamic
+        .clone();
+    let inside: Vec<usize> = (0..d1.t_center_s.len())
+        .filter(|&j| d1.t_center_s[j] + d1.window_s / 2.0 <= ex.0[0][1])
+        .collect();
+    assert!(!inside.is_empty(), "{:?} {ex:?}", d1.t_center_s);
+    for j in inside {
+        assert!(d.values[j].iter().any(|v| v.is_some()));
+        assert!(
+            d1.values[j].iter().all(|v| v.is_none()),
+            "{:?}",
+            d1.values[j]
+        );
+    }
+    h.get_by_label_contains("without gaps or exclusions only");
+}

@@ -40,6 +40,10 @@ pub struct LoadArgs {
     /// a file of ranges to leave out, one START:END a line (# starts a comment)
     #[arg(long, value_parser = exclude_file)]
     pub exclude_file: Option<Exclusions>,
+    /// leave out the bias's warm-up at the log's start, where one is found (the adjacent-window
+    /// test of `gyrolab dynamic`, windows of 1/64 of the log); a warning says what was left out
+    #[arg(long)]
+    pub exclude_warmup: bool,
 }
 
 /// `--exclude-file`: the file read and parsed as [`Exclusions`].
@@ -59,6 +63,9 @@ impl LoadArgs {
 
     /// The one series asked for: the file's, or the bundled sample made in memory.
     pub fn load(&self) -> Result<log::Series, CliError> {
+        if self.exclude_warmup {
+            return Ok(self.session(SessionSettings::default())?.series().clone());
+        }
         match &self.file {
             Some(f) if !self.sample => log::load(f, &self.options()).map_err(CliError::from),
             _ => {
@@ -84,6 +91,7 @@ impl LoadArgs {
             self.source(),
             SessionSettings {
                 load: self.options(),
+                exclude_warmup: self.exclude_warmup,
                 ..settings
             },
             None,
@@ -92,9 +100,19 @@ impl LoadArgs {
     }
 
     /// Several channels of the file (the sample has one).
+    /// With `--exclude-warmup`, the warm-up the loaded series shows is left out of every channel.
     pub fn load_channels(&self, sel: &ChannelSel) -> Result<Vec<log::Series>, CliError> {
-        self.file_only()
-            .and_then(|f| log::load_channels(f, &self.options(), sel).map_err(CliError::from))
+        let f = self.file_only()?;
+        let mut opts = self.options();
+        if self.exclude_warmup {
+            opts.exclude = self
+                .session(SessionSettings::default())?
+                .settings()
+                .load
+                .exclude
+                .clone();
+        }
+        log::load_channels(f, &opts, sel).map_err(CliError::from)
     }
 
     pub(crate) fn file_only(&self) -> Result<&std::path::Path, CliError> {

@@ -62,6 +62,10 @@ pub enum Command {
     Exclude([f64; 2]),
     /// the n-th excluded range put back, and the log read again
     Include(usize),
+    /// the Dynamic tab's window, step and estimator: stored, and the heat map made anew
+    SetDynamic(crate::core::noise::dynamic::DynamicOptions),
+    /// the window whose curve the Dynamic tab draws
+    SetDynamicCursor(usize),
 }
 
 /// What the top bar chooses for the Allan plot: the estimator, the τ grid and the overlaid
@@ -202,6 +206,15 @@ impl GyrolabApp {
             Command::Exclude([a, b]) => self.edit_exclusions(|ex, span, period| {
                 ex.add_dragged(a, b, span, period).map(|(_, text)| text)
             }),
+            Command::SetDynamic(o) => {
+                self.dynamic_opts = o;
+                self.start_dynamic();
+            }
+            Command::SetDynamicCursor(j) => {
+                if let Some(s) = &mut self.session {
+                    s.dynamic_cursor = j;
+                }
+            }
             Command::Include(i) => self.edit_exclusions(|ex, _, _| {
                 ex.remove(i)
                     .map(|r| format!("{}–{} s put back", r[0], r[1]))

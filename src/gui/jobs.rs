@@ -17,10 +17,12 @@ pub enum Job {
     TeachDraw,
     /// the Teach view's Monte-Carlo envelope
     Envelope,
+    /// the dynamic Allan deviation of the open log
+    Dynamic,
 }
 
 impl Job {
-    pub(super) const COUNT: usize = 7;
+    pub(super) const COUNT: usize = 8;
     pub(super) const ALL: [Job; Job::COUNT] = [
         Job::Load,
         Job::Axes,
@@ -29,6 +31,7 @@ impl Job {
         Job::Lot,
         Job::TeachDraw,
         Job::Envelope,
+        Job::Dynamic,
     ];
     pub(super) fn idx(self) -> usize {
         self as usize
@@ -69,6 +72,10 @@ pub(super) enum JobResult {
     Channels {
         generation: u64,
         result: Box<Result<std::sync::Arc<session::Axes>, String>>,
+    },
+    Dynamic {
+        generation: u64,
+        result: Box<Result<std::sync::Arc<crate::core::noise::dynamic::DynamicReport>, String>>,
     },
     Failed {
         job: Job,
@@ -267,7 +274,7 @@ impl GyrolabApp {
         prepare: Option<Box<dyn FnOnce() -> Result<(), String> + Send>>,
     ) {
         // the other jobs belong to the log being replaced
-        for job in [Job::Axes, Job::Analysis, Job::Filters] {
+        for job in [Job::Axes, Job::Analysis, Job::Filters, Job::Dynamic] {
             self.stop(job);
         }
         let (generation, cancel) =
@@ -328,6 +335,23 @@ impl GyrolabApp {
                 generation,
                 result: Box::new(result),
             }
+        });
+    }
+
+    /// The dynamic Allan deviation of the open log with the Dynamic tab's options, on a worker.
+    pub(super) fn start_dynamic(&mut self) {
+        let Some(s) = &mut self.session else { return };
+        s.dynamic = None;
+        let core = std::sync::Arc::clone(&s.core);
+        let opts = self.dynamic_opts;
+        let (generation, _) = self.begin(Job::Dynamic, "the dynamic Allan deviation".into());
+        self.spawn(move || JobResult::Dynamic {
+            generation,
+            result: Box::new(
+                core.dynamic(&opts)
+                    .map(std::sync::Arc::new)
+                    .map_err(|e| e.to_string()),
+            ),
         });
     }
 
@@ -411,10 +435,13 @@ impl GyrolabApp {
                         channels: None,
                         sources: Vec::new(),
                         check: None,
+                        dynamic: None,
+                        dynamic_cursor: 0,
                     });
                     self.recheck();
                     self.start_channels();
                     self.start_analysis();
+                    self.start_dynamic();
                 }
                 JobResult::Channels { generation, result }
                     if self.current(Job::Axes, generation) =>
@@ -473,6 +500,19 @@ impl GyrolabApp {
                             }
                             Err(e) => self.error = Some(e),
                         }
+                    }
+                }
+                JobResult::Dynamic { generation, result }
+                    if self.current(Job::Dynamic, generation) =>
+                {
+                    self.busy.remove(&Job::Dynamic);
+                    if let Some(s) = &mut self.session {
+                        let rows = result
+                            .as_ref()
+                            .as_ref()
+                            .map_or(0, |d| d.dynamic.t_center_s.len());
+                        s.dynamic_cursor = s.dynamic_cursor.min(rows.saturating_sub(1));
+                        s.dynamic = Some(*result);
                     }
                 }
                 JobResult::Failed {

@@ -76,6 +76,8 @@ pub struct GyrolabApp {
     pub show_teach: bool,
     /// files of the running lot job done, of how many
     lot_progress: (std::sync::Arc<std::sync::atomic::AtomicUsize>, usize),
+    /// the Dynamic tab's window, step and estimator (None: core's defaults), kept across loads
+    pub dynamic_opts: crate::core::noise::dynamic::DynamicOptions,
 }
 
 impl GyrolabApp {
@@ -103,6 +105,7 @@ impl GyrolabApp {
             teach: teach::Teach::default(),
             show_teach: false,
             lot_progress: Default::default(),
+            dynamic_opts: Default::default(),
         }
     }
 

@@ -30,6 +30,7 @@ pub(super) fn central(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec<Co
             (Tab::Stationarity, "Run test"),
             (Tab::Spectrum, "Spectrum"),
             (Tab::Diagnostics, "Residuals"),
+            (Tab::Dynamic, "Dynamic Allan"),
         ] {
             ui.selectable_value(&mut app.settings.tab, t, name);
         }
@@ -47,6 +48,7 @@ pub(super) fn central(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec<Co
         Tab::Stationarity => stationarity(app, ui),
         Tab::Spectrum => spectrum(app, ui),
         Tab::Diagnostics => diagnostics(app, ui),
+        Tab::Dynamic => dynamic(app, ui, cmds),
     }
 }
 
@@ -123,7 +125,237 @@ pub fn current_figures(app: &GyrolabApp) -> Vec<Figure> {
         Tab::Diagnostics => src
             .diagnostics(crate::core::figure::set::EXPORT_TRACE_COLUMNS)
             .unwrap_or_default(),
+        Tab::Dynamic => dynamic_figures(app),
     }
+}
+
+/// The Dynamic tab's figures: the heat map with its cursor, the chosen window's curve, the N
+/// and B tracks (none while the dynamic deviation is made or where it failed).
+pub fn dynamic_figures(app: &GyrolabApp) -> Vec<Figure> {
+    use crate::core::figure::dynamic as fd;
+    let Some(s) = &app.session else {
+        return vec![];
+    };
+    let Some(Ok(rep)) = &s.dynamic else {
+        return vec![];
+    };
+    let name = s.core.file_label();
+    let d = &rep.dynamic;
+    let j = s.dynamic_cursor;
+    let mut out = vec![fd::heat_map_figure(&name, d, Some(j))];
+    out.extend(fd::window_figure(&name, d, j));
+    out.push(fd::track_figure(&name, d, Term::N));
+    out.push(fd::track_figure(&name, d, Term::B));
+    out
+}
+
+/// The Dynamic tab: the window, step and estimator; the heat map (a click picks the window
+/// shown) over the N and B tracks, on one time axis; beside them the chosen window's curve
+/// against the whole log's, the changes found, and the warm-up with its exclusion offered.
+fn dynamic(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec<Command>) {
+    use crate::core::noise::dynamic::{CHANGE_ALPHA, DynamicEstimator, MIN_RELEVANT_CHANGE};
+    let Some(s) = &app.session else { return };
+    let report = match &s.dynamic {
+        None => {
+            ui.horizontal(|ui| {
+                ui.spinner();
+                ui.label("making the dynamic Allan deviation…");
+            });
+            return;
+        }
+        Some(r) => r.clone(),
+    };
+    let opts = app.dynamic_opts;
+    // the form: what the report was made with, editable, applied on the button
+    // one form per log: another log starts from its own report's window
+    let form_id = egui::Id::unique(("gyrolab dynamic form", s.core.file_label()));
+    let made = report
+        .as_ref()
+        .ok()
+        .map(|r| (r.dynamic.window_s, r.dynamic.step_s));
+    let mut form: (f64, f64) = ui
+        .data(|d| d.get_temp(form_id))
+        .or(made)
+        .unwrap_or((opts.window_s.unwrap_or(60.0), opts.step_s.unwrap_or(30.0)));
+    ui.horizontal(|ui| {
+        let l = ui.label("window [s]").id;
+        ui.add(
+            egui::DragValue::new(&mut form.0)
+                .range(0.0..=f64::MAX)
+                .speed(1.0),
+        )
+        .labelled_by(l);
+        let l = ui.label("step [s]").id;
+        ui.add(
+            egui::DragValue::new(&mut form.1)
+                .range(0.0..=f64::MAX)
+                .speed(1.0),
+        )
+        .labelled_by(l);
+        let mut est = opts.estimator;
+        ui.radio_value(&mut est, DynamicEstimator::Oadev, "OADEV");
+        ui.radio_value(&mut est, DynamicEstimator::Ohdev, "OHDEV")
+            .on_hover_text(
+                "the overlapping Hadamard deviation: blind to a linear drift of the rate",
+            );
+        if ui.button("apply").clicked() || est != opts.estimator {
+            cmds.push(Command::SetDynamic(
+                crate::core::noise::dynamic::DynamicOptions {
+                    window_s: Some(form.0),
+                    step_s: Some(form.1),
+                    estimator: est,
+                    ..opts
+                },
+            ));
+        }
+        if ui
+            .button("defaults")
+            .on_hover_text("a window of an eighth of the log, stepped by half a window")
+            .clicked()
+        {
+            ui.data_mut(|d| d.remove::<(f64, f64)>(form_id));
+            cmds.push(Command::SetDynamic(Default::default()));
+        } else {
+            ui.data_mut(|d| d.insert_temp(form_id, form));
+        }
+    });
+    let rep = match report {
+        Ok(r) => r,
+        Err(e) => {
+            ui.colored_label(color(crate::core::figure::ALERT_COLOR), e);
+            return;
+        }
+    };
+    let d = &rep.dynamic;
+    let rows = d.t_center_s.len();
+    let j = s.dynamic_cursor.min(rows.saturating_sub(1));
+    let figs = dynamic_figures(app);
+    let fg = foreground(ui);
+    let legend = app.settings.show_legend;
+    let link = egui::Id::unique("dynamic_x");
+    let avail = ui.available_size();
+    let left_w = (avail.x * 0.62).max(200.0);
+    let heat = figs.iter().find(|f| f.name == "dynamic");
+    let window = figs.iter().find(|f| f.name == "dynamic_window");
+    let tracks: Vec<&Figure> = figs
+        .iter()
+        .filter(|f| f.name == "dynamic_n" || f.name == "dynamic_b")
+        .collect();
+    ui.horizontal_top(|ui| {
+        ui.allocate_ui(egui::vec2(left_w, avail.y), |ui| {
+            ui.vertical(|ui| {
+                if let Some(f) = heat {
+                    let shown = draw_figure_selecting(
+                        ui,
+                        f,
+                        fg,
+                        PlotOpts {
+                            legend,
+                            height: Some(avail.y * 0.5),
+                            link_x: Some(link),
+                            ..Default::default()
+                        },
+                    );
+                    if let Some([t, _]) = shown.clicked
+                        && let Some(k) = nearest_window(&d.t_center_s, t)
+                    {
+                        cmds.push(Command::SetDynamicCursor(k));
+                    }
+                }
+                for f in &tracks {
+                    draw_figure(
+                        ui,
+                        f,
+                        fg,
+                        PlotOpts {
+                            legend,
+                            height: Some(avail.y * 0.23 - 6.0),
+                            link_x: Some(link),
+                            ..Default::default()
+                        },
+                    );
+                }
+            });
+        });
+        ui.vertical(|ui| {
+            let mut k = j;
+            ui.add_enabled(
+                rows > 1,
+                egui::Slider::new(&mut k, 0..=rows.saturating_sub(1)).text("window shown"),
+            )
+            .on_hover_text("or click the heat map");
+            if k != j {
+                cmds.push(Command::SetDynamicCursor(k));
+            }
+            if let Some(f) = window {
+                draw_figure(
+                    ui,
+                    f,
+                    fg,
+                    PlotOpts {
+                        legend,
+                        height: Some(avail.y * 0.5),
+                        ..Default::default()
+                    },
+                );
+            }
+            ui.label(format!(
+                "{} windows of {} s every {} s; colour: the window's σ over the whole log's at each τ",
+                rows,
+                sig(d.window_s, 4),
+                sig(d.step_s, 4)
+            ));
+            if d.changes.is_empty() {
+                ui.label(format!(
+                    "No change of N or B found (Holm at {} %, at least {} %).",
+                    CHANGE_ALPHA * 100.0,
+                    MIN_RELEVANT_CHANGE * 100.0
+                ));
+            }
+            for c in &d.changes {
+                ui.colored_label(
+                    color(crate::core::figure::ALERT_COLOR),
+                    format!(
+                        "{} changes ×{} from {} s to {} s ({} windows)",
+                        c.term,
+                        sig(c.ratio, 3),
+                        sig(c.from_s, 5),
+                        sig(c.to_s, 5),
+                        c.windows
+                    ),
+                );
+            }
+            match &d.warmup {
+                Some(w) => {
+                    ui.label(format!(
+                        "Warm-up: the bias settles at {} s (adjacent windows of {} s differ beyond {} {}).",
+                        sig(w.end_s, 4),
+                        sig(w.window_s, 4),
+                        sig(w.threshold, 3),
+                        d.unit
+                    ));
+                    if ui
+                        .button(format!("exclude the warm-up (0–{} s)", sig(w.end_s, 4)))
+                        .on_hover_text("leave it out of every tab; the side panel can put it back")
+                        .clicked()
+                    {
+                        cmds.push(Command::Exclude([0.0, w.end_s]));
+                    }
+                }
+                None if s.series().segments.is_contiguous() => {
+                    ui.label("No warm-up found at the log's start.");
+                }
+                None => {
+                    ui.label("The warm-up is tested on a log without gaps or exclusions only.");
+                }
+            }
+        });
+    });
+}
+
+/// The window whose centre is nearest `t`.
+fn nearest_window(centres: &[f64], t: f64) -> Option<usize> {
+    (0..centres.len()).min_by(|a, b| (centres[*a] - t).abs().total_cmp(&(centres[*b] - t).abs()))
 }
 
 /// The loaded spec's implied Allan curve on an Allan figure of axes in `unit`.
@@ -350,17 +582,26 @@ pub(super) fn draw_figure(
     fg: Color32,
     opts: PlotOpts,
 ) -> egui_plot::PlotBounds {
-    draw_figure_selecting(ui, fig, fg, opts).0
+    draw_figure_selecting(ui, fig, fg, opts).bounds
 }
 
-/// As [`draw_figure`]; with `opts.select_x`, also the x range of a drag that ended this frame
-/// (its two ends, in the order dragged).
+/// What [`draw_figure_selecting`] saw this frame.
+pub(super) struct Drawn {
+    pub bounds: egui_plot::PlotBounds,
+    /// the x range of a drag that ended (with `select_x`), its two ends in the order dragged
+    pub selected: Option<[f64; 2]>,
+    /// where a click landed, in data coordinates
+    pub clicked: Option<[f64; 2]>,
+}
+
+/// As [`draw_figure`]; also where a click landed and, with `opts.select_x`, the x range of a
+/// drag that ended this frame.
 pub(super) fn draw_figure_selecting(
     ui: &mut egui::Ui,
     fig: &Figure,
     fg: Color32,
     opts: PlotOpts,
-) -> (egui_plot::PlotBounds, Option<[f64; 2]>) {
+) -> Drawn {
     let select_x = opts.select_x;
     let drag_id = egui::Id::unique(("gyrolab x selection", fig.name.as_str()));
     let drag_from: Option<f64> = ui.data(|d| d.get_temp(drag_id));
@@ -522,6 +763,14 @@ pub(super) fn draw_figure_selecting(
         pui.plot_bounds()
     });
     let mut selected = None;
+    let clicked = if shown.response.clicked() {
+        shown.response.interact_pointer_pos().map(|p| {
+            let v = shown.transform.value_from_position(p);
+            [v.x, v.y]
+        })
+    } else {
+        None
+    };
     if select_x {
         let r = &shown.response;
         let x_at = |p: egui::Pos2| shown.transform.value_from_position(p).x;
@@ -539,7 +788,11 @@ pub(super) fn draw_figure_selecting(
             ui.data_mut(|d| d.remove::<f64>(drag_id));
         }
     }
-    (shown.inner, selected)
+    Drawn {
+        bounds: shown.inner,
+        selected,
+        clicked,
+    }
 }
 
 fn traces(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec<Command>) {
@@ -590,7 +843,11 @@ fn traces(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec<Command>) {
     let mut new_bounds = None;
     let mut dragged = None;
     for f in &figs {
-        let (b, sel) = draw_figure_selecting(
+        let Drawn {
+            bounds: b,
+            selected: sel,
+            ..
+        } = draw_figure_selecting(
             ui,
             f,
             fg,

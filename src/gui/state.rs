@@ -17,6 +17,8 @@ pub enum Tab {
     Stationarity,
     Spectrum,
     Diagnostics,
+    /// the dynamic Allan deviation: heat map, a window's curve, the N and B tracks
+    Dynamic,
 }
 
 /// Settings that survive a restart (eframe persistence).
@@ -188,6 +190,10 @@ pub struct Session {
     pub sources: Vec<log::imu::ImuSource>,
     /// the log against the loaded spec (every axis of a multi-axis log, else the one series)
     pub check: Option<Result<crate::core::noise::spec::CheckReport, String>>,
+    /// the dynamic Allan deviation with the window's options (None while it runs)
+    pub dynamic: Option<Result<std::sync::Arc<crate::core::noise::dynamic::DynamicReport>, String>>,
+    /// the window whose curve the Dynamic tab draws
+    pub dynamic_cursor: usize,
 }
 
 impl Session {
@@ -207,6 +213,8 @@ impl Session {
             channels: None,
             sources: Vec::new(),
             check: None,
+            dynamic: None,
+            dynamic_cursor: 0,
             core: std::sync::Arc::new(core),
         }
     }

@@ -14,6 +14,7 @@ pub mod trace;
 
 pub mod allan;
 pub mod diagnostics;
+pub mod dynamic;
 pub mod lot;
 pub mod model;
 pub mod planner;

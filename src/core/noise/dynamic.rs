@@ -89,12 +89,37 @@ impl DynamicEstimator {
     }
 }
 
-/// The window, the step and the estimator (None: the defaults, W = length/8, S = W/2).
+/// The window, the step and the estimator (None: the defaults, W = length/8, S = W/2), and the
+/// warm-up test's window (None: [`WARMUP_WINDOW_FRACTION`] of the log; its step a quarter of it).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct DynamicOptions {
     pub window_s: Option<f64>,
     pub step_s: Option<f64>,
     pub estimator: DynamicEstimator,
+    pub warmup_window_s: Option<f64>,
+}
+
+/// The warm-up test's default window as a fraction of the log: 1/64 (112 s of a 2 h log, the
+/// size its rates were measured at: `examples/dynamic_false_alarms.rs`, 120 s every 30 s). The
+/// test needs windows much shorter than the warm-up's settling and a second half holding many
+/// of them; the heat map's window (an eighth of the log) is far too long for that.
+pub const WARMUP_WINDOW_FRACTION: f64 = 1.0 / 64.0;
+
+/// The warm-up of a series by the default rule ([`warmup`] with the window `window_s`, or
+/// [`WARMUP_WINDOW_FRACTION`] of the log, stepped by a quarter of it, at [`CHANGE_ALPHA`]):
+/// what `--exclude-warmup` leaves out and the window offers with one click.
+pub fn warmup_of(series: &Series, window_s: Option<f64>) -> Option<Warmup> {
+    let fs = series.rate_hz;
+    let n = series.samples.len();
+    if !(fs.is_finite() && fs > 0.0) {
+        return None;
+    }
+    let w_s = window_s.unwrap_or(n as f64 / fs * WARMUP_WINDOW_FRACTION);
+    if !(w_s.is_finite() && w_s > 0.0) {
+        return None;
+    }
+    let w = ((w_s * fs).round() as usize).max(8);
+    warmup(series, w, (w / 4).max(1), CHANGE_ALPHA)
 }
 
 /// One window's value of a term, with its 68 % interval (None: not read off that window).
@@ -150,6 +175,9 @@ pub struct Warmup {
     /// the threshold on a difference of adjacent window means: z · √2 · sigma_w
     pub threshold: f64,
     pub z: f64,
+    /// the test's window and step, s
+    pub window_s: f64,
+    pub step_s: f64,
     /// the exclusion that leaves it out (`--exclude`'s syntax)
     pub suggested_exclusion: String,
 }
@@ -442,7 +470,7 @@ pub fn dynamic_allan(series: &Series, opts: &DynamicOptions) -> Result<DynamicAl
             CHANGE_ALPHA,
             MIN_RELEVANT_CHANGE,
         ));
-        d.warmup = warmup(series, w, step, CHANGE_ALPHA);
+        d.warmup = warmup_of(series, opts.warmup_window_s);
         d
     })
 }
@@ -454,9 +482,13 @@ pub fn dynamic_allan(series: &Series, opts: &DynamicOptions) -> Result<DynamicAl
 /// (every start, overlapping), where a warm-up is over; the pairs of the first half are tested at
 /// |d| > z·√2·σ_A(W), z Student's t quantile (the non-overlapping differences' degrees of
 /// freedom, since σ_A(W) is estimated), two-sided, Bonferroni over those pairs at family-wise
-/// level `alpha` (so a stationary log shows a warm-up at most about that often). A warm-up is reported where some
-/// pair exceeds and the last exceeding pair lies in the first half; it ends at that pair's
-/// boundary. A log with gaps or dropped cells: not tested (None).
+/// level `alpha` (so a stationary log shows a warm-up at most about that often). A warm-up
+/// starts at the log's start: the first exceeding pair must begin within the first window, and
+/// the warm-up runs on while the next exceeding pair begins within one window of the last (a
+/// drift that sinks into the noise crosses the threshold on and off for a while); it ends at the
+/// boundary of the last pair of that run. A bias event later in the log (a step, a burst) is
+/// not a warm-up and is left to the change detection. A log with gaps or dropped cells: not
+/// tested (None).
 pub fn warmup(series: &Series, w: usize, step: usize, alpha: f64) -> Option<Warmup> {
     use statrs::distribution::{ContinuousCDF, StudentsT};
     let y = &series.samples;
@@ -498,18 +530,55 @@ pub fn warmup(series: &Series, w: usize, step: usize, alpha: f64) -> Option<Warm
     let t = StudentsT::new(0.0, 1.0, dof).ok()?;
     let z = t.inverse_cdf(1.0 - alpha / (2.0 * pairs.len() as f64));
     let threshold = z * std::f64::consts::SQRT_2 * sigma_w;
-    let last = pairs
+    let mut exceeding = pairs
         .iter()
         .copied()
-        .filter(|&a| (mean(a + w) - mean(a)).abs() > threshold)
-        .max()?;
+        .filter(|&a| (mean(a + w) - mean(a)).abs() > threshold);
+    let first = exceeding.next().filter(|a| *a < w)?;
+    let last = exceeding
+        .take_while({
+            let mut prev = first;
+            move |&a| {
+                let near = a <= prev + w;
+                prev = a;
+                near
+            }
+        })
+        .last()
+        .unwrap_or(first);
     let end_s = (last + w) as f64 / fs;
     Some(Warmup {
         end_s,
         sigma_w,
         threshold,
         z,
+        window_s: w as f64 / fs,
+        step_s: step.max(1) as f64 / fs,
         suggested_exclusion: format!("0:{}", crate::core::units::sig(end_s, 6)),
+    })
+}
+
+/// A track's reference, what [`changes`] compares each window with: the median of the windows
+/// that resolve the term (the geometric mean of the middle two for an even count); None with
+/// fewer than three.
+pub fn track_reference(track: &[TrackPoint]) -> Option<f64> {
+    let mut vals: Vec<f64> = track
+        .iter()
+        .filter(|p| !p.bound)
+        .filter_map(|p| match (p.value, p.lo, p.hi) {
+            (Some(v), Some(l), Some(h)) if v > 0.0 && l > 0.0 && h > l => Some(v),
+            _ => None,
+        })
+        .collect();
+    if vals.len() < 3 {
+        return None;
+    }
+    vals.sort_by(f64::total_cmp);
+    let k = vals.len();
+    Some(if k % 2 == 1 {
+        vals[k / 2]
+    } else {
+        (vals[k / 2 - 1] * vals[k / 2]).sqrt()
     })
 }
 
@@ -543,17 +612,10 @@ pub fn changes(
             _ => None,
         })
         .collect();
-    if resolved.len() < 3 {
+    let Some(reference) = track_reference(track) else {
         return vec![];
-    }
-    let mut vals: Vec<f64> = resolved.iter().map(|r| r.1).collect();
-    vals.sort_by(f64::total_cmp);
-    let k = vals.len();
-    let reference = if k % 2 == 1 {
-        vals[k / 2]
-    } else {
-        (vals[k / 2 - 1] * vals[k / 2]).sqrt()
     };
+    let k = resolved.len();
     // Holm: the p-values ascending, the i-th (0-based) significant while p ≤ α/(k − i)
     let mut tests: Vec<(usize, f64, f64)> = resolved
         .iter()
@@ -688,6 +750,7 @@ mod tests {
             window_s: Some(80.0),
             step_s: Some(30.0),
             estimator: DynamicEstimator::Oadev,
+            warmup_window_s: None,
         };
         let d = dynamic_allan(&s, &opts).unwrap();
         assert_eq!(d.t_center_s.len(), (5000 - 800) / 300 + 1);

@@ -127,6 +127,10 @@ pub struct SessionSettings {
     /// where the datasheet check takes its values from
     pub check_from: spec::From,
     pub kalibr: KalibrSettings,
+    /// leave out the bias's warm-up at the log's start, where one is found
+    /// ([`crate::core::noise::dynamic::warmup_of`] on the log before its exclusions); with the
+    /// exclusions of `load`, if any
+    pub exclude_warmup: bool,
 }
 
 /// A setting that an error names; the CLI maps it to its flag, the window to its widget.
@@ -320,6 +324,37 @@ fn excluded(mut series: Series, load: &log::LoadOptions) -> Result<Series, Sessi
     Ok(series)
 }
 
+/// The series with its warm-up (if one is found) and `load`'s exclusions left out; a warning
+/// says what was found.
+fn without_warmup(
+    mut series: Series,
+    load: &log::LoadOptions,
+) -> Result<(Series, crate::core::segments::Exclusions), SessionError> {
+    let mut ex = load.exclude.clone();
+    match crate::core::noise::dynamic::warmup_of(&series, None) {
+        Some(w) => {
+            series.warnings.push(format!(
+                "--exclude-warmup: the bias settles at {} s (windows of {} s every {} s); {} s left out",
+                crate::core::units::sig(w.end_s, 6),
+                crate::core::units::sig(w.window_s, 4),
+                crate::core::units::sig(w.step_s, 4),
+                w.suggested_exclusion
+            ));
+            ex.0.push([0.0, w.end_s]);
+        }
+        None => series.warnings.push(if series.segments.is_contiguous() {
+            "--exclude-warmup: no warm-up found; nothing left out for it".to_string()
+        } else {
+            "--exclude-warmup: the log has time gaps, which the warm-up test does not take; nothing left out for it".to_string()
+        }),
+    }
+    let opts = log::LoadOptions {
+        exclude: ex,
+        ..load.clone()
+    };
+    Ok((excluded(series, &opts)?, opts.exclude))
+}
+
 fn simulated_series(spec: &SimSpec, name: &str) -> Result<Series, SessionError> {
     let sim = simulate::simulate(spec)?;
     Ok(Series {
@@ -343,16 +378,28 @@ impl Session {
         settings: SessionSettings,
         cancel: Option<&Cancel>,
     ) -> Result<Session, SessionError> {
+        // with the warm-up left out, the log is read whole, tested, then excluded from
+        let mut load = settings.load.clone();
+        if settings.exclude_warmup {
+            load.exclude = crate::core::segments::Exclusions(Vec::new());
+        }
         let series = match &source {
             Source::File(p) => {
-                let mut opts = settings.load.clone();
+                let mut opts = load.clone();
                 opts.cancel = cancel.cloned();
                 log::load(p, &opts)?
             }
-            Source::Sample => excluded(sample_series()?, &settings.load)?,
-            Source::Simulated { spec, name } => {
-                excluded(simulated_series(spec, name)?, &settings.load)?
-            }
+            Source::Sample => excluded(sample_series()?, &load)?,
+            Source::Simulated { spec, name } => excluded(simulated_series(spec, name)?, &load)?,
+        };
+        let mut settings = settings;
+        let series = if settings.exclude_warmup {
+            let (series, ex) = without_warmup(series, &settings.load)?;
+            // every other read of the log (its axes, Kalibr's) leaves out the same
+            settings.load.exclude = ex;
+            series
+        } else {
+            series
         };
         if cancel::cancelled(cancel) {
             return Err(SessionError::Cancelled);
