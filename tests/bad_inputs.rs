@@ -990,4 +990,31 @@ fn dynamic_refuses_bad_windows_steps_and_logs() {
     let (code, _, err) = run(&["dynamic", path, "--window", "abc"]);
     assert_eq!(code, Some(2), "{err}");
     assert!(!err.contains("panicked"), "{err}");
+    // --plot to a format it does not write (refused before anything is computed), or into a
+    // directory that is not there (the write's error): nothing printed, nothing half-written
+    for (plot, expect) in [
+        ("heat.txt", "--plot writes .png or .svg"),
+        ("/nonexistent/dir/h.svg", "nonexistent"),
+    ] {
+        let (code, out, err) = run(&["dynamic", path, "--window", "5", "--plot", plot]);
+        assert_eq!(code, Some(2), "{plot}: {err}");
+        assert!(
+            out.is_empty() && err.contains(expect) && !err.contains("panicked"),
+            "{plot}: {err}"
+        );
+    }
+    // a warm-up window that cannot be: no warm-up, and no panic
+    let (code, out, err) = run(&["dynamic", path, "--window", "5", "--warmup-window=-3"]);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(out.contains("no warm-up found"), "{out}");
+    // --exclude-warmup on a log too short to test and on one row: a warning, or the load's error
+    let (code, out, err) = run(&["allan", path, "--exclude-warmup"]);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(out.contains("--exclude-warmup: no warm-up found"), "{out}");
+    let (code, _, err) = run(&["allan", one.to_str().unwrap(), "--exclude-warmup"]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("dyn_one.csv") && !err.contains("panicked"),
+        "{err}"
+    );
 }

@@ -154,10 +154,20 @@ fuzz_target!(|data: &[u8]| {
                 window_s: Some(samples[0]),
                 step_s: Some(samples[1]),
                 estimator: est,
+                warmup_window_s: samples.get(2).copied(),
             };
             if let Ok(d) = gyrolab::core::noise::dynamic::dynamic_allan(&series, &opts) {
                 assert!(d.values.iter().flatten().flatten().all(|v| v.is_finite()));
+                // its figures, for any cursor, and their SVG
+                let cursor = samples[0].abs() as usize % (d.t_center_s.len() + 2);
+                let f = gyrolab::core::figure::dynamic::heat_map_figure("f", &d, Some(cursor));
+                let _ = gyrolab::core::figure::figure_svg(&f, Default::default());
+                let _ = gyrolab::core::figure::dynamic::window_figure("f", &d, cursor);
+                for f in gyrolab::core::figure::dynamic::dynamic_figures("f", &d) {
+                    let _ = gyrolab::core::figure::figure_svg(&f, Default::default());
+                }
             }
+            let _ = gyrolab::core::noise::dynamic::warmup_of(&series, samples.get(3).copied());
             let _ = gyrolab::core::noise::dynamic::dynamic_allan(&holed, &Default::default());
         }
     }
