@@ -256,6 +256,8 @@ fn the_warm_up_is_printed_plotted_and_left_out_on_request() {
         .arg(&log)
         .arg("--plot")
         .arg(&plot)
+        .arg("--report")
+        .arg(dir.join("dynamic.html"))
         .output()
         .unwrap();
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
@@ -278,6 +280,19 @@ fn the_warm_up_is_printed_plotted_and_left_out_on_request() {
     ] {
         let svg = std::fs::read_to_string(dir.join(f)).unwrap();
         assert!(svg.contains(&format!("data-kind=\"{kind}\"")), "{f}");
+    }
+    // the HTML page: the warm-up's sentence with the same end, the three figures inline
+    let html = std::fs::read_to_string(dir.join("dynamic.html")).unwrap();
+    let at = html.find("The bias settles at ").unwrap() + "The bias settles at ".len();
+    let said: f64 = html[at..].split(' ').next().unwrap().parse().unwrap();
+    assert_eq!(said, end);
+    assert_eq!(html.matches("<svg").count(), 3);
+    // the same changes as the table (the warm-up moves B in the first windows)
+    let changes = text.lines().filter(|l| l.starts_with("change: ")).count();
+    if changes == 0 {
+        assert!(html.contains("No change found."));
+    } else {
+        assert_eq!(html.matches("<tr>").count(), changes + 1, "{text}");
     }
     let allan = |extra: &[&str]| {
         let r = common::gyrolab()

@@ -26,6 +26,10 @@ pub struct DynamicArgs {
     /// (FILE_n.png, FILE_b.png)
     #[arg(long, value_name = "FILE.png|FILE.svg")]
     pub plot: Option<PathBuf>,
+    /// write a one-page self-contained HTML report (the changes, the warm-up, the heat map and
+    /// the tracks) here
+    #[arg(long, value_name = "FILE.html")]
+    pub report: Option<PathBuf>,
 }
 
 /// The files `--plot FILE` writes: FILE (the heat map), then FILE_n and FILE_b (the tracks).
@@ -56,6 +60,10 @@ pub(crate) fn dynamic_cmd(a: &DynamicArgs, out: &mut dyn Write) -> Result<(), Cl
         for (fig, path) in figs.iter().zip(plot_paths(p)) {
             write_figure(fig, format, &path).map_err(CliError::from)?;
         }
+    }
+    if let Some(p) = &a.report {
+        let html = crate::core::export::html::dynamic_report(&rep, &s.file_label(), VERSION);
+        atomic_write(p, |w| w.write_all(html.as_bytes())).map_err(CliError::from)?;
     }
     if a.json {
         crate::core::export::write_json(&mut *out, &rep).map_err(CliError::from)?;

@@ -198,3 +198,94 @@ pub fn lot_report(
     ));
     s
 }
+
+/// The dynamic deviation's one-page report (`dynamic … --report out.html`): self-contained HTML
+/// with what was computed (window, step, estimator), the changes found and the warm-up with the
+/// rules that decided them and their false-alarm rates, the heat map and both tracks as inline
+/// SVG, and gyrolab's version.
+pub fn dynamic_report(
+    r: &crate::core::noise::dynamic::DynamicReport,
+    name: &str,
+    version: &str,
+) -> String {
+    use crate::core::noise::dynamic::{CHANGE_ALPHA, MIN_RELEVANT_CHANGE};
+    use crate::core::units::sig;
+    let e = html_escape;
+    let d = &r.dynamic;
+    let mut s = String::new();
+    s.push_str("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n");
+    s.push_str(&format!(
+        "<title>{}: dynamic {}</title>\n",
+        e(&r.input.path),
+        d.estimator.to_string().to_uppercase()
+    ));
+    s.push_str("<style>body{font-family:sans-serif;margin:2em;max-width:70em}table{border-collapse:collapse;margin:0.5em 0 1.5em}td,th{border:1px solid #ccc;padding:0.25em 0.6em;text-align:left}small{color:#555}</style>\n</head><body>\n");
+    s.push_str(&format!(
+        "<h1>{} [{}]: the noise over the log</h1>\n<p>Dynamic {}: {} windows of {} s every {} s, τ {}–{} s; {} samples at {} Hz, values in {}.</p>\n",
+        e(&r.input.path),
+        e(&r.input.column),
+        d.estimator.to_string().to_uppercase(),
+        d.t_center_s.len(),
+        sig(d.window_s, 5),
+        sig(d.step_s, 5),
+        d.taus.first().map_or("–".into(), |t| sig(*t, 3)),
+        d.taus.last().map_or("–".into(), |t| sig(*t, 3)),
+        r.input.samples,
+        crate::core::units::rate_text(r.input.rate_hz),
+        e(&d.unit)
+    ));
+    s.push_str(&format!(
+        "<h2>Changes of N and B</h2>\n<p>A window is flagged where its term differs from the median window beyond its own 68 % interval and by more than {} %, Holm's step-down at {} % family-wise over the windows; consecutive flagged windows are one change, from where it is half made.</p>\n",
+        MIN_RELEVANT_CHANGE * 100.0,
+        CHANGE_ALPHA * 100.0
+    ));
+    if d.changes.is_empty() {
+        s.push_str("<p><b>No change found.</b></p>\n");
+    } else {
+        s.push_str("<table><tr><th>term</th><th>×</th><th>from [s]</th><th>to [s]</th><th>windows</th></tr>\n");
+        for c in &d.changes {
+            s.push_str(&format!(
+                "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
+                e(&c.term),
+                sig(c.ratio, 3),
+                sig(c.from_s, 6),
+                sig(c.to_s, 6),
+                c.windows
+            ));
+        }
+        s.push_str("</table>\n");
+    }
+    s.push_str("<h2>Warm-up</h2>\n");
+    match &d.warmup {
+        Some(w) => s.push_str(&format!(
+            "<p><b>The bias settles at {} s</b>: adjacent windows of {} s (every {} s) differ by more than {} {} (z = {} × √2 × σ_A(W), σ_A(W) = {} from the log's second half, Bonferroni at {} %) up to there. Leave it out with <code>--exclude {}</code> or <code>--exclude-warmup</code>.</p>\n",
+            sig(w.end_s, 5),
+            sig(w.window_s, 4),
+            sig(w.step_s, 4),
+            sig(w.threshold, 3),
+            e(&d.unit),
+            sig(w.z, 3),
+            sig(w.sigma_w, 3),
+            CHANGE_ALPHA * 100.0,
+            e(&w.suggested_exclusion)
+        )),
+        None => s.push_str("<p>No warm-up found at the log's start (tested on a log without gaps or exclusions only).</p>\n"),
+    }
+    for (i, fig) in crate::core::figure::dynamic::dynamic_figures(name, d)
+        .iter()
+        .enumerate()
+    {
+        s.push_str(&format!("<h2>{}</h2>\n", e(&fig.title)));
+        s.push_str(&crate::core::figure::svg::inline_svg(
+            fig,
+            Default::default(),
+            i,
+        ));
+        s.push('\n');
+    }
+    s.push_str(&format!(
+        "<p><small>gyrolab {}</small></p>\n</body></html>\n",
+        e(version)
+    ));
+    s
+}
