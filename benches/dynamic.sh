@@ -11,7 +11,7 @@ J=${WINDOWS:-600}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 cargo build --release --quiet --no-default-features
-bin=target/release/gyrolab
+bin=${CARGO_TARGET_DIR:-target}/release/gyrolab
 
 python3 - "$work/big.npy" "$N" <<'PY'
 import sys, numpy as np

@@ -49,10 +49,16 @@ fn main() {
         ..Default::default()
     };
     let (mut n_false, mut b_false, mut any_false) = (0, 0, 0);
+    // the run test in each window: windows flagged of those tested, on the stationary logs
+    let (mut rt_flagged, mut rt_tested) = (0usize, 0usize);
     let (mut found, mut within, mut other) = (0, 0, 0);
     let mut onset_err: Vec<f64> = Vec::new();
     for seed in 0..seeds {
         let d = dynamic_allan(&log(5000 + seed, false), &opts).unwrap();
+        if let Some(r) = &d.run_tests {
+            rt_flagged += r.flagged;
+            rt_tested += r.tested;
+        }
         let n = d.changes.iter().any(|c| c.term == "N");
         let b = d.changes.iter().any(|c| c.term == "B");
         n_false += usize::from(n);
@@ -115,6 +121,10 @@ fn main() {
     }
     onset_err.sort_by(f64::total_cmp);
     println!("stationary logs ({seeds} seeds): a flag in {any_false} (N {n_false}, B {b_false})");
+    println!(
+        "  the run test in each window (20 segments, 5 % each): {rt_flagged} of {rt_tested} windows flagged ({:.1} %)",
+        100.0 * rt_flagged as f64 / rt_tested.max(1) as f64
+    );
     println!(
         "doubling at 80 min: N flagged in {found}/{seeds}, half made within ±2 windows (120 s) in {within}; flags elsewhere in {other}"
     );

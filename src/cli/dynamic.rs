@@ -89,7 +89,17 @@ pub(crate) fn dynamic_cmd(a: &DynamicArgs, out: &mut dyn Write) -> Result<(), Cl
     )
     .map_err(io)?;
     let (n_head, b_head) = (format!("N [{}]", d.n_unit), format!("B [{}]", d.b_unit));
-    writeln!(out, "{:>12} {:>16} {:>16}", "t [s]", n_head, b_head).map_err(io)?;
+    writeln!(
+        out,
+        "{:>12} {:>16} {:>16} {:>10}",
+        "t [s]", n_head, b_head, "run test"
+    )
+    .map_err(io)?;
+    let rt = |j: usize| match d.run_tests.as_ref().and_then(|r| r.stationary[j]) {
+        Some(true) => "ok",
+        Some(false) => "FLAGGED",
+        None => "–",
+    };
     let show = |p: &crate::core::noise::dynamic::TrackPoint| match p.value {
         Some(v) if p.bound => format!("< {}", crate::core::units::sig(v, 4)),
         Some(v) => crate::core::units::sig(v, 4),
@@ -98,10 +108,11 @@ pub(crate) fn dynamic_cmd(a: &DynamicArgs, out: &mut dyn Write) -> Result<(), Cl
     for (j, t) in d.t_center_s.iter().enumerate() {
         writeln!(
             out,
-            "{:>12} {:>16} {:>16}",
+            "{:>12} {:>16} {:>16} {:>10}",
             crate::core::units::sig(*t, 6),
             show(&d.n_track[j]),
-            show(&d.b_track[j])
+            show(&d.b_track[j]),
+            rt(j)
         )
         .map_err(io)?;
     }
@@ -121,6 +132,18 @@ pub(crate) fn dynamic_cmd(a: &DynamicArgs, out: &mut dyn Write) -> Result<(), Cl
     }
     if d.changes.is_empty() {
         writeln!(out, "no change of N or B found").map_err(io)?;
+    }
+    if let Some(r) = &d.run_tests {
+        writeln!(
+            out,
+            "run test per window ({} segments, median threshold, {} % each): {} of {} windows flagged (about {} % expected of a stationary log)",
+            r.segments,
+            r.alpha * 100.0,
+            r.flagged,
+            r.tested,
+            r.alpha * 100.0
+        )
+        .map_err(io)?;
     }
     match &d.warmup {
         Some(w) => writeln!(

@@ -325,6 +325,16 @@ fn dynamic(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec<Command>) {
                     ),
                 );
             }
+            if let Some(r) = &d.run_tests {
+                ui.label(format!(
+                    "Run test in each window ({} segments, {} % each): {} of {} flagged (about {} % expected of a stationary log).",
+                    r.segments,
+                    r.alpha * 100.0,
+                    r.flagged,
+                    r.tested,
+                    r.alpha * 100.0
+                ));
+            }
             match &d.warmup {
                 Some(w) => {
                     ui.label(format!(

@@ -161,6 +161,69 @@ pub struct DynamicAllan {
     pub changes: Vec<Change>,
     /// the bias's warm-up at the log's start, if it has one ([`warmup`])
     pub warmup: Option<Warmup>,
+    /// the paper's run test in each window ([`window_run_tests`]; None for a log with gaps or
+    /// exclusions, or windows too short for it)
+    #[serde(default)]
+    pub run_tests: Option<WindowRunTests>,
+}
+
+/// The run test in each window, beside the paper's one for the whole log: each window's
+/// samples cut into [`WINDOW_RUN_SEGMENTS`] segments, their variances' runs about the median
+/// counted against the exact run distribution at `alpha`. A per-window diagnostic: on a
+/// stationary log about `alpha` of the windows are flagged (measured:
+/// `examples/dynamic_false_alarms.rs`), which is why it decides nothing on its own.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+pub struct WindowRunTests {
+    pub segments: usize,
+    pub alpha: f64,
+    /// per window: the runs counted (None where the window could not be tested)
+    pub runs: Vec<Option<usize>>,
+    /// per window: whether the runs lie inside the acceptance bounds
+    pub stationary: Vec<Option<bool>>,
+    /// the windows flagged, of those tested
+    pub flagged: usize,
+    pub tested: usize,
+}
+
+/// The segments of each window's run test (the paper's whole-log test uses 20 too).
+pub const WINDOW_RUN_SEGMENTS: usize = 20;
+
+/// The run test ([`crate::core::timeseries::stationarity::run_test`], median threshold) in
+/// each window of `w` samples starting every `step`, at `alpha` per window; None for a series
+/// with gaps or windows under two samples a segment.
+pub fn window_run_tests(
+    series: &Series,
+    w: usize,
+    step: usize,
+    alpha: f64,
+) -> Option<WindowRunTests> {
+    use crate::core::timeseries::stationarity::{Threshold, run_test};
+    let y = &series.samples;
+    if !series.segments.is_contiguous() || w < 2 * WINDOW_RUN_SEGMENTS || step == 0 {
+        return None;
+    }
+    use rayon::prelude::*;
+    let starts: Vec<usize> = (0..)
+        .map(|j| j * step)
+        .take_while(|a| a + w <= y.len())
+        .collect();
+    let tests: Vec<Option<(usize, bool)>> = starts
+        .par_iter()
+        .map(|&a| {
+            run_test(&y[a..a + w], WINDOW_RUN_SEGMENTS, alpha, Threshold::Median)
+                .ok()
+                .map(|r| (r.runs, r.stationary))
+        })
+        .collect();
+    let tested = tests.iter().flatten().count();
+    Some(WindowRunTests {
+        segments: WINDOW_RUN_SEGMENTS,
+        alpha,
+        runs: tests.iter().map(|t| t.map(|t| t.0)).collect(),
+        stationary: tests.iter().map(|t| t.map(|t| t.1)).collect(),
+        flagged: tests.iter().flatten().filter(|t| !t.1).count(),
+        tested,
+    })
 }
 
 /// A warm-up found at the start of a log: the bias drifts from window to window more than the
@@ -451,6 +514,7 @@ pub fn dynamic_allan(series: &Series, opts: &DynamicOptions) -> Result<DynamicAl
         b_unit: series.units.term_unit(Term::B),
         changes: Vec::new(),
         warmup: None,
+        run_tests: window_run_tests(series, w, step, CHANGE_ALPHA),
     })
     .map(|mut d| {
         let end = log_s;
@@ -732,6 +796,44 @@ mod tests {
 
     fn series(y: Vec<f64>, fs: f64) -> Series {
         Series::from_samples(y, fs, Unit::DegPerS, "test")
+    }
+
+    /// The run test in each window is the paper's test on its slice; a window whose second half
+    /// is twice as noisy as its first is flagged, and on white noise about `alpha` of the windows
+    /// are (the exact test is conservative: at most α, up to the sampling of 60 windows).
+    #[test]
+    fn each_windows_run_test_is_the_test_on_its_slice() {
+        use crate::core::timeseries::stationarity::{Threshold, run_test};
+        let mut rng = crate::core::simulate::Rng::new(21);
+        let y: Vec<f64> = (0..64_000).map(|_| rng.normal()).collect();
+        let s = series(y.clone(), 10.0);
+        let t = window_run_tests(&s, 4000, 1000, 0.05).unwrap();
+        assert_eq!(t.tested, 61);
+        for (j, r) in t.runs.iter().enumerate() {
+            let direct =
+                run_test(&y[j * 1000..j * 1000 + 4000], 20, 0.05, Threshold::Median).unwrap();
+            assert_eq!(*r, Some(direct.runs));
+            assert_eq!(t.stationary[j], Some(direct.stationary));
+        }
+        assert!(t.flagged <= 8, "{} of {}", t.flagged, t.tested);
+        // the noise doubles in the middle of window 10 (samples 10 000 … 14 000)
+        let z: Vec<f64> = y
+            .iter()
+            .enumerate()
+            .map(|(i, v)| if i >= 12_000 { 2.0 * v } else { *v })
+            .collect();
+        let t = window_run_tests(&series(z, 10.0), 4000, 1000, 0.05).unwrap();
+        assert_eq!(t.stationary[10], Some(false), "{:?}", t.runs);
+        // a log with a gap is not tested
+        let mut g = series(y, 10.0);
+        g.segments = crate::core::segments::Segments::with_gaps(
+            64_000,
+            &[crate::core::segments::Gap {
+                before: 30_000,
+                missing: 1000,
+            }],
+        );
+        assert!(window_run_tests(&g, 4000, 1000, 0.05).is_none());
     }
 
     /// Each window's OADEV and OHDEV are the estimators run on its slice.
