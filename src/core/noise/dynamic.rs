@@ -772,12 +772,29 @@ fn whole_log(series: &Series, est: DynamicEstimator, ms: &[usize]) -> Whole {
     let dev = match est {
         DynamicEstimator::Oadev => ms.iter().map(|m| at(*m).map(|p| p.adev)).collect(),
         DynamicEstimator::Ohdev => {
-            let pts = crate::core::allan::family::family_deviation(
-                &series.samples,
-                1.0 / series.rate_hz,
-                FamilyEstimator::Ohdev,
-                ms,
-            );
+            // a series in runs: each run alone, pooled, dropped cells by the fill rule
+            let pts = if series.segments.is_contiguous() {
+                crate::core::allan::family::family_deviation(
+                    &series.samples,
+                    1.0 / series.rate_hz,
+                    FamilyEstimator::Ohdev,
+                    ms,
+                )
+            } else {
+                crate::core::noise::family::deviations_filled(
+                    std::borrow::Cow::Borrowed(&series.samples),
+                    &series.segments,
+                    crate::core::segments::FillRule::default(),
+                    series.rate_hz,
+                    series.units,
+                    &[FamilyEstimator::Ohdev],
+                    ms,
+                )
+                .into_iter()
+                .next()
+                .map(|d| d.points)
+                .unwrap_or_default()
+            };
             ms.iter()
                 .map(|m| pts.iter().find(|p| p.m == *m).map(|p| p.value))
                 .collect()
@@ -834,6 +851,47 @@ mod tests {
             }],
         );
         assert!(window_run_tests(&g, 4000, 1000, 0.05).is_none());
+    }
+
+    /// The whole log's OHDEV (what the heat map divides by) honours the mask: a jump of the
+    /// bias across a gap moves no value, where across no gap it would dominate.
+    #[test]
+    fn the_whole_logs_hadamard_deviation_takes_no_difference_across_a_gap() {
+        use crate::core::segments::{Gap, Segments};
+        let mut rng = crate::core::simulate::Rng::new(3);
+        let y: Vec<f64> = (0..6000).map(|_| rng.normal()).collect();
+        let jumped: Vec<f64> = y
+            .iter()
+            .enumerate()
+            .map(|(i, v)| if i >= 3000 { v + 50.0 } else { *v })
+            .collect();
+        let gapped = |v: Vec<f64>| {
+            let mut s = series(v, 1.0);
+            s.segments = Segments::with_gaps(
+                6000,
+                &[Gap {
+                    before: 3000,
+                    missing: 10,
+                }],
+            );
+            s
+        };
+        let opts = DynamicOptions {
+            window_s: Some(1000.0),
+            step_s: Some(500.0),
+            estimator: DynamicEstimator::Ohdev,
+            ..Default::default()
+        };
+        let a = dynamic_allan(&gapped(y.clone()), &opts).unwrap().whole;
+        let b = dynamic_allan(&gapped(jumped.clone()), &opts).unwrap().whole;
+        for (x, z) in a.iter().zip(&b) {
+            let (x, z) = (x.unwrap(), z.unwrap());
+            assert!((x / z - 1.0).abs() < 1e-9, "{x} {z}");
+        }
+        // without the gap the jump is in the differences
+        let c = dynamic_allan(&series(jumped, 1.0), &opts).unwrap().whole;
+        let last = a.len() - 1;
+        assert!(c[last].unwrap() > 10.0 * a[last].unwrap(), "{c:?} {a:?}");
     }
 
     /// Each window's OADEV and OHDEV are the estimators run on its slice.
