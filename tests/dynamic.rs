@@ -228,28 +228,13 @@ fn a_warm_up_is_found_where_its_drift_sinks_into_the_noise() {
     assert!(dynamic_allan(&make(false), &opts).unwrap().warmup.is_none());
 }
 
-/// A 40-minute 20 Hz log whose bias warms up (0.5·e^(−t/120 s) °/s) over white noise.
-fn warming_csv(dir: &std::path::Path) -> std::path::PathBuf {
-    let p = dir.join("warming.csv");
-    let mut rng = gyrolab::core::simulate::Rng::new(5);
-    let fs = 20.0;
-    let mut text = String::from("t,gyro\n");
-    for i in 0..48_000 {
-        let t = i as f64 / fs;
-        let y = 0.005 * fs.sqrt() * rng.normal() + 0.5 * (-t / 120.0).exp();
-        text.push_str(&format!("{t:.2},{y:.6}\n"));
-    }
-    std::fs::write(&p, text).unwrap();
-    p
-}
-
 /// `--plot` writes the heat map and both tracks; the table names the warm-up; `--exclude-warmup`
 /// leaves out what `--exclude 0:END` would, and says so; a log without one keeps every second.
 #[test]
 fn the_warm_up_is_printed_plotted_and_left_out_on_request() {
     let dir = std::env::temp_dir().join(format!("gyrolab-dynamic-wu-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let log = warming_csv(&dir);
+    let log = common::warming_csv(&dir);
     let plot = dir.join("heat.svg");
     let r = common::gyrolab()
         .arg("dynamic")

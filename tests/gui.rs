@@ -11,6 +11,8 @@ use gyrolab::core::units::{Term, Terms};
 use gyrolab::gui::{Command, GyrolabApp, Settings, Tab};
 use std::path::PathBuf;
 
+mod common;
+
 /// A simulated log in a per-process directory, made once by `gyrolab simulate` with `args`.
 fn simulated(name: &str, args: &[&str]) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("gyrolab-gui-{}", std::process::id()));
@@ -1280,6 +1282,19 @@ fn the_top_bar_changes_settings_through_commands() {
 /// the side panel lists it, the kept duration and the noise terms change, the Allan curve, the
 /// ACF and the spectrum are drawn anew; putting it back restores them. A click (a drag of zero
 /// width), a drag over the excluded range and one outside the data change nothing or join.
+/// The open log's kept seconds and its fitted N.
+fn kept_and_n(app: &GyrolabApp) -> (f64, Option<f64>) {
+    let s = app.session.as_ref().unwrap();
+    let n = s
+        .allan
+        .noise
+        .fit
+        .as_ref()
+        .and_then(|f| f.get(Term::N))
+        .and_then(|e| e.value);
+    (s.allan.allan.segments.kept_s, n)
+}
+
 #[test]
 fn a_drag_on_the_traces_excludes_a_range_and_putting_it_back_restores_it() {
     let mut h = harness(app_with(Some(small_log())));
@@ -1300,15 +1315,8 @@ fn a_drag_on_the_traces_excludes_a_range_and_putting_it_back_restores_it() {
         }
         h.state_mut().settings.tab = Tab::Traces;
         h.run();
-        let s = h.state().session.as_ref().unwrap();
-        let n = s
-            .allan
-            .noise
-            .fit
-            .as_ref()
-            .and_then(|f| f.get(Term::N))
-            .and_then(|e| e.value);
-        (s.allan.allan.segments.kept_s, n, figs)
+        let (kept, n) = kept_and_n(h.state());
+        (kept, n, figs)
     };
     let (kept0, n0, figs0) = drawn(&mut h);
     assert!((kept0 - 600.0).abs() < 0.1, "{kept0}");
@@ -1378,24 +1386,11 @@ fn a_drag_on_the_traces_excludes_a_range_and_putting_it_back_restores_it() {
     assert_eq!(figs2, figs0);
 }
 
-/// A 40-minute 20 Hz log whose bias warms up (0.5·e^(−t/120 s) °/s, settling near 450 s) over
-/// white noise, written once per process as `t,gyro` CSV.
+/// The warming log ([`common::warming_csv`]) in this process's directory.
 fn warming_log() -> PathBuf {
     let dir = std::env::temp_dir().join(format!("gyrolab-gui-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let p = dir.join("warming.csv");
-    if !p.exists() {
-        let mut rng = gyrolab::core::simulate::Rng::new(5);
-        let fs = 20.0;
-        let mut text = String::from("t,gyro\n");
-        for i in 0..48_000 {
-            let t = i as f64 / fs;
-            let y = 0.005 * fs.sqrt() * rng.normal() + 0.5 * (-t / 120.0).exp();
-            text.push_str(&format!("{t:.2},{y:.6}\n"));
-        }
-        std::fs::write(&p, text).unwrap();
-    }
-    p
+    common::warming_csv(&dir)
 }
 
 /// The Dynamic tab: the heat map and the tracks of the open log; a click on the heat map picks
@@ -1450,17 +1445,7 @@ fn the_dynamic_tab_follows_its_cursor_and_excludes_the_warm_up() {
     // the warm-up: found, and left out with one click
     let w = d.warmup.clone().expect("the warm-up is found");
     assert!(w.end_s > 120.0 && w.end_s < 900.0, "{w:?}");
-    let n_of = |h: &egui_kittest::Harness<'_, GyrolabApp>| {
-        let s = h.state().session.as_ref().unwrap();
-        let n = s
-            .allan
-            .noise
-            .fit
-            .as_ref()
-            .and_then(|f| f.get(Term::N))
-            .and_then(|e| e.value);
-        (s.allan.allan.segments.kept_s, n)
-    };
+    let n_of = |h: &egui_kittest::Harness<'_, GyrolabApp>| kept_and_n(h.state());
     let (kept0, n0) = n_of(&h);
     assert!((kept0 - 2400.0).abs() < 0.1, "{kept0}");
     h.get_by_label_contains("exclude the warm-up").click();

@@ -164,3 +164,25 @@ pub fn six_axis_csv(path: &std::path::Path, duration_s: f64, moving: bool) -> st
     std::fs::rename(&part, path).unwrap();
     path.to_path_buf()
 }
+
+/// A 40-minute 20 Hz log whose bias warms up (0.5·e^(−t/120 s) °/s, settling near 450 s) over
+/// white noise (N = 0.005 °/s/√Hz), written at `dir/warming.csv` as `t,gyro` CSV (the Dynamic
+/// tab's test and `--exclude-warmup`'s).
+#[allow(clippy::unwrap_used)]
+pub fn warming_csv(dir: &std::path::Path) -> std::path::PathBuf {
+    let p = dir.join("warming.csv");
+    if !p.exists() {
+        let mut rng = gyrolab::core::simulate::Rng::new(5);
+        let fs = 20.0;
+        let mut text = String::from("t,gyro\n");
+        for i in 0..48_000 {
+            let t = i as f64 / fs;
+            let y = 0.005 * fs.sqrt() * rng.normal() + 0.5 * (-t / 120.0).exp();
+            text.push_str(&format!("{t:.2},{y:.6}\n"));
+        }
+        let part = dir.join(format!("warming-{:?}.part", std::thread::current().id()));
+        std::fs::write(&part, text).unwrap();
+        std::fs::rename(&part, &p).unwrap();
+    }
+    p
+}
