@@ -373,14 +373,20 @@ pub fn dynamic_allan(series: &Series, opts: &DynamicOptions) -> Result<DynamicAl
         .collect();
     // the phase of the mean-removed samples, each sample's grid cell, each one's piece
     let x = allan::phase(y);
-    let grid = mask.grid_map(n);
-    let pos: Vec<u64> = (0..n).map(|i| grid.position(i)).collect();
-    let mut piece_end = vec![0usize; n];
-    for r in mask.pieces(n) {
-        for e in &mut piece_end[r.clone()] {
-            *e = r.end;
+    // a contiguous series needs no tables: sample i is grid cell i, and one piece ends at n
+    let contiguous = mask.is_contiguous();
+    let (pos, piece_end): (Vec<u64>, Vec<usize>) = if contiguous {
+        (Vec::new(), Vec::new())
+    } else {
+        let grid = mask.grid_map(n);
+        let mut piece_end = vec![0usize; n];
+        for r in mask.pieces(n) {
+            for e in &mut piece_end[r.clone()] {
+                *e = r.end;
+            }
         }
-    }
+        ((0..n).map(|i| grid.position(i)).collect(), piece_end)
+    };
     // the windows: grid cells [c_j, c_j + w)
     let starts: Vec<usize> = (0..)
         .map(|j| j * step)
@@ -400,9 +406,9 @@ pub fn dynamic_allan(series: &Series, opts: &DynamicOptions) -> Result<DynamicAl
             .map(|(col, &m)| {
                 let span = order * m; // samples a term uses
                 let wts = est.weights();
-                let valid = |k: usize| k + span <= piece_end[k];
+                let valid = |k: usize| k + span <= n && (contiguous || k + span <= piece_end[k]);
                 let d2 = (0..n).map(|k| {
-                    if k + span <= n && valid(k) {
+                    if valid(k) {
                         let d: f64 = wts.iter().enumerate().map(|(i, c)| c * x[k + i * m]).sum();
                         d * d
                     } else {
@@ -410,19 +416,36 @@ pub fn dynamic_allan(series: &Series, opts: &DynamicOptions) -> Result<DynamicAl
                     }
                 });
                 let sums = prefix_sums(d2, n);
-                let counts = prefix_sums(
-                    (0..n).map(|k| f64::from(u8::from(k + span <= n && valid(k)))),
-                    n,
-                );
+                // the valid terms before each k (a contiguous series: every k ≤ n − span)
+                let counts: Vec<u32> = if contiguous {
+                    Vec::new()
+                } else {
+                    std::iter::once(0)
+                        .chain((0..n).scan(0u32, |c, k| {
+                            *c += u32::from(valid(k));
+                            Some(*c)
+                        }))
+                        .collect()
+                };
                 let alpha = whole_curve.alpha.get(col).copied().flatten();
                 starts
                     .iter()
                     .map(|&c| {
                         // terms k with pos(k) ≥ c and pos(k) + span ≤ c + w
-                        let lo = pos.partition_point(|p| (*p as usize) < c);
-                        let hi = pos.partition_point(|p| (*p as usize) + span <= c + w);
+                        let (lo, hi) = if contiguous {
+                            (c.min(n), (c + w + 1).saturating_sub(span).min(n))
+                        } else {
+                            (
+                                pos.partition_point(|p| (*p as usize) < c),
+                                pos.partition_point(|p| (*p as usize) + span <= c + w),
+                            )
+                        };
                         let hi = hi.max(lo);
-                        let k_terms = (counts[hi] - counts[lo]).round() as usize;
+                        let k_terms = if contiguous {
+                            hi - lo
+                        } else {
+                            (counts[hi] - counts[lo]) as usize
+                        };
                         if k_terms == 0 {
                             return (None, None, None);
                         }
