@@ -6,36 +6,15 @@
 #![allow(clippy::unwrap_used)]
 use gyrolab::core::log::Series;
 use gyrolab::core::noise::dynamic::{DynamicOptions, dynamic_allan};
-use gyrolab::core::units::Unit;
+
+mod common;
 
 fn log(seed: u64, double: bool) -> Series {
-    log_with(seed, double, 0.0)
+    common::issue_log(seed, double, 0.0)
 }
 
-/// With a warm-up of the bias 0.05·e^(−t/120 s) °/s scaled by `warm`.
 fn log_with(seed: u64, double: bool, warm: f64) -> Series {
-    let (fs, n) = (100.0, 720_000);
-    let mut rng = gyrolab::core::simulate::Rng::new(seed);
-    let mut rw = 0.0;
-    Series::from_samples(
-        (0..n)
-            .map(|i| {
-                rw += 2e-5 * (1.0f64 / fs).sqrt() * rng.normal();
-                let white = 0.005 * fs.sqrt() * rng.normal();
-                white
-                    * if double && i as f64 / fs >= 4800.0 {
-                        2.0
-                    } else {
-                        1.0
-                    }
-                    + rw
-                    + warm * 0.05 * (-(i as f64 / fs) / 120.0).exp()
-            })
-            .collect(),
-        fs,
-        Unit::DegPerS,
-        "sim",
-    )
+    common::issue_log(seed, double, warm)
 }
 
 fn main() {

@@ -7,25 +7,12 @@
 use gyrolab::core::log::Series;
 use gyrolab::core::noise::dynamic::{DynamicOptions, dynamic_allan};
 use gyrolab::core::noise::{AllanSettings, allan_report};
-use gyrolab::core::units::{Term, Unit};
+use gyrolab::core::units::Term;
+
+mod common;
 
 fn log(seed: u64, warm: f64) -> Series {
-    let (fs, n) = (100.0, 720_000);
-    let mut rng = gyrolab::core::simulate::Rng::new(seed);
-    let mut rw = 0.0;
-    Series::from_samples(
-        (0..n)
-            .map(|i| {
-                rw += 2e-5 * (1.0f64 / fs).sqrt() * rng.normal();
-                0.005 * fs.sqrt() * rng.normal()
-                    + rw
-                    + warm * 0.05 * (-(i as f64 / fs) / 120.0).exp()
-            })
-            .collect(),
-        fs,
-        Unit::DegPerS,
-        "sim",
-    )
+    common::issue_log(seed, false, warm)
 }
 
 fn terms(s: &Series) -> [Option<f64>; 4] {

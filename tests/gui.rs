@@ -1393,6 +1393,17 @@ fn warming_log() -> PathBuf {
     common::warming_csv(&dir)
 }
 
+/// The open log's dynamic deviation, as the Dynamic tab draws it.
+fn dynamic_of(s: &gyrolab::gui::Session) -> gyrolab::core::noise::dynamic::DynamicAllan {
+    s.dynamic
+        .as_ref()
+        .unwrap()
+        .as_ref()
+        .unwrap()
+        .dynamic
+        .clone()
+}
+
 /// The Dynamic tab: the heat map and the tracks of the open log; a click on the heat map picks
 /// the window whose curve is drawn; the warm-up's exclusion, one click, leaves its seconds out
 /// and changes the noise terms.
@@ -1416,14 +1427,7 @@ fn the_dynamic_tab_follows_its_cursor_and_excludes_the_warm_up() {
         figs[1].items[1].points()
     };
     let s = h.state().session.as_ref().unwrap();
-    let d = s
-        .dynamic
-        .as_ref()
-        .unwrap()
-        .as_ref()
-        .unwrap()
-        .dynamic
-        .clone();
+    let d = dynamic_of(s);
     assert_eq!(s.dynamic_cursor, 0);
     assert_eq!(d.t_center_s.len(), 15, "{:?}", d.t_center_s);
     let first = window_line(&h);
@@ -1462,14 +1466,7 @@ fn the_dynamic_tab_follows_its_cursor_and_excludes_the_warm_up() {
     assert!((kept1 - (2400.0 - ex.0[0][1])).abs() < 0.1, "{kept1}");
     assert_ne!(n1, n0, "the noise terms follow the exclusion");
     // the heat map is made anew: the windows inside the exclusion hold nothing now
-    let d1 = s
-        .dynamic
-        .as_ref()
-        .unwrap()
-        .as_ref()
-        .unwrap()
-        .dynamic
-        .clone();
+    let d1 = dynamic_of(s);
     let inside: Vec<usize> = (0..d1.t_center_s.len())
         .filter(|&j| d1.t_center_s[j] + d1.window_s / 2.0 <= ex.0[0][1])
         .collect();

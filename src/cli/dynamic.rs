@@ -95,7 +95,11 @@ pub(crate) fn dynamic_cmd(a: &DynamicArgs, out: &mut dyn Write) -> Result<(), Cl
         "t [s]", n_head, b_head, "run test"
     )
     .map_err(io)?;
-    let rt = |j: usize| match d.run_tests.as_ref().and_then(|r| r.stationary[j]) {
+    let rt = |j: usize| match d
+        .run_tests
+        .as_ref()
+        .and_then(|r| r.stationary.get(j).copied().flatten())
+    {
         Some(true) => "ok",
         Some(false) => "FLAGGED",
         None => "–",

@@ -176,7 +176,7 @@ fn dynamic(app: &mut GyrolabApp, ui: &mut egui::Ui, cmds: &mut Vec<Command>) {
     let mut form: (f64, f64) = ui
         .data(|d| d.get_temp(form_id))
         .or(made)
-        .unwrap_or((opts.window_s.unwrap_or(60.0), opts.step_s.unwrap_or(30.0)));
+        .unwrap_or_else(|| crate::core::noise::dynamic::window_and_step(s.series(), &opts));
     ui.horizontal(|ui| {
         let l = ui.label("window [s]").id;
         ui.add(

@@ -307,6 +307,16 @@ pub enum DynamicError {
     NotFinite,
 }
 
+/// The window and step `opts` ask for on `series`, the defaults filled in: W = the log's span
+/// (its time grid, gaps included) / 8, S = W / 2 (not yet checked: [`dynamic_allan`] refuses
+/// what cannot be).
+pub fn window_and_step(series: &Series, opts: &DynamicOptions) -> (f64, f64) {
+    let n = series.samples.len();
+    let log_s = series.segments.grid_len(n).max(n as u64) as f64 / series.rate_hz;
+    let window_s = opts.window_s.unwrap_or(log_s / 8.0);
+    (window_s, opts.step_s.unwrap_or(window_s / 2.0))
+}
+
 /// Neumaier-compensated running sums.
 fn prefix_sums(v: impl Iterator<Item = f64>, n: usize) -> Vec<f64> {
     let mut out = Vec::with_capacity(n + 1);
@@ -342,7 +352,7 @@ pub fn dynamic_allan(series: &Series, opts: &DynamicOptions) -> Result<DynamicAl
     let mask = &series.segments;
     let cells = mask.grid_len(n).max(n as u64) as usize;
     let log_s = cells as f64 / fs;
-    let window_s = opts.window_s.unwrap_or(log_s / 8.0);
+    let (window_s, step_s) = window_and_step(series, opts);
     if !(window_s.is_finite() && window_s > 0.0) {
         return Err(DynamicError::BadWindow(window_s));
     }
@@ -356,7 +366,6 @@ pub fn dynamic_allan(series: &Series, opts: &DynamicOptions) -> Result<DynamicAl
     if w > cells {
         return Err(DynamicError::WindowTooLong { window_s, log_s });
     }
-    let step_s = opts.step_s.unwrap_or(window_s / 2.0);
     if !(step_s.is_finite() && step_s > 0.0) {
         return Err(DynamicError::BadStep(step_s));
     }
