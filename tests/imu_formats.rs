@@ -80,13 +80,26 @@ fn rosbag_every_compression_reads_back_exactly() {
             });
         }
     }
-    for comp in ["none", "bz2", "lz4"] {
-        let bytes = bag(&msgs, 128, comp).unwrap();
-        let p = tmp(&format!("w-{comp}.bag"), &bytes);
+    // 128 messages a chunk: 9 chunks; 16: 69, more than one batch of chunks decompressed
+    // together (log::rosbag::BATCH_CHUNKS)
+    for (comp, per_chunk) in [
+        ("none", 128),
+        ("bz2", 128),
+        ("lz4", 128),
+        ("lz4", 16),
+        ("none", 16),
+    ] {
+        let bytes = bag(&msgs, per_chunk, comp).unwrap();
+        let p = tmp(&format!("w-{comp}-{per_chunk}.bag"), &bytes);
         let s = only(log::rosbag::read(&p).unwrap());
         assert_eq!(s.source.name, "/imu");
         assert!(s.source.clock.contains("header.stamp"));
         check_written(&s, n, t0, dt);
+        // the file streamed and the bytes in memory read alike
+        let m = only(log::rosbag::read_bytes(&p, &bytes).unwrap());
+        assert_eq!(m.data.t_ns, s.data.t_ns);
+        assert_eq!(m.data.gyro, s.data.gyro);
+        assert_eq!(m.data.accel, s.data.accel);
     }
 }
 
@@ -123,14 +136,16 @@ fn mcap_every_compression_reads_back_exactly() {
             ((t + 4_000_000_000) as u64, t, gyro(i), accel(i))
         })
         .collect();
+    // chunks of 4 kB: 84 of them, more than one batch decompressed together
     for chunks in [Chunks::None, Chunks::Zstd, Chunks::Lz4] {
-        let p = tmp(
-            &format!("w-{chunks:?}.mcap"),
-            &mcap("/imu/data", &msgs, chunks).unwrap(),
-        );
+        let bytes = mcap("/imu/data", &msgs, chunks).unwrap();
+        let p = tmp(&format!("w-{chunks:?}.mcap"), &bytes);
         let s = only(log::mcap::read(&p).unwrap());
         assert_eq!(s.source.message_type, "sensor_msgs/msg/Imu");
         check_written(&s, n, t0, dt);
+        let m = only(log::mcap::read_bytes(&p, &bytes).unwrap());
+        assert_eq!(m.data.t_ns, s.data.t_ns);
+        assert_eq!(m.data.gyro, s.data.gyro);
     }
 }
 

@@ -381,3 +381,75 @@ fn the_axes_of_a_text_log_read_together_are_each_column_read_alone() {
         assert_eq!(lens, [398, 397, 398]);
     }
 }
+
+/// A plain text log longer than a part is parsed in parts, one a thread, and a gzip one is
+/// inflated on a thread of its own: the series, their warnings (line numbers included) and an
+/// error's line are what one thread reads.
+#[test]
+fn a_text_log_read_in_parts_is_the_log_read_in_one_pass() {
+    use gyrolab::core::log::ChannelSel;
+    let pool = |k: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(k)
+            .build()
+            .unwrap()
+    };
+    // ~10 MB, 300 000 rows: bad cells early, in the middle and late, a comment, a quoted cell
+    let n = 300_000;
+    let mut text = String::from("t_s,gyro_x,gyro_y\n");
+    for i in 0..n {
+        let t = i as f64 * 0.01;
+        let (a, b) = ((i as f64 * 0.1).sin() * 1e-3, (i as f64 * 0.37).cos());
+        match i {
+            1000 | 150_001 | 299_000 => text.push_str(&format!("{t:.2},oops,{b:.9}\n")),
+            200_000 => text.push_str("# a comment\n"),
+            250_000 => text.push_str(&format!("{t:.2},\"{a:.9}\",{b:.9}\n")),
+            _ => text.push_str(&format!("{t:.2},{a:.9},{b:.9}\n")),
+        }
+    }
+    let plain = tmp("parts.csv", text.as_bytes());
+    let mut gz = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::fast());
+    gz.write_all(text.as_bytes()).unwrap();
+    let zipped = tmp("parts.csv.gz", &gz.finish().unwrap());
+    let opts = LoadOptions::default();
+    let read = |k: usize, p: &PathBuf| {
+        pool(k)
+            .install(|| log::load_channels(p, &opts, &ChannelSel::All))
+            .unwrap()
+    };
+    let one = read(1, &plain);
+    assert_eq!(one.len(), 2);
+    assert_eq!(one[0].samples.len(), n - 4);
+    let w = one[0].warnings.join(" | ");
+    assert!(
+        w.contains("line 1002:") && w.contains("line 150003:"),
+        "{w}"
+    );
+    for (k, p) in [(2, &plain), (3, &plain), (2, &zipped), (1, &zipped)] {
+        let other = read(k, p);
+        for (a, b) in one.iter().zip(&other) {
+            assert_eq!(a.samples, b.samples, "{k} threads, {}", p.display());
+            assert_eq!(a.warnings, b.warnings, "{k} threads, {}", p.display());
+            assert_eq!(
+                serde_json::to_string(&a.segments).unwrap(),
+                serde_json::to_string(&b.segments).unwrap()
+            );
+            assert_eq!(a.clock, b.clock);
+        }
+    }
+    // a NUL byte late in the file: the same line named whatever the split
+    let mut bad = text.clone().into_bytes();
+    let at = bad.len() * 7 / 10;
+    bad[at] = 0;
+    let line = 1 + bad[..at].iter().filter(|c| **c == b'\n').count() as u64;
+    let p = tmp("parts-nul.csv", &bad);
+    for k in [1, 2] {
+        match pool(k).install(|| log::load(&p, &opts)) {
+            Err(LoadError::Line { line: l, msg, .. }) => {
+                assert_eq!(l, line, "{k} threads: {msg}");
+                assert!(msg.contains("NUL"), "{msg}");
+            }
+            other => panic!("{k} threads: {other:?}"),
+        }
+    }
+}

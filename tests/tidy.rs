@@ -87,8 +87,13 @@ fn missing_paths(text: &str, root: &Path) -> Vec<String> {
 }
 
 /// Where ARCHITECTURE.md allows threads: core's batch workers (each file single-threaded, a
-/// lot's parallelism is its workers') and the window's jobs (the Teach view's among them).
-const THREAD_PLACES: [&str; 2] = ["src/core/session/lot.rs", "src/gui/jobs.rs"];
+/// lot's parallelism is its workers'), the window's jobs (the Teach view's among them) and
+/// the text reader's gzip inflater.
+const THREAD_PLACES: [&str; 3] = [
+    "src/core/session/lot.rs",
+    "src/gui/jobs.rs",
+    "src/core/log/csv.rs",
+];
 
 #[test]
 fn core_imports_no_gui_crate() {

@@ -21,19 +21,107 @@ enum Delim {
     Whitespace,
 }
 
-fn open(path: &Path) -> Result<Box<dyn BufRead>, LoadError> {
+/// The file as a stream of bytes, and whether it is gzip (by its magic bytes). A gzip stream is
+/// decompressed on a thread of its own, ahead of the parse ([`Inflated`]), unless rayon is
+/// limited to one thread (`RAYON_NUM_THREADS=1`: then everything runs on the caller's).
+fn open(path: &Path) -> Result<(Box<dyn BufRead>, bool), LoadError> {
     let mut f = File::open(path).map_err(|e| LoadError::io(path, e))?;
     let mut magic = [0u8; 2];
     let n = f.read(&mut magic).map_err(|e| LoadError::io(path, e))?;
     drop(f);
     let f = File::open(path).map_err(|e| LoadError::io(path, e))?;
     if n == 2 && magic == [0x1f, 0x8b] {
-        Ok(Box::new(BufReader::with_capacity(
-            1 << 16,
-            MultiGzDecoder::new(BufReader::with_capacity(1 << 16, f)),
-        )))
+        let gz = MultiGzDecoder::new(BufReader::with_capacity(1 << 16, f));
+        if rayon::current_num_threads() > 1 {
+            Ok((Box::new(Inflated::spawn(gz)), true))
+        } else {
+            Ok((Box::new(BufReader::with_capacity(1 << 16, gz)), true))
+        }
     } else {
-        Ok(Box::new(BufReader::with_capacity(1 << 16, f)))
+        Ok((Box::new(BufReader::with_capacity(1 << 16, f)), false))
+    }
+}
+
+/// Blocks of decompressed bytes handed from the inflating thread to the parse.
+const INFLATED_BLOCK: usize = 1 << 20;
+
+/// A gzip stream inflated on its own thread, [`INFLATED_BLOCK`] bytes at a time, at most four
+/// blocks ahead of the reader (a bounded channel): decompression overlaps the parse. An error
+/// of the stream reaches the reader where it happened; dropping the reader stops the thread at
+/// its next block.
+struct Inflated {
+    rx: std::sync::mpsc::Receiver<std::io::Result<Vec<u8>>>,
+    cur: Vec<u8>,
+    pos: usize,
+    done: bool,
+}
+
+impl Inflated {
+    fn spawn<R: Read + Send + 'static>(mut src: R) -> Self {
+        let (tx, rx) = std::sync::mpsc::sync_channel(4);
+        std::thread::spawn(move || {
+            loop {
+                let mut block = vec![0u8; INFLATED_BLOCK];
+                let mut filled = 0;
+                while filled < block.len() {
+                    match src.read(&mut block[filled..]) {
+                        Ok(0) => break,
+                        Ok(n) => filled += n,
+                        Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+                        Err(e) => {
+                            let _ = tx.send(Err(e));
+                            return;
+                        }
+                    }
+                }
+                if filled == 0 {
+                    return;
+                }
+                block.truncate(filled);
+                if tx.send(Ok(block)).is_err() {
+                    return; // the reader is gone
+                }
+            }
+        });
+        Inflated {
+            rx,
+            cur: Vec::new(),
+            pos: 0,
+            done: false,
+        }
+    }
+}
+
+impl Read for Inflated {
+    fn read(&mut self, out: &mut [u8]) -> std::io::Result<usize> {
+        let b = self.fill_buf()?;
+        let n = b.len().min(out.len());
+        out[..n].copy_from_slice(&b[..n]);
+        self.consume(n);
+        Ok(n)
+    }
+}
+
+impl BufRead for Inflated {
+    fn fill_buf(&mut self) -> std::io::Result<&[u8]> {
+        while self.pos == self.cur.len() && !self.done {
+            match self.rx.recv() {
+                Ok(Ok(b)) => {
+                    self.cur = b;
+                    self.pos = 0;
+                }
+                Ok(Err(e)) => {
+                    self.done = true;
+                    return Err(e);
+                }
+                Err(_) => self.done = true, // the stream ended
+            }
+        }
+        Ok(&self.cur[self.pos..])
+    }
+
+    fn consume(&mut self, n: usize) {
+        self.pos = (self.pos + n).min(self.cur.len());
     }
 }
 
@@ -199,7 +287,7 @@ fn next_line(
     reader: &mut dyn BufRead,
     path: &Path,
     first: bool,
-) -> Result<Option<Vec<u8>>, LoadError> {
+) -> Result<Option<(Vec<u8>, usize)>, LoadError> {
     let mut buf = Vec::new();
     let n = reader
         .read_until(b'\n', &mut buf)
@@ -213,17 +301,17 @@ fn next_line(
     while buf.last().is_some_and(|c| *c == b'\n' || *c == b'\r') {
         buf.pop();
     }
-    Ok(Some(buf))
+    Ok(Some((buf, n)))
 }
 
 /// The header names of a delimited file (None without a header row), for choosing several
 /// columns at once.
 pub(crate) fn header_names(path: &Path) -> Result<Option<Vec<String>>, LoadError> {
-    let mut reader = open(path)?;
+    let (mut reader, _) = open(path)?;
     let mut lines: Vec<Vec<u8>> = Vec::new();
     let mut first = true;
     while lines.len() < 8 {
-        let Some(buf) = next_line(&mut *reader, path, first)? else {
+        let Some((buf, _)) = next_line(&mut *reader, path, first)? else {
             break;
         };
         first = false;
@@ -260,6 +348,29 @@ struct Acc {
 }
 
 impl Acc {
+    /// A column like this one, with nothing read yet.
+    fn empty_like(&self) -> Acc {
+        Acc {
+            col: self.col,
+            column: self.column.clone(),
+            values: Vec::new(),
+            time: self.time.as_ref().map(|_| Vec::new()),
+            bad: BadRows::default(),
+            dropped_times: Vec::new(),
+        }
+    }
+
+    /// What `next` read from the lines after this one's, its line numbers counted on from
+    /// `base`.
+    fn append(&mut self, next: Acc, base: u64) {
+        self.values.extend_from_slice(&next.values);
+        if let (Some(t), Some(n)) = (self.time.as_mut(), next.time) {
+            t.extend_from_slice(&n);
+        }
+        self.dropped_times.extend_from_slice(&next.dropped_times);
+        self.bad.append(next.bad, base);
+    }
+
     /// A bad data cell at line `line`: a dropped row, its stamp kept where it has one.
     fn drop_cell(&mut self, line: u64, why: String, t: Option<f64>, time_scale: f64) {
         self.bad.push(line, why);
@@ -330,15 +441,18 @@ pub(crate) fn read_columns(
     opts: &LoadOptions,
     sels: &[Option<ColumnSel>],
 ) -> Result<Vec<RawColumn>, LoadError> {
-    let mut reader = open(path)?;
+    let (mut reader, gz) = open(path)?;
     // Sniff: keep the first lines (comments included, to replay them).
     let mut prefix: Vec<Vec<u8>> = Vec::new();
     let mut data_lines: Vec<usize> = Vec::new();
     let mut line_no = 0u64;
+    // bytes of the file the sniffed lines took (a plain file's rest is read from there)
+    let mut consumed = 0u64;
     while data_lines.len() < SNIFF_LINES {
-        let Some(buf) = next_line(&mut *reader, path, line_no == 0)? else {
+        let Some((buf, n)) = next_line(&mut *reader, path, line_no == 0)? else {
             break;
         };
+        consumed += n as u64;
         line_no += 1;
         if buf.contains(&0) {
             return Err(LoadError::Line {
@@ -445,21 +559,19 @@ pub(crate) fn read_columns(
         // growth by doubling can briefly hold 1.5× the final vectors
         super::check_memory(path, (rows * per_row * 1.5) as u128)?;
     }
-    let mut picked: Vec<Option<(usize, usize)>> = Vec::with_capacity(last + 1);
-    let mut take_line = |accs: &mut [Acc], ln: u64, l: &[u8]| {
-        pick_cells(l, delim, last, &mut picked);
-        let cell = |i: usize| picked[i].map(|(a, b)| &l[a..b]);
-        // parsed once for every column
-        let t = time_col.and_then(cell).and_then(parse_num);
-        for a in accs.iter_mut() {
-            a.take(ln, cell(a.col), t, time_scale, &|| cells(l, delim).count());
-        }
+    let lines = Lines {
+        path,
+        delim,
+        time_col,
+        time_scale,
+        last,
+        cancel: opts.cancel.as_ref(),
     };
-
     // Replay the sniffed lines, then stream the rest.
     let skip_first_data = has_header;
     let mut seen_data = false;
     let mut ln = 0u64;
+    let mut picked = Vec::with_capacity(last + 1);
     for l in &prefix {
         ln += 1;
         if is_comment_or_blank(l) {
@@ -471,59 +583,17 @@ pub(crate) fn read_columns(
                 continue;
             }
         }
-        take_line(&mut accs, ln, l);
+        lines.take(&mut accs, &mut picked, ln, l);
     }
-    let mut buf = Vec::with_capacity(256);
-    loop {
-        buf.clear();
-        let n = reader
-            .read_until(b'\n', &mut buf)
-            .map_err(|e| read_err(path, e))?;
-        if n == 0 {
-            break;
-        }
-        ln += 1;
-        if ln.is_multiple_of(crate::core::cancel::CHECK_EVERY as u64)
-            && crate::core::cancel::cancelled(opts.cancel.as_ref())
-        {
-            return Err(LoadError::cancelled(path));
-        }
-        while buf.last().is_some_and(|c| *c == b'\n' || *c == b'\r') {
-            buf.pop();
-        }
-        if is_comment_or_blank(&buf) {
-            continue;
-        }
-        if memchr::memchr(0, &buf).is_some() {
-            return Err(LoadError::Line {
-                path: path.to_path_buf(),
-                line: ln,
-                msg: "binary data (NUL bytes): not a text log".into(),
-            });
-        }
-        if let Delim::Byte(d) = delim
-            && memchr::memchr(b'"', &buf).is_some()
-        {
-            // quoted fields: let the csv crate split this line
-            let mut rdr = ::csv::ReaderBuilder::new()
-                .delimiter(d)
-                .has_headers(false)
-                .flexible(true)
-                .from_reader(Cursor::new(&buf[..]));
-            let mut rec = ::csv::ByteRecord::new();
-            if rdr.read_byte_record(&mut rec).unwrap_or(false) {
-                let cells: Vec<&[u8]> = rec.iter().collect();
-                let t = time_col
-                    .and_then(|tc| cells.get(tc).copied())
-                    .and_then(parse_num);
-                for a in accs.iter_mut() {
-                    let cell = cells.get(a.col).copied();
-                    a.take(ln, cell, t, time_scale, &|| cells.len());
-                }
-            }
-            continue;
-        }
-        take_line(&mut accs, ln, &buf);
+    let len = std::fs::metadata(path).map(|m| m.len()).unwrap_or(0);
+    let parts = rayon::current_num_threads()
+        .min((len.saturating_sub(consumed) / PARALLEL_PART_MIN) as usize)
+        .max(1);
+    if gz || parts < 2 {
+        lines.stream(&mut *reader, &mut accs, ln)?;
+    } else {
+        drop(reader);
+        lines.parallel(&mut accs, ln, consumed, len, parts)?;
     }
     accs.into_iter()
         .map(|a| {
@@ -540,6 +610,165 @@ pub(crate) fn read_columns(
             })
         })
         .collect()
+}
+
+/// A plain file's rest is parsed in parts of at least this many bytes, one a thread.
+const PARALLEL_PART_MIN: u64 = 4 << 20;
+
+/// How the lines of one file are cut into cells and taken into its columns.
+struct Lines<'a> {
+    path: &'a Path,
+    delim: Delim,
+    time_col: Option<usize>,
+    time_scale: f64,
+    /// the last cell index any column needs
+    last: usize,
+    cancel: Option<&'a crate::core::cancel::Cancel>,
+}
+
+impl Lines<'_> {
+    /// Line `ln` (its line ending stripped) into every column.
+    fn take(&self, accs: &mut [Acc], picked: &mut Vec<Option<(usize, usize)>>, ln: u64, l: &[u8]) {
+        pick_cells(l, self.delim, self.last, picked);
+        let cell = |i: usize| picked[i].map(|(a, b)| &l[a..b]);
+        // parsed once for every column
+        let t = self.time_col.and_then(cell).and_then(parse_num);
+        for a in accs.iter_mut() {
+            a.take(ln, cell(a.col), t, self.time_scale, &|| {
+                cells(l, self.delim).count()
+            });
+        }
+    }
+
+    /// Every line of `reader` to its end into the columns, numbered on from `ln` (the line
+    /// before the first); returns the last line's number.
+    fn stream(
+        &self,
+        reader: &mut dyn BufRead,
+        accs: &mut [Acc],
+        mut ln: u64,
+    ) -> Result<u64, LoadError> {
+        let path = self.path;
+        let mut picked = Vec::with_capacity(self.last + 1);
+        let mut buf = Vec::with_capacity(256);
+        loop {
+            buf.clear();
+            let n = reader
+                .read_until(b'\n', &mut buf)
+                .map_err(|e| read_err(path, e))?;
+            if n == 0 {
+                return Ok(ln);
+            }
+            ln += 1;
+            if ln.is_multiple_of(crate::core::cancel::CHECK_EVERY as u64)
+                && crate::core::cancel::cancelled(self.cancel)
+            {
+                return Err(LoadError::cancelled(path));
+            }
+            while buf.last().is_some_and(|c| *c == b'\n' || *c == b'\r') {
+                buf.pop();
+            }
+            if is_comment_or_blank(&buf) {
+                continue;
+            }
+            if memchr::memchr(0, &buf).is_some() {
+                return Err(LoadError::Line {
+                    path: path.to_path_buf(),
+                    line: ln,
+                    msg: "binary data (NUL bytes): not a text log".into(),
+                });
+            }
+            if let Delim::Byte(d) = self.delim
+                && memchr::memchr(b'"', &buf).is_some()
+            {
+                // quoted fields: let the csv crate split this line
+                let mut rdr = ::csv::ReaderBuilder::new()
+                    .delimiter(d)
+                    .has_headers(false)
+                    .flexible(true)
+                    .from_reader(Cursor::new(&buf[..]));
+                let mut rec = ::csv::ByteRecord::new();
+                if rdr.read_byte_record(&mut rec).unwrap_or(false) {
+                    let cells: Vec<&[u8]> = rec.iter().collect();
+                    let t = self
+                        .time_col
+                        .and_then(|tc| cells.get(tc).copied())
+                        .and_then(parse_num);
+                    for a in accs.iter_mut() {
+                        let cell = cells.get(a.col).copied();
+                        a.take(ln, cell, t, self.time_scale, &|| cells.len());
+                    }
+                }
+                continue;
+            }
+            self.take(accs, &mut picked, ln, &buf);
+        }
+    }
+
+    /// The bytes `from..len` of a plain file (whole lines from `from`) in `parts` parts cut
+    /// after a line end, each parsed on its own rayon thread into columns of its own, then
+    /// joined in order: the values, stamps, dropped rows and line numbers are those of one
+    /// pass (`ln` is the line before byte `from`).
+    fn parallel(
+        &self,
+        accs: &mut [Acc],
+        ln: u64,
+        from: u64,
+        len: u64,
+        parts: usize,
+    ) -> Result<(), LoadError> {
+        use rayon::prelude::*;
+        use std::io::{Seek, SeekFrom};
+        let path = self.path;
+        let io = |e| LoadError::io(path, e);
+        let mut cuts = vec![from];
+        let mut f = File::open(path).map_err(io)?;
+        for p in 1..parts {
+            let at = from + (len - from) * p as u64 / parts as u64;
+            if at <= *cuts.last().unwrap_or(&from) {
+                continue;
+            }
+            f.seek(SeekFrom::Start(at)).map_err(io)?;
+            let mut skip = Vec::new();
+            let n = BufReader::new(&mut f)
+                .read_until(b'\n', &mut skip)
+                .map_err(io)?;
+            let cut = at + n as u64;
+            if cut < len && cut > *cuts.last().unwrap_or(&from) {
+                cuts.push(cut);
+            }
+        }
+        cuts.push(len);
+        let done: Vec<Result<(Vec<Acc>, u64), LoadError>> = cuts
+            .windows(2)
+            .collect::<Vec<_>>()
+            .par_iter()
+            .map(|w| {
+                let mut f = File::open(path).map_err(io)?;
+                f.seek(SeekFrom::Start(w[0])).map_err(io)?;
+                let mut r = BufReader::with_capacity(1 << 16, f.take(w[1] - w[0]));
+                let mut mine: Vec<Acc> = accs.iter().map(Acc::empty_like).collect();
+                let lines = self.stream(&mut r, &mut mine, 0)?;
+                Ok((mine, lines))
+            })
+            .collect();
+        let mut base = ln;
+        for part in done {
+            let (mine, lines) = part.map_err(|e| match e {
+                LoadError::Line { path, line, msg } => LoadError::Line {
+                    path,
+                    line: line + base,
+                    msg,
+                },
+                e => e,
+            })?;
+            for (a, m) in accs.iter_mut().zip(mine) {
+                a.append(m, base);
+            }
+            base += lines;
+        }
+        Ok(())
+    }
 }
 
 #[cfg(test)]

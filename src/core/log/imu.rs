@@ -1,12 +1,14 @@
 //! What the robot and drone log readers ([`super::rosbag`], [`super::mcap`], [`super::ulog`])
-//! have in common: a list of IMU sources, each with a clock and up to six axes, and a bounds-checked
-//! little-endian byte cursor for their binary records.
+//! have in common: a list of IMU sources, each with a clock and up to six axes, a bounds-checked
+//! little-endian byte cursor for their binary records, and a checked stream of a file's bytes
+//! read in order ([`Stream`]: the readers hold records, never the file).
 //!
 //! Units are the formats' own, fixed by their message definitions: rad/s for angular velocity
 //! and m/s² for linear acceleration (ROS REP 103, PX4 uORB).
 
 use super::LoadError;
 use serde::{Deserialize, Serialize};
+use std::io::Read;
 use std::path::Path;
 
 /// The six channel names, in order: gyro x, y, z, accel x, y, z.
@@ -154,6 +156,17 @@ impl ImuData {
         let i = CHANNELS.iter().position(|c| *c == name)?;
         let set = if i < 3 { &self.gyro } else { &self.accel };
         set.as_ref().map(|s| s[i % 3].as_slice())
+    }
+
+    /// The named channel's samples, moved out (the channel is left empty).
+    pub fn take_channel(&mut self, name: &str) -> Option<Vec<f64>> {
+        let i = CHANNELS.iter().position(|c| *c == name)?;
+        let set = if i < 3 {
+            &mut self.gyro
+        } else {
+            &mut self.accel
+        };
+        set.as_mut().map(|s| std::mem::take(&mut s[i % 3]))
     }
 
     pub fn channel_names(&self) -> Vec<String> {
@@ -338,11 +351,84 @@ impl<'a> Bytes<'a> {
     }
 }
 
-/// Reads a whole file, refusing one larger than the memory available.
-pub fn read_file(path: &Path) -> Result<Vec<u8>, LoadError> {
-    let meta = std::fs::metadata(path).map_err(|e| LoadError::io(path, e))?;
-    super::check_memory(path, meta.len() as u128)?;
-    std::fs::read(path).map_err(|e| LoadError::io(path, e))
+/// A byte source of known length, read in order: every read is checked against what is left,
+/// so a record that claims more bytes than the file has is an error before anything is
+/// allocated for it.
+pub struct Stream<R> {
+    r: R,
+    pub pos: u64,
+    pub len: u64,
+}
+
+impl<R: Read> Stream<R> {
+    pub fn new(r: R, len: u64) -> Self {
+        Stream { r, pos: 0, len }
+    }
+
+    pub fn left(&self) -> u64 {
+        self.len.saturating_sub(self.pos)
+    }
+
+    /// Reads `n` bytes into `buf` (replacing what it held).
+    pub fn exact(&mut self, buf: &mut Vec<u8>, n: u64) -> ByteResult<()> {
+        if n > self.left() {
+            return Err(format!(
+                "truncated: needs {n} bytes at offset {}, {} left",
+                self.pos,
+                self.left()
+            ));
+        }
+        // a buffer read into again is not zeroed again: only its growth is
+        let n_us = n as usize;
+        if buf.len() < n_us {
+            buf.resize(n_us, 0);
+        } else {
+            buf.truncate(n_us);
+        }
+        self.r
+            .read_exact(buf)
+            .map_err(|e| format!("reading {n} bytes at offset {}: {e}", self.pos))?;
+        self.pos += n;
+        Ok(())
+    }
+
+    pub fn array<const N: usize>(&mut self) -> ByteResult<[u8; N]> {
+        if N as u64 > self.left() {
+            return Err(format!(
+                "truncated: needs {N} bytes at offset {}, {} left",
+                self.pos,
+                self.left()
+            ));
+        }
+        let mut a = [0u8; N];
+        self.r
+            .read_exact(&mut a)
+            .map_err(|e| format!("reading {N} bytes at offset {}: {e}", self.pos))?;
+        self.pos += N as u64;
+        Ok(a)
+    }
+
+    pub fn u32(&mut self) -> ByteResult<u32> {
+        self.array().map(u32::from_le_bytes)
+    }
+
+    /// Passes over `n` bytes.
+    pub fn skip(&mut self, n: u64) -> ByteResult<()> {
+        if n > self.left() {
+            return Err(format!(
+                "truncated: needs {n} bytes at offset {}, {} left",
+                self.pos,
+                self.left()
+            ));
+        }
+        let got = std::io::copy(&mut (&mut self.r).take(n), &mut std::io::sink())
+            .map_err(|e| format!("reading at offset {}: {e}", self.pos))?;
+        if got != n {
+            return Err(format!("truncated at offset {}", self.pos + got));
+        }
+        self.pos += n;
+        Ok(())
+    }
 }
 
 #[cfg(test)]

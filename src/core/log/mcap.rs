@@ -1,5 +1,15 @@
-//! MCAP files (<https://mcap.dev>) through the `mcap` crate (uncompressed, zstd and lz4 chunks):
-//! `sensor_msgs/msg/Imu` channels in CDR (ROS 2), and `sensor_msgs/Imu` in `ros1` encoding.
+//! MCAP files (<https://mcap.dev>; uncompressed, zstd and lz4 chunks): `sensor_msgs/msg/Imu`
+//! channels in CDR (ROS 2), and `sensor_msgs/Imu` in `ros1` encoding.
+//!
+//! The data section is parsed here, record by record from the start, as a stream: what is held
+//! is the samples and a batch of chunks (inflated in parallel, parsed in file order), never the
+//! file. Every length is checked against what is left of the file or chunk before anything is
+//! allocated for it, and a chunk may not claim more than half the memory available or 1000× its
+//! compressed size (the `mcap` crate, which this reader replaced, allocated 2.8·10¹⁴ bytes for a
+//! damaged chunk size, overflowed on a record running past its chunk and sliced out of bounds on
+//! a short attachment: cases kept in tests/imu_formats.rs). Summary, index, attachment and
+//! metadata records are passed over; CRCs are not checked. The `mcap` crate writes the tests'
+//! files ([`write`]).
 //!
 //! Samples carry the message's `header.stamp` (the sensor's time), not the MCAP `log_time` (when
 //! the recorder received it; the two can differ by seconds). Where every stamp of a channel is
@@ -35,12 +45,27 @@ pub fn decode_imu_cdr(data: &[u8]) -> ByteResult<ImuMsg> {
     })
 }
 
-/// Every IMU channel of an MCAP file, with its samples.
+/// Every IMU channel of an MCAP file, with its samples, read from the file as a stream.
 pub fn read(path: &Path) -> Result<Vec<ImuStream>, LoadError> {
-    let buf = super::imu::read_file(path)?;
-    read_bytes(path, &buf)
+    read_cancellable(path, None)
 }
 
+/// As [`read`], stopping every [`crate::core::cancel::CHECK_EVERY`] messages once `cancel` is set.
+pub fn read_cancellable(
+    path: &Path,
+    cancel: Option<&crate::core::cancel::Cancel>,
+) -> Result<Vec<ImuStream>, LoadError> {
+    let f = std::fs::File::open(path).map_err(|e| LoadError::io(path, e))?;
+    let len = f.metadata().map_err(|e| LoadError::io(path, e))?.len();
+    read_from(
+        path,
+        std::io::BufReader::with_capacity(1 << 20, f),
+        len,
+        cancel,
+    )
+}
+
+/// An MCAP file already in memory (tests, the fuzz target).
 pub fn read_bytes(path: &Path, buf: &[u8]) -> Result<Vec<ImuStream>, LoadError> {
     read_bytes_cancellable(path, buf, None)
 }
@@ -52,98 +77,248 @@ pub fn read_bytes_cancellable(
     buf: &[u8],
     cancel: Option<&crate::core::cancel::Cancel>,
 ) -> Result<Vec<ImuStream>, LoadError> {
-    // The mcap crate (0.26) can panic on some damaged files (an arithmetic overflow when a record
-    // overruns its chunk, found by tests/imu_formats.rs); a damaged file must be an error here.
-    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        read_inner(path, buf, cancel)
-    }))
-    .unwrap_or_else(|_| {
-        Err(LoadError::format(
-            path,
-            "MCAP: the file is damaged (its records overrun their chunks); the mcap reader stopped",
-        ))
-    })
+    read_from(path, buf, buf.len() as u64, cancel)
 }
 
-/// The records the messages need (header, schemas, channels, messages, chunks), each checked,
-/// copied into a minimal MCAP file for the mcap crate; attachments, metadata, indexes and the
-/// summary are left out. Found by fuzzing: the crate allocated 2.8·10¹⁴ bytes for a damaged chunk
-/// size, overflowed on a record running past its chunk and sliced out of bounds on a short
-/// attachment; none of those reach it now.
-fn sanitize(path: &Path, buf: &[u8]) -> Result<Vec<u8>, LoadError> {
-    const MAGIC: &[u8] = b"\x89MCAP0\r\n";
-    let err = |m: String| LoadError::format(path, format!("MCAP: {m}"));
-    if !buf.starts_with(MAGIC) {
-        return Err(err("not an MCAP file (no MCAP magic)".into()));
+const MAGIC: &[u8] = b"\x89MCAP0\r\n";
+const OP_FOOTER: u8 = 0x02;
+const OP_SCHEMA: u8 = 0x03;
+const OP_CHANNEL: u8 = 0x04;
+const OP_MESSAGE: u8 = 0x05;
+const OP_CHUNK: u8 = 0x06;
+const OP_DATA_END: u8 = 0x0F;
+
+/// A string field: u32 length, then UTF-8 bytes.
+fn string<'a>(b: &mut Bytes<'a>) -> ByteResult<std::borrow::Cow<'a, str>> {
+    let n = b.u32()? as usize;
+    Ok(String::from_utf8_lossy(b.take(n)?))
+}
+
+/// A channel as its record defines it, with its topic's slot when it holds IMU messages.
+struct Channel {
+    topic: String,
+    schema: String,
+    slot: Option<usize>,
+}
+
+/// One IMU topic's samples by header stamp, and the MCAP log times while every stamp so far is
+/// zero (dropped at the first real stamp).
+struct Topic {
+    name: String,
+    ty: String,
+    encoding: String,
+    data: ImuData,
+    log_ns: Vec<i64>,
+    all_zero: bool,
+}
+
+#[derive(Default)]
+struct State {
+    schemas: BTreeMap<u16, String>,
+    channels: BTreeMap<u16, Channel>,
+    topics: Vec<Topic>,
+    /// messages seen (IMU or not)
+    messages: usize,
+    cancel: Option<crate::core::cancel::Cancel>,
+    stopped: bool,
+    /// half the memory available: no chunk may claim more
+    avail: u64,
+    /// chunk buffers parsed and free to be read into again
+    spare: Vec<Vec<u8>>,
+}
+
+/// A chunk read but not yet parsed: where it starts, its compression, declared size and the
+/// bytes of its records.
+struct Pending {
+    at: u64,
+    compression: String,
+    size: u64,
+    /// the chunk record's body; its records are `body[records.0..records.1]`
+    body: Vec<u8>,
+    records: (usize, usize),
+}
+
+impl Pending {
+    fn records(&self) -> &[u8] {
+        &self.body[self.records.0..self.records.1]
     }
-    let avail = super::available_memory().unwrap_or(u64::MAX);
-    let mut out = MAGIC.to_vec();
-    let mut b = Bytes::new(buf);
-    b.pos = MAGIC.len();
-    while b.remaining() > 0 {
-        let at = b.pos;
-        if b.remaining() < 9 {
-            if buf[at..].starts_with(&MAGIC[..b.remaining().min(MAGIC.len())]) {
-                break; // the end magic
+}
+
+impl State {
+    fn schema(&mut self, body: &[u8]) -> ByteResult<()> {
+        let mut b = Bytes::new(body);
+        let id = b.u16()?;
+        let name = string(&mut b)?.into_owned();
+        self.schemas.insert(id, name);
+        Ok(())
+    }
+
+    fn channel(&mut self, body: &[u8]) -> ByteResult<()> {
+        let mut b = Bytes::new(body);
+        let id = b.u16()?;
+        let schema_id = b.u16()?;
+        let topic = string(&mut b)?.into_owned();
+        let encoding = string(&mut b)?.into_owned();
+        let schema = self.schemas.get(&schema_id).cloned().unwrap_or_default();
+        let imu = matches!(
+            (schema.as_str(), encoding.as_str()),
+            ("sensor_msgs/msg/Imu", "cdr") | ("sensor_msgs/Imu", "ros1")
+        );
+        let slot = imu.then(|| {
+            match self
+                .topics
+                .iter()
+                .position(|t| t.name == topic && t.ty == schema && t.encoding == encoding)
+            {
+                Some(i) => i,
+                None => {
+                    self.topics.push(Topic {
+                        name: topic.clone(),
+                        ty: schema.clone(),
+                        encoding,
+                        data: ImuData::with(true, true),
+                        log_ns: Vec::new(),
+                        all_zero: true,
+                    });
+                    self.topics.len() - 1
+                }
             }
-            return Err(err(format!("truncated record at byte {at}")));
-        }
-        let op = b.u8().map_err(&err)?;
-        let len = b.u64().map_err(&err)?;
-        let Ok(body) = b.take(len.min(usize::MAX as u64) as usize) else {
-            return Err(err(format!(
-                "the record at byte {at} ({len} bytes) runs past the end of the file: truncated or damaged"
-            )));
-        };
-        match op {
-            0x02 | 0x0F => break, // footer, data end: the data section is over
-            0x06 => check_chunk(body, avail)
-                .map_err(|e| err(format!("the chunk at byte {at}: {e}: the file is damaged")))?,
-            0x01 | 0x03 | 0x04 | 0x05 => {}
-            _ => continue, // attachments, metadata, indexes, statistics: not needed
-        }
-        out.extend_from_slice(&buf[at..b.pos]);
+        });
+        self.channels.insert(
+            id,
+            Channel {
+                topic,
+                schema,
+                slot,
+            },
+        );
+        Ok(())
     }
-    // data end (crc 0: not checked), footer (no summary), end magic
-    out.push(0x0F);
-    out.extend_from_slice(&4u64.to_le_bytes());
-    out.extend_from_slice(&0u32.to_le_bytes());
-    out.push(0x02);
-    out.extend_from_slice(&20u64.to_le_bytes());
-    out.extend_from_slice(&[0u8; 20]);
-    out.extend_from_slice(MAGIC);
-    Ok(out)
+
+    fn message(&mut self, body: &[u8]) -> ByteResult<()> {
+        let i = self.messages;
+        self.messages += 1;
+        if super::stop_at(self.messages, self.cancel.as_ref()) {
+            self.stopped = true;
+            return Err("cancelled".into());
+        }
+        let mut b = Bytes::new(body);
+        let id = b.u16()?;
+        let _sequence = b.u32()?;
+        let log_time = b.u64()?;
+        let _publish_time = b.u64()?;
+        let data = &body[b.pos..];
+        let Some(c) = self.channels.get(&id) else {
+            return Err(format!("message {i} on channel {id} before its definition"));
+        };
+        let Some(slot) = c.slot else {
+            return Ok(());
+        };
+        let t = &mut self.topics[slot];
+        let m = if t.encoding == "cdr" {
+            decode_imu_cdr(data)
+        } else {
+            decode_imu_ros1(data)
+        }
+        .map_err(|e| format!("topic {}, message {i}: {}: {e}", c.topic, c.schema))?;
+        t.data.push(m.stamp_ns, Some(m.gyro), Some(m.accel));
+        if t.all_zero {
+            if m.stamp_ns == 0 {
+                t.log_ns.push(log_time as i64);
+            } else {
+                t.all_zero = false;
+                t.log_ns = Vec::new();
+            }
+        }
+        Ok(())
+    }
+
+    /// A schema, channel or message record (at the top level or in a chunk).
+    fn record(&mut self, op: u8, body: &[u8]) -> ByteResult<()> {
+        match op {
+            OP_SCHEMA => self.schema(body),
+            OP_CHANNEL => self.channel(body),
+            OP_MESSAGE => self.message(body),
+            _ => Ok(()),
+        }
+    }
+
+    /// The records of a chunk once decompressed: schemas, channels and messages only, each
+    /// within the chunk.
+    fn chunk_records(&mut self, inner: &[u8]) -> ByteResult<()> {
+        let mut r = Bytes::new(inner);
+        while r.remaining() > 0 {
+            let op = r.u8()?;
+            if !matches!(op, OP_SCHEMA..=OP_MESSAGE) {
+                return Err(format!("record type 0x{op:02x} inside a chunk"));
+            }
+            let len = r.u64()?;
+            let body = r
+                .take(len.min(usize::MAX as u64) as usize)
+                .map_err(|_| "a record overruns the chunk".to_string())?;
+            self.record(op, body)?;
+        }
+        Ok(())
+    }
+
+    /// A chunk's header, its records' bytes left in the body.
+    fn chunk(&self, at: u64, body: Vec<u8>) -> ByteResult<Pending> {
+        let mut c = Bytes::new(&body);
+        c.u64()?;
+        c.u64()?;
+        let size = c.u64()?;
+        c.u32()?;
+        let compression = string(&mut c)?.into_owned();
+        let rlen = c.u64()?;
+        let start = c.pos;
+        c.take(rlen.min(usize::MAX as u64) as usize)?;
+        let limit = self.avail.min(rlen.saturating_mul(1000).max(1 << 24));
+        if size > limit {
+            return Err(format!(
+                "claims {size} bytes uncompressed from {rlen} compressed"
+            ));
+        }
+        Ok(Pending {
+            at,
+            compression,
+            size,
+            records: (start, start + rlen as usize),
+            body,
+        })
+    }
+
+    /// Decompresses the waiting chunks in parallel and parses them in order.
+    fn flush(&mut self, batch: &mut Vec<Pending>) -> Result<(), String> {
+        use rayon::prelude::*;
+        let inner: Vec<ByteResult<std::borrow::Cow<[u8]>>> =
+            batch.par_iter().map(decompress).collect();
+        for (p, inner) in batch.iter().zip(inner) {
+            let at = p.at;
+            inner.and_then(|b| self.chunk_records(&b)).map_err(|e| {
+                if self.stopped {
+                    e
+                } else {
+                    format!("the chunk at byte {at}: {e}: the file is damaged")
+                }
+            })?;
+        }
+        self.spare.extend(batch.drain(..).map(|p| p.body));
+        Ok(())
+    }
 }
 
-/// One chunk: its declared size within reason, its content decompressing to that size, and every
-/// record inside it within the chunk.
-fn check_chunk(body: &[u8], avail: u64) -> ByteResult<()> {
+/// A chunk's records, decompressed and checked against the size its header declares.
+fn decompress(p: &Pending) -> ByteResult<std::borrow::Cow<'_, [u8]>> {
     use std::io::Read;
-    let mut c = Bytes::new(body);
-    c.u64()?;
-    c.u64()?;
-    let size = c.u64()?;
-    c.u32()?;
-    let clen = c.u32()? as usize;
-    let comp = String::from_utf8_lossy(c.take(clen)?).into_owned();
-    let rlen = c.u64()?;
-    let records = c.take(rlen.min(usize::MAX as u64) as usize)?;
-    let limit = (avail / 2).min((records.len() as u64).saturating_mul(1000).max(1 << 24));
-    if size > limit {
-        return Err(format!(
-            "claims {size} bytes uncompressed from {} compressed",
-            records.len()
-        ));
-    }
-    let size = size as usize;
-    let inner: std::borrow::Cow<[u8]> = match comp.as_str() {
-        "" => records.into(),
-        "zstd" => zstd::bulk::decompress(records, size)
+    let size = p.size as usize;
+    let inner: std::borrow::Cow<[u8]> = match p.compression.as_str() {
+        "" => p.records().into(),
+        "zstd" => zstd::bulk::decompress(p.records(), size)
             .map_err(|e| format!("zstd: {e}"))?
             .into(),
         "lz4" => {
             let mut out = Vec::with_capacity(size);
-            lz4::Decoder::new(records)
+            lz4::Decoder::new(p.records())
                 .map_err(|e| format!("lz4: {e}"))?
                 .take(size as u64)
                 .read_to_end(&mut out)
@@ -158,71 +333,100 @@ fn check_chunk(body: &[u8], avail: u64) -> ByteResult<()> {
             inner.len()
         ));
     }
-    let mut r = Bytes::new(&inner);
-    while r.remaining() > 0 {
-        let op = r.u8()?;
-        if !matches!(op, 0x03..=0x05) {
-            return Err(format!("record type 0x{op:02x} inside a chunk"));
-        }
-        let len = r.u64()?;
-        r.take(len.min(usize::MAX as u64) as usize)
-            .map_err(|_| "a record overruns the chunk".to_string())?;
-    }
-    Ok(())
+    Ok(inner)
 }
 
-fn read_inner(
+/// The file's data section from `r` (`len` bytes), in order, to the data end or footer record;
+/// attachments, metadata, indexes and the summary are passed over. Chunks wait in a batch of
+/// [`super::rosbag::BATCH_CHUNKS`]; a record outside any chunk first empties the batch.
+fn read_from<R: std::io::Read>(
     path: &Path,
-    buf: &[u8],
+    r: R,
+    len: u64,
     cancel: Option<&crate::core::cancel::Cancel>,
 ) -> Result<Vec<ImuStream>, LoadError> {
-    let clean = sanitize(path, buf)?;
-    let stream = ::mcap::MessageStream::new(&clean)
-        .map_err(|e| LoadError::format(path, format!("MCAP: {e}")))?;
-    // per topic: data, log times, type, encoding
-    let mut topics: BTreeMap<String, (ImuData, Vec<i64>, String, String)> = BTreeMap::new();
-    for (i, m) in stream.enumerate() {
-        if super::stop_at(i + 1, cancel) {
-            return Err(LoadError::cancelled(path));
+    let err = |m: String| LoadError::format(path, format!("MCAP: {m}"));
+    let mut src = super::imu::Stream::new(r, len);
+    let mut head = Vec::new();
+    src.exact(&mut head, (MAGIC.len() as u64).min(len))
+        .map_err(&err)?;
+    if head != MAGIC {
+        return Err(err("not an MCAP file (no MCAP magic)".into()));
+    }
+    let mut st = State {
+        cancel: cancel.cloned(),
+        avail: super::available_memory().unwrap_or(u64::MAX) / 2,
+        ..Default::default()
+    };
+    let mut batch: Vec<Pending> = Vec::new();
+    let mut body = Vec::new();
+    let result = (|| -> Result<(), String> {
+        while src.left() > 0 {
+            let at = src.pos;
+            if src.left() < 9 {
+                let mut tail = Vec::new();
+                src.exact(&mut tail, src.left())?;
+                if MAGIC.starts_with(&tail) {
+                    break; // the end magic
+                }
+                return Err(format!("truncated record at byte {at}"));
+            }
+            let [op] = src.array::<1>()?;
+            let len = u64::from_le_bytes(src.array::<8>()?);
+            if len > src.left() {
+                return Err(format!(
+                    "the record at byte {at} ({len} bytes) runs past the end of the file: truncated or damaged"
+                ));
+            }
+            match op {
+                OP_FOOTER | OP_DATA_END => break, // the data section is over
+                OP_CHUNK => {
+                    let mut bytes = st.spare.pop().unwrap_or_default();
+                    src.exact(&mut bytes, len)?;
+                    let p = st
+                        .chunk(at, bytes)
+                        .map_err(|e| format!("the chunk at byte {at}: {e}: the file is damaged"))?;
+                    batch.push(p);
+                    if batch.len() >= super::rosbag::BATCH_CHUNKS {
+                        st.flush(&mut batch)?;
+                    }
+                }
+                OP_SCHEMA | OP_CHANNEL | OP_MESSAGE => {
+                    st.flush(&mut batch)?;
+                    src.exact(&mut body, len)?;
+                    st.record(op, &body)
+                        .map_err(|e| format!("the record at byte {at}: {e}"))?;
+                }
+                _ => src.skip(len)?, // header, attachments, metadata, indexes, statistics
+            }
         }
-        let m = m.map_err(|e| LoadError::format(path, format!("MCAP, message {i}: {e}")))?;
-        let schema = m
-            .channel
-            .schema
-            .as_ref()
-            .map(|s| s.name.as_str())
-            .unwrap_or("");
-        let enc = m.channel.message_encoding.as_str();
-        let decoded = match (schema, enc) {
-            ("sensor_msgs/msg/Imu", "cdr") => decode_imu_cdr(&m.data),
-            ("sensor_msgs/Imu", "ros1") => decode_imu_ros1(&m.data),
-            _ => continue,
-        }
-        .map_err(|e| {
-            LoadError::format(
-                path,
-                format!(
-                    "MCAP, topic {}, message {i}: {schema}: {e}",
-                    m.channel.topic
-                ),
-            )
-        })?;
-        let e = topics.entry(m.channel.topic.clone()).or_insert_with(|| {
-            (
-                ImuData::with(true, true),
-                Vec::new(),
-                schema.to_string(),
-                enc.to_string(),
-            )
+        st.flush(&mut batch)
+    })();
+    if let Err(e) = result {
+        return Err(if st.stopped {
+            LoadError::cancelled(path)
+        } else {
+            err(e)
         });
-        e.0.push(decoded.stamp_ns, Some(decoded.gyro), Some(decoded.accel));
-        e.1.push(m.log_time as i64);
     }
     let mut out = Vec::new();
-    for (topic, (mut data, log_times, ty, enc)) in topics {
+    let mut topics = std::mem::take(&mut st.topics);
+    topics.sort_by(|a, b| a.name.cmp(&b.name));
+    for t in topics {
+        let Topic {
+            name: topic,
+            ty,
+            encoding,
+            mut data,
+            log_ns,
+            all_zero,
+        } = t;
+        if data.t_ns.is_empty() {
+            continue;
+        }
         let mut clock = "header.stamp (the sensor's time; not the MCAP log_time)".to_string();
-        if data.t_ns.iter().all(|t| *t == 0) {
-            data.t_ns = log_times;
+        if all_zero {
+            data.t_ns = log_ns;
             clock = "MCAP log_time (every header.stamp is zero)".into();
             data.warnings.push(format!(
                 "{topic}: every header.stamp is zero; using the MCAP log times, which carry transport jitter"
@@ -231,9 +435,7 @@ fn read_inner(
         out.push(ImuStream::new(
             ImuSource::new(
                 topic,
-                super::imu::SourceFormat::Mcap {
-                    encoding: enc.to_string(),
-                },
+                super::imu::SourceFormat::Mcap { encoding },
                 ty,
                 clock,
                 None,

@@ -312,7 +312,8 @@ pub fn load(path: &Path, opts: &LoadOptions) -> Result<Series, LoadError> {
                 .unwrap_or_default(),
             Some(sel) => channel_name(sel),
         };
-        return container_series(path, &stream, &name, &stream.data.times_s(), opts);
+        let mut one = stream_series(path, stream, &[name], opts)?;
+        return Ok(one.remove(0));
     }
     let raw = if name.ends_with(".npy") {
         npy::read_column(path, opts.column.as_ref())?
@@ -386,11 +387,10 @@ fn read_streams(
     c: Container,
     cancel: Option<&crate::core::cancel::Cancel>,
 ) -> Result<Vec<imu::ImuStream>, LoadError> {
-    let buf = imu::read_file(path)?;
     match c {
-        Container::RosBag => rosbag::read_bytes_cancellable(path, &buf, cancel),
-        Container::Mcap => mcap::read_bytes_cancellable(path, &buf, cancel),
-        Container::ULog => ulog::read_bytes_cancellable(path, &buf, cancel),
+        Container::RosBag => rosbag::read_cancellable(path, cancel),
+        Container::Mcap => mcap::read_cancellable(path, cancel),
+        Container::ULog => ulog::read_cancellable(path, cancel),
     }
 }
 
@@ -461,25 +461,10 @@ fn container_series(
     path: &Path,
     s: &imu::ImuStream,
     name: &str,
-    times_s: &[f64],
+    values: Vec<f64>,
+    timing: &StreamTiming,
     opts: &LoadOptions,
 ) -> Result<Series, LoadError> {
-    let Some(values) = s.data.channel(name) else {
-        return Err(LoadError::format(
-            path,
-            format!(
-                "IMU source '{}' has no channel '{name}'; it has: {}",
-                s.source.name,
-                s.data.channel_names().join(", ")
-            ),
-        ));
-    };
-    if opts.quantity != Quantity::Rate {
-        return Err(LoadError::format(
-            path,
-            "--quantity applies to text and .npy logs; ROS and PX4 IMU messages hold rates (vehicle_imu's delta angles are divided by their dt)",
-        ));
-    }
     let sensor = if name.starts_with("accel") {
         Sensor::Accel
     } else {
@@ -487,7 +472,10 @@ fn container_series(
     };
     let unit = opts.unit_for(Some(sensor), true);
     let k = Unit::si(sensor).factor_to(unit);
-    let warnings = s.data.warnings.clone();
+    let mut values = values;
+    values.iter_mut().for_each(|v| *v *= k);
+    let mut warnings = s.data.warnings.clone();
+    warnings.extend(timing.warnings.iter().cloned());
     let info = format!(
         "{} '{}' ({}, {} messages); clock: {}{}",
         s.source.format,
@@ -501,21 +489,77 @@ fn container_series(
             .map(|d| format!("; {d}"))
             .unwrap_or_default()
     );
-    let raw = RawColumn {
-        values: values.iter().map(|v| v * k).collect(),
-        column: name.to_string(),
-        time: Some(times_s.to_vec()),
-        warnings,
-        dropped: 0,
-        dropped_times: Vec::new(),
-    };
     let mut o = opts.clone();
     o.units = Some(unit);
     o.accel_units = None;
-    let mut series = finish(path, raw, &o)?;
+    let mut series = finish_timed(
+        path,
+        values,
+        name.to_string(),
+        warnings,
+        Some(timing.clock.clone()),
+        timing.segments.clone(),
+        0,
+        &o,
+    )?;
     series.topic = Some(s.source.name.clone());
     series.source_info = Some(info);
     Ok(series)
+}
+
+/// What a stream's time stamps say, worked out once for all its channels.
+struct StreamTiming {
+    clock: Clock,
+    segments: Segments,
+    warnings: Vec<String>,
+}
+
+/// The channels `names` of a ROS or PX4 source, each a [`Series`]: the names checked first
+/// (each present; rates, not angles), then the clock read once, then each channel's samples
+/// moved out of the stream (copied only for a name asked for twice).
+fn stream_series(
+    path: &Path,
+    mut s: imu::ImuStream,
+    names: &[String],
+    opts: &LoadOptions,
+) -> Result<Vec<Series>, LoadError> {
+    for name in names {
+        if s.data.channel(name).is_none() {
+            return Err(LoadError::format(
+                path,
+                format!(
+                    "IMU source '{}' has no channel '{name}'; it has: {}",
+                    s.source.name,
+                    s.data.channel_names().join(", ")
+                ),
+            ));
+        }
+        if opts.quantity != Quantity::Rate {
+            return Err(LoadError::format(
+                path,
+                "--quantity applies to text and .npy logs; ROS and PX4 IMU messages hold rates (vehicle_imu's delta angles are divided by their dt)",
+            ));
+        }
+    }
+    let mut warnings = Vec::new();
+    let (clock, segments) = clock_of(path, &s.data.times_s(), &[], opts, &mut warnings)?;
+    let timing = StreamTiming {
+        clock,
+        segments,
+        warnings,
+    };
+    let mut out = Vec::with_capacity(names.len());
+    for (i, name) in names.iter().enumerate() {
+        let again = names[i + 1..].contains(name);
+        let values = if again {
+            s.data.channel(name).map(<[f64]>::to_vec)
+        } else {
+            s.data.take_channel(name)
+        }
+        .unwrap_or_default();
+        out.push(container_series(path, &s, name, values, &timing, opts)?);
+    }
+    Ok(out)
 }
 
 /// Which channels to analyse together.
@@ -604,11 +648,7 @@ pub fn channels_of_streams(
             ),
         ));
     }
-    let times = stream.data.times_s();
-    names
-        .iter()
-        .map(|n| container_series(path, &stream, n, &times, opts))
-        .collect()
+    stream_series(path, stream, &names, opts)
 }
 
 /// Loads several channels of one log, each as its own [`Series`] (files are read once for ROS
@@ -710,27 +750,56 @@ pub fn load_channels(
 /// Applies time column, rate and quantity to a reader's output.
 pub(crate) fn finish(path: &Path, raw: RawColumn, opts: &LoadOptions) -> Result<Series, LoadError> {
     let RawColumn {
-        mut values,
+        values,
         column,
         time,
         mut warnings,
         dropped,
         dropped_times,
     } = raw;
-    let (clock, mut segments) = match &time {
+    let (clock, segments) = match &time {
         Some(t) => {
-            let clock = rate_from_timestamps(path, t, &mut warnings)?;
-            let (segments, caught_up) = time_segments(
-                t,
-                clock.median_step_s,
-                &dropped_times,
-                opts.quantity,
-                &mut warnings,
-            );
-            (Some(Clock { caught_up, ..clock }), segments)
+            let (clock, segments) = clock_of(path, t, &dropped_times, opts, &mut warnings)?;
+            (Some(clock), segments)
         }
         None => (None, Segments::default()),
     };
+    finish_timed(
+        path, values, column, warnings, clock, segments, dropped, opts,
+    )
+}
+
+/// What time stamps `t` say: the clock and the runs between time gaps (its warnings pushed).
+fn clock_of(
+    path: &Path,
+    t: &[f64],
+    dropped_times: &[f64],
+    opts: &LoadOptions,
+    warnings: &mut Vec<String>,
+) -> Result<(Clock, Segments), LoadError> {
+    let clock = rate_from_timestamps(path, t, warnings)?;
+    let (segments, caught_up) = time_segments(
+        t,
+        clock.median_step_s,
+        dropped_times,
+        opts.quantity,
+        warnings,
+    );
+    Ok((Clock { caught_up, ..clock }, segments))
+}
+
+/// [`finish`] once the time stamps have been read: rate, quantity, exclusions and units.
+#[allow(clippy::too_many_arguments)]
+fn finish_timed(
+    path: &Path,
+    mut values: Vec<f64>,
+    column: String,
+    mut warnings: Vec<String>,
+    clock: Option<Clock>,
+    mut segments: Segments,
+    dropped: usize,
+    opts: &LoadOptions,
+) -> Result<Series, LoadError> {
     let rate_from_time = clock.as_ref().map(|c| c.rate_hz);
     if opts.quantity != Quantity::Angle {
         // (an angle's dropped cell is a time gap: its neighbours' difference spans two steps)
@@ -1017,11 +1086,26 @@ pub(crate) struct BadRows {
 }
 
 impl BadRows {
+    /// How many dropped rows are named in the message.
+    const NAMED: usize = 5;
+
     pub fn push(&mut self, line: u64, why: String) {
         self.count += 1;
-        if self.first.len() < 5 {
+        if self.first.len() < Self::NAMED {
             self.first.push((line, why));
         }
+    }
+
+    /// The rows `next` dropped from later lines, its line numbers counted on from `base`.
+    pub fn append(&mut self, next: BadRows, base: u64) {
+        self.count += next.count;
+        let room = Self::NAMED.saturating_sub(self.first.len());
+        self.first.extend(
+            next.first
+                .into_iter()
+                .take(room)
+                .map(|(line, why)| (line + base, why)),
+        );
     }
 
     pub fn finish(

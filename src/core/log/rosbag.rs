@@ -3,12 +3,14 @@
 //!
 //! The file is read record by record from the start (not through the index at its end), so a bag
 //! whose index was never written (a recording that was killed) reads the same as a closed one.
-//! Samples carry the message's `header.stamp` (the sensor's time); where every stamp of a topic
-//! is zero (a driver that does not fill it in) the bag's receive time is used instead, with a
-//! warning.
+//! It is streamed: what is held is the samples and a few chunks at a time (compressed chunks are
+//! decompressed in parallel, [`BATCH_CHUNKS`] at a time, and parsed in file order), never the
+//! file. Samples carry the message's `header.stamp` (the sensor's time); where every stamp of a
+//! topic is zero (a driver that does not fill it in) the bag's receive time is used instead, with
+//! a warning.
 
 use super::LoadError;
-use super::imu::{ByteResult, Bytes, ImuData, ImuSource, ImuStream};
+use super::imu::{ByteResult, Bytes, ImuData, ImuSource, ImuStream, Stream};
 use std::collections::BTreeMap;
 use std::io::Read;
 use std::path::Path;
@@ -20,6 +22,10 @@ pub const IMU_MD5: &str = "6a62c6daae103f4ff57a132d6f95cec2";
 const OP_MSG_DATA: u8 = 0x02;
 const OP_CHUNK: u8 = 0x05;
 const OP_CONNECTION: u8 = 0x07;
+
+/// Compressed chunks decompressed together (in parallel) before they are parsed in order; with
+/// rosbag's default chunk of 768 KiB this holds a few MB.
+pub const BATCH_CHUNKS: usize = 16;
 
 /// A decoded `sensor_msgs/Imu`: header stamp (ns), angular velocity, linear acceleration.
 pub struct ImuMsg {
@@ -56,140 +62,167 @@ pub(crate) fn imu_body(b: &mut Bytes) -> ByteResult<([f64; 3], [f64; 3])> {
     Ok((gyro, accel))
 }
 
-/// Header fields of a record: `name=value` entries, each prefixed by its length.
-fn header_fields(h: &[u8]) -> ByteResult<BTreeMap<String, Vec<u8>>> {
-    let mut b = Bytes::new(h);
-    let mut map = BTreeMap::new();
-    while b.remaining() > 0 {
-        let len = b.u32()? as usize;
-        let f = b.take(len)?;
-        let eq = f
-            .iter()
-            .position(|c| *c == b'=')
-            .ok_or("header field without '='")?;
-        map.insert(
-            String::from_utf8_lossy(&f[..eq]).into_owned(),
-            f[eq + 1..].to_vec(),
-        );
-    }
-    Ok(map)
+/// The header fields of a record that the reader looks at (`name=value` entries, each prefixed
+/// by its length), borrowed from the header: no allocation per record.
+#[derive(Default)]
+struct Fields<'a> {
+    op: Option<u8>,
+    conn: Option<&'a [u8]>,
+    time: Option<&'a [u8]>,
+    topic: Option<&'a [u8]>,
+    compression: Option<&'a [u8]>,
+    size: Option<&'a [u8]>,
+    ty: Option<&'a [u8]>,
+    md5sum: Option<&'a [u8]>,
 }
 
-fn field_u32(m: &BTreeMap<String, Vec<u8>>, k: &str) -> ByteResult<u32> {
-    let v = m.get(k).ok_or_else(|| format!("record without '{k}'"))?;
+fn header_fields(h: &[u8]) -> ByteResult<Fields<'_>> {
+    let mut b = Bytes::new(h);
+    let mut f = Fields::default();
+    while b.remaining() > 0 {
+        let len = b.u32()? as usize;
+        let e = b.take(len)?;
+        let eq = memchr::memchr(b'=', e).ok_or("header field without '='")?;
+        let v = &e[eq + 1..];
+        match &e[..eq] {
+            b"op" => f.op = v.first().copied(),
+            b"conn" => f.conn = Some(v),
+            b"time" => f.time = Some(v),
+            b"topic" => f.topic = Some(v),
+            b"compression" => f.compression = Some(v),
+            b"size" => f.size = Some(v),
+            b"type" => f.ty = Some(v),
+            b"md5sum" => f.md5sum = Some(v),
+            _ => {}
+        }
+    }
+    Ok(f)
+}
+
+fn field_u32(v: Option<&[u8]>, k: &str) -> ByteResult<u32> {
+    let v = v.ok_or_else(|| format!("record without '{k}'"))?;
     Bytes::new(v).u32()
 }
 
 struct Conn {
     topic: String,
-    is_imu: bool,
+    /// the topic's slot in [`State::topics`]; None for a connection that is not `sensor_msgs/Imu`
+    slot: Option<usize>,
+}
+
+/// One IMU topic's samples by header stamp, and the bag's record times while every stamp so far
+/// is zero (a driver that fills none in; dropped at the first real stamp).
+struct Topic {
+    name: String,
+    data: ImuData,
+    record_ns: Vec<i64>,
+    all_zero: bool,
 }
 
 #[derive(Default)]
 struct State {
     conns: BTreeMap<u32, Conn>,
-    /// per IMU topic: samples by header stamp, and the record times
-    topics: BTreeMap<String, (ImuData, Vec<i64>)>,
+    topics: Vec<Topic>,
     md5_warning: Option<String>,
     cancel: Option<crate::core::cancel::Cancel>,
     /// records parsed so far (for the cancel check)
     seen: usize,
     /// the parse stopped at a cancel
     stopped: bool,
+    /// chunk buffers parsed and free to be read into again
+    spare: Vec<Vec<u8>>,
 }
 
 impl State {
-    fn connection(&mut self, fields: &BTreeMap<String, Vec<u8>>, data: &[u8]) -> ByteResult<()> {
-        let id = field_u32(fields, "conn")?;
+    fn connection(&mut self, fields: &Fields, data: &[u8]) -> ByteResult<()> {
+        let id = field_u32(fields.conn, "conn")?;
         let topic = fields
-            .get("topic")
+            .topic
             .map(|t| String::from_utf8_lossy(t).into_owned())
             .unwrap_or_default();
         let inner = header_fields(data)?;
-        let ty = inner
-            .get("type")
-            .map(|t| String::from_utf8_lossy(t).into_owned())
-            .unwrap_or_default();
-        let is_imu = ty == "sensor_msgs/Imu";
+        let is_imu = inner.ty == Some(b"sensor_msgs/Imu".as_slice());
         if is_imu
-            && let Some(md5) = inner.get("md5sum")
-            && md5.as_slice() != IMU_MD5.as_bytes()
-            && md5.as_slice() != b"*"
+            && let Some(md5) = inner.md5sum
+            && md5 != IMU_MD5.as_bytes()
+            && md5 != b"*"
         {
             self.md5_warning = Some(format!(
                 "topic {topic}: sensor_msgs/Imu md5sum {} differs from the standard {IMU_MD5}; decoded with the standard layout",
                 String::from_utf8_lossy(md5)
             ));
         }
-        self.conns.insert(id, Conn { topic, is_imu });
+        let slot = is_imu.then(|| match self.topics.iter().position(|t| t.name == topic) {
+            Some(i) => i,
+            None => {
+                self.topics.push(Topic {
+                    name: topic.clone(),
+                    data: ImuData::with(true, true),
+                    record_ns: Vec::new(),
+                    all_zero: true,
+                });
+                self.topics.len() - 1
+            }
+        });
+        self.conns.insert(id, Conn { topic, slot });
         Ok(())
     }
 
-    fn message(&mut self, fields: &BTreeMap<String, Vec<u8>>, data: &[u8]) -> ByteResult<()> {
-        let id = field_u32(fields, "conn")?;
+    fn message(&mut self, fields: &Fields, data: &[u8]) -> ByteResult<()> {
+        let id = field_u32(fields.conn, "conn")?;
         let Some(c) = self.conns.get(&id) else {
             return Err(format!("message on connection {id} before its definition"));
         };
-        if !c.is_imu {
+        let Some(slot) = c.slot else {
             return Ok(());
-        }
-        let time = fields.get("time").ok_or("message record without 'time'")?;
+        };
+        let time = fields.time.ok_or("message record without 'time'")?;
         let mut tb = Bytes::new(time);
         let rec_ns = tb.u32()? as i64 * 1_000_000_000 + tb.u32()? as i64;
         let m = decode_imu_ros1(data)
             .map_err(|e| format!("topic {}: sensor_msgs/Imu: {e}", c.topic))?;
-        let entry = self
-            .topics
-            .entry(c.topic.clone())
-            .or_insert_with(|| (ImuData::with(true, true), Vec::new()));
-        entry.0.push(m.stamp_ns, Some(m.gyro), Some(m.accel));
-        entry.1.push(rec_ns);
+        let t = &mut self.topics[slot];
+        t.data.push(m.stamp_ns, Some(m.gyro), Some(m.accel));
+        if t.all_zero {
+            if m.stamp_ns == 0 {
+                t.record_ns.push(rec_ns);
+            } else {
+                t.all_zero = false;
+                t.record_ns = Vec::new();
+            }
+        }
         Ok(())
     }
 
-    /// Parses a sequence of records (the file body, or a decompressed chunk).
-    fn records(&mut self, buf: &[u8], base: usize, in_chunk: bool) -> Result<(), String> {
+    /// One record count for the cancel check.
+    fn tick(&mut self) -> Result<(), String> {
+        self.seen += 1;
+        if super::stop_at(self.seen, self.cancel.as_ref()) {
+            self.stopped = true;
+            return Err("cancelled".into());
+        }
+        Ok(())
+    }
+
+    /// Parses the records of a decompressed chunk.
+    fn chunk_records(&mut self, buf: &[u8]) -> Result<(), String> {
         let mut b = Bytes::new(buf);
         while b.remaining() > 0 {
-            self.seen += 1;
-            if super::stop_at(self.seen, self.cancel.as_ref()) {
-                self.stopped = true;
-                return Err("cancelled".into());
-            }
-            let at = base + b.pos;
+            self.tick()?;
+            let at = b.pos;
             let rec = (|| -> ByteResult<()> {
                 let hlen = b.u32()? as usize;
                 let h = b.take(hlen)?;
                 let dlen = b.u32()? as usize;
                 let data = b.take(dlen)?;
                 let fields = header_fields(h)?;
-                let op = fields
-                    .get("op")
-                    .and_then(|v| v.first().copied())
-                    .ok_or("record without 'op'")?;
-                match op {
+                match fields.op.ok_or("record without 'op'")? {
                     OP_CONNECTION => self.connection(&fields, data),
                     OP_MSG_DATA => self.message(&fields, data),
-                    OP_CHUNK if !in_chunk => {
-                        let comp = fields
-                            .get("compression")
-                            .map(|c| String::from_utf8_lossy(c).into_owned())
-                            .unwrap_or_else(|| "none".into());
-                        let size = field_u32(&fields, "size")? as usize;
-                        let inner = decompress(&comp, data, size)?;
-                        self.records(&inner, 0, true)
-                            .map_err(|e| format!("in the chunk at byte {at}: {e}"))
-                    }
-                    _ => Ok(()), // bag header, index data, chunk info
+                    _ => Ok(()), // a chunk holds no chunk; anything else is not needed
                 }
             })();
-            rec.map_err(|e| {
-                if in_chunk {
-                    format!("record at chunk offset {at}: {e}")
-                } else {
-                    format!("record at byte {at}: {e}")
-                }
-            })?;
+            rec.map_err(|e| format!("record at chunk offset {at}: {e}"))?;
         }
         Ok(())
     }
@@ -201,7 +234,6 @@ fn decompress(comp: &str, data: &[u8], size: usize) -> ByteResult<Vec<u8>> {
     let cap = size.min(data.len().saturating_mul(64).max(1 << 16));
     let mut out = Vec::with_capacity(cap);
     match comp {
-        "none" => return Ok(data.to_vec()),
         "bz2" => bzip2::read::BzDecoder::new(data)
             .take(size as u64)
             .read_to_end(&mut out)
@@ -222,12 +254,35 @@ fn decompress(comp: &str, data: &[u8], size: usize) -> ByteResult<Vec<u8>> {
     Ok(out)
 }
 
-/// Every `sensor_msgs/Imu` topic of a bag, with its samples.
-pub fn read(path: &Path) -> Result<Vec<ImuStream>, LoadError> {
-    let buf = super::imu::read_file(path)?;
-    read_bytes(path, &buf)
+/// A chunk read but not yet parsed: where it starts, its compression, declared size and bytes.
+struct Pending {
+    at: u64,
+    compression: String,
+    size: usize,
+    data: Vec<u8>,
 }
 
+/// Every `sensor_msgs/Imu` topic of a bag, with its samples, read from the file as a stream.
+pub fn read(path: &Path) -> Result<Vec<ImuStream>, LoadError> {
+    read_cancellable(path, None)
+}
+
+/// As [`read`], stopping every [`crate::core::cancel::CHECK_EVERY`] records once `cancel` is set.
+pub fn read_cancellable(
+    path: &Path,
+    cancel: Option<&crate::core::cancel::Cancel>,
+) -> Result<Vec<ImuStream>, LoadError> {
+    let f = std::fs::File::open(path).map_err(|e| LoadError::io(path, e))?;
+    let len = f.metadata().map_err(|e| LoadError::io(path, e))?.len();
+    read_from(
+        path,
+        std::io::BufReader::with_capacity(1 << 20, f),
+        len,
+        cancel,
+    )
+}
+
+/// A bag already in memory (tests, the fuzz target).
 pub fn read_bytes(path: &Path, buf: &[u8]) -> Result<Vec<ImuStream>, LoadError> {
     read_bytes_cancellable(path, buf, None)
 }
@@ -239,8 +294,22 @@ pub fn read_bytes_cancellable(
     buf: &[u8],
     cancel: Option<&crate::core::cancel::Cancel>,
 ) -> Result<Vec<ImuStream>, LoadError> {
-    if !buf.starts_with(MAGIC) {
-        let what = if buf.starts_with(b"#ROSBAG V") {
+    read_from(path, buf, buf.len() as u64, cancel)
+}
+
+/// The bag's records from `r` (`len` bytes), in order.
+fn read_from<R: Read>(
+    path: &Path,
+    r: R,
+    len: u64,
+    cancel: Option<&crate::core::cancel::Cancel>,
+) -> Result<Vec<ImuStream>, LoadError> {
+    let mut src = Stream::new(r, len);
+    let mut head = Vec::new();
+    src.exact(&mut head, (MAGIC.len() as u64).min(len))
+        .map_err(|e| LoadError::format(path, format!("ROS bag: {e}")))?;
+    if head != MAGIC {
+        let what = if head.starts_with(b"#ROSBAG V") {
             "a ROS bag of another version than 2.0 (only 2.0 is read; `rosbag fix` converts 1.2 bags)"
         } else {
             "not a ROS 1 bag (no '#ROSBAG V2.0' line)"
@@ -251,19 +320,29 @@ pub fn read_bytes_cancellable(
         cancel: cancel.cloned(),
         ..Default::default()
     };
-    st.records(&buf[MAGIC.len()..], MAGIC.len(), false)
-        .map_err(|e| {
-            if st.stopped {
-                LoadError::cancelled(path)
-            } else {
-                LoadError::format(path, format!("ROS bag: {e}"))
-            }
-        })?;
+    st.records(&mut src).map_err(|e| {
+        if st.stopped {
+            LoadError::cancelled(path)
+        } else {
+            LoadError::format(path, format!("ROS bag: {e}"))
+        }
+    })?;
+    let mut topics = std::mem::take(&mut st.topics);
+    topics.sort_by(|a, b| a.name.cmp(&b.name));
     let mut out = Vec::new();
-    for (topic, (mut data, rec)) in std::mem::take(&mut st.topics) {
+    for t in topics {
+        let Topic {
+            name: topic,
+            mut data,
+            record_ns,
+            all_zero,
+        } = t;
+        if data.t_ns.is_empty() {
+            continue;
+        }
         let mut clock = "header.stamp (the sensor's time)".to_string();
-        if data.t_ns.iter().all(|t| *t == 0) {
-            data.t_ns = rec;
+        if all_zero {
+            data.t_ns = record_ns;
             clock = "bag receive time (every header.stamp is zero)".into();
             data.warnings.push(format!(
                 "{topic}: every header.stamp is zero; using the bag's receive times, which carry transport jitter"
@@ -284,6 +363,100 @@ pub fn read_bytes_cancellable(
         ));
     }
     Ok(out)
+}
+
+impl State {
+    /// The file's records after the magic line. Chunks wait in a batch of [`BATCH_CHUNKS`]; a
+    /// record outside any chunk (a connection, a message) first empties the batch, so
+    /// everything is parsed in file order.
+    fn records<R: Read>(&mut self, src: &mut Stream<R>) -> Result<(), String> {
+        let mut header = Vec::new();
+        let mut data = Vec::new();
+        let mut batch: Vec<Pending> = Vec::new();
+        while src.left() > 0 {
+            self.tick()?;
+            let at = src.pos;
+            let rec = (|| -> ByteResult<()> {
+                let hlen = src.u32()?;
+                src.exact(&mut header, hlen as u64)?;
+                let dlen = src.u32()? as u64;
+                let fields = header_fields(&header)?;
+                match fields.op.ok_or("record without 'op'")? {
+                    op @ (OP_CONNECTION | OP_MSG_DATA) => {
+                        self.flush(&mut batch)?;
+                        src.exact(&mut data, dlen)?;
+                        if op == OP_CONNECTION {
+                            self.connection(&fields, &data)
+                        } else {
+                            self.message(&fields, &data)
+                        }
+                    }
+                    OP_CHUNK => {
+                        let compression = fields
+                            .compression
+                            .map(|c| String::from_utf8_lossy(c).into_owned())
+                            .unwrap_or_else(|| "none".into());
+                        let size = field_u32(fields.size, "size")? as usize;
+                        let mut bytes = self.spare.pop().unwrap_or_default();
+                        src.exact(&mut bytes, dlen)?;
+                        batch.push(Pending {
+                            at,
+                            compression,
+                            size,
+                            data: bytes,
+                        });
+                        if batch.len() >= BATCH_CHUNKS {
+                            self.flush(&mut batch)?;
+                        }
+                        Ok(())
+                    }
+                    _ => src.skip(dlen), // bag header, index data, chunk info
+                }
+            })();
+            rec.map_err(|e| {
+                if e.starts_with("in the chunk at byte") || self.stopped {
+                    e
+                } else {
+                    format!("record at byte {at}: {e}")
+                }
+            })?;
+        }
+        self.flush(&mut batch)
+    }
+
+    /// Decompresses the waiting chunks in parallel and parses them in order.
+    fn flush(&mut self, batch: &mut Vec<Pending>) -> Result<(), String> {
+        use rayon::prelude::*;
+        let inner: Vec<ByteResult<std::borrow::Cow<[u8]>>> = batch
+            .par_iter()
+            .map(|p| {
+                if p.compression == "none" {
+                    if p.data.len() != p.size {
+                        return Err(format!(
+                            "uncompressed chunk of {} bytes, its header says {}",
+                            p.data.len(),
+                            p.size
+                        ));
+                    }
+                    Ok(std::borrow::Cow::Borrowed(p.data.as_slice()))
+                } else {
+                    decompress(&p.compression, &p.data, p.size).map(std::borrow::Cow::Owned)
+                }
+            })
+            .collect();
+        for (p, inner) in batch.iter().zip(inner) {
+            let at = p.at;
+            inner.and_then(|b| self.chunk_records(&b)).map_err(|e| {
+                if self.stopped {
+                    e
+                } else {
+                    format!("in the chunk at byte {at}: {e}")
+                }
+            })?;
+        }
+        self.spare.extend(batch.drain(..).map(|p| p.data));
+        Ok(())
+    }
 }
 
 /// Writing bags, for tests and examples: a minimal ROS 1 bag writer (no index; readers that scan

@@ -250,12 +250,28 @@ impl Sub {
     }
 }
 
-/// Every IMU topic instance of a ULog file, with its samples.
+/// Every IMU topic instance of a ULog file, with its samples, read from the file as a stream
+/// (a message at a time: each is at most 64 KiB).
 pub fn read(path: &Path) -> Result<Vec<ImuStream>, LoadError> {
-    let buf = super::imu::read_file(path)?;
-    read_bytes(path, &buf)
+    read_cancellable(path, None)
 }
 
+/// As [`read`], stopping every [`crate::core::cancel::CHECK_EVERY`] messages once `cancel` is set.
+pub fn read_cancellable(
+    path: &Path,
+    cancel: Option<&crate::core::cancel::Cancel>,
+) -> Result<Vec<ImuStream>, LoadError> {
+    let f = std::fs::File::open(path).map_err(|e| LoadError::io(path, e))?;
+    let len = f.metadata().map_err(|e| LoadError::io(path, e))?.len();
+    read_from(
+        path,
+        std::io::BufReader::with_capacity(1 << 20, f),
+        len,
+        cancel,
+    )
+}
+
+/// A ULog file already in memory (tests, the fuzz target).
 pub fn read_bytes(path: &Path, buf: &[u8]) -> Result<Vec<ImuStream>, LoadError> {
     read_bytes_cancellable(path, buf, None)
 }
@@ -267,35 +283,47 @@ pub fn read_bytes_cancellable(
     buf: &[u8],
     cancel: Option<&crate::core::cancel::Cancel>,
 ) -> Result<Vec<ImuStream>, LoadError> {
+    read_from(path, buf, buf.len() as u64, cancel)
+}
+
+/// The file's messages from `r` (`len` bytes), in order.
+fn read_from<R: std::io::Read>(
+    path: &Path,
+    r: R,
+    len: u64,
+    cancel: Option<&crate::core::cancel::Cancel>,
+) -> Result<Vec<ImuStream>, LoadError> {
     let err = |m: String| LoadError::format(path, format!("ULog: {m}"));
-    if buf.len() < 16 || buf[..7] != MAGIC {
+    let mut src = super::imu::Stream::new(r, len);
+    let mut head = Vec::new();
+    if len < 16 || src.exact(&mut head, 16).is_err() || head[..7] != MAGIC {
         return Err(err("not a ULog file (no 'ULog' header)".into()));
     }
-    let version = buf[7];
-    let mut b = Bytes::new(buf);
-    b.pos = 16;
+    let version = head[7];
+    let mut body = Vec::new();
     let mut formats: BTreeMap<String, Vec<String>> = BTreeMap::new();
     let mut subs: BTreeMap<u16, Sub> = BTreeMap::new();
     let mut done: Vec<Sub> = Vec::new();
     let mut dropouts = (0usize, 0f64);
     let mut truncated = None;
     let mut seen = 0usize;
-    while b.remaining() > 0 {
+    while src.left() > 0 {
         seen += 1;
         if super::stop_at(seen, cancel) {
             return Err(LoadError::cancelled(path));
         }
-        let at = b.pos;
-        if b.remaining() < 3 {
+        let at = src.pos;
+        if src.left() < 3 {
             truncated = Some(at);
             break;
         }
-        let size = b.u16().map_err(&err)? as usize;
-        let ty = b.u8().map_err(&err)?;
-        let Ok(body) = b.take(size) else {
+        let [s0, s1, ty] = src.array::<3>().map_err(&err)?;
+        let size = u16::from_le_bytes([s0, s1]) as u64;
+        if size > src.left() || src.exact(&mut body, size).is_err() {
             truncated = Some(at);
             break;
-        };
+        }
+        let body = body.as_slice();
         let step = (|| -> ByteResult<()> {
             match ty {
                 b'B' => {
