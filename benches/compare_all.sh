@@ -3,9 +3,10 @@
 # the machine and each tool's version at the top: the figures of the README's speed tables
 # come from one run of this script.
 #   bash benches/compare_all.sh            (QUICK=1 skips the runs that take minutes: the large
-#                                          inputs, the envelope and Thêo1's growth to 10⁷)
-# Needs: python3 with numpy, pandas, scipy, statsmodels and allantools
-#   (pip install allantools==2024.6 numpy pandas scipy statsmodels),
+#                                          inputs, the 8 h bag, the envelope and Thêo1's growth
+#                                          to 10⁷)
+# Needs: python3 with numpy, pandas, scipy, statsmodels, allantools and (for the bag) rosbags
+#   (pip install allantools==2024.6 numpy pandas scipy statsmodels rosbags==0.11.9),
 # GNU time (/usr/bin/time), and ../shared/eval-data for the real-log rows. None of these is a
 # dependency of gyrolab.
 set -euo pipefail
@@ -36,5 +37,6 @@ run "Six axes, one thread and two" bash benches/six_axes.sh
 if [ "${QUICK:-0}" != 1 ]; then
   run "Thêo1 and TOTDEV against allantools" bash benches/total_theo.sh
   run "Peak memory on large inputs" bash benches/large_inputs.sh
+  run "An 8 h, 200 Hz bag and its MCAP (needs rosbags)" bash benches/large_bag.sh
   run "The Monte-Carlo envelope" bash benches/envelope.sh
 fi

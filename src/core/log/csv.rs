@@ -169,6 +169,20 @@ fn cells(line: &[u8], d: Delim) -> impl Iterator<Item = &[u8]> {
 fn pick_cells(line: &[u8], d: Delim, last: usize, out: &mut Vec<Option<(usize, usize)>>) {
     out.clear();
     out.resize(last + 1, None);
+    if let Delim::Byte(sep) = d {
+        // the separators found by memchr, the cells trimmed as `cells` trims them
+        let line = line.strip_suffix(b"\r").unwrap_or(line);
+        let mut start = 0;
+        let ends = memchr::memchr_iter(sep, line).chain(std::iter::once(line.len()));
+        for (slot, end) in out.iter_mut().zip(ends) {
+            let cell = &line[start..end];
+            let lead = cell.len() - cell.trim_ascii_start().len();
+            let trimmed = cell.trim_ascii();
+            *slot = Some((start + lead, start + lead + trimmed.len()));
+            start = end + 1;
+        }
+        return;
+    }
     let base = line.as_ptr() as usize;
     for (slot, c) in out.iter_mut().zip(cells(line, d)) {
         let start = c.as_ptr() as usize - base;
@@ -671,7 +685,9 @@ impl Lines<'_> {
             if is_comment_or_blank(&buf) {
                 continue;
             }
-            if memchr::memchr(0, &buf).is_some() {
+            // one scan for both: a NUL (binary data) or a quote (a quoted field)
+            let odd = memchr::memchr2(0, b'"', &buf).is_some();
+            if odd && memchr::memchr(0, &buf).is_some() {
                 return Err(LoadError::Line {
                     path: path.to_path_buf(),
                     line: ln,
@@ -679,7 +695,7 @@ impl Lines<'_> {
                 });
             }
             if let Delim::Byte(d) = self.delim
-                && memchr::memchr(b'"', &buf).is_some()
+                && odd
             {
                 // quoted fields: let the csv crate split this line
                 let mut rdr = ::csv::ReaderBuilder::new()

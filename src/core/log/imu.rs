@@ -200,8 +200,8 @@ impl ImuData {
         if d.is_empty() {
             return None;
         }
-        d.sort_unstable();
-        let m = d[d.len() / 2];
+        let k = d.len() / 2;
+        let m = *d.select_nth_unstable(k).1;
         (m > 0).then(|| 1e9 / m as f64)
     }
 }

@@ -741,9 +741,34 @@ pub fn load_channels(
     precheck(path, opts)?;
     let sels: Vec<Option<ColumnSel>> = cols.iter().cloned().map(Some).collect();
     let raws = csv::read_columns(path, opts, &sels)?;
+    // columns that kept the same rows share their time stamps: their clock is read once
+    let shared = raws.first().and_then(|r| {
+        let t = r.time.as_ref()?;
+        let mut w = Vec::new();
+        let (clock, segments) = clock_of(path, t, &r.dropped_times, opts, &mut w).ok()?;
+        Some((t.clone(), r.dropped_times.clone(), clock, segments, w))
+    });
     raws.into_par_iter()
         .zip(cols.par_iter())
-        .map(|(raw, c)| finish(path, raw, &column_opts(c)))
+        .map(|(raw, c)| match &shared {
+            Some((t, dropped_times, clock, segments, w))
+                if raw.time.as_ref() == Some(t) && raw.dropped_times == *dropped_times =>
+            {
+                let mut warnings = raw.warnings;
+                warnings.extend(w.iter().cloned());
+                finish_timed(
+                    path,
+                    raw.values,
+                    raw.column,
+                    warnings,
+                    Some(clock.clone()),
+                    segments.clone(),
+                    raw.dropped,
+                    &column_opts(c),
+                )
+            }
+            _ => finish(path, raw, &column_opts(c)),
+        })
         .collect()
 }
 
@@ -1003,9 +1028,13 @@ fn rate_from_timestamps(
         ));
     }
     let mut steps: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
-    let mut sorted = steps.clone();
-    sorted.sort_by(f64::total_cmp);
-    let median = sorted[sorted.len() / 2];
+    // the order statistics a sort would give, by selection (linear, not n log n)
+    let mut order = steps.clone();
+    let mut nth = |k: usize| *order.select_nth_unstable_by(k, f64::total_cmp).1;
+    let last = steps.len() - 1;
+    let at = |p: f64| (last as f64 * p).round() as usize;
+    let median = nth(steps.len() / 2);
+    let (p1, p99) = (nth(at(0.01)), nth(at(0.99)));
     if !(median.is_finite() && median > 0.0) {
         return Err(LoadError::format(
             path,
@@ -1040,12 +1069,11 @@ fn rate_from_timestamps(
     if !backward.is_empty() {
         warnings.push(fmt("backward timestamps", &backward));
     }
-    let pct = |p: f64| sorted[((sorted.len() - 1) as f64 * p).round() as usize];
     let mut clock = Clock {
         rate_hz: 1.0 / median,
         median_step_s: median,
-        p1_step_s: pct(0.01),
-        p99_step_s: pct(0.99),
+        p1_step_s: p1,
+        p99_step_s: p99,
         repeated: repeats.len(),
         repeated_at: repeats.iter().take(5).copied().collect(),
         backward: backward.len(),
@@ -1144,5 +1172,48 @@ impl BadRows {
         }
         warnings.push(msg);
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The clock's median and percentile steps, found by selection, are those of a full sort
+    /// (the slow reference) on jittery stamps with repeats, backward steps and gaps.
+    #[test]
+    fn the_clock_s_order_statistics_are_those_of_a_sort() {
+        let mut state = 0x2545_F491_4F6C_DD1Du64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for n in [2usize, 3, 7, 100, 10_001] {
+            let mut t = vec![0.0];
+            for i in 1..n {
+                let step = match i % 97 {
+                    5 => 0.0,
+                    9 => -0.003,
+                    13 => 0.05,
+                    _ => 0.01 + 0.001 * (next() - 0.5),
+                };
+                t.push(t[i - 1] + step);
+            }
+            let mut w = Vec::new();
+            let Ok(c) = rate_from_timestamps(Path::new("x"), &t, &mut w) else {
+                continue;
+            };
+            let mut sorted: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
+            sorted.sort_by(f64::total_cmp);
+            let pct = |p: f64| sorted[((sorted.len() - 1) as f64 * p).round() as usize];
+            assert_eq!(
+                c.median_step_s.to_bits(),
+                sorted[sorted.len() / 2].to_bits()
+            );
+            assert_eq!(c.p1_step_s.to_bits(), pct(0.01).to_bits(), "n {n}");
+            assert_eq!(c.p99_step_s.to_bits(), pct(0.99).to_bits(), "n {n}");
+        }
     }
 }
