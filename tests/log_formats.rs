@@ -382,9 +382,9 @@ fn the_axes_of_a_text_log_read_together_are_each_column_read_alone() {
     }
 }
 
-/// A plain text log longer than a part is parsed in parts, one a thread, and a gzip one is
-/// inflated on a thread of its own: the series, their warnings (line numbers included) and an
-/// error's line are what one thread reads.
+/// A text log longer than a piece (4 MiB) is parsed in pieces, a batch at a time on several
+/// threads, and a gzip one is inflated on a thread of its own: the series, their warnings (line
+/// numbers included) and an error's line are what one thread reads.
 #[test]
 fn a_text_log_read_in_parts_is_the_log_read_in_one_pass() {
     use gyrolab::core::log::ChannelSel;
@@ -394,16 +394,17 @@ fn a_text_log_read_in_parts_is_the_log_read_in_one_pass() {
             .build()
             .unwrap()
     };
-    // ~10 MB, 300 000 rows: bad cells early, in the middle and late, a comment, a quoted cell
-    let n = 300_000;
+    // ~23 MB, 700 000 rows (six pieces: two batches on two threads): bad cells early, in the
+    // middle and late, a comment, a quoted cell
+    let n = 700_000;
     let mut text = String::from("t_s,gyro_x,gyro_y\n");
     for i in 0..n {
         let t = i as f64 * 0.01;
         let (a, b) = ((i as f64 * 0.1).sin() * 1e-3, (i as f64 * 0.37).cos());
         match i {
-            1000 | 150_001 | 299_000 => text.push_str(&format!("{t:.2},oops,{b:.9}\n")),
-            200_000 => text.push_str("# a comment\n"),
-            250_000 => text.push_str(&format!("{t:.2},\"{a:.9}\",{b:.9}\n")),
+            1000 | 350_001 | 699_000 => text.push_str(&format!("{t:.2},oops,{b:.9}\n")),
+            500_000 => text.push_str("# a comment\n"),
+            600_000 => text.push_str(&format!("{t:.2},\"{a:.9}\",{b:.9}\n")),
             _ => text.push_str(&format!("{t:.2},{a:.9},{b:.9}\n")),
         }
     }
@@ -422,7 +423,7 @@ fn a_text_log_read_in_parts_is_the_log_read_in_one_pass() {
     assert_eq!(one[0].samples.len(), n - 4);
     let w = one[0].warnings.join(" | ");
     assert!(
-        w.contains("line 1002:") && w.contains("line 150003:"),
+        w.contains("line 1002:") && w.contains("line 350003:"),
         "{w}"
     );
     for (k, p) in [(2, &plain), (3, &plain), (2, &zipped), (1, &zipped)] {

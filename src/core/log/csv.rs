@@ -21,10 +21,10 @@ enum Delim {
     Whitespace,
 }
 
-/// The file as a stream of bytes, and whether it is gzip (by its magic bytes). A gzip stream is
+/// The file as a stream of bytes (gzip by its magic bytes). A gzip stream is
 /// decompressed on a thread of its own, ahead of the parse ([`Inflated`]), unless rayon is
 /// limited to one thread (`RAYON_NUM_THREADS=1`: then everything runs on the caller's).
-fn open(path: &Path) -> Result<(Box<dyn BufRead>, bool), LoadError> {
+fn open(path: &Path) -> Result<Box<dyn BufRead>, LoadError> {
     let mut f = File::open(path).map_err(|e| LoadError::io(path, e))?;
     let mut magic = [0u8; 2];
     let n = f.read(&mut magic).map_err(|e| LoadError::io(path, e))?;
@@ -33,19 +33,19 @@ fn open(path: &Path) -> Result<(Box<dyn BufRead>, bool), LoadError> {
     if n == 2 && magic == [0x1f, 0x8b] {
         let gz = MultiGzDecoder::new(BufReader::with_capacity(1 << 16, f));
         if rayon::current_num_threads() > 1 {
-            Ok((Box::new(Inflated::spawn(gz)), true))
+            Ok(Box::new(Inflated::spawn(gz)))
         } else {
-            Ok((Box::new(BufReader::with_capacity(1 << 16, gz)), true))
+            Ok(Box::new(BufReader::with_capacity(1 << 16, gz)))
         }
     } else {
-        Ok((Box::new(BufReader::with_capacity(1 << 16, f)), false))
+        Ok(Box::new(BufReader::with_capacity(1 << 16, f)))
     }
 }
 
 /// Blocks of decompressed bytes handed from the inflating thread to the parse.
 const INFLATED_BLOCK: usize = 1 << 20;
 
-/// A gzip stream inflated on its own thread, [`INFLATED_BLOCK`] bytes at a time, at most four
+/// A gzip stream inflated on its own thread, [`INFLATED_BLOCK`] bytes at a time, at most 16
 /// blocks ahead of the reader (a bounded channel): decompression overlaps the parse. An error
 /// of the stream reaches the reader where it happened; dropping the reader stops the thread at
 /// its next block.
@@ -58,7 +58,7 @@ struct Inflated {
 
 impl Inflated {
     fn spawn<R: Read + Send + 'static>(mut src: R) -> Self {
-        let (tx, rx) = std::sync::mpsc::sync_channel(4);
+        let (tx, rx) = std::sync::mpsc::sync_channel(16);
         std::thread::spawn(move || {
             loop {
                 let mut block = vec![0u8; INFLATED_BLOCK];
@@ -301,7 +301,7 @@ fn next_line(
     reader: &mut dyn BufRead,
     path: &Path,
     first: bool,
-) -> Result<Option<(Vec<u8>, usize)>, LoadError> {
+) -> Result<Option<Vec<u8>>, LoadError> {
     let mut buf = Vec::new();
     let n = reader
         .read_until(b'\n', &mut buf)
@@ -315,17 +315,17 @@ fn next_line(
     while buf.last().is_some_and(|c| *c == b'\n' || *c == b'\r') {
         buf.pop();
     }
-    Ok(Some((buf, n)))
+    Ok(Some(buf))
 }
 
 /// The header names of a delimited file (None without a header row), for choosing several
 /// columns at once.
 pub(crate) fn header_names(path: &Path) -> Result<Option<Vec<String>>, LoadError> {
-    let (mut reader, _) = open(path)?;
+    let mut reader = open(path)?;
     let mut lines: Vec<Vec<u8>> = Vec::new();
     let mut first = true;
     while lines.len() < 8 {
-        let Some((buf, _)) = next_line(&mut *reader, path, first)? else {
+        let Some(buf) = next_line(&mut *reader, path, first)? else {
             break;
         };
         first = false;
@@ -455,18 +455,15 @@ pub(crate) fn read_columns(
     opts: &LoadOptions,
     sels: &[Option<ColumnSel>],
 ) -> Result<Vec<RawColumn>, LoadError> {
-    let (mut reader, gz) = open(path)?;
+    let mut reader = open(path)?;
     // Sniff: keep the first lines (comments included, to replay them).
     let mut prefix: Vec<Vec<u8>> = Vec::new();
     let mut data_lines: Vec<usize> = Vec::new();
     let mut line_no = 0u64;
-    // bytes of the file the sniffed lines took (a plain file's rest is read from there)
-    let mut consumed = 0u64;
     while data_lines.len() < SNIFF_LINES {
-        let Some((buf, n)) = next_line(&mut *reader, path, line_no == 0)? else {
+        let Some(buf) = next_line(&mut *reader, path, line_no == 0)? else {
             break;
         };
-        consumed += n as u64;
         line_no += 1;
         if buf.contains(&0) {
             return Err(LoadError::Line {
@@ -599,15 +596,10 @@ pub(crate) fn read_columns(
         }
         lines.take(&mut accs, &mut picked, ln, l);
     }
-    let len = std::fs::metadata(path).map(|m| m.len()).unwrap_or(0);
-    let parts = rayon::current_num_threads()
-        .min((len.saturating_sub(consumed) / PARALLEL_PART_MIN) as usize)
-        .max(1);
-    if gz || parts < 2 {
-        lines.stream(&mut *reader, &mut accs, ln)?;
+    if rayon::current_num_threads() > 1 {
+        lines.pieces(&mut *reader, &mut accs, ln)?;
     } else {
-        drop(reader);
-        lines.parallel(&mut accs, ln, consumed, len, parts)?;
+        lines.stream(&mut *reader, &mut accs, ln)?;
     }
     accs.into_iter()
         .map(|a| {
@@ -626,8 +618,9 @@ pub(crate) fn read_columns(
         .collect()
 }
 
-/// A plain file's rest is parsed in parts of at least this many bytes, one a thread.
-const PARALLEL_PART_MIN: u64 = 4 << 20;
+/// The rest of a text log after the sniffed lines is cut into pieces of about this many bytes
+/// (each ending at a line end), parsed on rayon's threads, two pieces a thread at a time.
+const PIECE: u64 = 4 << 20;
 
 /// How the lines of one file are cut into cells and taken into its columns.
 struct Lines<'a> {
@@ -721,69 +714,77 @@ impl Lines<'_> {
         }
     }
 
-    /// The bytes `from..len` of a plain file (whole lines from `from`) in `parts` parts cut
-    /// after a line end, each parsed on its own rayon thread into columns of its own, then
-    /// joined in order: the values, stamps, dropped rows and line numbers are those of one
-    /// pass (`ln` is the line before byte `from`).
-    fn parallel(
-        &self,
-        accs: &mut [Acc],
-        ln: u64,
-        from: u64,
-        len: u64,
-        parts: usize,
-    ) -> Result<(), LoadError> {
+    /// Every line of `reader` into the columns, as [`Self::stream`] reads them, but in pieces
+    /// of [`PIECE`] bytes cut after a line end, a batch of them parsed at once on rayon's
+    /// threads into columns of their own and joined in order: the values, stamps, dropped rows
+    /// and line numbers are those of one pass (`ln` is the line before the first). The reader
+    /// (for gzip, the inflating thread behind it) runs between batches. A read error comes
+    /// after the whole lines read before it, as in one pass.
+    fn pieces(&self, reader: &mut dyn BufRead, accs: &mut [Acc], ln: u64) -> Result<(), LoadError> {
         use rayon::prelude::*;
-        use std::io::{Seek, SeekFrom};
-        let path = self.path;
-        let io = |e| LoadError::io(path, e);
-        let mut cuts = vec![from];
-        let mut f = File::open(path).map_err(io)?;
-        for p in 1..parts {
-            let at = from + (len - from) * p as u64 / parts as u64;
-            if at <= *cuts.last().unwrap_or(&from) {
-                continue;
-            }
-            f.seek(SeekFrom::Start(at)).map_err(io)?;
-            let mut skip = Vec::new();
-            let n = BufReader::new(&mut f)
-                .read_until(b'\n', &mut skip)
-                .map_err(io)?;
-            let cut = at + n as u64;
-            if cut < len && cut > *cuts.last().unwrap_or(&from) {
-                cuts.push(cut);
-            }
-        }
-        cuts.push(len);
-        let done: Vec<Result<(Vec<Acc>, u64), LoadError>> = cuts
-            .windows(2)
-            .collect::<Vec<_>>()
-            .par_iter()
-            .map(|w| {
-                let mut f = File::open(path).map_err(io)?;
-                f.seek(SeekFrom::Start(w[0])).map_err(io)?;
-                let mut r = BufReader::with_capacity(1 << 16, f.take(w[1] - w[0]));
-                let mut mine: Vec<Acc> = accs.iter().map(Acc::empty_like).collect();
-                let lines = self.stream(&mut r, &mut mine, 0)?;
-                Ok((mine, lines))
-            })
-            .collect();
+        let batch = 2 * rayon::current_num_threads();
         let mut base = ln;
-        for part in done {
-            let (mine, lines) = part.map_err(|e| match e {
-                LoadError::Line { path, line, msg } => LoadError::Line {
-                    path,
-                    line: line + base,
-                    msg,
-                },
-                e => e,
-            })?;
-            for (a, m) in accs.iter_mut().zip(mine) {
-                a.append(m, base);
+        let mut spare: Vec<Vec<u8>> = Vec::new();
+        loop {
+            if crate::core::cancel::cancelled(self.cancel) {
+                return Err(LoadError::cancelled(self.path));
             }
-            base += lines;
+            let mut pieces: Vec<Vec<u8>> = Vec::with_capacity(batch);
+            let mut failed = None;
+            while pieces.len() < batch {
+                let mut p = spare.pop().unwrap_or_default();
+                p.clear();
+                let got = (&mut *reader)
+                    .take(PIECE)
+                    .read_to_end(&mut p)
+                    .and_then(|_| reader.read_until(b'\n', &mut p));
+                if let Err(e) = got {
+                    // keep the whole lines read before the error
+                    let keep = memchr::memrchr(b'\n', &p).map_or(0, |i| i + 1);
+                    p.truncate(keep);
+                    pieces.push(p);
+                    failed = Some(read_err(self.path, e));
+                    break;
+                }
+                if p.is_empty() {
+                    break;
+                }
+                pieces.push(p);
+            }
+            if pieces.iter().all(|p| p.is_empty()) && failed.is_none() {
+                return Ok(());
+            }
+            let done: Vec<Result<(Vec<Acc>, u64), LoadError>> = pieces
+                .par_iter()
+                .map(|p| {
+                    let mut mine: Vec<Acc> = accs.iter().map(Acc::empty_like).collect();
+                    let lines = self.stream(&mut p.as_slice(), &mut mine, 0)?;
+                    Ok((mine, lines))
+                })
+                .collect();
+            for part in done {
+                let (mine, lines) = part.map_err(|e| match e {
+                    LoadError::Line { path, line, msg } => LoadError::Line {
+                        path,
+                        line: line + base,
+                        msg,
+                    },
+                    e => e,
+                })?;
+                for (a, m) in accs.iter_mut().zip(mine) {
+                    a.append(m, base);
+                }
+                base += lines;
+            }
+            if let Some(e) = failed {
+                return Err(e);
+            }
+            let last = pieces.len() < batch;
+            spare.extend(pieces);
+            if last {
+                return Ok(());
+            }
         }
-        Ok(())
     }
 }
 
