@@ -351,6 +351,13 @@ impl<'a> Bytes<'a> {
     }
 }
 
+/// A file opened for [`Stream`]: buffered, with its length.
+pub fn open_stream(path: &Path) -> Result<(std::io::BufReader<std::fs::File>, u64), LoadError> {
+    let f = std::fs::File::open(path).map_err(|e| LoadError::io(path, e))?;
+    let len = f.metadata().map_err(|e| LoadError::io(path, e))?.len();
+    Ok((std::io::BufReader::with_capacity(1 << 20, f), len))
+}
+
 /// A byte source of known length, read in order: every read is checked against what is left,
 /// so a record that claims more bytes than the file has is an error before anything is
 /// allocated for it.

@@ -55,14 +55,8 @@ pub fn read_cancellable(
     path: &Path,
     cancel: Option<&crate::core::cancel::Cancel>,
 ) -> Result<Vec<ImuStream>, LoadError> {
-    let f = std::fs::File::open(path).map_err(|e| LoadError::io(path, e))?;
-    let len = f.metadata().map_err(|e| LoadError::io(path, e))?.len();
-    read_from(
-        path,
-        std::io::BufReader::with_capacity(1 << 20, f),
-        len,
-        cancel,
-    )
+    let (r, len) = super::imu::open_stream(path)?;
+    read_from(path, r, len, cancel)
 }
 
 /// An MCAP file already in memory (tests, the fuzz target).
