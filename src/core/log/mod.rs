@@ -312,8 +312,9 @@ pub fn load(path: &Path, opts: &LoadOptions) -> Result<Series, LoadError> {
                 .unwrap_or_default(),
             Some(sel) => channel_name(sel),
         };
-        let mut one = stream_series(path, stream, &[name], opts)?;
-        return Ok(one.remove(0));
+        return stream_series(path, stream, &[name], opts)?
+            .pop()
+            .ok_or_else(|| LoadError::format(path, "no channel read"));
     }
     let raw = if name.ends_with(".npy") {
         npy::read_column(path, opts.column.as_ref())?
