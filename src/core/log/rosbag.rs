@@ -359,6 +359,25 @@ fn read_from<R: Read>(
     Ok(out)
 }
 
+/// Why a top-level record failed: the record itself (its byte offset is added), or a chunk
+/// parsed on the way, whose message already says where (or the cancel).
+enum Failure {
+    Record(String),
+    Located(String),
+}
+
+impl From<String> for Failure {
+    fn from(e: String) -> Self {
+        Failure::Record(e)
+    }
+}
+
+impl From<&str> for Failure {
+    fn from(e: &str) -> Self {
+        Failure::Record(e.into())
+    }
+}
+
 impl State {
     /// The file's records after the magic line. Chunks wait in a batch of [`BATCH_CHUNKS`]; a
     /// record outside any chunk (a connection, a message) first empties the batch, so
@@ -370,20 +389,20 @@ impl State {
         while src.left() > 0 {
             self.tick()?;
             let at = src.pos;
-            let rec = (|| -> ByteResult<()> {
+            let rec = (|| -> Result<(), Failure> {
                 let hlen = src.u32()?;
                 src.exact(&mut header, hlen as u64)?;
                 let dlen = src.u32()? as u64;
                 let fields = header_fields(&header)?;
                 match fields.op.ok_or("record without 'op'")? {
                     op @ (OP_CONNECTION | OP_MSG_DATA) => {
-                        self.flush(&mut batch)?;
+                        self.flush(&mut batch).map_err(Failure::Located)?;
                         src.exact(&mut data, dlen)?;
-                        if op == OP_CONNECTION {
+                        Ok(if op == OP_CONNECTION {
                             self.connection(&fields, &data)
                         } else {
                             self.message(&fields, &data)
-                        }
+                        }?)
                     }
                     OP_CHUNK => {
                         let compression = fields
@@ -400,19 +419,16 @@ impl State {
                             data: bytes,
                         });
                         if batch.len() >= BATCH_CHUNKS {
-                            self.flush(&mut batch)?;
+                            self.flush(&mut batch).map_err(Failure::Located)?;
                         }
                         Ok(())
                     }
-                    _ => src.skip(dlen), // bag header, index data, chunk info
+                    _ => Ok(src.skip(dlen)?), // bag header, index data, chunk info
                 }
             })();
-            rec.map_err(|e| {
-                if e.starts_with("in the chunk at byte") || self.stopped {
-                    e
-                } else {
-                    format!("record at byte {at}: {e}")
-                }
+            rec.map_err(|e| match e {
+                Failure::Record(e) => format!("record at byte {at}: {e}"),
+                Failure::Located(e) => e,
             })?;
         }
         self.flush(&mut batch)
